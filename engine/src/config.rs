@@ -1,0 +1,119 @@
+//! The world section of a scenario: area, water, seabed, waves, current, wind, sun.
+
+use serde::{Deserialize, Serialize};
+
+use crate::current::CurrentSpec;
+use crate::waves::WaveSpec;
+use crate::wind::WindSpec;
+
+/// The seabed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum SeabedSpec {
+    /// A flat bed `depth_m` below the still-water surface.
+    Flat { depth_m: f32 },
+    /// A bathymetry grid: CSV with columns `x_m,y_m,depth_m` (depth positive down, m),
+    /// path relative to the scenario file. Outside the grid the edge depth continues.
+    Bathymetry { file: String },
+}
+
+/// Where the sun is, for the renderer (and glare).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SunSpec {
+    /// Azimuth, degrees counter-clockwise from east.
+    pub azimuth_deg: f32,
+    /// Elevation above the horizon (degrees); negative at night.
+    pub elevation_deg: f32,
+}
+
+impl Default for SunSpec {
+    fn default() -> Self {
+        Self { azimuth_deg: 135.0, elevation_deg: 45.0 }
+    }
+}
+
+/// The physical world of a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Operating area: a simple polygon of `(x_m, y_m)` world ENU vertices.
+    pub area: Vec<(f32, f32)>,
+    /// Water density (kg/m³); 1025 for sea water, ≈ 1020 in the Venice lagoon.
+    #[serde(default = "default_water_density")]
+    pub water_density_kg_m3: f32,
+    pub seabed: SeabedSpec,
+    #[serde(default)]
+    pub waves: WaveSpec,
+    #[serde(default)]
+    pub current: CurrentSpec,
+    #[serde(default)]
+    pub wind: WindSpec,
+    #[serde(default)]
+    pub sun: SunSpec,
+}
+
+fn default_water_density() -> f32 {
+    1025.0
+}
+
+/// A configuration value out of range: the field's path (dot-separated, from the world
+/// section) and what was expected.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InvalidField {
+    pub path: String,
+    pub expected: String,
+}
+
+impl WorldConfig {
+    /// Checks every range and consistency rule.
+    pub fn validate(&self) -> Result<(), InvalidField> {
+        let invalid = |path: &str, expected: String| InvalidField { path: path.into(), expected };
+        let nested = |section: &str, (field, expected): (&str, String)| InvalidField {
+            path: format!("{section}.{field}"),
+            expected,
+        };
+        if self.area.len() < 3 || self.area.iter().any(|(x, y)| !x.is_finite() || !y.is_finite()) {
+            return Err(invalid("area", "a polygon of at least 3 finite (x_m, y_m) vertices".into()));
+        }
+        if polygon_area(&self.area).abs() < 1.0 {
+            return Err(invalid("area", "a polygon enclosing at least 1 m²".into()));
+        }
+        let rho = self.water_density_kg_m3;
+        if !(rho.is_finite() && (900.0..=1100.0).contains(&rho)) {
+            return Err(invalid("water_density_kg_m3", format!("a water density in [900, 1100] kg/m³, got {rho}")));
+        }
+        if let SeabedSpec::Flat { depth_m } = self.seabed
+            && !(depth_m.is_finite() && (0.2..=200.0).contains(&depth_m))
+        {
+            return Err(invalid("seabed.depth_m", format!("a depth in [0.2, 200] m, got {depth_m}")));
+        }
+        self.waves.validate().map_err(|e| nested("waves", e))?;
+        self.current.validate().map_err(|e| nested("current", e))?;
+        self.wind.validate().map_err(|e| nested("wind", e))?;
+        let sun = self.sun;
+        if !(sun.azimuth_deg.is_finite() && sun.elevation_deg.is_finite() && sun.elevation_deg.abs() <= 90.0) {
+            return Err(invalid("sun", "a finite azimuth and an elevation in [−90, 90] degrees".into()));
+        }
+        Ok(())
+    }
+
+    /// Bounding box of the area, `(min, max)` corners (m).
+    pub fn area_bounds(&self) -> ([f32; 2], [f32; 2]) {
+        self.area.iter().fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), &(x, y)| {
+            ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)])
+        })
+    }
+}
+
+/// Signed area of a polygon (m²), positive when counter-clockwise.
+fn polygon_area(points: &[(f32, f32)]) -> f32 {
+    let n = points.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            a.0 * b.1 - b.0 * a.1
+        })
+        .sum::<f32>()
+        / 2.0
+}

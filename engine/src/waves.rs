@@ -1,0 +1,519 @@
+//! The one wavefield: a superposition of linear (Airy) wave components.
+//!
+//! Physics and renderer share it: the renderer reads [`Wavefield::components`]
+//! and [`WaveClock::temporal_phases`] and evaluates exactly the same sums.
+//!
+//! Component `i` contributes, at horizontal world position `(x, y)` (ENU, m) and time `t` (s),
+//!
+//! ```text
+//! θ_i = k_i (x cos β_i + y sin β_i) − ψ_i(t),    ψ_i(t) = ω_i t − φ_i
+//! η   = Σ a_i cos θ_i                                     (elevation, m)
+//! u_h = Σ a_i ω_i F_h,i(z) cos θ_i (cos β_i, sin β_i)     (horizontal orbital velocity)
+//! w   = Σ a_i ω_i F_v,i(z) sin θ_i                        (vertical orbital velocity)
+//! ```
+//!
+//! with `F_h = cosh k(z+h) / sinh kh`, `F_v = sinh k(z+h) / sinh kh` over water depth `h`
+//! (deep-water `e^{kz}` when `kh > 10`) and the dispersion relation `ω² = g k tanh kh`.
+
+use std::f64::consts::TAU;
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::fastmath::{exp_neg, sin_cos};
+use crate::rng::StreamRng;
+
+/// Standard gravity (m/s²), used by the dispersion relation and hydrostatics.
+pub const GRAVITY_M_S2: f32 = 9.81;
+
+/// One linear wave component.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WaveComponent {
+    /// Amplitude `a` (m): half the crest-to-trough height.
+    pub amplitude_m: f32,
+    /// Angular frequency `ω` (rad/s).
+    pub omega_rad_s: f32,
+    /// Wavenumber `k` (rad/m), from the dispersion relation at the scenario depth.
+    pub wavenumber_rad_m: f32,
+    /// Direction of travel `β` (rad), counter-clockwise from east (+x).
+    pub direction_rad: f32,
+    /// Phase `φ` (rad).
+    pub phase_rad: f32,
+}
+
+/// Directional energy spectrum of an irregular sea.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Spectrum {
+    /// Pierson–Moskowitz: a fully developed sea.
+    PiersonMoskowitz,
+    /// JONSWAP with peak enhancement `gamma` (1 = Pierson–Moskowitz, 3.3 typical fetch-limited).
+    Jonswap { gamma: f32 },
+}
+
+/// What the sea looks like, as written in a scenario file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub enum WaveSpec {
+    /// Flat water.
+    #[default]
+    Calm,
+    /// One regular Airy wave.
+    Regular {
+        /// Crest-to-trough height (m).
+        height_m: f32,
+        /// Period (s).
+        period_s: f32,
+        /// Direction of travel, degrees counter-clockwise from east.
+        direction_deg: f32,
+    },
+    /// An irregular sea sampled from a spectrum with seeded phases and directions.
+    Irregular {
+        /// Significant wave height `Hs = 4 √m0` (m).
+        hs_m: f32,
+        /// Peak period `Tp` (s).
+        tp_s: f32,
+        /// Mean direction of travel, degrees counter-clockwise from east.
+        direction_deg: f32,
+        /// Directional spreading exponent `s` of `cos^{2s}((β − β̄)/2)`; 0 = long-crested.
+        #[serde(default = "default_spreading")]
+        spreading_s: f32,
+        /// Number of components.
+        #[serde(default = "default_components")]
+        components: usize,
+        /// Spectral shape.
+        #[serde(default = "default_spectrum")]
+        spectrum: Spectrum,
+    },
+}
+
+fn default_spreading() -> f32 {
+    10.0
+}
+fn default_components() -> usize {
+    32
+}
+fn default_spectrum() -> Spectrum {
+    Spectrum::Jonswap { gamma: 3.3 }
+}
+
+/// Limits outside which a wave specification is rejected.
+pub mod limits {
+    /// Largest accepted wave height (m): beyond it a 3-D lagoon model is meaningless.
+    pub const MAX_HEIGHT_M: f32 = 15.0;
+    /// Shortest accepted period (s).
+    pub const MIN_PERIOD_S: f32 = 0.3;
+    /// Longest accepted period (s).
+    pub const MAX_PERIOD_S: f32 = 30.0;
+    /// Most components accepted.
+    pub const MAX_COMPONENTS: usize = 512;
+}
+
+impl WaveSpec {
+    /// Checks ranges; returns the offending field and what was expected.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let check_height = |field: &'static str, h: f32| {
+            if !(h.is_finite() && (0.0..=limits::MAX_HEIGHT_M).contains(&h)) {
+                return Err((field, format!("a wave height in [0, {}] m, got {h}", limits::MAX_HEIGHT_M)));
+            }
+            Ok(())
+        };
+        let check_period = |field: &'static str, t: f32| {
+            if !(t.is_finite() && (limits::MIN_PERIOD_S..=limits::MAX_PERIOD_S).contains(&t)) {
+                return Err((
+                    field,
+                    format!("a period in [{}, {}] s, got {t}", limits::MIN_PERIOD_S, limits::MAX_PERIOD_S),
+                ));
+            }
+            Ok(())
+        };
+        let check_finite = |field: &'static str, v: f32| {
+            if !v.is_finite() {
+                return Err((field, format!("a finite number, got {v}")));
+            }
+            Ok(())
+        };
+        match *self {
+            WaveSpec::Calm => Ok(()),
+            WaveSpec::Regular { height_m, period_s, direction_deg } => {
+                check_height("height_m", height_m)?;
+                check_period("period_s", period_s)?;
+                check_finite("direction_deg", direction_deg)
+            }
+            WaveSpec::Irregular { hs_m, tp_s, direction_deg, spreading_s, components, spectrum } => {
+                check_height("hs_m", hs_m)?;
+                check_period("tp_s", tp_s)?;
+                check_finite("direction_deg", direction_deg)?;
+                if !(spreading_s.is_finite() && (0.0..=100.0).contains(&spreading_s)) {
+                    return Err(("spreading_s", format!("a spreading exponent in [0, 100], got {spreading_s}")));
+                }
+                if !(1..=limits::MAX_COMPONENTS).contains(&components) {
+                    return Err((
+                        "components",
+                        format!("between 1 and {} components, got {components}", limits::MAX_COMPONENTS),
+                    ));
+                }
+                if let Spectrum::Jonswap { gamma } = spectrum
+                    && !(gamma.is_finite() && (1.0..=10.0).contains(&gamma))
+                {
+                    return Err(("gamma", format!("a JONSWAP gamma in [1, 10], got {gamma}")));
+                }
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The sea surface: a set of wave components over water of a given depth.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Wavefield {
+    components: Vec<WaveComponent>,
+    /// Per-component constants of the point queries, derived from `components`.
+    terms: Vec<ComponentTerms>,
+    water_depth_m: f32,
+}
+
+/// Constants of one component's point query.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ComponentTerms {
+    /// `k cos β`, `k sin β` (rad/m).
+    kx: f32,
+    ky: f32,
+    cos_b: f32,
+    sin_b: f32,
+    /// `a k` (slope amplitude) and `a ω` (orbital speed amplitude, m/s).
+    ak: f32,
+    aw: f32,
+    /// `k`, `e^{−2kh}` for the finite-depth profile, and whether the water is deep (`kh > 10`).
+    k: f32,
+    e_m2kh: f32,
+    deep: bool,
+}
+
+impl ComponentTerms {
+    fn new(c: &WaveComponent, h: f32) -> Self {
+        let (sin_b, cos_b) = c.direction_rad.sin_cos();
+        let k = c.wavenumber_rad_m;
+        Self {
+            kx: k * cos_b,
+            ky: k * sin_b,
+            cos_b,
+            sin_b,
+            ak: c.amplitude_m * k,
+            aw: c.amplitude_m * c.omega_rad_s,
+            k,
+            e_m2kh: (-2.0 * k * h).exp(),
+            deep: k * h > 10.0,
+        }
+    }
+
+    /// Horizontal and vertical orbital depth factors at `z ∈ [−h, 0]`:
+    /// `cosh k(z+h)/sinh kh = e^{kz} (1 + e^{−2k(z+h)}) / (1 − e^{−2kh})` and the sinh analogue.
+    #[inline]
+    fn depth_profile(&self, z: f32, h: f32) -> (f32, f32) {
+        let e = exp_neg(self.k * z);
+        if self.deep {
+            return (e, e);
+        }
+        let tail = exp_neg(-2.0 * self.k * (z + h));
+        let norm = e / (1.0 - self.e_m2kh);
+        (norm * (1.0 + tail), norm * (1.0 - tail))
+    }
+}
+
+impl Wavefield {
+    /// Flat water over `water_depth_m`.
+    pub fn calm(water_depth_m: f32) -> Self {
+        Self::from_components(Vec::new(), water_depth_m)
+    }
+
+    /// Builds the wavefield a specification describes; random phases and directions come
+    /// from `rng` (the `"waves"` stream). The spec must have passed [`WaveSpec::validate`].
+    pub fn from_spec(spec: &WaveSpec, water_depth_m: f32, rng: &mut StreamRng) -> Self {
+        let components = match *spec {
+            WaveSpec::Calm => Vec::new(),
+            WaveSpec::Regular { height_m, period_s, direction_deg } => {
+                let omega = TAU / f64::from(period_s);
+                vec![WaveComponent {
+                    amplitude_m: height_m / 2.0,
+                    omega_rad_s: omega as f32,
+                    wavenumber_rad_m: wavenumber(omega, f64::from(water_depth_m)) as f32,
+                    direction_rad: direction_deg.to_radians(),
+                    phase_rad: 0.0,
+                }]
+            }
+            WaveSpec::Irregular { hs_m, tp_s, direction_deg, spreading_s, components, spectrum } => {
+                irregular_components(hs_m, tp_s, direction_deg, spreading_s, components, spectrum, water_depth_m, rng)
+            }
+        };
+        Self::from_components(components, water_depth_m)
+    }
+
+    /// Builds a wavefield from explicit components (e.g. loaded from a log).
+    pub fn from_components(components: Vec<WaveComponent>, water_depth_m: f32) -> Self {
+        let terms = components.iter().map(|c| ComponentTerms::new(c, water_depth_m)).collect();
+        Self { components, terms, water_depth_m }
+    }
+
+    /// The components, for the renderer and for logs.
+    pub fn components(&self) -> &[WaveComponent] {
+        &self.components
+    }
+
+    /// Water depth `h` used by the dispersion relation and orbital velocity profile (m).
+    pub fn water_depth_m(&self) -> f32 {
+        self.water_depth_m
+    }
+
+    /// Significant wave height of the components, `4 √(Σ a²/2)` (m).
+    pub fn significant_height_m(&self) -> f32 {
+        4.0 * (self.components.iter().map(|c| c.amplitude_m * c.amplitude_m / 2.0).sum::<f32>()).sqrt()
+    }
+
+    /// The temporal phases at time `t_s`, evaluated once per step and shared by all queries.
+    pub fn at_time(&self, t_s: f64) -> WaveClock<'_> {
+        let temporal = self
+            .components
+            .iter()
+            .map(|c| {
+                let psi = (f64::from(c.omega_rad_s) * t_s - f64::from(c.phase_rad)).rem_euclid(TAU);
+                let (s, c) = psi.sin_cos();
+                (c as f32, s as f32)
+            })
+            .collect();
+        WaveClock { field: self, temporal }
+    }
+}
+
+/// The wavefield frozen at one instant: cheap point queries.
+#[derive(Clone, Debug)]
+pub struct WaveClock<'a> {
+    field: &'a Wavefield,
+    /// `(cos ψ_i, sin ψ_i)` per component.
+    temporal: Vec<(f32, f32)>,
+}
+
+/// The sea at one point: elevation, surface slope and orbital velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct WaveSample {
+    /// Surface elevation `η` above the still-water level (m).
+    pub elevation_m: f32,
+    /// Surface slope `(∂η/∂x, ∂η/∂y)` (dimensionless).
+    pub slope: [f32; 2],
+    /// Orbital water velocity at the query depth, world frame (m/s).
+    pub orbital_velocity_m_s: [f32; 3],
+}
+
+impl WaveSample {
+    /// Unit upward normal of the surface, world frame.
+    pub fn normal(&self) -> [f32; 3] {
+        let [sx, sy] = self.slope;
+        let inv = 1.0 / (1.0 + sx * sx + sy * sy).sqrt();
+        [-sx * inv, -sy * inv, inv]
+    }
+}
+
+impl WaveClock<'_> {
+    /// `(cos ψ_i, sin ψ_i)` per component, for renderers evaluating the same sum.
+    pub fn temporal_phases(&self) -> &[(f32, f32)] {
+        &self.temporal
+    }
+
+    /// Elevation only (m) at `(x, y)`.
+    pub fn elevation_m(&self, x: f32, y: f32) -> f32 {
+        self.field
+            .components
+            .iter()
+            .zip(&self.field.terms)
+            .zip(&self.temporal)
+            .map(|((c, t), &(cos_psi, sin_psi))| {
+                let (sin_kx, cos_kx) = sin_cos(t.kx * x + t.ky * y);
+                c.amplitude_m * (cos_kx * cos_psi + sin_kx * sin_psi)
+            })
+            .sum()
+    }
+
+    /// Elevation, slope and orbital velocity at `(x, y)` and depth `z` (m, world z; clamped to ≤ 0).
+    pub fn sample(&self, x: f32, y: f32, z: f32) -> WaveSample {
+        let h = self.field.water_depth_m;
+        let z = z.clamp(-h, 0.0);
+        let mut out = WaveSample::default();
+        for ((c, t), &(cos_psi, sin_psi)) in self.field.components.iter().zip(&self.field.terms).zip(&self.temporal) {
+            let (sin_kx, cos_kx) = sin_cos(t.kx * x + t.ky * y);
+            // θ = kx − ψ
+            let cos_t = cos_kx * cos_psi + sin_kx * sin_psi;
+            let sin_t = sin_kx * cos_psi - cos_kx * sin_psi;
+            out.elevation_m += c.amplitude_m * cos_t;
+            let slope = -t.ak * sin_t;
+            out.slope[0] += slope * t.cos_b;
+            out.slope[1] += slope * t.sin_b;
+            let (f_h, f_v) = t.depth_profile(z, h);
+            let horizontal = t.aw * f_h * cos_t;
+            out.orbital_velocity_m_s[0] += horizontal * t.cos_b;
+            out.orbital_velocity_m_s[1] += horizontal * t.sin_b;
+            out.orbital_velocity_m_s[2] += t.aw * f_v * sin_t;
+        }
+        out
+    }
+}
+
+/// Solves the dispersion relation `ω² = g k tanh(k h)` for `k` (rad/m) by Newton's method.
+pub fn wavenumber(omega_rad_s: f64, depth_m: f64) -> f64 {
+    let g = f64::from(GRAVITY_M_S2);
+    let deep = omega_rad_s * omega_rad_s / g;
+    // Eckart's approximation as the starting point.
+    let mut k = deep / (deep * depth_m).tanh().sqrt();
+    for _ in 0..50 {
+        let t = (k * depth_m).tanh();
+        let f = g * k * t - omega_rad_s * omega_rad_s;
+        let df = g * t + g * k * depth_m * (1.0 - t * t);
+        let step = f / df;
+        k -= step;
+        if step.abs() < 1e-12 * k {
+            break;
+        }
+    }
+    k
+}
+
+/// Spectral density `S(ω)` (m² s) with significant height `hs` and peak frequency `wp`,
+/// in the Hs-normalised JONSWAP form (DNV-RP-C205 §3.5.5).
+fn spectral_density(omega: f64, hs: f64, wp: f64, spectrum: Spectrum) -> f64 {
+    let pm = 5.0 / 16.0 * hs * hs * wp.powi(4) * omega.powi(-5) * (-1.25 * (omega / wp).powi(-4)).exp();
+    match spectrum {
+        Spectrum::PiersonMoskowitz => pm,
+        Spectrum::Jonswap { gamma } => {
+            let gamma = f64::from(gamma);
+            let sigma = if omega <= wp { 0.07 } else { 0.09 };
+            let r = (-(omega - wp).powi(2) / (2.0 * sigma * sigma * wp * wp)).exp();
+            (1.0 - 0.287 * gamma.ln()) * pm * gamma.powf(r)
+        }
+    }
+}
+
+/// Samples `n` components of an irregular sea on `[0.5 ωp, 3 ωp]`, one random frequency
+/// per equal-width bin, one random direction per component from the spreading function,
+/// uniform random phases; amplitudes are then scaled so that `4 √m0` equals `hs` exactly.
+#[allow(clippy::too_many_arguments)]
+fn irregular_components(
+    hs: f32,
+    tp: f32,
+    direction_deg: f32,
+    spreading_s: f32,
+    n: usize,
+    spectrum: Spectrum,
+    depth: f32,
+    rng: &mut StreamRng,
+) -> Vec<WaveComponent> {
+    let wp = TAU / f64::from(tp);
+    let (lo, hi) = (0.5 * wp, 3.0 * wp);
+    let bin = (hi - lo) / n as f64;
+    let mean_dir = f64::from(direction_deg).to_radians();
+    let mut comps: Vec<WaveComponent> = (0..n)
+        .map(|i| {
+            let omega = lo + bin * (i as f64 + rng.random::<f64>());
+            let amplitude = (2.0 * spectral_density(omega, f64::from(hs), wp, spectrum) * bin).sqrt();
+            let direction = mean_dir + sample_spreading(f64::from(spreading_s), rng);
+            WaveComponent {
+                amplitude_m: amplitude as f32,
+                omega_rad_s: omega as f32,
+                wavenumber_rad_m: wavenumber(omega, f64::from(depth)) as f32,
+                direction_rad: direction.rem_euclid(TAU) as f32,
+                phase_rad: (rng.random::<f64>() * TAU) as f32,
+            }
+        })
+        .collect();
+    let m0: f64 = comps.iter().map(|c| f64::from(c.amplitude_m).powi(2) / 2.0).sum();
+    if m0 > 0.0 {
+        let scale = f64::from(hs) / (4.0 * m0.sqrt());
+        for c in &mut comps {
+            c.amplitude_m = (f64::from(c.amplitude_m) * scale) as f32;
+        }
+    }
+    comps
+}
+
+/// Draws a direction offset (rad) from `cos^{2s}(Δ/2)` on `(−π, π]` by rejection.
+fn sample_spreading(s: f64, rng: &mut StreamRng) -> f64 {
+    if s <= 0.0 {
+        return 0.0;
+    }
+    loop {
+        let delta = (rng.random::<f64>() * 2.0 - 1.0) * std::f64::consts::PI;
+        if rng.random::<f64>() <= (delta / 2.0).cos().powf(2.0 * s) {
+            return delta;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::RngStreams;
+
+    #[test]
+    fn dispersion_matches_deep_and_shallow_limits() {
+        let omega = TAU / 2.0;
+        let deep = wavenumber(omega, 1000.0);
+        assert!((deep - omega * omega / f64::from(GRAVITY_M_S2)).abs() / deep < 1e-9);
+        let shallow = wavenumber(0.05, 1.0);
+        assert!((shallow - 0.05 / f64::from(GRAVITY_M_S2).sqrt()).abs() / shallow < 1e-3);
+    }
+
+    #[test]
+    fn irregular_sea_has_the_requested_hs_and_repeats_per_seed() {
+        let spec = WaveSpec::Irregular {
+            hs_m: 0.3,
+            tp_s: 2.5,
+            direction_deg: 30.0,
+            spreading_s: 10.0,
+            components: 32,
+            spectrum: Spectrum::Jonswap { gamma: 3.3 },
+        };
+        spec.validate().unwrap();
+        let a = Wavefield::from_spec(&spec, 5.0, &mut RngStreams::new(1).stream("waves"));
+        let b = Wavefield::from_spec(&spec, 5.0, &mut RngStreams::new(1).stream("waves"));
+        assert_eq!(a, b);
+        assert!((a.significant_height_m() - 0.3).abs() < 1e-4);
+        // Time series of elevation: 4·std ≈ Hs.
+        let n = 20_000;
+        let mean_sq: f64 = (0..n)
+            .map(|i| f64::from(a.at_time(f64::from(i) * 0.05).elevation_m(1.0, 2.0)).powi(2))
+            .sum::<f64>()
+            / f64::from(n);
+        let hs_measured = 4.0 * mean_sq.sqrt();
+        assert!((hs_measured - 0.3).abs() < 0.03, "Hs from time series {hs_measured}");
+    }
+
+    #[test]
+    fn regular_wave_sample_matches_closed_form() {
+        let spec = WaveSpec::Regular { height_m: 0.2, period_s: 3.0, direction_deg: 0.0 };
+        let field = Wavefield::from_spec(&spec, 100.0, &mut RngStreams::new(0).stream("waves"));
+        let c = field.components()[0];
+        let (t, x) = (1.3, 2.0f32);
+        let s = field.at_time(t).sample(x, 0.0, -0.5);
+        let theta = f64::from(c.wavenumber_rad_m * x) - f64::from(c.omega_rad_s) * t;
+        assert!((f64::from(s.elevation_m) - 0.1 * theta.cos()).abs() < 1e-5);
+        let slope = -0.1 * f64::from(c.wavenumber_rad_m) * theta.sin();
+        assert!((f64::from(s.slope[0]) - slope).abs() < 1e-5);
+        let decay = (f64::from(c.wavenumber_rad_m) * -0.5).exp() * 0.1 * f64::from(c.omega_rad_s);
+        assert!((f64::from(s.orbital_velocity_m_s[0]) - decay * theta.cos()).abs() < 1e-5);
+        assert!((f64::from(s.orbital_velocity_m_s[2]) - decay * theta.sin()).abs() < 1e-5);
+        assert!(s.normal()[2] > 0.99);
+    }
+
+    #[test]
+    fn invalid_specs_are_rejected() {
+        let bad = WaveSpec::Irregular {
+            hs_m: 50.0,
+            tp_s: 5.0,
+            direction_deg: 0.0,
+            spreading_s: 0.0,
+            components: 32,
+            spectrum: Spectrum::PiersonMoskowitz,
+        };
+        assert_eq!(bad.validate().unwrap_err().0, "hs_m");
+        let nan = WaveSpec::Regular { height_m: f32::NAN, period_s: 2.0, direction_deg: 0.0 };
+        assert_eq!(nan.validate().unwrap_err().0, "height_m");
+    }
+}

@@ -1,0 +1,475 @@
+//! The `World`: rapier sets and pipeline, a fixed-step clock, and the water acting on
+//! every registered body.
+//!
+//! Frames: world ENU (x east, y north, z up), still-water surface at z = 0; body frame
+//! x forward, y left, z up. Time advances only through [`World::step`], by `dt_s`.
+//!
+//! Each step, for every hydro body (see [`HydroBody`]):
+//! 1. the sea is sampled once at the body's centre of mass: elevation, slope, orbital
+//!    velocity; the surface is taken as the tangent plane there;
+//! 2. the hull mesh is cut by that plane: buoyancy `ρ g V` acts up at the centre of buoyancy;
+//! 3. damping acts on the velocity relative to the water (current + orbital), wind drag on
+//!    the emerged fraction, gravity at the centre of mass, plus the forces callers queued
+//!    with [`World::apply_force_at_point`] (thrusters, ...);
+//! 4. the sum is scaled per body axis by `m / (m + s A)` (added mass) and handed to rapier,
+//!    which integrates it together with contacts and joints.
+//!
+//! A sleeping body stays asleep while the water's push on it is unchanged; a fully
+//! submerged sleeping body (resting on the seabed) is not evaluated at all until it is
+//! woken by a contact, a queued force or a ballast change.
+
+use std::collections::HashMap;
+use std::f32::consts::FRAC_PI_2;
+use std::path::Path;
+
+use rapier3d::math::{Rotation, Vector};
+use rapier3d::parry::utils::Array2;
+use rapier3d::prelude::*;
+
+use crate::config::{SeabedSpec, WorldConfig};
+use crate::current::Current;
+use crate::error::EngineError;
+use crate::grid::Grid2;
+use crate::hydrodynamics::{HydroCoefficients, WindExposure};
+use crate::hydrostatics::{HullMesh, Plane};
+use crate::rng::RngStreams;
+use crate::waves::{GRAVITY_M_S2, Wavefield};
+use crate::wind::Wind;
+
+/// Step size and seed of a world.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldParams {
+    /// Fixed physics step (s); must be in (0, 0.1].
+    pub dt_s: f32,
+    /// Seed of every random stream.
+    pub seed: u64,
+}
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        Self { dt_s: 0.01, seed: 0 }
+    }
+}
+
+/// What makes a rigid body feel the water.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HydroBody {
+    /// Closed hull mesh (body frame) whose submerged part gives buoyancy.
+    pub hull: HullMesh,
+    /// Damping and added mass (body frame, fully submerged).
+    pub coefficients: HydroCoefficients,
+    /// Emerged areas exposed to the wind.
+    pub wind: WindExposure,
+}
+
+/// A variable displaced volume inside a hull (a buoyancy engine's piston), body frame.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Ballast {
+    /// Extra displaced volume (m³), may be negative.
+    pub volume_m3: f32,
+    /// Where it acts, body frame (m); it counts while this point is under water.
+    pub point_body: Vector,
+}
+
+/// What the water did to a body in the last step.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct HydroState {
+    /// Submerged volume including ballast (m³).
+    pub submerged_volume_m3: f32,
+    /// Submerged fraction of the hull volume, 0..1.
+    pub submerged_fraction: f32,
+    /// Centre of buoyancy, world frame (m).
+    pub centre_of_buoyancy: Vector,
+    /// Sea surface elevation above the body's centre of mass (m).
+    pub surface_elevation_m: f32,
+    /// Water velocity at the centre of mass: current plus orbital (m/s, world).
+    pub water_velocity_m_s: Vector,
+    /// Net non-contact force handed to rapier after the added-mass scaling (N, world).
+    pub applied_force_n: Vector,
+    /// Net non-contact torque about the centre of mass after scaling (N·m, world).
+    pub applied_torque_n_m: Vector,
+}
+
+#[derive(Clone, Debug)]
+struct HydroEntry {
+    handle: RigidBodyHandle,
+    body: HydroBody,
+    ballast: Ballast,
+    queued_force: Vector,
+    queued_torque: Vector,
+    state: HydroState,
+}
+
+/// Where the seabed is.
+#[derive(Clone, Debug)]
+enum Seabed {
+    Flat(f32),
+    Grid(Grid2),
+}
+
+impl Seabed {
+    fn depth_m(&self, x: f32, y: f32) -> f32 {
+        match self {
+            Seabed::Flat(d) => *d,
+            Seabed::Grid(g) => g.sample(0, x, y),
+        }
+    }
+}
+
+/// The simulated water world.
+pub struct World {
+    physics: PhysicsWorld,
+    config: WorldConfig,
+    wavefield: Wavefield,
+    current: Current,
+    wind: Wind,
+    seabed: Seabed,
+    seabed_collider: ColliderHandle,
+    streams: RngStreams,
+    hydro: Vec<HydroEntry>,
+    hydro_index: HashMap<RigidBodyHandle, usize>,
+    dt_s: f32,
+    time_s: f64,
+    steps: u64,
+    scratch: Vec<f32>,
+}
+
+impl World {
+    /// Builds the world of `config` (validated here); relative file paths in it are resolved
+    /// against `base_dir`.
+    pub fn new(config: &WorldConfig, params: WorldParams, base_dir: &Path) -> Result<Self, EngineError> {
+        config.validate().map_err(|e| EngineError::Invalid { path: e.path, expected: e.expected })?;
+        if !(params.dt_s.is_finite() && params.dt_s > 0.0 && params.dt_s <= 0.1) {
+            return Err(EngineError::Invalid {
+                path: "dt_s".into(),
+                expected: format!("a time step in (0, 0.1] s, got {}", params.dt_s),
+            });
+        }
+        let streams = RngStreams::new(params.seed);
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2);
+        physics.integration_parameters.dt = params.dt_s;
+        let (seabed, collider) = match &config.seabed {
+            SeabedSpec::Flat { depth_m } => (
+                Seabed::Flat(*depth_m),
+                ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
+                    .translation(Vector::new(0.0, 0.0, -depth_m))
+                    .friction(0.8)
+                    .build(),
+            ),
+            SeabedSpec::Bathymetry { file } => {
+                let grid = Grid2::from_csv(&base_dir.join(file), &["depth_m"])?;
+                let collider = bathymetry_collider(&grid);
+                (Seabed::Grid(grid), collider)
+            }
+        };
+        let seabed_collider = physics.colliders.insert(collider);
+        let mean_depth = match &seabed {
+            Seabed::Flat(d) => *d,
+            Seabed::Grid(g) => g.mean(0).max(0.2),
+        };
+        let wavefield = Wavefield::from_spec(&config.waves, mean_depth, &mut streams.stream("waves"));
+        let current = Current::from_spec(&config.current, base_dir)?;
+        let wind = Wind::new(config.wind, streams.stream("wind"));
+        Ok(Self {
+            physics,
+            config: config.clone(),
+            wavefield,
+            current,
+            wind,
+            seabed,
+            seabed_collider,
+            streams,
+            hydro: Vec::new(),
+            hydro_index: HashMap::new(),
+            dt_s: params.dt_s,
+            time_s: 0.0,
+            steps: 0,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// Adds a rigid body with its colliders; with `hydro` it floats, is damped and feels
+    /// current and wind (rapier's own gravity is then switched off for it and applied here).
+    pub fn add_body(
+        &mut self,
+        body: RigidBodyBuilder,
+        colliders: Vec<ColliderBuilder>,
+        hydro: Option<HydroBody>,
+    ) -> Result<RigidBodyHandle, EngineError> {
+        if let Some(h) = &hydro {
+            h.coefficients.validate().map_err(|expected| EngineError::Invalid { path: "hydro".into(), expected })?;
+        }
+        let body = if hydro.is_some() { body.gravity_scale(0.0) } else { body };
+        let handle = self.physics.bodies.insert(body);
+        for collider in colliders {
+            self.physics.colliders.insert_with_parent(collider, handle, &mut self.physics.bodies);
+        }
+        let mass = self.physics.bodies[handle].mass();
+        if !(mass.is_finite() && mass > 0.0) && hydro.is_some() {
+            return Err(EngineError::Invalid {
+                path: "body".into(),
+                expected: format!("a positive, finite mass from the colliders' densities, got {mass} kg"),
+            });
+        }
+        if let Some(body) = hydro {
+            self.hydro_index.insert(handle, self.hydro.len());
+            self.hydro.push(HydroEntry {
+                handle,
+                body,
+                ballast: Ballast::default(),
+                queued_force: Vector::ZERO,
+                queued_torque: Vector::ZERO,
+                state: HydroState::default(),
+            });
+        }
+        Ok(handle)
+    }
+
+    /// Queues a force (N, world) at a world point for the next step only. The body must be
+    /// a hydro body, so that the force is scaled by its added mass like the water's.
+    pub fn apply_force_at_point(
+        &mut self,
+        handle: RigidBodyHandle,
+        force_n: Vector,
+        point: Vector,
+    ) -> Result<(), EngineError> {
+        let i = *self.hydro_index.get(&handle).ok_or(EngineError::NotHydro)?;
+        if !(force_n.is_finite() && point.is_finite()) {
+            return Err(EngineError::NonFinite("applied force"));
+        }
+        let com = self.physics.bodies[handle].center_of_mass();
+        let entry = &mut self.hydro[i];
+        entry.queued_force += force_n;
+        entry.queued_torque += (point - com).cross(force_n);
+        self.physics.bodies[handle].wake_up(true);
+        Ok(())
+    }
+
+    /// Sets a body's variable displaced volume (buoyancy engine) and wakes it.
+    pub fn set_ballast(&mut self, handle: RigidBodyHandle, ballast: Ballast) -> Result<(), EngineError> {
+        let i = *self.hydro_index.get(&handle).ok_or(EngineError::NotHydro)?;
+        if !(ballast.volume_m3.is_finite() && ballast.point_body.is_finite()) {
+            return Err(EngineError::NonFinite("ballast"));
+        }
+        if self.hydro[i].ballast != ballast {
+            self.hydro[i].ballast = ballast;
+            self.physics.bodies[handle].wake_up(true);
+        }
+        Ok(())
+    }
+
+    /// Advances the world by one fixed step.
+    pub fn step(&mut self) {
+        self.wind.advance(self.dt_s);
+        let clock = self.wavefield.at_time(self.time_s);
+        let rho = self.config.water_density_kg_m3;
+        let air = self.wind.velocity_m_s();
+        let air_density = self.wind.air_density_kg_m3();
+        for entry in &mut self.hydro {
+            let rb = &mut self.physics.bodies[entry.handle];
+            let queued = entry.queued_force != Vector::ZERO || entry.queued_torque != Vector::ZERO;
+            let sleeping = rb.is_sleeping() && !queued;
+            if sleeping && entry.state.submerged_fraction >= 1.0 {
+                continue;
+            }
+            let pose = *rb.position();
+            let com = rb.center_of_mass();
+            let mass = rb.mass();
+            let sample = clock.sample(com.x, com.y, com.z);
+            let [nx, ny, nz] = sample.normal();
+            let plane_world = Plane { point: Vector::new(com.x, com.y, sample.elevation_m), normal: Vector::new(nx, ny, nz) };
+            let plane = Plane {
+                point: pose.inverse_transform_point(plane_world.point),
+                normal: pose.inverse_transform_vector(plane_world.normal),
+            };
+            let mut sub = entry.body.hull.submerged(&plane, &mut self.scratch);
+            let hull_volume = entry.body.hull.volume_m3();
+            let s = (sub.volume_m3 / hull_volume).clamp(0.0, 1.0);
+            let ballast = entry.ballast;
+            if ballast.volume_m3 != 0.0 && plane.height(ballast.point_body) < 0.0 {
+                let total = sub.volume_m3 + ballast.volume_m3;
+                if total > 0.0 {
+                    sub.centre_body = (sub.centre_body * sub.volume_m3 + ballast.point_body * ballast.volume_m3) / total;
+                }
+                sub.volume_m3 = total.max(0.0);
+            }
+            let cob = pose.transform_point(sub.centre_body);
+            let [cu, cv] = self.current.velocity_m_s(com.x, com.y, com.z, self.time_s);
+            let [ou, ov, ow] = sample.orbital_velocity_m_s;
+            let water = Vector::new(cu + ou, cv + ov, ow);
+
+            let buoyancy = Vector::Z * (rho * GRAVITY_M_S2 * sub.volume_m3);
+            let mut force = buoyancy - Vector::Z * (mass * GRAVITY_M_S2) + entry.queued_force;
+            let mut torque = (cob - com).cross(buoyancy) + entry.queued_torque;
+
+            let lin_b = pose.inverse_transform_vector(rb.linvel() - water);
+            let ang_b = pose.inverse_transform_vector(rb.angvel());
+            let damping = entry.body.coefficients.damping([lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z], s);
+            force += pose.transform_vector(Vector::new(damping[0], damping[1], damping[2]));
+            torque += pose.transform_vector(Vector::new(damping[3], damping[4], damping[5]));
+
+            let v = rb.linvel();
+            let air_b = pose.inverse_transform_vector(Vector::new(air[0] - v.x, air[1] - v.y, 0.0));
+            let [wx, wy] = entry.body.wind.force([air_b.x, air_b.y], 1.0 - s, air_density);
+            force += pose.transform_vector(Vector::new(wx, wy, 0.0));
+
+            let (force, torque) = scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque);
+            entry.queued_force = Vector::ZERO;
+            entry.queued_torque = Vector::ZERO;
+            if !(force.is_finite() && torque.is_finite()) {
+                // Never feed a NaN into rapier; the body keeps last step's state.
+                continue;
+            }
+            if sleeping {
+                let change = (force - entry.state.applied_force_n).length();
+                if change <= 1e-3 * mass * GRAVITY_M_S2 {
+                    continue;
+                }
+                rb.wake_up(true);
+            }
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+            rb.add_force(force, false);
+            rb.add_torque(torque, false);
+            entry.state = HydroState {
+                submerged_volume_m3: sub.volume_m3,
+                submerged_fraction: s,
+                centre_of_buoyancy: cob,
+                surface_elevation_m: sample.elevation_m,
+                water_velocity_m_s: water,
+                applied_force_n: force,
+                applied_torque_n_m: torque,
+            };
+        }
+        self.physics.step();
+        self.steps += 1;
+        self.time_s = self.steps as f64 * f64::from(self.dt_s);
+    }
+
+    /// Simulated time since the start (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The fixed step (s).
+    pub fn dt_s(&self) -> f32 {
+        self.dt_s
+    }
+
+    /// Steps taken so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The rapier state (bodies, colliders, joints, pipeline).
+    pub fn physics(&self) -> &PhysicsWorld {
+        &self.physics
+    }
+
+    /// Mutable rapier state, for joints, kinematic bodies and sensors.
+    pub fn physics_mut(&mut self) -> &mut PhysicsWorld {
+        &mut self.physics
+    }
+
+    /// The world configuration this world was built from.
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// The one wavefield (for the renderer and logs).
+    pub fn wavefield(&self) -> &Wavefield {
+        &self.wavefield
+    }
+
+    /// The current field.
+    pub fn current(&self) -> &Current {
+        &self.current
+    }
+
+    /// Air velocity now (m/s, world east/north).
+    pub fn wind_velocity_m_s(&self) -> [f32; 2] {
+        self.wind.velocity_m_s()
+    }
+
+    /// Seabed depth below the still-water surface at `(x, y)` (m, positive).
+    pub fn seabed_depth_m(&self, x: f32, y: f32) -> f32 {
+        self.seabed.depth_m(x, y)
+    }
+
+    /// The seabed's collider.
+    pub fn seabed_collider(&self) -> ColliderHandle {
+        self.seabed_collider
+    }
+
+    /// The random streams of this world's seed, for components built on top of it.
+    pub fn streams(&self) -> RngStreams {
+        self.streams
+    }
+
+    /// What the water did to `handle` in the last step (`None` for non-hydro bodies).
+    pub fn hydro_state(&self, handle: RigidBodyHandle) -> Option<&HydroState> {
+        self.hydro_index.get(&handle).map(|&i| &self.hydro[i].state)
+    }
+
+    /// The hydro description of `handle`.
+    pub fn hydro_body(&self, handle: RigidBodyHandle) -> Option<&HydroBody> {
+        self.hydro_index.get(&handle).map(|&i| &self.hydro[i].body)
+    }
+
+    /// Handles of all hydro bodies, in registration order.
+    pub fn hydro_handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
+        self.hydro.iter().map(|e| e.handle)
+    }
+}
+
+/// Scales a body-frame wrench by `m / (m + s A)` per axis (and `I / (I + s A_rot)`),
+/// assuming the body's principal axes are its body axes.
+fn scale_by_added_mass(
+    rb: &RigidBody,
+    coefficients: &HydroCoefficients,
+    s: f32,
+    force: Vector,
+    torque: Vector,
+) -> (Vector, Vector) {
+    let a = coefficients.added_mass;
+    if s == 0.0 || a.iter().all(|&x| x == 0.0) {
+        return (force, torque);
+    }
+    let rotation: Rotation = *rb.rotation();
+    let m = rb.mass();
+    let inertia = rb.mass_properties().local_mprops.principal_inertia();
+    let f_b = rotation.inverse() * force;
+    let t_b = rotation.inverse() * torque;
+    let f_scaled = Vector::new(
+        f_b.x * m / (m + s * a[0]),
+        f_b.y * m / (m + s * a[1]),
+        f_b.z * m / (m + s * a[2]),
+    );
+    let t_scaled = Vector::new(
+        t_b.x * inertia.x / (inertia.x + s * a[3]),
+        t_b.y * inertia.y / (inertia.y + s * a[4]),
+        t_b.z * inertia.z / (inertia.z + s * a[5]),
+    );
+    (rotation * f_scaled, rotation * t_scaled)
+}
+
+/// A heightfield collider of the seabed grid. Rapier's heightfield is y-up on a unit
+/// square centred at its origin (rows along local z, columns along local x); it is
+/// rotated +90° about x so that local y is world z and local z is world −y.
+fn bathymetry_collider(grid: &Grid2) -> Collider {
+    let [nx, ny] = grid.size;
+    let mut heights = Vec::with_capacity(nx * ny);
+    // Column-major: column j (world x index), row i (local z → world y index ny-1-i).
+    for ix in 0..nx {
+        for i in 0..ny {
+            heights.push(-grid.node(ix, ny - 1 - i)[0]);
+        }
+    }
+    let width = [grid.spacing_m[0] * (nx - 1) as f32, grid.spacing_m[1] * (ny - 1) as f32];
+    let centre = Vector::new(grid.origin_m[0] + width[0] / 2.0, grid.origin_m[1] + width[1] / 2.0, 0.0);
+    ColliderBuilder::heightfield(Array2::new(ny, nx, heights), Vector::new(width[0], 1.0, width[1]))
+        .position(Pose::from_parts(centre, Rotation::from_rotation_x(FRAC_PI_2)))
+        .friction(0.8)
+        .build()
+}

@@ -1,0 +1,5 @@
+//! Command implementations; each module holds one command family.
+
+pub mod bench;
+pub mod planner;
+pub mod run;
