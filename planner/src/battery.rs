@@ -115,9 +115,9 @@ mod tests {
     #[test]
     fn full_charge_takes_about_484_minutes() {
         let m = stepped_minutes(0.0, charge_step, |u| u >= 1.0);
-        // 155.0 + 179.5 + 150.0 = 484.5 min.
+        // 155.00 + 179.53 + 149.98 = 484.51 min.
         assert!((m - 484.5).abs() < 1.0, "{m}");
-        assert!((minutes_to_charge_to(0.0, 1.0) - 484.47).abs() < 0.01);
+        assert!((minutes_to_charge_to(0.0, 1.0) - 484.51).abs() < 0.01);
     }
 
     #[test]

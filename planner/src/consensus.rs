@@ -29,12 +29,20 @@ pub struct Proposal {
 /// Encodes the payload of `p` as in the original status messages.
 pub fn encode_payload(p: &Proposal) -> String {
     let genes: Vec<String> = p.solution.iter().map(u32::to_string).collect();
-    format!("aPad {} suggesting:\n[{}]\nCost: {}", p.apad, genes.join(","), p.cost)
+    format!(
+        "aPad {} suggesting:\n[{}]\nCost: {}",
+        p.apad,
+        genes.join(","),
+        p.cost
+    )
 }
 
 /// Reads a payload written by [`encode_payload`], received at `reported_at_s`.
 pub fn decode_payload(payload: &str, reported_at_s: f64) -> Result<Proposal, PlannerError> {
-    let bad = |reason: &str| PlannerError::Payload { payload: payload.to_string(), reason: reason.to_string() };
+    let bad = |reason: &str| PlannerError::Payload {
+        payload: payload.to_string(),
+        reason: reason.to_string(),
+    };
     let mut lines = payload.lines();
     let apad = lines
         .next()
@@ -61,13 +69,21 @@ pub fn decode_payload(payload: &str, reported_at_s: f64) -> Result<Proposal, Pla
         .and_then(|l| l.strip_prefix("Cost: "))
         .and_then(|c| c.parse().ok())
         .ok_or_else(|| bad("expected a third line `Cost: <number>`"))?;
-    Ok(Proposal { apad, solution, cost, reported_at_s })
+    Ok(Proposal {
+        apad,
+        solution,
+        cost,
+        reported_at_s,
+    })
 }
 
 /// Option 3: the lowest-cost proposal among those received within `timeout_s` of the first
 /// report (ties go to the lower aPad id); `None` without proposals.
 pub fn agree(proposals: &[Proposal], timeout_s: f64) -> Option<&Proposal> {
-    let first = proposals.iter().map(|p| p.reported_at_s).min_by(f64::total_cmp)?;
+    let first = proposals
+        .iter()
+        .map(|p| p.reported_at_s)
+        .min_by(f64::total_cmp)?;
     proposals
         .iter()
         .filter(|p| p.reported_at_s <= first + timeout_s)
@@ -79,14 +95,22 @@ mod tests {
     use super::*;
 
     fn proposal(apad: u32, cost: f64, at: f64) -> Proposal {
-        Proposal { apad, solution: vec![0, 0, 0, 4, 1, 3, 0, 2, 5], cost, reported_at_s: at }
+        Proposal {
+            apad,
+            solution: vec![0, 0, 0, 4, 1, 3, 0, 2, 5],
+            cost,
+            reported_at_s: at,
+        }
     }
 
     #[test]
     fn payload_round_trips_in_the_original_format() {
         let p = proposal(1, -8.057555, 0.0);
         let text = encode_payload(&p);
-        assert_eq!(text, "aPad 1 suggesting:\n[0,0,0,4,1,3,0,2,5]\nCost: -8.057555");
+        assert_eq!(
+            text,
+            "aPad 1 suggesting:\n[0,0,0,4,1,3,0,2,5]\nCost: -8.057555"
+        );
         assert_eq!(decode_payload(&text, 0.0).unwrap(), p);
         assert!(decode_payload("aPad x suggesting:\n[1]\nCost: 1", 0.0).is_err());
         assert!(decode_payload("aPad 1 suggesting:\n[1,-2]\nCost: 1", 0.0).is_err());

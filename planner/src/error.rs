@@ -26,6 +26,9 @@ pub enum PlannerError {
     /// A DE problem without vehicles.
     #[error("a routing problem needs at least one vehicle")]
     NoVehicles,
+    /// A route names an aMussel outside the zone.
+    #[error("aMussel {0} is not in this patrol zone")]
+    UnknownAmussel(u32),
     /// A consensus message could not be read.
     #[error("consensus payload {payload:?}: {reason}")]
     Payload {

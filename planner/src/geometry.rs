@@ -73,7 +73,12 @@ impl Vec2 {
 /// `water_speed_m_s` through water flowing with `current_m_s` (eq. 3.3): the vehicle crabs
 /// so that its ground track stays on the line. `None` when the current's cross component
 /// or head-on component is too strong to make progress.
-pub fn ground_speed(from: Point, to: Point, water_speed_m_s: f64, current_m_s: Vec2) -> Option<f64> {
+pub fn ground_speed(
+    from: Point,
+    to: Point,
+    water_speed_m_s: f64,
+    current_m_s: Vec2,
+) -> Option<f64> {
     let d = from.distance(to);
     if d == 0.0 {
         return Some(water_speed_m_s);
@@ -91,7 +96,12 @@ pub fn ground_speed(from: Point, to: Point, water_speed_m_s: f64, current_m_s: V
 
 /// Travel time (s) from `from` to `to` at `water_speed_m_s` with current (eq. 3.8 with
 /// eq. 3.3: d / v without current); `None` when unreachable.
-pub fn travel_time_s(from: Point, to: Point, water_speed_m_s: f64, current_m_s: Vec2) -> Option<f64> {
+pub fn travel_time_s(
+    from: Point,
+    to: Point,
+    water_speed_m_s: f64,
+    current_m_s: Vec2,
+) -> Option<f64> {
     ground_speed(from, to, water_speed_m_s, current_m_s).map(|s| from.distance(to) / s)
 }
 
@@ -101,7 +111,12 @@ mod tests {
 
     #[test]
     fn still_water_travel_is_distance_over_speed() {
-        let t = travel_time_s(Point::new(0.0, 0.0), Point::new(3.0, 4.0), 0.3, Vec2::default());
+        let t = travel_time_s(
+            Point::new(0.0, 0.0),
+            Point::new(3.0, 4.0),
+            0.3,
+            Vec2::default(),
+        );
         assert!((t.unwrap() - 5.0 / 0.3).abs() < 1e-12);
     }
 

@@ -9,7 +9,8 @@ use crate::geometry::Point;
 /// Number of indices the selectors and the ranking score.
 pub const INDEX_COUNT: usize = 4;
 /// Names of the scored indices, in [`Indices::to_array`] order.
-pub const INDEX_NAMES: [&str; INDEX_COUNT] = ["uptime_pct", "movement_s", "outlier_m", "imbalance_pct"];
+pub const INDEX_NAMES: [&str; INDEX_COUNT] =
+    ["uptime_pct", "movement_s", "outlier_m", "imbalance_pct"];
 /// Whether a higher value is better, per scored index.
 pub const HIGHER_IS_BETTER: [bool; INDEX_COUNT] = [true, false, true, false];
 
@@ -29,13 +30,21 @@ pub struct Indices {
 impl Indices {
     /// The indices in [`INDEX_NAMES`] order.
     pub fn to_array(self) -> [f64; INDEX_COUNT] {
-        [self.uptime_pct, self.movement_s, self.outlier_m, self.imbalance_pct]
+        [
+            self.uptime_pct,
+            self.movement_s,
+            self.outlier_m,
+            self.imbalance_pct,
+        ]
     }
 }
 
 /// SSE of `points` about `centroid` (eq. 3.6), m².
 pub fn sse(points: impl IntoIterator<Item = Point>, centroid: Point) -> f64 {
-    points.into_iter().map(|p| p.distance_squared(centroid)).sum()
+    points
+        .into_iter()
+        .map(|p| p.distance_squared(centroid))
+        .sum()
 }
 
 /// Population standard deviation; 0 for fewer than two values.
@@ -73,10 +82,14 @@ impl Activity {
 
     /// Active intervals clipped to [`a`, `b`].
     fn within(&self, a: f64, b: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
-        self.closed.iter().copied().chain(self.open).filter_map(move |(s, e)| {
-            let (s, e) = (s.max(a), e.min(b));
-            (e > s).then_some((s, e))
-        })
+        self.closed
+            .iter()
+            .copied()
+            .chain(self.open)
+            .filter_map(move |(s, e)| {
+                let (s, e) = (s.max(a), e.min(b));
+                (e > s).then_some((s, e))
+            })
     }
 
     /// Active seconds within [`a`, `b`].
@@ -148,12 +161,19 @@ mod tests {
         let pos = [Point::new(3.0, 0.0), Point::new(0.0, 10.0)];
         let (r, n) = outlier_and_active(&[&near, &far], &pos, Point::new(0.0, 0.0), 0.0, 100.0);
         // r: 10 m for 40 s, 3 m for 60 s → 5.8 m; count: 2 for 40 s, 1 for 60 s → 1.4.
-        assert!((r - 5.8).abs() < 1e-12 && (n - 1.4).abs() < 1e-12, "{r} {n}");
+        assert!(
+            (r - 5.8).abs() < 1e-12 && (n - 1.4).abs() < 1e-12,
+            "{r} {n}"
+        );
     }
 
     #[test]
     fn sse_and_std_dev_match_hand_values() {
-        let pts = [Point::new(1.0, 0.0), Point::new(-1.0, 0.0), Point::new(0.0, 2.0)];
+        let pts = [
+            Point::new(1.0, 0.0),
+            Point::new(-1.0, 0.0),
+            Point::new(0.0, 2.0),
+        ];
         assert_eq!(sse(pts, Point::new(0.0, 0.0)), 6.0);
         assert_eq!(std_dev(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]), 2.0);
     }

@@ -19,7 +19,10 @@ pub struct KMeansParams {
 
 impl Default for KMeansParams {
     fn default() -> Self {
-        Self { restarts: 8, max_iterations: 50 }
+        Self {
+            restarts: 8,
+            max_iterations: 50,
+        }
     }
 }
 
@@ -42,7 +45,9 @@ impl Clustering {
 
     /// Indices of the points in cluster `j`, ascending.
     pub fn members(&self, j: usize) -> Vec<usize> {
-        (0..self.labels.len()).filter(|&i| self.labels[i] == j).collect()
+        (0..self.labels.len())
+            .filter(|&i| self.labels[i] == j)
+            .collect()
     }
 }
 
@@ -54,23 +59,39 @@ pub fn kmeans(
     rng: &mut impl Rng,
 ) -> Result<Clustering, PlannerError> {
     if k == 0 || k > points.len() {
-        return Err(PlannerError::ClusterCount { k, points: points.len() });
+        return Err(PlannerError::ClusterCount {
+            k,
+            points: points.len(),
+        });
     }
     let mut best: Option<Clustering> = None;
     for _ in 0..params.restarts.max(1) {
-        let run = lloyd(points, seed_plus_plus(points, k, rng), params.max_iterations);
-        if best.as_ref().is_none_or(|b| run.total_sse() < b.total_sse()) {
+        let run = lloyd(
+            points,
+            seed_plus_plus(points, k, rng),
+            params.max_iterations,
+        );
+        if best
+            .as_ref()
+            .is_none_or(|b| run.total_sse() < b.total_sse())
+        {
             best = Some(run);
         }
     }
     // restarts >= 1, so `best` is set.
-    best.ok_or(PlannerError::ClusterCount { k, points: points.len() })
+    best.ok_or(PlannerError::ClusterCount {
+        k,
+        points: points.len(),
+    })
 }
 
 /// k-means++: the first centre uniformly, each next one with probability ∝ D².
 fn seed_plus_plus(points: &[Point], k: usize, rng: &mut impl Rng) -> Vec<Point> {
     let mut centres = vec![points[rng.random_range(0..points.len())]];
-    let mut d2: Vec<f64> = points.iter().map(|p| p.distance_squared(centres[0])).collect();
+    let mut d2: Vec<f64> = points
+        .iter()
+        .map(|p| p.distance_squared(centres[0]))
+        .collect();
     while centres.len() < k {
         let total: f64 = d2.iter().sum();
         let next = if total > 0.0 {
@@ -139,7 +160,11 @@ fn lloyd(points: &[Point], mut centroids: Vec<Point>, max_iterations: usize) -> 
     for (p, &l) in points.iter().zip(&labels) {
         sse[l] += p.distance_squared(centroids[l]);
     }
-    Clustering { centroids, labels, sse }
+    Clustering {
+        centroids,
+        labels,
+        sse,
+    }
 }
 
 #[cfg(test)]
@@ -161,11 +186,18 @@ mod tests {
         let c = kmeans(&points, 3, &KMeansParams::default(), &mut rng).unwrap();
         for group in points.chunks(4).enumerate().map(|(g, _)| g) {
             let label = c.labels[group * 4];
-            assert!(c.labels[group * 4..group * 4 + 4].iter().all(|&l| l == label));
+            assert!(
+                c.labels[group * 4..group * 4 + 4]
+                    .iter()
+                    .all(|&l| l == label)
+            );
             assert!((c.sse[label] - 8.0).abs() < 1e-9);
         }
-        let mut centres: Vec<(i64, i64)> =
-            c.centroids.iter().map(|p| (p.x.round() as i64, p.y.round() as i64)).collect();
+        let mut centres: Vec<(i64, i64)> = c
+            .centroids
+            .iter()
+            .map(|p| (p.x.round() as i64, p.y.round() as i64))
+            .collect();
         centres.sort();
         assert_eq!(centres, vec![(0, 0), (0, 100), (100, 0)]);
         assert!((c.total_sse() - 24.0).abs() < 1e-9);

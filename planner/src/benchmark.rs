@@ -1,0 +1,204 @@
+//! Benchmarks of methods on shared start states: every method runs on the same seeds, each
+//! seed giving one start state; per seed the methods are ranked (§4.2.1), and across seeds
+//! means and 95 % bootstrap intervals summarise indices and total scores.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use serde::Serialize;
+
+use crate::PlannerError;
+use crate::indices::INDEX_COUNT;
+use crate::mission::{Method, MissionResult, run_mission};
+use crate::partition::{stream, streams};
+use crate::ranking::{RankRow, rank};
+use crate::scenario::PlannerScenario;
+use crate::stats::{bootstrap_ci95, mean};
+
+/// Bootstrap resamples for every interval.
+pub const BOOTSTRAP_RESAMPLES: usize = 2000;
+
+/// Maps `f` over `items` on `threads` worker threads; results keep the input order, so the
+/// output does not depend on scheduling.
+pub fn parallel_map<T: Sync, R: Send>(
+    items: &[T],
+    threads: usize,
+    f: impl Fn(&T) -> R + Sync,
+) -> Vec<R> {
+    let next = AtomicUsize::new(0);
+    let mut tagged: Vec<(usize, R)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.clamp(1, items.len().max(1)))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(item) = items.get(i) else { break done };
+                        done.push((i, f(item)));
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    });
+    tagged.sort_by_key(|(i, _)| *i);
+    tagged.into_iter().map(|(_, r)| r).collect()
+}
+
+/// One method's summary over all seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MethodSummary {
+    /// Method name.
+    pub method: &'static str,
+    /// The original-style row, from the index means over seeds.
+    pub table: RankRow,
+    /// Mean over seeds of the per-seed total score.
+    pub total_score: f64,
+    /// 95 % bootstrap interval of that mean.
+    pub total_score_ci95: [f64; 2],
+    /// Rank by `total_score` among all methods (1 = best).
+    pub rank_by_total_score: usize,
+    /// Mean of every index over seeds, in `INDEX_NAMES` order.
+    pub indices_mean: [f64; INDEX_COUNT],
+    /// 95 % bootstrap interval of every index mean.
+    pub indices_ci95: [[f64; 2]; INDEX_COUNT],
+    /// Mean number of active aMussels.
+    pub active_mean: f64,
+}
+
+/// All missions of a benchmark and their summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Benchmark {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seeds run.
+    pub seeds: Vec<u64>,
+    /// Methods, in table order.
+    pub methods: Vec<&'static str>,
+    /// `runs[method][seed]`.
+    #[serde(skip)]
+    pub runs: Vec<Vec<MissionResult>>,
+    /// Per-method summaries, in `methods` order.
+    pub summary: Vec<MethodSummary>,
+}
+
+/// Runs every method of every scenario on `seeds`, over `threads` threads.
+pub fn benchmark_all(
+    scenarios: &[PlannerScenario],
+    seeds: &[u64],
+    threads: usize,
+) -> Result<Vec<Benchmark>, PlannerError> {
+    let mut jobs = Vec::new();
+    for (si, s) in scenarios.iter().enumerate() {
+        for m in Method::all(s) {
+            jobs.extend(seeds.iter().map(|&seed| (si, m, seed)));
+        }
+    }
+    let mut results = parallel_map(&jobs, threads, |&(si, m, seed)| {
+        run_mission(&scenarios[si], m, seed)
+    })
+    .into_iter();
+    scenarios
+        .iter()
+        .map(|s| {
+            let methods = Method::all(s);
+            let runs = methods
+                .iter()
+                .map(|_| {
+                    results
+                        .by_ref()
+                        .take(seeds.len())
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            Ok(summarise(s.name.clone(), seeds.to_vec(), &methods, runs))
+        })
+        .collect()
+}
+
+/// Summarises `runs[method][seed]`.
+pub fn summarise(
+    scenario: String,
+    seeds: Vec<u64>,
+    methods: &[Method],
+    runs: Vec<Vec<MissionResult>>,
+) -> Benchmark {
+    let n = seeds.len();
+    let per_seed_totals: Vec<Vec<f64>> = {
+        let mut totals = vec![Vec::with_capacity(n); methods.len()];
+        for k in 0..n {
+            let means: Vec<[f64; INDEX_COUNT]> =
+                runs.iter().map(|r| r[k].indices.to_array()).collect();
+            for (m, row) in rank(&means).into_iter().enumerate() {
+                totals[m].push(row.total_score);
+            }
+        }
+        totals
+    };
+    let indices_of = |m: usize, j: usize| -> Vec<f64> {
+        runs[m].iter().map(|r| r.indices.to_array()[j]).collect()
+    };
+    let means: Vec<[f64; INDEX_COUNT]> = (0..methods.len())
+        .map(|m| std::array::from_fn(|j| mean(&indices_of(m, j))))
+        .collect();
+    let table = rank(&means);
+    let mut rng = stream(0, streams::BOOTSTRAP);
+    let totals: Vec<f64> = per_seed_totals.iter().map(|t| mean(t)).collect();
+    let summary = methods
+        .iter()
+        .enumerate()
+        .map(|(m, method)| MethodSummary {
+            method: method.name(),
+            table: table[m].clone(),
+            total_score: totals[m],
+            total_score_ci95: bootstrap_ci95(&per_seed_totals[m], BOOTSTRAP_RESAMPLES, &mut rng),
+            rank_by_total_score: 1 + totals.iter().filter(|&&t| t > totals[m]).count(),
+            indices_mean: means[m],
+            indices_ci95: std::array::from_fn(|j| {
+                bootstrap_ci95(&indices_of(m, j), BOOTSTRAP_RESAMPLES, &mut rng)
+            }),
+            active_mean: mean(&runs[m].iter().map(|r| r.active_mean).collect::<Vec<_>>()),
+        })
+        .collect();
+    Benchmark {
+        scenario,
+        seeds,
+        methods: methods.iter().map(|m| m.name()).collect(),
+        runs,
+        summary,
+    }
+}
+
+/// Rank (1 = best) of `method` by mean total score among the methods named in `among`.
+pub fn rank_among(b: &Benchmark, method: &str, among: &[&str]) -> Option<usize> {
+    let score = |name: &str| {
+        b.summary
+            .iter()
+            .find(|s| s.method == name)
+            .map(|s| s.total_score)
+    };
+    let own = score(method)?;
+    Some(
+        1 + among
+            .iter()
+            .filter_map(|m| score(m))
+            .filter(|&t| t > own)
+            .count(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_map_keeps_order() {
+        let v: Vec<u64> = (0..100).collect();
+        assert_eq!(
+            parallel_map(&v, 3, |x| x * 2),
+            v.iter().map(|x| x * 2).collect::<Vec<_>>()
+        );
+    }
+}

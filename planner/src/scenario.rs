@@ -1,0 +1,471 @@
+//! Planner scenario files (`assets/scenarios/*.ron` whose top level is `PlannerScenario(...)`):
+//! typed, `deny_unknown_fields`, defaulted, and validated; errors carry file:line:column.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::de::DeParams;
+use crate::geometry::{Point, Vec2};
+use crate::heuristics::Heuristic;
+use crate::hyper::{BanditParams, RouletteParams};
+use crate::kmeans::KMeansParams;
+
+/// Why a scenario could not be loaded.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// File path.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The text is not a well-formed `PlannerScenario(...)`.
+    #[error("{origin}:{line}:{col}: {message}")]
+    Parse {
+        /// File name or other origin.
+        origin: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// What ron expected.
+        message: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{origin}:{line}:{col}: `{field}`: expected {expected}")]
+    Invalid {
+        /// File name or other origin.
+        origin: String,
+        /// 1-based line of the field (1 when the field was defaulted).
+        line: usize,
+        /// 1-based column.
+        col: usize,
+        /// Dotted field path.
+        field: String,
+        /// What was expected, and what was found.
+        expected: String,
+    },
+}
+
+/// A range check that failed: the field and what was expected.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Invalid {
+    /// Dotted field path, e.g. `roulette.w_min`.
+    pub field: String,
+    /// What was expected, and what was found.
+    pub expected: String,
+}
+
+/// Rectangular deployment area, m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Area {
+    /// South-west corner.
+    pub min: Point,
+    /// North-east corner.
+    pub max: Point,
+}
+
+/// A closed interval [min, max].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Interval {
+    /// Lower end.
+    pub min: f64,
+    /// Upper end.
+    pub max: f64,
+}
+
+/// Loss of thrust modelled as a speed factor from a given time (§4.3.2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrusterFailure {
+    /// Mission time of the failure, s.
+    pub at_s: f64,
+    /// Speed multiplier afterwards, (0, 1]; the thesis uses 0.1 (10× slower).
+    pub speed_factor: f64,
+}
+
+/// A planner benchmark scenario. Defaults follow the Venice simulations (§4.3); values the
+/// thesis does not give are *assumed* and marked so.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlannerScenario {
+    /// Short name used in output paths.
+    pub name: String,
+    /// Mission length, real seconds. Default 129 600 (45 days at θ = 30).
+    pub mission_s: f64,
+    /// Time scale θ: simulated minutes = real seconds · θ / 60. Default 30.
+    pub time_scale: f64,
+    /// Area in which aMussel positions are drawn uniformly, m. *Assumed* default 100 m × 100 m.
+    pub area: Area,
+    /// Number of aMussels. *Assumed* default 24 (the swarm's per-aPad ratio).
+    pub amussels: usize,
+    /// Initial batteries are drawn uniformly from this interval. Default [0, 1].
+    pub initial_battery: Interval,
+    /// If set, the last aMussel is placed here instead (the outlier scenario), m.
+    pub outlier: Option<Point>,
+    /// aPad start positions, m; one patrol zone per aPad. Default one aPad at (50, 50).
+    pub apads: Vec<Point>,
+    /// aPad speed through water, m/s. Default 0.3 (eq. 3.8).
+    pub apad_speed_m_s: f64,
+    /// Longest route an aPad battery allows in DE planning, m. *Assumed* default 10 000.
+    pub apad_range_m: f64,
+    /// Optional thruster failure.
+    pub thruster_failure: Option<ThrusterFailure>,
+    /// Uniform water current (eq. 3.3), m/s. Default none.
+    pub current_m_s: Vec2,
+    /// aMussel drift: half-width of the uniform per-axis displacement per second, m/s.
+    /// Default 0; the Biograd runs use 0.005 (U(−0.5, 0.5) cm/s).
+    pub drift_m_s: f64,
+    /// Battery below which an aMussel joins the charging pool. Default 0.8.
+    pub pool_threshold: f64,
+    /// Battery every docked aMussel must exceed before redeployment. Default 0.99.
+    pub full_threshold: f64,
+    /// Docks per aPad (aMussels collected per cycle). Default 4.
+    pub docks: usize,
+    /// Heuristic pool of the selectors. Default Greedy, Cautious, Rescue, Rush.
+    pub pool: Vec<Heuristic>,
+    /// Moving-average window of the selectors, cycles. Default 50.
+    pub cma_window: usize,
+    /// Roulette-wheel parameters (Algorithm 1).
+    pub roulette: RouletteParams,
+    /// Bandit-selector parameters.
+    pub bandit: BanditParams,
+    /// k-means parameters.
+    pub kmeans: KMeansParams,
+    /// Differential-evolution parameters.
+    pub de: DeParams,
+    /// K_idle ≥ 0 of eq. 3.2, per second of travel. *Assumed* default 0.
+    pub k_idle: f64,
+    /// Cost added per violated DE constraint. Default 1e12.
+    pub penalty: f64,
+    /// Consensus timeout after the first report, s. *Assumed* default 60.
+    pub consensus_timeout_s: f64,
+    /// Planning time per DE generation, which sets when an aPad reports, s. *Assumed* 0.05.
+    pub de_generation_s: f64,
+}
+
+impl Default for PlannerScenario {
+    fn default() -> Self {
+        Self {
+            name: "planner".into(),
+            mission_s: 129_600.0,
+            time_scale: 30.0,
+            area: Area {
+                min: Point::new(0.0, 0.0),
+                max: Point::new(100.0, 100.0),
+            },
+            amussels: 24,
+            initial_battery: Interval { min: 0.0, max: 1.0 },
+            outlier: None,
+            apads: vec![Point::new(50.0, 50.0)],
+            apad_speed_m_s: 0.3,
+            apad_range_m: 10_000.0,
+            thruster_failure: None,
+            current_m_s: Vec2::default(),
+            drift_m_s: 0.0,
+            pool_threshold: 0.8,
+            full_threshold: 0.99,
+            docks: 4,
+            pool: vec![
+                Heuristic::Greedy,
+                Heuristic::Cautious,
+                Heuristic::Rescue,
+                Heuristic::Rush,
+            ],
+            cma_window: 50,
+            roulette: RouletteParams::default(),
+            bandit: BanditParams::default(),
+            kmeans: KMeansParams::default(),
+            de: DeParams::default(),
+            k_idle: 0.0,
+            penalty: 1e12,
+            consensus_timeout_s: 60.0,
+            de_generation_s: 0.05,
+        }
+    }
+}
+
+/// `Err(Invalid)` for `field` unless `ok`.
+fn check(ok: bool, field: &str, expected: impl FnOnce() -> String) -> Result<(), Invalid> {
+    if ok {
+        Ok(())
+    } else {
+        Err(Invalid {
+            field: field.into(),
+            expected: expected(),
+        })
+    }
+}
+
+impl PlannerScenario {
+    /// Parses and validates RON text; `origin` names it in errors (usually the file path).
+    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let scenario: Self = ron::from_str(text).map_err(|e| {
+            let hint = match e.code {
+                ron::Error::ExpectedDifferentStructName { .. }
+                | ron::Error::ExpectedNamedStructLike(_) => {
+                    " (a planner scenario file starts with `PlannerScenario(`)"
+                }
+                _ => "",
+            };
+            ScenarioError::Parse {
+                origin: origin.into(),
+                line: e.span.start.line,
+                col: e.span.start.col,
+                message: format!("{}{hint}", e.code),
+            }
+        })?;
+        scenario.validate().map_err(|inv| {
+            let (line, col) = locate(text, &inv.field);
+            ScenarioError::Invalid {
+                origin: origin.into(),
+                line,
+                col,
+                field: inv.field,
+                expected: inv.expected,
+            }
+        })?;
+        Ok(scenario)
+    }
+
+    /// Reads, parses and validates a scenario file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_ron_str(&text, &path.display().to_string())
+    }
+
+    /// Checks ranges and consistency.
+    pub fn validate(&self) -> Result<(), Invalid> {
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        check(positive(self.mission_s), "mission_s", || {
+            format!("a positive duration, got {}", self.mission_s)
+        })?;
+        check(positive(self.time_scale), "time_scale", || {
+            format!("a positive θ, got {}", self.time_scale)
+        })?;
+        check(
+            self.area.max.x > self.area.min.x && self.area.max.y > self.area.min.y,
+            "area",
+            || "max.x > min.x and max.y > min.y".into(),
+        )?;
+        check(!self.apads.is_empty(), "apads", || {
+            "at least one aPad position".into()
+        })?;
+        check(self.amussels >= self.apads.len(), "amussels", || {
+            format!(
+                "at least one aMussel per aPad ({}), got {}",
+                self.apads.len(),
+                self.amussels
+            )
+        })?;
+        let b = &self.initial_battery;
+        check(
+            0.0 <= b.min && b.min <= b.max && b.max <= 1.0,
+            "initial_battery",
+            || format!("0 <= min <= max <= 1, got [{}, {}]", b.min, b.max),
+        )?;
+        check(positive(self.apad_speed_m_s), "apad_speed_m_s", || {
+            format!("a positive speed, got {}", self.apad_speed_m_s)
+        })?;
+        check(positive(self.apad_range_m), "apad_range_m", || {
+            format!("a positive range, got {}", self.apad_range_m)
+        })?;
+        let mut slowest = self.apad_speed_m_s;
+        if let Some(f) = &self.thruster_failure {
+            check(
+                (0.0..=self.mission_s).contains(&f.at_s),
+                "thruster_failure.at_s",
+                || {
+                    format!(
+                        "a time in [0, mission_s = {}], got {}",
+                        self.mission_s, f.at_s
+                    )
+                },
+            )?;
+            check(
+                f.speed_factor > 0.0 && f.speed_factor <= 1.0,
+                "thruster_failure.speed_factor",
+                || format!("a factor in (0, 1], got {}", f.speed_factor),
+            )?;
+            slowest *= f.speed_factor;
+        }
+        check(self.current_m_s.norm() < slowest, "current_m_s", || {
+            format!(
+                "a current slower than the slowest aPad speed {slowest} m/s, got {} m/s",
+                self.current_m_s.norm()
+            )
+        })?;
+        check(
+            self.drift_m_s >= 0.0 && self.drift_m_s.is_finite(),
+            "drift_m_s",
+            || format!("a non-negative drift, got {}", self.drift_m_s),
+        )?;
+        check(
+            0.0 < self.pool_threshold && self.pool_threshold < self.full_threshold,
+            "pool_threshold",
+            || {
+                format!(
+                    "0 < pool_threshold < full_threshold ({}), got {}",
+                    self.full_threshold, self.pool_threshold
+                )
+            },
+        )?;
+        check(self.full_threshold <= 1.0, "full_threshold", || {
+            format!("at most 1, got {}", self.full_threshold)
+        })?;
+        check(self.docks >= 1, "docks", || "at least 1 dock".into())?;
+        check(!self.pool.is_empty(), "pool", || {
+            "at least one heuristic".into()
+        })?;
+        let mut sorted = self.pool.clone();
+        sorted.sort();
+        sorted.dedup();
+        check(sorted.len() == self.pool.len(), "pool", || {
+            "each heuristic at most once".into()
+        })?;
+        check(self.cma_window >= 1, "cma_window", || {
+            "a window of at least 1 cycle".into()
+        })?;
+        let r = &self.roulette;
+        check(r.w_min > 0.0, "roulette.w_min", || {
+            format!("w_min > 0, got {}", r.w_min)
+        })?;
+        check(r.w_min <= r.w0 && r.w0 <= r.w_max, "roulette.w0", || {
+            format!(
+                "w_min <= w0 <= w_max, got {} <= {} <= {}",
+                r.w_min, r.w0, r.w_max
+            )
+        })?;
+        check((0.0..=r.w_max).contains(&r.alpha), "roulette.alpha", || {
+            format!("α in [0, w_max], got {}", r.alpha)
+        })?;
+        check((0.0..=r.w_max).contains(&r.beta), "roulette.beta", || {
+            format!("β in [0, w_max], got {}", r.beta)
+        })?;
+        let u = &self.bandit;
+        check(u.exploration >= 0.0, "bandit.exploration", || {
+            format!("c >= 0, got {}", u.exploration)
+        })?;
+        check(
+            u.discount > 0.0 && u.discount <= 1.0,
+            "bandit.discount",
+            || format!("γ in (0, 1], got {}", u.discount),
+        )?;
+        check(self.kmeans.restarts >= 1, "kmeans.restarts", || {
+            "at least 1 restart".into()
+        })?;
+        let d = &self.de;
+        check(d.population >= 4, "de.population", || {
+            format!("at least 4, got {}", d.population)
+        })?;
+        check(
+            d.differential_weight > 0.0 && d.differential_weight <= 2.0,
+            "de.differential_weight",
+            || format!("F in (0, 2], got {}", d.differential_weight),
+        )?;
+        check((0.0..=1.0).contains(&d.crossover), "de.crossover", || {
+            format!("CR in [0, 1], got {}", d.crossover)
+        })?;
+        check(self.k_idle >= 0.0, "k_idle", || {
+            format!("K_idle >= 0, got {}", self.k_idle)
+        })?;
+        check(positive(self.penalty), "penalty", || {
+            format!("a positive penalty, got {}", self.penalty)
+        })?;
+        check(
+            self.consensus_timeout_s >= 0.0,
+            "consensus_timeout_s",
+            || format!("a non-negative timeout, got {}", self.consensus_timeout_s),
+        )?;
+        check(self.de_generation_s >= 0.0, "de_generation_s", || {
+            format!("a non-negative time, got {}", self.de_generation_s)
+        })
+    }
+}
+
+/// 1-based line and column of the dotted `field` key in `text` (each segment searched after
+/// the previous one); (1, 1) when absent, i.e. defaulted.
+fn locate(text: &str, field: &str) -> (usize, usize) {
+    let mut from = 0;
+    for key in field.split('.') {
+        match find_key(&text[from..], key) {
+            Some(at) => from += at,
+            None => return (1, 1),
+        }
+    }
+    let before = &text[..from];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, col)
+}
+
+/// Byte offset of `key` used as a field name (`key:`) in `text`.
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let ident = |c: char| c.is_alphanumeric() || c == '_';
+    text.match_indices(key).map(|(i, _)| i).find(|&i| {
+        let before_ok = text[..i].chars().next_back().is_none_or(|c| !ident(c));
+        let after = text[i + key.len()..].trim_start();
+        before_ok && after.starts_with(':')
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn malformed_files_name_the_position_and_the_expectation() {
+        let err = PlannerScenario::from_ron_str(
+            "PlannerScenario(\n  name: \"x\",\n  mission_s: \"long\",\n)",
+            "t.ron",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(err.starts_with("t.ron:3:"), "{err}");
+        assert!(err.contains("Expected"), "{err}");
+        let err = PlannerScenario::from_ron_str("PlannerScenario(\n  nmae: \"x\",\n)", "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("t.ron:2:") && err.contains("nmae"), "{err}");
+        let err = PlannerScenario::from_ron_str("Scenario(name: \"x\")", "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("PlannerScenario("), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_values_name_the_field_position() {
+        let text = "PlannerScenario(\n  name: \"x\",\n  roulette: (\n    w0: 1.0,\n    w_min: -1.0,\n  ),\n)";
+        let err = PlannerScenario::from_ron_str(text, "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            "t.ron:5:5: `roulette.w_min`: expected w_min > 0, got -1"
+        );
+        let text = "PlannerScenario(\n  pool_threshold: 0.995,\n)";
+        let err = PlannerScenario::from_ron_str(text, "t.ron")
+            .unwrap_err()
+            .to_string();
+        assert!(err.starts_with("t.ron:2:3: `pool_threshold`"), "{err}");
+    }
+
+    #[test]
+    fn defaults_are_valid() {
+        assert_eq!(PlannerScenario::default().validate(), Ok(()));
+        assert_eq!(
+            PlannerScenario::from_ron_str("PlannerScenario()", "t").unwrap(),
+            PlannerScenario::default()
+        );
+    }
+}
