@@ -1,0 +1,117 @@
+//! Communication model: how aMussel reports reach the aPads (and so the planner).
+//!
+//! Underwater an aMussel may talk only in its acoustic time slot (TDMA, one slot per agent
+//! in a fixed cycle) and only to an aPad within acoustic range; on the surface it reports
+//! over Wi-Fi at a fixed period to any aPad within Wi-Fi range. A report carries the
+//! aMussel's own position estimate (its last GPS fix), its battery levels and a charging
+//! request flag.
+
+use serde::{Deserialize, Serialize};
+
+/// Communication parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommsParams {
+    /// Acoustic modem range (m). *assumed* (nanomodem class)
+    pub acoustic_range_m: f32,
+    /// Length of one agent's acoustic time slot (s). *assumed*
+    pub slot_s: f32,
+    /// Wi-Fi range on the surface (m). *assumed*
+    pub wifi_range_m: f32,
+    /// Wi-Fi report period on the surface (s). *assumed*
+    pub wifi_period_s: f32,
+    /// Primary level below which a report asks for charging (SPEC §4: charging pool < 80 %).
+    pub charge_request_below: f32,
+}
+
+impl Default for CommsParams {
+    fn default() -> Self {
+        Self { acoustic_range_m: 300.0, slot_s: 2.0, wifi_range_m: 100.0, wifi_period_s: 1.0, charge_request_below: 0.8 }
+    }
+}
+
+impl CommsParams {
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = [
+            ("acoustic_range_m", self.acoustic_range_m),
+            ("slot_s", self.slot_s),
+            ("wifi_range_m", self.wifi_range_m),
+            ("wifi_period_s", self.wifi_period_s),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((name.into(), format!("a positive, finite number, got {v}")));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.charge_request_below) {
+            return Err(("charge_request_below".into(), "a level in [0, 1]".into()));
+        }
+        Ok(())
+    }
+
+    /// Whether agent `slot` (0-based) of `agents` owns the acoustic slot that starts in
+    /// `[t_s, t_s + dt_s)`.
+    pub fn slot_starts(&self, slot: usize, agents: usize, t_s: f64, dt_s: f32) -> bool {
+        let cycle = f64::from(self.slot_s) * agents.max(1) as f64;
+        let start = f64::from(self.slot_s) * slot as f64;
+        let phase = (t_s - start).rem_euclid(cycle);
+        phase < f64::from(dt_s) - 1e-9
+    }
+}
+
+/// The link a report travelled by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Link {
+    /// Acoustic modem, in the sender's time slot.
+    Acoustic,
+    /// Wi-Fi on the surface.
+    WiFi,
+}
+
+/// One aMussel report as received by an aPad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// Sender aMussel id.
+    pub amussel: u32,
+    /// Receiving aPad id (the nearest in range).
+    pub apad: u32,
+    /// Reception time (s, simulated).
+    pub time_s: f64,
+    /// How it arrived.
+    pub link: Link,
+    /// The aMussel's own position estimate: its last GPS fix (m, world); `None` before any.
+    pub position_m: Option<[f32; 2]>,
+    /// Primary battery level, 0..1.
+    pub primary: f32,
+    /// Secondary battery level, 0..1.
+    pub secondary: f32,
+    /// Whether it is on the surface.
+    pub surfaced: bool,
+    /// Whether it asks to be charged.
+    pub charging_request: bool,
+}
+
+/// The nearest receiver to `from` within `range_m`, among `(id, position)` pairs.
+pub fn nearest_in_range(from: [f32; 2], receivers: &[(u32, [f32; 2])], range_m: f32) -> Option<u32> {
+    receivers
+        .iter()
+        .map(|(id, p)| (*id, (p[0] - from[0]).hypot(p[1] - from[1])))
+        .filter(|(_, d)| *d <= range_m)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(id, _)| id)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_agent_talks_once_per_cycle_in_its_own_slot() {
+        let c = CommsParams::default();
+        let slots: Vec<usize> =
+            (0..1200).filter_map(|k| (0..3).find(|&s| c.slot_starts(s, 3, f64::from(k) * 0.01, 0.01))).collect();
+        assert_eq!(slots, vec![0, 1, 2, 0, 1, 2]);
+        assert_eq!(nearest_in_range([0.0, 0.0], &[(1, [50.0, 0.0]), (2, [20.0, 0.0])], 30.0), Some(2));
+    }
+}

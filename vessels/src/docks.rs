@@ -1,0 +1,240 @@
+//! The aPad's four docks: prong funnel and coil plate (colliders on the hull, see
+//! [`crate::hulls::apad_body`]), a motorised shutter arm on a revolute joint, a slot sensor
+//! and the charging-coil alignment check.
+//!
+//! The shutter servo is a rapier position motor (force based, torque-limited) whose set
+//! point moves at a rate limit between the open and closed angles. When the arm reaches the
+//! closed angle a latch engages: the joint's limits close around that angle, so the aMussel
+//! is held by contact with prongs, plate and arm — nothing is welded or teleported. Opening
+//! releases the latch. Joint angles are about the dock's z axis from the dock's x axis.
+
+use lagoon_engine::World;
+use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::VesselError;
+use crate::geometry::*;
+use crate::hulls::shutter_arm;
+
+/// Shutter servo parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DockParams {
+    /// Set-point rate limit of the shutter (rad/s). *assumed*: ≈ 1 s for the 121° stroke.
+    pub shutter_rate_rad_s: f32,
+    /// Servo stiffness (N·m/rad). *assumed*
+    pub servo_stiffness_n_m_rad: f32,
+    /// Servo damping (N·m·s/rad). *assumed*
+    pub servo_damping_n_m_s_rad: f32,
+    /// Servo torque limit (N·m). *assumed* (hobby servo class with leverage)
+    pub servo_max_torque_n_m: f32,
+    /// The latch engages when the arm is this close to the closed angle (rad).
+    pub latch_tolerance_rad: f32,
+}
+
+impl Default for DockParams {
+    fn default() -> Self {
+        Self {
+            shutter_rate_rad_s: 2.0,
+            servo_stiffness_n_m_rad: 30.0,
+            servo_damping_n_m_s_rad: 1.0,
+            servo_max_torque_n_m: 3.0,
+            latch_tolerance_rad: 0.06,
+        }
+    }
+}
+
+impl DockParams {
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = [
+            ("shutter_rate_rad_s", self.shutter_rate_rad_s),
+            ("servo_stiffness_n_m_rad", self.servo_stiffness_n_m_rad),
+            ("servo_damping_n_m_s_rad", self.servo_damping_n_m_s_rad),
+            ("servo_max_torque_n_m", self.servo_max_torque_n_m),
+            ("latch_tolerance_rad", self.latch_tolerance_rad),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((name.into(), format!("a positive, finite number, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What the shutter is told to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShutterCommand {
+    /// Swing open (folded along the right prong).
+    Open,
+    /// Swing closed across the mouth, pushing a slotted aMussel home, then latch.
+    Close,
+}
+
+/// What one dock reports.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct DockState {
+    /// Dock index 0..3.
+    pub index: usize,
+    /// Last shutter command.
+    pub command: ShutterCommand,
+    /// Measured arm angle (rad).
+    pub shutter_angle_rad: f32,
+    /// Whether the arm is still moving towards its command.
+    pub shutter_moving: bool,
+    /// Whether the latch is engaged (closed and locked).
+    pub latched: bool,
+    /// Index (in the fleet's aMussel list) of the aMussel whose axis is in the slot.
+    pub slot: Option<usize>,
+    /// Slot occupied and latched: the aMussel is captured.
+    pub captured: Option<usize>,
+    /// Captured with the receiver coils within tolerance of the dock coils: charging possible.
+    pub coils_aligned: bool,
+}
+
+/// One dock's runtime state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dock {
+    params: DockParams,
+    index: usize,
+    arm: RigidBodyHandle,
+    joint: ImpulseJointHandle,
+    command: ShutterCommand,
+    setpoint_rad: f32,
+    angle_rad: f32,
+    latched: bool,
+    slot: Option<usize>,
+    coils_aligned: bool,
+}
+
+fn yaw_of(r: Rotation) -> f32 {
+    let x = r * Vector::X;
+    x.y.atan2(x.x)
+}
+
+impl Dock {
+    /// Builds dock `index`'s shutter arm and hinge on the aPad `hull` (open).
+    pub fn spawn(world: &mut World, hull: RigidBodyHandle, index: usize, params: DockParams) -> Result<Self, VesselError> {
+        let physics = world.physics_mut();
+        let hull_pose: Pose = *physics.bodies.get(hull).ok_or(VesselError::MissingBody("aPad hull"))?.position();
+        let (body, collider, pivot_body) = shutter_arm(&hull_pose, index);
+        let arm = physics.bodies.insert(body);
+        physics.colliders.insert_with_parent(collider, arm, &mut physics.bodies);
+        let joint = RevoluteJointBuilder::new(Vector::Z)
+            .local_anchor1(pivot_body)
+            .local_anchor2(Vector::ZERO)
+            .contacts_enabled(false)
+            .motor_model(MotorModel::ForceBased)
+            .motor_position(SHUTTER_OPEN_RAD, params.servo_stiffness_n_m_rad, params.servo_damping_n_m_s_rad)
+            .motor_max_force(params.servo_max_torque_n_m)
+            .limits([SHUTTER_OPEN_RAD, SHUTTER_CLOSED_RAD]);
+        let joint = physics.impulse_joints.insert(hull, arm, joint, true);
+        Ok(Self {
+            params,
+            index,
+            arm,
+            joint,
+            command: ShutterCommand::Open,
+            setpoint_rad: SHUTTER_OPEN_RAD,
+            angle_rad: SHUTTER_OPEN_RAD,
+            latched: false,
+            slot: None,
+            coils_aligned: false,
+        })
+    }
+
+    /// The arm's rigid body.
+    pub fn arm(&self) -> RigidBodyHandle {
+        self.arm
+    }
+
+    /// Commands the shutter.
+    pub fn command(&mut self, command: ShutterCommand) {
+        self.command = command;
+    }
+
+    fn target_rad(&self) -> f32 {
+        match self.command {
+            ShutterCommand::Open => SHUTTER_OPEN_RAD,
+            ShutterCommand::Close => SHUTTER_CLOSED_RAD,
+        }
+    }
+
+    /// Whether the shutter is still moving towards its command.
+    pub fn shutter_moving(&self) -> bool {
+        (self.angle_rad - self.target_rad()).abs() > self.params.latch_tolerance_rad && !self.latched
+    }
+
+    /// Servo step: measures the arm angle, moves the set point, engages or releases the latch.
+    pub fn actuate(&mut self, world: &mut World, hull: RigidBodyHandle, dt_s: f32) {
+        let physics = world.physics_mut();
+        let (Some(h), Some(a)) = (physics.bodies.get(hull), physics.bodies.get(self.arm)) else {
+            return;
+        };
+        self.angle_rad = yaw_of(h.rotation().inverse() * *a.rotation());
+        let target = self.target_rad();
+        let max = self.params.shutter_rate_rad_s * dt_s;
+        let setpoint = self.setpoint_rad + (target - self.setpoint_rad).clamp(-max, max);
+        let latch = self.command == ShutterCommand::Close
+            && (self.angle_rad - SHUTTER_CLOSED_RAD).abs() <= self.params.latch_tolerance_rad;
+        let unlatch = self.command == ShutterCommand::Open && self.latched;
+        if setpoint == self.setpoint_rad && !(latch && !self.latched) && !unlatch {
+            return;
+        }
+        self.setpoint_rad = setpoint;
+        if latch {
+            self.latched = true;
+        }
+        if unlatch {
+            self.latched = false;
+        }
+        let limits = if self.latched {
+            [SHUTTER_CLOSED_RAD - 0.01, SHUTTER_CLOSED_RAD + 0.01]
+        } else {
+            [SHUTTER_OPEN_RAD, SHUTTER_CLOSED_RAD]
+        };
+        if let Some(j) = physics.impulse_joints.get_mut(self.joint, true) {
+            let p = &self.params;
+            j.data
+                .set_motor_position(JointAxis::AngX, setpoint, p.servo_stiffness_n_m_rad, p.servo_damping_n_m_s_rad)
+                .set_limits(JointAxis::AngX, limits);
+        }
+    }
+
+    /// Slot sensor and coil check against the aMussels' neck-coil centres `coils_world`
+    /// (world, indexed like the fleet's list; `None` for ones too far to matter).
+    pub fn sense(&mut self, hull_pose: &Pose, coils_world: &[Option<Vector>]) {
+        let (origin, alpha) = dock_origin_body(self.index);
+        let (s, c) = alpha.sin_cos();
+        self.slot = None;
+        self.coils_aligned = false;
+        for (k, p) in coils_world.iter().enumerate() {
+            let Some(p) = p else { continue };
+            let b = hull_pose.inverse_transform_point(*p) - origin;
+            let d = Vector::new(c * b.x + s * b.y, -s * b.x + c * b.y, b.z) - DOCK_SLOT_CENTRE;
+            let h = SLOT_SENSOR_HALF_M;
+            if d.x.abs() <= h.x && d.y.abs() <= h.y && d.z.abs() <= h.z {
+                self.slot = Some(k);
+                self.coils_aligned =
+                    self.latched && d.x.hypot(d.y) <= COIL_ALIGN_HORIZONTAL_M && d.z.abs() <= COIL_ALIGN_VERTICAL_M;
+                break;
+            }
+        }
+    }
+
+    /// What the dock reports now.
+    pub fn state(&self) -> DockState {
+        DockState {
+            index: self.index,
+            command: self.command,
+            shutter_angle_rad: self.angle_rad,
+            shutter_moving: self.shutter_moving(),
+            latched: self.latched,
+            slot: self.slot,
+            captured: if self.latched { self.slot } else { None },
+            coils_aligned: self.coils_aligned,
+        }
+    }
+}

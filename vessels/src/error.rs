@@ -1,0 +1,23 @@
+//! Errors of the vessels crate.
+
+use lagoon_engine::EngineError;
+
+/// What can go wrong building or driving the fleet.
+#[derive(Debug, thiserror::Error)]
+pub enum VesselError {
+    /// A specification is out of range: the field path and what was expected.
+    #[error("invalid vessel specification at `{path}`: expected {expected}")]
+    Invalid { path: String, expected: String },
+    /// The engine refused a body or force.
+    #[error(transparent)]
+    Engine(#[from] EngineError),
+    /// A rigid body the fleet relies on is gone from the world.
+    #[error("the {0} rigid body is missing from the world")]
+    MissingBody(&'static str),
+    /// No vessel with this id.
+    #[error("no {kind} with id {id}")]
+    UnknownId { kind: &'static str, id: u32 },
+    /// A dock index outside 0..3.
+    #[error("dock index {0} is outside 0..3")]
+    BadDock(usize),
+}

@@ -1,0 +1,580 @@
+//! The fleet: every aPad and aMussel of a scenario in one [`World`], updated once before
+//! every `world.step()`.
+//!
+//! Per update, in order: faults due now; per aPad sensors → navigation → guidance →
+//! PI speed controller → allocation → thruster dynamics → forces queued at the thruster
+//! positions, pan servo, shutter servos, battery; dock slot sensors; per aMussel buoyancy
+//! engine → ballast, drift, GPS, batteries (1 Hz model ticks), comms reports.
+
+use lagoon_engine::World;
+use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::prelude::*;
+
+use crate::battery::{AmusselBatteries, ApadBattery, ApadLoads, CellUse};
+use crate::buoyancy_engine::{BuoyancyEngine, BuoyancyMode};
+use crate::comms::{CommsParams, Link, Report, nearest_in_range};
+use crate::controller::PiController;
+use crate::docks::{Dock, DockState, ShutterCommand};
+use crate::error::VesselError;
+use crate::geometry::*;
+use crate::gps::SurfaceGps;
+use crate::hulls::{amussel_body, amussel_hydro, apad_body, apad_damping_model, apad_hydro};
+use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion};
+use crate::pan::PanServo;
+use crate::primitives::{Guidance, GuidanceOutput, Primitive, PrimitiveStatus};
+use crate::scenario::{AmusselSpec, ApadSpec, FaultKind, FaultSpec, Sensor, validate_fleet};
+use crate::thrusters::{THRUSTER_COUNT, ThrusterBank};
+
+/// Gain of the push that makes a drifting aMussel follow its drift velocity (N·s/m). *assumed*
+pub const DRIFT_GAIN_N_S_M: f32 = 30.0;
+/// aMussels farther than this from an aPad's centre are not checked against its docks (m).
+const DOCK_SENSE_RANGE_M: f32 = 1.2;
+
+/// Heading of a rotation: angle of body x projected on the horizontal, from east (rad).
+pub fn heading_rad(rotation: Rotation) -> f32 {
+    let x = rotation * Vector::X;
+    x.y.atan2(x.x)
+}
+
+/// One aPad.
+#[derive(Clone, Debug)]
+pub struct Apad {
+    id: u32,
+    handle: RigidBodyHandle,
+    thrusters: ThrusterBank,
+    controller: PiController,
+    nav: Navigation,
+    sensors: SensorHealth,
+    guidance: Guidance,
+    docks: Vec<Dock>,
+    pan: PanServo,
+    battery: ApadBattery,
+    saturated: bool,
+    tau_n: [f32; 3],
+    moving_s: f64,
+}
+
+impl Apad {
+    /// Scenario id.
+    pub fn id(&self) -> u32 {
+        self.id
+    }
+    /// Hull rigid body.
+    pub fn handle(&self) -> RigidBodyHandle {
+        self.handle
+    }
+    /// Navigation estimate (what the controllers use).
+    pub fn estimate(&self) -> &NavEstimate {
+        self.nav.estimate()
+    }
+    /// Active primitive.
+    pub fn primitive(&self) -> Primitive {
+        self.guidance.primitive()
+    }
+    /// Progress of the active primitive.
+    pub fn status(&self) -> PrimitiveStatus {
+        self.guidance.status()
+    }
+    /// Thruster health matrix (effectiveness 0..1 per thruster).
+    pub fn health(&self) -> [f32; THRUSTER_COUNT] {
+        self.thrusters.health()
+    }
+    /// Thrust produced in the last update (N).
+    pub fn thrust_n(&self) -> [f32; THRUSTER_COUNT] {
+        self.thrusters.thrust_n()
+    }
+    /// Wrench the thrusters produced in the last update (body frame).
+    pub fn thruster_wrench(&self) -> [f32; 3] {
+        self.thrusters.wrench()
+    }
+    /// Wrench the controller (or an open-loop primitive) asked for (body frame).
+    pub fn commanded_wrench(&self) -> [f32; 3] {
+        self.tau_n
+    }
+    /// Speed controller state.
+    pub fn controller(&self) -> &PiController {
+        &self.controller
+    }
+    /// Battery and energy log.
+    pub fn battery(&self) -> &ApadBattery {
+        &self.battery
+    }
+    /// Dock states, index 0..3.
+    pub fn docks(&self) -> [DockState; DOCK_COUNT] {
+        std::array::from_fn(|i| self.docks[i].state())
+    }
+    /// Shutter arm bodies, index 0..3 (for drawing).
+    pub fn shutter_arms(&self) -> [RigidBodyHandle; DOCK_COUNT] {
+        std::array::from_fn(|i| self.docks[i].arm())
+    }
+    /// Kinect pan mechanism.
+    pub fn pan(&self) -> &PanServo {
+        &self.pan
+    }
+    /// Time the thrusters have been running (s), for the movement index (3.5).
+    pub fn moving_s(&self) -> f64 {
+        self.moving_s
+    }
+    /// Ground-truth pose.
+    pub fn pose(&self, world: &World) -> Option<Pose> {
+        world.physics().bodies.get(self.handle).map(|b| *b.position())
+    }
+    /// Ground-truth body-frame speeds `[u v r]` over ground.
+    pub fn true_nu(&self, world: &World) -> Option<[f32; 3]> {
+        world.physics().bodies.get(self.handle).map(|b| {
+            let r = *b.rotation();
+            let v = r.inverse() * b.linvel();
+            let w = r.inverse() * b.angvel();
+            [v.x, v.y, w.z]
+        })
+    }
+}
+
+/// One aMussel.
+#[derive(Clone, Debug)]
+pub struct Amussel {
+    id: u32,
+    handle: RigidBodyHandle,
+    home_m: [f32; 2],
+    engine: BuoyancyEngine,
+    batteries: AmusselBatteries,
+    gps: SurfaceGps,
+    drift_m_s: Option<[f32; 2]>,
+    depth_m: f32,
+    surfaced: bool,
+    charging: bool,
+    docked: Option<(usize, usize)>,
+    next_battery_tick_s: f64,
+    motor_energy_j: f32,
+}
+
+impl Amussel {
+    /// Scenario id.
+    pub fn id(&self) -> u32 {
+        self.id
+    }
+    /// Rigid body.
+    pub fn handle(&self) -> RigidBodyHandle {
+        self.handle
+    }
+    /// Deployment position (m, world).
+    pub fn home_m(&self) -> [f32; 2] {
+        self.home_m
+    }
+    /// Buoyancy engine (mode, piston, motor energy).
+    pub fn engine(&self) -> &BuoyancyEngine {
+        &self.engine
+    }
+    /// Batteries.
+    pub fn batteries(&self) -> &AmusselBatteries {
+        &self.batteries
+    }
+    /// Depth of the frame origin below still water, as its pressure sensor reads it (m).
+    pub fn depth_m(&self) -> f32 {
+        self.depth_m
+    }
+    /// Whether the cap is above the water.
+    pub fn surfaced(&self) -> bool {
+        self.surfaced
+    }
+    /// Whether it is charging (captured, coils aligned).
+    pub fn charging(&self) -> bool {
+        self.charging
+    }
+    /// Active for the uptime index (3.4): not charging, not on the surface, primary above its
+    /// lower limit.
+    pub fn active(&self) -> bool {
+        !self.charging && !self.surfaced && self.batteries.primary > 0.0
+    }
+    /// `(aPad index, dock)` while captured in a dock.
+    pub fn docked(&self) -> Option<(usize, usize)> {
+        self.docked
+    }
+    /// The GPS receiver (last fix, time on the surface).
+    pub fn gps(&self) -> &SurfaceGps {
+        &self.gps
+    }
+    /// Ground-truth pose.
+    pub fn pose(&self, world: &World) -> Option<Pose> {
+        world.physics().bodies.get(self.handle).map(|b| *b.position())
+    }
+}
+
+/// All vessels of a scenario.
+#[derive(Clone, Debug)]
+pub struct Fleet {
+    apads: Vec<Apad>,
+    amussels: Vec<Amussel>,
+    faults: Vec<FaultSpec>,
+    next_fault: usize,
+    comms: CommsParams,
+    reports: Vec<Report>,
+    coils: Vec<Option<Vector>>,
+}
+
+fn invalid((path, expected): (String, String)) -> VesselError {
+    VesselError::Invalid { path, expected }
+}
+
+impl Fleet {
+    /// Validates the specs and adds every vessel to `world`, with default comms.
+    pub fn spawn(
+        world: &mut World,
+        apads: &[ApadSpec],
+        amussels: &[AmusselSpec],
+        faults: &[FaultSpec],
+    ) -> Result<Self, VesselError> {
+        Self::spawn_with_comms(world, apads, amussels, faults, CommsParams::default())
+    }
+
+    /// [`Fleet::spawn`] with explicit comms parameters.
+    pub fn spawn_with_comms(
+        world: &mut World,
+        apads: &[ApadSpec],
+        amussels: &[AmusselSpec],
+        faults: &[FaultSpec],
+        comms: CommsParams,
+    ) -> Result<Self, VesselError> {
+        validate_fleet(apads, amussels, faults).map_err(invalid)?;
+        comms.validate().map_err(|(f, e)| invalid((format!("comms.{f}"), e)))?;
+        let rho = world.config().water_density_kg_m3;
+        let streams = world.streams();
+        let mut out = Vec::with_capacity(apads.len());
+        for spec in apads {
+            let heading = spec.heading_deg.to_radians();
+            let position = [spec.position_m.0, spec.position_m.1];
+            let (body, colliders) = apad_body(position, heading, rho);
+            let handle = world.add_body(body, colliders, Some(apad_hydro(rho)))?;
+            let docks = (0..DOCK_COUNT)
+                .map(|i| Dock::spawn(world, handle, i, spec.docks))
+                .collect::<Result<Vec<_>, _>>()?;
+            let start = TrueMotion { position_m: position, velocity_m_s: [0.0; 2], heading_rad: heading, yaw_rate_rad_s: 0.0 };
+            let nav = Navigation::new(spec.nav_noise, streams.stream(&format!("nav.{}", spec.id)), &start);
+            let thrusters = ThrusterBank::new(spec.thrusters);
+            out.push(Apad {
+                id: spec.id,
+                handle,
+                thrusters,
+                controller: PiController::new(spec.gains, apad_damping_model()),
+                nav,
+                sensors: SensorHealth::default(),
+                guidance: Guidance::new(spec.guidance, heading),
+                docks,
+                pan: PanServo::new(spec.pan, 0),
+                battery: ApadBattery::new(spec.battery),
+                saturated: false,
+                tau_n: [0.0; 3],
+                moving_s: 0.0,
+            });
+        }
+        let mut mussels = Vec::with_capacity(amussels.len());
+        for spec in amussels {
+            let (x, y) = spec.position_m;
+            let bed = world.seabed_depth_m(x, y);
+            let z = match (spec.depth_m, spec.mode) {
+                (Some(d), _) => -d,
+                (None, BuoyancyMode::Surface) => -AMUSSEL_FLOAT_WATERLINE_Z_M,
+                (None, BuoyancyMode::Hover { depth_m }) => -depth_m.min(bed - AMUSSEL_BODY_HEIGHT_M),
+                (None, BuoyancyMode::Sink) => -bed + AMUSSEL_BODY_HEIGHT_M + 0.002,
+            };
+            let (body, colliders) = amussel_body(Vector::new(x, y, z));
+            let handle = world.add_body(body, colliders, Some(amussel_hydro()))?;
+            let engine = BuoyancyEngine::new(spec.engine, spec.mode);
+            world.set_ballast(handle, lagoon_engine::Ballast { volume_m3: engine.piston_m3(), point_body: AMUSSEL_PISTON_POINT })?;
+            mussels.push(Amussel {
+                id: spec.id,
+                handle,
+                home_m: [x, y],
+                engine,
+                batteries: AmusselBatteries::new(spec.batteries),
+                gps: SurfaceGps::new(spec.gps, streams.stream(&format!("gps.{}", spec.id))),
+                drift_m_s: None,
+                depth_m: -z,
+                surfaced: false,
+                charging: false,
+                docked: None,
+                next_battery_tick_s: 1.0,
+                motor_energy_j: 0.0,
+            });
+        }
+        let mut faults = faults.to_vec();
+        faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        let coils = vec![None; mussels.len()];
+        Ok(Self { apads: out, amussels: mussels, faults, next_fault: 0, comms, reports: Vec::new(), coils })
+    }
+
+    /// The aPads, in scenario order.
+    pub fn apads(&self) -> &[Apad] {
+        &self.apads
+    }
+    /// The aMussels, in scenario order.
+    pub fn amussels(&self) -> &[Amussel] {
+        &self.amussels
+    }
+    /// The aPad with `id`.
+    pub fn apad(&self, id: u32) -> Option<&Apad> {
+        self.apads.iter().find(|a| a.id == id)
+    }
+    /// The aMussel with `id`.
+    pub fn amussel(&self, id: u32) -> Option<&Amussel> {
+        self.amussels.iter().find(|m| m.id == id)
+    }
+
+    fn apad_mut(&mut self, id: u32) -> Result<&mut Apad, VesselError> {
+        self.apads.iter_mut().find(|a| a.id == id).ok_or(VesselError::UnknownId { kind: "aPad", id })
+    }
+
+    /// Starts a mission primitive on aPad `id` (the speed controller's integrators restart).
+    pub fn command(&mut self, id: u32, primitive: Primitive) -> Result<(), VesselError> {
+        let apad = self.apad_mut(id)?;
+        let heading = apad.nav.estimate().heading_rad;
+        if std::mem::discriminant(&primitive) != std::mem::discriminant(&apad.guidance.primitive()) {
+            apad.controller.reset();
+        }
+        apad.guidance.set(primitive, heading);
+        Ok(())
+    }
+
+    /// Opens or closes the shutter of `dock` on aPad `id`.
+    pub fn set_shutter(&mut self, id: u32, dock: usize, command: ShutterCommand) -> Result<(), VesselError> {
+        let apad = self.apad_mut(id)?;
+        apad.docks.get_mut(dock).ok_or(VesselError::BadDock(dock))?.command(command);
+        Ok(())
+    }
+
+    /// Turns aPad `id`'s Kinect to look over `dock`.
+    pub fn pan_to_dock(&mut self, id: u32, dock: usize) -> Result<(), VesselError> {
+        if dock >= DOCK_COUNT {
+            return Err(VesselError::BadDock(dock));
+        }
+        self.apad_mut(id)?.pan.pan_to_dock(dock);
+        Ok(())
+    }
+
+    /// Sets thruster `thruster`'s effectiveness on aPad `id` (as a fault would).
+    pub fn set_thruster_health(&mut self, id: u32, thruster: usize, effectiveness: f32) -> Result<(), VesselError> {
+        self.apad_mut(id)?.thrusters.set_health(thruster, effectiveness);
+        Ok(())
+    }
+
+    /// Tells aMussel `id` to sink, surface or hover.
+    pub fn set_amussel_mode(&mut self, id: u32, mode: BuoyancyMode) -> Result<(), VesselError> {
+        let m = self.amussels.iter_mut().find(|m| m.id == id).ok_or(VesselError::UnknownId { kind: "aMussel", id })?;
+        m.engine.set_mode(mode);
+        Ok(())
+    }
+
+    /// Reports received since the last call, in arrival order.
+    pub fn take_reports(&mut self) -> Vec<Report> {
+        std::mem::take(&mut self.reports)
+    }
+
+    /// Advances every vessel model by one world step; call once before each `world.step()`.
+    pub fn update(&mut self, world: &mut World) -> Result<(), VesselError> {
+        let t = world.time_s();
+        let dt = world.dt_s();
+        self.apply_faults(t);
+        for apad in &mut self.apads {
+            update_apad(apad, world, t, dt)?;
+        }
+        self.sense_docks(world);
+        let receivers: Vec<(u32, [f32; 2])> = self
+            .apads
+            .iter()
+            .filter_map(|a| a.pose(world).map(|p| (a.id, [p.translation.x, p.translation.y])))
+            .collect();
+        let n = self.amussels.len();
+        for (k, m) in self.amussels.iter_mut().enumerate() {
+            update_amussel(m, world, t, dt)?;
+            if let Some(report) = report_of(m, k, n, &receivers, &self.comms, t, dt) {
+                self.reports.push(report);
+            }
+        }
+        Ok(())
+    }
+
+    fn apply_faults(&mut self, t: f64) {
+        while let Some(f) = self.faults.get(self.next_fault).filter(|f| f.at_s <= t) {
+            let kind = f.kind.clone();
+            self.next_fault += 1;
+            match kind {
+                FaultKind::ThrusterLoss { apad, thruster, effectiveness } => {
+                    if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
+                        a.thrusters.set_health(thruster, effectiveness);
+                    }
+                }
+                FaultKind::SensorDropout { apad, sensor, duration_s } => {
+                    if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
+                        let until = t + f64::from(duration_s);
+                        match sensor {
+                            Sensor::Gps => a.sensors.gps_dropout_until_s = until,
+                            Sensor::Imu => a.sensors.imu_dropout_until_s = until,
+                        }
+                    }
+                }
+                FaultKind::SensorNoise { apad, sensor, scale } => {
+                    if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
+                        match sensor {
+                            Sensor::Gps => a.sensors.gps_noise_scale = scale,
+                            Sensor::Imu => a.sensors.imu_noise_scale = scale,
+                        }
+                    }
+                }
+                FaultKind::AmusselDrift { amussel, velocity_m_s: (u, v) } => {
+                    if let Some(m) = self.amussels.iter_mut().find(|m| m.id == amussel) {
+                        m.drift_m_s = Some([u, v]);
+                    }
+                }
+            }
+        }
+    }
+
+    fn sense_docks(&mut self, world: &World) {
+        let bodies = &world.physics().bodies;
+        for (apad_index, apad) in self.apads.iter_mut().enumerate() {
+            let Some(hull) = bodies.get(apad.handle) else { continue };
+            let pose = *hull.position();
+            let c = pose.translation;
+            for (slot, m) in self.coils.iter_mut().zip(&self.amussels) {
+                *slot = bodies.get(m.handle).and_then(|b| {
+                    let p = b.position().transform_point(AMUSSEL_NECK_CENTRE);
+                    ((p.x - c.x).hypot(p.y - c.y) <= DOCK_SENSE_RANGE_M).then_some(p)
+                });
+            }
+            for dock in &mut apad.docks {
+                dock.sense(&pose, &self.coils);
+            }
+            for (d, dock) in apad.docks.iter().enumerate() {
+                let s = dock.state();
+                for m in self.amussels.iter_mut() {
+                    if m.docked == Some((apad_index, d)) {
+                        m.docked = None;
+                        m.charging = false;
+                    }
+                }
+                if let Some(k) = s.captured {
+                    let m = &mut self.amussels[k];
+                    m.docked = Some((apad_index, d));
+                    m.charging = s.coils_aligned;
+                }
+            }
+        }
+    }
+}
+
+fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<(), VesselError> {
+    let rb = world.physics().bodies.get(apad.handle).ok_or(VesselError::MissingBody("aPad hull"))?;
+    let pose = *rb.position();
+    let rotation = pose.rotation;
+    let v = rb.linvel();
+    let w_body = rotation.inverse() * rb.angvel();
+    let truth = TrueMotion {
+        position_m: [pose.translation.x, pose.translation.y],
+        velocity_m_s: [v.x, v.y],
+        heading_rad: heading_rad(rotation),
+        yaw_rate_rad_s: w_body.z,
+    };
+    let est = apad.nav.update(&truth, &apad.sensors, t, dt);
+    let tau = if apad.battery.empty() {
+        [0.0; 3]
+    } else {
+        match apad.guidance.output(&est) {
+            GuidanceOutput::Off => [0.0; 3],
+            GuidanceOutput::Wrench(tau) => tau,
+            GuidanceOutput::Speed(nu) => apad.controller.update(nu, est.nu, dt, apad.saturated),
+        }
+    };
+    apad.tau_n = tau;
+    let allocation = apad.thrusters.allocate(tau);
+    apad.saturated = allocation.scale < 1.0;
+    let thrust = apad.thrusters.step(&allocation.thrust_n, dt);
+    for (mount, f) in APAD_THRUSTERS.iter().zip(thrust) {
+        if f != 0.0 {
+            let (s, c) = mount.direction_rad.sin_cos();
+            let force = rotation * Vector::new(c * f, s * f, 0.0);
+            world.apply_force_at_point(apad.handle, force, pose.transform_point(mount.position))?;
+        }
+    }
+    if apad.thrusters.running() {
+        apad.moving_s += f64::from(dt);
+    }
+    apad.pan.step(dt);
+    let mut shutters_moving = 0;
+    for dock in &mut apad.docks {
+        dock.actuate(world, apad.handle, dt);
+        shutters_moving += usize::from(dock.shutter_moving());
+    }
+    let loads = ApadLoads { thrusters_w: apad.thrusters.power_w(), pan_moving: apad.pan.moving(), shutters_moving };
+    apad.battery.step(&loads, dt);
+    Ok(())
+}
+
+fn update_amussel(m: &mut Amussel, world: &mut World, t: f64, dt: f32) -> Result<(), VesselError> {
+    let rb = world.physics().bodies.get(m.handle).ok_or(VesselError::MissingBody("aMussel"))?;
+    let pose = *rb.position();
+    let v = rb.linvel();
+    let depth = -pose.translation.z;
+    let rate = (depth - m.depth_m) / dt;
+    m.depth_m = depth;
+    let elevation = world.hydro_state(m.handle).map_or(0.0, |h| h.surface_elevation_m);
+    let cap_top = pose.transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M)).z;
+    m.surfaced = cap_top > elevation;
+    // A docked aMussel is passive: its engine holds the piston out.
+    if m.docked.is_some() {
+        m.engine.set_mode(BuoyancyMode::Surface);
+    }
+    m.motor_energy_j += m.engine.step(depth, rate, dt);
+    world.set_ballast(m.handle, lagoon_engine::Ballast { volume_m3: m.engine.piston_m3(), point_body: AMUSSEL_PISTON_POINT })?;
+    if let Some(d) = m.drift_m_s {
+        let force = Vector::new(DRIFT_GAIN_N_S_M * (d[0] - v.x), DRIFT_GAIN_N_S_M * (d[1] - v.y), 0.0);
+        let com = world.physics().bodies.get(m.handle).map_or(pose.translation, |b| b.center_of_mass());
+        world.apply_force_at_point(m.handle, force, com)?;
+    }
+    m.gps.step([pose.translation.x, pose.translation.y], m.surfaced, dt);
+    while t + f64::from(dt) >= m.next_battery_tick_s {
+        m.next_battery_tick_s += 1.0;
+        let theta = m.batteries.spec.time_scale;
+        let use_ = if m.charging { CellUse::Charging } else { CellUse::Discharging };
+        m.batteries.step(theta / 60.0, use_);
+        m.batteries.draw_secondary_j(m.motor_energy_j * theta);
+        m.motor_energy_j = 0.0;
+    }
+    Ok(())
+}
+
+fn report_of(
+    m: &Amussel,
+    slot: usize,
+    agents: usize,
+    receivers: &[(u32, [f32; 2])],
+    comms: &CommsParams,
+    t: f64,
+    dt: f32,
+) -> Option<Report> {
+    let at = m.gps.last_fix().unwrap_or(m.home_m);
+    let (link, range) = if m.surfaced {
+        let period = f64::from(comms.wifi_period_s);
+        if (t / period).floor() == ((t + f64::from(dt)) / period).floor() {
+            return None;
+        }
+        (Link::WiFi, comms.wifi_range_m)
+    } else {
+        if !comms.slot_starts(slot, agents, t, dt) {
+            return None;
+        }
+        (Link::Acoustic, comms.acoustic_range_m)
+    };
+    // Range is decided by the true geometry; the report carries the aMussel's own estimate.
+    let apad = nearest_in_range(at, receivers, range)?;
+    Some(Report {
+        amussel: m.id,
+        apad,
+        time_s: t,
+        link,
+        position_m: m.gps.last_fix(),
+        primary: m.batteries.primary,
+        secondary: m.batteries.secondary,
+        surfaced: m.surfaced,
+        charging_request: m.batteries.primary < comms.charge_request_below,
+    })
+}

@@ -1,0 +1,211 @@
+//! Rigid bodies, colliders and water coefficients of the aPad and the aMussel, built from
+//! [`crate::geometry`].
+//!
+//! The engine scales every damping and added-mass coefficient by the submerged fraction `s`
+//! of the hull volume (coefficients are for the fully submerged hull). The aPad floats with
+//! only `s₀ ≈ 0.11` of its box under water, so its coefficients are written here as the
+//! **effective** values at that draft (what the vehicle feels, and what the controller's
+//! feedforward uses) and divided by `s₀` for the engine.
+
+use std::f32::consts::FRAC_PI_2;
+
+use lagoon_engine::HydroBody;
+use lagoon_engine::hydrodynamics::{HydroCoefficients, WindExposure};
+use lagoon_engine::hydrostatics::{HullMesh, HullPart};
+use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::prelude::*;
+
+use crate::controller::DampingModel;
+use crate::geometry::*;
+
+/// Reference water density for the derived design values (kg/m³).
+pub const DESIGN_WATER_DENSITY_KG_M3: f32 = 1025.0;
+
+/// aPad effective linear damping per DOF (surge, sway, heave, roll, pitch, yaw):
+/// N·s/m, N·m·s/rad. *assumed*
+pub const APAD_LINEAR_DAMPING: [f32; 6] = [10.0, 10.0, 400.0, 30.0, 30.0, 5.0];
+/// aPad effective quadratic damping per DOF: N·s²/m², N·m·s²/rad². *assumed*: surge/sway
+/// chosen for a top surge speed of 1.0 m/s at full thrust (see [`apad_top_speed_m_s`]).
+pub const APAD_QUADRATIC_DAMPING: [f32; 6] = [46.0, 46.0, 150.0, 10.0, 10.0, 10.0];
+/// aPad effective added mass per DOF: kg, kg·m². *assumed*
+pub const APAD_ADDED_MASS: [f32; 6] = [5.0, 5.0, 40.0, 1.0, 1.0, 0.5];
+/// aPad area exposed to wind along body x and y, fully out of the water (m²): hull side
+/// above the waterline plus the Kinect mast and tube, divided by the emerged fraction. *assumed*
+pub const APAD_WIND_AREA_M2: f32 = 0.34;
+
+/// Submerged fraction of the aPad hull at its still-water draft.
+pub fn apad_nominal_submerged_fraction(rho_kg_m3: f32) -> f32 {
+    apad_draft_m(rho_kg_m3) / APAD_HEIGHT_M
+}
+
+/// The aPad's water description for the engine.
+pub fn apad_hydro(rho_kg_m3: f32) -> HydroBody {
+    let s0 = apad_nominal_submerged_fraction(rho_kg_m3);
+    let coefficients = HydroCoefficients {
+        linear: APAD_LINEAR_DAMPING.map(|c| c / s0),
+        quadratic: APAD_QUADRATIC_DAMPING.map(|c| c / s0),
+        added_mass: APAD_ADDED_MASS.map(|c| c / s0),
+    };
+    HydroBody {
+        hull: HullMesh::new(vec![HullPart::cuboid(APAD_HULL_CENTRE, APAD_HULL_HALF_M)]),
+        coefficients,
+        wind: WindExposure { frontal_area_m2: APAD_WIND_AREA_M2, lateral_area_m2: APAD_WIND_AREA_M2, drag_coefficient: 1.0 },
+    }
+}
+
+/// The damping model of surge, sway and yaw rate the speed controller's feedforward uses.
+pub fn apad_damping_model() -> DampingModel {
+    DampingModel {
+        linear: [APAD_LINEAR_DAMPING[0], APAD_LINEAR_DAMPING[1], APAD_LINEAR_DAMPING[5]],
+        quadratic: [APAD_QUADRATIC_DAMPING[0], APAD_QUADRATIC_DAMPING[1], APAD_QUADRATIC_DAMPING[5]],
+    }
+}
+
+/// Top surge speed (m/s) in still water for a total surge thrust `thrust_n`:
+/// the root of `d_l u + d_q u² = X`.
+pub fn apad_top_speed_m_s(thrust_n: f32) -> f32 {
+    let (dl, dq) = (APAD_LINEAR_DAMPING[0], APAD_QUADRATIC_DAMPING[0]);
+    (-dl + (dl * dl + 4.0 * dq * thrust_n).sqrt()) / (2.0 * dq)
+}
+
+/// Friction of the delrin prongs and coil plates.
+pub const PRONG_FRICTION: f32 = 0.1;
+/// Friction of the aMussel's shell.
+pub const AMUSSEL_FRICTION: f32 = 0.3;
+
+fn yaw(angle_rad: f32) -> Rotation {
+    Rotation::from_rotation_z(angle_rad)
+}
+
+/// The aPad rigid body at `(x, y)` heading `heading_rad`, floating at its still-water draft,
+/// with its colliders: hull box, and per dock the coil plate and two prongs (massless;
+/// the mass and inertia are set on the body).
+pub fn apad_body(position_m: [f32; 2], heading_rad: f32, rho_kg_m3: f32) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
+    let g = APAD_GYRATION_M;
+    let inertia = Vector::new(g.x * g.x, g.y * g.y, g.z * g.z) * APAD_MASS_KG;
+    let z = -apad_draft_m(rho_kg_m3);
+    let body = RigidBodyBuilder::dynamic()
+        .pose(Pose::from_parts(Vector::new(position_m[0], position_m[1], z), yaw(heading_rad)));
+    // Mass properties are given in the hull collider's frame (centred on the box).
+    let mut colliders = vec![ColliderBuilder::cuboid(APAD_HULL_HALF_M.x, APAD_HULL_HALF_M.y, APAD_HULL_HALF_M.z)
+        .translation(APAD_HULL_CENTRE)
+        .mass_properties(MassProperties::new(APAD_COM - APAD_HULL_CENTRE, APAD_MASS_KG, inertia))
+        .friction(0.5)];
+    for dock in 0..DOCK_COUNT {
+        let (_, alpha) = dock_origin_body(dock);
+        let plate = DockBox { centre: DOCK_COIL_PLATE_CENTRE, yaw_rad: 0.0, half: DOCK_COIL_PLATE_HALF_M };
+        let boxes = [plate].into_iter().chain(prong_boxes(0)).chain(prong_boxes(1));
+        for b in boxes {
+            let pose = Pose::from_parts(dock_to_body(dock, b.centre), yaw(alpha + b.yaw_rad));
+            colliders.push(
+                ColliderBuilder::cuboid(b.half.x, b.half.y, b.half.z).position(pose).density(0.0).friction(PRONG_FRICTION),
+            );
+        }
+    }
+    (body, colliders)
+}
+
+/// The shutter arm of `dock` on an aPad at `apad_pose`: a dynamic body with its hinge origin
+/// at [`SHUTTER_PIVOT`], rotated open; the arm collider extends along the dock's x rotated by
+/// the joint angle. Returns the body, its collider and the hinge point in the aPad body frame.
+pub fn shutter_arm(apad_pose: &Pose, dock: usize) -> (RigidBodyBuilder, ColliderBuilder, Vector) {
+    let (_, alpha) = dock_origin_body(dock);
+    let pivot_body = dock_to_body(dock, SHUTTER_PIVOT);
+    let pivot_world = apad_pose.transform_point(pivot_body);
+    let body = RigidBodyBuilder::dynamic()
+        .pose(Pose::from_parts(pivot_world, apad_pose.rotation * yaw(SHUTTER_OPEN_RAD)))
+        .can_sleep(true);
+    let (s, c) = alpha.sin_cos();
+    let centre = Vector::new(c * SHUTTER_LENGTH_M / 2.0, s * SHUTTER_LENGTH_M / 2.0, 0.0);
+    let collider = ColliderBuilder::cuboid(SHUTTER_LENGTH_M / 2.0, SHUTTER_THICKNESS_M / 2.0, DOCK_HALF_HEIGHT_M)
+        .position(Pose::from_parts(centre, yaw(alpha)))
+        .mass(SHUTTER_MASS_KG)
+        .friction(PRONG_FRICTION);
+    (body, collider, pivot_body)
+}
+
+/// aMussel linear damping per DOF, fully submerged: N·s/m, N·m·s/rad. *assumed*
+pub const AMUSSEL_LINEAR_DAMPING: [f32; 6] = [2.0, 2.0, 8.0, 0.5, 0.5, 0.02];
+/// aMussel quadratic damping per DOF, fully submerged: ½ ρ C_d A with C_d ≈ 1 on the side
+/// (0.05 m²) and ≈ 0.9 on the end (0.0095 m²). N·s²/m², N·m·s²/rad². *assumed*
+pub const AMUSSEL_QUADRATIC_DAMPING: [f32; 6] = [25.0, 25.0, 4.5, 0.2, 0.2, 0.002];
+/// aMussel added mass per DOF: `ρ π r² L` sideways, small along the axis. kg, kg·m². *assumed*
+pub const AMUSSEL_ADDED_MASS: [f32; 6] = [3.6, 3.6, 0.3, 0.05, 0.05, 0.0];
+/// Prism sides of the aMussel's hull mesh cylinders (buoyancy).
+pub const AMUSSEL_MESH_SEGMENTS: u16 = 12;
+
+/// Total hull volume of the aMussel (m³): body, neck and cap.
+pub fn amussel_hull_volume_m3() -> f32 {
+    let area = |r: f32| std::f32::consts::PI * r * r;
+    area(AMUSSEL_BODY_RADIUS_M) * AMUSSEL_BODY_HEIGHT_M
+        + area(AMUSSEL_NECK_RADIUS_M) * AMUSSEL_NECK_HEIGHT_M
+        + area(AMUSSEL_CAP_RADIUS_M) * AMUSSEL_CAP_HEIGHT_M
+}
+
+/// Piston volume at which the fully submerged aMussel is neutrally buoyant (m³).
+pub fn amussel_neutral_piston_m3(rho_kg_m3: f32) -> f32 {
+    AMUSSEL_MASS_KG / rho_kg_m3 - amussel_hull_volume_m3()
+}
+
+/// The aMussel's water description for the engine.
+pub fn amussel_hydro() -> HydroBody {
+    let n = AMUSSEL_MESH_SEGMENTS;
+    let hull = HullMesh::new(vec![
+        HullPart::cylinder(AMUSSEL_BODY_CENTRE, AMUSSEL_BODY_RADIUS_M, AMUSSEL_BODY_HEIGHT_M / 2.0, n),
+        HullPart::cylinder(AMUSSEL_NECK_CENTRE, AMUSSEL_NECK_RADIUS_M, AMUSSEL_NECK_HEIGHT_M / 2.0, n / 2),
+        HullPart::cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M / 2.0, n),
+    ]);
+    let side = 2.0 * AMUSSEL_BODY_RADIUS_M * AMUSSEL_HEIGHT_M;
+    HydroBody {
+        hull,
+        coefficients: HydroCoefficients {
+            linear: AMUSSEL_LINEAR_DAMPING,
+            quadratic: AMUSSEL_QUADRATIC_DAMPING,
+            added_mass: AMUSSEL_ADDED_MASS,
+        },
+        wind: WindExposure { frontal_area_m2: side, lateral_area_m2: side, drag_coefficient: 0.8 },
+    }
+}
+
+/// The aMussel rigid body with its frame origin at `origin_m` (world), upright, and its
+/// colliders (body, neck, cap cylinders; mass and inertia set on the body).
+pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
+    let (r, h) = (AMUSSEL_BODY_RADIUS_M, AMUSSEL_HEIGHT_M);
+    let m = AMUSSEL_MASS_KG;
+    let ixx = m * (3.0 * r * r + h * h) / 12.0;
+    let inertia = Vector::new(ixx, ixx, m * r * r / 2.0);
+    let body = RigidBodyBuilder::dynamic().translation(origin_m);
+    // Rapier cylinders are along y; rotate them about x onto the aMussel's z axis.
+    let upright = Vector::new(FRAC_PI_2, 0.0, 0.0);
+    let cylinder = |centre: Vector, radius: f32, height: f32| {
+        ColliderBuilder::cylinder(height / 2.0, radius)
+            .translation(centre)
+            .rotation(upright)
+            .density(0.0)
+            .friction(AMUSSEL_FRICTION)
+    };
+    // The body cylinder carries the mass, in its own (rotated) frame: local y is aMussel z.
+    let com_local = Vector::new(0.0, (AMUSSEL_COM - AMUSSEL_BODY_CENTRE).z, 0.0);
+    let inertia_local = Vector::new(inertia.x, inertia.z, inertia.y);
+    let colliders = vec![
+        cylinder(AMUSSEL_BODY_CENTRE, AMUSSEL_BODY_RADIUS_M, AMUSSEL_BODY_HEIGHT_M)
+            .mass_properties(MassProperties::new(com_local, m, inertia_local)),
+        cylinder(AMUSSEL_NECK_CENTRE, AMUSSEL_NECK_RADIUS_M, AMUSSEL_NECK_HEIGHT_M),
+        cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M),
+    ];
+    (body, colliders)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn top_speed_is_one_metre_per_second_and_hover_needs_a_retracted_piston() {
+        let surge = 4.0 * std::f32::consts::FRAC_1_SQRT_2 * 20.0;
+        let u = apad_top_speed_m_s(surge);
+        assert!((u - 1.0).abs() < 0.02, "{u}");
+        let neutral = amussel_neutral_piston_m3(DESIGN_WATER_DENSITY_KG_M3);
+        assert!(neutral < 0.0 && neutral > -AMUSSEL_PISTON_MAX_M3, "{neutral}");
+    }
+}

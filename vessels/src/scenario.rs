@@ -1,0 +1,283 @@
+//! What a scenario file says about the vessels: `apads: [...]`, `amussels: [...]`,
+//! `faults: [...]` entries, as typed serde structs with defaults and validation.
+//!
+//! Positions are world ENU (m); angles in degrees where written by people.
+
+use serde::{Deserialize, Serialize};
+
+use crate::battery::{AmusselBatterySpec, ApadBatterySpec};
+use crate::buoyancy_engine::{BuoyancyEngineParams, BuoyancyMode};
+use crate::controller::PiGains;
+use crate::docks::DockParams;
+use crate::geometry::AMUSSEL_PISTON_MAX_M3;
+use crate::gps::GpsParams;
+use crate::navigation::NavNoise;
+use crate::pan::PanParams;
+use crate::primitives::GuidanceParams;
+use crate::thrusters::{THRUSTER_COUNT, ThrusterParams};
+
+/// One aPad.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ApadSpec {
+    /// Unique aPad id.
+    pub id: u32,
+    /// Start position (m, world east/north).
+    pub position_m: (f32, f32),
+    /// Start heading, degrees counter-clockwise from east.
+    #[serde(default)]
+    pub heading_deg: f32,
+    /// Battery and constant loads.
+    #[serde(default)]
+    pub battery: ApadBatterySpec,
+    /// Speed controller gains.
+    #[serde(default)]
+    pub gains: PiGains,
+    /// Mission primitive tuning.
+    #[serde(default)]
+    pub guidance: GuidanceParams,
+    /// Navigation sensor noise.
+    #[serde(default)]
+    pub nav_noise: NavNoise,
+    /// Thruster characteristics.
+    #[serde(default)]
+    pub thrusters: ThrusterParams,
+    /// Pan servo.
+    #[serde(default)]
+    pub pan: PanParams,
+    /// Shutter servos.
+    #[serde(default)]
+    pub docks: DockParams,
+}
+
+impl ApadSpec {
+    /// An aPad with every default, at `position_m`.
+    pub fn new(id: u32, position_m: (f32, f32)) -> Self {
+        Self {
+            id,
+            position_m,
+            heading_deg: 0.0,
+            battery: ApadBatterySpec::default(),
+            gains: PiGains::default(),
+            guidance: GuidanceParams::default(),
+            nav_noise: NavNoise::default(),
+            thrusters: ThrusterParams::default(),
+            pan: PanParams::default(),
+            docks: DockParams::default(),
+        }
+    }
+
+    /// Checks ranges; returns the field path (from this entry) and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let nested = |section: &str, (f, e): (String, String)| (format!("{section}.{f}"), e);
+        let (x, y) = self.position_m;
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(("position_m".into(), "a finite (x_m, y_m)".into()));
+        }
+        if !self.heading_deg.is_finite() {
+            return Err(("heading_deg".into(), "a finite angle in degrees".into()));
+        }
+        self.battery.validate().map_err(|e| nested("battery", e))?;
+        self.gains.validate().map_err(|e| nested("gains", e))?;
+        self.guidance.validate().map_err(|e| nested("guidance", e))?;
+        self.nav_noise.validate().map_err(|e| nested("nav_noise", e))?;
+        self.thrusters.validate().map_err(|e| nested("thrusters", e))?;
+        self.docks.validate().map_err(|e| nested("docks", e))?;
+        if !(self.pan.rate_rad_s.is_finite() && self.pan.rate_rad_s > 0.0 && self.pan.tolerance_rad > 0.0) {
+            return Err(("pan".into(), "a positive rate (rad/s) and tolerance (rad)".into()));
+        }
+        Ok(())
+    }
+}
+
+/// One aMussel.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AmusselSpec {
+    /// Unique aMussel id.
+    pub id: u32,
+    /// Start position (m, world east/north); also its deployment position.
+    pub position_m: (f32, f32),
+    /// Start depth of the frame origin (m below still water). Default: floating at its
+    /// waterline in Surface mode, resting on the seabed otherwise.
+    #[serde(default)]
+    pub depth_m: Option<f32>,
+    /// Buoyancy engine mode at the start.
+    #[serde(default = "default_mode")]
+    pub mode: BuoyancyMode,
+    /// Batteries.
+    #[serde(default)]
+    pub batteries: AmusselBatterySpec,
+    /// Buoyancy engine.
+    #[serde(default)]
+    pub engine: BuoyancyEngineParams,
+    /// GPS error model.
+    #[serde(default)]
+    pub gps: GpsParams,
+}
+
+fn default_mode() -> BuoyancyMode {
+    BuoyancyMode::Sink
+}
+
+impl AmusselSpec {
+    /// An aMussel with every default, at `position_m`, in `mode`.
+    pub fn new(id: u32, position_m: (f32, f32), mode: BuoyancyMode) -> Self {
+        Self {
+            id,
+            position_m,
+            depth_m: None,
+            mode,
+            batteries: AmusselBatterySpec::default(),
+            engine: BuoyancyEngineParams::default(),
+            gps: GpsParams::default(),
+        }
+    }
+
+    /// Checks ranges; returns the field path (from this entry) and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let (x, y) = self.position_m;
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(("position_m".into(), "a finite (x_m, y_m)".into()));
+        }
+        if let Some(d) = self.depth_m
+            && !(d.is_finite() && (-0.2..=200.0).contains(&d))
+        {
+            return Err(("depth_m".into(), format!("a depth in [−0.2, 200] m, got {d}")));
+        }
+        if let BuoyancyMode::Hover { depth_m } = self.mode
+            && !(depth_m.is_finite() && (0.3..=200.0).contains(&depth_m))
+        {
+            return Err(("mode.Hover.depth_m".into(), format!("a hover depth in [0.3, 200] m, got {depth_m}")));
+        }
+        self.batteries.validate().map_err(|(f, e)| (format!("batteries.{f}"), e))?;
+        let e = &self.engine;
+        let positive = [("rate_m3_s", e.rate_m3_s), ("motor_w", e.motor_w)];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((format!("engine.{name}"), format!("a positive, finite number, got {v}")));
+            }
+        }
+        let gains = [("kp_m3_per_m", e.kp_m3_per_m), ("kd_m3_s_per_m", e.kd_m3_s_per_m), ("ki_m3_per_m_s", e.ki_m3_per_m_s)];
+        for (name, v) in gains {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((format!("engine.{name}"), format!("a finite gain ≥ 0, got {v}")));
+            }
+        }
+        if !(e.neutral_m3.abs() <= AMUSSEL_PISTON_MAX_M3) {
+            return Err(("engine.neutral_m3".into(), format!("a volume within ±{AMUSSEL_PISTON_MAX_M3} m³")));
+        }
+        let g = &self.gps;
+        let gps = [("initial_error_m", g.initial_error_m), ("final_error_m", g.final_error_m), ("time_constant_s", g.time_constant_s)];
+        for (name, v) in gps {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((format!("gps.{name}"), format!("a positive, finite number, got {v}")));
+            }
+        }
+        if !(g.jitter_std_m >= 0.0 && g.direction_walk_rad >= 0.0) {
+            return Err(("gps".into(), "non-negative jitter and direction walk".into()));
+        }
+        Ok(())
+    }
+}
+
+/// A navigation sensor of an aPad.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Sensor {
+    /// The GPS receiver.
+    Gps,
+    /// The IMU (accelerometers, gyro, attitude).
+    Imu,
+}
+
+/// What goes wrong.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FaultKind {
+    /// Thruster `thruster` (0..3: front-left, front-right, rear-left, rear-right) of aPad
+    /// `apad` keeps `effectiveness` (0 dead … 1 healthy) of its thrust.
+    ThrusterLoss { apad: u32, thruster: usize, effectiveness: f32 },
+    /// `sensor` of aPad `apad` delivers nothing for `duration_s`.
+    SensorDropout { apad: u32, sensor: Sensor, duration_s: f32 },
+    /// `sensor` of aPad `apad` becomes noisier: its standard deviations are multiplied by `scale`.
+    SensorNoise { apad: u32, sensor: Sensor, scale: f32 },
+    /// aMussel `amussel` is carried away at `velocity_m_s` (m/s, world east/north) by an
+    /// unmodelled local flow (or a lost anchor), from then on.
+    AmusselDrift { amussel: u32, velocity_m_s: (f32, f32) },
+}
+
+/// A fault and when it strikes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// Simulated time of the fault (s).
+    pub at_s: f64,
+    /// What goes wrong.
+    pub kind: FaultKind,
+}
+
+impl FaultSpec {
+    /// Checks ranges; returns the field path (from this entry) and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        if !(self.at_s.is_finite() && self.at_s >= 0.0) {
+            return Err(("at_s".into(), format!("a time ≥ 0 s, got {}", self.at_s)));
+        }
+        match &self.kind {
+            FaultKind::ThrusterLoss { thruster, effectiveness, .. } => {
+                if *thruster >= THRUSTER_COUNT {
+                    return Err(("kind.thruster".into(), format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1)));
+                }
+                if !(0.0..=1.0).contains(effectiveness) {
+                    return Err(("kind.effectiveness".into(), format!("an effectiveness in [0, 1], got {effectiveness}")));
+                }
+            }
+            FaultKind::SensorDropout { duration_s, .. } => {
+                if !(duration_s.is_finite() && *duration_s > 0.0) {
+                    return Err(("kind.duration_s".into(), format!("a positive duration (s), got {duration_s}")));
+                }
+            }
+            FaultKind::SensorNoise { scale, .. } => {
+                if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
+                    return Err(("kind.scale".into(), format!("a noise multiplier in [0, 1000], got {scale}")));
+                }
+            }
+            FaultKind::AmusselDrift { velocity_m_s: (u, v), .. } => {
+                if !(u.is_finite() && v.is_finite() && u.hypot(*v) <= 2.0) {
+                    return Err(("kind.velocity_m_s".into(), "a drift velocity of at most 2 m/s".into()));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Validates whole lists: every entry, unique ids, and faults naming existing vessels.
+/// Field paths start at the list: `apads[2].gains.kp`, `faults[0].kind.apad`.
+pub fn validate_fleet(apads: &[ApadSpec], amussels: &[AmusselSpec], faults: &[FaultSpec]) -> Result<(), (String, String)> {
+    let at = |list: &str, i: usize, (f, e): (String, String)| (format!("{list}[{i}].{f}"), e);
+    for (i, a) in apads.iter().enumerate() {
+        a.validate().map_err(|e| at("apads", i, e))?;
+        if apads[..i].iter().any(|b| b.id == a.id) {
+            return Err((format!("apads[{i}].id"), format!("a unique aPad id, {} is used twice", a.id)));
+        }
+    }
+    for (i, m) in amussels.iter().enumerate() {
+        m.validate().map_err(|e| at("amussels", i, e))?;
+        if amussels[..i].iter().any(|b| b.id == m.id) {
+            return Err((format!("amussels[{i}].id"), format!("a unique aMussel id, {} is used twice", m.id)));
+        }
+    }
+    for (i, f) in faults.iter().enumerate() {
+        f.validate().map_err(|e| at("faults", i, e))?;
+        let (field, id, known) = match &f.kind {
+            FaultKind::ThrusterLoss { apad, .. }
+            | FaultKind::SensorDropout { apad, .. }
+            | FaultKind::SensorNoise { apad, .. } => ("apad", *apad, apads.iter().any(|a| a.id == *apad)),
+            FaultKind::AmusselDrift { amussel, .. } => ("amussel", *amussel, amussels.iter().any(|m| m.id == *amussel)),
+        };
+        if !known {
+            return Err((format!("faults[{i}].kind.{field}"), format!("the id of a listed {field}, got {id}")));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,290 @@
+//! The aPad's four thrusters: configuration matrix, thrust allocation with saturation
+//! handling, per-thruster first-order dynamics, an asymmetric thrust curve, electrical power,
+//! and the thruster health matrix.
+//!
+//! Wrench `τ = [X Y N]ᵀ` (N, N, N·m) is body frame, horizontal plane. Thrust `f_i` (N) is
+//! along thruster `i`'s forward direction; `τ = B f`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::geometry::{APAD_THRUSTERS, ThrusterMount};
+
+/// Number of thrusters on an aPad.
+pub const THRUSTER_COUNT: usize = 4;
+
+/// Thruster characteristics, equal for all four.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ThrusterParams {
+    /// Largest forward thrust at full command (N). *assumed* (small ROV thruster class, 14.8 V).
+    pub max_forward_n: f32,
+    /// Largest reverse thrust at full reverse command (N). *assumed*; propellers are less
+    /// efficient in reverse.
+    pub max_reverse_n: f32,
+    /// Time constant of the command → thrust lag (motor and ESC) (s). *assumed*
+    pub time_constant_s: f32,
+    /// Electrical power at thrust `F`: `k |F|^1.5` (W per N^1.5), momentum theory. *assumed*:
+    /// 20 N for ≈ 130 W.
+    pub power_w_per_n1_5: f32,
+}
+
+impl Default for ThrusterParams {
+    fn default() -> Self {
+        Self { max_forward_n: 20.0, max_reverse_n: 15.0, time_constant_s: 0.1, power_w_per_n1_5: 1.45 }
+    }
+}
+
+impl ThrusterParams {
+    /// Thrust (N) for a normalised command `c ∈ [−1, 1]`: quadratic in `c`, with the forward
+    /// or reverse maximum.
+    pub fn thrust_n(&self, c: f32) -> f32 {
+        let c = c.clamp(-1.0, 1.0);
+        if c >= 0.0 { self.max_forward_n * c * c } else { -self.max_reverse_n * c * c }
+    }
+
+    /// The command (in [−1, 1]) giving thrust `f_n`, saturated at the curve's ends.
+    pub fn command_for(&self, f_n: f32) -> f32 {
+        if f_n >= 0.0 {
+            (f_n / self.max_forward_n).min(1.0).sqrt()
+        } else {
+            -(-f_n / self.max_reverse_n).min(1.0).sqrt()
+        }
+    }
+
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = [
+            ("max_forward_n", self.max_forward_n),
+            ("max_reverse_n", self.max_reverse_n),
+            ("time_constant_s", self.time_constant_s),
+            ("power_w_per_n1_5", self.power_w_per_n1_5),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((name.into(), format!("a positive, finite number, got {v}")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The configuration matrix `B` (3 × 4): column `i` is the wrench of 1 N on thruster `i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConfigurationMatrix {
+    /// Rows X, Y, N; columns thrusters.
+    pub b: [[f32; THRUSTER_COUNT]; 3],
+}
+
+impl ConfigurationMatrix {
+    /// `B` of thrusters mounted at `mounts` (body frame).
+    pub fn new(mounts: &[ThrusterMount; THRUSTER_COUNT]) -> Self {
+        let mut b = [[0.0; THRUSTER_COUNT]; 3];
+        for (i, m) in mounts.iter().enumerate() {
+            let (s, c) = m.direction_rad.sin_cos();
+            b[0][i] = c;
+            b[1][i] = s;
+            b[2][i] = m.position.x * s - m.position.y * c;
+        }
+        Self { b }
+    }
+
+    /// `B` of the aPad's X configuration.
+    pub fn apad() -> Self {
+        Self::new(&APAD_THRUSTERS)
+    }
+
+    /// The wrench `B f` (body frame) of thrusts `f` (N).
+    pub fn wrench(&self, f: &[f32; THRUSTER_COUNT]) -> [f32; 3] {
+        std::array::from_fn(|r| (0..THRUSTER_COUNT).map(|i| self.b[r][i] * f[i]).sum())
+    }
+}
+
+/// Result of one allocation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Allocation {
+    /// Thrust each thruster is asked for, as if it were healthy (N).
+    pub thrust_n: [f32; THRUSTER_COUNT],
+    /// Factor (0, 1] the whole wrench was scaled by to respect the thrust limits; 1 when
+    /// unsaturated. Scaling all of `τ` keeps its direction.
+    pub scale: f32,
+}
+
+/// Allocates `tau` (body frame) to the thrusters by the minimum-norm pseudo-inverse of
+/// `B·diag(health)`, so a weak thruster is asked for less and a dead one for nothing; if any
+/// thruster would exceed its forward or reverse limit the whole wrench is scaled down.
+pub fn allocate(
+    matrix: &ConfigurationMatrix,
+    params: &ThrusterParams,
+    health: &[f32; THRUSTER_COUNT],
+    tau: [f32; 3],
+) -> Allocation {
+    // Effective matrix Be = B diag(e); x = Beᵀ (Be Beᵀ)⁻¹ τ gives the per-thruster command
+    // thrust, and thruster i then produces e_i x_i.
+    let be: [[f32; THRUSTER_COUNT]; 3] = std::array::from_fn(|r| std::array::from_fn(|i| matrix.b[r][i] * health[i]));
+    let mut gram = [[0.0f32; 3]; 3];
+    for (r, row) in gram.iter_mut().enumerate() {
+        for (c, g) in row.iter_mut().enumerate() {
+            *g = (0..THRUSTER_COUNT).map(|i| be[r][i] * be[c][i]).sum();
+        }
+    }
+    // A tiny ridge keeps the inverse finite when faults leave fewer than three useful thrusters.
+    for (d, row) in gram.iter_mut().enumerate() {
+        row[d] += 1e-6;
+    }
+    let y = solve3(&gram, tau);
+    let mut thrust_n: [f32; THRUSTER_COUNT] = std::array::from_fn(|i| (0..3).map(|r| be[r][i] * y[r]).sum());
+    let mut scale = 1.0f32;
+    for &x in &thrust_n {
+        let limit = if x >= 0.0 { params.max_forward_n } else { params.max_reverse_n };
+        if x.abs() > limit {
+            scale = scale.min(limit / x.abs());
+        }
+    }
+    if scale < 1.0 {
+        thrust_n.iter_mut().for_each(|x| *x *= scale);
+    }
+    Allocation { thrust_n, scale }
+}
+
+/// Solves the symmetric 3 × 3 system `a x = b` by Cramer's rule.
+fn solve3(a: &[[f32; 3]; 3], b: [f32; 3]) -> [f32; 3] {
+    let det = |m: &[[f32; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(a);
+    std::array::from_fn(|c| {
+        let mut m = *a;
+        for r in 0..3 {
+            m[r][c] = b[r];
+        }
+        det(&m) / d
+    })
+}
+
+/// The four thrusters' state: lagged commands and the health matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ThrusterBank {
+    /// Characteristics.
+    pub params: ThrusterParams,
+    /// Configuration matrix.
+    pub matrix: ConfigurationMatrix,
+    /// Health matrix: effectiveness 0 (dead) … 1 (healthy) per thruster.
+    health: [f32; THRUSTER_COUNT],
+    /// Lagged normalised command per thruster, [−1, 1].
+    command: [f32; THRUSTER_COUNT],
+    /// Thrust produced in the last step (N).
+    thrust_n: [f32; THRUSTER_COUNT],
+}
+
+impl ThrusterBank {
+    /// Healthy thrusters at rest.
+    pub fn new(params: ThrusterParams) -> Self {
+        Self {
+            params,
+            matrix: ConfigurationMatrix::apad(),
+            health: [1.0; THRUSTER_COUNT],
+            command: [0.0; THRUSTER_COUNT],
+            thrust_n: [0.0; THRUSTER_COUNT],
+        }
+    }
+
+    /// The health matrix (effectiveness per thruster, 0..1).
+    pub fn health(&self) -> [f32; THRUSTER_COUNT] {
+        self.health
+    }
+
+    /// Sets thruster `i`'s effectiveness (clamped to 0..1).
+    pub fn set_health(&mut self, i: usize, effectiveness: f32) {
+        if let Some(h) = self.health.get_mut(i) {
+            *h = effectiveness.clamp(0.0, 1.0);
+        }
+    }
+
+    /// Allocates `tau` with the current health matrix.
+    pub fn allocate(&self, tau: [f32; 3]) -> Allocation {
+        allocate(&self.matrix, &self.params, &self.health, tau)
+    }
+
+    /// Advances the thrusters by `dt_s` towards the thrusts `wanted_n` (as for healthy
+    /// thrusters) and returns the thrust each now produces (N), health applied.
+    pub fn step(&mut self, wanted_n: &[f32; THRUSTER_COUNT], dt_s: f32) -> [f32; THRUSTER_COUNT] {
+        let k = (dt_s / self.params.time_constant_s).min(1.0);
+        for i in 0..THRUSTER_COUNT {
+            let target = self.params.command_for(wanted_n[i]);
+            self.command[i] += k * (target - self.command[i]);
+            self.thrust_n[i] = self.health[i] * self.params.thrust_n(self.command[i]);
+        }
+        self.thrust_n
+    }
+
+    /// Thrust produced in the last step (N).
+    pub fn thrust_n(&self) -> [f32; THRUSTER_COUNT] {
+        self.thrust_n
+    }
+
+    /// The wrench the thrusters produced in the last step (body frame).
+    pub fn wrench(&self) -> [f32; 3] {
+        self.matrix.wrench(&self.thrust_n)
+    }
+
+    /// Electrical power drawn now (W). A weakened thruster is taken to draw for the thrust
+    /// it was commanded (a fouled propeller still loads the motor).
+    pub fn power_w(&self) -> f32 {
+        self.command.iter().map(|&c| self.params.power_w_per_n1_5 * self.params.thrust_n(c).abs().powf(1.5)).sum()
+    }
+
+    /// Whether any thruster is running (|command| > 1 %), for the movement index (3.5).
+    pub fn running(&self) -> bool {
+        self.command.iter().any(|c| c.abs() > 0.01)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unsaturated_wrench_is_reproduced_and_saturation_keeps_direction() {
+        let bank = ThrusterBank::new(ThrusterParams::default());
+        let tau = [12.0, -7.0, 3.0];
+        let a = bank.allocate(tau);
+        assert_eq!(a.scale, 1.0);
+        let w = bank.matrix.wrench(&a.thrust_n);
+        for k in 0..3 {
+            assert!((w[k] - tau[k]).abs() < 1e-3, "{w:?}");
+        }
+        let big = [200.0, 100.0, 10.0];
+        let s = bank.allocate(big);
+        assert!(s.scale < 1.0);
+        let w = bank.matrix.wrench(&s.thrust_n);
+        for k in 0..3 {
+            assert!((w[k] / big[k] - s.scale).abs() < 1e-3, "{w:?} {}", s.scale);
+        }
+        assert!(s.thrust_n.iter().all(|&f| f <= 20.0 + 1e-3 && f >= -15.0 - 1e-3));
+    }
+
+    #[test]
+    fn a_dead_thruster_gets_nothing_and_the_rest_still_make_the_wrench() {
+        let mut bank = ThrusterBank::new(ThrusterParams::default());
+        bank.set_health(0, 0.0);
+        let tau = [10.0, 2.0, 1.0];
+        let a = bank.allocate(tau);
+        assert!(a.thrust_n[0].abs() < 1e-3);
+        let produced: [f32; 4] = std::array::from_fn(|i| a.thrust_n[i] * bank.health()[i]);
+        let w = bank.matrix.wrench(&produced);
+        for k in 0..3 {
+            assert!((w[k] - tau[k]).abs() < 1e-2, "{w:?}");
+        }
+    }
+
+    #[test]
+    fn thrust_curve_is_asymmetric_and_invertible() {
+        let p = ThrusterParams::default();
+        assert_eq!(p.thrust_n(1.0), 20.0);
+        assert_eq!(p.thrust_n(-1.0), -15.0);
+        for f in [-12.0, -1.0, 0.0, 3.0, 19.0] {
+            assert!((p.thrust_n(p.command_for(f)) - f).abs() < 1e-4);
+        }
+    }
+}
