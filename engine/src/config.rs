@@ -29,7 +29,10 @@ pub struct SunSpec {
 
 impl Default for SunSpec {
     fn default() -> Self {
-        Self { azimuth_deg: 135.0, elevation_deg: 45.0 }
+        Self {
+            azimuth_deg: 135.0,
+            elevation_deg: 45.0,
+        }
     }
 }
 
@@ -68,41 +71,66 @@ pub struct InvalidField {
 impl WorldConfig {
     /// Checks every range and consistency rule.
     pub fn validate(&self) -> Result<(), InvalidField> {
-        let invalid = |path: &str, expected: String| InvalidField { path: path.into(), expected };
+        let invalid = |path: &str, expected: String| InvalidField {
+            path: path.into(),
+            expected,
+        };
         let nested = |section: &str, (field, expected): (&str, String)| InvalidField {
             path: format!("{section}.{field}"),
             expected,
         };
-        if self.area.len() < 3 || self.area.iter().any(|(x, y)| !x.is_finite() || !y.is_finite()) {
-            return Err(invalid("area", "a polygon of at least 3 finite (x_m, y_m) vertices".into()));
+        if self.area.len() < 3
+            || self
+                .area
+                .iter()
+                .any(|(x, y)| !x.is_finite() || !y.is_finite())
+        {
+            return Err(invalid(
+                "area",
+                "a polygon of at least 3 finite (x_m, y_m) vertices".into(),
+            ));
         }
         if polygon_area(&self.area).abs() < 1.0 {
             return Err(invalid("area", "a polygon enclosing at least 1 m²".into()));
         }
         let rho = self.water_density_kg_m3;
         if !(rho.is_finite() && (900.0..=1100.0).contains(&rho)) {
-            return Err(invalid("water_density_kg_m3", format!("a water density in [900, 1100] kg/m³, got {rho}")));
+            return Err(invalid(
+                "water_density_kg_m3",
+                format!("a water density in [900, 1100] kg/m³, got {rho}"),
+            ));
         }
         if let SeabedSpec::Flat { depth_m } = self.seabed
             && !(depth_m.is_finite() && (0.2..=200.0).contains(&depth_m))
         {
-            return Err(invalid("seabed.depth_m", format!("a depth in [0.2, 200] m, got {depth_m}")));
+            return Err(invalid(
+                "seabed.depth_m",
+                format!("a depth in [0.2, 200] m, got {depth_m}"),
+            ));
         }
         self.waves.validate().map_err(|e| nested("waves", e))?;
         self.current.validate().map_err(|e| nested("current", e))?;
         self.wind.validate().map_err(|e| nested("wind", e))?;
         let sun = self.sun;
-        if !(sun.azimuth_deg.is_finite() && sun.elevation_deg.is_finite() && sun.elevation_deg.abs() <= 90.0) {
-            return Err(invalid("sun", "a finite azimuth and an elevation in [−90, 90] degrees".into()));
+        if !(sun.azimuth_deg.is_finite()
+            && sun.elevation_deg.is_finite()
+            && sun.elevation_deg.abs() <= 90.0)
+        {
+            return Err(invalid(
+                "sun",
+                "a finite azimuth and an elevation in [−90, 90] degrees".into(),
+            ));
         }
         Ok(())
     }
 
     /// Bounding box of the area, `(min, max)` corners (m).
     pub fn area_bounds(&self) -> ([f32; 2], [f32; 2]) {
-        self.area.iter().fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), &(x, y)| {
-            ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)])
-        })
+        self.area
+            .iter()
+            .fold(([f32::MAX; 2], [f32::MIN; 2]), |(lo, hi), &(x, y)| {
+                ([lo[0].min(x), lo[1].min(y)], [hi[0].max(x), hi[1].max(y)])
+            })
     }
 }
 

@@ -20,7 +20,10 @@ pub enum CurrentField {
     /// A surface velocity scaled by a piecewise-linear factor of depth: `profile` lists
     /// `(depth_m, factor)` pairs with increasing depth (m below the surface); the factor is
     /// held constant beyond the first and last pairs.
-    Profile { surface_velocity_m_s: (f32, f32), profile: Vec<(f32, f32)> },
+    Profile {
+        surface_velocity_m_s: (f32, f32),
+        profile: Vec<(f32, f32)>,
+    },
     /// A gridded field: CSV with columns `x_m,y_m,u_m_s,v_m_s` (see [`crate::grid`]); the
     /// path is relative to the scenario file. Depth-uniform.
     Grid { file: String },
@@ -56,17 +59,25 @@ impl CurrentSpec {
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let check = |field: &'static str, (x, y): (f32, f32)| {
             if !(x.is_finite() && y.is_finite() && x.hypot(y) <= MAX_CURRENT_M_S) {
-                return Err((field, format!("a velocity of at most {MAX_CURRENT_M_S} m/s, got ({x}, {y})")));
+                return Err((
+                    field,
+                    format!("a velocity of at most {MAX_CURRENT_M_S} m/s, got ({x}, {y})"),
+                ));
             }
             Ok(())
         };
         match &self.field {
             CurrentField::None | CurrentField::Grid { .. } => {}
             CurrentField::Uniform { velocity_m_s } => check("velocity_m_s", *velocity_m_s)?,
-            CurrentField::Profile { surface_velocity_m_s, profile } => {
+            CurrentField::Profile {
+                surface_velocity_m_s,
+                profile,
+            } => {
                 check("surface_velocity_m_s", *surface_velocity_m_s)?;
                 let increasing = profile.windows(2).all(|w| w[0].0 < w[1].0);
-                let finite = profile.iter().all(|(d, f)| d.is_finite() && f.is_finite() && *d >= 0.0 && f.abs() <= 2.0);
+                let finite = profile
+                    .iter()
+                    .all(|(d, f)| d.is_finite() && f.is_finite() && *d >= 0.0 && f.abs() <= 2.0);
                 if profile.is_empty() || !increasing || !finite {
                     return Err((
                         "profile",
@@ -78,7 +89,10 @@ impl CurrentSpec {
         if let Some(tide) = self.tide
             && !(tide.period_s.is_finite() && tide.period_s > 0.0 && tide.phase_deg.is_finite())
         {
-            return Err(("tide", format!("a positive period, got {} s", tide.period_s)));
+            return Err((
+                "tide",
+                format!("a positive period, got {} s", tide.period_s),
+            ));
         }
         Ok(())
     }
@@ -104,16 +118,29 @@ impl Current {
     pub fn from_spec(spec: &CurrentSpec, base_dir: &Path) -> Result<Self, GridError> {
         let shape = match &spec.field {
             CurrentField::None => Shape::None,
-            CurrentField::Uniform { velocity_m_s: (x, y) } => Shape::Uniform([*x, *y]),
-            CurrentField::Profile { surface_velocity_m_s: (x, y), profile } => Shape::Profile([*x, *y], profile.clone()),
-            CurrentField::Grid { file } => Shape::Grid(Grid2::from_csv(&base_dir.join(file), &["u_m_s", "v_m_s"])?),
+            CurrentField::Uniform {
+                velocity_m_s: (x, y),
+            } => Shape::Uniform([*x, *y]),
+            CurrentField::Profile {
+                surface_velocity_m_s: (x, y),
+                profile,
+            } => Shape::Profile([*x, *y], profile.clone()),
+            CurrentField::Grid { file } => {
+                Shape::Grid(Grid2::from_csv(&base_dir.join(file), &["u_m_s", "v_m_s"])?)
+            }
         };
-        Ok(Self { shape, tide: spec.tide })
+        Ok(Self {
+            shape,
+            tide: spec.tide,
+        })
     }
 
     /// Still water.
     pub fn none() -> Self {
-        Self { shape: Shape::None, tide: None }
+        Self {
+            shape: Shape::None,
+            tide: None,
+        }
     }
 
     /// Horizontal water velocity (m/s, world frame) at `(x, y)`, depth `z` (m, ≤ 0) and time `t_s`.
@@ -128,7 +155,8 @@ impl Current {
             Shape::Grid(grid) => [grid.sample(0, x, y), grid.sample(1, x, y)],
         };
         let tide = self.tide.map_or(1.0, |tide| {
-            (TAU * t_s / f64::from(tide.period_s) + f64::from(tide.phase_deg).to_radians()).cos() as f32
+            (TAU * t_s / f64::from(tide.period_s) + f64::from(tide.phase_deg).to_radians()).cos()
+                as f32
         });
         [u * tide, v * tide]
     }
@@ -152,8 +180,14 @@ mod tests {
     #[test]
     fn profile_and_tide() {
         let spec = CurrentSpec {
-            field: CurrentField::Profile { surface_velocity_m_s: (0.4, 0.0), profile: vec![(0.0, 1.0), (2.0, 0.5)] },
-            tide: Some(Tide { period_s: 100.0, phase_deg: 0.0 }),
+            field: CurrentField::Profile {
+                surface_velocity_m_s: (0.4, 0.0),
+                profile: vec![(0.0, 1.0), (2.0, 0.5)],
+            },
+            tide: Some(Tide {
+                period_s: 100.0,
+                phase_deg: 0.0,
+            }),
         };
         spec.validate().unwrap();
         let c = Current::from_spec(&spec, Path::new(".")).unwrap();
@@ -164,10 +198,18 @@ mod tests {
 
     #[test]
     fn rejects_bad_profiles_and_speeds() {
-        let fast = CurrentSpec { field: CurrentField::Uniform { velocity_m_s: (9.0, 0.0) }, tide: None };
+        let fast = CurrentSpec {
+            field: CurrentField::Uniform {
+                velocity_m_s: (9.0, 0.0),
+            },
+            tide: None,
+        };
         assert_eq!(fast.validate().unwrap_err().0, "velocity_m_s");
         let unordered = CurrentSpec {
-            field: CurrentField::Profile { surface_velocity_m_s: (0.1, 0.0), profile: vec![(2.0, 1.0), (1.0, 0.5)] },
+            field: CurrentField::Profile {
+                surface_velocity_m_s: (0.1, 0.0),
+                profile: vec![(2.0, 1.0), (1.0, 0.5)],
+            },
             tide: None,
         };
         assert_eq!(unordered.validate().unwrap_err().0, "profile");

@@ -35,7 +35,10 @@ pub fn exp_neg(x: f32) -> f32 {
     let f = (y - n) as f32 * std::f32::consts::LN_2;
     // e^f for f ∈ [0, ln 2): Taylor to degree 7.
     let p = 1.0
-        + f * (1.0 + f * (0.5 + f * (1.0 / 6.0 + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f / 5040.0))))));
+        + f * (1.0
+            + f * (0.5
+                + f * (1.0 / 6.0
+                    + f * (1.0 / 24.0 + f * (1.0 / 120.0 + f * (1.0 / 720.0 + f / 5040.0))))));
     p * f32::from_bits((((n as i32) + 127) as u32) << 23)
 }
 
@@ -59,7 +62,9 @@ mod tests {
             let x = i as f32 * 0.0173;
             let (s, c) = sin_cos(x);
             let (es, ec) = f64::from(x).sin_cos();
-            worst = worst.max((f64::from(s) - es).abs()).max((f64::from(c) - ec).abs());
+            worst = worst
+                .max((f64::from(s) - es).abs())
+                .max((f64::from(c) - ec).abs());
         }
         assert!(worst < 2e-6, "worst error {worst}");
     }

@@ -69,8 +69,18 @@ impl HullPart {
             return None;
         }
         let centroid = moment / volume;
-        let bound_radius_m = vertices.iter().map(|v| v.distance(centroid)).fold(0.0, f32::max);
-        Some(Self { vertices, triangles, volume_m3: volume, centroid, bound_centre: centroid, bound_radius_m })
+        let bound_radius_m = vertices
+            .iter()
+            .map(|v| v.distance(centroid))
+            .fold(0.0, f32::max);
+        Some(Self {
+            vertices,
+            triangles,
+            volume_m3: volume,
+            centroid,
+            bound_centre: centroid,
+            bound_radius_m,
+        })
     }
 
     /// An axis-aligned box centred at `centre` with half extents `half` (m).
@@ -81,9 +91,18 @@ impl HullPart {
                 centre + Vector::new(s(0) * half.x, s(1) * half.y, s(2) * half.z)
             })
             .collect();
-        let quads: [[u16; 4]; 6] =
-            [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
-        let triangles = quads.iter().flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]]).collect();
+        let quads: [[u16; 4]; 6] = [
+            [0, 2, 3, 1],
+            [4, 5, 7, 6],
+            [0, 1, 5, 4],
+            [2, 6, 7, 3],
+            [0, 4, 6, 2],
+            [1, 3, 7, 5],
+        ];
+        let triangles = quads
+            .iter()
+            .flat_map(|q| [[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
+            .collect();
         Self::new(vertices, triangles).expect("a box with positive half extents is a valid hull")
     }
 
@@ -168,9 +187,19 @@ impl HullMesh {
     /// A hull made of `parts`, which must not overlap.
     pub fn new(parts: Vec<HullPart>) -> Self {
         let volume_m3 = parts.iter().map(|p| p.volume_m3).sum();
-        let moment = parts.iter().fold(Vector::ZERO, |m, p| m + p.volume_m3 * p.centroid);
-        let centroid = if volume_m3 > 0.0 { moment / volume_m3 } else { Vector::ZERO };
-        Self { parts, volume_m3, centroid }
+        let moment = parts
+            .iter()
+            .fold(Vector::ZERO, |m, p| m + p.volume_m3 * p.centroid);
+        let centroid = if volume_m3 > 0.0 {
+            moment / volume_m3
+        } else {
+            Vector::ZERO
+        };
+        Self {
+            parts,
+            volume_m3,
+            centroid,
+        }
     }
 
     /// Total volume (m³).
@@ -185,7 +214,10 @@ impl HullMesh {
 
     /// Radius of a sphere about the body origin containing the whole hull (m).
     pub fn bounding_radius_m(&self) -> f32 {
-        self.parts.iter().map(|p| p.bound_centre.length() + p.bound_radius_m).fold(0.0, f32::max)
+        self.parts
+            .iter()
+            .map(|p| p.bound_centre.length() + p.bound_radius_m)
+            .fold(0.0, f32::max)
     }
 
     /// The part of the hull below `plane` (body frame). `scratch` is reused between calls
@@ -196,9 +228,15 @@ impl HullMesh {
             part.accumulate_below(plane, scratch, &mut acc);
         }
         if acc.0 <= 0.0 {
-            return Submerged { volume_m3: 0.0, centre_body: self.centroid };
+            return Submerged {
+                volume_m3: 0.0,
+                centre_body: self.centroid,
+            };
         }
-        Submerged { volume_m3: acc.0.min(self.volume_m3), centre_body: acc.1 / acc.0 }
+        Submerged {
+            volume_m3: acc.0.min(self.volume_m3),
+            centre_body: acc.1 / acc.0,
+        }
     }
 }
 
@@ -213,12 +251,18 @@ mod tests {
     use super::*;
 
     fn plane_at(z: f32, normal: Vector) -> Plane {
-        Plane { point: Vector::new(0.0, 0.0, z), normal: normal.normalize() }
+        Plane {
+            point: Vector::new(0.0, 0.0, z),
+            normal: normal.normalize(),
+        }
     }
 
     #[test]
     fn box_cut_by_horizontal_plane() {
-        let hull = HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::new(0.5, 0.4, 0.2))]);
+        let hull = HullMesh::new(vec![HullPart::cuboid(
+            Vector::ZERO,
+            Vector::new(0.5, 0.4, 0.2),
+        )]);
         assert!((hull.volume_m3() - 0.32).abs() < 1e-6);
         let s = hull.submerged(&plane_at(0.05, Vector::Z), &mut Vec::new());
         assert!((s.volume_m3 - 1.0 * 0.8 * 0.25).abs() < 1e-6, "{s:?}");

@@ -114,7 +114,10 @@ impl WaveSpec {
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let check_height = |field: &'static str, h: f32| {
             if !(h.is_finite() && (0.0..=limits::MAX_HEIGHT_M).contains(&h)) {
-                return Err((field, format!("a wave height in [0, {}] m, got {h}", limits::MAX_HEIGHT_M)));
+                return Err((
+                    field,
+                    format!("a wave height in [0, {}] m, got {h}", limits::MAX_HEIGHT_M),
+                ));
             }
             Ok(())
         };
@@ -122,7 +125,11 @@ impl WaveSpec {
             if !(t.is_finite() && (limits::MIN_PERIOD_S..=limits::MAX_PERIOD_S).contains(&t)) {
                 return Err((
                     field,
-                    format!("a period in [{}, {}] s, got {t}", limits::MIN_PERIOD_S, limits::MAX_PERIOD_S),
+                    format!(
+                        "a period in [{}, {}] s, got {t}",
+                        limits::MIN_PERIOD_S,
+                        limits::MAX_PERIOD_S
+                    ),
                 ));
             }
             Ok(())
@@ -135,22 +142,39 @@ impl WaveSpec {
         };
         match *self {
             WaveSpec::Calm => Ok(()),
-            WaveSpec::Regular { height_m, period_s, direction_deg } => {
+            WaveSpec::Regular {
+                height_m,
+                period_s,
+                direction_deg,
+            } => {
                 check_height("height_m", height_m)?;
                 check_period("period_s", period_s)?;
                 check_finite("direction_deg", direction_deg)
             }
-            WaveSpec::Irregular { hs_m, tp_s, direction_deg, spreading_s, components, spectrum } => {
+            WaveSpec::Irregular {
+                hs_m,
+                tp_s,
+                direction_deg,
+                spreading_s,
+                components,
+                spectrum,
+            } => {
                 check_height("hs_m", hs_m)?;
                 check_period("tp_s", tp_s)?;
                 check_finite("direction_deg", direction_deg)?;
                 if !(spreading_s.is_finite() && (0.0..=100.0).contains(&spreading_s)) {
-                    return Err(("spreading_s", format!("a spreading exponent in [0, 100], got {spreading_s}")));
+                    return Err((
+                        "spreading_s",
+                        format!("a spreading exponent in [0, 100], got {spreading_s}"),
+                    ));
                 }
                 if !(1..=limits::MAX_COMPONENTS).contains(&components) {
                     return Err((
                         "components",
-                        format!("between 1 and {} components, got {components}", limits::MAX_COMPONENTS),
+                        format!(
+                            "between 1 and {} components, got {components}",
+                            limits::MAX_COMPONENTS
+                        ),
                     ));
                 }
                 if let Spectrum::Jonswap { gamma } = spectrum
@@ -232,7 +256,11 @@ impl Wavefield {
     pub fn from_spec(spec: &WaveSpec, water_depth_m: f32, rng: &mut StreamRng) -> Self {
         let components = match *spec {
             WaveSpec::Calm => Vec::new(),
-            WaveSpec::Regular { height_m, period_s, direction_deg } => {
+            WaveSpec::Regular {
+                height_m,
+                period_s,
+                direction_deg,
+            } => {
                 let omega = TAU / f64::from(period_s);
                 vec![WaveComponent {
                     amplitude_m: height_m / 2.0,
@@ -242,17 +270,38 @@ impl Wavefield {
                     phase_rad: 0.0,
                 }]
             }
-            WaveSpec::Irregular { hs_m, tp_s, direction_deg, spreading_s, components, spectrum } => {
-                irregular_components(hs_m, tp_s, direction_deg, spreading_s, components, spectrum, water_depth_m, rng)
-            }
+            WaveSpec::Irregular {
+                hs_m,
+                tp_s,
+                direction_deg,
+                spreading_s,
+                components,
+                spectrum,
+            } => irregular_components(
+                hs_m,
+                tp_s,
+                direction_deg,
+                spreading_s,
+                components,
+                spectrum,
+                water_depth_m,
+                rng,
+            ),
         };
         Self::from_components(components, water_depth_m)
     }
 
     /// Builds a wavefield from explicit components (e.g. loaded from a log).
     pub fn from_components(components: Vec<WaveComponent>, water_depth_m: f32) -> Self {
-        let terms = components.iter().map(|c| ComponentTerms::new(c, water_depth_m)).collect();
-        Self { components, terms, water_depth_m }
+        let terms = components
+            .iter()
+            .map(|c| ComponentTerms::new(c, water_depth_m))
+            .collect();
+        Self {
+            components,
+            terms,
+            water_depth_m,
+        }
     }
 
     /// The components, for the renderer and for logs.
@@ -267,7 +316,12 @@ impl Wavefield {
 
     /// Significant wave height of the components, `4 √(Σ a²/2)` (m).
     pub fn significant_height_m(&self) -> f32 {
-        4.0 * (self.components.iter().map(|c| c.amplitude_m * c.amplitude_m / 2.0).sum::<f32>()).sqrt()
+        4.0 * (self
+            .components
+            .iter()
+            .map(|c| c.amplitude_m * c.amplitude_m / 2.0)
+            .sum::<f32>())
+        .sqrt()
     }
 
     /// The temporal phases at time `t_s`, evaluated once per step and shared by all queries.
@@ -281,7 +335,10 @@ impl Wavefield {
                 (c as f32, s as f32)
             })
             .collect();
-        WaveClock { field: self, temporal }
+        WaveClock {
+            field: self,
+            temporal,
+        }
     }
 }
 
@@ -338,7 +395,13 @@ impl WaveClock<'_> {
         let h = self.field.water_depth_m;
         let z = z.clamp(-h, 0.0);
         let mut out = WaveSample::default();
-        for ((c, t), &(cos_psi, sin_psi)) in self.field.components.iter().zip(&self.field.terms).zip(&self.temporal) {
+        for ((c, t), &(cos_psi, sin_psi)) in self
+            .field
+            .components
+            .iter()
+            .zip(&self.field.terms)
+            .zip(&self.temporal)
+        {
             let (sin_kx, cos_kx) = sin_cos(t.kx * x + t.ky * y);
             // θ = kx − ψ
             let cos_t = cos_kx * cos_psi + sin_kx * sin_psi;
@@ -379,7 +442,8 @@ pub fn wavenumber(omega_rad_s: f64, depth_m: f64) -> f64 {
 /// Spectral density `S(ω)` (m² s) with significant height `hs` and peak frequency `wp`,
 /// in the Hs-normalised JONSWAP form (DNV-RP-C205 §3.5.5).
 fn spectral_density(omega: f64, hs: f64, wp: f64, spectrum: Spectrum) -> f64 {
-    let pm = 5.0 / 16.0 * hs * hs * wp.powi(4) * omega.powi(-5) * (-1.25 * (omega / wp).powi(-4)).exp();
+    let pm =
+        5.0 / 16.0 * hs * hs * wp.powi(4) * omega.powi(-5) * (-1.25 * (omega / wp).powi(-4)).exp();
     match spectrum {
         Spectrum::PiersonMoskowitz => pm,
         Spectrum::Jonswap { gamma } => {
@@ -412,7 +476,8 @@ fn irregular_components(
     let mut comps: Vec<WaveComponent> = (0..n)
         .map(|i| {
             let omega = lo + bin * (i as f64 + rng.random::<f64>());
-            let amplitude = (2.0 * spectral_density(omega, f64::from(hs), wp, spectrum) * bin).sqrt();
+            let amplitude =
+                (2.0 * spectral_density(omega, f64::from(hs), wp, spectrum) * bin).sqrt();
             let direction = mean_dir + sample_spreading(f64::from(spreading_s), rng);
             WaveComponent {
                 amplitude_m: amplitude as f32,
@@ -423,7 +488,10 @@ fn irregular_components(
             }
         })
         .collect();
-    let m0: f64 = comps.iter().map(|c| f64::from(c.amplitude_m).powi(2) / 2.0).sum();
+    let m0: f64 = comps
+        .iter()
+        .map(|c| f64::from(c.amplitude_m).powi(2) / 2.0)
+        .sum();
     if m0 > 0.0 {
         let scale = f64::from(hs) / (4.0 * m0.sqrt());
         for c in &mut comps {
@@ -482,12 +550,19 @@ mod tests {
             .sum::<f64>()
             / f64::from(n);
         let hs_measured = 4.0 * mean_sq.sqrt();
-        assert!((hs_measured - 0.3).abs() < 0.03, "Hs from time series {hs_measured}");
+        assert!(
+            (hs_measured - 0.3).abs() < 0.03,
+            "Hs from time series {hs_measured}"
+        );
     }
 
     #[test]
     fn regular_wave_sample_matches_closed_form() {
-        let spec = WaveSpec::Regular { height_m: 0.2, period_s: 3.0, direction_deg: 0.0 };
+        let spec = WaveSpec::Regular {
+            height_m: 0.2,
+            period_s: 3.0,
+            direction_deg: 0.0,
+        };
         let field = Wavefield::from_spec(&spec, 100.0, &mut RngStreams::new(0).stream("waves"));
         let c = field.components()[0];
         let (t, x) = (1.3, 2.0f32);
@@ -513,7 +588,11 @@ mod tests {
             spectrum: Spectrum::PiersonMoskowitz,
         };
         assert_eq!(bad.validate().unwrap_err().0, "hs_m");
-        let nan = WaveSpec::Regular { height_m: f32::NAN, period_s: 2.0, direction_deg: 0.0 };
+        let nan = WaveSpec::Regular {
+            height_m: f32::NAN,
+            period_s: 2.0,
+            direction_deg: 0.0,
+        };
         assert_eq!(nan.validate().unwrap_err().0, "height_m");
     }
 }

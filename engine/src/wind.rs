@@ -23,7 +23,13 @@ pub struct WindSpec {
 
 impl Default for WindSpec {
     fn default() -> Self {
-        Self { speed_m_s: 0.0, direction_deg: 0.0, gust_std_m_s: 0.0, gust_time_s: 5.0, air_density_kg_m3: 1.225 }
+        Self {
+            speed_m_s: 0.0,
+            direction_deg: 0.0,
+            gust_std_m_s: 0.0,
+            gust_time_s: 5.0,
+            air_density_kg_m3: 1.225,
+        }
     }
 }
 
@@ -34,19 +40,43 @@ impl WindSpec {
     /// Checks ranges; returns the offending field and what was expected.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         if !(self.speed_m_s.is_finite() && (0.0..=MAX_WIND_M_S).contains(&self.speed_m_s)) {
-            return Err(("speed_m_s", format!("a speed in [0, {MAX_WIND_M_S}] m/s, got {}", self.speed_m_s)));
+            return Err((
+                "speed_m_s",
+                format!("a speed in [0, {MAX_WIND_M_S}] m/s, got {}", self.speed_m_s),
+            ));
         }
         if !self.direction_deg.is_finite() {
-            return Err(("direction_deg", format!("a finite angle, got {}", self.direction_deg)));
+            return Err((
+                "direction_deg",
+                format!("a finite angle, got {}", self.direction_deg),
+            ));
         }
-        if !(self.gust_std_m_s.is_finite() && (0.0..=MAX_WIND_M_S / 2.0).contains(&self.gust_std_m_s)) {
-            return Err(("gust_std_m_s", format!("a gust level in [0, {}] m/s, got {}", MAX_WIND_M_S / 2.0, self.gust_std_m_s)));
+        if !(self.gust_std_m_s.is_finite()
+            && (0.0..=MAX_WIND_M_S / 2.0).contains(&self.gust_std_m_s))
+        {
+            return Err((
+                "gust_std_m_s",
+                format!(
+                    "a gust level in [0, {}] m/s, got {}",
+                    MAX_WIND_M_S / 2.0,
+                    self.gust_std_m_s
+                ),
+            ));
         }
         if !(self.gust_time_s.is_finite() && self.gust_time_s > 0.0) {
-            return Err(("gust_time_s", format!("a positive time, got {}", self.gust_time_s)));
+            return Err((
+                "gust_time_s",
+                format!("a positive time, got {}", self.gust_time_s),
+            ));
         }
         if !(self.air_density_kg_m3.is_finite() && (0.5..=2.0).contains(&self.air_density_kg_m3)) {
-            return Err(("air_density_kg_m3", format!("a density in [0.5, 2] kg/m³, got {}", self.air_density_kg_m3)));
+            return Err((
+                "air_density_kg_m3",
+                format!(
+                    "a density in [0.5, 2] kg/m³, got {}",
+                    self.air_density_kg_m3
+                ),
+            ));
         }
         Ok(())
     }
@@ -63,7 +93,11 @@ pub struct Wind {
 impl Wind {
     /// The wind of `spec`, gusts drawn from `rng` (the `"wind"` stream).
     pub fn new(spec: WindSpec, rng: StreamRng) -> Self {
-        Self { spec, gust_m_s: [0.0; 2], rng }
+        Self {
+            spec,
+            gust_m_s: [0.0; 2],
+            rng,
+        }
     }
 
     /// Advances the gusts by `dt_s` (exact OU discretisation, stationary std `gust_std_m_s`).
@@ -82,7 +116,10 @@ impl Wind {
     /// Air velocity over the water now (m/s, world east/north).
     pub fn velocity_m_s(&self) -> [f32; 2] {
         let (s, c) = self.spec.direction_deg.to_radians().sin_cos();
-        [self.spec.speed_m_s * c + self.gust_m_s[0], self.spec.speed_m_s * s + self.gust_m_s[1]]
+        [
+            self.spec.speed_m_s * c + self.gust_m_s[0],
+            self.spec.speed_m_s * s + self.gust_m_s[1],
+        ]
     }
 
     /// Air density (kg/m³).
@@ -98,7 +135,13 @@ mod tests {
 
     #[test]
     fn gusts_have_the_requested_spread_around_the_mean() {
-        let spec = WindSpec { speed_m_s: 8.0, direction_deg: 90.0, gust_std_m_s: 1.5, gust_time_s: 2.0, ..WindSpec::default() };
+        let spec = WindSpec {
+            speed_m_s: 8.0,
+            direction_deg: 90.0,
+            gust_std_m_s: 1.5,
+            gust_time_s: 2.0,
+            ..WindSpec::default()
+        };
         spec.validate().unwrap();
         let mut wind = Wind::new(spec, RngStreams::new(3).stream("wind"));
         let (mut sum, mut sum_sq, n) = (0.0f64, 0.0f64, 200_000);

@@ -14,9 +14,10 @@
 //! 4. the sum is scaled per body axis by `m / (m + s A)` (added mass) and handed to rapier,
 //!    which integrates it together with contacts and joints.
 //!
-//! A sleeping body stays asleep while the water's push on it is unchanged; a fully
-//! submerged sleeping body (resting on the seabed) is not evaluated at all until it is
-//! woken by a contact, a queued force or a ballast change.
+//! A sleeping body stays asleep while the net non-contact force on it is negligible; a
+//! sleeping body that is fully submerged and heavier than the water it displaces (resting
+//! on the seabed) is not evaluated at all until a contact, a queued force or a ballast
+//! change wakes it.
 
 use std::collections::HashMap;
 use std::f32::consts::FRAC_PI_2;
@@ -36,6 +37,14 @@ use crate::rng::RngStreams;
 use crate::waves::{GRAVITY_M_S2, Wavefield};
 use crate::wind::Wind;
 
+/// A sleeping body wakes when the non-contact force on it exceeds this fraction of its weight.
+const WAKE_FORCE_FRACTION: f32 = 1e-3;
+/// Sleep thresholds of hydro bodies: marine motion is slow, rapier's game defaults
+/// (0.05 m/s, 0.5 rad/s after 0.5 s) would freeze drifting and rolling bodies.
+const SLEEP_LINEAR_M_S: f32 = 2e-3;
+const SLEEP_ANGULAR_RAD_S: f32 = 5e-3;
+const SLEEP_AFTER_S: f32 = 2.0;
+
 /// Step size and seed of a world.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WorldParams {
@@ -47,7 +56,10 @@ pub struct WorldParams {
 
 impl Default for WorldParams {
     fn default() -> Self {
-        Self { dt_s: 0.01, seed: 0 }
+        Self {
+            dt_s: 0.01,
+            seed: 0,
+        }
     }
 }
 
@@ -137,8 +149,15 @@ pub struct World {
 impl World {
     /// Builds the world of `config` (validated here); relative file paths in it are resolved
     /// against `base_dir`.
-    pub fn new(config: &WorldConfig, params: WorldParams, base_dir: &Path) -> Result<Self, EngineError> {
-        config.validate().map_err(|e| EngineError::Invalid { path: e.path, expected: e.expected })?;
+    pub fn new(
+        config: &WorldConfig,
+        params: WorldParams,
+        base_dir: &Path,
+    ) -> Result<Self, EngineError> {
+        config.validate().map_err(|e| EngineError::Invalid {
+            path: e.path,
+            expected: e.expected,
+        })?;
         if !(params.dt_s.is_finite() && params.dt_s > 0.0 && params.dt_s <= 0.1) {
             return Err(EngineError::Invalid {
                 path: "dt_s".into(),
@@ -168,7 +187,8 @@ impl World {
             Seabed::Flat(d) => *d,
             Seabed::Grid(g) => g.mean(0).max(0.2),
         };
-        let wavefield = Wavefield::from_spec(&config.waves, mean_depth, &mut streams.stream("waves"));
+        let wavefield =
+            Wavefield::from_spec(&config.waves, mean_depth, &mut streams.stream("waves"));
         let current = Current::from_spec(&config.current, base_dir)?;
         let wind = Wind::new(config.wind, streams.stream("wind"));
         Ok(Self {
@@ -198,21 +218,38 @@ impl World {
         hydro: Option<HydroBody>,
     ) -> Result<RigidBodyHandle, EngineError> {
         if let Some(h) = &hydro {
-            h.coefficients.validate().map_err(|expected| EngineError::Invalid { path: "hydro".into(), expected })?;
+            h.coefficients
+                .validate()
+                .map_err(|expected| EngineError::Invalid {
+                    path: "hydro".into(),
+                    expected,
+                })?;
         }
-        let body = if hydro.is_some() { body.gravity_scale(0.0) } else { body };
+        let body = if hydro.is_some() {
+            body.gravity_scale(0.0)
+        } else {
+            body
+        };
         let handle = self.physics.bodies.insert(body);
         for collider in colliders {
-            self.physics.colliders.insert_with_parent(collider, handle, &mut self.physics.bodies);
+            self.physics
+                .colliders
+                .insert_with_parent(collider, handle, &mut self.physics.bodies);
         }
         let mass = self.physics.bodies[handle].mass();
         if !(mass.is_finite() && mass > 0.0) && hydro.is_some() {
             return Err(EngineError::Invalid {
                 path: "body".into(),
-                expected: format!("a positive, finite mass from the colliders' densities, got {mass} kg"),
+                expected: format!(
+                    "a positive, finite mass from the colliders' densities, got {mass} kg"
+                ),
             });
         }
         if let Some(body) = hydro {
+            let activation = self.physics.bodies[handle].activation_mut();
+            activation.normalized_linear_threshold = SLEEP_LINEAR_M_S;
+            activation.angular_threshold = SLEEP_ANGULAR_RAD_S;
+            activation.time_until_sleep = SLEEP_AFTER_S;
             self.hydro_index.insert(handle, self.hydro.len());
             self.hydro.push(HydroEntry {
                 handle,
@@ -247,7 +284,11 @@ impl World {
     }
 
     /// Sets a body's variable displaced volume (buoyancy engine) and wakes it.
-    pub fn set_ballast(&mut self, handle: RigidBodyHandle, ballast: Ballast) -> Result<(), EngineError> {
+    pub fn set_ballast(
+        &mut self,
+        handle: RigidBodyHandle,
+        ballast: Ballast,
+    ) -> Result<(), EngineError> {
         let i = *self.hydro_index.get(&handle).ok_or(EngineError::NotHydro)?;
         if !(ballast.volume_m3.is_finite() && ballast.point_body.is_finite()) {
             return Err(EngineError::NonFinite("ballast"));
@@ -270,15 +311,20 @@ impl World {
             let rb = &mut self.physics.bodies[entry.handle];
             let queued = entry.queued_force != Vector::ZERO || entry.queued_torque != Vector::ZERO;
             let sleeping = rb.is_sleeping() && !queued;
-            if sleeping && entry.state.submerged_fraction >= 1.0 {
+            let mass = rb.mass();
+            let resting_on_bed = entry.state.submerged_fraction >= 1.0
+                && entry.state.applied_force_n.z < -0.01 * mass * GRAVITY_M_S2;
+            if sleeping && resting_on_bed {
                 continue;
             }
             let pose = *rb.position();
             let com = rb.center_of_mass();
-            let mass = rb.mass();
             let sample = clock.sample(com.x, com.y, com.z);
             let [nx, ny, nz] = sample.normal();
-            let plane_world = Plane { point: Vector::new(com.x, com.y, sample.elevation_m), normal: Vector::new(nx, ny, nz) };
+            let plane_world = Plane {
+                point: Vector::new(com.x, com.y, sample.elevation_m),
+                normal: Vector::new(nx, ny, nz),
+            };
             let plane = Plane {
                 point: pose.inverse_transform_point(plane_world.point),
                 normal: pose.inverse_transform_vector(plane_world.normal),
@@ -290,7 +336,9 @@ impl World {
             if ballast.volume_m3 != 0.0 && plane.height(ballast.point_body) < 0.0 {
                 let total = sub.volume_m3 + ballast.volume_m3;
                 if total > 0.0 {
-                    sub.centre_body = (sub.centre_body * sub.volume_m3 + ballast.point_body * ballast.volume_m3) / total;
+                    sub.centre_body = (sub.centre_body * sub.volume_m3
+                        + ballast.point_body * ballast.volume_m3)
+                        / total;
                 }
                 sub.volume_m3 = total.max(0.0);
             }
@@ -305,16 +353,23 @@ impl World {
 
             let lin_b = pose.inverse_transform_vector(rb.linvel() - water);
             let ang_b = pose.inverse_transform_vector(rb.angvel());
-            let damping = entry.body.coefficients.damping([lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z], s);
+            let damping = entry
+                .body
+                .coefficients
+                .damping([lin_b.x, lin_b.y, lin_b.z, ang_b.x, ang_b.y, ang_b.z], s);
             force += pose.transform_vector(Vector::new(damping[0], damping[1], damping[2]));
             torque += pose.transform_vector(Vector::new(damping[3], damping[4], damping[5]));
 
             let v = rb.linvel();
             let air_b = pose.inverse_transform_vector(Vector::new(air[0] - v.x, air[1] - v.y, 0.0));
-            let [wx, wy] = entry.body.wind.force([air_b.x, air_b.y], 1.0 - s, air_density);
+            let [wx, wy] = entry
+                .body
+                .wind
+                .force([air_b.x, air_b.y], 1.0 - s, air_density);
             force += pose.transform_vector(Vector::new(wx, wy, 0.0));
 
-            let (force, torque) = scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque);
+            let (force, torque) =
+                scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque);
             entry.queued_force = Vector::ZERO;
             entry.queued_torque = Vector::ZERO;
             if !(force.is_finite() && torque.is_finite()) {
@@ -322,8 +377,11 @@ impl World {
                 continue;
             }
             if sleeping {
-                let change = (force - entry.state.applied_force_n).length();
-                if change <= 1e-3 * mass * GRAVITY_M_S2 {
+                let reach = entry.body.hull.bounding_radius_m().max(0.01);
+                let weight = mass * GRAVITY_M_S2;
+                if force.length() <= WAKE_FORCE_FRACTION * weight
+                    && torque.length() <= WAKE_FORCE_FRACTION * weight * reach
+                {
                     continue;
                 }
                 rb.wake_up(true);
@@ -466,10 +524,23 @@ fn bathymetry_collider(grid: &Grid2) -> Collider {
             heights.push(-grid.node(ix, ny - 1 - i)[0]);
         }
     }
-    let width = [grid.spacing_m[0] * (nx - 1) as f32, grid.spacing_m[1] * (ny - 1) as f32];
-    let centre = Vector::new(grid.origin_m[0] + width[0] / 2.0, grid.origin_m[1] + width[1] / 2.0, 0.0);
-    ColliderBuilder::heightfield(Array2::new(ny, nx, heights), Vector::new(width[0], 1.0, width[1]))
-        .position(Pose::from_parts(centre, Rotation::from_rotation_x(FRAC_PI_2)))
-        .friction(0.8)
-        .build()
+    let width = [
+        grid.spacing_m[0] * (nx - 1) as f32,
+        grid.spacing_m[1] * (ny - 1) as f32,
+    ];
+    let centre = Vector::new(
+        grid.origin_m[0] + width[0] / 2.0,
+        grid.origin_m[1] + width[1] / 2.0,
+        0.0,
+    );
+    ColliderBuilder::heightfield(
+        Array2::new(ny, nx, heights),
+        Vector::new(width[0], 1.0, width[1]),
+    )
+    .position(Pose::from_parts(
+        centre,
+        Rotation::from_rotation_x(FRAC_PI_2),
+    ))
+    .friction(0.8)
+    .build()
 }

@@ -1,0 +1,533 @@
+//! Physics of the water world against analytic answers (issue: engine tests 1–7).
+
+use std::path::Path;
+
+use lagoon_engine::current::{CurrentField, CurrentSpec};
+use lagoon_engine::hydrodynamics::{HydroCoefficients, WindExposure, free_decay_speed};
+use lagoon_engine::hydrostatics::{HullMesh, HullPart};
+use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::prelude::*;
+use lagoon_engine::waves::{GRAVITY_M_S2, Spectrum, WaveSpec};
+use lagoon_engine::wind::WindSpec;
+use lagoon_engine::{HydroBody, SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
+
+const RHO: f32 = 1025.0;
+const DEPTH: f32 = 5.0;
+
+fn config(waves: WaveSpec, current: CurrentSpec) -> WorldConfig {
+    WorldConfig {
+        area: vec![
+            (-100.0, -100.0),
+            (100.0, -100.0),
+            (100.0, 100.0),
+            (-100.0, 100.0),
+        ],
+        water_density_kg_m3: RHO,
+        seabed: SeabedSpec::Flat { depth_m: DEPTH },
+        waves,
+        current,
+        wind: WindSpec::default(),
+        sun: SunSpec::default(),
+    }
+}
+
+fn world(waves: WaveSpec, current: CurrentSpec) -> World {
+    World::new(
+        &config(waves, current),
+        WorldParams {
+            dt_s: 0.01,
+            seed: 7,
+        },
+        Path::new("."),
+    )
+    .unwrap()
+}
+
+/// Adds a box of half extents `half` and mass `mass` centred at `pos`, rotated by `rotation`.
+fn add_box(
+    world: &mut World,
+    half: [f32; 3],
+    mass: f32,
+    pos: Vector,
+    rotation: Rotation,
+    coefficients: HydroCoefficients,
+) -> RigidBodyHandle {
+    let volume = 8.0 * half[0] * half[1] * half[2];
+    let hydro = HydroBody {
+        hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::from(half))]),
+        coefficients,
+        wind: WindExposure::default(),
+    };
+    world
+        .add_body(
+            RigidBodyBuilder::dynamic().pose(Pose::from_parts(pos, rotation)),
+            vec![ColliderBuilder::cuboid(half[0], half[1], half[2]).density(mass / volume)],
+            Some(hydro),
+        )
+        .unwrap()
+}
+
+fn z_of(world: &World, h: RigidBodyHandle) -> f32 {
+    world.physics().bodies[h].translation().z
+}
+
+#[test]
+fn archimedes_draft_and_sinking() {
+    let mut w = world(WaveSpec::Calm, CurrentSpec::default());
+    let half = [0.5, 0.5, 0.2];
+    let mass = 200.0;
+    let coeffs = HydroCoefficients::bluff_body(half, RHO);
+    let floating = add_box(
+        &mut w,
+        half,
+        mass,
+        Vector::new(0.0, 0.0, 0.05),
+        Rotation::IDENTITY,
+        coeffs,
+    );
+    let sinking = add_box(
+        &mut w,
+        half,
+        800.0,
+        Vector::new(5.0, 0.0, 0.0),
+        Rotation::IDENTITY,
+        coeffs,
+    );
+    for _ in 0..3000 {
+        w.step();
+    }
+    let draft = mass / (RHO * 1.0 * 1.0);
+    let expected_centre = half[2] - draft;
+    let z = z_of(&w, floating);
+    assert!(
+        (z - expected_centre).abs() < 1e-3,
+        "centre z {z}, analytic {expected_centre}"
+    );
+    let bed = z_of(&w, sinking);
+    assert!(
+        (bed - (-DEPTH + half[2])).abs() < 0.01,
+        "sunk box centre {bed}"
+    );
+}
+
+#[test]
+fn heave_period_matches_the_analytic_natural_period() {
+    let mut w = world(WaveSpec::Calm, CurrentSpec::default());
+    let half = [0.5, 0.5, 0.2];
+    let mass = 200.0;
+    let a33 = 150.0;
+    let coeffs = HydroCoefficients {
+        added_mass: [0.0, 0.0, a33, 0.0, 0.0, 0.0],
+        ..Default::default()
+    };
+    let draft = mass / RHO;
+    let z_eq = half[2] - draft;
+    let h = add_box(
+        &mut w,
+        half,
+        mass,
+        Vector::new(0.0, 0.0, z_eq + 0.02),
+        Rotation::IDENTITY,
+        coeffs,
+    );
+    // Added mass scales with the submerged fraction: s = draft / height at equilibrium.
+    let s = draft / (2.0 * half[2]);
+    let stiffness = RHO * GRAVITY_M_S2 * 1.0;
+    let period = std::f32::consts::TAU * ((mass + s * a33) / stiffness).sqrt();
+    let mut crossings = Vec::new();
+    let mut prev = z_of(&w, h) - z_eq;
+    for _ in 0..1000 {
+        w.step();
+        let d = z_of(&w, h) - z_eq;
+        if prev > 0.0 && d <= 0.0 {
+            crossings.push(w.time_s() as f32 - w.dt_s() * d / (d - prev));
+        }
+        prev = d;
+    }
+    assert!(crossings.len() >= 5, "{crossings:?}");
+    let measured = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f32;
+    assert!(
+        (measured - period).abs() / period < 0.05,
+        "measured {measured} s, analytic {period} s"
+    );
+}
+
+#[test]
+fn surge_decay_matches_linear_plus_quadratic_closed_form() {
+    let mut w = world(WaveSpec::Calm, CurrentSpec::default());
+    let half = [0.5, 0.5, 0.2];
+    let mass = 200.0;
+    let (d_l, d_q, a11) = (40.0, 120.0, 60.0);
+    let coeffs = HydroCoefficients {
+        linear: [d_l, 0.0, 0.0, 0.0, 0.0, 0.0],
+        quadratic: [d_q, 0.0, 0.0, 0.0, 0.0, 0.0],
+        added_mass: [a11, 0.0, 0.0, 0.0, 0.0, 0.0],
+    };
+    let z_eq = half[2] - mass / RHO;
+    let h = add_box(
+        &mut w,
+        half,
+        mass,
+        Vector::new(0.0, 0.0, z_eq),
+        Rotation::IDENTITY,
+        coeffs,
+    );
+    w.physics_mut().bodies[h].set_linvel(Vector::new(1.0, 0.0, 0.0), true);
+    let s = f64::from(mass / RHO / (2.0 * half[2]));
+    let m_eff = f64::from(mass) + s * f64::from(a11);
+    for step in 1..=1000 {
+        w.step();
+        if step % 100 == 0 {
+            let u = f64::from(w.physics().bodies[h].linvel().x);
+            let expected = free_decay_speed(
+                m_eff,
+                s * f64::from(d_l),
+                s * f64::from(d_q),
+                1.0,
+                w.time_s(),
+            );
+            assert!(
+                (u - expected).abs() / expected < 0.02,
+                "t {} u {u} expected {expected}",
+                w.time_s()
+            );
+        }
+    }
+}
+
+#[test]
+fn neutral_body_reaches_uniform_current_and_follows_a_gridded_field() {
+    let uniform = CurrentSpec {
+        field: CurrentField::Uniform {
+            velocity_m_s: (0.3, -0.1),
+        },
+        tide: None,
+    };
+    let mut w = world(WaveSpec::Calm, uniform);
+    let half = [0.2, 0.2, 0.2];
+    let neutral = RHO * 0.4 * 0.4 * 0.4;
+    let coeffs = HydroCoefficients::bluff_body(half, RHO);
+    let h = add_box(
+        &mut w,
+        half,
+        neutral,
+        Vector::new(0.0, 0.0, -2.0),
+        Rotation::IDENTITY,
+        coeffs,
+    );
+    for _ in 0..6000 {
+        w.step();
+    }
+    let v = w.physics().bodies[h].linvel();
+    let target = Vector::new(0.3, -0.1, 0.0);
+    assert!(
+        (v - target).length() / target.length() < 0.02,
+        "velocity {v:?}"
+    );
+
+    // A sheared gridded field: u grows with y from 0.1 to 0.5 m/s across 40 m.
+    let dir = std::env::temp_dir().join(format!("lagoon-current-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from("x_m,y_m,u_m_s,v_m_s\n");
+    for iy in 0..=4 {
+        for ix in 0..=4 {
+            let y = -20.0 + 10.0 * iy as f32;
+            csv += &format!(
+                "{},{},{},{}\n",
+                -200.0 + 100.0 * ix as f32,
+                y,
+                0.3 + 0.01 * y,
+                0.0
+            );
+        }
+    }
+    std::fs::write(dir.join("field.csv"), csv).unwrap();
+    let grid = CurrentSpec {
+        field: CurrentField::Grid {
+            file: "field.csv".into(),
+        },
+        tide: None,
+    };
+    let mut w = World::new(
+        &config(WaveSpec::Calm, grid),
+        WorldParams {
+            dt_s: 0.01,
+            seed: 1,
+        },
+        &dir,
+    )
+    .unwrap();
+    let probes: Vec<_> = [-15.0, 0.0, 12.0]
+        .iter()
+        .map(|&y| {
+            (
+                y,
+                add_box(
+                    &mut w,
+                    half,
+                    neutral,
+                    Vector::new(0.0, y, -2.0),
+                    Rotation::IDENTITY,
+                    coeffs,
+                ),
+            )
+        })
+        .collect();
+    for _ in 0..6000 {
+        w.step();
+    }
+    for (y, h) in probes {
+        let v = w.physics().bodies[h].linvel();
+        let expected = 0.3 + 0.01 * y;
+        assert!(
+            (v.x - expected).abs() / expected < 0.02 && v.y.abs() < 0.01,
+            "y {y}: {v:?} vs {expected}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn small_buoy_follows_a_long_wave_and_a_tilted_box_rights_itself() {
+    let wave = WaveSpec::Regular {
+        height_m: 0.2,
+        period_s: 6.0,
+        direction_deg: 0.0,
+    };
+    let mut w = world(wave, CurrentSpec::default());
+    let (r, height) = (0.1f32, 0.6f32);
+    let mass = 500.0 * std::f32::consts::PI * r * r * height;
+    let hydro = HydroBody {
+        hull: HullMesh::new(vec![HullPart::cylinder(Vector::ZERO, r, height / 2.0, 16)]),
+        coefficients: HydroCoefficients::bluff_body([r, r, height / 2.0], RHO),
+        wind: WindExposure::default(),
+    };
+    let buoy = w
+        .add_body(
+            RigidBodyBuilder::dynamic(),
+            vec![
+                ColliderBuilder::cylinder(height / 2.0, r)
+                    .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0))
+                    .density(mass / (std::f32::consts::PI * r * r * height)),
+            ],
+            Some(hydro),
+        )
+        .unwrap();
+    let tilted = add_box(
+        &mut w,
+        [0.5, 0.5, 0.2],
+        200.0,
+        Vector::new(10.0, 0.0, 0.0),
+        Rotation::from_rotation_x(20f32.to_radians()),
+        HydroCoefficients::bluff_body([0.5, 0.5, 0.2], RHO),
+    );
+    let (mut heave, mut eta) = (Vec::new(), Vec::new());
+    for step in 0..4800 {
+        w.step();
+        if step >= 1200 {
+            let p = w.physics().bodies[buoy].translation();
+            heave.push(f64::from(p.z));
+            eta.push(f64::from(
+                w.wavefield().at_time(w.time_s()).elevation_m(p.x, p.y),
+            ));
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (mh, me) = (mean(&heave), mean(&eta));
+    let cov: f64 = heave
+        .iter()
+        .zip(&eta)
+        .map(|(h, e)| (h - mh) * (e - me))
+        .sum();
+    let var_h: f64 = heave.iter().map(|h| (h - mh).powi(2)).sum();
+    let var_e: f64 = eta.iter().map(|e| (e - me).powi(2)).sum();
+    let ratio = (var_h / var_e).sqrt();
+    let correlation = cov / (var_h * var_e).sqrt();
+    assert!(
+        (0.9..=1.1).contains(&ratio),
+        "heave/elevation amplitude ratio {ratio}"
+    );
+    assert!(
+        correlation > 0.98,
+        "heave and elevation out of phase: correlation {correlation}"
+    );
+    let up = *w.physics().bodies[tilted].rotation() * Vector::Z;
+    let tilt = up.z.acos().to_degrees();
+    assert!(
+        tilt < 3.0,
+        "the box is still tilted by {tilt}° (waves tilt it by ~{}°)",
+        (0.1f32 * 0.11).atan().to_degrees()
+    );
+}
+
+fn state_bits(world: &World) -> Vec<u32> {
+    world
+        .hydro_handles()
+        .flat_map(|h| {
+            let b = &world.physics().bodies[h];
+            let t = b.translation();
+            let q = *b.rotation();
+            let v = b.linvel();
+            let a = b.angvel();
+            [
+                t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, a.x, a.y, a.z,
+            ]
+            .map(f32::to_bits)
+        })
+        .collect()
+}
+
+fn wavy_scene(seed: u64) -> World {
+    let sea = WaveSpec::Irregular {
+        hs_m: 0.4,
+        tp_s: 3.0,
+        direction_deg: 40.0,
+        spreading_s: 8.0,
+        components: 32,
+        spectrum: Spectrum::Jonswap { gamma: 3.3 },
+    };
+    let current = CurrentSpec {
+        field: CurrentField::Uniform {
+            velocity_m_s: (0.1, 0.2),
+        },
+        tide: None,
+    };
+    let mut cfg = config(sea, current);
+    cfg.wind = WindSpec {
+        speed_m_s: 7.0,
+        gust_std_m_s: 1.5,
+        ..WindSpec::default()
+    };
+    let mut w = World::new(&cfg, WorldParams { dt_s: 0.01, seed }, Path::new(".")).unwrap();
+    for i in 0..6 {
+        let half = [0.3, 0.25 + 0.02 * i as f32, 0.15];
+        let coeffs = HydroCoefficients::bluff_body(half, RHO);
+        add_box(
+            &mut w,
+            half,
+            10.0 + i as f32,
+            Vector::new(i as f32 * 2.0, 0.0, 0.0),
+            Rotation::IDENTITY,
+            coeffs,
+        );
+    }
+    w
+}
+
+#[test]
+fn a_wavy_scene_is_bit_reproducible() {
+    let mut a = wavy_scene(11);
+    let mut b = wavy_scene(11);
+    for _ in 0..1000 {
+        a.step();
+        b.step();
+    }
+    assert_eq!(state_bits(&a), state_bits(&b));
+    let mut c = wavy_scene(12);
+    for _ in 0..1000 {
+        c.step();
+    }
+    assert_ne!(
+        state_bits(&a),
+        state_bits(&c),
+        "a different seed should give a different sea"
+    );
+}
+
+#[test]
+fn invalid_input_is_rejected_and_extreme_seas_stay_finite() {
+    let params = WorldParams {
+        dt_s: 0.01,
+        seed: 0,
+    };
+    let nan_sea = WaveSpec::Regular {
+        height_m: f32::NAN,
+        period_s: 3.0,
+        direction_deg: 0.0,
+    };
+    let err = World::new(
+        &config(nan_sea, CurrentSpec::default()),
+        params,
+        Path::new("."),
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("waves.height_m"), "{err}");
+    let huge = WaveSpec::Irregular {
+        hs_m: 50.0,
+        tp_s: 8.0,
+        direction_deg: 0.0,
+        spreading_s: 0.0,
+        components: 16,
+        spectrum: Spectrum::PiersonMoskowitz,
+    };
+    let err = World::new(
+        &config(huge, CurrentSpec::default()),
+        params,
+        Path::new("."),
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("waves.hs_m"), "{err}");
+    let mut negative = config(WaveSpec::Calm, CurrentSpec::default());
+    negative.water_density_kg_m3 = -1000.0;
+    let err = World::new(&negative, params, Path::new(".")).err().unwrap();
+    assert!(err.to_string().contains("water_density_kg_m3"), "{err}");
+    let zero_dt = WorldParams { dt_s: 0.0, seed: 0 };
+    let err = World::new(
+        &config(WaveSpec::Calm, CurrentSpec::default()),
+        zero_dt,
+        Path::new("."),
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("dt_s"), "{err}");
+    let mut w = world(WaveSpec::Calm, CurrentSpec::default());
+    let bad = HydroCoefficients {
+        linear: [f32::NAN; 6],
+        ..Default::default()
+    };
+    let hydro = HydroBody {
+        hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::splat(0.1))]),
+        coefficients: bad,
+        wind: WindExposure::default(),
+    };
+    assert!(
+        w.add_body(
+            RigidBodyBuilder::dynamic(),
+            vec![ColliderBuilder::ball(0.1)],
+            Some(hydro)
+        )
+        .is_err()
+    );
+
+    // The steepest accepted sea, in shallow water, with light bodies: bounded and finite.
+    let storm = WaveSpec::Irregular {
+        hs_m: 15.0,
+        tp_s: 12.0,
+        direction_deg: 0.0,
+        spreading_s: 2.0,
+        components: 64,
+        spectrum: Spectrum::Jonswap { gamma: 3.3 },
+    };
+    let mut w = world(storm, CurrentSpec::default());
+    for i in 0..4 {
+        let half = [0.3, 0.3, 0.15];
+        add_box(
+            &mut w,
+            half,
+            3.0 + 10.0 * i as f32,
+            Vector::new(i as f32 * 3.0, 0.0, 0.0),
+            Rotation::IDENTITY,
+            HydroCoefficients::bluff_body(half, RHO),
+        );
+    }
+    for _ in 0..1000 {
+        w.step();
+        assert!(
+            state_bits(&w)
+                .iter()
+                .all(|b| f32::from_bits(*b).is_finite())
+        );
+    }
+}
