@@ -1,15 +1,542 @@
 //! Planner commands: `lagoon mission`, `lagoon benchmark-planners` and `lagoon bench planner`.
 
-use clap::Subcommand;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::{Args, Subcommand};
+use lagoon_planner::benchmark::{Benchmark, benchmark_all, rank_among};
+use lagoon_planner::heuristics::Heuristic;
+use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
+use lagoon_planner::kmeans::{KMeansParams, kmeans};
+use lagoon_planner::mission::{Method, MissionResult, run_mission, start_state};
+use lagoon_planner::partition::stream;
+use lagoon_planner::plots::{PALETTE, Series, grouped_bars, line_panels, radar};
+use lagoon_planner::scenario::PlannerScenario;
+use serde_json::{Value, json};
 
 #[derive(Subcommand)]
-pub enum PlannerCommand {}
-
-pub fn run(command: PlannerCommand) -> anyhow::Result<()> {
-    match command {}
+pub enum PlannerCommand {
+    /// Runs one planner mission; writes per-cycle and event logs (CSV) and a summary (JSON).
+    Mission(MissionArgs),
+    /// Runs every method on the same start states and writes the ranking table and plots.
+    BenchmarkPlanners(BenchmarkArgs),
 }
 
+#[derive(Args)]
+pub struct MissionArgs {
+    /// Planner scenario file (`PlannerScenario(...)`).
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Method: roulette, random, ucb, or a heuristic (greedy, cautious, rescue, rush,
+    /// random-heuristic).
+    #[arg(long)]
+    method: String,
+    /// Seed of the start state and of every random stream.
+    #[arg(long)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long, default_value = "out/mission")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct BenchmarkArgs {
+    /// Planner scenario file (`PlannerScenario(...)`).
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Number of seeds (start states) per method.
+    #[arg(long)]
+    seeds: u64,
+    /// First seed; evaluation uses 0.., keep tuning runs on another range (e.g. 1000..).
+    #[arg(long, default_value_t = 0)]
+    first_seed: u64,
+    /// Worker threads; default: all cores.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output directory.
+    #[arg(long, default_value = "out/benchmark-planners")]
+    out: PathBuf,
+    /// Print a JSON summary as the last line.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(command: PlannerCommand) -> anyhow::Result<()> {
+    match command {
+        PlannerCommand::Mission(args) => mission(&args),
+        PlannerCommand::BenchmarkPlanners(args) => benchmark_planners(&args),
+    }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then rename.
+fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+fn load(path: &Path) -> anyhow::Result<PlannerScenario> {
+    Ok(PlannerScenario::load(path)?)
+}
+
+fn create_out(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating output directory {}", dir.display()))
+}
+
+fn heuristic_name(h: Option<Heuristic>) -> &'static str {
+    h.map_or("de", Heuristic::name)
+}
+
+fn mission(args: &MissionArgs) -> anyhow::Result<()> {
+    let s = load(&args.scenario)?;
+    let Some(method) = Method::parse(&args.method) else {
+        let valid: Vec<&str> = [Method::Roulette, Method::RandomSelection, Method::Bandit]
+            .into_iter()
+            .chain(Heuristic::ALL.map(Method::Single))
+            .map(Method::name)
+            .collect();
+        bail!(
+            "unknown --method {:?}; expected one of {}",
+            args.method,
+            valid.join(", ")
+        );
+    };
+    create_out(&args.out)?;
+    let r = run_mission(&s, method, args.seed)?;
+    let mut cycles = String::from("apad,cycle,start_s,planned_s,end_s,heuristic,route");
+    for name in INDEX_NAMES {
+        write!(cycles, ",{name}")?;
+    }
+    cycles.push_str(",sse_m2,active_mean");
+    for h in &r.arms {
+        write!(cycles, ",fitness_{}", h.name())?;
+    }
+    cycles.push('\n');
+    for c in &r.cycles {
+        let route: Vec<String> = c.route.iter().map(u32::to_string).collect();
+        write!(
+            cycles,
+            "{},{},{},{},{},{},{}",
+            c.apad,
+            c.cycle,
+            c.start_s,
+            c.planned_s,
+            c.end_s,
+            heuristic_name(c.heuristic),
+            route.join(" ")
+        )?;
+        for v in c.indices.to_array() {
+            write!(cycles, ",{v}")?;
+        }
+        write!(cycles, ",{},{}", c.sse_m2, c.active_mean)?;
+        for f in &c.fitness {
+            write!(cycles, ",{f}")?;
+        }
+        cycles.push('\n');
+    }
+    let mut events = String::from("t_s,apad,event,amussel,battery\n");
+    for e in &r.events {
+        writeln!(
+            events,
+            "{},{},{},{},{}",
+            e.t_s, e.apad, e.kind, e.amussel, e.battery
+        )?;
+    }
+    let mut amussels = String::from("amussel,uptime_pct\n");
+    for (i, u) in r.uptime_pct.iter().enumerate() {
+        writeln!(amussels, "{},{u}", i + 1)?;
+    }
+    let summary = json!({
+        "scenario": s.name,
+        "method": r.method,
+        "seed": r.seed,
+        "indices": r.indices,
+        "active_mean": r.active_mean,
+        "cycles": r.cycles.len(),
+        "zone_of_apad": r.partition.zone_of_apad,
+        "consensus_payloads": r.partition.payloads,
+        "adopted_from_apad": r.partition.adopted_from,
+    });
+    write_atomic(&args.out.join("cycles.csv"), cycles.as_bytes())?;
+    write_atomic(&args.out.join("events.csv"), events.as_bytes())?;
+    write_atomic(&args.out.join("amussels.csv"), amussels.as_bytes())?;
+    write_atomic(
+        &args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    println!(
+        "{} {} seed {}: uptime {:.2} %, movement {:.0} s, outlier {:.2} m, imbalance {:.2}, {} cycles -> {}",
+        s.name,
+        r.method,
+        r.seed,
+        r.indices.uptime_pct,
+        r.indices.movement_s,
+        r.indices.outlier_m,
+        r.indices.imbalance_pct,
+        r.cycles.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+fn threads(requested: Option<usize>) -> usize {
+    requested.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+}
+
+fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
+    let s = load(&args.scenario)?;
+    if args.seeds == 0 {
+        bail!("--seeds must be at least 1");
+    }
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
+    }
+    create_out(&args.out)?;
+    let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
+    let started = Instant::now();
+    let b = benchmark_all(std::slice::from_ref(&s), &seeds, threads(args.threads))?
+        .pop()
+        .context("benchmark returned no scenario")?;
+    let elapsed = started.elapsed().as_secs_f64();
+    write_reports(&s, &b, &args.out)?;
+    print!("{}", markdown_table(&b));
+    println!(
+        "{} missions in {elapsed:.2} s; reports in {}",
+        b.methods.len() * seeds.len(),
+        args.out.display()
+    );
+    if args.json {
+        println!("{}", summary_json(&b));
+    }
+    Ok(())
+}
+
+fn summary_json(b: &Benchmark) -> Value {
+    let methods: serde_json::Map<String, Value> = b
+        .summary
+        .iter()
+        .map(|m| {
+            let indices: serde_json::Map<String, Value> = (0..INDEX_COUNT)
+                .map(|j| {
+                    (
+                        INDEX_NAMES[j].to_string(),
+                        json!({"mean": m.indices_mean[j], "ci95": m.indices_ci95[j]}),
+                    )
+                })
+                .collect();
+            let value = json!({
+                "total_score": m.total_score,
+                "total_score_ci95": m.total_score_ci95,
+                "rank_by_total_score": m.rank_by_total_score,
+                "total_score_of_means": m.table.total_score,
+                "average_rank": m.table.average_rank,
+                "differential_median_pct": m.table.median_pct,
+                "differential_min_pct": m.table.min_pct,
+                "differential_max_pct": m.table.max_pct,
+                "indices": indices,
+                "active_mean": m.active_mean,
+            });
+            (m.method.to_string(), value)
+        })
+        .collect();
+    json!({"scenario": b.scenario, "seeds": b.seeds.len(), "methods": methods})
+}
+
+fn markdown_table(b: &Benchmark) -> String {
+    let mut t = format!(
+        "| Method | Median [%] | Min [%] | Max [%] | Average rank | Total score (of means) | Mean total score [95 % CI] | {} |\n|---|---|---|---|---|---|---|{}\n",
+        INDEX_NAMES.join(" | "),
+        "---|".repeat(INDEX_COUNT)
+    );
+    for m in &b.summary {
+        let r = &m.table;
+        let _ = write!(
+            t,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} [{:.2}, {:.2}] |",
+            m.method,
+            r.median_pct,
+            r.min_pct,
+            r.max_pct,
+            r.average_rank,
+            r.total_score,
+            m.total_score,
+            m.total_score_ci95[0],
+            m.total_score_ci95[1]
+        );
+        for j in 0..INDEX_COUNT {
+            let _ = write!(
+                t,
+                " {:.2} [{:.2}, {:.2}] |",
+                m.indices_mean[j], m.indices_ci95[j][0], m.indices_ci95[j][1]
+            );
+        }
+        t.push('\n');
+    }
+    t
+}
+
+fn csv_table(b: &Benchmark) -> String {
+    let mut t = String::from(
+        "method,median_pct,min_pct,max_pct,average_rank,total_score_of_means,total_score,total_score_ci95_lo,total_score_ci95_hi",
+    );
+    for name in INDEX_NAMES {
+        let _ = write!(t, ",{name},{name}_ci95_lo,{name}_ci95_hi");
+    }
+    t.push('\n');
+    for m in &b.summary {
+        let r = &m.table;
+        let _ = write!(
+            t,
+            "{},{},{},{},{},{},{},{},{}",
+            m.method,
+            r.median_pct,
+            r.min_pct,
+            r.max_pct,
+            r.average_rank,
+            r.total_score,
+            m.total_score,
+            m.total_score_ci95[0],
+            m.total_score_ci95[1]
+        );
+        for j in 0..INDEX_COUNT {
+            let _ = write!(
+                t,
+                ",{},{},{}",
+                m.indices_mean[j], m.indices_ci95[j][0], m.indices_ci95[j][1]
+            );
+        }
+        t.push('\n');
+    }
+    t
+}
+
+/// Moving average over `window` of `values`, paired with `times`.
+fn moving_average(times: &[f64], values: &[f64], window: usize) -> Vec<(f64, f64)> {
+    (0..values.len())
+        .map(|k| {
+            let from = (k + 1).saturating_sub(window);
+            let slice = &values[from..=k];
+            (times[k], slice.iter().sum::<f64>() / slice.len() as f64)
+        })
+        .collect()
+}
+
+fn write_reports(s: &PlannerScenario, b: &Benchmark, out: &Path) -> anyhow::Result<()> {
+    let name = &b.scenario;
+    // Plots show the first seed's missions.
+    let first: Vec<&MissionResult> = b.runs.iter().filter_map(|r| r.first()).collect();
+    let hours = |t: f64| t / 3600.0;
+    let index_panels: Vec<Vec<Series>> = (0..INDEX_COUNT)
+        .map(|j| {
+            first
+                .iter()
+                .enumerate()
+                .map(|(m, r)| {
+                    let times: Vec<f64> = r.cycles.iter().map(|c| hours(c.end_s)).collect();
+                    let values: Vec<f64> =
+                        r.cycles.iter().map(|c| c.indices.to_array()[j]).collect();
+                    Series {
+                        colour: m,
+                        points: moving_average(&times, &values, s.cma_window),
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    write_atomic(
+        &out.join(format!("{name}-indices.png")),
+        &line_panels(&index_panels, 2, (1200, 800))?,
+    )?;
+    let uptime: Vec<Vec<f64>> = first.iter().map(|r| r.uptime_pct.clone()).collect();
+    write_atomic(
+        &out.join(format!("{name}-uptime.png")),
+        &grouped_bars(&uptime, (1400, 500))?,
+    )?;
+    let scaled: Vec<Vec<f64>> = b.summary.iter().map(|m| m.table.scaled.to_vec()).collect();
+    write_atomic(
+        &out.join(format!("{name}-radar.png")),
+        &radar(&scaled, (600, 600))?,
+    )?;
+    let mut selector_notes = String::new();
+    for r in first
+        .iter()
+        .filter(|r| r.method == "roulette" || r.method == "ucb")
+    {
+        let arms = &r.arms;
+        let mut counts = vec![0.0; arms.len()];
+        let mut occurrences: Vec<Series> = (0..arms.len())
+            .map(|a| Series {
+                colour: a,
+                points: vec![],
+            })
+            .collect();
+        let mut fitness: Vec<Series> = occurrences.clone();
+        for c in &r.cycles {
+            if let Some(a) = c.heuristic.and_then(|h| arms.iter().position(|&x| x == h)) {
+                counts[a] += 1.0;
+            }
+            for a in 0..arms.len() {
+                occurrences[a].points.push((hours(c.end_s), counts[a]));
+                fitness[a]
+                    .points
+                    .push((hours(c.end_s), c.fitness.get(a).copied().unwrap_or(0.0)));
+            }
+        }
+        let png = line_panels(&[occurrences, fitness], 2, (1200, 450))?;
+        write_atomic(
+            &out.join(format!("{name}-{}-selection.png", r.method)),
+            &png,
+        )?;
+        let legend: Vec<String> = arms
+            .iter()
+            .enumerate()
+            .map(|(a, h)| format!("{} {}", hex(a), h.name()))
+            .collect();
+        let _ = writeln!(
+            selector_notes,
+            "- `{name}-{}-selection.png`: cumulative occurrences (left) and fitness (right) over time [h], seed {}; colours {}",
+            r.method,
+            r.seed,
+            legend.join(", ")
+        );
+    }
+    let legend: Vec<String> = b
+        .methods
+        .iter()
+        .enumerate()
+        .map(|(m, n)| format!("{} {n}", hex(m)))
+        .collect();
+    let md = format!(
+        "# Planner benchmark: {name}\n\n{} seeds ({}..={}), every method on the same start states.\n\
+         Table columns follow the thesis (Tables 4.1-4.6): differential percent rank (eq. 4.2) median/min/max \
+         over the four indices and average rank, from the index means over seeds; total score (eq. 4.3) of \
+         those means; and the mean over seeds of the per-seed total score with its 95 % bootstrap interval. \
+         Index columns: mean over seeds [95 % bootstrap interval].\n\n{}\n\
+         ## Plots (no text: colours by method)\n\nMethod colours: {}.\n\n\
+         - `{name}-indices.png`: moving averages (window {}) of the cycle indices over time [h], seed {}; panels {}.\n\
+         - `{name}-uptime.png`: uptime per aMussel [%], bars grouped by aMussel id, one colour per method, seed {}.\n\
+         - `{name}-radar.png`: scaled scores per index (axes clockwise from the top: {}), rings at 25/50/75/100.\n{}",
+        b.seeds.len(),
+        b.seeds.first().copied().unwrap_or(0),
+        b.seeds.last().copied().unwrap_or(0),
+        markdown_table(b),
+        legend.join(", "),
+        s.cma_window,
+        b.seeds.first().copied().unwrap_or(0),
+        INDEX_NAMES.join(", "),
+        b.seeds.first().copied().unwrap_or(0),
+        INDEX_NAMES.join(", "),
+        selector_notes
+    );
+    write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
+    write_atomic(&out.join(format!("{name}.csv")), csv_table(b).as_bytes())?;
+    write_atomic(
+        &out.join(format!("{name}.json")),
+        serde_json::to_string_pretty(&summary_json(b))?.as_bytes(),
+    )?;
+    Ok(())
+}
+
+fn hex(i: usize) -> String {
+    let (r, g, b) = PALETTE[i % PALETTE.len()];
+    format!("#{r:02x}{g:02x}{b:02x}")
+}
+
+/// The four Venice scenarios, from the repository's assets.
+const VENICE: [&str; 4] = [
+    "venice-baseline",
+    "venice-thruster-failure-third",
+    "venice-thruster-failure-half",
+    "venice-outlier",
+];
+
+/// The six methods of the thesis' Venice tables.
+const THESIS_METHODS: [&str; 6] = ["roulette", "random", "cautious", "greedy", "rescue", "rush"];
+
 /// `lagoon bench planner`: prints the planner figures; with `json` the last line is JSON.
-pub fn bench(_json: bool) -> anyhow::Result<()> {
-    anyhow::bail!("the planner benchmark is not built yet")
+pub fn bench(json: bool) -> anyhow::Result<()> {
+    // k-means of 120 uniform points (100 m x 100 m) into 5 clusters, default parameters.
+    let points = start_state(
+        &PlannerScenario {
+            amussels: 120,
+            ..Default::default()
+        },
+        7,
+    )
+    .homes;
+    let mut rng = stream(7, 1);
+    let params = KMeansParams::default();
+    let runs = 2000;
+    let started = Instant::now();
+    let mut sse = 0.0;
+    for _ in 0..runs {
+        sse += kmeans(&points, 5, &params, &mut rng)?.total_sse();
+    }
+    let kmeans_us = started.elapsed().as_secs_f64() * 1e6 / runs as f64;
+    println!(
+        "k-means 120 points -> 5 clusters ({} restarts): {kmeans_us:.1} us per clustering (mean SSE {:.0} m^2)",
+        params.restarts,
+        sse / runs as f64
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let scenarios: Vec<PlannerScenario> = VENICE
+        .iter()
+        .map(|n| load(&dir.join(format!("{n}.ron"))))
+        .collect::<anyhow::Result<_>>()?;
+    let seeds: Vec<u64> = (0..30).collect();
+    let workers = threads(None);
+    let started = Instant::now();
+    let benchmarks = benchmark_all(&scenarios, &seeds, workers)?;
+    let venice_s = started.elapsed().as_secs_f64();
+    let missions: usize = benchmarks
+        .iter()
+        .map(|b| b.methods.len() * seeds.len())
+        .sum();
+    println!(
+        "Venice: 4 scenarios x all methods x 30 seeds = {missions} missions in {venice_s:.2} s on {workers} threads"
+    );
+    let mut ranks = serde_json::Map::new();
+    for b in &benchmarks {
+        let roulette = rank_among(b, "roulette", &THESIS_METHODS);
+        let ucb_vs_roulette = {
+            let total = |n: &str| {
+                b.summary
+                    .iter()
+                    .find(|m| m.method == n)
+                    .map(|m| m.total_score)
+            };
+            total("ucb").zip(total("roulette")).map(|(u, r)| u - r)
+        };
+        println!(
+            "  {}: roulette rank {} of 6 thesis methods; ucb - roulette total score {:+.2}",
+            b.scenario,
+            roulette.map_or("?".into(), |r| r.to_string()),
+            ucb_vs_roulette.unwrap_or(f64::NAN)
+        );
+        ranks.insert(
+            b.scenario.clone(),
+            json!({"roulette_rank_of_6": roulette, "ucb_minus_roulette": ucb_vs_roulette}),
+        );
+    }
+    if json {
+        println!(
+            "{}",
+            json!({
+                "kmeans_120_us": kmeans_us,
+                "venice_all_30_seeds_s": venice_s,
+                "venice_missions": missions,
+                "threads": workers,
+                "venice": ranks,
+            })
+        );
+    }
+    Ok(())
 }
