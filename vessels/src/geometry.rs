@@ -279,12 +279,13 @@ pub const AMUSSEL_FLOAT_WATERLINE_Z_M: f32 = -0.02;
 /// Buoyancy engine stroke: the piston displaces up to ± this volume (m³). *assumed*, derived:
 /// SPEC's ±60 mL cannot both sink the node and lift a Ø 0.12 m cap 0.1 m clear (the part
 /// above the design waterline displaces 0.53 L), so the stroke is sized to
-/// `0.35 L > 0.53 L / 2` with 0.17 L (1.7 N) of sinking margin.
-pub const AMUSSEL_PISTON_MAX_M3: f32 = 0.35e-3;
+/// `0.45 L > 0.53 L / 2` with 0.37 L (3.7 N) of sinking margin — enough for seabed friction
+/// to hold the node against a 0.2 m/s current.
+pub const AMUSSEL_PISTON_MAX_M3: f32 = 0.45e-3;
 /// Mass (kg), derived so that with the piston fully out the node floats at
 /// [`AMUSSEL_FLOAT_WATERLINE_Z_M`] in 1025 kg/m³ water: `ρ (V_hull − V_above + V_piston)`.
 /// SPEC *assumed* ≈ 3.5 kg.
-pub const AMUSSEL_MASS_KG: f32 = 3.768;
+pub const AMUSSEL_MASS_KG: f32 = 3.870;
 /// Centre of mass, aMussel frame (m). *assumed*: batteries and piston motor at the bottom.
 pub const AMUSSEL_COM: Vector = Vector::new(0.0, 0.0, -0.25);
 /// Where the piston's displaced volume acts, aMussel frame (m). *assumed*

@@ -71,7 +71,7 @@ pub fn apad_top_speed_m_s(thrust_n: f32) -> f32 {
 /// Friction of the delrin prongs and coil plates.
 pub const PRONG_FRICTION: f32 = 0.1;
 /// Friction of the aMussel's shell.
-pub const AMUSSEL_FRICTION: f32 = 0.3;
+pub const AMUSSEL_FRICTION: f32 = 0.5;
 
 fn yaw(angle_rad: f32) -> Rotation {
     Rotation::from_rotation_z(angle_rad)
@@ -131,8 +131,11 @@ pub const AMUSSEL_LINEAR_DAMPING: [f32; 6] = [2.0, 2.0, 8.0, 0.5, 0.5, 0.02];
 pub const AMUSSEL_QUADRATIC_DAMPING: [f32; 6] = [25.0, 25.0, 4.5, 0.2, 0.2, 0.002];
 /// aMussel added mass per DOF: `ρ π r² L` sideways, small along the axis. kg, kg·m². *assumed*
 pub const AMUSSEL_ADDED_MASS: [f32; 6] = [3.6, 3.6, 0.3, 0.05, 0.05, 0.0];
-/// Prism sides of the aMussel's hull mesh cylinders (buoyancy).
-pub const AMUSSEL_MESH_SEGMENTS: u16 = 12;
+/// Prism sides of the aMussel's hull mesh cylinders (buoyancy; each keeps the exact area).
+pub const AMUSSEL_MESH_SEGMENTS: u16 = 8;
+/// The body's hull mesh is split at this aMussel z (m) so that, floating, only the short
+/// top ring is clipped by the water plane and the long lower part is taken whole.
+pub const AMUSSEL_MESH_SPLIT_Z_M: f32 = -0.10;
 
 /// Total hull volume of the aMussel (m³): body, neck and cap.
 pub fn amussel_hull_volume_m3() -> f32 {
@@ -150,8 +153,12 @@ pub fn amussel_neutral_piston_m3(rho_kg_m3: f32) -> f32 {
 /// The aMussel's water description for the engine.
 pub fn amussel_hydro() -> HydroBody {
     let n = AMUSSEL_MESH_SEGMENTS;
+    let (bottom, split) = (-AMUSSEL_BODY_HEIGHT_M, AMUSSEL_MESH_SPLIT_Z_M);
+    let lower = Vector::new(0.0, 0.0, (bottom + split) / 2.0);
+    let upper = Vector::new(0.0, 0.0, split / 2.0);
     let hull = HullMesh::new(vec![
-        HullPart::cylinder(AMUSSEL_BODY_CENTRE, AMUSSEL_BODY_RADIUS_M, AMUSSEL_BODY_HEIGHT_M / 2.0, n),
+        HullPart::cylinder(lower, AMUSSEL_BODY_RADIUS_M, (split - bottom) / 2.0, n),
+        HullPart::cylinder(upper, AMUSSEL_BODY_RADIUS_M, -split / 2.0, n),
         HullPart::cylinder(AMUSSEL_NECK_CENTRE, AMUSSEL_NECK_RADIUS_M, AMUSSEL_NECK_HEIGHT_M / 2.0, n / 2),
         HullPart::cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M / 2.0, n),
     ]);
@@ -168,7 +175,9 @@ pub fn amussel_hydro() -> HydroBody {
 }
 
 /// The aMussel rigid body with its frame origin at `origin_m` (world), upright, and its
-/// colliders (body, neck, cap cylinders; mass and inertia set on the body).
+/// colliders: body and cap cylinders (the body carries mass and inertia). The neck gets no
+/// collider: it is shadowed by the wider body and cap for every dock part (all taller than
+/// the neck), and each collider costs a contact pair with the seabed every step.
 pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
     let (r, h) = (AMUSSEL_BODY_RADIUS_M, AMUSSEL_HEIGHT_M);
     let m = AMUSSEL_MASS_KG;
@@ -190,7 +199,6 @@ pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>
     let colliders = vec![
         cylinder(AMUSSEL_BODY_CENTRE, AMUSSEL_BODY_RADIUS_M, AMUSSEL_BODY_HEIGHT_M)
             .mass_properties(MassProperties::new(com_local, m, inertia_local)),
-        cylinder(AMUSSEL_NECK_CENTRE, AMUSSEL_NECK_RADIUS_M, AMUSSEL_NECK_HEIGHT_M),
         cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M),
     ];
     (body, colliders)

@@ -1,0 +1,62 @@
+//! Issue 3, tests 3 and 4: GoTo in a cross-current, Hold in current plus wind, and GoTo with
+//! a failed thruster.
+
+mod common;
+
+use lagoon_engine::waves::WaveSpec;
+use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
+use lagoon_vessels::scenario::{FaultKind, FaultSpec};
+use lagoon_vessels::{ApadSpec, Fleet};
+
+const GOAL: [f32; 2] = [20.0, 0.0];
+const RADIUS_M: f32 = 0.5;
+
+/// Time (s) to reach GOAL from the origin in a 0.2 m/s cross-current, and the final distance.
+fn go_to(faults: &[FaultSpec]) -> (Option<f32>, f32, Fleet) {
+    let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], faults).unwrap();
+    fleet.command(0, Primitive::GoTo { target_m: GOAL, speed_m_s: 0.9, victory_radius_m: RADIUS_M }).unwrap();
+    let (mut t, mut arrived) = (0.0f32, None);
+    common::run(&mut world, &mut fleet, 150.0, |w, f| {
+        t += w.dt_s();
+        if arrived.is_none() && f.apad(0).unwrap().status() == PrimitiveStatus::Arrived {
+            arrived = Some(t);
+        }
+    });
+    let [x, y] = common::apad_xy(&world, &fleet, 0);
+    (arrived, (x - GOAL[0]).hypot(y - GOAL[1]), fleet)
+}
+
+#[test]
+fn go_to_reaches_a_goal_twenty_metres_away_in_cross_current() {
+    let (arrived, dist, _) = go_to(&[]);
+    println!("healthy: arrived at {arrived:?} s, final distance {dist} m");
+    assert!(arrived.is_some(), "never arrived");
+    assert!(dist < RADIUS_M, "ended {dist} m from the goal");
+}
+
+#[test]
+fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
+    let (healthy, _, _) = go_to(&[]);
+    let fault = FaultSpec { at_s: 2.0, kind: FaultKind::ThrusterLoss { apad: 0, thruster: 1, effectiveness: 0.0 } };
+    let (failed, dist, fleet) = go_to(&[fault]);
+    println!("healthy {healthy:?} s, one thruster dead {failed:?} s, final distance {dist} m");
+    assert_eq!(fleet.apad(0).unwrap().health(), [1.0, 0.0, 1.0, 1.0]);
+    let (Some(h), Some(f)) = (healthy, failed) else { panic!("did not arrive: {healthy:?} {failed:?}") };
+    assert!(dist < RADIUS_M, "ended {dist} m from the goal");
+    assert!(f > h * 1.05, "not slower: {f} s vs {h} s");
+}
+
+#[test]
+fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
+    let mut world = common::world(5.0, (0.2, 0.1), (-4.0, 5.0), WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (3.0, -2.0))], &[], &[]).unwrap();
+    fleet.command(0, Primitive::Hold { target_m: [3.0, -2.0], heading_rad: 0.0 }).unwrap();
+    let mut worst = 0.0f32;
+    common::run(&mut world, &mut fleet, 60.0, |w, f| {
+        let [x, y] = common::apad_xy(w, f, 0);
+        worst = worst.max((x - 3.0).hypot(y + 2.0));
+    });
+    println!("hold: worst distance {worst} m");
+    assert!(worst < 0.5, "strayed {worst} m");
+}
