@@ -103,25 +103,34 @@ pub fn dock_angle_rad(i: usize) -> f32 {
 /// *assumed*: the neck of a floating aMussel ([`AMUSSEL_FLOAT_WATERLINE_Z_M`]) beside a
 /// floating aPad ([`apad_draft_m`] at 1025 kg/m³).
 pub const DOCK_COIL_Z_M: f32 = 0.093;
-/// Half height of prongs, coil plate and shutter arm about [`DOCK_COIL_Z_M`] (m). *assumed*:
-/// covers cap and body top over the ±50 mm vertical tolerance.
-pub const DOCK_HALF_HEIGHT_M: f32 = 0.10;
+/// Bottom of the prongs, coil plate and shutter arm, body z (m). *assumed*: they reach
+/// 0.16 m below the keel, alongside the aMussel's body, so a node tilted or pulled down by
+/// drag while carried cannot slip out underneath.
+pub const DOCK_PARTS_BOTTOM_Z_M: f32 = -0.16;
+/// Top of the prongs, coil plate and shutter arm, body z (m). *assumed*: above the cap of a
+/// node riding 50 mm high.
+pub const DOCK_PARTS_TOP_Z_M: f32 = 0.19;
+/// Vertical centre of the dock parts, body z (m).
+pub const DOCK_PARTS_CENTRE_Z_M: f32 = (DOCK_PARTS_BOTTOM_Z_M + DOCK_PARTS_TOP_Z_M) / 2.0;
+/// Half height of the dock parts (m).
+pub const DOCK_HALF_HEIGHT_M: f32 = (DOCK_PARTS_TOP_Z_M - DOCK_PARTS_BOTTOM_Z_M) / 2.0;
 /// Coil plate (resin block with three coils) against the hull face: centre and half extents,
 /// dock frame (m). *assumed*
-pub const DOCK_COIL_PLATE_CENTRE: Vector = Vector::new(0.01, 0.0, DOCK_COIL_Z_M);
+pub const DOCK_COIL_PLATE_CENTRE: Vector = Vector::new(0.01, 0.0, DOCK_PARTS_CENTRE_Z_M);
 /// Coil plate half extents (m).
-pub const DOCK_COIL_PLATE_HALF_M: Vector = Vector::new(0.01, 0.07, DOCK_HALF_HEIGHT_M);
+pub const DOCK_COIL_PLATE_HALF_M: Vector = Vector::new(0.01, 0.075, DOCK_HALF_HEIGHT_M);
 /// Where a captured aMussel's axis sits, dock frame (m): plate depth plus cap radius.
 pub const DOCK_SLOT_CENTRE: Vector = Vector::new(0.08, 0.0, DOCK_COIL_Z_M);
 /// Prong thickness (m). *assumed* (thin delrin, final design)
 pub const PRONG_THICKNESS_M: f32 = 0.01;
 /// Straight part of the left prong (the right one mirrors y): from `(x0, y)` to `(x1, y)`,
-/// dock frame (m), prong centre line; it hugs the aMussel in the slot. *assumed*
-pub const PRONG_STRAIGHT: [[f32; 2]; 2] = [[0.02, 0.07], [0.14, 0.07]];
+/// dock frame (m), prong centre line; its inner face leaves 10 mm either side of the cap
+/// of an aMussel in the slot. *assumed*
+pub const PRONG_STRAIGHT: [[f32; 2]; 2] = [[0.02, 0.075], [0.14, 0.075]];
 /// Flared part of the left prong, centre line from the end of the straight part to the tip,
 /// dock frame (m). The tip's |y| (0.165 m) sets the capture width: an aMussel whose axis is
 /// inside it is funnelled in (±130 mm tolerance), one outside is pushed away. *assumed*
-pub const PRONG_FLARE: [[f32; 2]; 2] = [[0.14, 0.07], [0.30, 0.165]];
+pub const PRONG_FLARE: [[f32; 2]; 2] = [[0.14, 0.075], [0.30, 0.165]];
 
 /// A straight box segment in the dock frame: centre, yaw about z, half extents (m, rad).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -140,7 +149,7 @@ pub fn prong_boxes(side: usize) -> [DockBox; 2] {
     let seg = |[[x0, y0], [x1, y1]]: [[f32; 2]; 2]| {
         let (dx, dy) = (x1 - x0, s * (y1 - y0));
         DockBox {
-            centre: Vector::new((x0 + x1) / 2.0, s * (y0 + y1) / 2.0, DOCK_COIL_Z_M),
+            centre: Vector::new((x0 + x1) / 2.0, s * (y0 + y1) / 2.0, DOCK_PARTS_CENTRE_Z_M),
             yaw_rad: dy.atan2(dx),
             half: Vector::new(
                 (dx * dx + dy * dy).sqrt() / 2.0,
@@ -153,8 +162,8 @@ pub fn prong_boxes(side: usize) -> [DockBox; 2] {
 }
 
 /// Shutter arm hinge (vertical axis), dock frame (m): outside the right prong, in front of
-/// the slot. *assumed*
-pub const SHUTTER_PIVOT: Vector = Vector::new(0.15, -0.09, DOCK_COIL_Z_M);
+/// the slot, at the dock parts' mid-height (the arm spans the same heights). *assumed*
+pub const SHUTTER_PIVOT: Vector = Vector::new(0.15, -0.09, DOCK_PARTS_CENTRE_Z_M);
 /// Shutter arm length from the hinge (m). *assumed*
 pub const SHUTTER_LENGTH_M: f32 = 0.18;
 /// Shutter arm thickness (m). *assumed*
@@ -167,8 +176,11 @@ pub const SHUTTER_CLOSED_RAD: f32 = FRAC_PI_2;
 /// Arm angle when open (rad): folded back along the outside of the right prong's flare.
 pub const SHUTTER_OPEN_RAD: f32 = -0.536;
 /// Slot sensor volume: half extents about [`DOCK_SLOT_CENTRE`] within which the aMussel's
-/// axis (at coil height) counts as in the slot, dock frame (m). *assumed*
-pub const SLOT_SENSOR_HALF_M: Vector = Vector::new(0.035, 0.03, 0.07);
+/// axis (at coil height) counts as in the slot, dock frame (m): the whole straight part of the
+/// prongs, so the closing shutter pushes a node that stopped short the rest of the way, and
+/// ±0.12 m in height, the range over which prongs, plate and arm still enclose the node's
+/// body or cap (a carried node rides lower when drag pulls on its long body). *assumed*
+pub const SLOT_SENSOR_HALF_M: Vector = Vector::new(0.06, 0.03, 0.12);
 /// Coil alignment tolerance: horizontal distance of the aMussel axis from the slot centre
 /// (m). *assumed*
 pub const COIL_ALIGN_HORIZONTAL_M: f32 = 0.02;

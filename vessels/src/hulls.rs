@@ -68,7 +68,8 @@ pub fn apad_top_speed_m_s(thrust_n: f32) -> f32 {
     (-dl + (dl * dl + 4.0 * dq * thrust_n).sqrt()) / (2.0 * dq)
 }
 
-/// Friction of the delrin prongs and coil plates.
+/// Friction of the delrin prongs, coil plates and shutter arm; combined with the aMussel's
+/// shell by taking the smaller (delrin is the slippery partner).
 pub const PRONG_FRICTION: f32 = 0.1;
 /// Friction of the aMussel's shell.
 pub const AMUSSEL_FRICTION: f32 = 0.5;
@@ -98,7 +99,11 @@ pub fn apad_body(position_m: [f32; 2], heading_rad: f32, rho_kg_m3: f32) -> (Rig
         for b in boxes {
             let pose = Pose::from_parts(dock_to_body(dock, b.centre), yaw(alpha + b.yaw_rad));
             colliders.push(
-                ColliderBuilder::cuboid(b.half.x, b.half.y, b.half.z).position(pose).density(0.0).friction(PRONG_FRICTION),
+                ColliderBuilder::cuboid(b.half.x, b.half.y, b.half.z)
+                    .position(pose)
+                    .density(0.0)
+                    .friction(PRONG_FRICTION)
+                    .friction_combine_rule(CoefficientCombineRule::Min),
             );
         }
     }
@@ -120,7 +125,8 @@ pub fn shutter_arm(apad_pose: &Pose, dock: usize) -> (RigidBodyBuilder, Collider
     let collider = ColliderBuilder::cuboid(SHUTTER_LENGTH_M / 2.0, SHUTTER_THICKNESS_M / 2.0, DOCK_HALF_HEIGHT_M)
         .position(Pose::from_parts(centre, yaw(alpha)))
         .mass(SHUTTER_MASS_KG)
-        .friction(PRONG_FRICTION);
+        .friction(PRONG_FRICTION)
+        .friction_combine_rule(CoefficientCombineRule::Min);
     (body, collider, pivot_body)
 }
 

@@ -1,0 +1,120 @@
+//! Issue 3, test 5: the dock mechanism captures aMussels pushed into the funnel within the
+//! mechanical tolerance (±130 mm lateral, ±50 mm vertical) and not outside it (±200 mm),
+//! holds a captured one while the aPad drives at full speed in waves, and lets it float free
+//! after undocking. Capture is contact with prongs, plate and the latched shutter only.
+
+mod common;
+
+use lagoon_engine::World;
+use lagoon_engine::rapier3d::math::Vector;
+use lagoon_engine::waves::{Spectrum, WaveSpec};
+use lagoon_vessels::buoyancy_engine::BuoyancyMode;
+use lagoon_vessels::docks::ShutterCommand;
+use lagoon_vessels::geometry::{AMUSSEL_FLOAT_WATERLINE_Z_M, AMUSSEL_TAPE_TOP_Z_M};
+use lagoon_vessels::primitives::Primitive;
+use lagoon_vessels::{AmusselSpec, ApadSpec, Fleet};
+
+/// Holds aMussel 0's height `dz_m` off its floating height with a stiff vertical spring
+/// (a hand on the node), leaving it free horizontally.
+fn hold_height(world: &mut World, fleet: &Fleet, dz_m: f32) {
+    let m = &fleet.amussels()[0];
+    let Some(b) = world.physics().bodies.get(m.handle()) else { return };
+    let target = -AMUSSEL_FLOAT_WATERLINE_Z_M + dz_m;
+    let (z, vz, com) = (b.translation().z, b.linvel().z, b.center_of_mass());
+    let f = Vector::new(0.0, 0.0, 3000.0 * (target - z) - 150.0 * vz);
+    world.apply_force_at_point(m.handle(), f, com).unwrap();
+}
+
+/// Drives an aPad at 0.15 m/s into a floating aMussel offset `lateral_m` across dock 0 and
+/// `vertical_m` in height; closes the shutter when the slot sensor fires. Returns the world
+/// and fleet after the approach and whether dock 0 ended captured and latched.
+fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, bool) {
+    let mut world = common::world(4.0, (0.0, 0.0), (0.0, 0.0), waves);
+    let mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
+    // Let the node settle at its height first.
+    for _ in 0..300 {
+        if vertical_m != 0.0 {
+            hold_height(&mut world, &fleet, vertical_m);
+        }
+        fleet.update(&mut world).unwrap();
+        world.step();
+    }
+    fleet.command(0, Primitive::Velocity { nu: [0.15, 0.0, 0.0] }).unwrap();
+    let mut closing = false;
+    for _ in 0..1200 {
+        if vertical_m != 0.0 {
+            hold_height(&mut world, &fleet, vertical_m);
+        }
+        fleet.update(&mut world).unwrap();
+        world.step();
+        let dock = fleet.apad(0).unwrap().docks()[0];
+        if !closing && dock.slot.is_some() {
+            closing = true;
+            fleet.set_shutter(0, 0, ShutterCommand::Close).unwrap();
+        }
+        if dock.latched {
+            break;
+        }
+    }
+    fleet.command(0, Primitive::Velocity { nu: [0.0; 3] }).unwrap();
+    common::run(&mut world, &mut fleet, 2.0, |_, _| {});
+    let dock = fleet.apad(0).unwrap().docks()[0];
+    println!("lateral {lateral_m} vertical {vertical_m}: {dock:?}");
+    (world, fleet, dock.latched && dock.captured == Some(0))
+}
+
+#[test]
+fn captures_within_tolerance_and_not_beyond() {
+    for (lateral, vertical) in [(0.0, 0.0), (0.13, 0.0), (-0.13, 0.0), (0.0, 0.05), (0.0, -0.05), (0.13, 0.05), (-0.13, -0.05)] {
+        let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, vertical);
+        assert!(captured, "not captured at lateral {lateral} m, vertical {vertical} m");
+        assert!(fleet.amussels()[0].docked() == Some((0, 0)));
+        assert!(fleet.amussels()[0].charging(), "coils not aligned at lateral {lateral} m, vertical {vertical} m");
+    }
+    for lateral in [0.2, -0.2] {
+        let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, 0.0);
+        assert!(!captured, "captured at lateral {lateral} m");
+        assert!(fleet.apad(0).unwrap().docks()[0].slot.is_none());
+    }
+}
+
+#[test]
+fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking() {
+    let waves = WaveSpec::Irregular {
+        hs_m: 0.2,
+        tp_s: 2.5,
+        direction_deg: 20.0,
+        spreading_s: 10.0,
+        components: 32,
+        spectrum: Spectrum::Jonswap { gamma: 3.3 },
+    };
+    let (mut world, mut fleet, captured) = approach(waves, 0.05, 0.0);
+    assert!(captured, "not captured in waves");
+    let (mut lost, mut top_speed) = (0usize, 0.0f32);
+    for nu in [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.8, 0.0], [0.0, -0.8, 0.3]] {
+        fleet.command(0, Primitive::Velocity { nu }).unwrap();
+        common::run(&mut world, &mut fleet, 6.0, |w, f| {
+            let a = f.apad(0).unwrap();
+            let v = a.true_nu(w).unwrap();
+            top_speed = top_speed.max(v[0].hypot(v[1]));
+            lost += usize::from(a.docks()[0].captured != Some(0));
+        });
+    }
+    println!("top speed while carrying {top_speed} m/s, steps not captured {lost}");
+    assert!(top_speed > 0.7, "never reached full speed: {top_speed} m/s");
+    assert_eq!(lost, 0, "lost the aMussel for {lost} steps");
+    // Undock: open the shutter, back away.
+    fleet.set_shutter(0, 0, ShutterCommand::Open).unwrap();
+    common::run(&mut world, &mut fleet, 1.5, |_, _| {});
+    fleet.command(0, Primitive::Velocity { nu: [-0.3, 0.0, 0.0] }).unwrap();
+    common::run(&mut world, &mut fleet, 6.0, |_, _| {});
+    let apad = fleet.apad(0).unwrap().pose(&world).unwrap();
+    let m = fleet.amussels()[0].pose(&world).unwrap();
+    let gap = (m.translation - apad.translation).truncate().length();
+    let cap_top = m.transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M)).z;
+    println!("after undocking: {gap} m from the aPad centre, cap top at {cap_top} m");
+    assert!(fleet.amussels()[0].docked().is_none() && !fleet.amussels()[0].charging());
+    assert!(gap > 1.2, "still at the aPad: {gap} m");
+    assert!(cap_top > 0.0, "not floating: cap top {cap_top} m");
+}
