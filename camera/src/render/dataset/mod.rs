@@ -1,0 +1,1 @@
+//! The labelled dataset: the randomised docking scene and its writers.

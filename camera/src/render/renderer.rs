@@ -1,0 +1,741 @@
+//! The off-screen renderer: one scene pass (objects, then water blended over them) into an
+//! HDR target and an object-id target, an optional unoccluded-cap id pass for the labels,
+//! and a compute post pass producing the 8-bit sensor image; all read back through staging
+//! buffers. Pipelines and buffers are created once and reused for every frame.
+
+use bytemuck::{Pod, Zeroable};
+use lagoon_engine::rapier3d::glamx::glam::Vec3;
+use lagoon_engine::rng::RngStreams;
+use rand::Rng;
+use wgpu::util::DeviceExt;
+
+use super::context::GpuContext;
+use super::error::RenderError;
+use super::kinect::{CameraPose, HEIGHT, Intrinsics, KinectModel, Sensor, WIDTH};
+use super::lighting::{Lighting, LightingUniform};
+use super::meshes::{MATERIALS, Material, MeshBuilder, Vertex};
+use super::snapshot::WorldSnapshot;
+use super::water::{WaveUniform, polar_grid};
+
+const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Droplet and splash slots in the post uniform.
+const MAX_DROPLETS: usize = 48;
+/// Sensor full well (e⁻) and read noise (e⁻ rms) of the RGB and IR cameras.
+const RGB_NOISE: (f32, f32) = (6000.0, 6.0);
+const IR_NOISE: (f32, f32) = (3000.0, 8.0);
+
+const SCENE_WGSL: &str = concat!(
+    include_str!("shaders/common.wgsl"),
+    include_str!("shaders/scene.wgsl")
+);
+const POST_WGSL: &str = concat!(
+    include_str!("shaders/common.wgsl"),
+    include_str!("shaders/post.wgsl")
+);
+
+/// One rendered sensor frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Which camera.
+    pub sensor: Sensor,
+    /// Its intrinsics.
+    pub intrinsics: Intrinsics,
+    /// Its pose.
+    pub camera: CameraPose,
+    /// Row-major pixels: RGB8 (3 bytes per pixel) for [`Sensor::Rgb`], L8 for [`Sensor::Ir`].
+    pub pixels: Vec<u8>,
+    /// Ground-truth passes, when requested.
+    pub ground_truth: Option<IdPasses>,
+}
+
+/// Per-pixel object ids ([`super::meshes::object_id`]), row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IdPasses {
+    /// The scene pass: what each pixel shows (water hides what is under it).
+    pub scene: Vec<u32>,
+    /// The caps alone, nothing occluding them: what each cap would cover if unoccluded.
+    pub caps_unoccluded: Vec<u32>,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct CameraUniform {
+    view_proj: [[f32; 4]; 4],
+    position: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct PostUniform {
+    rot: [[f32; 4]; 3],
+    intrinsics: [f32; 4],
+    size: [u32; 4],
+    sensor: [f32; 4],
+    glare: [f32; 4],
+    blur: [f32; 4],
+    sun_cam: [f32; 4],
+    droplets: [[f32; 4]; MAX_DROPLETS],
+}
+
+struct Targets {
+    hdr: wgpu::TextureView,
+    id: wgpu::Texture,
+    id_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    cap_id: wgpu::Texture,
+    cap_id_view: wgpu::TextureView,
+    cap_depth: wgpu::TextureView,
+}
+
+/// The headless Kinect renderer. Reuse one per thread for all frames.
+pub struct Renderer {
+    gpu: GpuContext,
+    kinect: KinectModel,
+    targets: Targets,
+    object_pipeline: wgpu::RenderPipeline,
+    water_pipeline: wgpu::RenderPipeline,
+    cap_pipeline: wgpu::RenderPipeline,
+    post_pipeline: wgpu::ComputePipeline,
+    camera_buf: wgpu::Buffer,
+    lighting_buf: wgpu::Buffer,
+    waves_buf: wgpu::Buffer,
+    post_buf: wgpu::Buffer,
+    scene_bind: wgpu::BindGroup,
+    post_bind: wgpu::BindGroup,
+    water_vertices: wgpu::Buffer,
+    water_indices: wgpu::Buffer,
+    water_index_count: u32,
+    object_vertices: wgpu::Buffer,
+    output: wgpu::Buffer,
+    staging_pixels: wgpu::Buffer,
+    staging_ids: wgpu::Buffer,
+    staging_caps: wgpu::Buffer,
+    mesh: MeshBuilder,
+}
+
+fn target(
+    device: &wgpu::Device,
+    label: &str,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: WIDTH,
+            height: HEIGHT,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+const IMAGE_BYTES: u64 = WIDTH as u64 * HEIGHT as u64 * 4;
+const OBJECT_VERTEX_CAPACITY: u64 = 1 << 16;
+
+impl Renderer {
+    /// Opens the GPU and builds pipelines and buffers for 640 × 480 frames.
+    pub fn new(kinect: KinectModel) -> Result<Self, RenderError> {
+        let gpu = GpuContext::new()?;
+        let device = &gpu.device;
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let sampled = wgpu::TextureUsages::TEXTURE_BINDING;
+        let copy = wgpu::TextureUsages::COPY_SRC;
+        let hdr = target(device, "hdr", HDR_FORMAT, attach | sampled);
+        let id = target(device, "id", ID_FORMAT, attach | sampled | copy);
+        let cap_id = target(device, "cap-id", ID_FORMAT, attach | copy);
+        let targets = Targets {
+            hdr: hdr.create_view(&Default::default()),
+            id_view: id.create_view(&Default::default()),
+            id,
+            depth: target(device, "depth", DEPTH_FORMAT, attach).create_view(&Default::default()),
+            cap_id_view: cap_id.create_view(&Default::default()),
+            cap_id,
+            cap_depth: target(device, "cap-depth", DEPTH_FORMAT, attach)
+                .create_view(&Default::default()),
+        };
+
+        let scene_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(SCENE_WGSL.into()),
+        });
+        let post_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("post.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(POST_WGSL.into()),
+        });
+
+        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+        let camera_buf = buffer(device, "camera", size_of::<CameraUniform>() as u64, uniform);
+        let lighting_buf = buffer(
+            device,
+            "lighting",
+            size_of::<LightingUniform>() as u64,
+            uniform,
+        );
+        let waves_buf = buffer(device, "waves", size_of::<WaveUniform>() as u64, uniform);
+        let post_buf = buffer(device, "post", size_of::<PostUniform>() as u64, uniform);
+        let mut table = [Material::zeroed(); 16];
+        table[..MATERIALS.len()].copy_from_slice(&MATERIALS);
+        let materials_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("materials"),
+            contents: bytemuck::cast_slice(&table),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+
+        let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("scene"),
+            entries: &(0..4)
+                .map(|binding| wgpu::BindGroupLayoutEntry {
+                    binding,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                })
+                .collect::<Vec<_>>(),
+        });
+        let scene_pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("scene"),
+                bind_group_layouts: &[Some(&scene_layout)],
+                immediate_size: 0,
+            });
+        let scene_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("scene"),
+            layout: &scene_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: camera_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: lighting_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: waves_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: materials_buf.as_entire_binding(),
+                },
+            ],
+        });
+
+        let object_layout = wgpu::VertexBufferLayout {
+            array_stride: size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32, 3 => Uint32],
+        };
+        let water_layout = wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+        };
+        let depth = |write: bool| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(write),
+            depth_compare: Some(wgpu::CompareFunction::Greater),
+            stencil: Default::default(),
+            bias: Default::default(),
+        };
+        let hdr_target = |blend| {
+            Some(wgpu::ColorTargetState {
+                format: HDR_FORMAT,
+                blend,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        };
+        let id_target = Some(wgpu::ColorTargetState {
+            format: ID_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        let water_blend = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent::REPLACE,
+        };
+        let pipeline = |label,
+                        vs,
+                        fs,
+                        layout: wgpu::VertexBufferLayout<'_>,
+                        targets: &[Option<wgpu::ColorTargetState>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&scene_pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &scene_module,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(layout)],
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(depth(true)),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &scene_module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let object_pipeline = pipeline(
+            "objects",
+            "vs_object",
+            "fs_object",
+            object_layout.clone(),
+            &[hdr_target(None), id_target.clone()],
+        );
+        let water_pipeline = pipeline(
+            "water",
+            "vs_water",
+            "fs_water",
+            water_layout,
+            &[hdr_target(Some(water_blend)), id_target.clone()],
+        );
+        let cap_pipeline = pipeline("caps", "vs_object", "fs_id", object_layout, &[id_target]);
+
+        let post_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("post"),
+            layout: None,
+            module: &post_module,
+            entry_point: Some("cs_post"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
+        let output = buffer(device, "output", IMAGE_BYTES, storage);
+        let post_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("post"),
+            layout: &post_pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&targets.hdr),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&targets.id_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: lighting_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: post_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: output.as_entire_binding(),
+                },
+            ],
+        });
+
+        let (grid, indices) = polar_grid();
+        let water_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("water-vertices"),
+            contents: bytemuck::cast_slice(&grid),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let water_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("water-indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let object_vertices = buffer(
+            device,
+            "object-vertices",
+            OBJECT_VERTEX_CAPACITY * size_of::<Vertex>() as u64,
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        );
+        let readback = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
+        let staging_pixels = buffer(device, "staging-pixels", IMAGE_BYTES, readback);
+        let staging_ids = buffer(device, "staging-ids", IMAGE_BYTES, readback);
+        let staging_caps = buffer(device, "staging-caps", IMAGE_BYTES, readback);
+        Ok(Self {
+            kinect,
+            targets,
+            object_pipeline,
+            water_pipeline,
+            cap_pipeline,
+            post_pipeline,
+            camera_buf,
+            lighting_buf,
+            waves_buf,
+            post_buf,
+            scene_bind,
+            post_bind,
+            water_vertices,
+            water_indices,
+            water_index_count: indices.len() as u32,
+            object_vertices,
+            output,
+            staging_pixels,
+            staging_ids,
+            staging_caps,
+            mesh: MeshBuilder::default(),
+            gpu,
+        })
+    }
+
+    /// The Kinect model in use.
+    pub fn kinect(&self) -> &KinectModel {
+        &self.kinect
+    }
+
+    /// Name, driver and backend of the adapter.
+    pub fn adapter_label(&self) -> String {
+        self.gpu.adapter_label()
+    }
+
+    /// Renders `sensor`'s view of `snapshot`. `noise_seed` drives the sensor noise; with
+    /// `ground_truth` the id passes are read back too. Identical inputs give identical bytes
+    /// on the same adapter.
+    pub fn render(
+        &mut self,
+        snapshot: &WorldSnapshot,
+        sensor: Sensor,
+        noise_seed: u64,
+        ground_truth: bool,
+    ) -> Result<Frame, RenderError> {
+        snapshot.validate()?;
+        let intrinsics = self.kinect.intrinsics(sensor);
+        let camera = self.kinect.camera_pose(snapshot, sensor);
+        let env = &snapshot.environment;
+        let lighting = Lighting::new(&snapshot.sun, env, sensor);
+        let cam_pos = Vec3::from_array(camera.position_m);
+        let axis = camera.rotation().z_axis;
+        let cloud_seed = (env.tube_seed as u32) ^ 0x5bd1_e995;
+        let light_u = lighting.uniform(env, sensor, cam_pos, cloud_seed);
+
+        // Geometry: caps first, so that the cap pass draws a prefix of the buffer.
+        self.mesh.vertices.clear();
+        for (i, m) in snapshot.mussels.iter().enumerate() {
+            self.mesh.cap(i, m);
+        }
+        let cap_vertices = self.mesh.vertices.len() as u32;
+        for (i, m) in snapshot.mussels.iter().enumerate() {
+            self.mesh.mussel_body(i, m);
+        }
+        for apad in &snapshot.apads {
+            self.mesh.apad(apad);
+        }
+        for d in &snapshot.distractors {
+            self.mesh.distractor(d);
+        }
+        let vertex_count = self.mesh.vertices.len() as u64;
+        if vertex_count > OBJECT_VERTEX_CAPACITY {
+            return Err(RenderError::InvalidSnapshot {
+                field: "distractors",
+                expected: format!(
+                    "at most {OBJECT_VERTEX_CAPACITY} object vertices, got {vertex_count}"
+                ),
+            });
+        }
+
+        let queue = &self.gpu.queue;
+        let view_proj = intrinsics.clip_from_optical() * camera.view();
+        let cam_u = CameraUniform {
+            view_proj: view_proj.to_cols_array_2d(),
+            position: cam_pos.extend(axis.y.atan2(axis.x)).to_array(),
+        };
+        queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam_u));
+        queue.write_buffer(&self.lighting_buf, 0, bytemuck::bytes_of(&light_u));
+        queue.write_buffer(
+            &self.waves_buf,
+            0,
+            bytemuck::bytes_of(&WaveUniform::new(&snapshot.waves)),
+        );
+        queue.write_buffer(
+            &self.object_vertices,
+            0,
+            bytemuck::cast_slice(&self.mesh.vertices),
+        );
+        let post_u = self.post_uniform(
+            snapshot,
+            sensor,
+            &intrinsics,
+            &camera,
+            &lighting,
+            noise_seed,
+        );
+        queue.write_buffer(&self.post_buf, 0, bytemuck::bytes_of(&post_u));
+
+        let device = &self.gpu.device;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        let body = light_u.water;
+        let clear = wgpu::Color {
+            r: f64::from(body[0]),
+            g: f64::from(body[1]),
+            b: f64::from(body[2]),
+            a: 1.0,
+        };
+        let color = |view, clear| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        };
+        let depth = |view| {
+            Some(wgpu::RenderPassDepthStencilAttachment {
+                view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(0.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            })
+        };
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[
+                    color(&self.targets.hdr, clear),
+                    color(&self.targets.id_view, wgpu::Color::TRANSPARENT),
+                ],
+                depth_stencil_attachment: depth(&self.targets.depth),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.scene_bind, &[]);
+            if vertex_count > 0 {
+                pass.set_pipeline(&self.object_pipeline);
+                pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                pass.draw(0..vertex_count as u32, 0..1);
+            }
+            pass.set_pipeline(&self.water_pipeline);
+            pass.set_vertex_buffer(0, self.water_vertices.slice(..));
+            pass.set_index_buffer(self.water_indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..self.water_index_count, 0, 0..1);
+        }
+        if ground_truth {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("caps"),
+                color_attachments: &[color(&self.targets.cap_id_view, wgpu::Color::TRANSPARENT)],
+                depth_stencil_attachment: depth(&self.targets.cap_depth),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if cap_vertices > 0 {
+                pass.set_bind_group(0, &self.scene_bind, &[]);
+                pass.set_pipeline(&self.cap_pipeline);
+                pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                pass.draw(0..cap_vertices, 0..1);
+            }
+        }
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("post"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.post_pipeline);
+            pass.set_bind_group(0, &self.post_bind, &[]);
+            pass.dispatch_workgroups(WIDTH.div_ceil(8), HEIGHT.div_ceil(8), 1);
+        }
+        encoder.copy_buffer_to_buffer(&self.output, 0, &self.staging_pixels, 0, IMAGE_BYTES);
+        if ground_truth {
+            copy_ids(&mut encoder, &self.targets.id, &self.staging_ids);
+            copy_ids(&mut encoder, &self.targets.cap_id, &self.staging_caps);
+        }
+        queue.submit([encoder.finish()]);
+
+        let mut buffers = vec![&self.staging_pixels];
+        if ground_truth {
+            buffers.extend([&self.staging_ids, &self.staging_caps]);
+        }
+        let mut words = read_back(device, &buffers)?.into_iter();
+        let rgba = words.next().unwrap_or_default();
+        let pixels = match sensor {
+            Sensor::Rgb => rgba
+                .iter()
+                .flat_map(|&p| [p as u8, (p >> 8) as u8, (p >> 16) as u8])
+                .collect(),
+            Sensor::Ir => rgba.iter().map(|&p| p as u8).collect(),
+        };
+        let ground_truth = match (words.next(), words.next()) {
+            (Some(scene), Some(caps_unoccluded)) => Some(IdPasses {
+                scene,
+                caps_unoccluded,
+            }),
+            _ => None,
+        };
+        Ok(Frame {
+            sensor,
+            intrinsics,
+            camera,
+            pixels,
+            ground_truth,
+        })
+    }
+
+    fn post_uniform(
+        &self,
+        snapshot: &WorldSnapshot,
+        sensor: Sensor,
+        k: &Intrinsics,
+        camera: &CameraPose,
+        lighting: &Lighting,
+        noise_seed: u64,
+    ) -> PostUniform {
+        let env = &snapshot.environment;
+        let r = camera.rotation();
+        let sun_cam = r.transpose() * lighting.sun_dir;
+        let sun_level = match sensor {
+            Sensor::Rgb => lighting.sun_rgb.y,
+            Sensor::Ir => lighting.sun_ir,
+        } / 2.6;
+        let g = env.glare_strength;
+        let mut droplets = [[0.0f32; 4]; MAX_DROPLETS];
+        let mut rng = RngStreams::new(env.tube_seed).stream("tube");
+        let n_drops = (env.droplets * 36.0).round() as usize;
+        let n_splash = (env.splash * 8.0).round() as usize;
+        for (i, slot) in droplets.iter_mut().take(n_drops + n_splash).enumerate() {
+            let splash = i >= n_drops;
+            let radius = if splash {
+                rng.random_range(40.0..110.0)
+            } else {
+                rng.random_range(5.0..20.0)
+            };
+            *slot = [
+                rng.random_range(0.0..WIDTH as f32),
+                rng.random_range(0.0..HEIGHT as f32),
+                radius,
+                if splash { 1.0 } else { 0.0 },
+            ];
+        }
+        // Motion blur: rotation about optical y moves the image along x, about x along −y.
+        let [wx, wy, _] = snapshot.camera.angular_velocity_rad_s;
+        let blur = [k.fx * wy * env.exposure_s, -k.fy * wx * env.exposure_s];
+        let blur_len = (blur[0] * blur[0] + blur[1] * blur[1]).sqrt();
+        let taps = if blur_len > 1.0 {
+            (blur_len / 2.0).ceil().clamp(2.0, 12.0)
+        } else {
+            1.0
+        };
+        let (full_well, read_noise) = if sensor == Sensor::Rgb {
+            RGB_NOISE
+        } else {
+            IR_NOISE
+        };
+        PostUniform {
+            rot: [
+                r.x_axis.extend(0.0).to_array(),
+                r.y_axis.extend(0.0).to_array(),
+                r.z_axis.extend(0.0).to_array(),
+            ],
+            intrinsics: [k.fx, k.fy, k.cx, k.cy],
+            size: [
+                WIDTH,
+                HEIGHT,
+                (noise_seed ^ (noise_seed >> 32)) as u32,
+                (n_drops + n_splash) as u32,
+            ],
+            sensor: [lighting.exposure, full_well, read_noise, 1.0 / 2.2],
+            glare: [g * sun_level, 0.35 * g * sun_level, g, env.vignetting],
+            blur: [blur[0], blur[1], taps, 0.0],
+            sun_cam: sun_cam.extend(lighting.sun_visibility).to_array(),
+            droplets,
+        }
+    }
+}
+
+fn copy_ids(encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, staging: &wgpu::Buffer) {
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: staging,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(WIDTH * 4),
+                rows_per_image: Some(HEIGHT),
+            },
+        },
+        wgpu::Extent3d {
+            width: WIDTH,
+            height: HEIGHT,
+            depth_or_array_layers: 1,
+        },
+    );
+}
+
+/// Maps the staging buffers, copies their words out and unmaps them.
+fn read_back(
+    device: &wgpu::Device,
+    buffers: &[&wgpu::Buffer],
+) -> Result<Vec<Vec<u32>>, RenderError> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    for (i, b) in buffers.iter().enumerate() {
+        let tx = tx.clone();
+        b.map_async(wgpu::MapMode::Read, .., move |r| {
+            // The receiver outlives the poll below; a send error cannot happen.
+            let _ = tx.send((i, r));
+        });
+    }
+    drop(tx);
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    for (_, result) in rx.iter() {
+        result.map_err(|e| RenderError::Readback(e.to_string()))?;
+    }
+    let mut out = Vec::with_capacity(buffers.len());
+    for b in buffers {
+        let view = b
+            .get_mapped_range(..)
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        out.push(bytemuck::cast_slice::<u8, u32>(&view).to_vec());
+        drop(view);
+        b.unmap();
+    }
+    Ok(out)
+}

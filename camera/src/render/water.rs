@@ -1,0 +1,82 @@
+//! The water surface mesh: a static polar grid around the camera, denser near it and
+//! towards the view direction, displaced on the GPU by the engine's wavefield.
+//!
+//! A vertex is `(r, θ)`: ground range from the camera's foot point (m) and azimuth relative
+//! to the camera's heading (rad). Ring radii grow geometrically from [`NEAR_RANGE_M`] to
+//! [`FAR_RANGE_M`] so that the grid's footprint follows the perspective pixel footprint;
+//! azimuths are packed around the heading (`θ = 0.6 t + 1.6 t⁵`, `t ∈ [−1, 1]`, ±126°).
+//! The vertex shader fades out wave components too short for the local grid spacing
+//! (full amplitude while `k · spacing < π/2`, none beyond `π`) to avoid aliasing; where the
+//! grid resolves a component the rendered surface is the physics' surface.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::snapshot::{MAX_WAVE_COMPONENTS, WaveState};
+
+/// Innermost ring (m).
+pub const NEAR_RANGE_M: f32 = 0.05;
+/// Outermost ring (m); beyond it the post pass draws the horizon.
+pub const FAR_RANGE_M: f32 = 3000.0;
+/// Number of rings.
+pub const RINGS: u32 = 200;
+/// Number of azimuth columns.
+pub const COLUMNS: u32 = 160;
+
+/// The grid's vertices `(r, θ, spacing)` (m, rad, m: the larger of the local radial and
+/// azimuthal vertex spacings) and triangle indices.
+pub fn polar_grid() -> (Vec<[f32; 3]>, Vec<u32>) {
+    let ratio = (FAR_RANGE_M / NEAR_RANGE_M).ln();
+    let mut vertices = Vec::with_capacity((RINGS * COLUMNS) as usize);
+    for i in 0..RINGS {
+        let r = NEAR_RANGE_M * (ratio * i as f32 / (RINGS - 1) as f32).exp();
+        for j in 0..COLUMNS {
+            let t = 2.0 * j as f32 / (COLUMNS - 1) as f32 - 1.0;
+            let dtheta_dt = 0.6 + 8.0 * t.powi(4);
+            let spacing =
+                r * (ratio / (RINGS - 1) as f32).max(dtheta_dt * 2.0 / (COLUMNS - 1) as f32);
+            vertices.push([r, 0.6 * t + 1.6 * t.powi(5), spacing]);
+        }
+    }
+    let mut indices = Vec::with_capacity(((RINGS - 1) * (COLUMNS - 1) * 6) as usize);
+    for i in 0..RINGS - 1 {
+        for j in 0..COLUMNS - 1 {
+            let a = i * COLUMNS + j;
+            let (b, c, d) = (a + 1, a + COLUMNS, a + COLUMNS + 1);
+            indices.extend_from_slice(&[a, c, b, b, c, d]);
+        }
+    }
+    (vertices, indices)
+}
+
+/// GPU layout of the wave components: per component `(k cos β, k sin β, a, k)` and
+/// `(cos ψ, sin ψ, 0, 0)`; `count` in the first word of the header.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+pub struct WaveUniform {
+    /// `[count, 0, 0, 0]`.
+    pub header: [u32; 4],
+    /// `(k cos β, k sin β, a, k)` (rad/m, rad/m, m, rad/m).
+    pub spatial: [[f32; 4]; MAX_WAVE_COMPONENTS],
+    /// `(cos ψ, sin ψ, 0, 0)`.
+    pub temporal: [[f32; 4]; MAX_WAVE_COMPONENTS],
+}
+
+impl WaveUniform {
+    /// Packs a validated wave state.
+    pub fn new(waves: &WaveState) -> Self {
+        let mut u = Self::zeroed();
+        u.header[0] = waves.components.len() as u32;
+        for (i, (c, &[cp, sp])) in waves
+            .components
+            .iter()
+            .zip(&waves.temporal_phases)
+            .enumerate()
+        {
+            let (s, co) = c.direction_rad.sin_cos();
+            let k = c.wavenumber_rad_m;
+            u.spatial[i] = [k * co, k * s, c.amplitude_m, k];
+            u.temporal[i] = [cp, sp, 0.0, 0.0];
+        }
+        u
+    }
+}
