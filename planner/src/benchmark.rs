@@ -171,22 +171,26 @@ pub fn summarise(
     }
 }
 
-/// Rank (1 = best) of `method` by mean total score among the methods named in `among`.
-pub fn rank_among(b: &Benchmark, method: &str, among: &[&str]) -> Option<usize> {
-    let score = |name: &str| {
-        b.summary
+impl Benchmark {
+    /// The benchmark re-scored over the methods named in `names` only (scaled scores depend
+    /// on which methods are compared); unknown names are skipped.
+    pub fn subset(&self, names: &[&str]) -> Benchmark {
+        let keep: Vec<usize> = names
             .iter()
-            .find(|s| s.method == name)
-            .map(|s| s.total_score)
-    };
-    let own = score(method)?;
-    Some(
-        1 + among
+            .filter_map(|n| self.methods.iter().position(|m| m == n))
+            .collect();
+        let methods: Vec<Method> = keep
             .iter()
-            .filter_map(|m| score(m))
-            .filter(|&t| t > own)
-            .count(),
-    )
+            .filter_map(|&i| Method::parse(self.methods[i]))
+            .collect();
+        let runs = keep.iter().map(|&i| self.runs[i].clone()).collect();
+        summarise(self.scenario.clone(), self.seeds.clone(), &methods, runs)
+    }
+
+    /// The summary of `method`, if it was run.
+    pub fn method(&self, method: &str) -> Option<&MethodSummary> {
+        self.summary.iter().find(|s| s.method == method)
+    }
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
-use lagoon_planner::benchmark::{Benchmark, benchmark_all, rank_among};
+use lagoon_planner::benchmark::{Benchmark, benchmark_all};
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
 use lagoon_planner::kmeans::{KMeansParams, kmeans};
@@ -505,25 +505,25 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
     );
     let mut ranks = serde_json::Map::new();
     for b in &benchmarks {
-        let roulette = rank_among(b, "roulette", &THESIS_METHODS);
-        let ucb_vs_roulette = {
-            let total = |n: &str| {
-                b.summary
-                    .iter()
-                    .find(|m| m.method == n)
-                    .map(|m| m.total_score)
-            };
-            total("ucb").zip(total("roulette")).map(|(u, r)| u - r)
-        };
+        // Roulette's rank among the thesis' six methods, scored over those six only.
+        let six = b.subset(&THESIS_METHODS);
+        let roulette = six.method("roulette").map(|m| m.rank_by_total_score);
+        let total = |n: &str| b.method(n).map(|m| m.total_score);
+        let ucb_minus_roulette = total("ucb").zip(total("roulette")).map(|(u, r)| u - r);
         println!(
-            "  {}: roulette rank {} of 6 thesis methods; ucb - roulette total score {:+.2}",
+            "  {}: roulette rank {} of the 6 thesis methods; ucb - roulette mean total score (all 7 scored) {:+.2}",
             b.scenario,
             roulette.map_or("?".into(), |r| r.to_string()),
-            ucb_vs_roulette.unwrap_or(f64::NAN)
+            ucb_minus_roulette.unwrap_or(f64::NAN)
         );
+        let six_scores: serde_json::Map<String, Value> = six
+            .summary
+            .iter()
+            .map(|m| (m.method.to_string(), json!(m.total_score)))
+            .collect();
         ranks.insert(
             b.scenario.clone(),
-            json!({"roulette_rank_of_6": roulette, "ucb_minus_roulette": ucb_vs_roulette}),
+            json!({"roulette_rank_of_6": roulette, "ucb_minus_roulette": ucb_minus_roulette, "six_method_total_scores": six_scores}),
         );
     }
     if json {
