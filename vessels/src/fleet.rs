@@ -531,7 +531,8 @@ fn update_amussel(m: &mut Amussel, world: &mut World, t: f64, dt: f32) -> Result
         world.apply_force_at_point(m.handle, force, com)?;
     }
     m.gps.step([pose.translation.x, pose.translation.y], m.surfaced, dt);
-    while t + f64::from(dt) >= m.next_battery_tick_s {
+    // A tick falls in the step whose end is within half a step of it (robust to f32 dt).
+    while t + 1.5 * f64::from(dt) > m.next_battery_tick_s {
         m.next_battery_tick_s += 1.0;
         let theta = m.batteries.spec.time_scale;
         let use_ = if m.charging { CellUse::Charging } else { CellUse::Discharging };

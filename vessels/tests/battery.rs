@@ -1,0 +1,67 @@
+//! Issue 3, test 6: the aMussel battery model (eqs. 2.4, 2.5) and its time scale θ, stepped
+//! at 1 Hz as in the thesis, and through the fleet.
+
+mod common;
+
+use lagoon_vessels::battery::{AmusselBatteries, AmusselBatterySpec, CellUse, ChargeProfile, DischargeProfile};
+use lagoon_vessels::buoyancy_engine::BuoyancyMode;
+use lagoon_vessels::{AmusselSpec, Fleet};
+
+/// Levels after each 1 s step at time scale `theta`, until the level stops changing.
+fn curve(theta: f32, start: f32, step: impl Fn(f32, f32) -> f32) -> Vec<f32> {
+    let dt_min = theta / 60.0;
+    let mut u = start;
+    let mut out = vec![u];
+    loop {
+        let next = step(u, dt_min);
+        out.push(next);
+        if next == u || !(0.0..=1.0).contains(&next) || next == 0.0 || next == 1.0 {
+            return out;
+        }
+        u = next;
+    }
+}
+
+#[test]
+fn full_discharge_takes_959_minutes_and_full_charge_484() {
+    let discharge = curve(1.0, 1.0, |u, dt| DischargeProfile::Eq24.step(u, dt));
+    let minutes = (discharge.len() - 1) as f32 / 60.0;
+    println!("discharge {minutes} min");
+    assert!((minutes - 959.0).abs() <= 5.0, "discharge took {minutes} min");
+    let charge = curve(1.0, 0.0, |u, dt| ChargeProfile::Eq25.step(u, dt));
+    let minutes = (charge.len() - 1) as f32 / 60.0;
+    println!("charge {minutes} min");
+    assert!((minutes - 484.0).abs() <= 5.0, "charge took {minutes} min");
+}
+
+#[test]
+fn time_scale_thirty_gives_the_same_curve_in_a_thirtieth_of_the_steps() {
+    for step in [
+        |u: f32, dt: f32| DischargeProfile::Eq24.step(u, dt),
+        |u: f32, dt: f32| 1.0 - ChargeProfile::Eq25.step(1.0 - u, dt),
+    ] {
+        let slow = curve(1.0, 1.0, step);
+        let fast = curve(30.0, 1.0, step);
+        let ratio = (slow.len() - 1) as f32 / (fast.len() - 1) as f32;
+        assert!((ratio - 30.0).abs() < 0.1, "step ratio {ratio}");
+        for (k, u) in fast.iter().enumerate().take(fast.len() - 1) {
+            let reference = slow[(30 * k).min(slow.len() - 1)];
+            assert!((u - reference).abs() < 2e-3, "step {k}: {u} vs {reference}");
+        }
+    }
+}
+
+#[test]
+fn fleet_discharges_a_free_node_at_the_scaled_rate() {
+    let mut world = common::calm(3.0);
+    let mut spec = AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink);
+    spec.batteries = AmusselBatterySpec { time_scale: 30.0, ..Default::default() };
+    let mut fleet = Fleet::spawn(&mut world, &[], &[spec], &[]).unwrap();
+    common::run(&mut world, &mut fleet, 60.0, |_, _| {});
+    // 60 s at θ = 30 is 30 model minutes of eq. (2.4).
+    let mut reference = AmusselBatteries::new(AmusselBatterySpec::default());
+    reference.step(30.0, CellUse::Discharging);
+    let m = &fleet.amussels()[0];
+    assert!((m.batteries().primary - reference.primary).abs() < 1e-4, "{} vs {}", m.batteries().primary, reference.primary);
+    assert!(m.active() && !m.charging());
+}
