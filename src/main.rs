@@ -20,12 +20,22 @@ enum Command {
     Bench(cli::bench::BenchArgs),
     #[command(flatten)]
     Planner(cli::planner::PlannerCommand),
+    #[command(flatten)]
+    Camera(cli::camera::CameraCommand),
 }
 
-fn main() -> anyhow::Result<()> {
-    match Cli::parse().command {
+fn main() -> std::process::ExitCode {
+    let result = match Cli::parse().command {
         Command::Run(args) => cli::run::run(&args),
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
+        Command::Camera(command) => cli::camera::run(command),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
     }
 }

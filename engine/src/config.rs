@@ -36,9 +36,9 @@ impl Default for SunSpec {
     }
 }
 
-/// The physical world of a scenario.
+/// The physical world of a scenario (`World(...)` in RON).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "World")]
 pub struct WorldConfig {
     /// Operating area: a simple polygon of `(x_m, y_m)` world ENU vertices.
     pub area: Vec<(f32, f32)>,

@@ -112,21 +112,20 @@ impl HullPart {
         let n = segments.max(3);
         let angle = std::f32::consts::TAU / f32::from(n);
         let r = radius_m * (std::f32::consts::TAU / (f32::from(n) * angle.sin())).sqrt();
-        let mut vertices = Vec::with_capacity(usize::from(n) * 2 + 2);
+        let mut vertices = Vec::with_capacity(usize::from(n) * 2);
         for z in [-half_height_m, half_height_m] {
             for i in 0..n {
                 let a = angle * f32::from(i);
                 vertices.push(centre + Vector::new(r * a.cos(), r * a.sin(), z));
             }
         }
-        vertices.push(centre - Vector::Z * half_height_m);
-        vertices.push(centre + Vector::Z * half_height_m);
-        let (bottom, top) = (2 * n, 2 * n + 1);
-        let mut triangles = Vec::with_capacity(usize::from(n) * 4);
+        let mut triangles = Vec::with_capacity(usize::from(n) * 4 - 4);
+        for i in 1..n - 1 {
+            triangles.push([0, i + 1, i]);
+            triangles.push([n, n + i, n + i + 1]);
+        }
         for i in 0..n {
             let j = (i + 1) % n;
-            triangles.push([bottom, j, i]);
-            triangles.push([top, n + i, n + j]);
             triangles.push([i, j, n + j]);
             triangles.push([i, n + j, n + i]);
         }
@@ -136,6 +135,11 @@ impl HullPart {
     /// Volume (m³).
     pub fn volume_m3(&self) -> f32 {
         self.volume_m3
+    }
+
+    /// Vertices (body frame, m), e.g. for a convex-hull collider of the same shape.
+    pub fn vertices(&self) -> &[Vector] {
+        &self.vertices
     }
 
     /// Adds the part of this mesh below `plane` to `(volume, moment)`.
@@ -152,34 +156,42 @@ impl HullPart {
         heights.clear();
         heights.extend(self.vertices.iter().map(|&v| plane.height(v)));
         let apex = plane.point;
-        let mut add = |a: Vector, b: Vector, c: Vector| {
-            let v = tet_volume(apex, a, b, c);
-            acc.0 += v;
-            acc.1 += v * (apex + a + b + c) / 4.0;
+        let (mut volume6, mut moment24) = (0.0f32, Vector::ZERO);
+        let mut tet = |a: Vector, b: Vector, c: Vector| {
+            let v6 = (a - apex).dot((b - apex).cross(c - apex));
+            volume6 += v6;
+            moment24 += v6 * (apex + a + b + c);
         };
-        for t in &self.triangles {
-            let idx = t.map(usize::from);
-            let p = idx.map(|i| self.vertices[i]);
-            let h = idx.map(|i| heights[i]);
-            let below = h.map(|x| x < 0.0);
-            match below.iter().filter(|&&b| b).count() {
-                0 => {}
-                3 => add(p[0], p[1], p[2]),
-                n => {
-                    // Rotate so the odd vertex out (alone on its side) comes first.
-                    let lone = (0..3).find(|&i| below[i] == (n == 1)).unwrap_or(0);
-                    let (a, b, c) = (lone, (lone + 1) % 3, (lone + 2) % 3);
-                    let cut = |i: usize, j: usize| p[i] + (p[j] - p[i]) * (h[i] / (h[i] - h[j]));
-                    let (ab, ac) = (cut(a, b), cut(a, c));
-                    if n == 1 {
-                        add(p[a], ab, ac);
-                    } else {
-                        add(ab, p[b], p[c]);
-                        add(ab, p[c], ac);
-                    }
+        for &[i, j, k] in &self.triangles {
+            let (i, j, k) = (usize::from(i), usize::from(j), usize::from(k));
+            let (hi, hj, hk) = (heights[i], heights[j], heights[k]);
+            let (pi, pj, pk) = (self.vertices[i], self.vertices[j], self.vertices[k]);
+            let below = u8::from(hi < 0.0) | u8::from(hj < 0.0) << 1 | u8::from(hk < 0.0) << 2;
+            let cut = |p: Vector, hp: f32, q: Vector, hq: f32| p + (q - p) * (hp / (hp - hq));
+            // The lone vertex (alone on its side of the plane) first, winding kept.
+            let (a, ha, b, hb, c, hc, lone_below) = match below {
+                0 => continue,
+                0b111 => {
+                    tet(pi, pj, pk);
+                    continue;
                 }
+                0b001 => (pi, hi, pj, hj, pk, hk, true),
+                0b010 => (pj, hj, pk, hk, pi, hi, true),
+                0b100 => (pk, hk, pi, hi, pj, hj, true),
+                0b110 => (pi, hi, pj, hj, pk, hk, false),
+                0b101 => (pj, hj, pk, hk, pi, hi, false),
+                _ => (pk, hk, pi, hi, pj, hj, false),
+            };
+            let (ab, ac) = (cut(a, ha, b, hb), cut(a, ha, c, hc));
+            if lone_below {
+                tet(a, ab, ac);
+            } else {
+                tet(ab, b, c);
+                tet(ab, c, ac);
             }
         }
+        acc.0 += volume6 / 6.0;
+        acc.1 += moment24 / 24.0;
     }
 }
 

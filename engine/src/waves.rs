@@ -232,14 +232,15 @@ impl ComponentTerms {
     }
 
     /// Horizontal and vertical orbital depth factors at `z ∈ [−h, 0]`:
-    /// `cosh k(z+h)/sinh kh = e^{kz} (1 + e^{−2k(z+h)}) / (1 − e^{−2kh})` and the sinh analogue.
+    /// `cosh k(z+h)/sinh kh = e^{kz} (1 + e^{−2k(z+h)}) / (1 − e^{−2kh})` and the sinh
+    /// analogue, with `e^{−2k(z+h)} = e^{−2kh} / (e^{kz})²` (≤ 1 since `z ≥ −h`).
     #[inline]
-    fn depth_profile(&self, z: f32, h: f32) -> (f32, f32) {
+    fn depth_profile(&self, z: f32) -> (f32, f32) {
         let e = exp_neg(self.k * z);
         if self.deep {
             return (e, e);
         }
-        let tail = exp_neg(-2.0 * self.k * (z + h));
+        let tail = self.e_m2kh / (e * e);
         let norm = e / (1.0 - self.e_m2kh);
         (norm * (1.0 + tail), norm * (1.0 - tail))
     }
@@ -410,7 +411,7 @@ impl WaveClock<'_> {
             let slope = -t.ak * sin_t;
             out.slope[0] += slope * t.cos_b;
             out.slope[1] += slope * t.sin_b;
-            let (f_h, f_v) = t.depth_profile(z, h);
+            let (f_h, f_v) = t.depth_profile(z);
             let horizontal = t.aw * f_h * cos_t;
             out.orbital_velocity_m_s[0] += horizontal * t.cos_b;
             out.orbital_velocity_m_s[1] += horizontal * t.sin_b;
@@ -575,6 +576,38 @@ mod tests {
         assert!((f64::from(s.orbital_velocity_m_s[0]) - decay * theta.cos()).abs() < 1e-5);
         assert!((f64::from(s.orbital_velocity_m_s[2]) - decay * theta.sin()).abs() < 1e-5);
         assert!(s.normal()[2] > 0.99);
+    }
+
+    #[test]
+    fn finite_depth_orbital_profile_matches_the_hyperbolic_form() {
+        let c = WaveComponent {
+            amplitude_m: 0.1,
+            omega_rad_s: 1.5,
+            wavenumber_rad_m: 0.0,
+            direction_rad: 0.3,
+            phase_rad: 0.0,
+        };
+        let h = 3.0;
+        let c = WaveComponent {
+            wavenumber_rad_m: wavenumber(1.5, 3.0) as f32,
+            ..c
+        };
+        let terms = ComponentTerms::new(&c, h);
+        for z in [0.0f32, -0.5, -1.5, -3.0] {
+            let (f_h, f_v) = terms.depth_profile(z);
+            let k = f64::from(c.wavenumber_rad_m);
+            let (z, h) = (f64::from(z), f64::from(h));
+            let exact_h = (k * (z + h)).cosh() / (k * h).sinh();
+            let exact_v = (k * (z + h)).sinh() / (k * h).sinh();
+            assert!(
+                (f64::from(f_h) - exact_h).abs() < 1e-5 * exact_h.max(1.0),
+                "z {z}: {f_h} vs {exact_h}"
+            );
+            assert!(
+                (f64::from(f_v) - exact_v).abs() < 1e-5 * exact_v.max(1.0),
+                "z {z}: {f_v} vs {exact_v}"
+            );
+        }
     }
 
     #[test]

@@ -37,6 +37,13 @@ use crate::rng::RngStreams;
 use crate::waves::{GRAVITY_M_S2, Wavefield};
 use crate::wind::Wind;
 
+/// Friction coefficient of the seabed (silt and sand).
+const SEABED_FRICTION: f32 = 0.8;
+/// How far the flat seabed extends beyond the scenario's area (m).
+const SEABED_MARGIN_M: f32 = 500.0;
+/// Half thickness of the flat seabed slab (m).
+const SEABED_SLAB_HALF_M: f32 = 5.0;
+
 /// A sleeping body wakes when the non-contact force on it exceeds this fraction of its weight.
 const WAKE_FORCE_FRACTION: f32 = 1e-3;
 /// Sleep thresholds of hydro bodies: marine motion is slow, rapier's game defaults
@@ -169,13 +176,26 @@ impl World {
         physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2);
         physics.integration_parameters.dt = params.dt_s;
         let (seabed, collider) = match &config.seabed {
-            SeabedSpec::Flat { depth_m } => (
-                Seabed::Flat(*depth_m),
-                ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
-                    .translation(Vector::new(0.0, 0.0, -depth_m))
-                    .friction(0.8)
-                    .build(),
-            ),
+            SeabedSpec::Flat { depth_m } => {
+                // A slab rather than a half-space: a half-space's infinite bounding box would
+                // put every floating body into the narrow phase against the bed each step.
+                let (lo, hi) = config.area_bounds();
+                let half = [
+                    (hi[0] - lo[0]) / 2.0 + SEABED_MARGIN_M,
+                    (hi[1] - lo[1]) / 2.0 + SEABED_MARGIN_M,
+                ];
+                let centre = Vector::new(
+                    (lo[0] + hi[0]) / 2.0,
+                    (lo[1] + hi[1]) / 2.0,
+                    -depth_m - SEABED_SLAB_HALF_M,
+                );
+                let slab = ColliderBuilder::cuboid(half[0], half[1], SEABED_SLAB_HALF_M)
+                    .translation(centre);
+                (
+                    Seabed::Flat(*depth_m),
+                    slab.friction(SEABED_FRICTION).build(),
+                )
+            }
             SeabedSpec::Bathymetry { file } => {
                 let grid = Grid2::from_csv(&base_dir.join(file), &["depth_m"])?;
                 let collider = bathymetry_collider(&grid);

@@ -531,3 +531,120 @@ fn invalid_input_is_rejected_and_extreme_seas_stay_finite() {
         );
     }
 }
+
+#[test]
+fn bodies_rest_on_a_bathymetry_grid() {
+    // A bed sloping from 2 m deep at x = −10 to 4 m deep at x = +10.
+    let dir = std::env::temp_dir().join(format!("lagoon-bathymetry-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from("x_m,y_m,depth_m\n");
+    for iy in 0..=4 {
+        for ix in 0..=4 {
+            let x = -10.0 + 5.0 * ix as f32;
+            csv += &format!("{x},{},{}\n", -10.0 + 5.0 * iy as f32, 3.0 + 0.1 * x);
+        }
+    }
+    std::fs::write(dir.join("bed.csv"), csv).unwrap();
+    let mut cfg = config(WaveSpec::Calm, CurrentSpec::default());
+    cfg.seabed = SeabedSpec::Bathymetry {
+        file: "bed.csv".into(),
+    };
+    let mut w = World::new(
+        &cfg,
+        WorldParams {
+            dt_s: 0.01,
+            seed: 0,
+        },
+        &dir,
+    )
+    .unwrap();
+    let half = [0.2, 0.2, 0.1];
+    let coeffs = HydroCoefficients::bluff_body(half, RHO);
+    let blocks: Vec<_> = [-5.0f32, 0.0, 5.0]
+        .iter()
+        .map(|&x| {
+            (
+                x,
+                add_box(
+                    &mut w,
+                    half,
+                    150.0,
+                    Vector::new(x, 2.0, -1.0),
+                    Rotation::IDENTITY,
+                    coeffs,
+                ),
+            )
+        })
+        .collect();
+    for _ in 0..1500 {
+        w.step();
+    }
+    for (x, h) in blocks {
+        let p = w.physics().bodies[h].translation();
+        let bed = -(3.0 + 0.1 * p.x);
+        assert!((w.seabed_depth_m(p.x, p.y) - (3.0 + 0.1 * p.x)).abs() < 1e-4);
+        // The block may tilt with the 5.7° slope; its centre sits ≈ half its height above the bed.
+        assert!(
+            (p.z - (bed + half[2])).abs() < 0.03,
+            "block from x = {x} at {p:?}, bed at {bed}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn wind_drives_a_float_to_the_drag_balance_speed() {
+    let mut cfg = config(WaveSpec::Calm, CurrentSpec::default());
+    cfg.wind = WindSpec {
+        speed_m_s: 8.0,
+        ..WindSpec::default()
+    };
+    let mut w = World::new(
+        &cfg,
+        WorldParams {
+            dt_s: 0.01,
+            seed: 0,
+        },
+        Path::new("."),
+    )
+    .unwrap();
+    let half = [0.5, 0.5, 0.2];
+    let mass = 100.0;
+    let d_q = 400.0;
+    let coeffs = HydroCoefficients {
+        quadratic: [d_q, d_q, 2000.0, 50.0, 50.0, 50.0],
+        linear: [0.0, 0.0, 800.0, 200.0, 200.0, 50.0],
+        added_mass: [0.0; 6],
+    };
+    let exposure = WindExposure {
+        frontal_area_m2: 0.4,
+        lateral_area_m2: 0.4,
+        drag_coefficient: 1.0,
+    };
+    let hydro = HydroBody {
+        hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::from(half))]),
+        coefficients: coeffs,
+        wind: exposure,
+    };
+    let z_eq = half[2] - mass / RHO;
+    let h = w
+        .add_body(
+            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, z_eq)),
+            vec![ColliderBuilder::cuboid(half[0], half[1], half[2]).density(mass / 0.4)],
+            Some(hydro),
+        )
+        .unwrap();
+    for _ in 0..6000 {
+        w.step();
+    }
+    // ½ ρ_air C_d A (1 − s) (W − u)² = s D_q u², s = draft / height.
+    let s = (mass / RHO) / (2.0 * half[2]);
+    let k_air = 0.5 * 1.225 * 0.4 * (1.0 - s);
+    let ratio = (k_air / (s * d_q)).sqrt();
+    let expected = 8.0 * ratio / (1.0 + ratio);
+    let u = w.physics().bodies[h].linvel().x;
+    assert!(
+        (u - expected).abs() / expected < 0.02,
+        "drift {u} m/s, analytic {expected} m/s"
+    );
+}

@@ -1,5 +1,7 @@
 //! Command implementations; each module holds one command family.
 
 pub mod bench;
+pub mod camera;
 pub mod planner;
 pub mod run;
+pub mod vessels;

@@ -1,0 +1,109 @@
+//! `lagoon run`: headless physics run of a scenario.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::Context;
+use clap::Args;
+use lagoon::output::prepare_dir;
+use lagoon::physics_run;
+use lagoon::scenario::{DEFAULT_SCENARIO_ORIGIN, Scenario, base_dir_of};
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// Scenario file (RON); the embedded default scenario when omitted.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Override the scenario's duration (simulated seconds).
+    #[arg(long)]
+    seconds: Option<f32>,
+    /// Output directory.
+    #[arg(long, default_value = "out/run")]
+    out: PathBuf,
+}
+
+pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+    let (mut scenario, origin, base_dir) = match &args.scenario {
+        Some(path) => (
+            Scenario::load(path)?,
+            path.display().to_string(),
+            base_dir_of(path),
+        ),
+        None => (
+            Scenario::default_scenario()?,
+            DEFAULT_SCENARIO_ORIGIN.to_string(),
+            PathBuf::from("."),
+        ),
+    };
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    if let Some(seconds) = args.seconds {
+        scenario.duration_s = seconds;
+    }
+    scenario
+        .validate()
+        .map_err(|(field, expected)| anyhow::anyhow!("`{field}`: expected {expected}"))?;
+    prepare_dir(&args.out)?;
+    let (mut world, objects) = scenario.build_world(&base_dir, &origin)?;
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&interrupt);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
+    let trajectory = args.out.join("trajectory.csv");
+    println!(
+        "lagoon run: scenario `{}` ({origin}), seed {}, {} s at dt {} s, {} objects",
+        scenario.name,
+        scenario.seed,
+        scenario.duration_s,
+        scenario.dt_s,
+        objects.len()
+    );
+    let summary = physics_run::run(
+        &mut world,
+        &objects,
+        scenario.duration_s,
+        scenario.log_rate_hz,
+        &trajectory,
+        &interrupt,
+    )
+    .with_context(|| format!("writing {}", trajectory.display()))?;
+    if summary.interrupted {
+        anyhow::bail!(
+            "interrupted at t = {:.2} s; nothing was written",
+            summary.simulated_s
+        );
+    }
+    println!(
+        "simulated {:.1} s in {} steps, {:.2} s wall ({:.0}× real time)",
+        summary.simulated_s,
+        summary.steps,
+        summary.wall_s,
+        summary.simulated_s / summary.wall_s.max(1e-9)
+    );
+    println!(
+        "{:<12} {:>28} {:>9} {:>17} {:>9} {:>10}",
+        "object", "final x, y, z (m)", "drift m", "z range (m)", "tilt°", "submerged"
+    );
+    for o in &summary.objects {
+        let [x, y, z] = o.final_position_m;
+        println!(
+            "{:<12} {:>9.2} {:>9.2} {:>8.3} {:>9.2} {:>8.3} {:>8.3} {:>9.1} {:>10.3}",
+            o.name,
+            x,
+            y,
+            z,
+            o.drift_m,
+            o.z_range_m[0],
+            o.z_range_m[1],
+            o.max_tilt_deg,
+            o.submerged_fraction
+        );
+    }
+    println!("trajectory: {}", trajectory.display());
+    Ok(())
+}

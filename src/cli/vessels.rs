@@ -1,0 +1,33 @@
+//! Vessel commands: `lagoon bench vessels`.
+
+use lagoon_vessels::bench::{SWARM_AMUSSELS, SWARM_APADS, run_swarm};
+
+/// Simulated seconds run before timing starts (floaters settle, sunk nodes fall asleep).
+const WARMUP_S: f64 = 10.0;
+/// Simulated seconds timed.
+const MEASURED_S: f64 = 60.0;
+
+/// `lagoon bench vessels`: prints the vessel figures; with `json` the last line is JSON.
+pub fn bench(json: bool) -> anyhow::Result<()> {
+    let b = run_swarm(1, WARMUP_S, MEASURED_S)?;
+    println!(
+        "swarm: {SWARM_APADS} aPads holding position, {SWARM_AMUSSELS} aMussels (half floating), \
+         irregular sea (32 components), current, wind, dt 0.01 s, one thread: \
+         {:.1} s simulated in {:.2} s wall, real-time factor {:.1}",
+        b.sim_s, b.wall_s, b.rtf
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "rtf_swarm_vessels": b.rtf,
+                "sim_s": b.sim_s,
+                "wall_s": b.wall_s,
+                "steps": b.steps,
+                "apads": SWARM_APADS,
+                "amussels": SWARM_AMUSSELS,
+            })
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,10 @@
+//! Lagoon's orchestration library: scenario files, building a world from them, the
+//! headless physics run, output files and benchmarks. The `lagoon` binary is a thin
+//! command-line layer over this crate.
+
+pub mod objects;
+pub mod onnx_runtime;
+pub mod output;
+pub mod physics_bench;
+pub mod physics_run;
+pub mod scenario;

@@ -1,0 +1,148 @@
+//! The headless physics run: step a scenario's world for its duration, log every object's
+//! trajectory, and summarise what happened.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use lagoon_engine::World;
+use lagoon_engine::rapier3d::glamx::EulerRot;
+
+use crate::output::AtomicFile;
+use crate::scenario::ObjectHandle;
+
+/// Header of the trajectory CSV. Positions world ENU (m), angles degrees (roll, pitch,
+/// yaw as ZYX Euler), velocities world (m/s), submerged fraction 0..1.
+pub const TRAJECTORY_HEADER: &str =
+    "time_s,object,x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg,vx_m_s,vy_m_s,vz_m_s,submerged_fraction";
+
+/// Per-object statistics of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectSummary {
+    pub name: String,
+    /// Final position (m).
+    pub final_position_m: [f32; 3],
+    /// Horizontal distance travelled from the start (m).
+    pub drift_m: f32,
+    /// Lowest and highest z of the centre (m).
+    pub z_range_m: [f32; 2],
+    /// Largest tilt from upright (degrees).
+    pub max_tilt_deg: f32,
+    /// Final submerged fraction.
+    pub submerged_fraction: f32,
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    pub simulated_s: f64,
+    pub steps: u64,
+    pub wall_s: f64,
+    /// Whether Ctrl-C stopped the run early (nothing was written then).
+    pub interrupted: bool,
+    pub objects: Vec<ObjectSummary>,
+}
+
+/// Steps `world` for `duration_s`, writing the trajectory at `log_rate_hz` to
+/// `trajectory_path` (atomically: the file appears only if the run completes).
+pub fn run(
+    world: &mut World,
+    objects: &[ObjectHandle],
+    duration_s: f32,
+    log_rate_hz: f32,
+    trajectory_path: &Path,
+    interrupt: &AtomicBool,
+) -> std::io::Result<RunSummary> {
+    let mut csv = AtomicFile::create(trajectory_path)?;
+    writeln!(csv, "{TRAJECTORY_HEADER}")?;
+    let steps = (f64::from(duration_s) / f64::from(world.dt_s())).round() as u64;
+    let log_every = ((1.0 / (log_rate_hz * world.dt_s())).round() as u64).max(1);
+    let start_xy: Vec<[f32; 2]> = objects
+        .iter()
+        .map(|o| {
+            let t = world.physics().bodies[o.handle].translation();
+            [t.x, t.y]
+        })
+        .collect();
+    let mut z_range = vec![[f32::MAX, f32::MIN]; objects.len()];
+    let mut max_tilt = vec![0.0f32; objects.len()];
+    let wall = Instant::now();
+    let mut interrupted = false;
+    for step in 0..=steps {
+        if step % log_every == 0 {
+            log_row(&mut csv, world, objects)?;
+        }
+        for (i, o) in objects.iter().enumerate() {
+            let body = &world.physics().bodies[o.handle];
+            let z = body.translation().z;
+            z_range[i] = [z_range[i][0].min(z), z_range[i][1].max(z)];
+            let up = *body.rotation() * lagoon_engine::rapier3d::math::Vector::Z;
+            max_tilt[i] = max_tilt[i].max(up.z.clamp(-1.0, 1.0).acos().to_degrees());
+        }
+        if step == steps {
+            break;
+        }
+        if interrupt.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        world.step();
+    }
+    if !interrupted {
+        csv.commit()?;
+    }
+    let summaries = objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            let t = world.physics().bodies[o.handle].translation();
+            ObjectSummary {
+                name: o.name.clone(),
+                final_position_m: [t.x, t.y, t.z],
+                drift_m: (t.x - start_xy[i][0]).hypot(t.y - start_xy[i][1]),
+                z_range_m: z_range[i],
+                max_tilt_deg: max_tilt[i],
+                submerged_fraction: world
+                    .hydro_state(o.handle)
+                    .map_or(0.0, |s| s.submerged_fraction),
+            }
+        })
+        .collect();
+    Ok(RunSummary {
+        simulated_s: world.time_s(),
+        steps: world.steps(),
+        wall_s: wall.elapsed().as_secs_f64(),
+        interrupted,
+        objects: summaries,
+    })
+}
+
+fn log_row(csv: &mut impl Write, world: &World, objects: &[ObjectHandle]) -> std::io::Result<()> {
+    for o in objects {
+        let body = &world.physics().bodies[o.handle];
+        let t = body.translation();
+        let (yaw, pitch, roll) = body.rotation().to_euler(EulerRot::ZYX);
+        let v = body.linvel();
+        let s = world
+            .hydro_state(o.handle)
+            .map_or(0.0, |s| s.submerged_fraction);
+        writeln!(
+            csv,
+            "{:.3},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.3},{:.5},{:.5},{:.5},{:.4}",
+            world.time_s(),
+            o.name,
+            t.x,
+            t.y,
+            t.z,
+            roll.to_degrees(),
+            pitch.to_degrees(),
+            yaw.to_degrees(),
+            v.x,
+            v.y,
+            v.z,
+            s
+        )?;
+    }
+    Ok(())
+}

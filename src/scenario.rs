@@ -1,0 +1,295 @@
+//! Scenario files: RON, typed, validated, with errors that point at file:line:column.
+//!
+//! A scenario keeps the physical world (`world: World(...)`, see
+//! [`lagoon_engine::WorldConfig`]) apart from what is put in it and how long it runs.
+//! Top-level struct name `Scenario(...)`. Unknown fields are errors; omitted ones
+//! take the documented defaults. Relative file paths inside the world section are
+//! relative to the scenario file.
+
+use std::path::{Path, PathBuf};
+
+use lagoon_engine::{EngineError, World, WorldConfig, WorldParams};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::objects::ObjectSpec;
+
+/// The embedded default scenario (`assets/scenarios/default.ron`).
+pub const DEFAULT_SCENARIO: &str = include_str!("../assets/scenarios/default.ron");
+/// Name under which the embedded default scenario reports errors.
+pub const DEFAULT_SCENARIO_ORIGIN: &str = "assets/scenarios/default.ron";
+
+/// A scenario: world, contents, timing and seed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Human-readable name.
+    pub name: String,
+    /// Seed of every random stream.
+    #[serde(default)]
+    pub seed: u64,
+    /// Fixed physics step (s).
+    #[serde(default = "default_dt")]
+    pub dt_s: f32,
+    /// Simulated duration of a run (s).
+    #[serde(default = "default_duration")]
+    pub duration_s: f32,
+    /// Trajectory log rate (Hz).
+    #[serde(default = "default_log_rate")]
+    pub log_rate_hz: f32,
+    /// The physical world.
+    pub world: WorldConfig,
+    /// Passive floating or sunken objects.
+    #[serde(default)]
+    pub objects: Vec<ObjectSpec>,
+}
+
+fn default_dt() -> f32 {
+    0.01
+}
+fn default_duration() -> f32 {
+    60.0
+}
+fn default_log_rate() -> f32 {
+    10.0
+}
+
+/// Why a scenario could not be used. Every variant names the file.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    #[error("{file}: cannot read scenario: {source}")]
+    Io {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax {
+        file: String,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{file}:{line}:{column}: `{field}`: expected {expected}")]
+    Invalid {
+        file: String,
+        line: usize,
+        column: usize,
+        field: String,
+        expected: String,
+    },
+    #[error("{file}: {source}")]
+    World { file: String, source: EngineError },
+}
+
+impl Scenario {
+    /// Reads and validates the scenario at `path`.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_ron_str(&text, &file)
+    }
+
+    /// The embedded default scenario.
+    pub fn default_scenario() -> Result<Self, ScenarioError> {
+        Self::from_ron_str(DEFAULT_SCENARIO, DEFAULT_SCENARIO_ORIGIN)
+    }
+
+    /// Parses and validates scenario text; `origin` names it in errors.
+    pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
+        let scenario: Scenario = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str(text)
+            .map_err(|e| ScenarioError::Syntax {
+                file: origin.into(),
+                line: e.span.start.line,
+                column: e.span.start.col,
+                message: e.code.to_string(),
+            })?;
+        scenario.validate().map_err(|(field, expected)| {
+            let (line, column) = locate(text, &field);
+            ScenarioError::Invalid {
+                file: origin.into(),
+                line,
+                column,
+                field,
+                expected,
+            }
+        })?;
+        Ok(scenario)
+    }
+
+    /// Checks every range and consistency rule; returns the field path and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.1) {
+            return Err((
+                "dt_s".into(),
+                format!("a time step in (0, 0.1] s, got {}", self.dt_s),
+            ));
+        }
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 1.0e7) {
+            return Err((
+                "duration_s".into(),
+                format!("a duration in (0, 1e7] s, got {}", self.duration_s),
+            ));
+        }
+        if !(self.log_rate_hz.is_finite()
+            && self.log_rate_hz > 0.0
+            && self.log_rate_hz <= 1.0 / self.dt_s)
+        {
+            return Err((
+                "log_rate_hz".into(),
+                format!(
+                    "a log rate in (0, 1/dt_s = {}] Hz, got {}",
+                    1.0 / self.dt_s,
+                    self.log_rate_hz
+                ),
+            ));
+        }
+        self.world
+            .validate()
+            .map_err(|e| (format!("world.{}", e.path), e.expected))?;
+        for (i, object) in self.objects.iter().enumerate() {
+            object
+                .validate()
+                .map_err(|(field, expected)| (format!("objects[{i}].{field}"), expected))?;
+        }
+        Ok(())
+    }
+
+    /// Builds the world and its objects; `base_dir` resolves relative files.
+    pub fn build_world(
+        &self,
+        base_dir: &Path,
+        origin: &str,
+    ) -> Result<(World, Vec<ObjectHandle>), ScenarioError> {
+        let params = WorldParams {
+            dt_s: self.dt_s,
+            seed: self.seed,
+        };
+        let wrap = |source| ScenarioError::World {
+            file: origin.into(),
+            source,
+        };
+        let mut world = World::new(&self.world, params, base_dir).map_err(wrap)?;
+        let handles = self
+            .objects
+            .iter()
+            .map(|o| {
+                o.spawn(&mut world).map(|h| ObjectHandle {
+                    name: o.name.clone(),
+                    handle: h,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(wrap)?;
+        Ok((world, handles))
+    }
+}
+
+/// A spawned object: its scenario name and rapier handle.
+#[derive(Clone, Debug)]
+pub struct ObjectHandle {
+    pub name: String,
+    pub handle: lagoon_engine::rapier3d::prelude::RigidBodyHandle,
+}
+
+/// Directory that relative paths inside the scenario at `path` are resolved against.
+pub fn base_dir_of(path: &Path) -> PathBuf {
+    path.parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// 1-based line and column of the field at `path` (dot-separated names, `name[i]` for
+/// list items) in RON `text`: each name is searched as `name:` after the previous one, and
+/// list indices skip to the i-th top-level item. Falls back to the deepest name found.
+fn locate(text: &str, path: &str) -> (usize, usize) {
+    let mut offset = 0;
+    for segment in path.split('.') {
+        let (name, index) = match segment.split_once('[') {
+            Some((name, rest)) => (name, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (segment, None),
+        };
+        match find_key(text, offset, name) {
+            Some(at) => offset = at,
+            None => break,
+        }
+        if let Some(i) = index
+            && let Some(at) = nth_list_item(text, offset, i)
+        {
+            offset = at;
+        }
+    }
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Byte offset of `name` followed by optional spaces and `:`, at or after `from`, outside comments.
+fn find_key(text: &str, from: usize, name: &str) -> Option<usize> {
+    let mut start = from;
+    while let Some(rel) = text[start..].find(name) {
+        let at = start + rel;
+        let before_ok = text[..at]
+            .chars()
+            .next_back()
+            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
+        let after = text[at + name.len()..].trim_start();
+        let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        let in_comment = text[line_start..at].contains("//");
+        if before_ok && after.starts_with(':') && !in_comment {
+            return Some(at);
+        }
+        start = at + name.len();
+    }
+    None
+}
+
+/// Byte offset of the start of the `index`-th item of the first `[...]` list after `from`.
+fn nth_list_item(text: &str, from: usize, index: usize) -> Option<usize> {
+    let open = from + text[from..].find('[')?;
+    let (mut depth, mut item, mut item_start) = (0i32, 0usize, None);
+    for (rel, c) in text[open + 1..].char_indices() {
+        let at = open + 1 + rel;
+        match c {
+            '(' | '[' | '{' => {
+                if depth == 0 && item_start.is_none() {
+                    item_start = Some(at);
+                }
+                depth += 1;
+            }
+            ')' | '}' => depth -= 1,
+            ']' if depth == 0 => return if item == index { item_start } else { None },
+            ']' => depth -= 1,
+            ',' if depth == 0 => {
+                if item == index {
+                    return item_start;
+                }
+                item += 1;
+                item_start = None;
+            }
+            c if depth == 0 && !c.is_whitespace() && item_start.is_none() => item_start = Some(at),
+            _ => {}
+        }
+        if item == index && item_start.is_some() && depth > 0 {
+            return item_start;
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locates_nested_fields_and_list_items() {
+        let text = "Scenario(\n  name: \"x\",\n  world: World(\n    waves: Irregular(\n      hs_m: 50.0,\n    ),\n  ),\n  objects: [\n    Object(name: \"a\"),\n    Object(name: \"b\", mass_kg: -1),\n  ],\n)";
+        assert_eq!(locate(text, "world.waves.hs_m"), (5, 7));
+        assert_eq!(locate(text, "objects[1].mass_kg"), (10, 23));
+        assert_eq!(locate(text, "objects[0]"), (9, 5));
+    }
+}

@@ -1,0 +1,79 @@
+//! The `lagoon run` command end to end: summary, trajectory CSV, clear errors, nothing
+//! written on failure, bit-identical reruns.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn lagoon() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_lagoon"))
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lagoon-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+#[test]
+fn default_run_writes_a_trajectory_and_is_reproducible() {
+    let out = temp_dir("run");
+    let run = |dir: &PathBuf| {
+        let output = lagoon()
+            .args(["run", "--seconds", "3", "--out"])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        String::from_utf8(output.stdout).unwrap()
+    };
+    let summary = run(&out);
+    assert!(
+        summary.contains("simulated 3.0 s in 300 steps"),
+        "{summary}"
+    );
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with("time_s,object,x_m"));
+    // 4 objects × 31 rows (0 to 3 s at 10 Hz).
+    assert_eq!(lines.len(), 1 + 4 * 31);
+    let again = temp_dir("run-again");
+    run(&again);
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(again.join("trajectory.csv")).unwrap()
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+    std::fs::remove_dir_all(&again).unwrap();
+}
+
+#[test]
+fn a_bad_scenario_fails_with_its_location_and_writes_nothing() {
+    let dir = temp_dir("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scenario = dir.join("bad.ron");
+    std::fs::write(
+        &scenario,
+        "Scenario(\n  name: \"bad\",\n  world: World(\n    area: [(0.0, 0.0), (5.0, 0.0), (5.0, 5.0)],\n    water_density_kg_m3: -1000.0,\n    seabed: Flat(depth_m: 2.0),\n  ),\n)\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let output = lagoon()
+        .args(["run", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("bad.ron:5:5") && stderr.contains("water_density_kg_m3"),
+        "{stderr}"
+    );
+    assert!(!out.exists(), "nothing may be written for a bad scenario");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,105 @@
+//! Every scenario file in assets/scenarios parses and validates; malformed files fail with
+//! file:line:column and what was expected.
+
+use std::path::{Path, PathBuf};
+
+use lagoon::scenario::{Scenario, ScenarioError};
+use lagoon_planner::scenario::PlannerScenario;
+
+fn scenario_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The top-level struct name of a RON file, after comments.
+fn top_level_name(text: &str) -> String {
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with("//") && !l.starts_with("#!"))
+        .unwrap_or("")
+        .split('(')
+        .next()
+        .unwrap_or("")
+        .to_string()
+}
+
+#[test]
+fn every_scenario_file_parses_and_validates() {
+    let files = scenario_files();
+    assert!(files.len() >= 7, "{files:?}");
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        match top_level_name(&text).as_str() {
+            "Scenario" => {
+                let scenario = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+                let base = lagoon::scenario::base_dir_of(&file);
+                scenario
+                    .build_world(&base, &file.display().to_string())
+                    .unwrap_or_else(|e| panic!("{e}"));
+            }
+            "PlannerScenario" => {
+                PlannerScenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+            }
+            other => panic!("{}: unknown scenario kind `{other}`", file.display()),
+        }
+    }
+}
+
+fn error_of(text: &str) -> String {
+    match Scenario::from_ron_str(text, "bad.ron") {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted a bad scenario"),
+    }
+}
+
+const GOOD: &str = r#"Scenario(
+    name: "t",
+    world: World(
+        area: [(0.0, 0.0), (10.0, 0.0), (10.0, 10.0)],
+        seabed: Flat(depth_m: 2.0),
+        waves: Irregular(hs_m: 0.3, tp_s: 2.0, direction_deg: 0.0),
+    ),
+)"#;
+
+#[test]
+fn malformed_files_point_at_the_problem() {
+    Scenario::from_ron_str(GOOD, "good.ron").unwrap();
+    let syntax = error_of(&GOOD.replace("depth_m: 2.0)", "depth_m: 2.0"));
+    assert!(syntax.starts_with("bad.ron:"), "{syntax}");
+    let unknown = error_of(&GOOD.replace("name: \"t\",", "name: \"t\",\n    colour: 3,"));
+    assert!(
+        unknown.starts_with("bad.ron:3:") && unknown.contains("colour"),
+        "{unknown}"
+    );
+    let range = error_of(&GOOD.replace("hs_m: 0.3", "hs_m: 50.0"));
+    assert!(
+        range.starts_with("bad.ron:6:26:") && range.contains("world.waves.hs_m"),
+        "{range}"
+    );
+    assert!(range.contains("expected a wave height"), "{range}");
+    let negative = error_of(&GOOD.replace("depth_m: 2.0", "depth_m: -2.0"));
+    assert!(
+        negative.starts_with("bad.ron:5:") && negative.contains("seabed.depth_m"),
+        "{negative}"
+    );
+    let dt = error_of(&GOOD.replace("name: \"t\",", "name: \"t\",\n    dt_s: 0.0,"));
+    assert!(
+        dt.starts_with("bad.ron:3:5:") && dt.contains("dt_s"),
+        "{dt}"
+    );
+    let nan = error_of(&GOOD.replace("tp_s: 2.0", "tp_s: NaN"));
+    assert!(nan.contains("world.waves.tp_s"), "{nan}");
+}
+
+#[test]
+fn a_missing_file_names_it() {
+    let err = Scenario::load(Path::new("/nonexistent/scenario.ron")).unwrap_err();
+    assert!(matches!(err, ScenarioError::Io { .. }));
+    assert!(err.to_string().contains("/nonexistent/scenario.ron"));
+}
