@@ -17,7 +17,13 @@ fn main() -> Result<(), lagoon_vessels::VesselError> {
         tf += (b - a).as_secs_f64();
         tw += b.elapsed().as_secs_f64();
     }
-    let sleeping = world.physics().bodies.iter().filter(|(_, b)| b.is_sleeping()).count();
+    let sleeping = world
+        .physics()
+        .bodies
+        .iter()
+        .filter(|(_, b)| b.is_sleeping())
+        .count();
     println!("fleet {tf:.3} s, world {tw:.3} s per 10 s simulated; sleeping bodies {sleeping}");
+    println!("{:?}", lagoon_vessels::bench::run_swarm(1, 10.0, 60.0)?);
     Ok(())
 }

@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Discharge slope of eq. (2.4) (per minute).
-pub const DISCHARGE_PER_MIN: f32 = 0.001_042_713_46;
+pub const DISCHARGE_PER_MIN: f32 = 0.001_042_713_5;
 /// Charge slopes of eq. (2.5) (per minute) and their breakpoints on `u`.
 pub const CHARGE_PER_MIN: [f32; 3] = [0.001_045_0, 0.002_236_0, 0.002_911_0];
 /// Breakpoints of eq. (2.5) on `u`.
@@ -116,10 +116,16 @@ impl AmusselBatterySpec {
             }
         }
         if !(self.time_scale.is_finite() && (0.01..=10_000.0).contains(&self.time_scale)) {
-            return Err(("time_scale".into(), format!("a time scale θ in [0.01, 10000], got {}", self.time_scale)));
+            return Err((
+                "time_scale".into(),
+                format!("a time scale θ in [0.01, 10000], got {}", self.time_scale),
+            ));
         }
         if !(self.secondary_capacity_j.is_finite() && self.secondary_capacity_j > 0.0) {
-            return Err(("secondary_capacity_j".into(), "a positive energy (J)".into()));
+            return Err((
+                "secondary_capacity_j".into(),
+                "a positive energy (J)".into(),
+            ));
         }
         Ok(())
     }
@@ -148,7 +154,11 @@ pub struct AmusselBatteries {
 impl AmusselBatteries {
     /// Cells at the spec's initial levels.
     pub fn new(spec: AmusselBatterySpec) -> Self {
-        Self { spec, primary: spec.primary, secondary: spec.secondary }
+        Self {
+            spec,
+            primary: spec.primary,
+            secondary: spec.secondary,
+        }
     }
 
     /// Advances by `dt_min` model minutes.
@@ -188,7 +198,14 @@ pub struct ApadBatterySpec {
 
 impl Default for ApadBatterySpec {
     fn default() -> Self {
-        Self { charge: 1.0, capacity_wh: 207.0, computer_w: 20.0, kinect_w: 12.0, pan_w: 3.0, shutter_w: 4.0 }
+        Self {
+            charge: 1.0,
+            capacity_wh: 207.0,
+            computer_w: 20.0,
+            kinect_w: 12.0,
+            pan_w: 3.0,
+            shutter_w: 4.0,
+        }
     }
 }
 
@@ -196,7 +213,10 @@ impl ApadBatterySpec {
     /// Checks ranges; returns the field and what was expected.
     pub fn validate(&self) -> Result<(), (String, String)> {
         if !(0.0..=1.0).contains(&self.charge) {
-            return Err(("charge".into(), format!("a state of charge in [0, 1], got {}", self.charge)));
+            return Err((
+                "charge".into(),
+                format!("a state of charge in [0, 1], got {}", self.charge),
+            ));
         }
         let loads = [
             ("capacity_wh", self.capacity_wh),
@@ -207,7 +227,10 @@ impl ApadBatterySpec {
         ];
         for (name, v) in loads {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((name.into(), format!("a finite, non-negative number, got {v}")));
+                return Err((
+                    name.into(),
+                    format!("a finite, non-negative number, got {v}"),
+                ));
             }
         }
         if self.capacity_wh <= 0.0 {
@@ -267,7 +290,11 @@ pub struct ApadLoads {
 impl ApadBattery {
     /// A pack at the spec's initial charge.
     pub fn new(spec: ApadBatterySpec) -> Self {
-        Self { spec, charge: spec.charge, log: EnergyLog::default() }
+        Self {
+            spec,
+            charge: spec.charge,
+            log: EnergyLog::default(),
+        }
     }
 
     /// State of charge, 0..1.
@@ -298,14 +325,19 @@ impl ApadBattery {
         let thrusters = f64::from(loads.thrusters_w) * dt;
         let computer = f64::from(s.computer_w) * dt;
         let kinect = f64::from(s.kinect_w) * dt;
-        let pan = if loads.pan_moving { f64::from(s.pan_w) * dt } else { 0.0 };
+        let pan = if loads.pan_moving {
+            f64::from(s.pan_w) * dt
+        } else {
+            0.0
+        };
         let shutters = f64::from(s.shutter_w) * loads.shutters_moving as f64 * dt;
         self.log.thrusters_j += thrusters;
         self.log.computer_j += computer;
         self.log.kinect_j += kinect;
         self.log.pan_j += pan;
         self.log.shutters_j += shutters;
-        let used = (thrusters + computer + kinect + pan + shutters) / (f64::from(s.capacity_wh) * 3600.0);
+        let used =
+            (thrusters + computer + kinect + pan + shutters) / (f64::from(s.capacity_wh) * 3600.0);
         self.charge = (self.charge - used as f32).max(0.0);
     }
 }

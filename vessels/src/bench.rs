@@ -25,7 +25,12 @@ pub const SWARM_AMUSSELS: usize = 120;
 /// 0.2 m/s current, 5 m/s wind with gusts.
 pub fn swarm_world_config() -> WorldConfig {
     WorldConfig {
-        area: vec![(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)],
+        area: vec![
+            (-100.0, -100.0),
+            (100.0, -100.0),
+            (100.0, 100.0),
+            (-100.0, 100.0),
+        ],
         water_density_kg_m3: 1025.0,
         seabed: SeabedSpec::Flat { depth_m: 4.0 },
         waves: WaveSpec::Irregular {
@@ -36,8 +41,19 @@ pub fn swarm_world_config() -> WorldConfig {
             components: 32,
             spectrum: Spectrum::Jonswap { gamma: 3.3 },
         },
-        current: CurrentSpec { field: CurrentField::Uniform { velocity_m_s: (0.15, 0.13) }, tide: None },
-        wind: WindSpec { speed_m_s: 5.0, direction_deg: 60.0, gust_std_m_s: 1.0, gust_time_s: 5.0, air_density_kg_m3: 1.225 },
+        current: CurrentSpec {
+            field: CurrentField::Uniform {
+                velocity_m_s: (0.15, 0.13),
+            },
+            tide: None,
+        },
+        wind: WindSpec {
+            speed_m_s: 5.0,
+            direction_deg: 60.0,
+            gust_std_m_s: 1.0,
+            gust_time_s: 5.0,
+            air_density_kg_m3: 1.225,
+        },
         sun: SunSpec::default(),
     }
 }
@@ -45,19 +61,38 @@ pub fn swarm_world_config() -> WorldConfig {
 /// Builds the swarm scene: aPads 30 m apart holding position, aMussels on an 8 m grid,
 /// even ones floating and odd ones on the seabed.
 pub fn swarm_scene(seed: u64) -> Result<(World, Fleet), VesselError> {
-    let mut world = World::new(&swarm_world_config(), WorldParams { dt_s: 0.01, seed }, Path::new("."))?;
-    let apads: Vec<ApadSpec> =
-        (0..SWARM_APADS).map(|i| ApadSpec::new(i as u32, (-60.0 + 30.0 * i as f32, 50.0))).collect();
+    let mut world = World::new(
+        &swarm_world_config(),
+        WorldParams { dt_s: 0.01, seed },
+        Path::new("."),
+    )?;
+    let apads: Vec<ApadSpec> = (0..SWARM_APADS)
+        .map(|i| ApadSpec::new(i as u32, (-60.0 + 30.0 * i as f32, 50.0)))
+        .collect();
     let amussels: Vec<AmusselSpec> = (0..SWARM_AMUSSELS)
         .map(|k| {
             let (col, row) = (k % 12, k / 12);
-            let mode = if k % 2 == 0 { BuoyancyMode::Surface } else { BuoyancyMode::Sink };
-            AmusselSpec::new(k as u32, (-44.0 + 8.0 * col as f32, -40.0 + 8.0 * row as f32), mode)
+            let mode = if k % 2 == 0 {
+                BuoyancyMode::Surface
+            } else {
+                BuoyancyMode::Sink
+            };
+            AmusselSpec::new(
+                k as u32,
+                (-44.0 + 8.0 * col as f32, -40.0 + 8.0 * row as f32),
+                mode,
+            )
         })
         .collect();
     let mut fleet = Fleet::spawn(&mut world, &apads, &amussels, &[])?;
     for a in &apads {
-        fleet.command(a.id, Primitive::Hold { target_m: [a.position_m.0, a.position_m.1], heading_rad: 0.0 })?;
+        fleet.command(
+            a.id,
+            Primitive::Hold {
+                target_m: [a.position_m.0, a.position_m.1],
+                heading_rad: 0.0,
+            },
+        )?;
     }
     Ok((world, fleet))
 }
@@ -93,5 +128,10 @@ pub fn run_swarm(seed: u64, warmup_s: f64, sim_s: f64) -> Result<SwarmBench, Ves
     }
     let wall_s = start.elapsed().as_secs_f64();
     let sim_s = steps as f64 * dt;
-    Ok(SwarmBench { sim_s, wall_s, steps, rtf: sim_s / wall_s.max(1e-9) })
+    Ok(SwarmBench {
+        sim_s,
+        wall_s,
+        steps,
+        rtf: sim_s / wall_s.max(1e-9),
+    })
 }

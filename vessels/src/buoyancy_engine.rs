@@ -73,7 +73,14 @@ impl BuoyancyEngine {
             BuoyancyMode::Surface => AMUSSEL_PISTON_MAX_M3,
             BuoyancyMode::Hover { .. } => params.neutral_m3,
         };
-        Self { params, mode, piston_m3, integral_m3: 0.0, moving: false, motor_energy_j: 0.0 }
+        Self {
+            params,
+            mode,
+            piston_m3,
+            integral_m3: 0.0,
+            moving: false,
+            motor_energy_j: 0.0,
+        }
     }
 
     /// Changes the mode (the hover integrator restarts).
@@ -109,8 +116,12 @@ impl BuoyancyEngine {
             BuoyancyMode::Hover { depth_m: set } => {
                 let e = depth_m - set;
                 let room = AMUSSEL_PISTON_MAX_M3;
-                self.integral_m3 = (self.integral_m3 + p.ki_m3_per_m_s * e * dt_s).clamp(-room, room);
-                p.neutral_m3 + p.kp_m3_per_m * e + p.kd_m3_s_per_m * depth_rate_m_s + self.integral_m3
+                self.integral_m3 =
+                    (self.integral_m3 + p.ki_m3_per_m_s * e * dt_s).clamp(-room, room);
+                p.neutral_m3
+                    + p.kp_m3_per_m * e
+                    + p.kd_m3_s_per_m * depth_rate_m_s
+                    + self.integral_m3
             }
         }
         .clamp(-AMUSSEL_PISTON_MAX_M3, AMUSSEL_PISTON_MAX_M3);
@@ -118,7 +129,11 @@ impl BuoyancyEngine {
         let delta = (target - self.piston_m3).clamp(-max_step, max_step);
         self.piston_m3 += delta;
         self.moving = delta.abs() > 1e-12;
-        let energy = if self.moving { p.motor_w * dt_s * delta.abs() / max_step } else { 0.0 };
+        let energy = if self.moving {
+            p.motor_w * dt_s * delta.abs() / max_step
+        } else {
+            0.0
+        };
         self.motor_energy_j += f64::from(energy);
         energy
     }

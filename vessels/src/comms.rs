@@ -26,7 +26,13 @@ pub struct CommsParams {
 
 impl Default for CommsParams {
     fn default() -> Self {
-        Self { acoustic_range_m: 300.0, slot_s: 2.0, wifi_range_m: 100.0, wifi_period_s: 1.0, charge_request_below: 0.8 }
+        Self {
+            acoustic_range_m: 300.0,
+            slot_s: 2.0,
+            wifi_range_m: 100.0,
+            wifi_period_s: 1.0,
+            charge_request_below: 0.8,
+        }
     }
 }
 
@@ -93,7 +99,11 @@ pub struct Report {
 }
 
 /// The nearest receiver to `from` within `range_m`, among `(id, position)` pairs.
-pub fn nearest_in_range(from: [f32; 2], receivers: &[(u32, [f32; 2])], range_m: f32) -> Option<u32> {
+pub fn nearest_in_range(
+    from: [f32; 2],
+    receivers: &[(u32, [f32; 2])],
+    range_m: f32,
+) -> Option<u32> {
     receivers
         .iter()
         .map(|(id, p)| (*id, (p[0] - from[0]).hypot(p[1] - from[1])))
@@ -109,9 +119,13 @@ mod tests {
     #[test]
     fn each_agent_talks_once_per_cycle_in_its_own_slot() {
         let c = CommsParams::default();
-        let slots: Vec<usize> =
-            (0..1200).filter_map(|k| (0..3).find(|&s| c.slot_starts(s, 3, f64::from(k) * 0.01, 0.01))).collect();
+        let slots: Vec<usize> = (0..1200)
+            .filter_map(|k| (0..3).find(|&s| c.slot_starts(s, 3, f64::from(k) * 0.01, 0.01)))
+            .collect();
         assert_eq!(slots, vec![0, 1, 2, 0, 1, 2]);
-        assert_eq!(nearest_in_range([0.0, 0.0], &[(1, [50.0, 0.0]), (2, [20.0, 0.0])], 30.0), Some(2));
+        assert_eq!(
+            nearest_in_range([0.0, 0.0], &[(1, [50.0, 0.0]), (2, [20.0, 0.0])], 30.0),
+            Some(2)
+        );
     }
 }

@@ -41,16 +41,27 @@ pub struct PiGains {
 
 impl Default for PiGains {
     fn default() -> Self {
-        Self { kp: [60.0, 60.0, 12.0], ki: [30.0, 30.0, 6.0], integral_limit: [40.0, 40.0, 10.0] }
+        Self {
+            kp: [60.0, 60.0, 12.0],
+            ki: [30.0, 30.0, 6.0],
+            integral_limit: [40.0, 40.0, 10.0],
+        }
     }
 }
 
 impl PiGains {
     /// Checks ranges; returns the field and what was expected.
     pub fn validate(&self) -> Result<(), (String, String)> {
-        for (name, v) in [("kp", self.kp), ("ki", self.ki), ("integral_limit", self.integral_limit)] {
+        for (name, v) in [
+            ("kp", self.kp),
+            ("ki", self.ki),
+            ("integral_limit", self.integral_limit),
+        ] {
             if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-                return Err((name.into(), format!("three finite, non-negative gains, got {v:?}")));
+                return Err((
+                    name.into(),
+                    format!("three finite, non-negative gains, got {v:?}"),
+                ));
             }
         }
         Ok(())
@@ -71,7 +82,11 @@ pub struct PiController {
 impl PiController {
     /// A controller with zero integral state.
     pub fn new(gains: PiGains, model: DampingModel) -> Self {
-        Self { gains, model, integral: [0.0; 3] }
+        Self {
+            gains,
+            model,
+            integral: [0.0; 3],
+        }
     }
 
     /// Clears the integral state.
@@ -87,13 +102,20 @@ impl PiController {
     /// One control step: wrench τ (body frame) for reference `nu_ref` and estimate `nu_est`
     /// (`[u v r]`, m/s, m/s, rad/s). `saturated` (the allocator had to scale the last wrench
     /// down) freezes the integrators (conditional-integration anti-windup).
-    pub fn update(&mut self, nu_ref: [f32; 3], nu_est: [f32; 3], dt_s: f32, saturated: bool) -> [f32; 3] {
+    pub fn update(
+        &mut self,
+        nu_ref: [f32; 3],
+        nu_est: [f32; 3],
+        dt_s: f32,
+        saturated: bool,
+    ) -> [f32; 3] {
         let ff = self.model.force(nu_ref);
         std::array::from_fn(|i| {
             let e = nu_ref[i] - nu_est[i];
             if !saturated {
                 let lim = self.gains.integral_limit[i];
-                self.integral[i] = (self.integral[i] + self.gains.ki[i] * e * dt_s).clamp(-lim, lim);
+                self.integral[i] =
+                    (self.integral[i] + self.gains.ki[i] * e * dt_s).clamp(-lim, lim);
             }
             self.gains.kp[i] * e + self.integral[i] + ff[i]
         })
@@ -107,7 +129,10 @@ mod tests {
     #[test]
     fn integral_removes_a_constant_disturbance_on_a_first_order_plant() {
         // m u̇ = −d u + τ + w, with a constant push w the feedforward does not know about.
-        let model = DampingModel { linear: [10.0; 3], quadratic: [0.0; 3] };
+        let model = DampingModel {
+            linear: [10.0; 3],
+            quadratic: [0.0; 3],
+        };
         let mut pi = PiController::new(PiGains::default(), model);
         let (m, w, dt) = (30.0f32, -8.0f32, 0.01f32);
         let mut u = 0.0f32;

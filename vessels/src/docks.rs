@@ -116,18 +116,33 @@ fn yaw_of(r: Rotation) -> f32 {
 
 impl Dock {
     /// Builds dock `index`'s shutter arm and hinge on the aPad `hull` (open).
-    pub fn spawn(world: &mut World, hull: RigidBodyHandle, index: usize, params: DockParams) -> Result<Self, VesselError> {
+    pub fn spawn(
+        world: &mut World,
+        hull: RigidBodyHandle,
+        index: usize,
+        params: DockParams,
+    ) -> Result<Self, VesselError> {
         let physics = world.physics_mut();
-        let hull_pose: Pose = *physics.bodies.get(hull).ok_or(VesselError::MissingBody("aPad hull"))?.position();
+        let hull_pose: Pose = *physics
+            .bodies
+            .get(hull)
+            .ok_or(VesselError::MissingBody("aPad hull"))?
+            .position();
         let (body, collider, pivot_body) = shutter_arm(&hull_pose, index);
         let arm = physics.bodies.insert(body);
-        physics.colliders.insert_with_parent(collider, arm, &mut physics.bodies);
+        physics
+            .colliders
+            .insert_with_parent(collider, arm, &mut physics.bodies);
         let joint = RevoluteJointBuilder::new(Vector::Z)
             .local_anchor1(pivot_body)
             .local_anchor2(Vector::ZERO)
             .contacts_enabled(false)
             .motor_model(MotorModel::ForceBased)
-            .motor_position(SHUTTER_OPEN_RAD, params.servo_stiffness_n_m_rad, params.servo_damping_n_m_s_rad)
+            .motor_position(
+                SHUTTER_OPEN_RAD,
+                params.servo_stiffness_n_m_rad,
+                params.servo_damping_n_m_s_rad,
+            )
             .motor_max_force(params.servo_max_torque_n_m)
             .limits([SHUTTER_OPEN_RAD, SHUTTER_CLOSED_RAD]);
         let joint = physics.impulse_joints.insert(hull, arm, joint, true);
@@ -164,7 +179,8 @@ impl Dock {
 
     /// Whether the shutter is still moving towards its command.
     pub fn shutter_moving(&self) -> bool {
-        (self.angle_rad - self.target_rad()).abs() > self.params.latch_tolerance_rad && !self.latched
+        (self.angle_rad - self.target_rad()).abs() > self.params.latch_tolerance_rad
+            && !self.latched
     }
 
     /// Servo step: measures the arm angle, moves the set point, engages or releases the latch.
@@ -180,7 +196,8 @@ impl Dock {
         let latch = self.command == ShutterCommand::Close
             && (self.angle_rad - SHUTTER_CLOSED_RAD).abs() <= self.params.latch_tolerance_rad;
         let unlatch = self.command == ShutterCommand::Open && self.latched;
-        if setpoint == self.setpoint_rad && !(latch && !self.latched) && !unlatch {
+        let latch_changes = (latch && !self.latched) || unlatch;
+        if setpoint == self.setpoint_rad && !latch_changes {
             return;
         }
         self.setpoint_rad = setpoint;
@@ -198,7 +215,12 @@ impl Dock {
         if let Some(j) = physics.impulse_joints.get_mut(self.joint, true) {
             let p = &self.params;
             j.data
-                .set_motor_position(JointAxis::AngX, setpoint, p.servo_stiffness_n_m_rad, p.servo_damping_n_m_s_rad)
+                .set_motor_position(
+                    JointAxis::AngX,
+                    setpoint,
+                    p.servo_stiffness_n_m_rad,
+                    p.servo_damping_n_m_s_rad,
+                )
                 .set_limits(JointAxis::AngX, limits);
         }
     }
@@ -214,11 +236,13 @@ impl Dock {
             let Some(p) = p else { continue };
             let b = hull_pose.inverse_transform_point(*p) - origin;
             let d = Vector::new(c * b.x + s * b.y, -s * b.x + c * b.y, b.z) - DOCK_SLOT_CENTRE;
-            let h = SLOT_SENSOR_HALF_M;
-            if d.x.abs() <= h.x && d.y.abs() <= h.y && d.z.abs() <= h.z {
+            let [hx, hy] = SLOT_SENSOR_HALF_XY_M;
+            let [z0, z1] = SLOT_SENSOR_Z_RANGE_M;
+            if d.x.abs() <= hx && d.y.abs() <= hy && (z0..=z1).contains(&b.z) {
                 self.slot = Some(k);
-                self.coils_aligned =
-                    self.latched && d.x.hypot(d.y) <= COIL_ALIGN_HORIZONTAL_M && d.z.abs() <= COIL_ALIGN_VERTICAL_M;
+                self.coils_aligned = self.latched
+                    && d.x.hypot(d.y) <= COIL_ALIGN_HORIZONTAL_M
+                    && d.z.abs() <= COIL_ALIGN_VERTICAL_M;
                 break;
             }
         }

@@ -117,7 +117,11 @@ impl Apad {
     }
     /// Ground-truth pose.
     pub fn pose(&self, world: &World) -> Option<Pose> {
-        world.physics().bodies.get(self.handle).map(|b| *b.position())
+        world
+            .physics()
+            .bodies
+            .get(self.handle)
+            .map(|b| *b.position())
     }
     /// Ground-truth body-frame speeds `[u v r]` over ground.
     pub fn true_nu(&self, world: &World) -> Option<[f32; 3]> {
@@ -196,7 +200,11 @@ impl Amussel {
     }
     /// Ground-truth pose.
     pub fn pose(&self, world: &World) -> Option<Pose> {
-        world.physics().bodies.get(self.handle).map(|b| *b.position())
+        world
+            .physics()
+            .bodies
+            .get(self.handle)
+            .map(|b| *b.position())
     }
 }
 
@@ -236,7 +244,9 @@ impl Fleet {
         comms: CommsParams,
     ) -> Result<Self, VesselError> {
         validate_fleet(apads, amussels, faults).map_err(invalid)?;
-        comms.validate().map_err(|(f, e)| invalid((format!("comms.{f}"), e)))?;
+        comms
+            .validate()
+            .map_err(|(f, e)| invalid((format!("comms.{f}"), e)))?;
         let rho = world.config().water_density_kg_m3;
         let streams = world.streams();
         let mut out = Vec::with_capacity(apads.len());
@@ -248,8 +258,17 @@ impl Fleet {
             let docks = (0..DOCK_COUNT)
                 .map(|i| Dock::spawn(world, handle, i, spec.docks))
                 .collect::<Result<Vec<_>, _>>()?;
-            let start = TrueMotion { position_m: position, velocity_m_s: [0.0; 2], heading_rad: heading, yaw_rate_rad_s: 0.0 };
-            let nav = Navigation::new(spec.nav_noise, streams.stream(&format!("nav.{}", spec.id)), &start);
+            let start = TrueMotion {
+                position_m: position,
+                velocity_m_s: [0.0; 2],
+                heading_rad: heading,
+                yaw_rate_rad_s: 0.0,
+            };
+            let nav = Navigation::new(
+                spec.nav_noise,
+                streams.stream(&format!("nav.{}", spec.id)),
+                &start,
+            );
             let thrusters = ThrusterBank::new(spec.thrusters);
             out.push(Apad {
                 id: spec.id,
@@ -274,13 +293,21 @@ impl Fleet {
             let z = match (spec.depth_m, spec.mode) {
                 (Some(d), _) => -d,
                 (None, BuoyancyMode::Surface) => -AMUSSEL_FLOAT_WATERLINE_Z_M,
-                (None, BuoyancyMode::Hover { depth_m }) => -depth_m.min(bed - AMUSSEL_BODY_HEIGHT_M),
+                (None, BuoyancyMode::Hover { depth_m }) => {
+                    -depth_m.min(bed - AMUSSEL_BODY_HEIGHT_M)
+                }
                 (None, BuoyancyMode::Sink) => -bed + AMUSSEL_BODY_HEIGHT_M + 0.002,
             };
             let (body, colliders) = amussel_body(Vector::new(x, y, z));
             let handle = world.add_body(body, colliders, Some(amussel_hydro()))?;
             let engine = BuoyancyEngine::new(spec.engine, spec.mode);
-            world.set_ballast(handle, lagoon_engine::Ballast { volume_m3: engine.piston_m3(), point_body: AMUSSEL_PISTON_POINT })?;
+            world.set_ballast(
+                handle,
+                lagoon_engine::Ballast {
+                    volume_m3: engine.piston_m3(),
+                    point_body: AMUSSEL_PISTON_POINT,
+                },
+            )?;
             mussels.push(Amussel {
                 id: spec.id,
                 handle,
@@ -300,7 +327,15 @@ impl Fleet {
         let mut faults = faults.to_vec();
         faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
         let coils = vec![None; mussels.len()];
-        Ok(Self { apads: out, amussels: mussels, faults, next_fault: 0, comms, reports: Vec::new(), coils })
+        Ok(Self {
+            apads: out,
+            amussels: mussels,
+            faults,
+            next_fault: 0,
+            comms,
+            reports: Vec::new(),
+            coils,
+        })
     }
 
     /// The aPads, in scenario order.
@@ -321,14 +356,18 @@ impl Fleet {
     }
 
     fn apad_mut(&mut self, id: u32) -> Result<&mut Apad, VesselError> {
-        self.apads.iter_mut().find(|a| a.id == id).ok_or(VesselError::UnknownId { kind: "aPad", id })
+        self.apads
+            .iter_mut()
+            .find(|a| a.id == id)
+            .ok_or(VesselError::UnknownId { kind: "aPad", id })
     }
 
     /// Starts a mission primitive on aPad `id` (the speed controller's integrators restart).
     pub fn command(&mut self, id: u32, primitive: Primitive) -> Result<(), VesselError> {
         let apad = self.apad_mut(id)?;
         let heading = apad.nav.estimate().heading_rad;
-        if std::mem::discriminant(&primitive) != std::mem::discriminant(&apad.guidance.primitive()) {
+        if std::mem::discriminant(&primitive) != std::mem::discriminant(&apad.guidance.primitive())
+        {
             apad.controller.reset();
         }
         apad.guidance.set(primitive, heading);
@@ -336,9 +375,17 @@ impl Fleet {
     }
 
     /// Opens or closes the shutter of `dock` on aPad `id`.
-    pub fn set_shutter(&mut self, id: u32, dock: usize, command: ShutterCommand) -> Result<(), VesselError> {
+    pub fn set_shutter(
+        &mut self,
+        id: u32,
+        dock: usize,
+        command: ShutterCommand,
+    ) -> Result<(), VesselError> {
         let apad = self.apad_mut(id)?;
-        apad.docks.get_mut(dock).ok_or(VesselError::BadDock(dock))?.command(command);
+        apad.docks
+            .get_mut(dock)
+            .ok_or(VesselError::BadDock(dock))?
+            .command(command);
         Ok(())
     }
 
@@ -352,14 +399,28 @@ impl Fleet {
     }
 
     /// Sets thruster `thruster`'s effectiveness on aPad `id` (as a fault would).
-    pub fn set_thruster_health(&mut self, id: u32, thruster: usize, effectiveness: f32) -> Result<(), VesselError> {
-        self.apad_mut(id)?.thrusters.set_health(thruster, effectiveness);
+    pub fn set_thruster_health(
+        &mut self,
+        id: u32,
+        thruster: usize,
+        effectiveness: f32,
+    ) -> Result<(), VesselError> {
+        self.apad_mut(id)?
+            .thrusters
+            .set_health(thruster, effectiveness);
         Ok(())
     }
 
     /// Tells aMussel `id` to sink, surface or hover.
     pub fn set_amussel_mode(&mut self, id: u32, mode: BuoyancyMode) -> Result<(), VesselError> {
-        let m = self.amussels.iter_mut().find(|m| m.id == id).ok_or(VesselError::UnknownId { kind: "aMussel", id })?;
+        let m = self
+            .amussels
+            .iter_mut()
+            .find(|m| m.id == id)
+            .ok_or(VesselError::UnknownId {
+                kind: "aMussel",
+                id,
+            })?;
         m.engine.set_mode(mode);
         Ok(())
     }
@@ -381,7 +442,10 @@ impl Fleet {
         let receivers: Vec<(u32, [f32; 2])> = self
             .apads
             .iter()
-            .filter_map(|a| a.pose(world).map(|p| (a.id, [p.translation.x, p.translation.y])))
+            .filter_map(|a| {
+                a.pose(world)
+                    .map(|p| (a.id, [p.translation.x, p.translation.y]))
+            })
             .collect();
         let n = self.amussels.len();
         for (k, m) in self.amussels.iter_mut().enumerate() {
@@ -398,12 +462,20 @@ impl Fleet {
             let kind = f.kind.clone();
             self.next_fault += 1;
             match kind {
-                FaultKind::ThrusterLoss { apad, thruster, effectiveness } => {
+                FaultKind::ThrusterLoss {
+                    apad,
+                    thruster,
+                    effectiveness,
+                } => {
                     if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
                         a.thrusters.set_health(thruster, effectiveness);
                     }
                 }
-                FaultKind::SensorDropout { apad, sensor, duration_s } => {
+                FaultKind::SensorDropout {
+                    apad,
+                    sensor,
+                    duration_s,
+                } => {
                     if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
                         let until = t + f64::from(duration_s);
                         match sensor {
@@ -412,7 +484,11 @@ impl Fleet {
                         }
                     }
                 }
-                FaultKind::SensorNoise { apad, sensor, scale } => {
+                FaultKind::SensorNoise {
+                    apad,
+                    sensor,
+                    scale,
+                } => {
                     if let Some(a) = self.apads.iter_mut().find(|a| a.id == apad) {
                         match sensor {
                             Sensor::Gps => a.sensors.gps_noise_scale = scale,
@@ -420,7 +496,10 @@ impl Fleet {
                         }
                     }
                 }
-                FaultKind::AmusselDrift { amussel, velocity_m_s: (u, v) } => {
+                FaultKind::AmusselDrift {
+                    amussel,
+                    velocity_m_s: (u, v),
+                } => {
                     if let Some(m) = self.amussels.iter_mut().find(|m| m.id == amussel) {
                         m.drift_m_s = Some([u, v]);
                     }
@@ -432,13 +511,16 @@ impl Fleet {
     fn sense_docks(&mut self, world: &World) {
         let bodies = &world.physics().bodies;
         for (apad_index, apad) in self.apads.iter_mut().enumerate() {
-            let Some(hull) = bodies.get(apad.handle) else { continue };
+            let Some(hull) = bodies.get(apad.handle) else {
+                continue;
+            };
             let pose = *hull.position();
             let c = pose.translation;
             for (slot, m) in self.coils.iter_mut().zip(&self.amussels) {
                 *slot = bodies.get(m.handle).and_then(|b| {
                     let p = b.position().transform_point(AMUSSEL_NECK_CENTRE);
-                    ((p.x - c.x).hypot(p.y - c.y) <= DOCK_SENSE_RANGE_M).then_some(p)
+                    let (dx, dy) = (p.x - c.x, p.y - c.y);
+                    (dx * dx + dy * dy <= DOCK_SENSE_RANGE_M * DOCK_SENSE_RANGE_M).then_some(p)
                 });
             }
             for dock in &mut apad.docks {
@@ -463,7 +545,11 @@ impl Fleet {
 }
 
 fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<(), VesselError> {
-    let rb = world.physics().bodies.get(apad.handle).ok_or(VesselError::MissingBody("aPad hull"))?;
+    let rb = world
+        .physics()
+        .bodies
+        .get(apad.handle)
+        .ok_or(VesselError::MissingBody("aPad hull"))?;
     let pose = *rb.position();
     let rotation = pose.rotation;
     let v = rb.linvel();
@@ -504,38 +590,69 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
         dock.actuate(world, apad.handle, dt);
         shutters_moving += usize::from(dock.shutter_moving());
     }
-    let loads = ApadLoads { thrusters_w: apad.thrusters.power_w(), pan_moving: apad.pan.moving(), shutters_moving };
+    let loads = ApadLoads {
+        thrusters_w: apad.thrusters.power_w(),
+        pan_moving: apad.pan.moving(),
+        shutters_moving,
+    };
     apad.battery.step(&loads, dt);
     Ok(())
 }
 
 fn update_amussel(m: &mut Amussel, world: &mut World, t: f64, dt: f32) -> Result<(), VesselError> {
-    let rb = world.physics().bodies.get(m.handle).ok_or(VesselError::MissingBody("aMussel"))?;
+    let rb = world
+        .physics()
+        .bodies
+        .get(m.handle)
+        .ok_or(VesselError::MissingBody("aMussel"))?;
     let pose = *rb.position();
     let v = rb.linvel();
     let depth = -pose.translation.z;
     let rate = (depth - m.depth_m) / dt;
     m.depth_m = depth;
-    let elevation = world.hydro_state(m.handle).map_or(0.0, |h| h.surface_elevation_m);
-    let cap_top = pose.transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M)).z;
+    let elevation = world
+        .hydro_state(m.handle)
+        .map_or(0.0, |h| h.surface_elevation_m);
+    let cap_top = pose
+        .transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M))
+        .z;
     m.surfaced = cap_top > elevation;
     // A docked aMussel is passive: its engine holds the piston out.
     if m.docked.is_some() {
         m.engine.set_mode(BuoyancyMode::Surface);
     }
     m.motor_energy_j += m.engine.step(depth, rate, dt);
-    world.set_ballast(m.handle, lagoon_engine::Ballast { volume_m3: m.engine.piston_m3(), point_body: AMUSSEL_PISTON_POINT })?;
+    world.set_ballast(
+        m.handle,
+        lagoon_engine::Ballast {
+            volume_m3: m.engine.piston_m3(),
+            point_body: AMUSSEL_PISTON_POINT,
+        },
+    )?;
     if let Some(d) = m.drift_m_s {
-        let force = Vector::new(DRIFT_GAIN_N_S_M * (d[0] - v.x), DRIFT_GAIN_N_S_M * (d[1] - v.y), 0.0);
-        let com = world.physics().bodies.get(m.handle).map_or(pose.translation, |b| b.center_of_mass());
+        let force = Vector::new(
+            DRIFT_GAIN_N_S_M * (d[0] - v.x),
+            DRIFT_GAIN_N_S_M * (d[1] - v.y),
+            0.0,
+        );
+        let com = world
+            .physics()
+            .bodies
+            .get(m.handle)
+            .map_or(pose.translation, |b| b.center_of_mass());
         world.apply_force_at_point(m.handle, force, com)?;
     }
-    m.gps.step([pose.translation.x, pose.translation.y], m.surfaced, dt);
+    m.gps
+        .step([pose.translation.x, pose.translation.y], m.surfaced, dt);
     // A tick falls in the step whose end is within half a step of it (robust to f32 dt).
     while t + 1.5 * f64::from(dt) > m.next_battery_tick_s {
         m.next_battery_tick_s += 1.0;
         let theta = m.batteries.spec.time_scale;
-        let use_ = if m.charging { CellUse::Charging } else { CellUse::Discharging };
+        let use_ = if m.charging {
+            CellUse::Charging
+        } else {
+            CellUse::Discharging
+        };
         m.batteries.step(theta / 60.0, use_);
         m.batteries.draw_secondary_j(m.motor_energy_j * theta);
         m.motor_energy_j = 0.0;

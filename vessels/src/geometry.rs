@@ -175,12 +175,14 @@ pub const SHUTTER_MASS_KG: f32 = 0.2;
 pub const SHUTTER_CLOSED_RAD: f32 = FRAC_PI_2;
 /// Arm angle when open (rad): folded back along the outside of the right prong's flare.
 pub const SHUTTER_OPEN_RAD: f32 = -0.536;
-/// Slot sensor volume: half extents about [`DOCK_SLOT_CENTRE`] within which the aMussel's
-/// axis (at coil height) counts as in the slot, dock frame (m): the whole straight part of the
-/// prongs, so the closing shutter pushes a node that stopped short the rest of the way, and
-/// ±0.12 m in height, the range over which prongs, plate and arm still enclose the node's
-/// body or cap (a carried node rides lower when drag pulls on its long body). *assumed*
-pub const SLOT_SENSOR_HALF_M: Vector = Vector::new(0.06, 0.03, 0.12);
+/// Slot sensor, horizontal half extents about [`DOCK_SLOT_CENTRE`] (dock x, y; m) within
+/// which the aMussel's axis counts as in the slot: the whole straight part of the prongs, so
+/// the closing shutter pushes a node that stopped short the rest of the way. *assumed*
+pub const SLOT_SENSOR_HALF_XY_M: [f32; 2] = [0.06, 0.03];
+/// Slot sensor, vertical window for the neck-coil centre, body z (m): between the bottom and
+/// top of the dock parts, where prongs, plate and arm still enclose the node's body or cap (a
+/// carried node rides lower when drag pulls on its long body).
+pub const SLOT_SENSOR_Z_RANGE_M: [f32; 2] = [DOCK_PARTS_BOTTOM_Z_M, DOCK_PARTS_TOP_Z_M];
 /// Coil alignment tolerance: horizontal distance of the aMussel axis from the slot centre
 /// (m). *assumed*
 pub const COIL_ALIGN_HORIZONTAL_M: f32 = 0.02;

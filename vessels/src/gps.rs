@@ -28,7 +28,13 @@ pub struct GpsParams {
 
 impl Default for GpsParams {
     fn default() -> Self {
-        Self { initial_error_m: 25.0, final_error_m: 3.0, time_constant_s: 300.0, jitter_std_m: 0.5, direction_walk_rad: 0.02 }
+        Self {
+            initial_error_m: 25.0,
+            final_error_m: 3.0,
+            time_constant_s: 300.0,
+            jitter_std_m: 0.5,
+            direction_walk_rad: 0.02,
+        }
     }
 }
 
@@ -46,7 +52,13 @@ impl SurfaceGps {
     /// A receiver drawing from `rng`.
     pub fn new(params: GpsParams, mut rng: StreamRng) -> Self {
         let direction_rad = rng.random_range(0.0..std::f32::consts::TAU);
-        Self { params, rng, on_surface_s: 0.0, direction_rad, last_fix: None }
+        Self {
+            params,
+            rng,
+            on_surface_s: 0.0,
+            direction_rad,
+            last_fix: None,
+        }
     }
 
     /// Error magnitude after `t_s` on the surface (m), without jitter.
@@ -76,7 +88,10 @@ impl SurfaceGps {
         let walk: f32 = StandardNormal.sample(&mut self.rng);
         self.direction_rad += self.params.direction_walk_rad * dt_s.sqrt() * walk;
         let e = self.error_envelope_m(self.on_surface_s);
-        let (jx, jy): (f32, f32) = (StandardNormal.sample(&mut self.rng), StandardNormal.sample(&mut self.rng));
+        let (jx, jy): (f32, f32) = (
+            StandardNormal.sample(&mut self.rng),
+            StandardNormal.sample(&mut self.rng),
+        );
         let (s, c) = self.direction_rad.sin_cos();
         let fix = [
             truth[0] + e * c + self.params.jitter_std_m * jx,
@@ -104,6 +119,10 @@ mod tests {
         }
         assert!(last.is_some_and(|e| e < 10.0), "{last:?}");
         assert!(gps.step([5.0, -2.0], false, 1.0).is_none());
-        assert!(gps.step([5.0, -2.0], true, 1.0).map(err).is_some_and(|e| e > 20.0));
+        assert!(
+            gps.step([5.0, -2.0], true, 1.0)
+                .map(err)
+                .is_some_and(|e| e > 20.0)
+        );
     }
 }

@@ -49,15 +49,27 @@ pub fn apad_hydro(rho_kg_m3: f32) -> HydroBody {
     HydroBody {
         hull: HullMesh::new(vec![HullPart::cuboid(APAD_HULL_CENTRE, APAD_HULL_HALF_M)]),
         coefficients,
-        wind: WindExposure { frontal_area_m2: APAD_WIND_AREA_M2, lateral_area_m2: APAD_WIND_AREA_M2, drag_coefficient: 1.0 },
+        wind: WindExposure {
+            frontal_area_m2: APAD_WIND_AREA_M2,
+            lateral_area_m2: APAD_WIND_AREA_M2,
+            drag_coefficient: 1.0,
+        },
     }
 }
 
 /// The damping model of surge, sway and yaw rate the speed controller's feedforward uses.
 pub fn apad_damping_model() -> DampingModel {
     DampingModel {
-        linear: [APAD_LINEAR_DAMPING[0], APAD_LINEAR_DAMPING[1], APAD_LINEAR_DAMPING[5]],
-        quadratic: [APAD_QUADRATIC_DAMPING[0], APAD_QUADRATIC_DAMPING[1], APAD_QUADRATIC_DAMPING[5]],
+        linear: [
+            APAD_LINEAR_DAMPING[0],
+            APAD_LINEAR_DAMPING[1],
+            APAD_LINEAR_DAMPING[5],
+        ],
+        quadratic: [
+            APAD_QUADRATIC_DAMPING[0],
+            APAD_QUADRATIC_DAMPING[1],
+            APAD_QUADRATIC_DAMPING[5],
+        ],
     }
 }
 
@@ -79,33 +91,54 @@ fn yaw(angle_rad: f32) -> Rotation {
 }
 
 /// The aPad rigid body at `(x, y)` heading `heading_rad`, floating at its still-water draft,
-/// with its colliders: hull box, and per dock the coil plate and two prongs (massless;
-/// the mass and inertia are set on the body).
-pub fn apad_body(position_m: [f32; 2], heading_rad: f32, rho_kg_m3: f32) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
+/// with its colliders: hull box, and per dock one compound of the coil plate and two prongs
+/// (massless; the hull collider carries mass and inertia).
+pub fn apad_body(
+    position_m: [f32; 2],
+    heading_rad: f32,
+    rho_kg_m3: f32,
+) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
     let g = APAD_GYRATION_M;
     let inertia = Vector::new(g.x * g.x, g.y * g.y, g.z * g.z) * APAD_MASS_KG;
     let z = -apad_draft_m(rho_kg_m3);
-    let body = RigidBodyBuilder::dynamic()
-        .pose(Pose::from_parts(Vector::new(position_m[0], position_m[1], z), yaw(heading_rad)));
+    let body = RigidBodyBuilder::dynamic().pose(Pose::from_parts(
+        Vector::new(position_m[0], position_m[1], z),
+        yaw(heading_rad),
+    ));
     // Mass properties are given in the hull collider's frame (centred on the box).
-    let mut colliders = vec![ColliderBuilder::cuboid(APAD_HULL_HALF_M.x, APAD_HULL_HALF_M.y, APAD_HULL_HALF_M.z)
-        .translation(APAD_HULL_CENTRE)
-        .mass_properties(MassProperties::new(APAD_COM - APAD_HULL_CENTRE, APAD_MASS_KG, inertia))
-        .friction(0.5)];
+    let mut colliders = vec![
+        ColliderBuilder::cuboid(APAD_HULL_HALF_M.x, APAD_HULL_HALF_M.y, APAD_HULL_HALF_M.z)
+            .translation(APAD_HULL_CENTRE)
+            .mass_properties(MassProperties::new(
+                APAD_COM - APAD_HULL_CENTRE,
+                APAD_MASS_KG,
+                inertia,
+            ))
+            .friction(0.5),
+    ];
+    // One compound collider per dock (coil plate and both prongs): fewer contact pairs.
     for dock in 0..DOCK_COUNT {
         let (_, alpha) = dock_origin_body(dock);
-        let plate = DockBox { centre: DOCK_COIL_PLATE_CENTRE, yaw_rad: 0.0, half: DOCK_COIL_PLATE_HALF_M };
-        let boxes = [plate].into_iter().chain(prong_boxes(0)).chain(prong_boxes(1));
-        for b in boxes {
-            let pose = Pose::from_parts(dock_to_body(dock, b.centre), yaw(alpha + b.yaw_rad));
-            colliders.push(
-                ColliderBuilder::cuboid(b.half.x, b.half.y, b.half.z)
-                    .position(pose)
-                    .density(0.0)
-                    .friction(PRONG_FRICTION)
-                    .friction_combine_rule(CoefficientCombineRule::Min),
-            );
-        }
+        let plate = DockBox {
+            centre: DOCK_COIL_PLATE_CENTRE,
+            yaw_rad: 0.0,
+            half: DOCK_COIL_PLATE_HALF_M,
+        };
+        let parts = [plate]
+            .into_iter()
+            .chain(prong_boxes(0))
+            .chain(prong_boxes(1))
+            .map(|b| {
+                let pose = Pose::from_parts(dock_to_body(dock, b.centre), yaw(alpha + b.yaw_rad));
+                (pose, SharedShape::cuboid(b.half.x, b.half.y, b.half.z))
+            })
+            .collect();
+        colliders.push(
+            ColliderBuilder::compound(parts)
+                .density(0.0)
+                .friction(PRONG_FRICTION)
+                .friction_combine_rule(CoefficientCombineRule::Min),
+        );
     }
     (body, colliders)
 }
@@ -118,15 +151,22 @@ pub fn shutter_arm(apad_pose: &Pose, dock: usize) -> (RigidBodyBuilder, Collider
     let pivot_body = dock_to_body(dock, SHUTTER_PIVOT);
     let pivot_world = apad_pose.transform_point(pivot_body);
     let body = RigidBodyBuilder::dynamic()
-        .pose(Pose::from_parts(pivot_world, apad_pose.rotation * yaw(SHUTTER_OPEN_RAD)))
+        .pose(Pose::from_parts(
+            pivot_world,
+            apad_pose.rotation * yaw(SHUTTER_OPEN_RAD),
+        ))
         .can_sleep(true);
     let (s, c) = alpha.sin_cos();
     let centre = Vector::new(c * SHUTTER_LENGTH_M / 2.0, s * SHUTTER_LENGTH_M / 2.0, 0.0);
-    let collider = ColliderBuilder::cuboid(SHUTTER_LENGTH_M / 2.0, SHUTTER_THICKNESS_M / 2.0, DOCK_HALF_HEIGHT_M)
-        .position(Pose::from_parts(centre, yaw(alpha)))
-        .mass(SHUTTER_MASS_KG)
-        .friction(PRONG_FRICTION)
-        .friction_combine_rule(CoefficientCombineRule::Min);
+    let collider = ColliderBuilder::cuboid(
+        SHUTTER_LENGTH_M / 2.0,
+        SHUTTER_THICKNESS_M / 2.0,
+        DOCK_HALF_HEIGHT_M,
+    )
+    .position(Pose::from_parts(centre, yaw(alpha)))
+    .mass(SHUTTER_MASS_KG)
+    .friction(PRONG_FRICTION)
+    .friction_combine_rule(CoefficientCombineRule::Min);
     (body, collider, pivot_body)
 }
 
@@ -165,8 +205,18 @@ pub fn amussel_hydro() -> HydroBody {
     let hull = HullMesh::new(vec![
         HullPart::cylinder(lower, AMUSSEL_BODY_RADIUS_M, (split - bottom) / 2.0, n),
         HullPart::cylinder(upper, AMUSSEL_BODY_RADIUS_M, -split / 2.0, n),
-        HullPart::cylinder(AMUSSEL_NECK_CENTRE, AMUSSEL_NECK_RADIUS_M, AMUSSEL_NECK_HEIGHT_M / 2.0, n / 2),
-        HullPart::cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M / 2.0, n),
+        HullPart::cylinder(
+            AMUSSEL_NECK_CENTRE,
+            AMUSSEL_NECK_RADIUS_M,
+            AMUSSEL_NECK_HEIGHT_M / 2.0,
+            n / 2,
+        ),
+        HullPart::cylinder(
+            AMUSSEL_CAP_CENTRE,
+            AMUSSEL_CAP_RADIUS_M,
+            AMUSSEL_CAP_HEIGHT_M / 2.0,
+            n,
+        ),
     ]);
     let side = 2.0 * AMUSSEL_BODY_RADIUS_M * AMUSSEL_HEIGHT_M;
     HydroBody {
@@ -176,7 +226,11 @@ pub fn amussel_hydro() -> HydroBody {
             quadratic: AMUSSEL_QUADRATIC_DAMPING,
             added_mass: AMUSSEL_ADDED_MASS,
         },
-        wind: WindExposure { frontal_area_m2: side, lateral_area_m2: side, drag_coefficient: 0.8 },
+        wind: WindExposure {
+            frontal_area_m2: side,
+            lateral_area_m2: side,
+            drag_coefficient: 0.8,
+        },
     }
 }
 
@@ -203,9 +257,17 @@ pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>
     let com_local = Vector::new(0.0, (AMUSSEL_COM - AMUSSEL_BODY_CENTRE).z, 0.0);
     let inertia_local = Vector::new(inertia.x, inertia.z, inertia.y);
     let colliders = vec![
-        cylinder(AMUSSEL_BODY_CENTRE, AMUSSEL_BODY_RADIUS_M, AMUSSEL_BODY_HEIGHT_M)
-            .mass_properties(MassProperties::new(com_local, m, inertia_local)),
-        cylinder(AMUSSEL_CAP_CENTRE, AMUSSEL_CAP_RADIUS_M, AMUSSEL_CAP_HEIGHT_M),
+        cylinder(
+            AMUSSEL_BODY_CENTRE,
+            AMUSSEL_BODY_RADIUS_M,
+            AMUSSEL_BODY_HEIGHT_M,
+        )
+        .mass_properties(MassProperties::new(com_local, m, inertia_local)),
+        cylinder(
+            AMUSSEL_CAP_CENTRE,
+            AMUSSEL_CAP_RADIUS_M,
+            AMUSSEL_CAP_HEIGHT_M,
+        ),
     ];
     (body, colliders)
 }
@@ -220,6 +282,9 @@ mod tests {
         let u = apad_top_speed_m_s(surge);
         assert!((u - 1.0).abs() < 0.02, "{u}");
         let neutral = amussel_neutral_piston_m3(DESIGN_WATER_DENSITY_KG_M3);
-        assert!(neutral < 0.0 && neutral > -AMUSSEL_PISTON_MAX_M3, "{neutral}");
+        assert!(
+            neutral < 0.0 && neutral > -AMUSSEL_PISTON_MAX_M3,
+            "{neutral}"
+        );
     }
 }

@@ -29,7 +29,13 @@ pub struct NavNoise {
 
 impl Default for NavNoise {
     fn default() -> Self {
-        Self { gps_std_m: 0.03, gps_rate_hz: 10.0, accel_std_m_s2: 0.05, heading_std_rad: 0.01, gyro_std_rad_s: 0.005 }
+        Self {
+            gps_std_m: 0.03,
+            gps_rate_hz: 10.0,
+            accel_std_m_s2: 0.05,
+            heading_std_rad: 0.01,
+            gyro_std_rad_s: 0.005,
+        }
     }
 }
 
@@ -44,11 +50,17 @@ impl NavNoise {
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((name.into(), format!("a finite standard deviation ≥ 0, got {v}")));
+                return Err((
+                    name.into(),
+                    format!("a finite standard deviation ≥ 0, got {v}"),
+                ));
             }
         }
         if !(self.gps_rate_hz.is_finite() && (0.1..=100.0).contains(&self.gps_rate_hz)) {
-            return Err(("gps_rate_hz".into(), format!("a rate in [0.1, 100] Hz, got {}", self.gps_rate_hz)));
+            return Err((
+                "gps_rate_hz".into(),
+                format!("a rate in [0.1, 100] Hz, got {}", self.gps_rate_hz),
+            ));
         }
         Ok(())
     }
@@ -95,7 +107,12 @@ pub struct SensorHealth {
 
 impl Default for SensorHealth {
     fn default() -> Self {
-        Self { gps_dropout_until_s: f64::NEG_INFINITY, imu_dropout_until_s: f64::NEG_INFINITY, gps_noise_scale: 1.0, imu_noise_scale: 1.0 }
+        Self {
+            gps_dropout_until_s: f64::NEG_INFINITY,
+            imu_dropout_until_s: f64::NEG_INFINITY,
+            gps_noise_scale: 1.0,
+            imu_noise_scale: 1.0,
+        }
     }
 }
 
@@ -109,7 +126,11 @@ struct AxisFilter {
 
 impl AxisFilter {
     fn new(p: f32) -> Self {
-        Self { p, v: 0.0, cov: [1.0, 0.0, 0.25] }
+        Self {
+            p,
+            v: 0.0,
+            cov: [1.0, 0.0, 0.25],
+        }
     }
 
     fn predict(&mut self, a: f32, dt: f32, accel_var: f32) {
@@ -151,8 +172,15 @@ pub struct Navigation {
 impl Navigation {
     /// A filter initialised at `start` (taken as a first, exact fix).
     pub fn new(noise: NavNoise, rng: StreamRng, start: &TrueMotion) -> Self {
-        let axes = [AxisFilter::new(start.position_m[0]), AxisFilter::new(start.position_m[1])];
-        let estimate = NavEstimate { position_m: start.position_m, heading_rad: start.heading_rad, ..Default::default() };
+        let axes = [
+            AxisFilter::new(start.position_m[0]),
+            AxisFilter::new(start.position_m[1]),
+        ];
+        let estimate = NavEstimate {
+            position_m: start.position_m,
+            heading_rad: start.heading_rad,
+            ..Default::default()
+        };
         Self {
             noise,
             rng,
@@ -175,19 +203,31 @@ impl Navigation {
     }
 
     /// Advances the filter by `dt_s` at time `t_s` with the sensors reading `truth`.
-    pub fn update(&mut self, truth: &TrueMotion, health: &SensorHealth, t_s: f64, dt_s: f32) -> NavEstimate {
+    pub fn update(
+        &mut self,
+        truth: &TrueMotion,
+        health: &SensorHealth,
+        t_s: f64,
+        dt_s: f32,
+    ) -> NavEstimate {
         let imu_ok = t_s >= health.imu_dropout_until_s;
         let gps_ok = t_s >= health.gps_dropout_until_s;
         let imu_scale = health.imu_noise_scale;
         let accel_std = (self.noise.accel_std_m_s2 * imu_scale).max(1e-4);
         let true_accel = match self.last_velocity {
-            Some(v0) => [(truth.velocity_m_s[0] - v0[0]) / dt_s, (truth.velocity_m_s[1] - v0[1]) / dt_s],
+            Some(v0) => [
+                (truth.velocity_m_s[0] - v0[0]) / dt_s,
+                (truth.velocity_m_s[1] - v0[1]) / dt_s,
+            ],
             None => [0.0; 2],
         };
         self.last_velocity = Some(truth.velocity_m_s);
         let accel = if imu_ok {
             let n = [self.gauss(), self.gauss()];
-            [true_accel[0] + accel_std * n[0], true_accel[1] + accel_std * n[1]]
+            [
+                true_accel[0] + accel_std * n[0],
+                true_accel[1] + accel_std * n[1],
+            ]
         } else {
             [0.0; 2]
         };
@@ -216,7 +256,11 @@ impl Navigation {
             position_m: [self.axes[0].p, self.axes[1].p],
             velocity_m_s: v,
             heading_rad: self.heading_rad,
-            nu: [c * v[0] + s * v[1], -s * v[0] + c * v[1], self.yaw_rate_rad_s],
+            nu: [
+                c * v[0] + s * v[1],
+                -s * v[0] + c * v[1],
+                self.yaw_rate_rad_s,
+            ],
         };
         self.estimate
     }
@@ -229,12 +273,24 @@ mod tests {
 
     #[test]
     fn estimate_tracks_a_moving_point_with_small_speed_error() {
-        let start = TrueMotion { position_m: [0.0, 0.0], velocity_m_s: [0.4, -0.2], heading_rad: 0.5, yaw_rate_rad_s: 0.0 };
-        let mut nav = Navigation::new(NavNoise::default(), RngStreams::new(1).stream("nav"), &start);
+        let start = TrueMotion {
+            position_m: [0.0, 0.0],
+            velocity_m_s: [0.4, -0.2],
+            heading_rad: 0.5,
+            yaw_rate_rad_s: 0.0,
+        };
+        let mut nav = Navigation::new(
+            NavNoise::default(),
+            RngStreams::new(1).stream("nav"),
+            &start,
+        );
         let (mut err_v, mut n) = (0.0f32, 0);
         for k in 0..3000 {
             let t = k as f32 * 0.01;
-            let truth = TrueMotion { position_m: [0.4 * t, -0.2 * t], ..start };
+            let truth = TrueMotion {
+                position_m: [0.4 * t, -0.2 * t],
+                ..start
+            };
             let e = nav.update(&truth, &SensorHealth::default(), f64::from(t), 0.01);
             if k > 1000 {
                 err_v += (e.velocity_m_s[0] - 0.4).abs() + (e.velocity_m_s[1] + 0.2).abs();
@@ -242,6 +298,7 @@ mod tests {
                 assert!((e.position_m[0] - 0.4 * t).abs() < 0.1);
             }
         }
-        assert!(err_v / n as f32 > 0.0 && err_v / n as f32 < 0.03, "{}", err_v / n as f32);
+        let mean = err_v / n as f32;
+        assert!(mean > 0.0 && mean < 0.03, "{mean}");
     }
 }

@@ -20,7 +20,10 @@ pub struct PanParams {
 
 impl Default for PanParams {
     fn default() -> Self {
-        Self { rate_rad_s: std::f32::consts::FRAC_PI_3, tolerance_rad: 0.005 }
+        Self {
+            rate_rad_s: std::f32::consts::FRAC_PI_3,
+            tolerance_rad: 0.005,
+        }
     }
 }
 
@@ -40,7 +43,11 @@ impl PanServo {
     /// A mount looking over `dock`.
     pub fn new(params: PanParams, dock: usize) -> Self {
         let a = Self::dock_angle(dock);
-        Self { params, angle_rad: a, target_rad: a }
+        Self {
+            params,
+            angle_rad: a,
+            target_rad: a,
+        }
     }
 
     fn dock_angle(dock: usize) -> f32 {
@@ -89,9 +96,9 @@ mod tests {
         pan.pan_to_dock(3);
         let mut steps = 0;
         while pan.moving() {
+            assert!(pan.dock().is_none());
             pan.step(0.01);
             steps += 1;
-            assert!(pan.dock().is_none());
         }
         // 270° at 60°/s: 4.5 s.
         assert!((445..=452).contains(&steps), "{steps}");

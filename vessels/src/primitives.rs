@@ -65,12 +65,24 @@ pub enum Primitive {
     /// Body-frame speed reference `[u v r]` (m/s, m/s, rad/s): the docking controller's hook.
     Velocity { nu: [f32; 3] },
     /// Go to a point at `speed_m_s`; arrived within `victory_radius_m`, then hold there.
-    GoTo { target_m: [f32; 2], speed_m_s: f32, victory_radius_m: f32 },
+    GoTo {
+        target_m: [f32; 2],
+        speed_m_s: f32,
+        victory_radius_m: f32,
+    },
     /// Dynamic positioning at a point and heading (rad, from east counter-clockwise).
-    Hold { target_m: [f32; 2], heading_rad: f32 },
+    Hold {
+        target_m: [f32; 2],
+        heading_rad: f32,
+    },
     /// Follow the segment `from_m → to_m` at `speed_m_s`; arrived within `victory_radius_m`
     /// of `to_m`, then hold there.
-    LineFollow { from_m: [f32; 2], to_m: [f32; 2], speed_m_s: f32, victory_radius_m: f32 },
+    LineFollow {
+        from_m: [f32; 2],
+        to_m: [f32; 2],
+        speed_m_s: f32,
+        victory_radius_m: f32,
+    },
 }
 
 /// Progress of the current primitive.
@@ -114,7 +126,12 @@ fn wrap_pi(a: f32) -> f32 {
 impl Guidance {
     /// Idle guidance.
     pub fn new(params: GuidanceParams, heading_rad: f32) -> Self {
-        Self { params, primitive: Primitive::Idle, status: PrimitiveStatus::Open, heading_ref_rad: heading_rad }
+        Self {
+            params,
+            primitive: Primitive::Idle,
+            status: PrimitiveStatus::Open,
+            heading_ref_rad: heading_rad,
+        }
     }
 
     /// Starts `primitive`; GoTo and LineFollow keep the heading the aPad has now.
@@ -146,7 +163,11 @@ impl Guidance {
         let p = &self.params;
         let r = (p.heading_gain_1_s * wrap_pi(self.heading_ref_rad - est.heading_rad))
             .clamp(-p.max_yaw_rate_rad_s, p.max_yaw_rate_rad_s);
-        [c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1], r]
+        [
+            c * v_world[0] + s * v_world[1],
+            -s * v_world[0] + c * v_world[1],
+            r,
+        ]
     }
 
     fn hold(&self, target: [f32; 2], est: &NavEstimate) -> [f32; 3] {
@@ -155,7 +176,10 @@ impl Guidance {
         let mut v = [p.position_gain_1_s * d[0], p.position_gain_1_s * d[1]];
         let n = v[0].hypot(v[1]);
         if n > p.hold_max_speed_m_s {
-            v = [v[0] * p.hold_max_speed_m_s / n, v[1] * p.hold_max_speed_m_s / n];
+            v = [
+                v[0] * p.hold_max_speed_m_s / n,
+                v[1] * p.hold_max_speed_m_s / n,
+            ];
         }
         self.body_speed(v, est)
     }
@@ -168,8 +192,15 @@ impl Guidance {
             Primitive::Wrench { tau } => GuidanceOutput::Wrench(tau),
             Primitive::Velocity { nu } => GuidanceOutput::Speed(nu),
             Primitive::Hold { target_m, .. } => GuidanceOutput::Speed(self.hold(target_m, est)),
-            Primitive::GoTo { target_m, speed_m_s, victory_radius_m } => {
-                let d = [target_m[0] - est.position_m[0], target_m[1] - est.position_m[1]];
+            Primitive::GoTo {
+                target_m,
+                speed_m_s,
+                victory_radius_m,
+            } => {
+                let d = [
+                    target_m[0] - est.position_m[0],
+                    target_m[1] - est.position_m[1],
+                ];
                 let dist = d[0].hypot(d[1]);
                 if self.status == PrimitiveStatus::Running && dist <= victory_radius_m {
                     self.status = PrimitiveStatus::Arrived;
@@ -181,7 +212,12 @@ impl Guidance {
                 let v = [d[0] / dist.max(1e-6) * speed, d[1] / dist.max(1e-6) * speed];
                 GuidanceOutput::Speed(self.body_speed(v, est))
             }
-            Primitive::LineFollow { from_m, to_m, speed_m_s, victory_radius_m } => {
+            Primitive::LineFollow {
+                from_m,
+                to_m,
+                speed_m_s,
+                victory_radius_m,
+            } => {
                 let seg = [to_m[0] - from_m[0], to_m[1] - from_m[1]];
                 let len = seg[0].hypot(seg[1]).max(1e-6);
                 let t = [seg[0] / len, seg[1] / len];
@@ -196,9 +232,13 @@ impl Guidance {
                 if self.status == PrimitiveStatus::Arrived {
                     return GuidanceOutput::Speed(self.hold(to_m, est));
                 }
-                let u = speed_m_s.min(p.position_gain_1_s * (len - along).max(0.0)).max(0.05);
+                let u = speed_m_s
+                    .min(p.position_gain_1_s * (len - along).max(0.0))
+                    .max(0.05);
                 let w = (-p.cross_track_gain_1_s * cross).clamp(-speed_m_s, speed_m_s);
-                GuidanceOutput::Speed(self.body_speed([u * t[0] + w * n[0], u * t[1] + w * n[1]], est))
+                GuidanceOutput::Speed(
+                    self.body_speed([u * t[0] + w * n[0], u * t[1] + w * n[1]], est),
+                )
             }
         }
     }

@@ -79,12 +79,24 @@ impl ApadSpec {
         }
         self.battery.validate().map_err(|e| nested("battery", e))?;
         self.gains.validate().map_err(|e| nested("gains", e))?;
-        self.guidance.validate().map_err(|e| nested("guidance", e))?;
-        self.nav_noise.validate().map_err(|e| nested("nav_noise", e))?;
-        self.thrusters.validate().map_err(|e| nested("thrusters", e))?;
+        self.guidance
+            .validate()
+            .map_err(|e| nested("guidance", e))?;
+        self.nav_noise
+            .validate()
+            .map_err(|e| nested("nav_noise", e))?;
+        self.thrusters
+            .validate()
+            .map_err(|e| nested("thrusters", e))?;
         self.docks.validate().map_err(|e| nested("docks", e))?;
-        if !(self.pan.rate_rad_s.is_finite() && self.pan.rate_rad_s > 0.0 && self.pan.tolerance_rad > 0.0) {
-            return Err(("pan".into(), "a positive rate (rad/s) and tolerance (rad)".into()));
+        if !(self.pan.rate_rad_s.is_finite()
+            && self.pan.rate_rad_s > 0.0
+            && self.pan.tolerance_rad > 0.0)
+        {
+            return Err((
+                "pan".into(),
+                "a positive rate (rad/s) and tolerance (rad)".into(),
+            ));
         }
         Ok(())
     }
@@ -143,39 +155,70 @@ impl AmusselSpec {
         if let Some(d) = self.depth_m
             && !(d.is_finite() && (-0.2..=200.0).contains(&d))
         {
-            return Err(("depth_m".into(), format!("a depth in [−0.2, 200] m, got {d}")));
+            return Err((
+                "depth_m".into(),
+                format!("a depth in [−0.2, 200] m, got {d}"),
+            ));
         }
         if let BuoyancyMode::Hover { depth_m } = self.mode
             && !(depth_m.is_finite() && (0.3..=200.0).contains(&depth_m))
         {
-            return Err(("mode.Hover.depth_m".into(), format!("a hover depth in [0.3, 200] m, got {depth_m}")));
+            return Err((
+                "mode.Hover.depth_m".into(),
+                format!("a hover depth in [0.3, 200] m, got {depth_m}"),
+            ));
         }
-        self.batteries.validate().map_err(|(f, e)| (format!("batteries.{f}"), e))?;
+        self.batteries
+            .validate()
+            .map_err(|(f, e)| (format!("batteries.{f}"), e))?;
         let e = &self.engine;
         let positive = [("rate_m3_s", e.rate_m3_s), ("motor_w", e.motor_w)];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((format!("engine.{name}"), format!("a positive, finite number, got {v}")));
+                return Err((
+                    format!("engine.{name}"),
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
-        let gains = [("kp_m3_per_m", e.kp_m3_per_m), ("kd_m3_s_per_m", e.kd_m3_s_per_m), ("ki_m3_per_m_s", e.ki_m3_per_m_s)];
+        let gains = [
+            ("kp_m3_per_m", e.kp_m3_per_m),
+            ("kd_m3_s_per_m", e.kd_m3_s_per_m),
+            ("ki_m3_per_m_s", e.ki_m3_per_m_s),
+        ];
         for (name, v) in gains {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((format!("engine.{name}"), format!("a finite gain ≥ 0, got {v}")));
+                return Err((
+                    format!("engine.{name}"),
+                    format!("a finite gain ≥ 0, got {v}"),
+                ));
             }
         }
-        if !(e.neutral_m3.abs() <= AMUSSEL_PISTON_MAX_M3) {
-            return Err(("engine.neutral_m3".into(), format!("a volume within ±{AMUSSEL_PISTON_MAX_M3} m³")));
+        if e.neutral_m3.is_nan() || e.neutral_m3.abs() > AMUSSEL_PISTON_MAX_M3 {
+            return Err((
+                "engine.neutral_m3".into(),
+                format!("a volume within ±{AMUSSEL_PISTON_MAX_M3} m³"),
+            ));
         }
         let g = &self.gps;
-        let gps = [("initial_error_m", g.initial_error_m), ("final_error_m", g.final_error_m), ("time_constant_s", g.time_constant_s)];
+        let gps = [
+            ("initial_error_m", g.initial_error_m),
+            ("final_error_m", g.final_error_m),
+            ("time_constant_s", g.time_constant_s),
+        ];
         for (name, v) in gps {
             if !(v.is_finite() && v > 0.0) {
-                return Err((format!("gps.{name}"), format!("a positive, finite number, got {v}")));
+                return Err((
+                    format!("gps.{name}"),
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
         if !(g.jitter_std_m >= 0.0 && g.direction_walk_rad >= 0.0) {
-            return Err(("gps".into(), "non-negative jitter and direction walk".into()));
+            return Err((
+                "gps".into(),
+                "non-negative jitter and direction walk".into(),
+            ));
         }
         Ok(())
     }
@@ -196,14 +239,29 @@ pub enum Sensor {
 pub enum FaultKind {
     /// Thruster `thruster` (0..3: front-left, front-right, rear-left, rear-right) of aPad
     /// `apad` keeps `effectiveness` (0 dead … 1 healthy) of its thrust.
-    ThrusterLoss { apad: u32, thruster: usize, effectiveness: f32 },
+    ThrusterLoss {
+        apad: u32,
+        thruster: usize,
+        effectiveness: f32,
+    },
     /// `sensor` of aPad `apad` delivers nothing for `duration_s`.
-    SensorDropout { apad: u32, sensor: Sensor, duration_s: f32 },
+    SensorDropout {
+        apad: u32,
+        sensor: Sensor,
+        duration_s: f32,
+    },
     /// `sensor` of aPad `apad` becomes noisier: its standard deviations are multiplied by `scale`.
-    SensorNoise { apad: u32, sensor: Sensor, scale: f32 },
+    SensorNoise {
+        apad: u32,
+        sensor: Sensor,
+        scale: f32,
+    },
     /// aMussel `amussel` is carried away at `velocity_m_s` (m/s, world east/north) by an
     /// unmodelled local flow (or a lost anchor), from then on.
-    AmusselDrift { amussel: u32, velocity_m_s: (f32, f32) },
+    AmusselDrift {
+        amussel: u32,
+        velocity_m_s: (f32, f32),
+    },
 }
 
 /// A fault and when it strikes.
@@ -223,27 +281,49 @@ impl FaultSpec {
             return Err(("at_s".into(), format!("a time ≥ 0 s, got {}", self.at_s)));
         }
         match &self.kind {
-            FaultKind::ThrusterLoss { thruster, effectiveness, .. } => {
+            FaultKind::ThrusterLoss {
+                thruster,
+                effectiveness,
+                ..
+            } => {
                 if *thruster >= THRUSTER_COUNT {
-                    return Err(("kind.thruster".into(), format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1)));
+                    return Err((
+                        "kind.thruster".into(),
+                        format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1),
+                    ));
                 }
                 if !(0.0..=1.0).contains(effectiveness) {
-                    return Err(("kind.effectiveness".into(), format!("an effectiveness in [0, 1], got {effectiveness}")));
+                    return Err((
+                        "kind.effectiveness".into(),
+                        format!("an effectiveness in [0, 1], got {effectiveness}"),
+                    ));
                 }
             }
             FaultKind::SensorDropout { duration_s, .. } => {
                 if !(duration_s.is_finite() && *duration_s > 0.0) {
-                    return Err(("kind.duration_s".into(), format!("a positive duration (s), got {duration_s}")));
+                    return Err((
+                        "kind.duration_s".into(),
+                        format!("a positive duration (s), got {duration_s}"),
+                    ));
                 }
             }
             FaultKind::SensorNoise { scale, .. } => {
                 if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
-                    return Err(("kind.scale".into(), format!("a noise multiplier in [0, 1000], got {scale}")));
+                    return Err((
+                        "kind.scale".into(),
+                        format!("a noise multiplier in [0, 1000], got {scale}"),
+                    ));
                 }
             }
-            FaultKind::AmusselDrift { velocity_m_s: (u, v), .. } => {
+            FaultKind::AmusselDrift {
+                velocity_m_s: (u, v),
+                ..
+            } => {
                 if !(u.is_finite() && v.is_finite() && u.hypot(*v) <= 2.0) {
-                    return Err(("kind.velocity_m_s".into(), "a drift velocity of at most 2 m/s".into()));
+                    return Err((
+                        "kind.velocity_m_s".into(),
+                        "a drift velocity of at most 2 m/s".into(),
+                    ));
                 }
             }
         }
@@ -253,18 +333,28 @@ impl FaultSpec {
 
 /// Validates whole lists: every entry, unique ids, and faults naming existing vessels.
 /// Field paths start at the list: `apads[2].gains.kp`, `faults[0].kind.apad`.
-pub fn validate_fleet(apads: &[ApadSpec], amussels: &[AmusselSpec], faults: &[FaultSpec]) -> Result<(), (String, String)> {
+pub fn validate_fleet(
+    apads: &[ApadSpec],
+    amussels: &[AmusselSpec],
+    faults: &[FaultSpec],
+) -> Result<(), (String, String)> {
     let at = |list: &str, i: usize, (f, e): (String, String)| (format!("{list}[{i}].{f}"), e);
     for (i, a) in apads.iter().enumerate() {
         a.validate().map_err(|e| at("apads", i, e))?;
         if apads[..i].iter().any(|b| b.id == a.id) {
-            return Err((format!("apads[{i}].id"), format!("a unique aPad id, {} is used twice", a.id)));
+            return Err((
+                format!("apads[{i}].id"),
+                format!("a unique aPad id, {} is used twice", a.id),
+            ));
         }
     }
     for (i, m) in amussels.iter().enumerate() {
         m.validate().map_err(|e| at("amussels", i, e))?;
         if amussels[..i].iter().any(|b| b.id == m.id) {
-            return Err((format!("amussels[{i}].id"), format!("a unique aMussel id, {} is used twice", m.id)));
+            return Err((
+                format!("amussels[{i}].id"),
+                format!("a unique aMussel id, {} is used twice", m.id),
+            ));
         }
     }
     for (i, f) in faults.iter().enumerate() {
@@ -272,11 +362,20 @@ pub fn validate_fleet(apads: &[ApadSpec], amussels: &[AmusselSpec], faults: &[Fa
         let (field, id, known) = match &f.kind {
             FaultKind::ThrusterLoss { apad, .. }
             | FaultKind::SensorDropout { apad, .. }
-            | FaultKind::SensorNoise { apad, .. } => ("apad", *apad, apads.iter().any(|a| a.id == *apad)),
-            FaultKind::AmusselDrift { amussel, .. } => ("amussel", *amussel, amussels.iter().any(|m| m.id == *amussel)),
+            | FaultKind::SensorNoise { apad, .. } => {
+                ("apad", *apad, apads.iter().any(|a| a.id == *apad))
+            }
+            FaultKind::AmusselDrift { amussel, .. } => (
+                "amussel",
+                *amussel,
+                amussels.iter().any(|m| m.id == *amussel),
+            ),
         };
         if !known {
-            return Err((format!("faults[{i}].kind.{field}"), format!("the id of a listed {field}, got {id}")));
+            return Err((
+                format!("faults[{i}].kind.{field}"),
+                format!("the id of a listed {field}, got {id}"),
+            ));
         }
     }
     Ok(())

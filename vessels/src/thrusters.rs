@@ -30,7 +30,12 @@ pub struct ThrusterParams {
 
 impl Default for ThrusterParams {
     fn default() -> Self {
-        Self { max_forward_n: 20.0, max_reverse_n: 15.0, time_constant_s: 0.1, power_w_per_n1_5: 1.45 }
+        Self {
+            max_forward_n: 20.0,
+            max_reverse_n: 15.0,
+            time_constant_s: 0.1,
+            power_w_per_n1_5: 1.45,
+        }
     }
 }
 
@@ -39,7 +44,11 @@ impl ThrusterParams {
     /// or reverse maximum.
     pub fn thrust_n(&self, c: f32) -> f32 {
         let c = c.clamp(-1.0, 1.0);
-        if c >= 0.0 { self.max_forward_n * c * c } else { -self.max_reverse_n * c * c }
+        if c >= 0.0 {
+            self.max_forward_n * c * c
+        } else {
+            -self.max_reverse_n * c * c
+        }
     }
 
     /// The command (in [−1, 1]) giving thrust `f_n`, saturated at the curve's ends.
@@ -120,7 +129,8 @@ pub fn allocate(
 ) -> Allocation {
     // Effective matrix Be = B diag(e); x = Beᵀ (Be Beᵀ)⁻¹ τ gives the per-thruster command
     // thrust, and thruster i then produces e_i x_i.
-    let be: [[f32; THRUSTER_COUNT]; 3] = std::array::from_fn(|r| std::array::from_fn(|i| matrix.b[r][i] * health[i]));
+    let be: [[f32; THRUSTER_COUNT]; 3] =
+        std::array::from_fn(|r| std::array::from_fn(|i| matrix.b[r][i] * health[i]));
     let mut gram = [[0.0f32; 3]; 3];
     for (r, row) in gram.iter_mut().enumerate() {
         for (c, g) in row.iter_mut().enumerate() {
@@ -132,10 +142,15 @@ pub fn allocate(
         row[d] += 1e-6;
     }
     let y = solve3(&gram, tau);
-    let mut thrust_n: [f32; THRUSTER_COUNT] = std::array::from_fn(|i| (0..3).map(|r| be[r][i] * y[r]).sum());
+    let mut thrust_n: [f32; THRUSTER_COUNT] =
+        std::array::from_fn(|i| (0..3).map(|r| be[r][i] * y[r]).sum());
     let mut scale = 1.0f32;
     for &x in &thrust_n {
-        let limit = if x >= 0.0 { params.max_forward_n } else { params.max_reverse_n };
+        let limit = if x >= 0.0 {
+            params.max_forward_n
+        } else {
+            params.max_reverse_n
+        };
         if x.abs() > limit {
             scale = scale.min(limit / x.abs());
         }
@@ -149,7 +164,8 @@ pub fn allocate(
 /// Solves the symmetric 3 × 3 system `a x = b` by Cramer's rule.
 fn solve3(a: &[[f32; 3]; 3], b: [f32; 3]) -> [f32; 3] {
     let det = |m: &[[f32; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det(a);
@@ -210,8 +226,8 @@ impl ThrusterBank {
     /// thrusters) and returns the thrust each now produces (N), health applied.
     pub fn step(&mut self, wanted_n: &[f32; THRUSTER_COUNT], dt_s: f32) -> [f32; THRUSTER_COUNT] {
         let k = (dt_s / self.params.time_constant_s).min(1.0);
-        for i in 0..THRUSTER_COUNT {
-            let target = self.params.command_for(wanted_n[i]);
+        for (i, wanted) in wanted_n.iter().enumerate() {
+            let target = self.params.command_for(*wanted);
             self.command[i] += k * (target - self.command[i]);
             self.thrust_n[i] = self.health[i] * self.params.thrust_n(self.command[i]);
         }
@@ -231,7 +247,10 @@ impl ThrusterBank {
     /// Electrical power drawn now (W). A weakened thruster is taken to draw for the thrust
     /// it was commanded (a fouled propeller still loads the motor).
     pub fn power_w(&self) -> f32 {
-        self.command.iter().map(|&c| self.params.power_w_per_n1_5 * self.params.thrust_n(c).abs().powf(1.5)).sum()
+        self.command
+            .iter()
+            .map(|&c| self.params.power_w_per_n1_5 * self.params.thrust_n(c).abs().powf(1.5))
+            .sum()
     }
 
     /// Whether any thruster is running (|command| > 1 %), for the movement index (3.5).
@@ -261,7 +280,11 @@ mod tests {
         for k in 0..3 {
             assert!((w[k] / big[k] - s.scale).abs() < 1e-3, "{w:?} {}", s.scale);
         }
-        assert!(s.thrust_n.iter().all(|&f| f <= 20.0 + 1e-3 && f >= -15.0 - 1e-3));
+        assert!(
+            s.thrust_n
+                .iter()
+                .all(|&f| (-15.0 - 1e-3..=20.0 + 1e-3).contains(&f))
+        );
     }
 
     #[test]

@@ -24,12 +24,25 @@ fn produced_wrench_matches_an_unsaturated_command_within_one_percent() {
 fn pure_sway_moves_the_hull_sideways_without_turning() {
     let mut world = common::calm(5.0);
     let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
-    fleet.command(0, Primitive::Wrench { tau: [0.0, 20.0, 0.0] }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Wrench {
+                tau: [0.0, 20.0, 0.0],
+            },
+        )
+        .unwrap();
     let mut max_turn = 0.0f32;
-    common::run(&mut world, &mut fleet, 12.0, |w, f| max_turn = max_turn.max(common::apad_heading(w, f, 0).abs()));
+    common::run(&mut world, &mut fleet, 12.0, |w, f| {
+        max_turn = max_turn.max(common::apad_heading(w, f, 0).abs())
+    });
     let [x, y] = common::apad_xy(&world, &fleet, 0);
     // Heading 0: body y is world north.
     assert!(y > 2.0, "moved only {y} m sideways");
     assert!(x.abs() < 0.05 * y, "drifted {x} m along surge");
-    assert!(max_turn < 1f32.to_radians(), "turned {} deg", max_turn.to_degrees());
+    assert!(
+        max_turn < 1f32.to_radians(),
+        "turned {} deg",
+        max_turn.to_degrees()
+    );
 }

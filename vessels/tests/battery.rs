@@ -3,7 +3,9 @@
 
 mod common;
 
-use lagoon_vessels::battery::{AmusselBatteries, AmusselBatterySpec, CellUse, ChargeProfile, DischargeProfile};
+use lagoon_vessels::battery::{
+    AmusselBatteries, AmusselBatterySpec, CellUse, ChargeProfile, DischargeProfile,
+};
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::{AmusselSpec, Fleet};
 
@@ -27,7 +29,10 @@ fn full_discharge_takes_959_minutes_and_full_charge_484() {
     let discharge = curve(1.0, 1.0, |u, dt| DischargeProfile::Eq24.step(u, dt));
     let minutes = (discharge.len() - 1) as f32 / 60.0;
     println!("discharge {minutes} min");
-    assert!((minutes - 959.0).abs() <= 5.0, "discharge took {minutes} min");
+    assert!(
+        (minutes - 959.0).abs() <= 5.0,
+        "discharge took {minutes} min"
+    );
     let charge = curve(1.0, 0.0, |u, dt| ChargeProfile::Eq25.step(u, dt));
     let minutes = (charge.len() - 1) as f32 / 60.0;
     println!("charge {minutes} min");
@@ -55,13 +60,21 @@ fn time_scale_thirty_gives_the_same_curve_in_a_thirtieth_of_the_steps() {
 fn fleet_discharges_a_free_node_at_the_scaled_rate() {
     let mut world = common::calm(3.0);
     let mut spec = AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink);
-    spec.batteries = AmusselBatterySpec { time_scale: 30.0, ..Default::default() };
+    spec.batteries = AmusselBatterySpec {
+        time_scale: 30.0,
+        ..Default::default()
+    };
     let mut fleet = Fleet::spawn(&mut world, &[], &[spec], &[]).unwrap();
     common::run(&mut world, &mut fleet, 60.0, |_, _| {});
     // 60 s at θ = 30 is 30 model minutes of eq. (2.4).
     let mut reference = AmusselBatteries::new(AmusselBatterySpec::default());
     reference.step(30.0, CellUse::Discharging);
     let m = &fleet.amussels()[0];
-    assert!((m.batteries().primary - reference.primary).abs() < 1e-4, "{} vs {}", m.batteries().primary, reference.primary);
+    assert!(
+        (m.batteries().primary - reference.primary).abs() < 1e-4,
+        "{} vs {}",
+        m.batteries().primary,
+        reference.primary
+    );
     assert!(m.active() && !m.charging());
 }

@@ -10,16 +10,32 @@ use lagoon_vessels::geometry::{AMUSSEL_BODY_HEIGHT_M, AMUSSEL_TAPE_TOP_Z_M};
 use lagoon_vessels::{AmusselSpec, Fleet};
 
 fn cap_top_z(world: &World, fleet: &Fleet) -> f32 {
-    fleet.amussels()[0].pose(world).unwrap().transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M)).z
+    fleet.amussels()[0]
+        .pose(world)
+        .unwrap()
+        .transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M))
+        .z
 }
 
 #[test]
 fn surfaces_floats_sinks_and_hovers() {
     let mut world = common::calm(3.0);
-    let mut fleet = Fleet::spawn(&mut world, &[], &[AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink)], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[],
+        &[AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink)],
+        &[],
+    )
+    .unwrap();
     common::run(&mut world, &mut fleet, 5.0, |_, _| {});
-    let bottom = |w: &World, f: &Fleet| f.amussels()[0].pose(w).unwrap().translation.z - AMUSSEL_BODY_HEIGHT_M;
-    assert!((bottom(&world, &fleet) + 3.0).abs() < 0.02, "not on the seabed: bottom at {}", bottom(&world, &fleet));
+    let bottom = |w: &World, f: &Fleet| {
+        f.amussels()[0].pose(w).unwrap().translation.z - AMUSSEL_BODY_HEIGHT_M
+    };
+    assert!(
+        (bottom(&world, &fleet) + 3.0).abs() < 0.02,
+        "not on the seabed: bottom at {}",
+        bottom(&world, &fleet)
+    );
 
     fleet.set_amussel_mode(0, BuoyancyMode::Surface).unwrap();
     let (mut t, mut surfaced_at) = (0.0f32, None);
@@ -38,14 +54,25 @@ fn surfaces_floats_sinks_and_hovers() {
     common::run(&mut world, &mut fleet, 120.0, |_, _| {});
     let b = bottom(&world, &fleet);
     let m = &fleet.amussels()[0];
-    println!("sunk: bottom at {b} m, piston {} m³, motor energy {} J", m.engine().piston_m3(), m.engine().motor_energy_j());
-    assert!((b + 3.0).abs() < 0.02, "not back on the seabed: bottom at {b}");
+    println!(
+        "sunk: bottom at {b} m, piston {} m³, motor energy {} J",
+        m.engine().piston_m3(),
+        m.engine().motor_energy_j()
+    );
+    assert!(
+        (b + 3.0).abs() < 0.02,
+        "not back on the seabed: bottom at {b}"
+    );
     assert!(m.engine().motor_energy_j() > 0.0);
 
-    fleet.set_amussel_mode(0, BuoyancyMode::Hover { depth_m: 1.5 }).unwrap();
+    fleet
+        .set_amussel_mode(0, BuoyancyMode::Hover { depth_m: 1.5 })
+        .unwrap();
     common::run(&mut world, &mut fleet, 120.0, |_, _| {});
     let mut worst = 0.0f32;
-    common::run(&mut world, &mut fleet, 60.0, |_, f| worst = worst.max((f.amussels()[0].depth_m() - 1.5).abs()));
+    common::run(&mut world, &mut fleet, 60.0, |_, f| {
+        worst = worst.max((f.amussels()[0].depth_m() - 1.5).abs())
+    });
     println!("hover: worst depth error {worst} m over 60 s");
     assert!(worst < 0.1, "hover error {worst} m");
 }

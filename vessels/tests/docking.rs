@@ -18,7 +18,9 @@ use lagoon_vessels::{AmusselSpec, ApadSpec, Fleet};
 /// (a hand on the node), leaving it free horizontally.
 fn hold_height(world: &mut World, fleet: &Fleet, dz_m: f32) {
     let m = &fleet.amussels()[0];
-    let Some(b) = world.physics().bodies.get(m.handle()) else { return };
+    let Some(b) = world.physics().bodies.get(m.handle()) else {
+        return;
+    };
     let target = -AMUSSEL_FLOAT_WATERLINE_Z_M + dz_m;
     let (z, vz, com) = (b.translation().z, b.linvel().z, b.center_of_mass());
     let f = Vector::new(0.0, 0.0, 3000.0 * (target - z) - 150.0 * vz);
@@ -31,7 +33,8 @@ fn hold_height(world: &mut World, fleet: &Fleet, dz_m: f32) {
 fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, bool) {
     let mut world = common::world(4.0, (0.0, 0.0), (0.0, 0.0), waves);
     let mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
+    let mut fleet =
+        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
     // Let the node settle at its height first.
     for _ in 0..300 {
         if vertical_m != 0.0 {
@@ -40,7 +43,14 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
         fleet.update(&mut world).unwrap();
         world.step();
     }
-    fleet.command(0, Primitive::Velocity { nu: [0.15, 0.0, 0.0] }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Velocity {
+                nu: [0.15, 0.0, 0.0],
+            },
+        )
+        .unwrap();
     let mut closing = false;
     for _ in 0..1200 {
         if vertical_m != 0.0 {
@@ -57,7 +67,9 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
             break;
         }
     }
-    fleet.command(0, Primitive::Velocity { nu: [0.0; 3] }).unwrap();
+    fleet
+        .command(0, Primitive::Velocity { nu: [0.0; 3] })
+        .unwrap();
     common::run(&mut world, &mut fleet, 2.0, |_, _| {});
     let dock = fleet.apad(0).unwrap().docks()[0];
     println!("lateral {lateral_m} vertical {vertical_m}: {dock:?}");
@@ -66,11 +78,25 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
 
 #[test]
 fn captures_within_tolerance_and_not_beyond() {
-    for (lateral, vertical) in [(0.0, 0.0), (0.13, 0.0), (-0.13, 0.0), (0.0, 0.05), (0.0, -0.05), (0.13, 0.05), (-0.13, -0.05)] {
+    for (lateral, vertical) in [
+        (0.0, 0.0),
+        (0.13, 0.0),
+        (-0.13, 0.0),
+        (0.0, 0.05),
+        (0.0, -0.05),
+        (0.13, 0.05),
+        (-0.13, -0.05),
+    ] {
         let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, vertical);
-        assert!(captured, "not captured at lateral {lateral} m, vertical {vertical} m");
+        assert!(
+            captured,
+            "not captured at lateral {lateral} m, vertical {vertical} m"
+        );
         assert!(fleet.amussels()[0].docked() == Some((0, 0)));
-        assert!(fleet.amussels()[0].charging(), "coils not aligned at lateral {lateral} m, vertical {vertical} m");
+        assert!(
+            fleet.amussels()[0].charging(),
+            "coils not aligned at lateral {lateral} m, vertical {vertical} m"
+        );
     }
     for lateral in [0.2, -0.2] {
         let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, 0.0);
@@ -92,7 +118,12 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
     let (mut world, mut fleet, captured) = approach(waves, 0.05, 0.0);
     assert!(captured, "not captured in waves");
     let (mut lost, mut top_speed) = (0usize, 0.0f32);
-    for nu in [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.8, 0.0], [0.0, -0.8, 0.3]] {
+    for nu in [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 0.8, 0.0],
+        [0.0, -0.8, 0.3],
+    ] {
         fleet.command(0, Primitive::Velocity { nu }).unwrap();
         common::run(&mut world, &mut fleet, 6.0, |w, f| {
             let a = f.apad(0).unwrap();
@@ -107,12 +138,21 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
     // Undock: open the shutter, back away.
     fleet.set_shutter(0, 0, ShutterCommand::Open).unwrap();
     common::run(&mut world, &mut fleet, 1.5, |_, _| {});
-    fleet.command(0, Primitive::Velocity { nu: [-0.3, 0.0, 0.0] }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Velocity {
+                nu: [-0.3, 0.0, 0.0],
+            },
+        )
+        .unwrap();
     common::run(&mut world, &mut fleet, 6.0, |_, _| {});
     let apad = fleet.apad(0).unwrap().pose(&world).unwrap();
     let m = fleet.amussels()[0].pose(&world).unwrap();
     let gap = (m.translation - apad.translation).truncate().length();
-    let cap_top = m.transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M)).z;
+    let cap_top = m
+        .transform_point(Vector::new(0.0, 0.0, AMUSSEL_TAPE_TOP_Z_M))
+        .z;
     println!("after undocking: {gap} m from the aPad centre, cap top at {cap_top} m");
     assert!(fleet.amussels()[0].docked().is_none() && !fleet.amussels()[0].charging());
     assert!(gap > 1.2, "still at the aPad: {gap} m");

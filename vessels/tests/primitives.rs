@@ -15,7 +15,16 @@ const RADIUS_M: f32 = 0.5;
 fn go_to(faults: &[FaultSpec]) -> (Option<f32>, f32, Fleet) {
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
     let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], faults).unwrap();
-    fleet.command(0, Primitive::GoTo { target_m: GOAL, speed_m_s: 0.9, victory_radius_m: RADIUS_M }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::GoTo {
+                target_m: GOAL,
+                speed_m_s: 0.9,
+                victory_radius_m: RADIUS_M,
+            },
+        )
+        .unwrap();
     let (mut t, mut arrived) = (0.0f32, None);
     common::run(&mut world, &mut fleet, 150.0, |w, f| {
         t += w.dt_s();
@@ -38,11 +47,20 @@ fn go_to_reaches_a_goal_twenty_metres_away_in_cross_current() {
 #[test]
 fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
     let (healthy, _, _) = go_to(&[]);
-    let fault = FaultSpec { at_s: 2.0, kind: FaultKind::ThrusterLoss { apad: 0, thruster: 1, effectiveness: 0.0 } };
+    let fault = FaultSpec {
+        at_s: 2.0,
+        kind: FaultKind::ThrusterLoss {
+            apad: 0,
+            thruster: 1,
+            effectiveness: 0.0,
+        },
+    };
     let (failed, dist, fleet) = go_to(&[fault]);
     println!("healthy {healthy:?} s, one thruster dead {failed:?} s, final distance {dist} m");
     assert_eq!(fleet.apad(0).unwrap().health(), [1.0, 0.0, 1.0, 1.0]);
-    let (Some(h), Some(f)) = (healthy, failed) else { panic!("did not arrive: {healthy:?} {failed:?}") };
+    let (Some(h), Some(f)) = (healthy, failed) else {
+        panic!("did not arrive: {healthy:?} {failed:?}")
+    };
     assert!(dist < RADIUS_M, "ended {dist} m from the goal");
     assert!(f > h * 1.05, "not slower: {f} s vs {h} s");
 }
@@ -51,7 +69,15 @@ fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
 fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
     let mut world = common::world(5.0, (0.2, 0.1), (-4.0, 5.0), WaveSpec::Calm);
     let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (3.0, -2.0))], &[], &[]).unwrap();
-    fleet.command(0, Primitive::Hold { target_m: [3.0, -2.0], heading_rad: 0.0 }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Hold {
+                target_m: [3.0, -2.0],
+                heading_rad: 0.0,
+            },
+        )
+        .unwrap();
     let mut worst = 0.0f32;
     common::run(&mut world, &mut fleet, 60.0, |w, f| {
         let [x, y] = common::apad_xy(w, f, 0);

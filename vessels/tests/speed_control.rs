@@ -12,7 +12,14 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
     // Heading east, current north: a pure cross-current.
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
     let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
-    fleet.command(0, Primitive::Velocity { nu: [0.5, 0.0, 0.0] }).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Velocity {
+                nu: [0.5, 0.0, 0.0],
+            },
+        )
+        .unwrap();
     let (mut t, mut sum, mut sway, mut n) = (0.0f32, [0.0f64; 3], 0.0f64, 0);
     let mut z = 0.0f32;
     common::run(&mut world, &mut fleet, 40.0, |w, f| {
@@ -29,7 +36,11 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
     });
     let mean: Vec<f64> = sum.iter().map(|s| s / f64::from(n)).collect();
     println!("mean true [u v r] over 30..40 s: {mean:?}, max |v| {sway}, z {z}");
-    assert!((mean[0] - 0.5).abs() < 0.01, "surge speed {} for 0.5", mean[0]);
+    assert!(
+        (mean[0] - 0.5).abs() < 0.01,
+        "surge speed {} for 0.5",
+        mean[0]
+    );
     assert!(mean[1].abs() < 0.01, "sway {} over ground", mean[1]);
     assert!(mean[2].abs() < 0.01, "yaw rate {}", mean[2]);
 }

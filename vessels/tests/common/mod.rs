@@ -10,18 +10,50 @@ use lagoon_engine::{SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
 use lagoon_vessels::Fleet;
 
 /// A 200 m square of water `depth_m` deep with a uniform current, steady wind and `waves`.
-pub fn world(depth_m: f32, current_m_s: (f32, f32), wind_m_s: (f32, f32), waves: WaveSpec) -> World {
-    let (speed, dir) = (wind_m_s.0.hypot(wind_m_s.1), wind_m_s.1.atan2(wind_m_s.0).to_degrees());
+pub fn world(
+    depth_m: f32,
+    current_m_s: (f32, f32),
+    wind_m_s: (f32, f32),
+    waves: WaveSpec,
+) -> World {
+    let (speed, dir) = (
+        wind_m_s.0.hypot(wind_m_s.1),
+        wind_m_s.1.atan2(wind_m_s.0).to_degrees(),
+    );
     let config = WorldConfig {
-        area: vec![(-100.0, -100.0), (100.0, -100.0), (100.0, 100.0), (-100.0, 100.0)],
+        area: vec![
+            (-100.0, -100.0),
+            (100.0, -100.0),
+            (100.0, 100.0),
+            (-100.0, 100.0),
+        ],
         water_density_kg_m3: 1025.0,
         seabed: SeabedSpec::Flat { depth_m },
         waves,
-        current: CurrentSpec { field: CurrentField::Uniform { velocity_m_s: current_m_s }, tide: None },
-        wind: WindSpec { speed_m_s: speed, direction_deg: dir, gust_std_m_s: 0.0, gust_time_s: 5.0, air_density_kg_m3: 1.225 },
+        current: CurrentSpec {
+            field: CurrentField::Uniform {
+                velocity_m_s: current_m_s,
+            },
+            tide: None,
+        },
+        wind: WindSpec {
+            speed_m_s: speed,
+            direction_deg: dir,
+            gust_std_m_s: 0.0,
+            gust_time_s: 5.0,
+            air_density_kg_m3: 1.225,
+        },
         sun: SunSpec::default(),
     };
-    World::new(&config, WorldParams { dt_s: 0.01, seed: 7 }, Path::new(".")).expect("valid test world")
+    World::new(
+        &config,
+        WorldParams {
+            dt_s: 0.01,
+            seed: 7,
+        },
+        Path::new("."),
+    )
+    .expect("valid test world")
 }
 
 /// Calm, still water.
@@ -30,7 +62,12 @@ pub fn calm(depth_m: f32) -> World {
 }
 
 /// Runs `seconds` of simulation, calling `each` after every step.
-pub fn run(world: &mut World, fleet: &mut Fleet, seconds: f32, mut each: impl FnMut(&World, &mut Fleet)) {
+pub fn run(
+    world: &mut World,
+    fleet: &mut Fleet,
+    seconds: f32,
+    mut each: impl FnMut(&World, &mut Fleet),
+) {
     let steps = (seconds / world.dt_s()).round() as usize;
     for _ in 0..steps {
         fleet.update(world).expect("fleet update");
@@ -41,12 +78,18 @@ pub fn run(world: &mut World, fleet: &mut Fleet, seconds: f32, mut each: impl Fn
 
 /// Horizontal position of aPad `id` (ground truth).
 pub fn apad_xy(world: &World, fleet: &Fleet, id: u32) -> [f32; 2] {
-    let p = fleet.apad(id).and_then(|a| a.pose(world)).expect("aPad pose");
+    let p = fleet
+        .apad(id)
+        .and_then(|a| a.pose(world))
+        .expect("aPad pose");
     [p.translation.x, p.translation.y]
 }
 
 /// Heading of aPad `id` (ground truth, rad).
 pub fn apad_heading(world: &World, fleet: &Fleet, id: u32) -> f32 {
-    let p = fleet.apad(id).and_then(|a| a.pose(world)).expect("aPad pose");
+    let p = fleet
+        .apad(id)
+        .and_then(|a| a.pose(world))
+        .expect("aPad pose");
     lagoon_vessels::fleet::heading_rad(p.rotation)
 }
