@@ -49,6 +49,7 @@ pub struct Apad {
     docks: Vec<Dock>,
     pan: PanServo,
     battery: ApadBattery,
+    selected_dock: usize,
     saturated: bool,
     tau_n: [f32; 3],
     moving_s: f64,
@@ -106,6 +107,10 @@ impl Apad {
     /// Shutter arm bodies, index 0..3 (for drawing).
     pub fn shutter_arms(&self) -> [RigidBodyHandle; DOCK_COUNT] {
         std::array::from_fn(|i| self.docks[i].arm())
+    }
+    /// The dock chosen for the next docking (0..3).
+    pub fn selected_dock(&self) -> usize {
+        self.selected_dock
     }
     /// Kinect pan mechanism.
     pub fn pan(&self) -> &PanServo {
@@ -281,6 +286,7 @@ impl Fleet {
                 docks,
                 pan: PanServo::new(spec.pan, 0),
                 battery: ApadBattery::new(spec.battery),
+                selected_dock: 0,
                 saturated: false,
                 tau_n: [0.0; 3],
                 moving_s: 0.0,
@@ -395,6 +401,13 @@ impl Fleet {
             return Err(VesselError::BadDock(dock));
         }
         self.apad_mut(id)?.pan.pan_to_dock(dock);
+        Ok(())
+    }
+
+    /// Chooses the dock aPad `id` will dock with and pans its Kinect over it.
+    pub fn select_dock(&mut self, id: u32, dock: usize) -> Result<(), VesselError> {
+        self.pan_to_dock(id, dock)?;
+        self.apad_mut(id)?.selected_dock = dock;
         Ok(())
     }
 

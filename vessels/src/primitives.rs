@@ -85,6 +85,13 @@ pub enum Primitive {
     },
 }
 
+/// Body-frame speed reference for approaching over dock `dock` (eqs. 2.8, 2.9):
+/// `[u v]* = R(α) [u_ref 0]ᵀ` with `α = dock·π/2`, and yaw rate `r_ref`.
+pub fn dock_speed_reference(dock: usize, u_ref_m_s: f32, r_ref_rad_s: f32) -> [f32; 3] {
+    let (s, c) = crate::geometry::dock_angle_rad(dock).sin_cos();
+    [c * u_ref_m_s, s * u_ref_m_s, r_ref_rad_s]
+}
+
 /// Progress of the current primitive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum PrimitiveStatus {
@@ -241,5 +248,18 @@ impl Guidance {
                 )
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dock_speed_reference_rotates_surge_onto_the_dock_axis() {
+        let [u, v, r] = dock_speed_reference(1, 0.25, 0.1);
+        assert!(u.abs() < 1e-6 && (v - 0.25).abs() < 1e-6 && r == 0.1);
+        let [u, v, _] = dock_speed_reference(2, 0.25, 0.0);
+        assert!((u + 0.25).abs() < 1e-6 && v.abs() < 1e-6);
     }
 }

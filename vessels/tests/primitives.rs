@@ -86,3 +86,32 @@ fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
     println!("hold: worst distance {worst} m");
     assert!(worst < 0.5, "strayed {worst} m");
 }
+
+#[test]
+fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
+    let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
+    let (from, to) = ([0.0f32, 0.0f32], [15.0f32, -5.0f32]);
+    fleet
+        .command(
+            0,
+            Primitive::LineFollow {
+                from_m: from,
+                to_m: to,
+                speed_m_s: 0.5,
+                victory_radius_m: 0.5,
+            },
+        )
+        .unwrap();
+    let len = (to[0] - from[0]).hypot(to[1] - from[1]);
+    let n = [-(to[1] - from[1]) / len, (to[0] - from[0]) / len];
+    let (mut worst, mut arrived) = (0.0f32, false);
+    common::run(&mut world, &mut fleet, 60.0, |w, f| {
+        let [x, y] = common::apad_xy(w, f, 0);
+        worst = worst.max((x * n[0] + y * n[1]).abs());
+        arrived |= f.apad(0).unwrap().status() == PrimitiveStatus::Arrived;
+    });
+    println!("line following: worst cross-track error {worst} m, arrived {arrived}");
+    assert!(arrived, "never arrived");
+    assert!(worst < 0.3, "cross-track error {worst} m");
+}
