@@ -110,7 +110,7 @@ fn reports_use_wifi_on_the_surface_acoustic_slots_underwater_and_respect_range()
     assert_eq!(of(2).count(), 0, "out of acoustic range but heard");
     assert!(of(0).all(|r| r.apad == 7 && r.surfaced && !r.charging_request));
     // The surfaced node's own GPS fix is still coarse after 30 s.
-    let last = of(0).last().and_then(|r| r.position_m).unwrap();
+    let last = of(0).next_back().and_then(|r| r.position_m).unwrap();
     let err = (last[0] - 5.0).hypot(last[1]);
     assert!(err > 15.0, "GPS error only {err} m after 30 s");
     assert!(
