@@ -10,18 +10,21 @@ const MEASURED_S: f64 = 60.0;
 /// `lagoon bench vessels`: prints the vessel figures; with `json` the last line is JSON.
 pub fn bench(json: bool) -> anyhow::Result<()> {
     let b = run_swarm(1, WARMUP_S, MEASURED_S)?;
+    let cpu = b.cpu_s.map_or("n/a".to_string(), |c| format!("{c:.2} s"));
     println!(
         "swarm: {SWARM_APADS} aPads holding position, {SWARM_AMUSSELS} aMussels (half floating), \
-         irregular sea (32 components), current, wind, dt 0.01 s, one thread: \
-         {:.1} s simulated in {:.2} s wall, real-time factor {:.1}",
-        b.sim_s, b.wall_s, b.rtf
+         irregular sea (32 components), current, wind, dt 0.01 s, one thread: {:.1} s simulated \
+         in {cpu} CPU / {:.2} s wall; real-time factor {:.1} (CPU), {:.1} (wall)",
+        b.sim_s, b.wall_s, b.rtf, b.rtf_wall
     );
     if json {
         println!(
             "{}",
             serde_json::json!({
                 "rtf_swarm_vessels": b.rtf,
+                "rtf_swarm_vessels_wall": b.rtf_wall,
                 "sim_s": b.sim_s,
+                "cpu_s": b.cpu_s,
                 "wall_s": b.wall_s,
                 "steps": b.steps,
                 "apads": SWARM_APADS,

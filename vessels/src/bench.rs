@@ -104,10 +104,24 @@ pub struct SwarmBench {
     pub sim_s: f64,
     /// Wall-clock time of the measured part (s).
     pub wall_s: f64,
+    /// CPU time of the measuring thread (s), from `/proc/thread-self/schedstat`; `None` where
+    /// that is unavailable.
+    pub cpu_s: Option<f64>,
     /// Steps measured.
     pub steps: u64,
-    /// Real-time factor: simulated / wall time.
+    /// Real-time factor on one core: simulated time / the thread's CPU time (wall time where
+    /// CPU time is unavailable). Unlike wall time it does not count time the thread waited
+    /// for a core on a shared machine.
     pub rtf: f64,
+    /// Simulated time / wall time.
+    pub rtf_wall: f64,
+}
+
+/// CPU time the calling thread has run (s), Linux only.
+fn thread_cpu_s() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
 }
 
 /// Runs the swarm scene: `warmup_s` simulated seconds unmeasured (floaters settle, sunk
@@ -121,17 +135,23 @@ pub fn run_swarm(seed: u64, warmup_s: f64, sim_s: f64) -> Result<SwarmBench, Ves
         fleet.update(&mut world)?;
         world.step();
     }
+    let cpu0 = thread_cpu_s();
     let start = Instant::now();
     for _ in 0..steps {
         fleet.update(&mut world)?;
         world.step();
     }
     let wall_s = start.elapsed().as_secs_f64();
+    let cpu_s = thread_cpu_s().zip(cpu0).map(|(b, a)| b - a);
     let sim_s = steps as f64 * dt;
+    let rtf_wall = sim_s / wall_s.max(1e-9);
+    let rtf = cpu_s.map_or(rtf_wall, |c| sim_s / c.max(1e-9));
     Ok(SwarmBench {
         sim_s,
         wall_s,
+        cpu_s,
         steps,
-        rtf: sim_s / wall_s.max(1e-9),
+        rtf,
+        rtf_wall,
     })
 }

@@ -4,9 +4,9 @@
 //!
 //! The shutter servo is a rapier position motor (force based, torque-limited) whose set
 //! point moves at a rate limit between the open and closed angles. When the arm reaches the
-//! closed angle a latch engages: the joint's limits close around that angle, so the aMussel
-//! is held by contact with prongs, plate and arm — nothing is welded or teleported. Opening
-//! releases the latch. Joint angles are about the dock's z axis from the dock's x axis.
+//! closed angle a latch engages: joint limits close around that angle, so the aMussel is held
+//! by contact with prongs, plate and arm — nothing is welded or teleported. Opening releases
+//! the latch; unlatched, only the servo holds the arm. Joint angles are about the dock's z axis from the dock's x axis.
 
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
@@ -143,8 +143,7 @@ impl Dock {
                 params.servo_stiffness_n_m_rad,
                 params.servo_damping_n_m_s_rad,
             )
-            .motor_max_force(params.servo_max_torque_n_m)
-            .limits([SHUTTER_OPEN_RAD, SHUTTER_CLOSED_RAD]);
+            .motor_max_force(params.servo_max_torque_n_m);
         let joint = physics.impulse_joints.insert(hull, arm, joint, true);
         Ok(Self {
             params,
@@ -207,21 +206,23 @@ impl Dock {
         if unlatch {
             self.latched = false;
         }
-        let limits = if self.latched {
-            [SHUTTER_CLOSED_RAD - 0.01, SHUTTER_CLOSED_RAD + 0.01]
-        } else {
-            [SHUTTER_OPEN_RAD, SHUTTER_CLOSED_RAD]
-        };
         if let Some(j) = physics.impulse_joints.get_mut(self.joint, true) {
             let p = &self.params;
-            j.data
-                .set_motor_position(
+            j.data.set_motor_position(
+                JointAxis::AngX,
+                setpoint,
+                p.servo_stiffness_n_m_rad,
+                p.servo_damping_n_m_s_rad,
+            );
+            if self.latched {
+                j.data.set_limits(
                     JointAxis::AngX,
-                    setpoint,
-                    p.servo_stiffness_n_m_rad,
-                    p.servo_damping_n_m_s_rad,
-                )
-                .set_limits(JointAxis::AngX, limits);
+                    [SHUTTER_CLOSED_RAD - 0.01, SHUTTER_CLOSED_RAD + 0.01],
+                );
+            } else {
+                // Unlatched, only the torque-limited servo holds the arm.
+                j.data.limit_axes.remove(JointAxesMask::ANG_X);
+            }
         }
     }
 
