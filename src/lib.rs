@@ -8,3 +8,5 @@ pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
+pub mod simulation;
+pub mod snapshot;

@@ -99,16 +99,41 @@ pub fn swarm_world(waves: bool, seed: u64) -> Result<World, EngineError> {
     Ok(world)
 }
 
-/// Real-time factor (simulated s per wall s) of `steps` steps after `warmup` steps.
-pub fn real_time_factor(world: &mut World, warmup: u64, steps: u64) -> f64 {
+/// Real-time factors of `steps` steps after `warmup` steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rtf {
+    /// Simulated seconds per wall-clock second.
+    pub wall: f64,
+    /// Simulated seconds per CPU second of this thread: the one-core figure, robust to
+    /// other processes sharing the machine.
+    pub thread_cpu: f64,
+}
+
+/// Measures the real-time factor of `world` over `steps` steps after `warmup` steps.
+pub fn real_time_factor(world: &mut World, warmup: u64, steps: u64) -> Rtf {
     for _ in 0..warmup {
         world.step();
     }
-    let start = Instant::now();
+    let (wall, cpu) = (Instant::now(), thread_cpu_s());
     for _ in 0..steps {
         world.step();
     }
-    steps as f64 * f64::from(world.dt_s()) / start.elapsed().as_secs_f64()
+    let simulated = steps as f64 * f64::from(world.dt_s());
+    Rtf {
+        wall: simulated / wall.elapsed().as_secs_f64(),
+        thread_cpu: simulated / (thread_cpu_s() - cpu),
+    }
+}
+
+/// CPU time consumed by the calling thread (s).
+fn thread_cpu_s() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is always available on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 /// Number of bodies rapier has put to sleep.

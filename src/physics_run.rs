@@ -10,7 +10,7 @@ use lagoon_engine::World;
 use lagoon_engine::rapier3d::glamx::EulerRot;
 
 use crate::output::AtomicFile;
-use crate::scenario::ObjectHandle;
+use crate::simulation::{Simulation, Tracked};
 
 /// Header of the trajectory CSV. Positions world ENU (m), angles degrees (roll, pitch,
 /// yaw as ZYX Euler), velocities world (m/s), submerged fraction 0..1.
@@ -44,24 +44,34 @@ pub struct RunSummary {
     pub objects: Vec<ObjectSummary>,
 }
 
-/// Steps `world` for `duration_s`, writing the trajectory at `log_rate_hz` to
+/// Why a run stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("writing the trajectory: {0}")]
+    Io(#[from] std::io::Error),
+    #[error(transparent)]
+    Vessels(#[from] lagoon_vessels::VesselError),
+}
+
+/// Steps the simulation for `duration_s`, writing the trajectory at `log_rate_hz` to
 /// `trajectory_path` (atomically: the file appears only if the run completes).
 pub fn run(
-    world: &mut World,
-    objects: &[ObjectHandle],
+    sim: &mut Simulation,
     duration_s: f32,
     log_rate_hz: f32,
     trajectory_path: &Path,
     interrupt: &AtomicBool,
-) -> std::io::Result<RunSummary> {
+) -> Result<RunSummary, RunError> {
+    let objects = sim.tracked.clone();
+    let objects = objects.as_slice();
     let mut csv = AtomicFile::create(trajectory_path)?;
     writeln!(csv, "{TRAJECTORY_HEADER}")?;
-    let steps = (f64::from(duration_s) / f64::from(world.dt_s())).round() as u64;
-    let log_every = ((1.0 / (log_rate_hz * world.dt_s())).round() as u64).max(1);
+    let steps = (f64::from(duration_s) / f64::from(sim.world.dt_s())).round() as u64;
+    let log_every = ((1.0 / (log_rate_hz * sim.world.dt_s())).round() as u64).max(1);
     let start_xy: Vec<[f32; 2]> = objects
         .iter()
         .map(|o| {
-            let t = world.physics().bodies[o.handle].translation();
+            let t = sim.world.physics().bodies[o.handle].translation();
             [t.x, t.y]
         })
         .collect();
@@ -71,10 +81,10 @@ pub fn run(
     let mut interrupted = false;
     for step in 0..=steps {
         if step % log_every == 0 {
-            log_row(&mut csv, world, objects)?;
+            log_row(&mut csv, &sim.world, objects)?;
         }
         for (i, o) in objects.iter().enumerate() {
-            let body = &world.physics().bodies[o.handle];
+            let body = &sim.world.physics().bodies[o.handle];
             let z = body.translation().z;
             z_range[i] = [z_range[i][0].min(z), z_range[i][1].max(z)];
             let up = *body.rotation() * lagoon_engine::rapier3d::math::Vector::Z;
@@ -87,7 +97,7 @@ pub fn run(
             interrupted = true;
             break;
         }
-        world.step();
+        sim.step()?;
     }
     if !interrupted {
         csv.commit()?;
@@ -96,29 +106,30 @@ pub fn run(
         .iter()
         .enumerate()
         .map(|(i, o)| {
-            let t = world.physics().bodies[o.handle].translation();
+            let t = sim.world.physics().bodies[o.handle].translation();
             ObjectSummary {
                 name: o.name.clone(),
                 final_position_m: [t.x, t.y, t.z],
                 drift_m: (t.x - start_xy[i][0]).hypot(t.y - start_xy[i][1]),
                 z_range_m: z_range[i],
                 max_tilt_deg: max_tilt[i],
-                submerged_fraction: world
+                submerged_fraction: sim
+                    .world
                     .hydro_state(o.handle)
                     .map_or(0.0, |s| s.submerged_fraction),
             }
         })
         .collect();
     Ok(RunSummary {
-        simulated_s: world.time_s(),
-        steps: world.steps(),
+        simulated_s: sim.world.time_s(),
+        steps: sim.world.steps(),
         wall_s: wall.elapsed().as_secs_f64(),
         interrupted,
         objects: summaries,
     })
 }
 
-fn log_row(csv: &mut impl Write, world: &World, objects: &[ObjectHandle]) -> std::io::Result<()> {
+fn log_row(csv: &mut impl Write, world: &World, objects: &[Tracked]) -> std::io::Result<()> {
     for o in objects {
         let body = &world.physics().bodies[o.handle];
         let t = body.translation();

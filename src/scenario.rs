@@ -9,10 +9,13 @@
 use std::path::{Path, PathBuf};
 
 use lagoon_engine::{EngineError, World, WorldConfig, WorldParams};
+use lagoon_vessels::scenario::validate_fleet;
+use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::objects::ObjectSpec;
+use crate::simulation::{Simulation, Tracked};
 
 /// The embedded default scenario (`assets/scenarios/default.ron`).
 pub const DEFAULT_SCENARIO: &str = include_str!("../assets/scenarios/default.ron");
@@ -39,6 +42,15 @@ pub struct Scenario {
     pub log_rate_hz: f32,
     /// The physical world.
     pub world: WorldConfig,
+    /// aPads (see [`lagoon_vessels::ApadSpec`]).
+    #[serde(default)]
+    pub apads: Vec<ApadSpec>,
+    /// aMussels (see [`lagoon_vessels::AmusselSpec`]).
+    #[serde(default)]
+    pub amussels: Vec<AmusselSpec>,
+    /// Scripted faults (see [`lagoon_vessels::FaultSpec`]).
+    #[serde(default)]
+    pub faults: Vec<FaultSpec>,
     /// Passive floating or sunken objects.
     #[serde(default)]
     pub objects: Vec<ObjectSpec>,
@@ -79,6 +91,8 @@ pub enum ScenarioError {
     },
     #[error("{file}: {source}")]
     World { file: String, source: EngineError },
+    #[error("{file}: {source}")]
+    Vessels { file: String, source: VesselError },
 }
 
 impl Scenario {
@@ -151,6 +165,7 @@ impl Scenario {
         self.world
             .validate()
             .map_err(|e| (format!("world.{}", e.path), e.expected))?;
+        validate_fleet(&self.apads, &self.amussels, &self.faults)?;
         for (i, object) in self.objects.iter().enumerate() {
             object
                 .validate()
@@ -159,41 +174,48 @@ impl Scenario {
         Ok(())
     }
 
-    /// Builds the world and its objects; `base_dir` resolves relative files.
-    pub fn build_world(
-        &self,
-        base_dir: &Path,
-        origin: &str,
-    ) -> Result<(World, Vec<ObjectHandle>), ScenarioError> {
+    /// Builds the world, its vessels and objects; `base_dir` resolves relative files.
+    pub fn build(&self, base_dir: &Path, origin: &str) -> Result<Simulation, ScenarioError> {
         let params = WorldParams {
             dt_s: self.dt_s,
             seed: self.seed,
         };
-        let wrap = |source| ScenarioError::World {
+        let world_error = |source| ScenarioError::World {
             file: origin.into(),
             source,
         };
-        let mut world = World::new(&self.world, params, base_dir).map_err(wrap)?;
-        let handles = self
-            .objects
+        let mut world = World::new(&self.world, params, base_dir).map_err(world_error)?;
+        let fleet = Fleet::spawn(&mut world, &self.apads, &self.amussels, &self.faults).map_err(
+            |source| ScenarioError::Vessels {
+                file: origin.into(),
+                source,
+            },
+        )?;
+        let mut tracked: Vec<Tracked> = fleet
+            .apads()
             .iter()
-            .map(|o| {
-                o.spawn(&mut world).map(|h| ObjectHandle {
-                    name: o.name.clone(),
-                    handle: h,
-                })
+            .map(|a| Tracked {
+                name: format!("apad{}", a.id()),
+                handle: a.handle(),
             })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(wrap)?;
-        Ok((world, handles))
+            .chain(fleet.amussels().iter().map(|m| Tracked {
+                name: format!("amussel{}", m.id()),
+                handle: m.handle(),
+            }))
+            .collect();
+        for object in &self.objects {
+            let handle = object.spawn(&mut world).map_err(world_error)?;
+            tracked.push(Tracked {
+                name: object.name.clone(),
+                handle,
+            });
+        }
+        Ok(Simulation {
+            world,
+            fleet,
+            tracked,
+        })
     }
-}
-
-/// A spawned object: its scenario name and rapier handle.
-#[derive(Clone, Debug)]
-pub struct ObjectHandle {
-    pub name: String,
-    pub handle: lagoon_engine::rapier3d::prelude::RigidBodyHandle,
 }
 
 /// Directory that relative paths inside the scenario at `path` are resolved against.

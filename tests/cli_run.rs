@@ -38,8 +38,9 @@ fn default_run_writes_a_trajectory_and_is_reproducible() {
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert!(lines[0].starts_with("time_s,object,x_m"));
-    // 4 objects × 31 rows (0 to 3 s at 10 Hz).
-    assert_eq!(lines.len(), 1 + 4 * 31);
+    // 1 aPad, 2 aMussels and 2 objects × 31 rows (0 to 3 s at 10 Hz).
+    assert_eq!(lines.len(), 1 + 5 * 31);
+    assert!(lines[1].starts_with("0.000,apad1,"), "{}", lines[1]);
     let again = temp_dir("run-again");
     run(&again);
     assert_eq!(

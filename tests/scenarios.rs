@@ -40,7 +40,7 @@ fn every_scenario_file_parses_and_validates() {
                 let scenario = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
                 let base = lagoon::scenario::base_dir_of(&file);
                 scenario
-                    .build_world(&base, &file.display().to_string())
+                    .build(&base, &file.display().to_string())
                     .unwrap_or_else(|e| panic!("{e}"));
             }
             "PlannerScenario" => {

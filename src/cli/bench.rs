@@ -49,20 +49,29 @@ fn physics(json: bool) -> anyhow::Result<()> {
         MEASURED_STEPS,
         WARMUP_STEPS
     );
-    println!(
-        "  irregular sea (32 components), current, wind: {rtf_waves:.0}× real time, {} bodies asleep",
-        physics_bench::sleeping_bodies(&waves)
-    );
-    println!(
-        "  flat water, current, wind:                     {rtf_calm:.0}× real time, {} bodies asleep",
-        physics_bench::sleeping_bodies(&calm)
-    );
+    for (name, rtf, world) in [
+        (
+            "irregular sea (32 components), current, wind",
+            rtf_waves,
+            &waves,
+        ),
+        ("flat water, current, wind", rtf_calm, &calm),
+    ] {
+        println!(
+            "  {name:<46} {:>5.0}× real time (wall), {:>5.0}× per CPU second; {} bodies asleep",
+            rtf.wall,
+            rtf.thread_cpu,
+            physics_bench::sleeping_bodies(world)
+        );
+    }
     if json {
         println!(
             "{}",
             serde_json::json!({
-                "rtf_swarm_waves": rtf_waves,
-                "rtf_swarm_calm": rtf_calm,
+                "rtf_swarm_waves": rtf_waves.wall,
+                "rtf_swarm_calm": rtf_calm.wall,
+                "rtf_swarm_waves_thread_cpu": rtf_waves.thread_cpu,
+                "rtf_swarm_calm_thread_cpu": rtf_calm.thread_cpu,
                 "bodies": bodies,
                 "dt_s": physics_bench::DT_S,
             })

@@ -49,29 +49,31 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         .validate()
         .map_err(|(field, expected)| anyhow::anyhow!("`{field}`: expected {expected}"))?;
     prepare_dir(&args.out)?;
-    let (mut world, objects) = scenario.build_world(&base_dir, &origin)?;
+    let mut sim = scenario.build(&base_dir, &origin)?;
+    sim.hold_station()?;
     let interrupt = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&interrupt);
     ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
         .context("installing the Ctrl-C handler")?;
     let trajectory = args.out.join("trajectory.csv");
     println!(
-        "lagoon run: scenario `{}` ({origin}), seed {}, {} s at dt {} s, {} objects",
+        "lagoon run: scenario `{}` ({origin}), seed {}, {} s at dt {} s; {} aPads holding station, {} aMussels, {} objects",
         scenario.name,
         scenario.seed,
         scenario.duration_s,
         scenario.dt_s,
-        objects.len()
+        scenario.apads.len(),
+        scenario.amussels.len(),
+        scenario.objects.len()
     );
     let summary = physics_run::run(
-        &mut world,
-        &objects,
+        &mut sim,
         scenario.duration_s,
         scenario.log_rate_hz,
         &trajectory,
         &interrupt,
     )
-    .with_context(|| format!("writing {}", trajectory.display()))?;
+    .with_context(|| format!("running {origin}"))?;
     if summary.interrupted {
         anyhow::bail!(
             "interrupted at t = {:.2} s; nothing was written",

@@ -1,0 +1,62 @@
+//! The adapter from a live [`Simulation`] to the renderer's plain-data
+//! [`WorldSnapshot`]: poses from rapier, the wave state from the world's own wavefield, the
+//! pan angle and shutter arms from the fleet.
+
+use lagoon_camera::render::snapshot::{
+    ApadState, CameraState, Distractor, Environment, MusselState, Pose, WaveState, WorldSnapshot,
+};
+use lagoon_engine::World;
+use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
+use lagoon_vessels::geometry::SHUTTER_CLOSED_RAD;
+
+use crate::simulation::Simulation;
+
+/// The world as the Kinect on aPad number `camera_apad` (index in the fleet) sees it now.
+pub fn world_snapshot(
+    sim: &Simulation,
+    camera_apad: usize,
+    environment: Environment,
+    distractors: Vec<Distractor>,
+) -> WorldSnapshot {
+    let world = &sim.world;
+    let apads = sim.fleet.apads();
+    let camera_rad = apads.get(camera_apad).map_or(0.0, |a| a.pan().angle_rad());
+    WorldSnapshot {
+        time_s: world.time_s(),
+        camera: CameraState {
+            apad: camera_apad,
+            pan_rad: camera_rad,
+            angular_velocity_rad_s: [0.0; 3],
+        },
+        apads: apads
+            .iter()
+            .map(|a| ApadState {
+                world_from_body: pose_of(world, a.handle()),
+                shutter_closed: a
+                    .docks()
+                    .map(|d| (d.shutter_angle_rad / SHUTTER_CLOSED_RAD).clamp(0.0, 1.0)),
+            })
+            .collect(),
+        mussels: sim
+            .fleet
+            .amussels()
+            .iter()
+            .map(|m| MusselState {
+                id: m.id(),
+                world_from_body: pose_of(world, m.handle()),
+            })
+            .collect(),
+        waves: WaveState::of(world.wavefield(), world.time_s()),
+        sun: world.config().sun,
+        environment,
+        distractors,
+    }
+}
+
+fn pose_of(world: &World, handle: RigidBodyHandle) -> Pose {
+    let body = &world.physics().bodies[handle];
+    Pose {
+        position_m: body.translation().to_array(),
+        rotation_xyzw: body.rotation().to_array(),
+    }
+}
