@@ -76,3 +76,28 @@ fn surfaces_floats_sinks_and_hovers() {
     println!("hover: worst depth error {worst} m over 60 s");
     assert!(worst < 0.1, "hover error {worst} m");
 }
+
+#[test]
+fn floating_nodes_drift_with_the_current_and_sunk_ones_stay() {
+    let mut world = common::world(
+        3.0,
+        (0.2, 0.0),
+        (0.0, 0.0),
+        lagoon_engine::waves::WaveSpec::Calm,
+    );
+    let amussels = [
+        AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Surface),
+        AmusselSpec::new(1, (0.0, 5.0), BuoyancyMode::Sink),
+    ];
+    let mut fleet = Fleet::spawn(&mut world, &[], &amussels, &[]).unwrap();
+    common::run(&mut world, &mut fleet, 30.0, |_, _| {});
+    let floating = fleet.amussels()[0].pose(&world).unwrap().translation;
+    let sunk = fleet.amussels()[1].pose(&world).unwrap().translation;
+    println!("floating node at {floating:?}, sunk node at {sunk:?}");
+    assert!(
+        floating.x > 0.2 * 30.0 * 0.8,
+        "floating node moved only {} m",
+        floating.x
+    );
+    assert!(sunk.x.abs() < 0.05, "sunk node slid {} m", sunk.x);
+}

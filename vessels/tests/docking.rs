@@ -32,7 +32,8 @@ fn hold_height(world: &mut World, fleet: &Fleet, dz_m: f32) {
 /// and fleet after the approach and whether dock 0 ended captured and latched.
 fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, bool) {
     let mut world = common::world(4.0, (0.0, 0.0), (0.0, 0.0), waves);
-    let mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
+    let mut mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
+    mussel.batteries.primary = 0.5;
     let mut fleet =
         Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
     // Let the node settle at its height first.
@@ -102,6 +103,10 @@ fn captures_within_tolerance_and_not_beyond() {
         let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, 0.0);
         assert!(!captured, "captured at lateral {lateral} m");
         assert!(fleet.apad(0).unwrap().docks()[0].slot.is_none());
+        assert!(
+            fleet.amussels()[0].batteries().primary < 0.5,
+            "charged without docking"
+        );
     }
 }
 

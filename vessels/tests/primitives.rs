@@ -83,8 +83,13 @@ fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
         let [x, y] = common::apad_xy(w, f, 0);
         worst = worst.max((x - 3.0).hypot(y + 2.0));
     });
-    println!("hold: worst distance {worst} m");
+    let log = *fleet.apad(0).unwrap().battery().log();
+    println!("hold: worst distance {worst} m; energy {log:?}");
     assert!(worst < 0.5, "strayed {worst} m");
+    assert!(
+        log.thrusters_j > 0.0 && (log.computer_j - 20.0 * 60.0).abs() < 1.0 && log.kinect_j > 0.0
+    );
+    assert!(fleet.apad(0).unwrap().battery().charge() < 1.0);
 }
 
 #[test]
