@@ -115,6 +115,9 @@ pub struct SwarmBench {
     pub rtf: f64,
     /// Simulated time / wall time.
     pub rtf_wall: f64,
+    /// Largest distance of an aPad from its hold point during the measured part (m), a check
+    /// that the scene did the work it claims.
+    pub max_hold_error_m: f32,
 }
 
 /// CPU time the calling thread has run (s), Linux only.
@@ -128,6 +131,14 @@ fn thread_cpu_s() -> Option<f64> {
 /// nodes fall asleep), then `sim_s` measured, on the calling thread.
 pub fn run_swarm(seed: u64, warmup_s: f64, sim_s: f64) -> Result<SwarmBench, VesselError> {
     let (mut world, mut fleet) = swarm_scene(seed)?;
+    let targets: Vec<[f32; 2]> = fleet
+        .apads()
+        .iter()
+        .map(|a| match a.primitive() {
+            Primitive::Hold { target_m, .. } => target_m,
+            _ => a.estimate().position_m,
+        })
+        .collect();
     let dt = f64::from(world.dt_s());
     let warm = (warmup_s / dt).round() as u64;
     let steps = (sim_s / dt).round() as u64;
@@ -137,9 +148,16 @@ pub fn run_swarm(seed: u64, warmup_s: f64, sim_s: f64) -> Result<SwarmBench, Ves
     }
     let cpu0 = thread_cpu_s();
     let start = Instant::now();
+    let mut max_hold_error_m = 0.0f32;
     for _ in 0..steps {
         fleet.update(&mut world)?;
         world.step();
+        for (a, target) in fleet.apads().iter().zip(&targets) {
+            if let Some(p) = a.pose(&world) {
+                max_hold_error_m = max_hold_error_m
+                    .max((p.translation.x - target[0]).hypot(p.translation.y - target[1]));
+            }
+        }
     }
     let wall_s = start.elapsed().as_secs_f64();
     let cpu_s = thread_cpu_s().zip(cpu0).map(|(b, a)| b - a);
@@ -153,5 +171,21 @@ pub fn run_swarm(seed: u64, warmup_s: f64, sim_s: f64) -> Result<SwarmBench, Ves
         steps,
         rtf,
         rtf_wall,
+        max_hold_error_m,
     })
+}
+
+/// Runs [`run_swarm`] `runs` times (fresh scene each) and returns the run with the median
+/// real-time factor, to damp the noise of a shared machine.
+pub fn run_swarm_median(
+    seed: u64,
+    runs: usize,
+    warmup_s: f64,
+    sim_s: f64,
+) -> Result<SwarmBench, VesselError> {
+    let mut all = (0..runs.max(1))
+        .map(|_| run_swarm(seed, warmup_s, sim_s))
+        .collect::<Result<Vec<_>, _>>()?;
+    all.sort_by(|a, b| a.rtf.total_cmp(&b.rtf));
+    Ok(all[all.len() / 2])
 }

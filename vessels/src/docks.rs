@@ -9,13 +9,14 @@
 //! the latch; unlatched, only the servo holds the arm. Joint angles are about the dock's z axis from the dock's x axis.
 
 use lagoon_engine::World;
-use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::VesselError;
 use crate::geometry::*;
 use crate::hulls::shutter_arm;
+use crate::navigation::heading_rad;
 
 /// Shutter servo parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -109,11 +110,6 @@ pub struct Dock {
     coils_aligned: bool,
 }
 
-fn yaw_of(r: Rotation) -> f32 {
-    let x = r * Vector::X;
-    x.y.atan2(x.x)
-}
-
 impl Dock {
     /// Builds dock `index`'s shutter arm and hinge on the aPad `hull` (open).
     pub fn spawn(
@@ -188,7 +184,7 @@ impl Dock {
         let (Some(h), Some(a)) = (physics.bodies.get(hull), physics.bodies.get(self.arm)) else {
             return;
         };
-        self.angle_rad = yaw_of(h.rotation().inverse() * *a.rotation());
+        self.angle_rad = heading_rad(h.rotation().inverse() * *a.rotation());
         let target = self.target_rad();
         let max = self.params.shutter_rate_rad_s * dt_s;
         let setpoint = self.setpoint_rad + (target - self.setpoint_rad).clamp(-max, max);

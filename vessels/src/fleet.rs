@@ -7,7 +7,7 @@
 //! engine → ballast, drift, GPS, batteries (1 Hz model ticks), comms reports.
 
 use lagoon_engine::World;
-use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
+use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
 
 use crate::battery::{AmusselBatteries, ApadBattery, ApadLoads, CellUse};
@@ -19,7 +19,7 @@ use crate::error::VesselError;
 use crate::geometry::*;
 use crate::gps::SurfaceGps;
 use crate::hulls::{amussel_body, amussel_hydro, apad_body, apad_damping_model, apad_hydro};
-use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion};
+use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion, heading_rad};
 use crate::pan::PanServo;
 use crate::primitives::{Guidance, GuidanceOutput, Primitive, PrimitiveStatus};
 use crate::scenario::{AmusselSpec, ApadSpec, FaultKind, FaultSpec, Sensor, validate_fleet};
@@ -29,12 +29,6 @@ use crate::thrusters::{THRUSTER_COUNT, ThrusterBank};
 pub const DRIFT_GAIN_N_S_M: f32 = 30.0;
 /// aMussels farther than this from an aPad's centre are not checked against its docks (m).
 const DOCK_SENSE_RANGE_M: f32 = 1.2;
-
-/// Heading of a rotation: angle of body x projected on the horizontal, from east (rad).
-pub fn heading_rad(rotation: Rotation) -> f32 {
-    let x = rotation * Vector::X;
-    x.y.atan2(x.x)
-}
 
 /// One aPad.
 #[derive(Clone, Debug)]
@@ -462,8 +456,8 @@ impl Fleet {
             .collect();
         let n = self.amussels.len();
         for (k, m) in self.amussels.iter_mut().enumerate() {
-            update_amussel(m, world, t, dt)?;
-            if let Some(report) = report_of(m, k, n, &receivers, &self.comms, t, dt) {
+            let at = update_amussel(m, world, t, dt)?;
+            if let Some(report) = report_of(m, at, (k, n), &receivers, &self.comms, t, dt) {
                 self.reports.push(report);
             }
         }
@@ -612,7 +606,13 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
     Ok(())
 }
 
-fn update_amussel(m: &mut Amussel, world: &mut World, t: f64, dt: f32) -> Result<(), VesselError> {
+/// Advances one aMussel; returns its true horizontal position (m).
+fn update_amussel(
+    m: &mut Amussel,
+    world: &mut World,
+    t: f64,
+    dt: f32,
+) -> Result<[f32; 2], VesselError> {
     let rb = world
         .physics()
         .bodies
@@ -670,19 +670,20 @@ fn update_amussel(m: &mut Amussel, world: &mut World, t: f64, dt: f32) -> Result
         m.batteries.draw_secondary_j(m.motor_energy_j * theta);
         m.motor_energy_j = 0.0;
     }
-    Ok(())
+    Ok([pose.translation.x, pose.translation.y])
 }
 
+/// The report aMussel `m` (truly at `at_m`, acoustic slot `slot` of `agents`) gets through
+/// in this step, if any.
 fn report_of(
     m: &Amussel,
-    slot: usize,
-    agents: usize,
+    at_m: [f32; 2],
+    (slot, agents): (usize, usize),
     receivers: &[(u32, [f32; 2])],
     comms: &CommsParams,
     t: f64,
     dt: f32,
 ) -> Option<Report> {
-    let at = m.gps.last_fix().unwrap_or(m.home_m);
     let (link, range) = if m.surfaced {
         let period = f64::from(comms.wifi_period_s);
         if (t / period).floor() == ((t + f64::from(dt)) / period).floor() {
@@ -696,7 +697,7 @@ fn report_of(
         (Link::Acoustic, comms.acoustic_range_m)
     };
     // Range is decided by the true geometry; the report carries the aMussel's own estimate.
-    let apad = nearest_in_range(at, receivers, range)?;
+    let apad = nearest_in_range(at_m, receivers, range)?;
     Some(Report {
         amussel: m.id,
         apad,

@@ -235,7 +235,7 @@ pub fn amussel_hydro() -> HydroBody {
 }
 
 /// The aMussel rigid body with its frame origin at `origin_m` (world), upright, and its
-/// colliders: body and cap cylinders (the body carries mass and inertia). The neck gets no
+/// collider: a compound of the body and cap cylinders. The neck gets no
 /// collider: it is shadowed by the wider body and cap for every dock part (all taller than
 /// the neck), and each collider costs a contact pair with the seabed every step.
 pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>) {
@@ -244,30 +244,30 @@ pub fn amussel_body(origin_m: Vector) -> (RigidBodyBuilder, Vec<ColliderBuilder>
     let ixx = m * (3.0 * r * r + h * h) / 12.0;
     let inertia = Vector::new(ixx, ixx, m * r * r / 2.0);
     let body = RigidBodyBuilder::dynamic().translation(origin_m);
-    // Rapier cylinders are along y; rotate them about x onto the aMussel's z axis.
-    let upright = Vector::new(FRAC_PI_2, 0.0, 0.0);
-    let cylinder = |centre: Vector, radius: f32, height: f32| {
-        ColliderBuilder::cylinder(height / 2.0, radius)
-            .translation(centre)
-            .rotation(upright)
-            .density(0.0)
-            .friction(AMUSSEL_FRICTION)
-    };
-    // The body cylinder carries the mass, in its own (rotated) frame: local y is aMussel z.
-    let com_local = Vector::new(0.0, (AMUSSEL_COM - AMUSSEL_BODY_CENTRE).z, 0.0);
-    let inertia_local = Vector::new(inertia.x, inertia.z, inertia.y);
-    let colliders = vec![
-        cylinder(
-            AMUSSEL_BODY_CENTRE,
-            AMUSSEL_BODY_RADIUS_M,
-            AMUSSEL_BODY_HEIGHT_M,
+    // Rapier cylinders are along y; rotate them about x onto the aMussel's z axis. One
+    // compound collider (one contact pair with the seabed), carrying mass and inertia.
+    let upright = Rotation::from_rotation_x(FRAC_PI_2);
+    let part = |centre: Vector, radius: f32, height: f32| {
+        (
+            Pose::from_parts(centre, upright),
+            SharedShape::cylinder(height / 2.0, radius),
         )
-        .mass_properties(MassProperties::new(com_local, m, inertia_local)),
-        cylinder(
-            AMUSSEL_CAP_CENTRE,
-            AMUSSEL_CAP_RADIUS_M,
-            AMUSSEL_CAP_HEIGHT_M,
-        ),
+    };
+    let colliders = vec![
+        ColliderBuilder::compound(vec![
+            part(
+                AMUSSEL_BODY_CENTRE,
+                AMUSSEL_BODY_RADIUS_M,
+                AMUSSEL_BODY_HEIGHT_M,
+            ),
+            part(
+                AMUSSEL_CAP_CENTRE,
+                AMUSSEL_CAP_RADIUS_M,
+                AMUSSEL_CAP_HEIGHT_M,
+            ),
+        ])
+        .mass_properties(MassProperties::new(AMUSSEL_COM, m, inertia))
+        .friction(AMUSSEL_FRICTION),
     ];
     (body, colliders)
 }

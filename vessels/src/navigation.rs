@@ -9,7 +9,15 @@
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use lagoon_engine::rapier3d::math::{Rotation, Vector};
 use lagoon_engine::rng::StreamRng;
+
+/// Heading of a rotation: angle of body x projected on the horizontal, from east,
+/// counter-clockwise (rad).
+pub fn heading_rad(rotation: Rotation) -> f32 {
+    let x = rotation * Vector::X;
+    x.y.atan2(x.x)
+}
 
 /// Noise and rates of the aPad's navigation sensors.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

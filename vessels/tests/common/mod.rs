@@ -91,5 +91,5 @@ pub fn apad_heading(world: &World, fleet: &Fleet, id: u32) -> f32 {
         .apad(id)
         .and_then(|a| a.pose(world))
         .expect("aPad pose");
-    lagoon_vessels::fleet::heading_rad(p.rotation)
+    lagoon_vessels::navigation::heading_rad(p.rotation)
 }
