@@ -318,8 +318,11 @@ impl ApadBattery {
         &self.log
     }
 
-    /// Draws `loads` for `dt_s` seconds.
+    /// Draws `loads` for `dt_s` seconds; an empty pack powers nothing.
     pub fn step(&mut self, loads: &ApadLoads, dt_s: f32) {
+        if self.empty() {
+            return;
+        }
         let dt = f64::from(dt_s);
         let s = &self.spec;
         let thrusters = f64::from(loads.thrusters_w) * dt;

@@ -16,6 +16,7 @@ use crate::comms::{CommsParams, Link, Report, nearest_in_range};
 use crate::controller::PiController;
 use crate::docks::{Dock, DockState, ShutterCommand};
 use crate::error::VesselError;
+use crate::faults::{FaultKind, FaultSchedule, FaultSpec, Sensor};
 use crate::geometry::*;
 use crate::gps::SurfaceGps;
 use crate::hulls::{amussel_body, amussel_hydro, apad_body, apad_damping_model, apad_hydro};
@@ -23,7 +24,7 @@ pub use crate::navigation::heading_rad;
 use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion};
 use crate::pan::PanServo;
 use crate::primitives::{Guidance, GuidanceOutput, Primitive, PrimitiveStatus};
-use crate::scenario::{AmusselSpec, ApadSpec, FaultKind, FaultSpec, Sensor, validate_fleet};
+use crate::scenario::{AmusselSpec, ApadSpec, validate_fleet};
 use crate::thrusters::{THRUSTER_COUNT, ThrusterBank};
 
 /// Gain of the push that makes a drifting aMussel follow its drift velocity (N·s/m). *assumed*
@@ -213,8 +214,7 @@ impl Amussel {
 pub struct Fleet {
     apads: Vec<Apad>,
     amussels: Vec<Amussel>,
-    faults: Vec<FaultSpec>,
-    next_fault: usize,
+    faults: FaultSchedule,
     comms: CommsParams,
     reports: Vec<Report>,
     coils: Vec<Option<Vector>>,
@@ -325,14 +325,12 @@ impl Fleet {
                 motor_energy_j: 0.0,
             });
         }
-        let mut faults = faults.to_vec();
-        faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        let faults = FaultSchedule::new(faults);
         let coils = vec![None; mussels.len()];
         Ok(Self {
             apads: out,
             amussels: mussels,
             faults,
-            next_fault: 0,
             comms,
             reports: Vec::new(),
             coils,
@@ -466,9 +464,7 @@ impl Fleet {
     }
 
     fn apply_faults(&mut self, t: f64) {
-        while let Some(f) = self.faults.get(self.next_fault).filter(|f| f.at_s <= t) {
-            let kind = f.kind.clone();
-            self.next_fault += 1;
+        while let Some(kind) = self.faults.pop_due(t) {
             match kind {
                 FaultKind::ThrusterLoss {
                     apad,

@@ -13,6 +13,7 @@ pub mod comms;
 pub mod controller;
 pub mod docks;
 mod error;
+pub mod faults;
 pub mod fleet;
 pub mod geometry;
 pub mod gps;
@@ -24,5 +25,6 @@ pub mod scenario;
 pub mod thrusters;
 
 pub use error::VesselError;
+pub use faults::{FaultKind, FaultSpec};
 pub use fleet::{Amussel, Apad, Fleet};
-pub use scenario::{AmusselSpec, ApadSpec, FaultKind, FaultSpec};
+pub use scenario::{AmusselSpec, ApadSpec};

@@ -9,12 +9,13 @@ use crate::battery::{AmusselBatterySpec, ApadBatterySpec};
 use crate::buoyancy_engine::{BuoyancyEngineParams, BuoyancyMode};
 use crate::controller::PiGains;
 use crate::docks::DockParams;
+pub use crate::faults::{FaultKind, FaultSpec, Sensor};
 use crate::geometry::AMUSSEL_PISTON_MAX_M3;
 use crate::gps::GpsParams;
 use crate::navigation::NavNoise;
 use crate::pan::PanParams;
 use crate::primitives::GuidanceParams;
-use crate::thrusters::{THRUSTER_COUNT, ThrusterParams};
+use crate::thrusters::ThrusterParams;
 
 /// One aPad.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -219,113 +220,6 @@ impl AmusselSpec {
                 "gps".into(),
                 "non-negative jitter and direction walk".into(),
             ));
-        }
-        Ok(())
-    }
-}
-
-/// A navigation sensor of an aPad.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Sensor {
-    /// The GPS receiver.
-    Gps,
-    /// The IMU (accelerometers, gyro, attitude).
-    Imu,
-}
-
-/// What goes wrong.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub enum FaultKind {
-    /// Thruster `thruster` (0..3: front-left, front-right, rear-left, rear-right) of aPad
-    /// `apad` keeps `effectiveness` (0 dead … 1 healthy) of its thrust.
-    ThrusterLoss {
-        apad: u32,
-        thruster: usize,
-        effectiveness: f32,
-    },
-    /// `sensor` of aPad `apad` delivers nothing for `duration_s`.
-    SensorDropout {
-        apad: u32,
-        sensor: Sensor,
-        duration_s: f32,
-    },
-    /// `sensor` of aPad `apad` becomes noisier: its standard deviations are multiplied by `scale`.
-    SensorNoise {
-        apad: u32,
-        sensor: Sensor,
-        scale: f32,
-    },
-    /// aMussel `amussel` is carried away at `velocity_m_s` (m/s, world east/north) by an
-    /// unmodelled local flow (or a lost anchor), from then on.
-    AmusselDrift {
-        amussel: u32,
-        velocity_m_s: (f32, f32),
-    },
-}
-
-/// A fault and when it strikes.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FaultSpec {
-    /// Simulated time of the fault (s).
-    pub at_s: f64,
-    /// What goes wrong.
-    pub kind: FaultKind,
-}
-
-impl FaultSpec {
-    /// Checks ranges; returns the field path (from this entry) and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        if !(self.at_s.is_finite() && self.at_s >= 0.0) {
-            return Err(("at_s".into(), format!("a time ≥ 0 s, got {}", self.at_s)));
-        }
-        match &self.kind {
-            FaultKind::ThrusterLoss {
-                thruster,
-                effectiveness,
-                ..
-            } => {
-                if *thruster >= THRUSTER_COUNT {
-                    return Err((
-                        "kind.thruster".into(),
-                        format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1),
-                    ));
-                }
-                if !(0.0..=1.0).contains(effectiveness) {
-                    return Err((
-                        "kind.effectiveness".into(),
-                        format!("an effectiveness in [0, 1], got {effectiveness}"),
-                    ));
-                }
-            }
-            FaultKind::SensorDropout { duration_s, .. } => {
-                if !(duration_s.is_finite() && *duration_s > 0.0) {
-                    return Err((
-                        "kind.duration_s".into(),
-                        format!("a positive duration (s), got {duration_s}"),
-                    ));
-                }
-            }
-            FaultKind::SensorNoise { scale, .. } => {
-                if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
-                    return Err((
-                        "kind.scale".into(),
-                        format!("a noise multiplier in [0, 1000], got {scale}"),
-                    ));
-                }
-            }
-            FaultKind::AmusselDrift {
-                velocity_m_s: (u, v),
-                ..
-            } => {
-                if !(u.is_finite() && v.is_finite() && u.hypot(*v) <= 2.0) {
-                    return Err((
-                        "kind.velocity_m_s".into(),
-                        "a drift velocity of at most 2 m/s".into(),
-                    ));
-                }
-            }
         }
         Ok(())
     }

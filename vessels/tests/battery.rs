@@ -78,3 +78,49 @@ fn fleet_discharges_a_free_node_at_the_scaled_rate() {
     );
     assert!(m.active() && !m.charging());
 }
+
+#[test]
+fn apad_pack_runs_from_16_to_10_5_volts_and_an_empty_pack_stops_the_thrusters() {
+    use lagoon_vessels::ApadSpec;
+    use lagoon_vessels::primitives::Primitive;
+    let mut world = common::calm(3.0);
+    let mut spec = ApadSpec::new(0, (0.0, 0.0));
+    assert_eq!(
+        lagoon_vessels::battery::ApadBattery::new(spec.battery).voltage_v(),
+        16.0
+    );
+    spec.battery.capacity_wh = 1.0; // 3600 J: some 20 s of computer, Kinect and thrusters.
+    let mut fleet = Fleet::spawn(&mut world, &[spec], &[], &[]).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::Velocity {
+                nu: [0.5, 0.0, 0.0],
+            },
+        )
+        .unwrap();
+    common::run(&mut world, &mut fleet, 1.0, |_, _| {});
+    let a = fleet.apad(0).unwrap();
+    assert!(a.thrust_n().iter().any(|f| f.abs() > 1.0) && a.battery().voltage_v() < 16.0);
+    common::run(&mut world, &mut fleet, 60.0, |_, _| {});
+    let a = fleet.apad(0).unwrap();
+    let log = a.battery().log();
+    println!(
+        "empty pack: {} V, thrust {:?}, log {log:?}",
+        a.battery().voltage_v(),
+        a.thrust_n()
+    );
+    assert!(a.battery().empty() && a.battery().voltage_v() == 10.5);
+    assert!(
+        a.thrust_n().iter().all(|f| f.abs() < 0.05),
+        "{:?}",
+        a.thrust_n()
+    );
+    assert!(log.thrusters_j > 0.0 && log.computer_j > 0.0);
+    // Nothing is drawn once empty: the log adds up to the capacity (within one step's draw).
+    assert!(
+        (log.total_j() - 3600.0).abs() < 10.0,
+        "logged {} J from a 3600 J pack",
+        log.total_j()
+    );
+}

@@ -1,0 +1,160 @@
+//! Scripted faults: what goes wrong and when (scenario entries), and the schedule that
+//! hands them to the fleet as simulated time passes.
+
+use serde::{Deserialize, Serialize};
+
+use crate::thrusters::THRUSTER_COUNT;
+
+/// A navigation sensor of an aPad.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Sensor {
+    /// The GPS receiver.
+    Gps,
+    /// The IMU (accelerometers, gyro, attitude).
+    Imu,
+}
+
+/// What goes wrong.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum FaultKind {
+    /// Thruster `thruster` (0..3: front-left, front-right, rear-left, rear-right) of aPad
+    /// `apad` keeps `effectiveness` (0 dead … 1 healthy) of its thrust.
+    ThrusterLoss {
+        apad: u32,
+        thruster: usize,
+        effectiveness: f32,
+    },
+    /// `sensor` of aPad `apad` delivers nothing for `duration_s`.
+    SensorDropout {
+        apad: u32,
+        sensor: Sensor,
+        duration_s: f32,
+    },
+    /// `sensor` of aPad `apad` becomes noisier: its standard deviations are multiplied by `scale`.
+    SensorNoise {
+        apad: u32,
+        sensor: Sensor,
+        scale: f32,
+    },
+    /// aMussel `amussel` is carried away at `velocity_m_s` (m/s, world east/north) by an
+    /// unmodelled local flow (or a lost anchor), from then on.
+    AmusselDrift {
+        amussel: u32,
+        velocity_m_s: (f32, f32),
+    },
+}
+
+/// A fault and when it strikes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// Simulated time of the fault (s).
+    pub at_s: f64,
+    /// What goes wrong.
+    pub kind: FaultKind,
+}
+
+impl FaultSpec {
+    /// Checks ranges; returns the field path (from this entry) and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        if !(self.at_s.is_finite() && self.at_s >= 0.0) {
+            return Err(("at_s".into(), format!("a time ≥ 0 s, got {}", self.at_s)));
+        }
+        match &self.kind {
+            FaultKind::ThrusterLoss {
+                thruster,
+                effectiveness,
+                ..
+            } => {
+                if *thruster >= THRUSTER_COUNT {
+                    return Err((
+                        "kind.thruster".into(),
+                        format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1),
+                    ));
+                }
+                if !(0.0..=1.0).contains(effectiveness) {
+                    return Err((
+                        "kind.effectiveness".into(),
+                        format!("an effectiveness in [0, 1], got {effectiveness}"),
+                    ));
+                }
+            }
+            FaultKind::SensorDropout { duration_s, .. } => {
+                if !(duration_s.is_finite() && *duration_s > 0.0) {
+                    return Err((
+                        "kind.duration_s".into(),
+                        format!("a positive duration (s), got {duration_s}"),
+                    ));
+                }
+            }
+            FaultKind::SensorNoise { scale, .. } => {
+                if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
+                    return Err((
+                        "kind.scale".into(),
+                        format!("a noise multiplier in [0, 1000], got {scale}"),
+                    ));
+                }
+            }
+            FaultKind::AmusselDrift {
+                velocity_m_s: (u, v),
+                ..
+            } => {
+                if !(u.is_finite() && v.is_finite() && u.hypot(*v) <= 2.0) {
+                    return Err((
+                        "kind.velocity_m_s".into(),
+                        "a drift velocity of at most 2 m/s".into(),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Faults sorted by time, handed out once each as time passes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultSchedule {
+    faults: Vec<FaultSpec>,
+    next: usize,
+}
+
+impl FaultSchedule {
+    /// A schedule of `faults` (any order; equal times keep their order).
+    pub fn new(faults: &[FaultSpec]) -> Self {
+        let mut faults = faults.to_vec();
+        faults.sort_by(|a, b| a.at_s.total_cmp(&b.at_s));
+        Self { faults, next: 0 }
+    }
+
+    /// The next fault due at or before `t_s`, if any (each is returned once).
+    pub fn pop_due(&mut self, t_s: f64) -> Option<FaultKind> {
+        let f = self.faults.get(self.next).filter(|f| f.at_s <= t_s)?;
+        self.next += 1;
+        Some(f.kind.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn faults_come_out_once_in_time_order() {
+        let at = |at_s: f64, thruster: usize| FaultSpec {
+            at_s,
+            kind: FaultKind::ThrusterLoss {
+                apad: 0,
+                thruster,
+                effectiveness: 0.5,
+            },
+        };
+        let mut s = FaultSchedule::new(&[at(5.0, 1), at(2.0, 0), at(5.0, 2)]);
+        assert_eq!(s.pop_due(1.0), None);
+        assert_eq!(s.pop_due(2.0), Some(at(2.0, 0).kind));
+        assert_eq!(s.pop_due(4.0), None);
+        assert_eq!(s.pop_due(6.0), Some(at(5.0, 1).kind));
+        assert_eq!(s.pop_due(6.0), Some(at(5.0, 2).kind));
+        assert_eq!(s.pop_due(100.0), None);
+    }
+}
