@@ -178,15 +178,20 @@ impl Dock {
             && !self.latched
     }
 
-    /// Servo step: measures the arm angle, moves the set point, engages or releases the latch.
-    pub fn actuate(&mut self, world: &mut World, hull: RigidBodyHandle, dt_s: f32) {
+    /// Servo step: measures the arm angle, moves the set point (only when `powered`), engages
+    /// or releases the latch.
+    pub fn actuate(&mut self, world: &mut World, hull: RigidBodyHandle, powered: bool, dt_s: f32) {
         let physics = world.physics_mut();
         let (Some(h), Some(a)) = (physics.bodies.get(hull), physics.bodies.get(self.arm)) else {
             return;
         };
         self.angle_rad = heading_rad(h.rotation().inverse() * *a.rotation());
         let target = self.target_rad();
-        let max = self.params.shutter_rate_rad_s * dt_s;
+        let max = if powered {
+            self.params.shutter_rate_rad_s * dt_s
+        } else {
+            0.0
+        };
         let setpoint = self.setpoint_rad + (target - self.setpoint_rad).clamp(-max, max);
         let latch = self.command == ShutterCommand::Close
             && (self.angle_rad - SHUTTER_CLOSED_RAD).abs() <= self.params.latch_tolerance_rad;

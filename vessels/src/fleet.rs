@@ -588,10 +588,14 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
     if apad.thrusters.running() {
         apad.moving_s += f64::from(dt);
     }
-    apad.pan.step(dt);
+    // An empty pack powers neither the pan nor the shutter servos.
+    let powered = !apad.battery.empty();
+    if powered {
+        apad.pan.step(dt);
+    }
     let mut shutters_moving = 0;
     for dock in &mut apad.docks {
-        dock.actuate(world, apad.handle, dt);
+        dock.actuate(world, apad.handle, powered, dt);
         shutters_moving += usize::from(dock.shutter_moving());
     }
     let loads = ApadLoads {
