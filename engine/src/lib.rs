@@ -7,7 +7,6 @@
 pub mod config;
 pub mod current;
 mod error;
-pub mod fastmath;
 pub mod grid;
 pub mod hydrodynamics;
 pub mod hydrostatics;

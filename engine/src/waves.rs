@@ -19,8 +19,8 @@ use std::f64::consts::TAU;
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+use wide::f32x8;
 
-use crate::fastmath::{exp_neg, sin_cos};
 use crate::rng::StreamRng;
 
 /// Standard gravity (m/s²), used by the dispersion relation and hydrostatics.
@@ -192,57 +192,62 @@ impl WaveSpec {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wavefield {
     components: Vec<WaveComponent>,
-    /// Per-component constants of the point queries, derived from `components`.
-    terms: Vec<ComponentTerms>,
+    /// Constants of the point queries, derived from `components`.
+    terms: Terms,
     water_depth_m: f32,
 }
 
-/// Constants of one component's point query.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct ComponentTerms {
+/// Width of the SIMD blocks the point queries evaluate components in.
+const LANES: usize = 8;
+
+/// Per-component constants of the point queries, in blocks of [`LANES`] components
+/// (structure of arrays; padding components have zero amplitude).
+#[derive(Clone, Debug, PartialEq)]
+struct Terms {
     /// `k cos β`, `k sin β` (rad/m).
-    kx: f32,
-    ky: f32,
-    cos_b: f32,
-    sin_b: f32,
-    /// `a k` (slope amplitude) and `a ω` (orbital speed amplitude, m/s).
-    ak: f32,
-    aw: f32,
-    /// `k`, `e^{−2kh}` for the finite-depth profile, and whether the water is deep (`kh > 10`).
-    k: f32,
-    e_m2kh: f32,
-    deep: bool,
+    kx: Vec<f32x8>,
+    ky: Vec<f32x8>,
+    /// `a` (m).
+    amplitude: Vec<f32x8>,
+    /// `a k cos β`, `a k sin β`: slope amplitudes.
+    slope_x: Vec<f32x8>,
+    slope_y: Vec<f32x8>,
+    /// `a ω cos β`, `a ω sin β`, `a ω` (m/s): orbital speed amplitudes.
+    orbital_x: Vec<f32x8>,
+    orbital_y: Vec<f32x8>,
+    orbital: Vec<f32x8>,
+    /// `k` (rad/m), `e^{−2kh}` and `1 / (1 − e^{−2kh})` of the finite-depth profile.
+    k: Vec<f32x8>,
+    e_m2kh: Vec<f32x8>,
+    inv_norm: Vec<f32x8>,
 }
 
-impl ComponentTerms {
-    fn new(c: &WaveComponent, h: f32) -> Self {
-        let (sin_b, cos_b) = c.direction_rad.sin_cos();
-        let k = c.wavenumber_rad_m;
+impl Terms {
+    fn new(components: &[WaveComponent], h: f32) -> Self {
+        let blocks = components.len().div_ceil(LANES);
+        let lane = |f: &dyn Fn(&WaveComponent) -> f32| -> Vec<f32x8> {
+            (0..blocks)
+                .map(|b| {
+                    f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| {
+                        components.get(b * LANES + l).map_or(0.0, f)
+                    }))
+                })
+                .collect()
+        };
+        let e_m2kh = |c: &WaveComponent| (-2.0 * c.wavenumber_rad_m * h).exp();
         Self {
-            kx: k * cos_b,
-            ky: k * sin_b,
-            cos_b,
-            sin_b,
-            ak: c.amplitude_m * k,
-            aw: c.amplitude_m * c.omega_rad_s,
-            k,
-            e_m2kh: (-2.0 * k * h).exp(),
-            deep: k * h > 10.0,
+            kx: lane(&|c| c.wavenumber_rad_m * c.direction_rad.cos()),
+            ky: lane(&|c| c.wavenumber_rad_m * c.direction_rad.sin()),
+            amplitude: lane(&|c| c.amplitude_m),
+            slope_x: lane(&|c| c.amplitude_m * c.wavenumber_rad_m * c.direction_rad.cos()),
+            slope_y: lane(&|c| c.amplitude_m * c.wavenumber_rad_m * c.direction_rad.sin()),
+            orbital_x: lane(&|c| c.amplitude_m * c.omega_rad_s * c.direction_rad.cos()),
+            orbital_y: lane(&|c| c.amplitude_m * c.omega_rad_s * c.direction_rad.sin()),
+            orbital: lane(&|c| c.amplitude_m * c.omega_rad_s),
+            k: lane(&|c| c.wavenumber_rad_m),
+            e_m2kh: lane(&e_m2kh),
+            inv_norm: lane(&|c| 1.0 / (1.0 - e_m2kh(c)).max(f32::MIN_POSITIVE)),
         }
-    }
-
-    /// Horizontal and vertical orbital depth factors at `z ∈ [−h, 0]`:
-    /// `cosh k(z+h)/sinh kh = e^{kz} (1 + e^{−2k(z+h)}) / (1 − e^{−2kh})` and the sinh
-    /// analogue, with `e^{−2k(z+h)} = e^{−2kh} / (e^{kz})²` (≤ 1 since `z ≥ −h`).
-    #[inline]
-    fn depth_profile(&self, z: f32) -> (f32, f32) {
-        let e = exp_neg(self.k * z);
-        if self.deep {
-            return (e, e);
-        }
-        let tail = self.e_m2kh / (e * e);
-        let norm = e / (1.0 - self.e_m2kh);
-        (norm * (1.0 + tail), norm * (1.0 - tail))
     }
 }
 
@@ -294,10 +299,7 @@ impl Wavefield {
 
     /// Builds a wavefield from explicit components (e.g. loaded from a log).
     pub fn from_components(components: Vec<WaveComponent>, water_depth_m: f32) -> Self {
-        let terms = components
-            .iter()
-            .map(|c| ComponentTerms::new(c, water_depth_m))
-            .collect();
+        let terms = Terms::new(&components, water_depth_m);
         Self {
             components,
             terms,
@@ -327,7 +329,7 @@ impl Wavefield {
 
     /// The temporal phases at time `t_s`, evaluated once per step and shared by all queries.
     pub fn at_time(&self, t_s: f64) -> WaveClock<'_> {
-        let temporal = self
+        let temporal: Vec<(f32, f32)> = self
             .components
             .iter()
             .map(|c| {
@@ -336,9 +338,22 @@ impl Wavefield {
                 (c as f32, s as f32)
             })
             .collect();
+        let block = |part: fn(&(f32, f32)) -> f32| -> Vec<f32x8> {
+            temporal
+                .chunks(LANES)
+                .map(|chunk| {
+                    f32x8::from(std::array::from_fn::<f32, LANES, _>(|l| {
+                        chunk.get(l).map_or(0.0, part)
+                    }))
+                })
+                .collect()
+        };
+        let (cos_psi, sin_psi) = (block(|p| p.0), block(|p| p.1));
         WaveClock {
             field: self,
             temporal,
+            cos_psi,
+            sin_psi,
         }
     }
 }
@@ -349,6 +364,9 @@ pub struct WaveClock<'a> {
     field: &'a Wavefield,
     /// `(cos ψ_i, sin ψ_i)` per component.
     temporal: Vec<(f32, f32)>,
+    /// The same, in SIMD blocks.
+    cos_psi: Vec<f32x8>,
+    sin_psi: Vec<f32x8>,
 }
 
 /// The sea at one point: elevation, surface slope and orbital velocity.
@@ -377,47 +395,59 @@ impl WaveClock<'_> {
         &self.temporal
     }
 
-    /// Elevation only (m) at `(x, y)`.
-    pub fn elevation_m(&self, x: f32, y: f32) -> f32 {
-        self.field
-            .components
-            .iter()
-            .zip(&self.field.terms)
-            .zip(&self.temporal)
-            .map(|((c, t), &(cos_psi, sin_psi))| {
-                let (sin_kx, cos_kx) = sin_cos(t.kx * x + t.ky * y);
-                c.amplitude_m * (cos_kx * cos_psi + sin_kx * sin_psi)
-            })
-            .sum()
+    /// `(cos θ, sin θ)` of block `i` at `(x, y)`, `θ = k·x − ψ`.
+    #[inline]
+    fn phase(&self, i: usize, x: f32x8, y: f32x8) -> (f32x8, f32x8) {
+        let t = &self.field.terms;
+        let (sin_kx, cos_kx) = (t.kx[i] * x + t.ky[i] * y).sin_cos();
+        let (cos_psi, sin_psi) = (self.cos_psi[i], self.sin_psi[i]);
+        (
+            cos_kx * cos_psi + sin_kx * sin_psi,
+            sin_kx * cos_psi - cos_kx * sin_psi,
+        )
     }
 
-    /// Elevation, slope and orbital velocity at `(x, y)` and depth `z` (m, world z; clamped to ≤ 0).
+    /// Elevation only (m) at `(x, y)`.
+    pub fn elevation_m(&self, x: f32, y: f32) -> f32 {
+        let (x, y) = (f32x8::splat(x), f32x8::splat(y));
+        let t = &self.field.terms;
+        (0..t.k.len())
+            .fold(f32x8::ZERO, |acc, i| {
+                acc + t.amplitude[i] * self.phase(i, x, y).0
+            })
+            .reduce_add()
+    }
+
+    /// Elevation, slope and orbital velocity at `(x, y)` and depth `z` (m, world z; clamped
+    /// to `[−h, 0]`). The depth factors use `cosh k(z+h)/sinh kh = e^{kz} (1 + e^{−2k(z+h)}) /
+    /// (1 − e^{−2kh})` (and the sinh analogue) with `e^{−2k(z+h)} = e^{−2kh} / (e^{kz})²`,
+    /// which is exact in deep water too.
     pub fn sample(&self, x: f32, y: f32, z: f32) -> WaveSample {
         let h = self.field.water_depth_m;
-        let z = z.clamp(-h, 0.0);
-        let mut out = WaveSample::default();
-        for ((c, t), &(cos_psi, sin_psi)) in self
-            .field
-            .components
-            .iter()
-            .zip(&self.field.terms)
-            .zip(&self.temporal)
-        {
-            let (sin_kx, cos_kx) = sin_cos(t.kx * x + t.ky * y);
-            // θ = kx − ψ
-            let cos_t = cos_kx * cos_psi + sin_kx * sin_psi;
-            let sin_t = sin_kx * cos_psi - cos_kx * sin_psi;
-            out.elevation_m += c.amplitude_m * cos_t;
-            let slope = -t.ak * sin_t;
-            out.slope[0] += slope * t.cos_b;
-            out.slope[1] += slope * t.sin_b;
-            let (f_h, f_v) = t.depth_profile(z);
-            let horizontal = t.aw * f_h * cos_t;
-            out.orbital_velocity_m_s[0] += horizontal * t.cos_b;
-            out.orbital_velocity_m_s[1] += horizontal * t.sin_b;
-            out.orbital_velocity_m_s[2] += t.aw * f_v * sin_t;
+        let z = f32x8::splat(z.clamp(-h, 0.0));
+        let (x, y) = (f32x8::splat(x), f32x8::splat(y));
+        let t = &self.field.terms;
+        let one = f32x8::splat(1.0);
+        let mut acc = [f32x8::ZERO; 6];
+        for i in 0..t.k.len() {
+            let (cos_t, sin_t) = self.phase(i, x, y);
+            let e = (t.k[i] * z).exp();
+            let tail = (t.e_m2kh[i] / (e * e).max(f32x8::splat(1e-30))).min(one);
+            let norm = e * t.inv_norm[i];
+            let horizontal = norm * (one + tail) * cos_t;
+            acc[0] += t.amplitude[i] * cos_t;
+            acc[1] -= t.slope_x[i] * sin_t;
+            acc[2] -= t.slope_y[i] * sin_t;
+            acc[3] += t.orbital_x[i] * horizontal;
+            acc[4] += t.orbital_y[i] * horizontal;
+            acc[5] += t.orbital[i] * norm * (one - tail) * sin_t;
         }
-        out
+        let [eta, sx, sy, u, v, w] = acc.map(f32x8::reduce_add);
+        WaveSample {
+            elevation_m: eta,
+            slope: [sx, sy],
+            orbital_velocity_m_s: [u, v, w],
+        }
     }
 }
 
@@ -579,34 +609,42 @@ mod tests {
     }
 
     #[test]
-    fn finite_depth_orbital_profile_matches_the_hyperbolic_form() {
+    fn finite_depth_orbital_velocity_matches_the_hyperbolic_form() {
+        let h = 3.0f32;
+        let omega = 1.5f32;
+        let k = wavenumber(f64::from(omega), f64::from(h)) as f32;
         let c = WaveComponent {
             amplitude_m: 0.1,
-            omega_rad_s: 1.5,
-            wavenumber_rad_m: 0.0,
+            omega_rad_s: omega,
+            wavenumber_rad_m: k,
             direction_rad: 0.3,
-            phase_rad: 0.0,
+            phase_rad: 0.4,
         };
-        let h = 3.0;
-        let c = WaveComponent {
-            wavenumber_rad_m: wavenumber(1.5, 3.0) as f32,
-            ..c
-        };
-        let terms = ComponentTerms::new(&c, h);
+        let field = Wavefield::from_components(vec![c], h);
+        let t = 2.7;
+        let clock = field.at_time(t);
         for z in [0.0f32, -0.5, -1.5, -3.0] {
-            let (f_h, f_v) = terms.depth_profile(z);
-            let k = f64::from(c.wavenumber_rad_m);
-            let (z, h) = (f64::from(z), f64::from(h));
-            let exact_h = (k * (z + h)).cosh() / (k * h).sinh();
-            let exact_v = (k * (z + h)).sinh() / (k * h).sinh();
+            let s = clock.sample(1.0, -2.0, z);
+            let theta =
+                f64::from(k) * (0.3f64.cos() - 2.0 * 0.3f64.sin()) - f64::from(omega) * t + 0.4;
+            let (k, z, h) = (f64::from(k), f64::from(z), f64::from(h));
+            let speed = 0.1 * f64::from(omega);
+            let u = speed * (k * (z + h)).cosh() / (k * h).sinh() * theta.cos();
+            let w = speed * (k * (z + h)).sinh() / (k * h).sinh() * theta.sin();
             assert!(
-                (f64::from(f_h) - exact_h).abs() < 1e-5 * exact_h.max(1.0),
-                "z {z}: {f_h} vs {exact_h}"
+                (f64::from(s.orbital_velocity_m_s[0]) - u * 0.3f64.cos()).abs() < 1e-5,
+                "z {z}"
             );
             assert!(
-                (f64::from(f_v) - exact_v).abs() < 1e-5 * exact_v.max(1.0),
-                "z {z}: {f_v} vs {exact_v}"
+                (f64::from(s.orbital_velocity_m_s[1]) - u * 0.3f64.sin()).abs() < 1e-5,
+                "z {z}"
             );
+            assert!(
+                (f64::from(s.orbital_velocity_m_s[2]) - w).abs() < 1e-5,
+                "z {z}"
+            );
+            assert!((f64::from(s.elevation_m) - 0.1 * theta.cos()).abs() < 1e-5);
+            assert!((s.elevation_m - clock.elevation_m(1.0, -2.0)).abs() < 1e-6);
         }
     }
 
