@@ -1,15 +1,156 @@
 //! Camera commands: `lagoon dataset` and `lagoon bench render`.
 
-use clap::Subcommand;
+use std::io::{IsTerminal, Write};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::{Args, Subcommand};
+use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
+use lagoon_camera::render::scenes::FixedScene;
+use lagoon_camera::render::{KinectModel, Renderer, Sensor};
 
 #[derive(Subcommand)]
-pub enum CameraCommand {}
+pub enum CameraCommand {
+    /// Renders a labelled synthetic Kinect dataset: PNG frames with Pascal VOC, YOLO and
+    /// COCO labels, a train/val/test split and a manifest.
+    Dataset(DatasetArgs),
+}
+
+#[derive(Args)]
+pub struct DatasetArgs {
+    /// Scenario file to randomise around (not supported yet: the embedded docking scene is used).
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Number of frames of the whole dataset.
+    #[arg(long)]
+    frames: u64,
+    /// Master seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output directory (created if missing; a rerun resumes).
+    #[arg(long)]
+    out: PathBuf,
+    /// Render only shard i of N (frames with index mod N = i), e.g. 0/4.
+    #[arg(long, default_value = "0/1")]
+    shard: String,
+}
 
 pub fn run(command: CameraCommand) -> anyhow::Result<()> {
-    match command {}
+    match command {
+        CameraCommand::Dataset(args) => run_dataset(&args),
+    }
+}
+
+fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
+    if let Some(path) = &args.scenario {
+        bail!(
+            "--scenario {}: scenario-driven datasets are not supported yet; omit --scenario to use the embedded randomised docking scene",
+            path.display()
+        );
+    }
+    let config = DatasetConfig {
+        frames: args.frames,
+        seed: args.seed,
+        out: args.out.clone(),
+        shard: Shard::parse(&args.shard)?,
+    };
+    dataset::prepare(&config)
+        .with_context(|| format!("cannot write a dataset to {}", args.out.display()))?;
+    let cancel = dataset::cancel_on_ctrl_c()?;
+    let mut renderer = Renderer::new(KinectModel::default())?;
+    let show = std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let mut last_draw = 0.0;
+    let mut bar = |p: Progress| {
+        let t = start.elapsed().as_secs_f64();
+        if show && (t - last_draw > 0.2 || p.done == p.total) {
+            last_draw = t;
+            let width = 30;
+            let filled = (p.done * width / p.total.max(1)) as usize;
+            let rate = p.done as f64 / t.max(1e-9);
+            eprint!(
+                "\r[{}{}] {}/{} frames, {rate:.1} frames/s   ",
+                "#".repeat(filled),
+                "-".repeat(width as usize - filled),
+                p.done,
+                p.total
+            );
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let summary = dataset::generate(&config, &mut renderer, &cancel, &mut bar);
+    if show {
+        eprintln!();
+    }
+    let summary = summary?;
+    println!(
+        "dataset: {} frames written, {} already complete, shard {}/{} of {} frames in {}{}",
+        summary.written,
+        summary.skipped,
+        config.shard.index,
+        config.shard.count,
+        config.frames,
+        args.out.display(),
+        if summary.finalised {
+            "; manifest, COCO and splits written"
+        } else {
+            "; other shards still missing"
+        }
+    );
+    Ok(())
 }
 
 /// `lagoon bench render`: prints the renderer figures; with `json` the last line is JSON.
-pub fn bench(_json: bool) -> anyhow::Result<()> {
-    anyhow::bail!("the render benchmark is not built yet")
+pub fn bench(json: bool) -> anyhow::Result<()> {
+    let mut renderer = Renderer::new(KinectModel::default())?;
+    let scene = FixedScene::Glare.snapshot();
+    let frames = 60u32;
+    let mut fps = |sensor: Sensor| -> anyhow::Result<f64> {
+        for seed in 0..3 {
+            renderer.render(&scene, sensor, seed, false)?;
+        }
+        let t = Instant::now();
+        for seed in 0..u64::from(frames) {
+            renderer.render(&scene, sensor, seed, false)?;
+        }
+        Ok(f64::from(frames) / t.elapsed().as_secs_f64())
+    };
+    let rgb_fps = fps(Sensor::Rgb)?;
+    let ir_fps = fps(Sensor::Ir)?;
+    let dir = std::env::temp_dir().join(format!("lagoon-bench-dataset-{}", std::process::id()));
+    let dataset_frames = 60u64;
+    let config = DatasetConfig {
+        frames: dataset_frames,
+        seed: 1,
+        out: dir.clone(),
+        shard: Shard::ALL,
+    };
+    let t = Instant::now();
+    let summary = dataset::generate(&config, &mut renderer, &AtomicBool::new(false), &mut |_| {});
+    let dataset_fps = dataset_frames as f64 / t.elapsed().as_secs_f64();
+    std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
+    summary?;
+    let adapter = renderer.adapter_label();
+    println!("adapter: {adapter}");
+    println!(
+        "rgb: {rgb_fps:.1} frames/s (640x480, glare scene with waves, rendered and read back)"
+    );
+    println!("ir: {ir_fps:.1} frames/s");
+    println!(
+        "dataset: {dataset_fps:.1} labelled frames/s written (PNG + VOC + YOLO + record; COCO at the end)"
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "adapter": adapter,
+                "width": 640, "height": 480,
+                "rgb_fps": rgb_fps, "ir_fps": ir_fps, "dataset_fps": dataset_fps,
+                "frames": frames, "dataset_frames": dataset_frames,
+            })
+        );
+    }
+    Ok(())
 }

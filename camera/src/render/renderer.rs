@@ -64,12 +64,13 @@ pub struct IdPasses {
 struct CameraUniform {
     view_proj: [[f32; 4]; 4],
     position: [f32; 4],
+    rot: [[f32; 4]; 3],
+    intrinsics: [f32; 4],
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct PostUniform {
-    rot: [[f32; 4]; 3],
     intrinsics: [f32; 4],
     size: [u32; 4],
     sensor: [f32; 4],
@@ -97,6 +98,7 @@ pub struct Renderer {
     object_pipeline: wgpu::RenderPipeline,
     water_pipeline: wgpu::RenderPipeline,
     cap_pipeline: wgpu::RenderPipeline,
+    sky_pipeline: wgpu::RenderPipeline,
     post_pipeline: wgpu::ComputePipeline,
     camera_buf: wgpu::Buffer,
     lighting_buf: wgpu::Buffer,
@@ -163,7 +165,7 @@ impl Renderer {
         let sampled = wgpu::TextureUsages::TEXTURE_BINDING;
         let copy = wgpu::TextureUsages::COPY_SRC;
         let hdr = target(device, "hdr", HDR_FORMAT, attach | sampled);
-        let id = target(device, "id", ID_FORMAT, attach | sampled | copy);
+        let id = target(device, "id", ID_FORMAT, attach | copy);
         let cap_id = target(device, "cap-id", ID_FORMAT, attach | copy);
         let targets = Targets {
             hdr: hdr.create_view(&Default::default()),
@@ -328,7 +330,38 @@ impl Renderer {
             water_layout,
             &[hdr_target(Some(water_blend)), id_target.clone()],
         );
-        let cap_pipeline = pipeline("caps", "vs_object", "fs_id", object_layout, &[id_target]);
+        let cap_pipeline = pipeline(
+            "caps",
+            "vs_object",
+            "fs_id",
+            object_layout,
+            std::slice::from_ref(&id_target),
+        );
+        let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("sky"),
+            layout: Some(&scene_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &scene_module,
+                entry_point: Some("vs_sky"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            // Drawn last at depth 0: only where nothing else was drawn.
+            depth_stencil: Some(wgpu::DepthStencilState {
+                depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
+                ..depth(false)
+            }),
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &scene_module,
+                entry_point: Some("fs_sky"),
+                compilation_options: Default::default(),
+                targets: &[hdr_target(None), id_target],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
 
         let post_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("post"),
@@ -350,18 +383,14 @@ impl Renderer {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&targets.id_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
                     resource: lighting_buf.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 3,
+                    binding: 2,
                     resource: post_buf.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
-                    binding: 4,
+                    binding: 3,
                     resource: output.as_entire_binding(),
                 },
             ],
@@ -394,6 +423,7 @@ impl Renderer {
             object_pipeline,
             water_pipeline,
             cap_pipeline,
+            sky_pipeline,
             post_pipeline,
             camera_buf,
             lighting_buf,
@@ -471,9 +501,13 @@ impl Renderer {
 
         let queue = &self.gpu.queue;
         let view_proj = intrinsics.clip_from_optical() * camera.view();
+        let r = camera.rotation();
+        let rot = [r.x_axis, r.y_axis, r.z_axis];
         let cam_u = CameraUniform {
             view_proj: view_proj.to_cols_array_2d(),
             position: cam_pos.extend(axis.y.atan2(axis.x)).to_array(),
+            rot: rot.map(|c| c.extend(0.0).to_array()),
+            intrinsics: [intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy],
         };
         queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam_u));
         queue.write_buffer(&self.lighting_buf, 0, bytemuck::bytes_of(&light_u));
@@ -551,6 +585,8 @@ impl Renderer {
             pass.set_vertex_buffer(0, self.water_vertices.slice(..));
             pass.set_index_buffer(self.water_indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..self.water_index_count, 0, 0..1);
+            pass.set_pipeline(&self.sky_pipeline);
+            pass.draw(0..3, 0..1);
         }
         if ground_truth {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -663,11 +699,6 @@ impl Renderer {
             IR_NOISE
         };
         PostUniform {
-            rot: [
-                r.x_axis.extend(0.0).to_array(),
-                r.y_axis.extend(0.0).to_array(),
-                r.z_axis.extend(0.0).to_array(),
-            ],
             intrinsics: [k.fx, k.fy, k.cx, k.cy],
             size: [
                 WIDTH,
@@ -675,7 +706,7 @@ impl Renderer {
                 (noise_seed ^ (noise_seed >> 32)) as u32,
                 (n_drops + n_splash) as u32,
             ],
-            sensor: [lighting.exposure, full_well, read_noise, 1.0 / 2.2],
+            sensor: [lighting.exposure, full_well, read_noise, 0.0],
             glare: [g * sun_level, 0.35 * g * sun_level, g, env.vignetting],
             blur: [blur[0], blur[1], taps, 0.0],
             sun_cam: sun_cam.extend(lighting.sun_visibility).to_array(),

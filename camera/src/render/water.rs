@@ -4,7 +4,8 @@
 //! A vertex is `(r, θ)`: ground range from the camera's foot point (m) and azimuth relative
 //! to the camera's heading (rad). Ring radii grow geometrically from [`NEAR_RANGE_M`] to
 //! [`FAR_RANGE_M`] so that the grid's footprint follows the perspective pixel footprint;
-//! azimuths are packed around the heading (`θ = 0.6 t + 1.6 t⁵`, `t ∈ [−1, 1]`, ±126°).
+//! azimuths are packed around the heading (`θ = 0.55 t + 0.65 t⁵`, `t ∈ [−1, 1]`, ±69°:
+//! the view's footprint spans ±40° at the image corners, the rest is margin for roll).
 //! The vertex shader fades out wave components too short for the local grid spacing
 //! (full amplitude while `k · spacing < π/2`, none beyond `π`) to avoid aliasing; where the
 //! grid resolves a component the rendered surface is the physics' surface.
@@ -18,9 +19,9 @@ pub const NEAR_RANGE_M: f32 = 0.05;
 /// Outermost ring (m); beyond it the post pass draws the horizon.
 pub const FAR_RANGE_M: f32 = 3000.0;
 /// Number of rings.
-pub const RINGS: u32 = 200;
+pub const RINGS: u32 = 170;
 /// Number of azimuth columns.
-pub const COLUMNS: u32 = 160;
+pub const COLUMNS: u32 = 110;
 
 /// The grid's vertices `(r, θ, spacing)` (m, rad, m: the larger of the local radial and
 /// azimuthal vertex spacings) and triangle indices.
@@ -31,10 +32,10 @@ pub fn polar_grid() -> (Vec<[f32; 3]>, Vec<u32>) {
         let r = NEAR_RANGE_M * (ratio * i as f32 / (RINGS - 1) as f32).exp();
         for j in 0..COLUMNS {
             let t = 2.0 * j as f32 / (COLUMNS - 1) as f32 - 1.0;
-            let dtheta_dt = 0.6 + 8.0 * t.powi(4);
+            let dtheta_dt = 0.55 + 3.25 * t.powi(4);
             let spacing =
                 r * (ratio / (RINGS - 1) as f32).max(dtheta_dt * 2.0 / (COLUMNS - 1) as f32);
-            vertices.push([r, 0.6 * t + 1.6 * t.powi(5), spacing]);
+            vertices.push([r, 0.55 * t + 0.65 * t.powi(5), spacing]);
         }
     }
     let mut indices = Vec::with_capacity(((RINGS - 1) * (COLUMNS - 1) * 6) as usize);

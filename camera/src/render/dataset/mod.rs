@@ -1,1 +1,382 @@
-//! The labelled dataset: the randomised docking scene and its writers.
+//! The labelled dataset generator: renders frames of the randomised docking scene and writes
+//! PNG images with Pascal VOC XML (LabelImg layout), YOLO txt and COCO JSON labels, a
+//! train/val/test split and a manifest with every frame's seed and parameters.
+//!
+//! Layout under the output directory:
+//!
+//! ```text
+//! dataset.json                 seed, frame count, scene: fixed at the first run
+//! images/NNNNNN_{rgb,ir}.png   raw sideways Kinect frames
+//! voc/NNNNNN_{rgb,ir}.xml      Pascal VOC, LabelImg layout
+//! yolo/NNNNNN_{rgb,ir}.txt     YOLO, class 0 = amussel; yolo/classes.txt
+//! records/NNNNNN.json          per-frame record (written last: marks the frame complete)
+//! coco/instances_{split}.json  COCO, written once every frame is complete
+//! splits/{split}.txt           image paths per split
+//! manifest.json                seed, settings and all records
+//! ```
+//!
+//! Frame `i` depends only on `(seed, i)`: shard `k/N` renders the frames with `i mod N = k`,
+//! and the shards' outputs together are byte-identical to a single run's. Every file is
+//! written atomically; a rerun skips complete frames; the aggregate files are (re)written by
+//! whichever run finds all frames complete.
+
+pub mod coco;
+pub mod manifest;
+pub mod scene;
+pub mod voc;
+pub mod yolo;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+
+use serde::{Deserialize, Serialize};
+
+use self::manifest::{FrameRecord, Manifest};
+use self::scene::{Split, sample_frame};
+use super::error::RenderError;
+use super::image_io::{TEMP_PREFIX, encode_png, frame_image, write_atomic};
+use super::kinect::{KinectModel, Sensor};
+use super::labels::label_frame;
+use super::renderer::{Frame, Renderer};
+
+/// The one class.
+pub const CLASS: &str = "amussel";
+/// Most frames per dataset.
+pub const MAX_FRAMES: u64 = 10_000_000;
+const SCENE: &str = "embedded randomised docking scene";
+const SUBDIRS: [&str; 6] = ["images", "voc", "yolo", "records", "coco", "splits"];
+
+/// A slice `index/count` of the frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard, `0..count`.
+    pub index: u64,
+    /// Number of shards.
+    pub count: u64,
+}
+
+impl Shard {
+    /// The whole dataset.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parses `"i/N"` with `0 ≤ i < N`.
+    pub fn parse(s: &str) -> Result<Self, RenderError> {
+        let bad = || {
+            RenderError::InvalidArgument(format!("--shard expects i/N with 0 <= i < N, got {s:?}"))
+        };
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            i.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Self { index, count })
+    }
+
+    fn frames(self, total: u64) -> impl Iterator<Item = u64> {
+        (self.index..total).step_by(self.count as usize)
+    }
+}
+
+/// What to generate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DatasetConfig {
+    /// Number of frames of the whole dataset.
+    pub frames: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Which part this run renders.
+    pub shard: Shard,
+}
+
+/// `dataset.json`: what the directory holds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct DatasetId {
+    scene: String,
+    seed: u64,
+    frames: u64,
+}
+
+/// Progress of a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Frames of this shard complete on disk (written now or before).
+    pub done: u64,
+    /// Frames of this shard.
+    pub total: u64,
+}
+
+/// What a run did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Summary {
+    /// Frames rendered and written by this run.
+    pub written: u64,
+    /// Frames found complete and skipped.
+    pub skipped: u64,
+    /// Whether every frame of the dataset is complete and the aggregates were written.
+    pub finalised: bool,
+}
+
+/// A frame ready to be written.
+struct Pending {
+    index: u64,
+    frame: Frame,
+    record: FrameRecord,
+}
+
+fn image_name(index: u64, sensor: Sensor) -> String {
+    format!("{index:06}_{}", sensor.name())
+}
+
+fn record_path(out: &Path, index: u64) -> PathBuf {
+    out.join("records").join(format!("{index:06}.json"))
+}
+
+/// Checks the arguments and the output directory, creating it; fails before any rendering.
+pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
+    if !(1..=MAX_FRAMES).contains(&config.frames) {
+        return Err(RenderError::InvalidArgument(format!(
+            "--frames must be in 1..={MAX_FRAMES}, got {}",
+            config.frames
+        )));
+    }
+    let out = &config.out;
+    for sub in SUBDIRS {
+        let dir = out.join(sub);
+        fs::create_dir_all(&dir).map_err(|e| RenderError::io(&dir, e))?;
+        // Leftovers of an interrupted write are never part of the dataset.
+        let entries = fs::read_dir(&dir).map_err(|e| RenderError::io(&dir, e))?;
+        for entry in entries.flatten() {
+            if entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX) {
+                let p = entry.path();
+                fs::remove_file(&p).map_err(|e| RenderError::io(&p, e))?;
+            }
+        }
+    }
+    let id = DatasetId {
+        scene: SCENE.into(),
+        seed: config.seed,
+        frames: config.frames,
+    };
+    let id_path = out.join("dataset.json");
+    if id_path.exists() {
+        let text = fs::read(&id_path).map_err(|e| RenderError::io(&id_path, e))?;
+        let found: DatasetId =
+            serde_json::from_slice(&text).map_err(|source| RenderError::Json {
+                path: id_path.clone(),
+                source,
+            })?;
+        if found != id {
+            return Err(RenderError::InvalidArgument(format!(
+                "{} holds a dataset with seed {} and {} frames, not seed {} and {} frames; choose another --out",
+                out.display(),
+                found.seed,
+                found.frames,
+                config.seed,
+                config.frames
+            )));
+        }
+    } else {
+        let bytes = serde_json::to_vec_pretty(&id).map_err(|source| RenderError::Json {
+            path: id_path.clone(),
+            source,
+        })?;
+        write_atomic(&id_path, &bytes)?;
+    }
+    Ok(())
+}
+
+/// Sets the returned flag on Ctrl-C (SIGINT), for [`generate`]'s `cancel`: the run then
+/// stops between frames and leaves only complete files. Call once per process.
+pub fn cancel_on_ctrl_c() -> Result<Arc<AtomicBool>, RenderError> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    ctrlc::set_handler(move || f.store(true, Ordering::SeqCst)).map_err(|e| {
+        RenderError::InvalidArgument(format!("cannot install the Ctrl-C handler: {e}"))
+    })?;
+    Ok(flag)
+}
+
+/// Generates this run's shard of the dataset, then the aggregates if every frame is
+/// complete. `cancel` is polled between frames (frames in flight are finished);
+/// `progress` is called after each frame.
+pub fn generate(
+    config: &DatasetConfig,
+    renderer: &mut Renderer,
+    cancel: &AtomicBool,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Summary, RenderError> {
+    prepare(config)?;
+    let out = config.out.as_path();
+    let kinect = *renderer.kinect();
+    let todo: Vec<u64> = config.shard.frames(config.frames).collect();
+    let total = todo.len() as u64;
+    let mut done = 0u64;
+    let mut skipped = 0u64;
+    let (tx, rx) = mpsc::sync_channel::<Pending>(2);
+    let written = std::thread::scope(|scope| -> Result<u64, RenderError> {
+        let writer = scope.spawn(move || -> Result<u64, RenderError> {
+            let mut n = 0;
+            for p in rx {
+                write_frame(out, &p)?;
+                n += 1;
+            }
+            Ok(n)
+        });
+        let mut interrupted = false;
+        let mut render_result = Ok(());
+        for &index in &todo {
+            if cancel.load(Ordering::SeqCst) {
+                interrupted = true;
+                break;
+            }
+            if record_path(out, index).exists() {
+                skipped += 1;
+                done += 1;
+                progress(Progress { done, total });
+                continue;
+            }
+            let scene = sample_frame(config.seed, index, &kinect);
+            let frame = match renderer.render(&scene.snapshot, scene.sensor, scene.noise_seed, true)
+            {
+                Ok(f) => f,
+                Err(e) => {
+                    render_result = Err(e);
+                    break;
+                }
+            };
+            let Some(labels) = label_frame(&scene.snapshot, &frame) else {
+                render_result = Err(RenderError::Readback(
+                    "the frame came back without its id passes".into(),
+                ));
+                break;
+            };
+            let record = FrameRecord {
+                index,
+                image: format!("images/{}.png", image_name(index, scene.sensor)),
+                split: scene.split,
+                sensor: scene.sensor,
+                noise_seed: scene.noise_seed,
+                params: scene.params,
+                labels,
+            };
+            if tx
+                .send(Pending {
+                    index,
+                    frame,
+                    record,
+                })
+                .is_err()
+            {
+                break;
+            }
+            done += 1;
+            progress(Progress { done, total });
+        }
+        drop(tx);
+        let written = writer
+            .join()
+            .map_err(|_| RenderError::Readback("the writer thread panicked".into()))??;
+        render_result?;
+        if interrupted {
+            return Err(RenderError::Interrupted {
+                done: (skipped + written) as usize,
+                total: total as usize,
+            });
+        }
+        Ok(written)
+    })?;
+    let finalised = finalise(config, &kinect)?;
+    Ok(Summary {
+        written,
+        skipped,
+        finalised,
+    })
+}
+
+fn json_err(path: &Path) -> impl FnOnce(serde_json::Error) -> RenderError + '_ {
+    move |source| RenderError::Json {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
+    let name = image_name(p.index, p.frame.sensor);
+    let image_path = out.join(&p.record.image);
+    write_atomic(
+        &image_path,
+        &encode_png(&frame_image(&p.frame), &image_path)?,
+    )?;
+    let depth = if p.frame.sensor == Sensor::Rgb { 3 } else { 1 };
+    let voc = voc::annotation(
+        "images",
+        &format!("{name}.png"),
+        depth,
+        &p.record.labels,
+        CLASS,
+    );
+    write_atomic(&out.join("voc").join(format!("{name}.xml")), voc.as_bytes())?;
+    write_atomic(
+        &out.join("yolo").join(format!("{name}.txt")),
+        yolo::labels_txt(&p.record.labels, 0).as_bytes(),
+    )?;
+    let path = record_path(out, p.index);
+    let bytes = serde_json::to_vec(&p.record).map_err(json_err(&path))?;
+    write_atomic(&path, &bytes)
+}
+
+/// Writes COCO, splits and the manifest when every frame's record exists; `Ok(false)` when
+/// some are still missing (other shards still running).
+pub fn finalise(config: &DatasetConfig, kinect: &KinectModel) -> Result<bool, RenderError> {
+    let out = &config.out;
+    if !(0..config.frames).all(|i| record_path(out, i).exists()) {
+        return Ok(false);
+    }
+    let mut records = Vec::with_capacity(config.frames as usize);
+    for i in 0..config.frames {
+        let path = record_path(out, i);
+        let bytes = fs::read(&path).map_err(|e| RenderError::io(&path, e))?;
+        records.push(serde_json::from_slice::<FrameRecord>(&bytes).map_err(json_err(&path))?);
+    }
+    for split in Split::ALL {
+        let of_split: Vec<&FrameRecord> = records.iter().filter(|r| r.split == split).collect();
+        let path = out
+            .join("coco")
+            .join(format!("instances_{}.json", split.name()));
+        write_atomic(
+            &path,
+            &coco::to_json(&of_split, CLASS).map_err(json_err(&path))?,
+        )?;
+        let list: String = of_split.iter().map(|r| format!("{}\n", r.image)).collect();
+        write_atomic(
+            &out.join("splits").join(format!("{}.txt", split.name())),
+            list.as_bytes(),
+        )?;
+    }
+    write_atomic(
+        &out.join("yolo").join("classes.txt"),
+        format!("{CLASS}\n").as_bytes(),
+    )?;
+    let manifest = Manifest {
+        generator: format!("lagoon-camera {}", env!("CARGO_PKG_VERSION")),
+        scene: SCENE.into(),
+        seed: config.seed,
+        frames: config.frames,
+        classes: vec![CLASS.into()],
+        intrinsics: [Sensor::Rgb, Sensor::Ir].map(|s| (s, kinect.intrinsics(s))),
+        records,
+    };
+    let path = out.join("manifest.json");
+    write_atomic(
+        &path,
+        &serde_json::to_vec_pretty(&manifest).map_err(json_err(&path))?,
+    )?;
+    Ok(true)
+}

@@ -55,8 +55,9 @@ fn cloud_density(dir: vec3<f32>, l: Lighting) -> f32 {
     return smoothstep(1.0 - cover, 1.0 - cover + 0.35, n) * smoothstep(0.0, 0.15, dir.z);
 }
 
-// Sky radiance along a world direction (RGB, or IR replicated in all channels).
-fn sky_radiance(dir_in: vec3<f32>, l: Lighting) -> vec3<f32> {
+// Sky radiance along a world direction (RGB, or IR replicated in all channels). With
+// `detailed` false the cloud pattern is replaced by its mean (for reflections in the water).
+fn sky_radiance(dir_in: vec3<f32>, l: Lighting, detailed: bool) -> vec3<f32> {
     let dir = normalize(vec3<f32>(dir_in.xy, max(dir_in.z, 0.0)));
     let ir = l.mode.x == 1u;
     let t = sqrt(clamp(dir.z, 0.0, 1.0));
@@ -66,7 +67,10 @@ fn sky_radiance(dir_in: vec3<f32>, l: Lighting) -> vec3<f32> {
     }
     let mu = dot(dir, l.sun_dir.xyz);
     let sun = select(l.sun_irr.rgb, vec3<f32>(l.sun_irr.w), ir);
-    let clouds = cloud_density(dir, l);
+    var clouds = 0.6 * l.sky_horizon.w * smoothstep(0.0, 0.15, dir.z);
+    if detailed {
+        clouds = cloud_density(dir, l);
+    }
     // Clouds: grey-white, lit by the sun and the sky.
     let cloud_rgb = (base * 1.6 + sun * 0.12) * (0.8 + 0.2 * t);
     var rad = mix(base, cloud_rgb, clouds);

@@ -1,10 +1,17 @@
-// Scene pass: opaque objects, then the water surface blended over them; writes HDR radiance
-// (location 0) and object ids (location 1). Reversed depth (1 near, 0 far).
+// Scene pass: opaque objects, then the water surface blended over them, then the sky where
+// nothing was drawn; writes HDR radiance (location 0) and object ids (location 1).
+// Reversed depth (1 near, 0 far).
 
 struct Camera {
     view_proj: mat4x4<f32>,
     // xyz: optical centre (world, m); w: heading azimuth of the optical axis (rad, CCW from east).
     position: vec4<f32>,
+    // Columns of world_from_optical (xyz).
+    rot_x: vec4<f32>,
+    rot_y: vec4<f32>,
+    rot_z: vec4<f32>,
+    // fx, fy, cx, cy (px).
+    intrinsics: vec4<f32>,
 }
 
 struct Waves {
@@ -61,6 +68,8 @@ struct ObjectVarying {
     @location(1) normal: vec3<f32>,
     @location(2) @interpolate(flat) material: u32,
     @location(3) @interpolate(flat) object: u32,
+    // Surface elevation above the vertex's xy (m), interpolated over the face.
+    @location(4) eta: f32,
 }
 
 @vertex
@@ -76,6 +85,7 @@ fn vs_object(
     o.normal = normal;
     o.material = material;
     o.object = object;
+    o.eta = wave_sample(position.xy, 0.0).x;
     return o;
 }
 
@@ -109,8 +119,7 @@ fn shade_object(v_in: ObjectVarying) -> vec3<f32> {
             + light.sun_irr.rgb * spec;
     }
     // Below the surface: attenuated on the way down to it and up to the camera.
-    let eta = wave_sample(v_in.world.xy, 0.0).x;
-    let depth = eta - v_in.world.z;
+    let depth = v_in.eta - v_in.world.z;
     if depth > 0.0 {
         var c = light.water.w;
         var body = light.water.rgb;
@@ -189,7 +198,7 @@ fn fs_water(v_in: WaterVarying) -> SceneOut {
     let l = light.sun_dir.xyz;
     let h = normalize(l + v);
     let glint_lobe = pow(max(dot(n, h), 0.0), 600.0) * 75.0 * step(0.0, l.z);
-    var rad = fresnel * sky_radiance(r, light);
+    var rad = fresnel * sky_radiance(r, light, false);
     if ir {
         rad += vec3<f32>(fresnel * light.sun_irr.w * glint_lobe);
         // The projector's own specular return where the surface faces the camera.
@@ -202,5 +211,25 @@ fn fs_water(v_in: WaterVarying) -> SceneOut {
     // Blended as rad + (1 − F) · (what lies below: an object or the water body).
     o.radiance = vec4<f32>(rad, fresnel);
     o.id = 1u;
+    return o;
+}
+
+// ---------------------------------------------------------------- sky
+
+@vertex
+fn vs_sky(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    // One triangle covering the screen, at the far plane (depth 0).
+    let xy = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u)) * 2.0 - 1.0;
+    return vec4<f32>(xy, 0.0, 1.0);
+}
+
+@fragment
+fn fs_sky(@builtin(position) frag: vec4<f32>) -> SceneOut {
+    let k = camera.intrinsics;
+    let r = vec3<f32>((frag.x - k.z) / k.x, (frag.y - k.w) / k.y, 1.0);
+    let world = normalize(camera.rot_x.xyz * r.x + camera.rot_y.xyz * r.y + camera.rot_z.xyz * r.z);
+    var o: SceneOut;
+    o.radiance = vec4<f32>(sky_radiance(world, light, true), 1.0);
+    o.id = 0u;
     return o;
 }

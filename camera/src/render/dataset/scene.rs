@@ -1,0 +1,353 @@
+//! The embedded randomised docking scene: one aPad looking over a dock, 0–4 aMussels in
+//! view at 0.3–15 m, distractors, and randomised sea, sun, clouds, glare, water, tube
+//! effects, pan angle, aPad motion and camera (RGB or IR). Frame `i` of seed `s` depends
+//! only on `(s, i)`, so shards and reruns reproduce it exactly.
+
+use std::f32::consts::{PI, TAU};
+
+use lagoon_engine::SunSpec;
+use lagoon_engine::rapier3d::glamx::glam::{Vec2, Vec3};
+use lagoon_engine::rng::{RngStreams, StreamRng};
+use lagoon_engine::waves::{Spectrum, WaveSpec, Wavefield};
+use lagoon_vessels::geometry as g;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::render::kinect::{KinectModel, Sensor};
+use crate::render::scenes::floating_apad;
+use crate::render::snapshot::{
+    CameraState, Distractor, DistractorKind, Environment, MusselState, Pose, WaveState,
+    WorldSnapshot,
+};
+
+/// Water depth of the scene (m).
+pub const DEPTH_M: f32 = 5.0;
+/// Range of aMussel distances from the camera (m).
+pub const MUSSEL_RANGE_M: (f32, f32) = (0.3, 15.0);
+
+/// Which split a frame belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Split {
+    /// 80 %.
+    Train,
+    /// 10 %.
+    Val,
+    /// 10 %.
+    Test,
+}
+
+impl Split {
+    /// All splits in file order.
+    pub const ALL: [Split; 3] = [Split::Train, Split::Val, Split::Test];
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Val => "val",
+            Split::Test => "test",
+        }
+    }
+}
+
+/// The randomised parameters of one frame, recorded in the manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneParams {
+    /// Significant wave height (m); 0 is calm.
+    pub hs_m: f32,
+    /// Peak period (s).
+    pub tp_s: f32,
+    /// Mean wave direction of travel (degrees CCW from east).
+    pub wave_direction_deg: f32,
+    /// Sun azimuth (degrees CCW from east) and elevation (degrees).
+    pub sun: SunSpec,
+    /// Whether the sun was placed in front of the camera (within ±25° of its heading).
+    pub facing_sun: bool,
+    /// Dock the camera looks over.
+    pub dock: usize,
+    /// aPad heading (rad CCW from east), roll and pitch (rad).
+    pub apad_rpy_rad: [f32; 3],
+    /// Number of aMussels placed towards the view.
+    pub mussels: usize,
+    /// Number of distractors.
+    pub distractors: usize,
+    /// Simulated time of the wave phases (s).
+    pub time_s: f64,
+}
+
+/// One frame of the randomised scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneFrame {
+    /// What the renderer draws.
+    pub snapshot: WorldSnapshot,
+    /// Which camera renders it.
+    pub sensor: Sensor,
+    /// Sensor-noise seed.
+    pub noise_seed: u64,
+    /// Its split.
+    pub split: Split,
+    /// The parameters drawn.
+    pub params: SceneParams,
+}
+
+/// Frame `index` of the randomised docking scene for `seed`.
+pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
+    let streams = RngStreams::new(seed);
+    let mut rng = streams.stream(&format!("dataset.frame.{index}"));
+    let split = match streams
+        .stream(&format!("dataset.split.{index}"))
+        .random::<f32>()
+    {
+        u if u < 0.8 => Split::Train,
+        u if u < 0.9 => Split::Val,
+        _ => Split::Test,
+    };
+
+    // Sea state.
+    let calm = rng.random::<f32>() < 0.15;
+    let hs_m = if calm {
+        0.0
+    } else {
+        0.5 * rng.random::<f32>().powf(1.3)
+    };
+    let tp_s = rng.random_range(1.2..4.0);
+    let wave_direction_deg = rng.random_range(0.0..360.0);
+    let spec = if calm {
+        WaveSpec::Calm
+    } else {
+        WaveSpec::Irregular {
+            hs_m,
+            tp_s,
+            direction_deg: wave_direction_deg,
+            spreading_s: rng.random_range(2.0..20.0),
+            components: 24,
+            spectrum: Spectrum::Jonswap {
+                gamma: rng.random_range(1.0..5.0),
+            },
+        }
+    };
+    let field = Wavefield::from_spec(&spec, DEPTH_M, &mut rng);
+    let time_s = rng.random_range(0.0..1000.0);
+    let waves = WaveState::of(&field, time_s);
+
+    // The aPad rides the waves: heave on the local surface, roll and pitch from its slope.
+    let yaw = rng.random_range(0.0..TAU);
+    let mut apad = floating_apad(&waves, [0.0, 0.0], yaw);
+    let d = 0.3;
+    let sx = (waves.elevation_m(d, 0.0) - waves.elevation_m(-d, 0.0)) / (2.0 * d);
+    let sy = (waves.elevation_m(0.0, d) - waves.elevation_m(0.0, -d)) / (2.0 * d);
+    let (sin_y, cos_y) = yaw.sin_cos();
+    let along = sx * cos_y + sy * sin_y;
+    let across = -sx * sin_y + sy * cos_y;
+    let jitter = 0.6f32.to_radians();
+    let roll = 0.6 * across.atan() + rng.random_range(-jitter..jitter);
+    let pitch = -0.6 * along.atan() + rng.random_range(-jitter..jitter);
+    apad.world_from_body =
+        Pose::from_position_rpy(apad.world_from_body.position_m, roll, pitch, yaw);
+    let dock = rng.random_range(0..g::DOCK_COUNT);
+    let pan_rad = g::dock_angle_rad(dock) + rng.random_range(-0.06..0.06);
+    let camera = CameraState {
+        apad: 0,
+        pan_rad,
+        angular_velocity_rad_s: if rng.random::<f32>() < 0.5 {
+            [
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.2..0.2),
+            ]
+        } else {
+            [0.0; 3]
+        },
+    };
+    let cam = kinect.camera_pose_on(&apad.world_from_body, pan_rad, Sensor::Rgb);
+    let cam_pos = Vec3::from_array(cam.position_m);
+    let axis = cam.rotation().z_axis;
+    let heading = axis.y.atan2(axis.x);
+
+    // Sun: a quarter of the frames face it; low suns and night are frequent.
+    let elevation_deg = match rng.random::<f32>() {
+        u if u < 0.12 => rng.random_range(-25.0..-5.0),
+        u if u < 0.45 => rng.random_range(0.0..15.0),
+        _ => rng.random_range(15.0..75.0),
+    };
+    let facing_sun = rng.random::<f32>() < 0.25;
+    let azimuth = if facing_sun {
+        heading + rng.random_range(-25.0f32..25.0).to_radians()
+    } else {
+        rng.random_range(0.0..TAU)
+    };
+    let sun = SunSpec {
+        azimuth_deg: azimuth.to_degrees().rem_euclid(360.0),
+        elevation_deg,
+    };
+    let sensor = if elevation_deg < -3.0 || rng.random::<f32>() < 0.25 {
+        Sensor::Ir
+    } else {
+        Sensor::Rgb
+    };
+
+    let green = rng.random::<f32>();
+    let environment = Environment {
+        cloud_cover: rng.random::<f32>().powi(2),
+        turbidity_per_m: rng.random_range(1.5..8.0),
+        water_rgb: [
+            0.02 + 0.02 * green,
+            0.04 + 0.04 * green,
+            0.05 - 0.01 * green,
+        ],
+        glare_strength: rng.random_range(0.4..1.6),
+        droplets: if rng.random::<f32>() < 0.4 {
+            rng.random_range(0.0..0.7)
+        } else {
+            0.0
+        },
+        splash: if hs_m > 0.15 && rng.random::<f32>() < 0.5 {
+            (rng.random::<f32>() * hs_m * 2.0).min(1.0)
+        } else {
+            0.0
+        },
+        tube_seed: rng.random(),
+        vignetting: rng.random_range(0.0..0.6),
+        exposure_s: if camera.angular_velocity_rad_s == [0.0; 3] {
+            0.0
+        } else {
+            rng.random_range(0.005..0.03)
+        },
+    };
+
+    // aMussels: mostly in front of the camera, nearer ones more often; some docked, some
+    // partly or fully submerged, a few anywhere around.
+    let count = match rng.random::<f32>() {
+        u if u < 0.15 => 0,
+        u if u < 0.5 => 1,
+        u if u < 0.75 => 2,
+        u if u < 0.9 => 3,
+        _ => 4,
+    };
+    let bow = (apad.world_from_body.rotation() * Vec3::X)
+        .truncate()
+        .normalize_or_zero();
+    let (sin_h, cos_h) = (bow.y, bow.x);
+    let mussels = (0..count)
+        .map(|i| {
+            let xy = if i == 0 && rng.random::<f32>() < 0.1 {
+                let slot = g::dock_to_body(dock, g::DOCK_SLOT_CENTRE);
+                apad.world_from_body.transform_point(slot).truncate()
+            } else {
+                place_outside_hull(
+                    &mut rng,
+                    cam_pos,
+                    heading,
+                    apad.world_from_body.position(),
+                    (sin_h, cos_h),
+                )
+            };
+            let sink = match rng.random::<f32>() {
+                u if u < 0.7 => rng.random_range(-0.01..0.01),
+                _ => rng.random_range(0.0..0.2),
+            };
+            let tilt = 8.0f32.to_radians();
+            let z = waves.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
+            MusselState {
+                id: i as u32,
+                world_from_body: Pose::from_position_rpy(
+                    [xy.x, xy.y, z],
+                    rng.random_range(-tilt..tilt),
+                    rng.random_range(-tilt..tilt),
+                    rng.random_range(0.0..TAU),
+                ),
+            }
+        })
+        .collect();
+
+    let n_distractors = rng.random_range(0..=5);
+    let distractors = (0..n_distractors)
+        .map(|_| {
+            let kind = match rng.random_range(0..4) {
+                0 => DistractorKind::Debris,
+                1 => DistractorKind::LilyPad,
+                2 => DistractorKind::RedBuoy,
+                _ => DistractorKind::Pontoon,
+            };
+            let range = if kind == DistractorKind::Pontoon {
+                rng.random_range(12.0..40.0)
+            } else {
+                rng.random_range(1.5..25.0)
+            };
+            let a = heading + rng.random_range(-0.7..0.7);
+            let (x, y) = (cam_pos.x + range * a.cos(), cam_pos.y + range * a.sin());
+            Distractor {
+                kind,
+                world_from_body: Pose::from_position_rpy(
+                    [x, y, waves.elevation_m(x, y)],
+                    0.0,
+                    0.0,
+                    rng.random_range(0.0..TAU),
+                ),
+                scale: rng.random_range(0.7..1.4),
+            }
+        })
+        .collect();
+
+    let params = SceneParams {
+        hs_m,
+        tp_s,
+        wave_direction_deg,
+        sun,
+        facing_sun,
+        dock,
+        apad_rpy_rad: [yaw, roll, pitch],
+        mussels: count,
+        distractors: n_distractors,
+        time_s,
+    };
+    let snapshot = WorldSnapshot {
+        time_s,
+        camera,
+        apads: vec![apad],
+        mussels,
+        waves,
+        sun,
+        environment,
+        distractors,
+    };
+    SceneFrame {
+        snapshot,
+        sensor,
+        noise_seed: rng.random(),
+        split,
+        params,
+    }
+}
+
+/// A horizontal position at 0.3–15 m from the camera, within ±35° of its heading (one in
+/// six anywhere around), outside the aPad hull and its prongs.
+fn place_outside_hull(
+    rng: &mut StreamRng,
+    cam: Vec3,
+    heading: f32,
+    apad: Vec3,
+    (sin_h, cos_h): (f32, f32),
+) -> Vec2 {
+    let (lo, hi) = MUSSEL_RANGE_M;
+    let keep_out = g::APAD_LENGTH_M / 2.0 + 0.3 + g::AMUSSEL_CAP_RADIUS_M;
+    loop {
+        let r = lo + (hi - lo) * rng.random::<f32>().powi(2);
+        let spread = if rng.random::<f32>() < 1.0 / 6.0 {
+            PI
+        } else {
+            35.0f32.to_radians()
+        };
+        let a = heading + rng.random_range(-spread..spread);
+        let p = cam.truncate() + r * Vec2::new(a.cos(), a.sin());
+        let rel = p - apad.truncate();
+        let (lx, ly) = (
+            rel.x * cos_h + rel.y * sin_h,
+            -rel.x * sin_h + rel.y * cos_h,
+        );
+        if lx.abs().max(ly.abs()) > keep_out {
+            return p;
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! Ground truth: pixel boxes match the analytic pinhole projection; caps under water or
+//! behind a hull are reported not visible.
+
+use lagoon_camera::render::labels::CapLabel;
+use lagoon_camera::render::scenes::{floating_apad, floating_mussel};
+use lagoon_camera::render::snapshot::{CameraState, Environment, WaveState, WorldSnapshot};
+use lagoon_camera::render::{KinectModel, Renderer, Sensor, label_frame};
+use lagoon_engine::SunSpec;
+
+fn calm_scene(mussels: &[([f32; 2], f32)], extra_apad: Option<[f32; 2]>) -> WorldSnapshot {
+    let waves = WaveState::default();
+    let mut apads = vec![floating_apad(&waves, [0.0, 0.0], 0.0)];
+    apads.extend(extra_apad.map(|xy| floating_apad(&waves, xy, 0.0)));
+    WorldSnapshot {
+        time_s: 0.0,
+        camera: CameraState {
+            apad: 0,
+            pan_rad: 0.0,
+            angular_velocity_rad_s: [0.0; 3],
+        },
+        apads,
+        mussels: mussels
+            .iter()
+            .enumerate()
+            .map(|(i, &(xy, sink))| floating_mussel(&waves, i as u32, xy, sink, 0.0))
+            .collect(),
+        waves,
+        sun: SunSpec {
+            azimuth_deg: 150.0,
+            elevation_deg: 45.0,
+        },
+        environment: Environment {
+            vignetting: 0.0,
+            ..Environment::default()
+        },
+        distractors: Vec::new(),
+    }
+}
+
+fn labels_of(renderer: &mut Renderer, scene: &WorldSnapshot, sensor: Sensor) -> Vec<CapLabel> {
+    let frame = renderer.render(scene, sensor, 1, true).expect("render");
+    label_frame(scene, &frame).expect("labels").caps
+}
+
+#[test]
+fn cap_boxes_match_the_pinhole_projection_within_one_pixel() {
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let scene = calm_scene(
+        &[
+            ([1.2, 0.25], 0.0),
+            ([2.5, -0.6], 0.0),
+            ([5.0, 0.9], 0.0),
+            ([11.0, -1.5], 0.0),
+        ],
+        None,
+    );
+    for sensor in [Sensor::Rgb, Sensor::Ir] {
+        let caps = labels_of(&mut renderer, &scene, sensor);
+        assert_eq!(caps.len(), 4, "{sensor:?}: all caps in view");
+        for cap in &caps {
+            let bbox = cap.bbox_px.expect("visible");
+            let p = cap.projected_bbox_px;
+            for (got, want) in bbox.iter().zip(&p) {
+                assert!(
+                    (got - want).abs() <= 1.0,
+                    "{sensor:?} cap {}: box {bbox:?} vs projection {p:?}",
+                    cap.mussel_id
+                );
+            }
+            assert!(cap.visible && !cap.truncated, "{cap:?}");
+            assert!(cap.visible_fraction > 0.97, "unoccluded cap: {cap:?}");
+        }
+        assert!(caps[0].distance_m < caps[3].distance_m);
+    }
+}
+
+#[test]
+fn caps_under_water_or_behind_a_hull_are_not_visible() {
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    // Cap 0 floats normally, cap 1 is 0.3 m down, cap 2 hides behind a second aPad's hull.
+    let scene = calm_scene(
+        &[([2.0, 0.6], 0.0), ([2.5, -0.5], 0.3), ([3.8, 0.0], 0.0)],
+        Some([3.0, 0.0]),
+    );
+    let caps = labels_of(&mut renderer, &scene, Sensor::Rgb);
+    assert_eq!(caps.len(), 3);
+    assert!(
+        caps[0].visible && caps[0].visible_fraction > 0.97,
+        "{:?}",
+        caps[0]
+    );
+    for hidden in &caps[1..] {
+        assert!(!hidden.visible, "{hidden:?}");
+        assert_eq!(hidden.visible_pixels, 0, "{hidden:?}");
+        assert!(
+            hidden.unoccluded_pixels > 20,
+            "it is in the field of view: {hidden:?}"
+        );
+    }
+}
