@@ -1,0 +1,459 @@
+//! The visual-servoing docking controller (SPEC §2, thesis §2.5, Fig. 2.13): a pure state
+//! machine with explicit time that turns the tracked cap position `ê = (ê_x, ê_y)` into
+//! body-frame speed references, shutter and pan commands. It sees the tracker's output
+//! only — never ground truth.
+//!
+//! Image coordinates: scaled to `[−1, 1]`, origin at the image centre, x to the right,
+//! y **down**, after the sideways mount has been rotated out.
+//!
+//! References (eqs. 2.6–2.9), with the yaw sign converted to Lagoon's z-up body frame (a
+//! cap to the right of the image centre lies clockwise of the dock axis, so the hull must
+//! turn clockwise, `r < 0`):
+//!
+//! ```text
+//! u_ref = k1 · exp(−ê_x² / (2σ²))
+//! r_ref = −k2 · tanh(a · ê_x)
+//! [u v]_ref = R(α) [u_ref 0]ᵀ,   α = i_dock · π/2
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// Controller parameters (Table 2.2 plus the timing Lagoon needs).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DockingParams {
+    /// Peak approach speed `k1` (m/s).
+    pub k1_m_s: f32,
+    /// Peak yaw rate `k2` (rad/s).
+    pub k2_rad_s: f32,
+    /// Width `σ` of the speed bell in image x (normalised image units).
+    pub sigma: f32,
+    /// Steepness `a` of the yaw-rate tanh.
+    pub a: f32,
+    /// Yaw rate while searching (rad/s).
+    pub search_yaw_rate_rad_s: f32,
+    /// Consecutive detections before the tracker outputs (used by the tracker, kept here
+    /// so one parameter set describes a sea state).
+    pub consecutive_detections: u32,
+    /// Image y (normalised, down positive) past which the shutter closes: 25 % of the image
+    /// height from the bottom edge is y = 0.5.
+    pub grasp_threshold_y: f32,
+    /// Approach speed kept while the shutter closes (m/s).
+    pub grasp_speed_m_s: f32,
+    /// Time allowed from closing the shutter to a confirmed capture (s).
+    pub grasp_timeout_s: f32,
+    /// Backing-away speed while undocking (m/s) and its duration (s).
+    pub undock_speed_m_s: f32,
+    pub undock_time_s: f32,
+    /// Give up after this long without docking (s).
+    pub timeout_s: f32,
+}
+
+impl DockingParams {
+    /// The calm-water set of Table 2.2.
+    pub fn calm() -> Self {
+        Self {
+            k1_m_s: 0.25,
+            k2_rad_s: 0.35,
+            sigma: 0.245,
+            a: 1.0,
+            search_yaw_rate_rad_s: 0.3,
+            consecutive_detections: 6,
+            grasp_threshold_y: 0.5,
+            grasp_speed_m_s: 0.1,
+            grasp_timeout_s: 4.0,
+            undock_speed_m_s: 0.15,
+            undock_time_s: 6.0,
+            timeout_s: 180.0,
+        }
+    }
+
+    /// The turbulent-water set of Table 2.2.
+    pub fn turbulent() -> Self {
+        Self {
+            k1_m_s: 0.3,
+            k2_rad_s: 0.4,
+            sigma: 0.35,
+            search_yaw_rate_rad_s: 0.4,
+            consecutive_detections: 3,
+            ..Self::calm()
+        }
+    }
+
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = [
+            ("k1_m_s", self.k1_m_s),
+            ("k2_rad_s", self.k2_rad_s),
+            ("sigma", self.sigma),
+            ("a", self.a),
+            ("search_yaw_rate_rad_s", self.search_yaw_rate_rad_s),
+            ("grasp_timeout_s", self.grasp_timeout_s),
+            ("undock_time_s", self.undock_time_s),
+            ("timeout_s", self.timeout_s),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((field.into(), format!("a positive number, got {v}")));
+            }
+        }
+        for (field, v) in [
+            ("grasp_speed_m_s", self.grasp_speed_m_s),
+            ("undock_speed_m_s", self.undock_speed_m_s),
+        ] {
+            if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
+                return Err((field.into(), format!("a speed in [0, 1] m/s, got {v}")));
+            }
+        }
+        if !(self.grasp_threshold_y.is_finite() && (-1.0..=1.0).contains(&self.grasp_threshold_y)) {
+            return Err((
+                "grasp_threshold_y".into(),
+                format!("an image y in [−1, 1], got {}", self.grasp_threshold_y),
+            ));
+        }
+        if self.consecutive_detections == 0 {
+            return Err(("consecutive_detections".into(), "at least 1".into()));
+        }
+        Ok(())
+    }
+
+    /// Surge reference `u_ref(ê_x)` (m/s), eq. 2.6.
+    pub fn surge_m_s(&self, e_x: f32) -> f32 {
+        self.k1_m_s * (-e_x * e_x / (2.0 * self.sigma * self.sigma)).exp()
+    }
+
+    /// Yaw-rate reference `r_ref(ê_x)` (rad/s, z up), eq. 2.7 with Lagoon's sign.
+    pub fn yaw_rate_rad_s(&self, e_x: f32) -> f32 {
+        -self.k2_rad_s * (self.a * e_x).tanh()
+    }
+}
+
+/// Where the controller is in Fig. 2.13.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Phase {
+    /// Holding position; nothing to dock.
+    Idle,
+    /// Turning the Kinect to look over the chosen dock.
+    Pan,
+    /// Rotating in place until the tracker reports a cap.
+    Search,
+    /// Visual servoing towards the cap.
+    Approach,
+    /// Shutter closing on the cap.
+    Grasp,
+    /// Captured and locked: charging may start.
+    Docked,
+    /// Shutter open, backing away.
+    Undock,
+    /// Gave up.
+    Failed(Failure),
+}
+
+/// Why a docking attempt ended without a capture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Failure {
+    /// `timeout_s` passed.
+    Timeout,
+    /// The shutter closed but the slot sensor never confirmed a capture.
+    MissedGrasp,
+}
+
+/// What the controller knows each tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    /// Simulation time (s).
+    pub time_s: f64,
+    /// Tracked cap position `ê` (normalised image coordinates), `None` when the tracker
+    /// outputs nothing.
+    pub target: Option<[f32; 2]>,
+    /// The pan mechanism is still moving.
+    pub pan_moving: bool,
+    /// The chosen dock's slot sensor reports a latched capture.
+    pub captured: bool,
+}
+
+/// Shutter command of the chosen dock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum ShutterCommand {
+    Open,
+    Close,
+}
+
+/// What the controller asks of the vessel this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Body-frame speed reference `[u v r]` (m/s, m/s, rad/s); `None` = hold position.
+    pub nu_ref: Option<[f32; 3]>,
+    /// Shutter command for the chosen dock.
+    pub shutter: ShutterCommand,
+}
+
+/// One entry of the phase timeline.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PhaseChange {
+    pub time_s: f64,
+    pub phase: Phase,
+}
+
+/// The docking state machine for one aPad and one chosen dock.
+#[derive(Clone, Debug)]
+pub struct DockingController {
+    params: DockingParams,
+    dock: usize,
+    phase: Phase,
+    started_s: Option<f64>,
+    phase_since_s: f64,
+    timeline: Vec<PhaseChange>,
+}
+
+impl DockingController {
+    /// An idle controller for `dock` (0..3).
+    pub fn new(params: DockingParams, dock: usize) -> Self {
+        Self {
+            params,
+            dock,
+            phase: Phase::Idle,
+            started_s: None,
+            phase_since_s: 0.0,
+            timeline: Vec::new(),
+        }
+    }
+
+    /// The chosen dock.
+    pub fn dock(&self) -> usize {
+        self.dock
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// Every phase entered so far, with its time.
+    pub fn timeline(&self) -> &[PhaseChange] {
+        &self.timeline
+    }
+
+    /// Starts docking at `time_s`: pan to the dock, then search.
+    pub fn start(&mut self, time_s: f64) {
+        self.started_s = Some(time_s);
+        self.enter(Phase::Pan, time_s);
+    }
+
+    /// Starts undocking at `time_s`: open the shutter and back away.
+    pub fn undock(&mut self, time_s: f64) {
+        self.enter(Phase::Undock, time_s);
+    }
+
+    fn enter(&mut self, phase: Phase, time_s: f64) {
+        if self.phase != phase {
+            self.phase = phase;
+            self.phase_since_s = time_s;
+            self.timeline.push(PhaseChange { time_s, phase });
+        }
+    }
+
+    /// Body-frame `[u v]` of a speed `u` along the dock axis, eqs. 2.8–2.9.
+    fn along_dock(&self, u: f32) -> [f32; 2] {
+        let alpha = self.dock as f32 * std::f32::consts::FRAC_PI_2;
+        [u * alpha.cos(), u * alpha.sin()]
+    }
+
+    /// Advances the state machine with this tick's observation.
+    pub fn update(&mut self, obs: &Observation) -> Command {
+        let t = obs.time_s;
+        let in_phase_s = (t - self.phase_since_s) as f32;
+        let attempting = matches!(
+            self.phase,
+            Phase::Pan | Phase::Search | Phase::Approach | Phase::Grasp
+        );
+        if attempting
+            && self
+                .started_s
+                .is_some_and(|s0| (t - s0) as f32 > self.params.timeout_s)
+        {
+            self.enter(Phase::Failed(Failure::Timeout), t);
+        }
+        match self.phase {
+            Phase::Pan if !obs.pan_moving => self.enter(Phase::Search, t),
+            Phase::Search if obs.target.is_some() && !obs.pan_moving => {
+                self.enter(Phase::Approach, t)
+            }
+            Phase::Approach => match obs.target {
+                None => self.enter(Phase::Search, t),
+                Some([_, e_y]) if e_y >= self.params.grasp_threshold_y => {
+                    self.enter(Phase::Grasp, t)
+                }
+                Some(_) => {}
+            },
+            Phase::Grasp if obs.captured => self.enter(Phase::Docked, t),
+            Phase::Grasp if in_phase_s > self.params.grasp_timeout_s => {
+                self.enter(Phase::Failed(Failure::MissedGrasp), t)
+            }
+            Phase::Undock if in_phase_s > self.params.undock_time_s => self.enter(Phase::Idle, t),
+            _ => {}
+        }
+        self.command(obs)
+    }
+
+    fn command(&self, obs: &Observation) -> Command {
+        let p = &self.params;
+        let open = |nu_ref| Command {
+            nu_ref,
+            shutter: ShutterCommand::Open,
+        };
+        match self.phase {
+            Phase::Idle | Phase::Pan | Phase::Failed(_) => open(None),
+            Phase::Search => open(Some([0.0, 0.0, p.search_yaw_rate_rad_s])),
+            Phase::Approach => {
+                let e_x = obs.target.map_or(0.0, |[x, _]| x);
+                let [u, v] = self.along_dock(p.surge_m_s(e_x));
+                open(Some([u, v, p.yaw_rate_rad_s(e_x)]))
+            }
+            Phase::Grasp => {
+                let [u, v] = self.along_dock(p.grasp_speed_m_s);
+                Command {
+                    nu_ref: Some([u, v, 0.0]),
+                    shutter: ShutterCommand::Close,
+                }
+            }
+            Phase::Docked => Command {
+                nu_ref: None,
+                shutter: ShutterCommand::Close,
+            },
+            Phase::Undock => {
+                let [u, v] = self.along_dock(-p.undock_speed_m_s);
+                open(Some([u, v, 0.0]))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obs(time_s: f64, target: Option<[f32; 2]>) -> Observation {
+        Observation {
+            time_s,
+            target,
+            pan_moving: false,
+            captured: false,
+        }
+    }
+
+    #[test]
+    fn references_follow_eqs_2_6_to_2_9() {
+        let p = DockingParams::calm();
+        assert!((p.surge_m_s(0.0) - 0.25).abs() < 1e-6);
+        // ê_x = σ: exp(−1/2).
+        assert!((p.surge_m_s(0.245) - 0.25 * (-0.5f32).exp()).abs() < 1e-6);
+        assert!((p.yaw_rate_rad_s(0.5) + 0.35 * 0.5f32.tanh()).abs() < 1e-6);
+        assert!(
+            p.yaw_rate_rad_s(-0.5) > 0.0,
+            "a cap left of centre turns the hull left (CCW)"
+        );
+        let mut c = DockingController::new(p, 1);
+        c.start(0.0);
+        c.update(&obs(0.1, None));
+        c.update(&obs(0.2, Some([0.0, 0.0])));
+        let cmd = c.update(&obs(0.3, Some([0.0, 0.0])));
+        let [u, v, r] = cmd.nu_ref.unwrap();
+        // Dock 1 sits at α = π/2: the approach is a pure sway to the left.
+        assert!(
+            u.abs() < 1e-6 && (v - 0.25).abs() < 1e-6 && r.abs() < 1e-6,
+            "{u} {v} {r}"
+        );
+    }
+
+    #[test]
+    fn walks_through_the_state_machine() {
+        let mut c = DockingController::new(DockingParams::turbulent(), 0);
+        assert_eq!(c.phase(), Phase::Idle);
+        c.start(0.0);
+        let panning = Observation {
+            pan_moving: true,
+            ..obs(0.1, Some([0.0, 0.0]))
+        };
+        assert_eq!(c.update(&panning).nu_ref, None);
+        assert_eq!(c.phase(), Phase::Pan);
+        let cmd = c.update(&obs(0.2, None));
+        assert_eq!(c.phase(), Phase::Search);
+        assert_eq!(cmd.nu_ref, Some([0.0, 0.0, 0.4]));
+        c.update(&obs(0.3, Some([0.2, -0.3])));
+        assert_eq!(c.phase(), Phase::Approach);
+        c.update(&obs(0.4, None));
+        assert_eq!(
+            c.phase(),
+            Phase::Search,
+            "a lost target goes back to Search"
+        );
+        c.update(&obs(0.5, Some([0.1, 0.2])));
+        let cmd = c.update(&obs(0.6, Some([0.05, 0.55])));
+        assert_eq!(c.phase(), Phase::Grasp);
+        assert_eq!(cmd.shutter, ShutterCommand::Close);
+        let captured = Observation {
+            captured: true,
+            ..obs(0.9, None)
+        };
+        let cmd = c.update(&captured);
+        assert_eq!(c.phase(), Phase::Docked);
+        assert_eq!((cmd.nu_ref, cmd.shutter), (None, ShutterCommand::Close));
+        c.undock(10.0);
+        let cmd = c.update(&obs(10.1, None));
+        assert_eq!(cmd.shutter, ShutterCommand::Open);
+        assert!(
+            cmd.nu_ref.unwrap()[0] < 0.0,
+            "undocking backs away from dock 0"
+        );
+        c.update(&obs(17.0, None));
+        assert_eq!(c.phase(), Phase::Idle);
+        let phases: Vec<Phase> = c.timeline().iter().map(|p| p.phase).collect();
+        assert_eq!(
+            phases,
+            [
+                Phase::Pan,
+                Phase::Search,
+                Phase::Approach,
+                Phase::Search,
+                Phase::Approach,
+                Phase::Grasp,
+                Phase::Docked,
+                Phase::Undock,
+                Phase::Idle
+            ]
+        );
+    }
+
+    #[test]
+    fn times_out_and_reports_missed_grasps() {
+        let p = DockingParams {
+            timeout_s: 5.0,
+            ..DockingParams::calm()
+        };
+        let mut c = DockingController::new(p, 2);
+        c.start(0.0);
+        for i in 1..=60 {
+            c.update(&obs(f64::from(i) * 0.1, None));
+        }
+        assert_eq!(c.phase(), Phase::Failed(Failure::Timeout));
+        let mut c = DockingController::new(DockingParams::calm(), 2);
+        c.start(0.0);
+        c.update(&obs(0.1, None));
+        c.update(&obs(0.2, Some([0.0, 0.0])));
+        c.update(&obs(0.3, Some([0.0, 0.6])));
+        assert_eq!(c.phase(), Phase::Grasp);
+        c.update(&obs(5.0, None));
+        assert_eq!(c.phase(), Phase::Failed(Failure::MissedGrasp));
+    }
+
+    #[test]
+    fn rejects_bad_parameters() {
+        let bad = DockingParams {
+            sigma: 0.0,
+            ..DockingParams::calm()
+        };
+        assert_eq!(bad.validate().unwrap_err().0, "sigma");
+        DockingParams::turbulent().validate().unwrap();
+    }
+}
