@@ -62,13 +62,13 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!("{TEMP_PREFIX}{name}"))
 }
 
-/// Writes `bytes` to `path` atomically: a temporary sibling is written, synced and renamed,
-/// so `path` either keeps its old content or has the new one, never a part.
+/// Writes `bytes` to `path` atomically: a temporary sibling is written and renamed over
+/// `path`, so a killed process leaves `path` with its old content or the new one, never a
+/// part (not synced to disk: a power cut may still lose recent files).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
     let tmp = temp_path(path);
     let mut f = fs::File::create(&tmp).map_err(|e| RenderError::io(&tmp, e))?;
     f.write_all(bytes).map_err(|e| RenderError::io(&tmp, e))?;
-    f.sync_data().map_err(|e| RenderError::io(&tmp, e))?;
     drop(f);
     fs::rename(&tmp, path).map_err(|e| RenderError::io(path, e))
 }

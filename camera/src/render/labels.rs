@@ -1,6 +1,10 @@
 //! Ground truth per frame from the id passes: for each aMussel cap in the field of view its
-//! pixel box, visible fraction (hull, waves and water occlude it), truncation, distance,
-//! bearing and a glare flag; plus the camera's pose and intrinsics.
+//! pixel box, visible fraction (hull, other objects, wave crests and water occlude it),
+//! truncation, distance, bearing and a glare flag; plus the camera's pose and intrinsics.
+//!
+//! A cap pixel counts as visible when nothing is in front of it and no more than
+//! [`crate::render::renderer::VISIBLE_DEPTH_M`] of water lies above it: the id pass draws the
+//! water surface that much lower, so a cap awash is still seen, a sunk one is not.
 
 use lagoon_engine::rapier3d::glamx::glam::Vec3;
 use serde::{Deserialize, Serialize};

@@ -6,7 +6,8 @@
 //! - [`meshes`], [`water`], [`lighting`]: procedural geometry, the wave-displaced water grid,
 //!   sun/sky/sensor figures; WGSL in `shaders/`.
 //! - [`labels`]: per-cap ground truth from the id passes.
-//! - [`golden`]: image comparison for golden tests.
+//! - [`golden`], [`overlay`], [`image_io`]: golden-image comparison, label boxes drawn over
+//!   frames, PNG and atomic writes.
 //! - [`dataset`]: the randomised docking scene and the dataset writers.
 
 pub mod context;
@@ -18,6 +19,7 @@ pub mod kinect;
 pub mod labels;
 pub mod lighting;
 pub mod meshes;
+pub mod overlay;
 pub mod renderer;
 pub mod scenes;
 pub mod snapshot;

@@ -20,6 +20,9 @@ use super::water::{WaveUniform, polar_grid};
 const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// A cap (or any object) still counts as seen through the water while no more than this
+/// depth of water lies above it (m); in turbid lagoon water it is then faint but visible.
+pub const VISIBLE_DEPTH_M: f32 = 0.05;
 /// Droplet and splash slots in the post uniform.
 const MAX_DROPLETS: usize = 48;
 /// Sensor full well (e⁻) and read noise (e⁻ rms) of the RGB and IR cameras.
@@ -66,6 +69,7 @@ struct CameraUniform {
     position: [f32; 4],
     rot: [[f32; 4]; 3],
     intrinsics: [f32; 4],
+    params: [f32; 4],
 }
 
 #[repr(C)]
@@ -97,6 +101,7 @@ pub struct Renderer {
     targets: Targets,
     object_pipeline: wgpu::RenderPipeline,
     water_pipeline: wgpu::RenderPipeline,
+    water_id_pipeline: wgpu::RenderPipeline,
     cap_pipeline: wgpu::RenderPipeline,
     sky_pipeline: wgpu::RenderPipeline,
     post_pipeline: wgpu::ComputePipeline,
@@ -290,7 +295,8 @@ impl Renderer {
                         vs,
                         fs,
                         layout: wgpu::VertexBufferLayout<'_>,
-                        targets: &[Option<wgpu::ColorTargetState>]| {
+                        targets: &[Option<wgpu::ColorTargetState>],
+                        depth_write: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&scene_pipeline_layout),
@@ -304,7 +310,7 @@ impl Renderer {
                     cull_mode: None,
                     ..Default::default()
                 },
-                depth_stencil: Some(depth(true)),
+                depth_stencil: Some(depth(depth_write)),
                 multisample: Default::default(),
                 fragment: Some(wgpu::FragmentState {
                     module: &scene_module,
@@ -322,13 +328,31 @@ impl Renderer {
             "fs_object",
             object_layout.clone(),
             &[hdr_target(None), id_target.clone()],
+            true,
         );
+        let masked = |t: &Option<wgpu::ColorTargetState>| {
+            t.clone().map(|t| wgpu::ColorTargetState {
+                write_mask: wgpu::ColorWrites::empty(),
+                ..t
+            })
+        };
+        // Water colour: blended over what lies below; ids come from the lowered id surface.
         let water_pipeline = pipeline(
             "water",
             "vs_water",
             "fs_water",
+            water_layout.clone(),
+            &[hdr_target(Some(water_blend)), masked(&id_target)],
+            true,
+        );
+        // Water ids: the surface lowered by `VISIBLE_DEPTH_M`, ids only, no depth write.
+        let water_id_pipeline = pipeline(
+            "water-id",
+            "vs_water_id",
+            "fs_water_id",
             water_layout,
-            &[hdr_target(Some(water_blend)), id_target.clone()],
+            &[masked(&hdr_target(None)), id_target.clone()],
+            false,
         );
         let cap_pipeline = pipeline(
             "caps",
@@ -336,6 +360,7 @@ impl Renderer {
             "fs_id",
             object_layout,
             std::slice::from_ref(&id_target),
+            true,
         );
         let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("sky"),
@@ -422,6 +447,7 @@ impl Renderer {
             targets,
             object_pipeline,
             water_pipeline,
+            water_id_pipeline,
             cap_pipeline,
             sky_pipeline,
             post_pipeline,
@@ -508,6 +534,7 @@ impl Renderer {
             position: cam_pos.extend(axis.y.atan2(axis.x)).to_array(),
             rot: rot.map(|c| c.extend(0.0).to_array()),
             intrinsics: [intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy],
+            params: [VISIBLE_DEPTH_M, 0.0, 0.0, 0.0],
         };
         queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam_u));
         queue.write_buffer(&self.lighting_buf, 0, bytemuck::bytes_of(&light_u));
@@ -581,9 +608,13 @@ impl Renderer {
                 pass.set_vertex_buffer(0, self.object_vertices.slice(..));
                 pass.draw(0..vertex_count as u32, 0..1);
             }
-            pass.set_pipeline(&self.water_pipeline);
             pass.set_vertex_buffer(0, self.water_vertices.slice(..));
             pass.set_index_buffer(self.water_indices.slice(..), wgpu::IndexFormat::Uint32);
+            if ground_truth {
+                pass.set_pipeline(&self.water_id_pipeline);
+                pass.draw_indexed(0..self.water_index_count, 0, 0..1);
+            }
+            pass.set_pipeline(&self.water_pipeline);
             pass.draw_indexed(0..self.water_index_count, 0, 0..1);
             pass.set_pipeline(&self.sky_pipeline);
             pass.draw(0..3, 0..1);

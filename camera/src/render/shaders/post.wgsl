@@ -39,15 +39,12 @@ fn radiance(p: vec2<f32>) -> vec3<f32> {
     return textureLoad(hdr, clamp_px(p), 0).rgb;
 }
 
-// Approximately standard normal (Irwin–Hall sum of four uniforms), cheap on CPU rasterisers.
+// Approximately standard normal: the Irwin–Hall sum of the four bytes of one hash
+// (cheap on CPU rasterisers).
 fn gauss(idx: u32, stream: u32) -> f32 {
-    var h = hash_u32(idx ^ hash_u32(post.size.z + stream * 0x9e3779b9u));
-    var sum = 0.0;
-    for (var i = 0u; i < 4u; i++) {
-        h = hash_u32(h + i);
-        sum += f32(h >> 8u) / 16777216.0;
-    }
-    return (sum - 2.0) * 1.7320508;
+    let h = hash_u32(idx * 3u + stream ^ hash_u32(post.size.z));
+    let sum = f32((h & 255u) + ((h >> 8u) & 255u) + ((h >> 16u) & 255u) + (h >> 24u));
+    return (sum / 255.0 - 2.0) * 1.7320508;
 }
 
 @compute @workgroup_size(8, 8)
@@ -106,14 +103,13 @@ fn cs_post(@builtin(global_invocation_id) gid: vec3<u32>) {
     // Bloom from very bright neighbours (glints).
     var bloom = vec3<f32>(0.0);
     if post.glare.z > 0.0 {
-        for (var k = 0u; k < 8u; k++) {
-            let ang = f32(k) * 0.7853982;
-            let dir = vec2<f32>(cos(ang), sin(ang));
-            bloom += max(radiance(p + dir * 8.0) - 1.5, vec3<f32>(0.0));
+        let taps = array<vec2<f32>, 4>(vec2<f32>(6.0, 6.0), vec2<f32>(-6.0, 6.0), vec2<f32>(6.0, -6.0), vec2<f32>(-6.0, -6.0));
+        for (var k = 0u; k < 4u; k++) {
+            bloom += max(radiance(p + taps[k]) - 1.5, vec3<f32>(0.0));
         }
     }
     let sun_tint = select(light.sun_irr.rgb / max(light.sun_irr.g, 1e-4), vec3<f32>(1.0), light.mode.x == 1u);
-    col += veil * sun_tint + bloom * post.glare.z * 0.03;
+    col += veil * sun_tint + bloom * post.glare.z * 0.06;
     // Vignetting.
     let c = (p - post.intrinsics.zw) / post.intrinsics.zw;
     col *= 1.0 - post.glare.w * 0.5 * dot(c, c) * 0.5;

@@ -12,6 +12,8 @@ struct Camera {
     rot_z: vec4<f32>,
     // fx, fy, cx, cy (px).
     intrinsics: vec4<f32>,
+    // x: depth of water through which objects still count as visible in the id pass (m).
+    params: vec4<f32>,
 }
 
 struct Waves {
@@ -158,15 +160,34 @@ struct WaterVarying {
     @location(1) slope: vec2<f32>,
 }
 
-@vertex
-fn vs_water(@location(0) grid: vec3<f32>) -> WaterVarying {
+fn water_vertex(grid: vec3<f32>, lowered_m: f32) -> WaterVarying {
     let azimuth = camera.position.w + grid.y;
     let xy = camera.position.xy + grid.x * vec2<f32>(cos(azimuth), sin(azimuth));
     let w = wave_sample(xy, grid.z);
     var o: WaterVarying;
-    o.world = vec3<f32>(xy, w.x);
+    o.world = vec3<f32>(xy, w.x - lowered_m);
     o.clip = camera.view_proj * vec4<f32>(o.world, 1.0);
     o.slope = w.yz;
+    return o;
+}
+
+@vertex
+fn vs_water(@location(0) grid: vec3<f32>) -> WaterVarying {
+    return water_vertex(grid, 0.0);
+}
+
+// The id surface: the water lowered by `params.x`, so that objects just under the surface
+// keep their ids (the colour pass draws the true surface).
+@vertex
+fn vs_water_id(@location(0) grid: vec3<f32>) -> WaterVarying {
+    return water_vertex(grid, camera.params.x);
+}
+
+@fragment
+fn fs_water_id(v_in: WaterVarying) -> SceneOut {
+    var o: SceneOut;
+    o.radiance = vec4<f32>(0.0);
+    o.id = 1u;
     return o;
 }
 
