@@ -6,6 +6,8 @@
 //! positions, pan servo, shutter servos, battery; dock slot sensors; per aMussel buoyancy
 //! engine → ballast, drift, GPS, batteries (1 Hz model ticks), comms reports.
 
+use std::collections::VecDeque;
+
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
@@ -29,6 +31,8 @@ use crate::thrusters::{THRUSTER_COUNT, ThrusterBank};
 
 /// Gain of the push that makes a drifting aMussel follow its drift velocity (N·s/m). *assumed*
 pub const DRIFT_GAIN_N_S_M: f32 = 30.0;
+/// Reports kept for [`Fleet::take_reports`]; beyond this the oldest are dropped.
+pub const MAX_PENDING_REPORTS: usize = 10_000;
 /// aMussels farther than this from an aPad's centre are not checked against its docks (m).
 const DOCK_SENSE_RANGE_M: f32 = 1.2;
 
@@ -216,7 +220,7 @@ pub struct Fleet {
     amussels: Vec<Amussel>,
     faults: FaultSchedule,
     comms: CommsParams,
-    reports: Vec<Report>,
+    reports: VecDeque<Report>,
     coils: Vec<Option<Vector>>,
 }
 
@@ -332,7 +336,7 @@ impl Fleet {
             amussels: mussels,
             faults,
             comms,
-            reports: Vec::new(),
+            reports: VecDeque::new(),
             coils,
         })
     }
@@ -431,9 +435,10 @@ impl Fleet {
         Ok(())
     }
 
-    /// Reports received since the last call, in arrival order.
+    /// Reports received since the last call, in arrival order (at most
+    /// [`MAX_PENDING_REPORTS`], the newest).
     pub fn take_reports(&mut self) -> Vec<Report> {
-        std::mem::take(&mut self.reports)
+        self.reports.drain(..).collect()
     }
 
     /// Advances every vessel model by one world step; call once before each `world.step()`.
@@ -457,7 +462,10 @@ impl Fleet {
         for (k, m) in self.amussels.iter_mut().enumerate() {
             let at = update_amussel(m, world, t, dt)?;
             if let Some(report) = report_of(m, at, (k, n), &receivers, &self.comms, t, dt) {
-                self.reports.push(report);
+                if self.reports.len() == MAX_PENDING_REPORTS {
+                    self.reports.pop_front();
+                }
+                self.reports.push_back(report);
             }
         }
         Ok(())
