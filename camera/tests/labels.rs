@@ -98,3 +98,26 @@ fn caps_under_water_or_behind_a_hull_are_not_visible() {
         );
     }
 }
+
+#[test]
+fn caps_in_the_sun_glint_are_flagged_glare() {
+    use lagoon_camera::render::scenes::FixedScene;
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let mut scene = FixedScene::Glare.snapshot();
+    // On the sun's glitter path (the sun stands 5° left of the camera's heading) and well off it.
+    let (sin_a, cos_a) = scene.sun.azimuth_deg.to_radians().sin_cos();
+    scene.mussels = vec![
+        floating_mussel(&scene.waves, 0, [3.0 * cos_a, 3.0 * sin_a], 0.0, 0.0),
+        floating_mussel(&scene.waves, 1, [3.0, -0.8], 0.0, 0.0),
+    ];
+    let caps = labels_of(&mut renderer, &scene, Sensor::Rgb);
+    assert_eq!(caps.len(), 2);
+    assert!(caps[0].glare, "in the glint: {:?}", caps[0]);
+    assert!(!caps[1].glare, "off the glint: {:?}", caps[1]);
+    let calm = calm_scene(&[([2.0, 0.3], 0.0)], None);
+    assert!(
+        labels_of(&mut renderer, &calm, Sensor::Rgb)
+            .iter()
+            .all(|c| !c.glare)
+    );
+}

@@ -102,23 +102,60 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// CPU time of this process, all threads (the CPU rasteriser's included), in seconds;
+/// `None` where `/proc/self/stat` is unavailable.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let fields: Vec<&str> = stat.rsplit(')').next()?.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Frames per second and CPU milliseconds per frame of `frames` calls of `work`.
+fn measure(
+    frames: u64,
+    mut work: impl FnMut(u64) -> anyhow::Result<()>,
+) -> anyhow::Result<(f64, Option<f64>)> {
+    let (cpu0, t) = (process_cpu_s(), Instant::now());
+    for i in 0..frames {
+        work(i)?;
+    }
+    let wall = t.elapsed().as_secs_f64();
+    let cpu_ms = process_cpu_s()
+        .zip(cpu0)
+        .map(|(b, a)| (b - a) * 1000.0 / frames as f64);
+    Ok((frames as f64 / wall, cpu_ms))
+}
+
 /// `lagoon bench render`: prints the renderer figures; with `json` the last line is JSON.
 pub fn bench(json: bool) -> anyhow::Result<()> {
     let mut renderer = Renderer::new(KinectModel::default())?;
     let scene = FixedScene::Glare.snapshot();
-    let frames = 60u32;
-    let mut fps = |sensor: Sensor| -> anyhow::Result<f64> {
+    let frames = 60u64;
+    let mut fps = |sensor: Sensor| -> anyhow::Result<(f64, Option<f64>)> {
         for seed in 0..3 {
             renderer.render(&scene, sensor, seed, false)?;
         }
-        let t = Instant::now();
-        for seed in 0..u64::from(frames) {
-            renderer.render(&scene, sensor, seed, false)?;
-        }
-        Ok(f64::from(frames) / t.elapsed().as_secs_f64())
+        measure(frames, |seed| {
+            renderer
+                .render(&scene, sensor, seed, false)
+                .map(drop)
+                .map_err(Into::into)
+        })
     };
-    let rgb_fps = fps(Sensor::Rgb)?;
-    let ir_fps = fps(Sensor::Ir)?;
+    let (rgb_fps, rgb_cpu_ms) = fps(Sensor::Rgb)?;
+    let (ir_fps, ir_cpu_ms) = fps(Sensor::Ir)?;
+    // Warm-up: the CPU rasteriser compiles the id pipelines' shaders on first use.
+    let warm_dir = std::env::temp_dir().join(format!("lagoon-bench-warm-{}", std::process::id()));
+    let warm = DatasetConfig {
+        frames: 3,
+        seed: 2,
+        out: warm_dir.clone(),
+        shard: Shard::ALL,
+    };
+    dataset::generate(&warm, &mut renderer, &AtomicBool::new(false), &mut |_| {})?;
+    std::fs::remove_dir_all(&warm_dir)
+        .with_context(|| format!("removing {}", warm_dir.display()))?;
     let dir = std::env::temp_dir().join(format!("lagoon-bench-dataset-{}", std::process::id()));
     let dataset_frames = 60u64;
     let config = DatasetConfig {
@@ -127,19 +164,25 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
         out: dir.clone(),
         shard: Shard::ALL,
     };
-    let t = Instant::now();
+    let (cpu0, t) = (process_cpu_s(), Instant::now());
     let summary = dataset::generate(&config, &mut renderer, &AtomicBool::new(false), &mut |_| {});
     let dataset_fps = dataset_frames as f64 / t.elapsed().as_secs_f64();
+    let dataset_cpu_ms = process_cpu_s()
+        .zip(cpu0)
+        .map(|(b, a)| (b - a) * 1000.0 / dataset_frames as f64);
     std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
     summary?;
     let adapter = renderer.adapter_label();
+    let ms = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.1} ms CPU/frame"));
     println!("adapter: {adapter}");
     println!(
-        "rgb: {rgb_fps:.1} frames/s (640x480, glare scene with waves, rendered and read back)"
+        "rgb: {rgb_fps:.1} frames/s, {} (640x480 glare scene with waves, rendered and read back)",
+        ms(rgb_cpu_ms)
     );
-    println!("ir: {ir_fps:.1} frames/s");
+    println!("ir: {ir_fps:.1} frames/s, {}", ms(ir_cpu_ms));
     println!(
-        "dataset: {dataset_fps:.1} labelled frames/s written (PNG + VOC + YOLO + record; COCO at the end)"
+        "dataset: {dataset_fps:.1} labelled frames/s written, {} (PNG + VOC + YOLO + record; COCO, splits and manifest at the end)",
+        ms(dataset_cpu_ms)
     );
     if json {
         println!(
@@ -148,6 +191,8 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
                 "adapter": adapter,
                 "width": 640, "height": 480,
                 "rgb_fps": rgb_fps, "ir_fps": ir_fps, "dataset_fps": dataset_fps,
+                "rgb_cpu_ms_per_frame": rgb_cpu_ms, "ir_cpu_ms_per_frame": ir_cpu_ms,
+                "dataset_cpu_ms_per_frame": dataset_cpu_ms,
                 "frames": frames, "dataset_frames": dataset_frames,
             })
         );
