@@ -1,0 +1,83 @@
+//! Errors of the vision pipeline.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// The set-up command that installs ONNX Runtime into the repository's `.venv`.
+pub const SETUP_COMMAND: &str = "bash scripts/setup.sh";
+
+/// What went wrong in the vision pipeline.
+#[derive(Debug, Error)]
+pub enum VisionError {
+    /// A frame of the wrong size or channel count.
+    #[error("frame is {got}, expected {expected}")]
+    InvalidFrame {
+        /// What it should be.
+        expected: String,
+        /// What it is.
+        got: String,
+    },
+    /// An OpenCV call failed.
+    #[error("OpenCV: {0}")]
+    OpenCv(#[from] opencv::Error),
+    /// ONNX Runtime's shared library was not found.
+    #[error(
+        "ONNX Runtime library not found (looked at: {}); run `{SETUP_COMMAND}` from the repository root, or pass its path with --onnxruntime or ORT_DYLIB_PATH",
+        list(searched)
+    )]
+    RuntimeNotFound {
+        /// Paths tried.
+        searched: Vec<PathBuf>,
+    },
+    /// ONNX Runtime's shared library exists but could not be loaded.
+    #[error(
+        "cannot load ONNX Runtime from {}: {message}; reinstall it with `{SETUP_COMMAND}` or point ORT_DYLIB_PATH at a working libonnxruntime.so (API ≥ 1.31)",
+        path.display()
+    )]
+    RuntimeLoad {
+        /// The library.
+        path: PathBuf,
+        /// ONNX Runtime's message.
+        message: String,
+    },
+    /// The model file does not exist.
+    #[error(
+        "detector model {} not found; use the committed assets/models/amussel_ssdlite.onnx or train one with training/train.py (see training/README.md)",
+        path.display()
+    )]
+    ModelNotFound {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The model file exists but ONNX Runtime cannot use it.
+    #[error(
+        "detector model {} is not a usable ONNX model ({message}); restore it with `git checkout -- {}` or re-export it with training/train.py",
+        path.display(), path.display()
+    )]
+    ModelInvalid {
+        /// The model.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A dataset file could not be read.
+    #[error("dataset file {}: {message}", path.display())]
+    Dataset {
+        /// The file or directory.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// Inference failed.
+    #[error("detector inference: {0}")]
+    Inference(String),
+}
+
+fn list(paths: &[PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}

@@ -1,0 +1,235 @@
+//! `lagoon eval-vision`: runs every source over a dataset written by `lagoon dataset` and
+//! scores it against the ground truth — IR on IR frames, hue on RGB frames, the detector on
+//! both — overall and split by condition, with the time per frame.
+//!
+//! Conditions: `rgb` / `ir`; `glare` (the sun within ±25° of the heading, or a cap in glare)
+//! / `no_glare`; `calm` (Hs < 0.05 m), `moderate` (< 0.25 m), `rough`; and by the nearest
+//! cap that counts: `near_0_1m`, `mid_1_2m`, `far_2m_plus`, `empty`.
+
+pub mod metrics;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use self::metrics::{FrameResult, Scores, score};
+use super::detection::Detection;
+use super::detector::Detector;
+use super::error::VisionError;
+use super::hue::{HueParams, HueThresholder};
+use super::ir::IrThresholder;
+use super::truth::Truth;
+use crate::render::Sensor;
+use crate::render::dataset::manifest::FrameRecord;
+use crate::render::image_io::read_png;
+
+/// Time per frame of a source (ms).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Latency {
+    /// Mean.
+    pub mean: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+}
+
+impl Latency {
+    fn of(mut ms: Vec<f64>) -> Self {
+        if ms.is_empty() {
+            return Self {
+                mean: 0.0,
+                p50: 0.0,
+                p95: 0.0,
+            };
+        }
+        ms.sort_by(f64::total_cmp);
+        let at = |q: f64| ms[((ms.len() - 1) as f64 * q).round() as usize];
+        Self {
+            mean: ms.iter().sum::<f64>() / ms.len() as f64,
+            p50: at(0.5),
+            p95: at(0.95),
+        }
+    }
+}
+
+/// One source's report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SourceReport {
+    /// Scores over all the frames it ran on.
+    #[serde(flatten)]
+    pub overall: Scores,
+    /// Time per frame.
+    pub latency_ms: Latency,
+    /// The same scores split by condition.
+    pub by_condition: BTreeMap<String, Scores>,
+}
+
+/// The whole report: the last line `lagoon eval-vision --json` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// The dataset scored.
+    pub dataset: PathBuf,
+    /// Frames in it.
+    pub frames: usize,
+    /// IR thresholding, on the IR frames.
+    pub ir: SourceReport,
+    /// Hue/CLAHE thresholding, on the RGB frames.
+    pub hue: SourceReport,
+    /// The SSDLite detector, on all frames.
+    pub ssd: SourceReport,
+}
+
+/// One frame of a dataset with its pixels.
+struct Loaded {
+    record: FrameRecord,
+    pixels: Vec<u8>,
+    channels: usize,
+    truth: Truth,
+}
+
+/// What each source produced for one frame.
+struct Ran {
+    conditions: Vec<&'static str>,
+    result: FrameResult,
+    ms: f64,
+}
+
+fn conditions(record: &FrameRecord, truth: &Truth) -> Vec<&'static str> {
+    let sensor = match record.sensor {
+        Sensor::Rgb => "rgb",
+        Sensor::Ir => "ir",
+    };
+    let glare = if record.params.facing_sun || truth.glare {
+        "glare"
+    } else {
+        "no_glare"
+    };
+    let waves = match record.params.hs_m {
+        h if h < 0.05 => "calm",
+        h if h < 0.25 => "moderate",
+        _ => "rough",
+    };
+    let distance = match truth.nearest_m {
+        None => "empty",
+        Some(d) if d < 1.0 => "near_0_1m",
+        Some(d) if d < 2.0 => "mid_1_2m",
+        Some(_) => "far_2m_plus",
+    };
+    vec![sensor, glare, waves, distance]
+}
+
+fn dataset_error(path: &Path, message: impl ToString) -> VisionError {
+    VisionError::Dataset {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+/// The complete frames of a dataset directory (those with a `records/NNNNNN.json`), in order.
+fn records(dataset: &Path) -> Result<Vec<(PathBuf, FrameRecord)>, VisionError> {
+    let dir = dataset.join("records");
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| dataset_error(&dir, format!("{e}; is it a `lagoon dataset` directory?")))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).map_err(|e| dataset_error(&p, e))?;
+            let record = serde_json::from_str(&text).map_err(|e| dataset_error(&p, e))?;
+            Ok((p, record))
+        })
+        .collect()
+}
+
+fn load(dataset: &Path, record: FrameRecord) -> Result<Loaded, VisionError> {
+    let path = dataset.join(&record.image);
+    let image = read_png(&path).map_err(|e| dataset_error(&path, e))?;
+    let (pixels, channels) = match record.sensor {
+        Sensor::Rgb => (image.to_rgb8().into_raw(), 3),
+        Sensor::Ir => (image.to_luma8().into_raw(), 1),
+    };
+    let truth = Truth::of(&record.labels.caps);
+    Ok(Loaded {
+        record,
+        pixels,
+        channels,
+        truth,
+    })
+}
+
+fn timed<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<(T, f64), VisionError> {
+    let start = Instant::now();
+    let out = f()?;
+    Ok((out, start.elapsed().as_secs_f64() * 1e3))
+}
+
+fn report(ran: &[Ran]) -> SourceReport {
+    let mut by_condition: BTreeMap<String, Vec<&FrameResult>> = BTreeMap::new();
+    for r in ran {
+        for c in &r.conditions {
+            by_condition
+                .entry((*c).to_string())
+                .or_default()
+                .push(&r.result);
+        }
+    }
+    SourceReport {
+        overall: score(ran.iter().map(|r| &r.result)),
+        latency_ms: Latency::of(ran.iter().map(|r| r.ms).collect()),
+        by_condition: by_condition
+            .into_iter()
+            .map(|(k, v)| (k, score(v)))
+            .collect(),
+    }
+}
+
+/// Runs IR, hue and the detector over every complete frame of `dataset` (at most `limit`).
+/// For one-core timings, set OpenCV to one thread and load the detector with one thread.
+pub fn evaluate(
+    dataset: &Path,
+    detector: &mut Detector,
+    limit: Option<usize>,
+) -> Result<Report, VisionError> {
+    let mut hue = HueThresholder::new(HueParams::default())?;
+    let ir = IrThresholder::default();
+    let (mut ir_ran, mut hue_ran, mut ssd_ran) = (Vec::new(), Vec::new(), Vec::new());
+    let all = records(dataset)?;
+    let take = limit.unwrap_or(all.len()).min(all.len());
+    for (_, record) in all.into_iter().take(take) {
+        let frame = load(dataset, record)?;
+        let conds = conditions(&frame.record, &frame.truth);
+        let ran = |detections: Vec<Detection>, ms: f64| Ran {
+            conditions: conds.clone(),
+            result: FrameResult {
+                detections,
+                truth: frame.truth.clone(),
+            },
+            ms,
+        };
+        let (found, ms) = match frame.record.sensor {
+            Sensor::Rgb => timed(|| hue.detect(&frame.pixels))?,
+            Sensor::Ir => timed(|| ir.detect(&frame.pixels))?,
+        };
+        let thresholded = ran(found.into_iter().collect(), ms);
+        match frame.record.sensor {
+            Sensor::Rgb => hue_ran.push(thresholded),
+            Sensor::Ir => ir_ran.push(thresholded),
+        }
+        let (found, ms) = timed(|| detector.detect(&frame.pixels, frame.channels))?;
+        ssd_ran.push(ran(found, ms));
+    }
+    Ok(Report {
+        dataset: dataset.to_path_buf(),
+        frames: take,
+        ir: report(&ir_ran),
+        hue: report(&hue_ran),
+        ssd: report(&ssd_ran),
+    })
+}

@@ -1,0 +1,89 @@
+//! Finding and loading the ONNX Runtime shared library that `ort` opens at run time.
+//!
+//! Order: an explicit path (a command-line flag), then `ORT_DYLIB_PATH`, then the
+//! `onnxruntime` wheel in the repository's `.venv` made by `scripts/setup.sh`. The same
+//! lookup as the root package's `lagoon::onnx_runtime`, which this crate cannot depend on.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use ort::environment::Environment;
+
+use super::error::VisionError;
+
+/// The one ONNX Runtime environment of the process (ort allows one; it must stay alive).
+static ENVIRONMENT: Mutex<Option<Environment>> = Mutex::new(None);
+
+/// The repository root (where `.venv` lives): the parent of this crate's directory.
+pub fn repo_root() -> PathBuf {
+    let camera = Path::new(env!("CARGO_MANIFEST_DIR"));
+    camera.parent().unwrap_or(camera).to_path_buf()
+}
+
+/// Locates `libonnxruntime.so`: `explicit` wins, then `ORT_DYLIB_PATH`, then `<repo>/.venv`.
+pub fn find_library(explicit: Option<&Path>, repo_root: &Path) -> Result<PathBuf, VisionError> {
+    let mut searched = Vec::new();
+    let candidates = explicit
+        .map(Path::to_path_buf)
+        .into_iter()
+        .chain(std::env::var_os("ORT_DYLIB_PATH").map(PathBuf::from))
+        .chain(venv_libraries(&repo_root.join(".venv")));
+    for candidate in candidates {
+        if candidate.is_file() {
+            return Ok(candidate);
+        }
+        searched.push(candidate);
+    }
+    if searched.is_empty() {
+        searched.push(
+            repo_root.join(".venv/lib/python3*/site-packages/onnxruntime/capi/libonnxruntime.so*"),
+        );
+    }
+    Err(VisionError::RuntimeNotFound { searched })
+}
+
+/// `libonnxruntime.so*` files inside the venv's `onnxruntime/capi/`, sorted by name.
+fn venv_libraries(venv: &Path) -> Vec<PathBuf> {
+    let Ok(lib_dirs) = std::fs::read_dir(venv.join("lib")) else {
+        return Vec::new();
+    };
+    let mut found: Vec<PathBuf> = lib_dirs
+        .flatten()
+        .map(|python| python.path().join("site-packages/onnxruntime/capi"))
+        .filter_map(|capi| std::fs::read_dir(capi).ok())
+        .flat_map(|entries| entries.flatten().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .is_some_and(|n| n.to_string_lossy().starts_with("libonnxruntime.so"))
+        })
+        .collect();
+    found.sort();
+    found
+}
+
+/// The process's ONNX Runtime environment, loading `library` on first use. Later calls
+/// return the same environment (ONNX Runtime is loaded once per process).
+pub fn environment(library: &Path) -> Result<Environment, VisionError> {
+    let mut slot = ENVIRONMENT
+        .lock()
+        .map_err(|_| VisionError::Inference("ONNX Runtime environment lock poisoned".into()))?;
+    if let Some(env) = slot.as_ref() {
+        return Ok(env.clone());
+    }
+    if !library.is_file() {
+        return Err(VisionError::RuntimeNotFound {
+            searched: vec![library.to_path_buf()],
+        });
+    }
+    let load_error = |message: String| VisionError::RuntimeLoad {
+        path: library.to_path_buf(),
+        message,
+    };
+    let env = ort::init_from(library)
+        .map_err(|e| load_error(e.to_string()))?
+        .with_name("lagoon-vision")
+        .build()
+        .map_err(|e| load_error(e.to_string()))?;
+    *slot = Some(env.clone());
+    Ok(env)
+}
