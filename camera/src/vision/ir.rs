@@ -3,13 +3,17 @@
 //! largest bright blob. The same region of interest as the other sources; blobs larger than
 //! a cap can be at docking range (the aPad's own hull, lit by the projector) are rejected.
 
-use opencv::core::{self, Mat, Rect, Size};
+use opencv::core::{self, Mat, Rect, Scalar, Size};
 use opencv::imgproc;
+use opencv::prelude::*;
 
-use super::blobs::{Blob, blobs};
+use super::blobs::blobs;
 use super::detection::{Detection, ROI_RAW};
 use super::error::VisionError;
 use crate::render::kinect::{HEIGHT, WIDTH};
+
+/// Thresholding passes before giving up (each blanks the blobs too large to be a cap).
+const MAX_PASSES: usize = 3;
 
 /// Settings of the IR thresholder.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,29 +62,43 @@ impl IrThresholder {
         let p = self.params;
         let frame = Mat::new_rows_cols_with_bytes::<u8>(HEIGHT as i32, WIDTH as i32, ir)?;
         let (x, y, w, h) = ROI_RAW;
-        let roi = Mat::roi(&frame, Rect::new(x as i32, y as i32, w as i32, h as i32))?;
+        let (ox, oy) = (x as i32, y as i32);
+        let roi = Mat::roi(&frame, Rect::new(ox, oy, w as i32, h as i32))?;
         let mut blurred = Mat::default();
         let k = Size::new(p.blur_kernel_px, p.blur_kernel_px);
         imgproc::gaussian_blur(&roi, &mut blurred, k, 0.0, 0.0, core::BORDER_DEFAULT)?;
-        let mut peak = 0.0;
-        core::min_max_loc(
-            &blurred,
-            None,
-            Some(&mut peak),
-            None,
-            None,
-            &core::no_array(),
-        )?;
-        if peak < p.min_peak {
-            return Ok(None);
+        // The aPad's own hull can be the brightest thing in view: when every bright blob is
+        // too large, blank those blobs' boxes and threshold again against the next maximum.
+        for _ in 0..MAX_PASSES {
+            let mut peak = 0.0;
+            core::min_max_loc(
+                &blurred,
+                None,
+                Some(&mut peak),
+                None,
+                None,
+                &core::no_array(),
+            )?;
+            if peak < p.min_peak {
+                return Ok(None);
+            }
+            let mut mask = Mat::default();
+            let t = p.threshold_fraction * peak;
+            imgproc::threshold(&blurred, &mut mask, t - 0.5, 255.0, imgproc::THRESH_BINARY)?;
+            let found = blobs(&mask)?;
+            let best = found
+                .iter()
+                .filter(|b| (p.min_area_px..=p.max_area_px).contains(&b.area_px))
+                .max_by_key(|b| b.area_px);
+            if let Some(b) = best {
+                return Ok(Some(b.detection()));
+            }
+            for b in found.iter().filter(|b| b.area_px > p.max_area_px) {
+                let [x0, y0, x1, y1] = b.bbox_px.map(|v| v as i32);
+                let r = Rect::new(x0 - ox, y0 - oy, x1 - x0, y1 - y0);
+                Mat::roi_mut(&mut blurred, r)?.set_to(&Scalar::all(0.0), &core::no_array())?;
+            }
         }
-        let mut mask = Mat::default();
-        let t = p.threshold_fraction * peak;
-        imgproc::threshold(&blurred, &mut mask, t - 0.5, 255.0, imgproc::THRESH_BINARY)?;
-        let best = blobs(&mask)?
-            .into_iter()
-            .filter(|b| (p.min_area_px..=p.max_area_px).contains(&b.area_px))
-            .max_by_key(|b| b.area_px);
-        Ok(best.map(Blob::detection))
+        Ok(None)
     }
 }

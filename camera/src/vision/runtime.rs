@@ -61,19 +61,19 @@ fn venv_libraries(venv: &Path) -> Vec<PathBuf> {
     found
 }
 
-/// The process's ONNX Runtime environment, loading `library` on first use. Later calls
-/// return the same environment (ONNX Runtime is loaded once per process).
+/// The process's ONNX Runtime environment, loading `library` on first use. `library` must
+/// exist; later calls return the same environment (ONNX Runtime is loaded once per process).
 pub fn environment(library: &Path) -> Result<Environment, VisionError> {
+    if !library.is_file() {
+        return Err(VisionError::RuntimeNotFound {
+            searched: vec![library.to_path_buf()],
+        });
+    }
     let mut slot = ENVIRONMENT
         .lock()
         .map_err(|_| VisionError::Inference("ONNX Runtime environment lock poisoned".into()))?;
     if let Some(env) = slot.as_ref() {
         return Ok(env.clone());
-    }
-    if !library.is_file() {
-        return Err(VisionError::RuntimeNotFound {
-            searched: vec![library.to_path_buf()],
-        });
     }
     let load_error = |message: String| VisionError::RuntimeLoad {
         path: library.to_path_buf(),

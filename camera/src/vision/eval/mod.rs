@@ -191,12 +191,13 @@ fn report(ran: &[Ran]) -> SourceReport {
 }
 
 /// Runs IR, hue and the detector over every complete frame of `dataset` (at most `limit`).
-/// For one-core timings, set OpenCV to one thread and load the detector with one thread.
+/// OpenCV is set to one thread; load the detector with one thread for one-core timings.
 pub fn evaluate(
     dataset: &Path,
     detector: &mut Detector,
     limit: Option<usize>,
 ) -> Result<Report, VisionError> {
+    opencv::core::set_num_threads(1)?;
     let mut hue = HueThresholder::new(HueParams::default())?;
     let ir = IrThresholder::default();
     let (mut ir_ran, mut hue_ran, mut ssd_ran) = (Vec::new(), Vec::new(), Vec::new());
