@@ -16,6 +16,7 @@
 //! [u v]_ref = R(α) [u_ref 0]ᵀ,   α = i_dock · π/2
 //! ```
 
+use lagoon_vessels::docks::ShutterCommand;
 use serde::{Deserialize, Serialize};
 
 /// Controller parameters (Table 2.2 plus the timing Lagoon needs).
@@ -170,13 +171,6 @@ pub struct Observation {
     pub pan_moving: bool,
     /// The chosen dock's slot sensor reports a latched capture.
     pub captured: bool,
-}
-
-/// Shutter command of the chosen dock.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub enum ShutterCommand {
-    Open,
-    Close,
 }
 
 /// What the controller asks of the vessel this tick.
