@@ -5,7 +5,6 @@
 pub mod closed_loop;
 pub mod docking;
 pub mod objects;
-pub mod onnx_runtime;
 pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
