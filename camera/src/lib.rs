@@ -7,4 +7,3 @@
 //! A `vision` module (thresholding, detector, EKF) sits beside `render` and reads frames only.
 
 pub mod render;
-pub mod vision;

@@ -56,8 +56,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         out: args.out.clone(),
         shard: Shard::parse(&args.shard)?,
     };
-    dataset::prepare(&config)
-        .with_context(|| format!("cannot write a dataset to {}", args.out.display()))?;
+    dataset::prepare(&config)?;
     let cancel = dataset::cancel_on_ctrl_c()?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let show = std::io::stderr().is_terminal();

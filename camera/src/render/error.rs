@@ -26,28 +26,28 @@ pub enum RenderError {
     #[error("invalid dataset argument: {0}")]
     InvalidArgument(String),
     /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// PNG encoding or decoding failed.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Image {
         /// The image file.
         path: PathBuf,
         /// The underlying error.
-        source: image::ImageError,
+        error: image::ImageError,
     },
     /// A JSON record could not be (de)serialised.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {error}", path.display())]
     Json {
         /// The JSON file.
         path: PathBuf,
         /// The underlying error.
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
     /// The run was interrupted (Ctrl-C) between frames; complete frames are kept.
     #[error("interrupted after {done} of {total} frames; rerun the same command to resume")]
@@ -61,10 +61,10 @@ pub enum RenderError {
 
 impl RenderError {
     /// Wraps an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> Self {
         Self::Io {
             path: path.into(),
-            source,
+            error,
         }
     }
 }

@@ -38,18 +38,18 @@ pub fn encode_png(
             img.height(),
             img.color().into(),
         )
-        .map_err(|source| RenderError::Image {
+        .map_err(|error| RenderError::Image {
             path: path_for_errors.to_path_buf(),
-            source,
+            error,
         })?;
     Ok(out)
 }
 
 /// Reads a PNG file.
 pub fn read_png(path: &Path) -> Result<image::DynamicImage, RenderError> {
-    image::open(path).map_err(|source| RenderError::Image {
+    image::open(path).map_err(|error| RenderError::Image {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 

@@ -168,9 +168,9 @@ pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
     if id_path.exists() {
         let text = fs::read(&id_path).map_err(|e| RenderError::io(&id_path, e))?;
         let found: DatasetId =
-            serde_json::from_slice(&text).map_err(|source| RenderError::Json {
+            serde_json::from_slice(&text).map_err(|error| RenderError::Json {
                 path: id_path.clone(),
-                source,
+                error,
             })?;
         if found != id {
             return Err(RenderError::InvalidArgument(format!(
@@ -183,9 +183,9 @@ pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
             )));
         }
     } else {
-        let bytes = serde_json::to_vec_pretty(&id).map_err(|source| RenderError::Json {
+        let bytes = serde_json::to_vec_pretty(&id).map_err(|error| RenderError::Json {
             path: id_path.clone(),
-            source,
+            error,
         })?;
         write_atomic(&id_path, &bytes)?;
     }
@@ -301,9 +301,9 @@ pub fn generate(
 }
 
 fn json_err(path: &Path) -> impl FnOnce(serde_json::Error) -> RenderError + '_ {
-    move |source| RenderError::Json {
+    move |error| RenderError::Json {
         path: path.to_path_buf(),
-        source,
+        error,
     }
 }
 
