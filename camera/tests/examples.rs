@@ -27,9 +27,9 @@ fn example_frames_with_label_boxes() {
             labels.caps.iter().any(|c| c.visible),
             "{name}: a visible cap"
         );
-        let upright = image::DynamicImage::ImageRgb8(image::imageops::rotate270(&draw_labels(
-            &frame, &labels,
-        )));
+        let upright = image::DynamicImage::ImageRgb8(image::imageops::rotate270(
+            &draw_labels(&frame, &labels).expect("overlay"),
+        ));
         let tol = Tolerance {
             channel_threshold: 12,
             max_outlier_fraction: 0.005,

@@ -29,7 +29,14 @@ fn fixed_scenes_match_their_golden_images() {
         let frame = renderer
             .render(&scene.snapshot(), scene.sensor(), 42, false)
             .expect("render");
-        match compare(&golden_dir(), scene.name(), &frame_image(&frame), tol).expect("compare") {
+        match compare(
+            &golden_dir(),
+            scene.name(),
+            &frame_image(&frame).expect("image"),
+            tol,
+        )
+        .expect("compare")
+        {
             GoldenOutcome::Match(_) | GoldenOutcome::Updated => {}
             GoldenOutcome::Mismatch(why) => failures.push(why),
         }

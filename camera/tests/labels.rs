@@ -6,11 +6,13 @@ use lagoon_camera::render::scenes::{floating_apad, floating_mussel};
 use lagoon_camera::render::snapshot::{CameraState, Environment, WaveState, WorldSnapshot};
 use lagoon_camera::render::{KinectModel, Renderer, Sensor, label_frame};
 use lagoon_engine::SunSpec;
+use lagoon_engine::waves::Wavefield;
 
 fn calm_scene(mussels: &[([f32; 2], f32)], extra_apad: Option<[f32; 2]>) -> WorldSnapshot {
-    let waves = WaveState::default();
-    let mut apads = vec![floating_apad(&waves, [0.0, 0.0], 0.0)];
-    apads.extend(extra_apad.map(|xy| floating_apad(&waves, xy, 0.0)));
+    let field = Wavefield::calm(5.0);
+    let clock = field.at_time(0.0);
+    let mut apads = vec![floating_apad(&clock, [0.0, 0.0], 0.0)];
+    apads.extend(extra_apad.map(|xy| floating_apad(&clock, xy, 0.0)));
     WorldSnapshot {
         time_s: 0.0,
         camera: CameraState {
@@ -22,9 +24,9 @@ fn calm_scene(mussels: &[([f32; 2], f32)], extra_apad: Option<[f32; 2]>) -> Worl
         mussels: mussels
             .iter()
             .enumerate()
-            .map(|(i, &(xy, sink))| floating_mussel(&waves, i as u32, xy, sink, 0.0))
+            .map(|(i, &(xy, sink))| floating_mussel(&clock, i as u32, xy, sink, 0.0))
             .collect(),
-        waves,
+        waves: WaveState::of(&field, 0.0),
         sun: SunSpec {
             azimuth_deg: 150.0,
             elevation_deg: 45.0,
@@ -104,11 +106,13 @@ fn caps_in_the_sun_glint_are_flagged_glare() {
     use lagoon_camera::render::scenes::FixedScene;
     let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
     let mut scene = FixedScene::Glare.snapshot();
+    let (field, t) = FixedScene::Glare.sea();
+    let clock = field.at_time(t);
     // On the sun's glitter path (the sun stands 5° left of the camera's heading) and well off it.
     let (sin_a, cos_a) = scene.sun.azimuth_deg.to_radians().sin_cos();
     scene.mussels = vec![
-        floating_mussel(&scene.waves, 0, [3.0 * cos_a, 3.0 * sin_a], 0.0, 0.0),
-        floating_mussel(&scene.waves, 1, [3.0, -0.8], 0.0, 0.0),
+        floating_mussel(&clock, 0, [3.0 * cos_a, 3.0 * sin_a], 0.0, 0.0),
+        floating_mussel(&clock, 1, [3.0, -0.8], 0.0, 0.0),
     ];
     let caps = labels_of(&mut renderer, &scene, Sensor::Rgb);
     assert_eq!(caps.len(), 2);

@@ -15,14 +15,20 @@ use super::renderer::Frame;
 pub const TEMP_PREFIX: &str = ".partial-";
 
 /// The frame as an `image` buffer: RGB8 or L8.
-pub fn frame_image(frame: &Frame) -> image::DynamicImage {
+pub fn frame_image(frame: &Frame) -> Result<image::DynamicImage, RenderError> {
     let (w, h) = (frame.intrinsics.width, frame.intrinsics.height);
     let pixels = frame.pixels.clone();
+    let len = pixels.len();
     match frame.sensor {
         Sensor::Rgb => image::RgbImage::from_raw(w, h, pixels).map(image::DynamicImage::ImageRgb8),
         Sensor::Ir => image::GrayImage::from_raw(w, h, pixels).map(image::DynamicImage::ImageLuma8),
     }
-    .unwrap_or_else(|| image::DynamicImage::new_rgb8(w, h))
+    .ok_or_else(|| {
+        RenderError::Readback(format!(
+            "a {w} × {h} {:?} frame with {len} bytes",
+            frame.sensor
+        ))
+    })
 }
 
 /// Encodes an image as PNG with fast compression (deterministic bytes).

@@ -2,6 +2,7 @@
 
 use image::{Rgb, RgbImage};
 
+use super::error::RenderError;
 use super::image_io::frame_image;
 use super::labels::FrameLabels;
 use super::renderer::Frame;
@@ -40,13 +41,13 @@ fn rect(img: &mut RgbImage, [x0, y0, x1, y1]: [f32; 4], colour: Rgb<u8>) {
 
 /// The frame as RGB with each cap's box: green visible, yellow visible in glare, blue the
 /// projection of a cap that is in view but hidden.
-pub fn draw_labels(frame: &Frame, labels: &FrameLabels) -> RgbImage {
-    let mut img = frame_image(frame).to_rgb8();
+pub fn draw_labels(frame: &Frame, labels: &FrameLabels) -> Result<RgbImage, RenderError> {
+    let mut img = frame_image(frame)?.to_rgb8();
     for cap in &labels.caps {
         match cap.bbox_px {
             Some(b) if cap.visible => rect(&mut img, b, if cap.glare { GLARE } else { VISIBLE }),
             _ => rect(&mut img, cap.projected_bbox_px, HIDDEN),
         }
     }
-    img
+    Ok(img)
 }

@@ -2,7 +2,7 @@
 
 use lagoon_engine::SunSpec;
 use lagoon_engine::rng::RngStreams;
-use lagoon_engine::waves::{Spectrum, WaveSpec, Wavefield};
+use lagoon_engine::waves::{Spectrum, WaveClock, WaveSpec, Wavefield};
 use lagoon_vessels::geometry as g;
 
 use super::kinect::Sensor;
@@ -55,8 +55,8 @@ impl FixedScene {
         }
     }
 
-    /// The snapshot.
-    pub fn snapshot(self) -> WorldSnapshot {
+    /// The sea of the scene and the time (s) it is frozen at.
+    pub fn sea(self) -> (Wavefield, f64) {
         let sea = |hs_m| WaveSpec::Irregular {
             hs_m,
             tp_s: 2.5,
@@ -65,9 +65,23 @@ impl FixedScene {
             components: 32,
             spectrum: Spectrum::Jonswap { gamma: 3.3 },
         };
-        let (spec, sun, env) = match self {
+        let spec = match self {
+            FixedScene::Calm => WaveSpec::Calm,
+            FixedScene::Waves | FixedScene::Glare => sea(0.3),
+            FixedScene::IrNight => sea(0.15),
+        };
+        let field = Wavefield::from_spec(
+            &spec,
+            SCENE_DEPTH_M,
+            &mut RngStreams::new(11).stream("waves"),
+        );
+        (field, 12.0)
+    }
+
+    /// The snapshot.
+    pub fn snapshot(self) -> WorldSnapshot {
+        let (sun, env) = match self {
             FixedScene::Calm => (
-                WaveSpec::Calm,
                 SunSpec {
                     azimuth_deg: 150.0,
                     elevation_deg: 45.0,
@@ -75,7 +89,6 @@ impl FixedScene {
                 Environment::default(),
             ),
             FixedScene::Waves => (
-                sea(0.3),
                 SunSpec {
                     azimuth_deg: 120.0,
                     elevation_deg: 35.0,
@@ -88,7 +101,6 @@ impl FixedScene {
                 },
             ),
             FixedScene::Glare => (
-                sea(0.3),
                 SunSpec {
                     azimuth_deg: 5.0,
                     elevation_deg: 18.0,
@@ -102,7 +114,6 @@ impl FixedScene {
                 },
             ),
             FixedScene::IrNight => (
-                sea(0.15),
                 SunSpec {
                     azimuth_deg: 200.0,
                     elevation_deg: -25.0,
@@ -113,22 +124,19 @@ impl FixedScene {
                 },
             ),
         };
-        let field = Wavefield::from_spec(
-            &spec,
-            SCENE_DEPTH_M,
-            &mut RngStreams::new(11).stream("waves"),
-        );
-        let waves = WaveState::of(&field, 12.0);
-        let apad = floating_apad(&waves, [0.0, 0.0], 0.0);
+        let (field, t) = self.sea();
+        let clock = field.at_time(t);
+        let waves = WaveState::of(&field, t);
+        let apad = floating_apad(&clock, [0.0, 0.0], 0.0);
         let mussels = [(2.0, 0.35), (4.5, -1.1), (9.0, 1.8)]
             .into_iter()
             .enumerate()
-            .map(|(i, (x, y))| floating_mussel(&waves, i as u32, [x, y], 0.0, 0.0))
+            .map(|(i, (x, y))| floating_mussel(&clock, i as u32, [x, y], 0.0, 0.0))
             .collect();
         let distractor = |kind, x: f32, y: f32, yaw: f32| Distractor {
             kind,
             world_from_body: Pose::from_position_rpy(
-                [x, y, waves.elevation_m(x, y)],
+                [x, y, clock.elevation_m(x, y)],
                 0.0,
                 0.0,
                 yaw,
@@ -142,7 +150,7 @@ impl FixedScene {
             distractor(DistractorKind::Pontoon, 22.0, -5.0, 0.3),
         ];
         WorldSnapshot {
-            time_s: 12.0,
+            time_s: t,
             camera: CameraState {
                 apad: 0,
                 pan_rad: 0.0,
@@ -159,7 +167,7 @@ impl FixedScene {
 }
 
 /// An aPad floating at still-water draft on the local surface at `xy`, heading `yaw_rad`.
-pub fn floating_apad(waves: &WaveState, xy: [f32; 2], yaw_rad: f32) -> ApadState {
+pub fn floating_apad(waves: &WaveClock<'_>, xy: [f32; 2], yaw_rad: f32) -> ApadState {
     let z = waves.elevation_m(xy[0], xy[1]) - g::apad_draft_m(1025.0);
     ApadState {
         world_from_body: Pose::from_position_rpy([xy[0], xy[1], z], 0.0, 0.0, yaw_rad),
@@ -170,7 +178,7 @@ pub fn floating_apad(waves: &WaveState, xy: [f32; 2], yaw_rad: f32) -> ApadState
 /// An aMussel floating at its design waterline at `xy`, `sink_m` lower (positive sinks it),
 /// tilted by `tilt_rad` about world x.
 pub fn floating_mussel(
-    waves: &WaveState,
+    waves: &WaveClock<'_>,
     id: u32,
     xy: [f32; 2],
     sink_m: f32,

@@ -120,19 +120,6 @@ impl WaveState {
                 .collect(),
         }
     }
-
-    /// Surface elevation η (m) at world `(x, y)`: the same sum the engine and the GPU evaluate.
-    pub fn elevation_m(&self, x: f32, y: f32) -> f32 {
-        self.components
-            .iter()
-            .zip(&self.temporal_phases)
-            .map(|(c, &[cos_psi, sin_psi])| {
-                let (sin_b, cos_b) = c.direction_rad.sin_cos();
-                let (sin_kx, cos_kx) = (c.wavenumber_rad_m * (x * cos_b + y * sin_b)).sin_cos();
-                c.amplitude_m * (cos_kx * cos_psi + sin_kx * sin_psi)
-            })
-            .sum()
-    }
 }
 
 /// Lighting, water optics and sensor conditions.

@@ -312,7 +312,7 @@ fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
     let image_path = out.join(&p.record.image);
     write_atomic(
         &image_path,
-        &encode_png(&frame_image(&p.frame), &image_path)?,
+        &encode_png(&frame_image(&p.frame)?, &image_path)?,
     )?;
     let depth = if p.frame.sensor == Sensor::Rgb { 3 } else { 1 };
     let voc = voc::annotation(

@@ -130,13 +130,14 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
     let field = Wavefield::from_spec(&spec, DEPTH_M, &mut rng);
     let time_s = rng.random_range(0.0..1000.0);
     let waves = WaveState::of(&field, time_s);
+    let clock = field.at_time(time_s);
 
     // The aPad rides the waves: heave on the local surface, roll and pitch from its slope.
     let yaw = rng.random_range(0.0..TAU);
-    let mut apad = floating_apad(&waves, [0.0, 0.0], yaw);
+    let mut apad = floating_apad(&clock, [0.0, 0.0], yaw);
     let d = 0.3;
-    let sx = (waves.elevation_m(d, 0.0) - waves.elevation_m(-d, 0.0)) / (2.0 * d);
-    let sy = (waves.elevation_m(0.0, d) - waves.elevation_m(0.0, -d)) / (2.0 * d);
+    let sx = (clock.elevation_m(d, 0.0) - clock.elevation_m(-d, 0.0)) / (2.0 * d);
+    let sy = (clock.elevation_m(0.0, d) - clock.elevation_m(0.0, -d)) / (2.0 * d);
     let (sin_y, cos_y) = yaw.sin_cos();
     let along = sx * cos_y + sy * sin_y;
     let across = -sx * sin_y + sy * cos_y;
@@ -248,7 +249,7 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
                 _ => rng.random_range(0.0..0.2),
             };
             let tilt = 8.0f32.to_radians();
-            let z = waves.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
+            let z = clock.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
             MusselState {
                 id: i as u32,
                 world_from_body: Pose::from_position_rpy(
@@ -280,7 +281,7 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
             Distractor {
                 kind,
                 world_from_body: Pose::from_position_rpy(
-                    [x, y, waves.elevation_m(x, y)],
+                    [x, y, clock.elevation_m(x, y)],
                     0.0,
                     0.0,
                     rng.random_range(0.0..TAU),
