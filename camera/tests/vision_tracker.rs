@@ -219,3 +219,55 @@ fn flushes_after_three_seconds_without_measurements() {
         "starts at the new measurement"
     );
 }
+
+/// A docking-like approach: the cap drifts sideways while it comes nearer (e_y from −0.4 to
+/// 0.9 over 12 s), both sources measuring at 10 Hz with noise proportional to their variance
+/// models (σ = 0.1 √ζ) and dropping frames. The tracker's RMS position error after it
+/// confirms is lower than either source's alone.
+#[test]
+fn fused_track_beats_either_source_on_an_approach() {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    // Box–Muller standard normal.
+    let unit = |rng: &mut ChaCha8Rng| {
+        let (u1, u2): (f64, f64) = (1.0 - rng.random::<f64>(), rng.random());
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    };
+    let mut tracker = Tracker::new(TrackerParams::turbulent());
+    let (mut err_hue, mut err_nn, mut err_fused) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..120 {
+        let t = 0.1 * k as f64;
+        let truth = [0.3 * (0.4 * t).sin(), -0.4 + 1.3 * t / 12.0];
+        let noisy = |zeta: f64, rng: &mut ChaCha8Rng| {
+            let s = 0.1 * zeta.sqrt();
+            [truth[0] + s * unit(rng), truth[1] + s * unit(rng)]
+        };
+        let hue = (rng.random::<f64>() < 0.8).then(|| {
+            let z = hue_variance(truth[1]);
+            hue_measurement(noisy(z, &mut rng))
+        });
+        let nn = (rng.random::<f64>() < 0.6)
+            .then(|| detector_measurement(noisy(DETECTOR_VARIANCE, &mut rng)));
+        let out = tracker.step(&TrackerInput {
+            time_s: t,
+            pan_moving: false,
+            hue,
+            detector: nn,
+        });
+        let dist = |e: [f64; 2]| ((e[0] - truth[0]).powi(2) + (e[1] - truth[1]).powi(2)).sqrt();
+        if let (Some(o), Some(h), Some(n)) = (out, hue, nn) {
+            err_fused.push(dist(o.position));
+            err_hue.push(dist(h.e));
+            err_nn.push(dist(n.e));
+        }
+    }
+    let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
+    let (h, n, f) = (rms(&err_hue), rms(&err_nn), rms(&err_fused));
+    assert!(err_fused.len() > 30, "{} joint steps", err_fused.len());
+    assert!(
+        f < h && f < n,
+        "RMS error: fused {f:.4}, hue {h:.4}, detector {n:.4}"
+    );
+}

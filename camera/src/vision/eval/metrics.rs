@@ -66,11 +66,11 @@ fn match_frame(frame: &FrameResult) -> Vec<(f32, Option<bool>)> {
                 used[i] = true;
                 return (d.score, Some(true));
             }
+            // A duplicate on a cap already matched is a false positive, as in VOC.
             let on_ignored = frame
                 .truth
                 .ignore
                 .iter()
-                .chain(&frame.truth.boxes)
                 .any(|t| iou(&d.bbox_px, t) >= IGNORE_IOU);
             (d.score, if on_ignored { None } else { Some(false) })
         })

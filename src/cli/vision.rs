@@ -1,0 +1,75 @@
+//! `lagoon eval-vision`: scores the IR, hue and detector sources on a `lagoon dataset`
+//! directory; with `--json` the last line printed is the report as JSON.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+use lagoon_camera::vision::detector::Detector;
+use lagoon_camera::vision::eval::{self, SourceReport};
+use lagoon_camera::vision::runtime::{find_library, repo_root};
+
+#[derive(Args)]
+pub struct EvalVisionArgs {
+    /// Dataset directory written by `lagoon dataset` (use a seed never used for training).
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Detector model (.onnx with its .json config beside it).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// ONNX Runtime shared library (default: ORT_DYLIB_PATH, then the repository's .venv).
+    #[arg(long)]
+    onnxruntime: Option<PathBuf>,
+    /// Score at most this many frames.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// Print the report as one JSON object on the last line.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
+    let root = repo_root();
+    let library = find_library(args.onnxruntime.as_deref(), &root)?;
+    let model = args
+        .model
+        .clone()
+        .unwrap_or_else(|| Detector::default_model(&root));
+    let mut detector = Detector::load(&model, &library, 1)?;
+    let report = eval::evaluate(&args.dataset, &mut detector, args.limit)
+        .with_context(|| format!("cannot evaluate on {}", args.dataset.display()))?;
+    println!(
+        "{} frames of {}; one thread per source",
+        report.frames,
+        report.dataset.display()
+    );
+    println!(
+        "{:<5} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9}",
+        "src", "frames", "caps", "precision", "recall", "mAP50", "frameacc", "empty", "fp", "miss", "hit", "ms/frame"
+    );
+    for (name, s) in [("ir", &report.ir), ("hue", &report.hue), ("ssd", &report.ssd)] {
+        print_row(name, s);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+    }
+    Ok(())
+}
+
+fn print_row(name: &str, s: &SourceReport) {
+    let o = &s.overall;
+    println!(
+        "{name:<5} {:>6} {:>6} {:>9.3} {:>7.3} {:>7.3} {:>8.3} {:>6} {:>6} {:>6} {:>6} {:>9.2}",
+        o.frames,
+        o.caps,
+        o.precision,
+        o.recall,
+        o.map50,
+        o.frame_accuracy,
+        o.correct_empty,
+        o.false_positive,
+        o.missed,
+        o.correct_detection,
+        s.latency_ms.mean
+    );
+}
