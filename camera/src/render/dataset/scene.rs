@@ -66,6 +66,10 @@ pub struct SceneParams {
     pub facing_sun: bool,
     /// Dock the camera looks over.
     pub dock: usize,
+    /// Pan angle (rad).
+    pub pan_rad: f32,
+    /// Lighting, water and tube conditions drawn.
+    pub environment: Environment,
     /// aPad heading (rad CCW from east), roll and pitch (rad).
     pub apad_rpy_rad: [f32; 3],
     /// Number of aMussels placed towards the view.
@@ -298,6 +302,8 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
         sun,
         facing_sun,
         dock,
+        pan_rad,
+        environment,
         apad_rpy_rad: [yaw, roll, pitch],
         mussels: count,
         distractors: n_distractors,
