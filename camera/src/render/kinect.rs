@@ -83,11 +83,6 @@ impl Intrinsics {
         })
     }
 
-    /// Unit optical-frame ray through pixel coordinates `(u, v)`.
-    pub fn ray(&self, u: f32, v: f32) -> Vec3 {
-        Vec3::new((u - self.cx) / self.fx, (v - self.cy) / self.fy, 1.0).normalize()
-    }
-
     /// The clip-from-optical matrix of this pinhole with reversed, infinite-far depth
     /// (depth 1 at [`NEAR_M`], 0 at infinity), so that GPU rasterisation matches [`Self::project`].
     pub fn clip_from_optical(&self) -> Mat4 {
