@@ -16,6 +16,8 @@ struct Cli {
 enum Command {
     /// Headless physics run of a scenario: prints a summary, writes a trajectory CSV.
     Run(cli::run::RunArgs),
+    /// Headless closed-loop docking: rendered frames → vision → docking controller → physics.
+    Dock(cli::dock::DockArgs),
     /// Benchmarks; with --json the last line printed is a JSON object.
     Bench(cli::bench::BenchArgs),
     #[command(flatten)]
@@ -27,6 +29,7 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let result = match Cli::parse().command {
         Command::Run(args) => cli::run::run(&args),
+        Command::Dock(args) => cli::dock::run(&args),
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),

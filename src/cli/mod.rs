@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod dock;
 pub mod planner;
 pub mod run;
 pub mod vessels;

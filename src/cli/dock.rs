@@ -1,0 +1,164 @@
+//! `lagoon dock`: one headless closed-loop docking attempt.
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use lagoon::closed_loop::{self, LoopParams};
+use lagoon::docking::DockingParams;
+use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
+use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::vision::{HueParams, TrackerParams};
+
+/// The embedded default docking scenario.
+const DEFAULT_DOCK_SCENARIO: &str = include_str!("../../assets/scenarios/dock-calm.ron");
+const DEFAULT_DOCK_ORIGIN: &str = "assets/scenarios/dock-calm.ron";
+
+#[derive(Args)]
+pub struct DockArgs {
+    /// Scenario file (RON); the embedded calm-water docking scenario when omitted.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Which dock (0..3) to dock with.
+    #[arg(long, default_value_t = 0)]
+    dock: usize,
+    /// Use Table 2.2's turbulent-water parameters instead of the calm ones.
+    #[arg(long)]
+    turbulent: bool,
+    /// Output directory.
+    #[arg(long, default_value = "out/dock")]
+    out: PathBuf,
+}
+
+pub fn run(args: &DockArgs) -> anyhow::Result<()> {
+    let (mut scenario, origin, base_dir) = match &args.scenario {
+        Some(path) => (
+            Scenario::load(path)?,
+            path.display().to_string(),
+            base_dir_of(path),
+        ),
+        None => (
+            Scenario::from_ron_str(DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_ORIGIN)?,
+            DEFAULT_DOCK_ORIGIN.to_string(),
+            PathBuf::from("."),
+        ),
+    };
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    anyhow::ensure!(
+        args.dock < 4,
+        "--dock: expected a dock index 0..3, got {}",
+        args.dock
+    );
+    let apad_id = scenario
+        .apads
+        .first()
+        .map(|a| a.id)
+        .with_context(|| format!("{origin}: the scenario has no aPad"))?;
+    prepare_dir(&args.out)?;
+    let mut sim = scenario.build(&base_dir, &origin)?;
+    let mut renderer =
+        Renderer::new(KinectModel::default()).context("starting the off-screen renderer")?;
+    let (docking, tracker) = if args.turbulent {
+        (DockingParams::turbulent(), TrackerParams::turbulent())
+    } else {
+        (DockingParams::calm(), TrackerParams::calm())
+    };
+    let params = LoopParams {
+        apad_id,
+        dock: args.dock,
+        camera_period_s: 0.1,
+        docking,
+        tracker,
+        hue: HueParams::default(),
+        noise_seed: scenario.seed,
+    };
+    println!(
+        "lagoon dock: scenario `{}` ({origin}), seed {}, aPad {apad_id} dock {}, {} parameters, renderer {}",
+        scenario.name,
+        scenario.seed,
+        args.dock,
+        if args.turbulent { "turbulent" } else { "calm" },
+        renderer.adapter_label()
+    );
+    let wall = Instant::now();
+    let outcome = closed_loop::dock(
+        &mut sim,
+        &mut renderer,
+        &params,
+        f64::from(scenario.duration_s),
+    )?;
+    let wall_s = wall.elapsed().as_secs_f64();
+    let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
+
+    let mut csv = AtomicFile::create(&args.out.join("samples.csv"))?;
+    writeln!(
+        csv,
+        "time_s,x_m,y_m,heading_rad,phase,hue_ex,hue_ey,tracked_ex,tracked_ey,nearest_amussel_m"
+    )?;
+    let opt = |v: Option<[f64; 2]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
+    for s in &outcome.samples {
+        writeln!(
+            csv,
+            "{:.2},{:.4},{:.4},{:.4},{:?},{},{},{},{},{:.3}",
+            s.time_s,
+            s.apad_m[0],
+            s.apad_m[1],
+            s.heading_rad,
+            s.phase,
+            opt(s.hue, 0),
+            opt(s.hue, 1),
+            opt(s.tracked, 0),
+            opt(s.tracked, 1),
+            s.nearest_amussel_m
+        )?;
+    }
+    csv.commit()?;
+    let report = serde_json::json!({
+        "scenario": scenario.name,
+        "seed": scenario.seed,
+        "success": outcome.success,
+        "time_to_dock_s": outcome.time_to_dock_s,
+        "final_phase": format!("{:?}", outcome.final_phase),
+        "timeline": outcome.timeline,
+        "last_tracked": outcome.last_tracked,
+        "frames": outcome.frames,
+        "simulated_s": simulated_s,
+        "wall_s": wall_s,
+        "real_time_factor": simulated_s / wall_s.max(1e-9),
+    });
+    write_atomic(
+        &args.out.join("report.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+
+    println!("phases:");
+    for change in &outcome.timeline {
+        println!("  {:>7.2} s  {:?}", change.time_s, change.phase);
+    }
+    match outcome.time_to_dock_s {
+        Some(t) => println!("docked: yes, {t:.1} s after the start"),
+        None => println!("docked: no, ended in {:?}", outcome.final_phase),
+    }
+    if let Some([x, y]) = outcome.last_tracked {
+        println!("last tracked cap offset: ê = ({x:.3}, {y:.3})");
+    }
+    println!(
+        "{} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall ({:.2}× real time)",
+        outcome.frames,
+        simulated_s / wall_s.max(1e-9)
+    );
+    println!(
+        "report: {}, samples: {}",
+        args.out.join("report.json").display(),
+        args.out.join("samples.csv").display()
+    );
+    Ok(())
+}
