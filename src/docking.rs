@@ -17,6 +17,7 @@
 //! ```
 
 use lagoon_vessels::docks::ShutterCommand;
+use lagoon_vessels::primitives::dock_speed_reference;
 use serde::{Deserialize, Serialize};
 
 /// Controller parameters (Table 2.2 plus the timing Lagoon needs).
@@ -247,12 +248,6 @@ impl DockingController {
         }
     }
 
-    /// Body-frame `[u v]` of a speed `u` along the dock axis, eqs. 2.8–2.9.
-    fn along_dock(&self, u: f32) -> [f32; 2] {
-        let alpha = self.dock as f32 * std::f32::consts::FRAC_PI_2;
-        [u * alpha.cos(), u * alpha.sin()]
-    }
-
     /// Advances the state machine with this tick's observation.
     pub fn update(&mut self, obs: &Observation) -> Command {
         let t = obs.time_s;
@@ -301,24 +296,25 @@ impl DockingController {
             Phase::Search => open(Some([0.0, 0.0, p.search_yaw_rate_rad_s])),
             Phase::Approach => {
                 let e_x = obs.target.map_or(0.0, |[x, _]| x);
-                let [u, v] = self.along_dock(p.surge_m_s(e_x));
-                open(Some([u, v, p.yaw_rate_rad_s(e_x)]))
+                open(Some(dock_speed_reference(
+                    self.dock,
+                    p.surge_m_s(e_x),
+                    p.yaw_rate_rad_s(e_x),
+                )))
             }
-            Phase::Grasp => {
-                let [u, v] = self.along_dock(p.grasp_speed_m_s);
-                Command {
-                    nu_ref: Some([u, v, 0.0]),
-                    shutter: ShutterCommand::Close,
-                }
-            }
+            Phase::Grasp => Command {
+                nu_ref: Some(dock_speed_reference(self.dock, p.grasp_speed_m_s, 0.0)),
+                shutter: ShutterCommand::Close,
+            },
             Phase::Docked => Command {
                 nu_ref: None,
                 shutter: ShutterCommand::Close,
             },
-            Phase::Undock => {
-                let [u, v] = self.along_dock(-p.undock_speed_m_s);
-                open(Some([u, v, 0.0]))
-            }
+            Phase::Undock => open(Some(dock_speed_reference(
+                self.dock,
+                -p.undock_speed_m_s,
+                0.0,
+            ))),
         }
     }
 }
