@@ -17,7 +17,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
 #[test]
 fn missing_runtime_names_the_setup_command() {
     let missing = Path::new("/nonexistent/libonnxruntime.so");
-    let err = environment(missing).err().expect("no library there");
+    let err = environment(missing).expect_err("no library there");
     assert!(
         matches!(err, VisionError::RuntimeNotFound { .. }),
         "{err:?}"

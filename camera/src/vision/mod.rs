@@ -13,7 +13,7 @@
 //!   finding and loading ONNX Runtime.
 //! - [`truth`]: the ground truth inside the region of interest that sources are scored on.
 //! - [`eval`]: scoring every source over a `lagoon dataset` directory.
-//! - [`error`]: [`VisionError`].
+//! - [`error`]: the error type, [`VisionError`].
 
 pub mod blobs;
 pub mod detection;

@@ -51,13 +51,15 @@ impl Detector {
         let config: DetectorConfig = serde_json::from_str(&config_text)
             .map_err(|e| invalid(format!("its config {}: {e}", config_path.display())))?;
         let env = runtime::environment(library)?;
-        let session = Session::builder(&env)
-            .and_then(|b| {
-                b.with_intra_threads(threads)
-                    .and_then(|b| b.with_inter_threads(1))
-                    .map_err(Into::into)
-            })
-            .and_then(|mut b| b.commit_from_file(model))
+        let runtime_error = |e: ort::Error<_>| VisionError::Inference(e.to_string());
+        let mut builder = Session::builder(&env)
+            .map_err(|e| VisionError::Inference(e.to_string()))?
+            .with_intra_threads(threads)
+            .map_err(runtime_error)?
+            .with_inter_threads(1)
+            .map_err(runtime_error)?;
+        let session = builder
+            .commit_from_file(model)
             .map_err(|e| invalid(e.to_string()))?;
         let anchors = anchors(&config);
         let expect = |name: &str| {
