@@ -19,11 +19,50 @@ fn calm_params() -> LoopParams {
     }
 }
 
-#[test]
-fn with_no_amussel_the_controller_never_grasps() {
+fn dock_calm() -> (Scenario, std::path::PathBuf) {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dock-calm.ron");
-    let mut scenario = Scenario::load(&path).unwrap();
+    (Scenario::load(&path).unwrap(), path)
+}
+
+#[test]
+fn calm_docking_succeeds_end_to_end_and_replays_identically() {
+    let (scenario, path) = dock_calm();
+    let run = || {
+        let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
+        let mut renderer = Renderer::new(KinectModel::default()).unwrap();
+        let outcome = dock(&mut sim, &mut renderer, &calm_params(), 60.0).unwrap();
+        let dock0 = sim.fleet.apads()[0].docks()[0];
+        (outcome, dock0.captured, dock0.coils_aligned)
+    };
+    let (outcome, captured, coils_aligned) = run();
+    let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
+    assert!(outcome.success, "{phases:?}");
+    assert_eq!(phases.first(), Some(&Phase::Pan));
+    assert!(
+        phases.contains(&Phase::Search)
+            && phases.contains(&Phase::Approach)
+            && phases.contains(&Phase::Grasp)
+    );
+    assert_eq!(
+        captured,
+        Some(0),
+        "the dock's slot sensor and latched shutter hold aMussel 0"
+    );
+    assert!(
+        coils_aligned,
+        "captured with the receiver coils over the dock coils"
+    );
+    let (again, _, _) = run();
+    assert_eq!(
+        outcome, again,
+        "one seed replays the same trial bit for bit"
+    );
+}
+
+#[test]
+fn with_no_amussel_the_controller_never_grasps() {
+    let (mut scenario, path) = dock_calm();
     scenario.amussels.clear();
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
     let mut renderer = Renderer::new(KinectModel::default()).unwrap();
