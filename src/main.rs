@@ -24,6 +24,8 @@ enum Command {
     Planner(cli::planner::PlannerCommand),
     #[command(flatten)]
     Camera(cli::camera::CameraCommand),
+    /// Runs every vision source (IR, hue, detector, tracker) against a dataset's ground truth.
+    EvalVision(cli::vision::EvalVisionArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +35,7 @@ fn main() -> std::process::ExitCode {
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),
+        Command::EvalVision(args) => cli::vision::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

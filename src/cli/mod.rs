@@ -6,3 +6,4 @@ pub mod dock;
 pub mod planner;
 pub mod run;
 pub mod vessels;
+pub mod vision;
