@@ -7,3 +7,4 @@
 //! A `vision` module (thresholding, detector, EKF) sits beside `render` and reads frames only.
 
 pub mod render;
+pub mod vision;
