@@ -2,6 +2,7 @@
 //! headless physics run, output files and benchmarks. The `lagoon` binary is a thin
 //! command-line layer over this crate.
 
+pub mod campaign;
 pub mod closed_loop;
 pub mod docking;
 pub mod objects;

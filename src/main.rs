@@ -18,6 +18,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Headless closed-loop docking: rendered frames → vision → docking controller → physics.
     Dock(cli::dock::DockArgs),
+    /// Randomised closed-loop docking trials: success rate, time to dock, failure reasons.
+    DockCampaign(cli::dock_campaign::DockCampaignArgs),
     /// Benchmarks; with --json the last line printed is a JSON object.
     Bench(cli::bench::BenchArgs),
     #[command(flatten)]
@@ -32,6 +34,7 @@ fn main() -> std::process::ExitCode {
     let result = match Cli::parse().command {
         Command::Run(args) => cli::run::run(&args),
         Command::Dock(args) => cli::dock::run(&args),
+        Command::DockCampaign(args) => cli::dock_campaign::run(&args),
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),

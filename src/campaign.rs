@@ -1,0 +1,267 @@
+//! Docking campaigns: randomised closed-loop trials from one base scenario, scored by
+//! success, time to dock and failure reason, split by condition.
+
+use std::collections::BTreeMap;
+
+use lagoon_camera::render::Renderer;
+use lagoon_engine::current::{CurrentField, CurrentSpec};
+use lagoon_engine::rng::RngStreams;
+use lagoon_engine::waves::{Spectrum, WaveSpec};
+use rand::Rng;
+use serde::Serialize;
+
+use crate::closed_loop::{self, LoopError, LoopParams};
+use crate::docking::{Failure, Phase};
+use crate::scenario::Scenario;
+use crate::simulation::Simulation;
+
+/// Ranges the trials are drawn from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CampaignRanges {
+    /// Start distance of the aMussel from the aPad (m).
+    pub distance_m: (f32, f32),
+    /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial draws
+    /// a sea-state level in [0, 1] and scales all three by it.
+    pub max_hs_m: f32,
+    pub max_wind_m_s: f32,
+    pub max_current_m_s: f32,
+}
+
+impl Default for CampaignRanges {
+    fn default() -> Self {
+        Self {
+            distance_m: (2.0, 8.0),
+            max_hs_m: 0.3,
+            max_wind_m_s: 8.0,
+            max_current_m_s: 0.3,
+        }
+    }
+}
+
+/// One trial's conditions and outcome.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trial {
+    pub index: u32,
+    pub seed: u64,
+    pub distance_m: f32,
+    /// Bearing of the aMussel from the aPad's bow (degrees, counter-clockwise).
+    pub bearing_deg: f32,
+    /// Sun azimuth relative to the direction from the aPad to the aMussel (degrees; 0 =
+    /// approaching straight into the sun).
+    pub sun_relative_deg: f32,
+    pub hs_m: f32,
+    pub wind_m_s: f32,
+    pub current_m_s: f32,
+    pub success: bool,
+    pub time_to_dock_s: Option<f64>,
+    /// `docked`, `lost_target` (ended searching), `timeout`, `missed_grasp`.
+    pub result: &'static str,
+}
+
+/// Aggregate figures of a set of trials.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Tally {
+    pub trials: usize,
+    pub success_rate: f64,
+    pub median_time_s: Option<f64>,
+    pub failures: BTreeMap<&'static str, usize>,
+}
+
+impl Tally {
+    fn of<'a>(trials: impl Iterator<Item = &'a Trial>) -> Self {
+        let trials: Vec<&Trial> = trials.collect();
+        let mut times: Vec<f64> = trials.iter().filter_map(|t| t.time_to_dock_s).collect();
+        times.sort_by(f64::total_cmp);
+        let median_time_s = match times.len() {
+            0 => None,
+            n if n % 2 == 1 => Some(times[n / 2]),
+            n => Some((times[n / 2 - 1] + times[n / 2]) / 2.0),
+        };
+        let mut failures = BTreeMap::new();
+        for t in trials.iter().filter(|t| !t.success) {
+            *failures.entry(t.result).or_insert(0) += 1;
+        }
+        let successes = trials.iter().filter(|t| t.success).count();
+        Self {
+            trials: trials.len(),
+            success_rate: if trials.is_empty() {
+                0.0
+            } else {
+                successes as f64 / trials.len() as f64
+            },
+            median_time_s,
+            failures,
+        }
+    }
+}
+
+/// The campaign's report: every trial, the overall tally and tallies by condition.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CampaignReport {
+    pub trials: Vec<Trial>,
+    pub overall: Tally,
+    pub by_condition: BTreeMap<String, Tally>,
+}
+
+/// A campaign: the base scenario (its first aPad docks with its first aMussel), where its
+/// relative files live, the loop settings and the ranges trials are drawn from.
+pub struct Campaign<'a> {
+    pub base: &'a Scenario,
+    pub base_dir: &'a std::path::Path,
+    pub origin: &'a str,
+    pub params: LoopParams,
+    pub ranges: CampaignRanges,
+}
+
+/// A named condition trials are split by.
+type Condition = (&'static str, fn(&Trial) -> bool);
+
+/// The conditions of [`CampaignReport::by_condition`].
+const CONDITIONS: [Condition; 8] = [
+    ("distance_2_4m", |t| t.distance_m < 4.0),
+    ("distance_4_6m", |t| {
+        4.0 <= t.distance_m && t.distance_m < 6.0
+    }),
+    ("distance_6_8m", |t| t.distance_m >= 6.0),
+    ("calm", |t| t.hs_m < 0.1),
+    ("rough", |t| t.hs_m >= 0.1),
+    ("into_sun", |t| t.sun_relative_deg.abs() < 45.0),
+    ("sun_abeam", |t| {
+        45.0 <= t.sun_relative_deg.abs() && t.sun_relative_deg.abs() < 135.0
+    }),
+    ("sun_behind", |t| t.sun_relative_deg.abs() >= 135.0),
+];
+
+impl Campaign<'_> {
+    /// Runs `n` trials with draws from `seed`; `progress` is called after each.
+    pub fn run(
+        &self,
+        n: u32,
+        seed: u64,
+        renderer: &mut Renderer,
+        mut progress: impl FnMut(&Trial),
+    ) -> Result<CampaignReport, CampaignError> {
+        let (base, base_dir, origin, params, ranges) = (
+            self.base,
+            self.base_dir,
+            self.origin,
+            &self.params,
+            &self.ranges,
+        );
+        let mut rng = RngStreams::new(seed).stream("campaign");
+        let mut trials = Vec::with_capacity(n as usize);
+        for index in 0..n {
+            let distance_m = rng.random_range(ranges.distance_m.0..=ranges.distance_m.1);
+            let bearing_deg: f32 = rng.random_range(-180.0..180.0);
+            let sun_relative_deg: f32 = rng.random_range(-180.0..180.0);
+            let level: f32 = rng.random_range(0.0..=1.0);
+            let trial_seed = rng.random::<u64>();
+            let mut scenario = base.clone();
+            scenario.seed = trial_seed;
+            let apad = scenario
+                .apads
+                .first()
+                .ok_or(CampaignError::Shape("an aPad"))?
+                .clone();
+            let mussel = scenario
+                .amussels
+                .first_mut()
+                .ok_or(CampaignError::Shape("an aMussel"))?;
+            let bearing_world = (apad.heading_deg + bearing_deg).to_radians();
+            mussel.position_m = (
+                apad.position_m.0 + distance_m * bearing_world.cos(),
+                apad.position_m.1 + distance_m * bearing_world.sin(),
+            );
+            scenario.amussels.truncate(1);
+            let (hs_m, wind_m_s, current_m_s) = (
+                level * ranges.max_hs_m,
+                level * ranges.max_wind_m_s,
+                level * ranges.max_current_m_s,
+            );
+            let world = &mut scenario.world;
+            world.sun.azimuth_deg = bearing_world.to_degrees() + sun_relative_deg;
+            world.waves = if hs_m < 0.02 {
+                WaveSpec::Calm
+            } else {
+                WaveSpec::Irregular {
+                    hs_m,
+                    tp_s: 1.5 + 4.0 * hs_m,
+                    direction_deg: rng.random_range(0.0..360.0),
+                    spreading_s: 8.0,
+                    components: 32,
+                    spectrum: Spectrum::Jonswap { gamma: 3.3 },
+                }
+            };
+            let current_dir: f32 = rng.random_range(0.0..std::f32::consts::TAU);
+            world.current = CurrentSpec {
+                field: CurrentField::Uniform {
+                    velocity_m_s: (
+                        current_m_s * current_dir.cos(),
+                        current_m_s * current_dir.sin(),
+                    ),
+                },
+                tide: None,
+            };
+            world.wind.speed_m_s = wind_m_s;
+            world.wind.direction_deg = rng.random_range(0.0..360.0);
+            let mut sim: Simulation = scenario.build(base_dir, origin).map_err(Box::new)?;
+            let trial_params = LoopParams {
+                noise_seed: trial_seed,
+                ..*params
+            };
+            let outcome = closed_loop::dock(
+                &mut sim,
+                renderer,
+                &trial_params,
+                f64::from(scenario.duration_s),
+            )?;
+            let result = match outcome.final_phase {
+                Phase::Docked => "docked",
+                Phase::Failed(Failure::MissedGrasp) => "missed_grasp",
+                Phase::Failed(Failure::Timeout) => "timeout",
+                Phase::Search | Phase::Pan => "lost_target",
+                _ => "timeout",
+            };
+            let trial = Trial {
+                index,
+                seed: trial_seed,
+                distance_m,
+                bearing_deg,
+                sun_relative_deg,
+                hs_m,
+                wind_m_s,
+                current_m_s,
+                success: outcome.success,
+                time_to_dock_s: outcome.time_to_dock_s,
+                result,
+            };
+            progress(&trial);
+            trials.push(trial);
+        }
+        let by_condition = CONDITIONS
+            .iter()
+            .map(|(name, keep)| {
+                (
+                    name.to_string(),
+                    Tally::of(trials.iter().filter(|t| keep(t))),
+                )
+            })
+            .collect();
+        Ok(CampaignReport {
+            overall: Tally::of(trials.iter()),
+            by_condition,
+            trials,
+        })
+    }
+}
+
+/// Why a campaign could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum CampaignError {
+    #[error("a docking campaign needs {0} in its scenario")]
+    Shape(&'static str),
+    #[error(transparent)]
+    Scenario(#[from] Box<crate::scenario::ScenarioError>),
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+}

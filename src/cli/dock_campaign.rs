@@ -1,0 +1,125 @@
+//! `lagoon dock-campaign`: randomised closed-loop docking trials.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use lagoon::campaign::{Campaign, CampaignRanges};
+use lagoon::closed_loop::LoopParams;
+use lagoon::docking::DockingParams;
+use lagoon::output::{prepare_dir, write_atomic};
+use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::vision::{HueParams, TrackerParams};
+
+#[derive(Args)]
+pub struct DockCampaignArgs {
+    /// Base scenario (RON): its first aPad docks with its first aMussel.
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Number of trials.
+    #[arg(long)]
+    trials: u32,
+    /// Seed of the trial draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Shortest and longest start distance (m).
+    #[arg(long, num_args = 2, default_values_t = [2.0, 8.0])]
+    distance_m: Vec<f32>,
+    /// Use Table 2.2's turbulent-water parameters.
+    #[arg(long)]
+    turbulent: bool,
+    /// Output directory for campaign.json.
+    #[arg(long, default_value = "out/dock-campaign")]
+    out: PathBuf,
+    /// Print the summary as one JSON object on the last line.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(args.trials > 0, "--trials: expected at least 1");
+    let (lo, hi) = (args.distance_m[0], args.distance_m[1]);
+    anyhow::ensure!(
+        0.5 <= lo && lo <= hi && hi <= 30.0,
+        "--distance-m: expected 0.5 ≤ min ≤ max ≤ 30, got {lo} {hi}"
+    );
+    let scenario = Scenario::load(&args.scenario)?;
+    let origin = args.scenario.display().to_string();
+    prepare_dir(&args.out)?;
+    let (docking, tracker) = if args.turbulent {
+        (DockingParams::turbulent(), TrackerParams::turbulent())
+    } else {
+        (DockingParams::calm(), TrackerParams::calm())
+    };
+    let apad_id = scenario.apads.first().map_or(0, |a| a.id);
+    let params = LoopParams {
+        apad_id,
+        dock: 0,
+        camera_period_s: 0.1,
+        docking,
+        tracker,
+        hue: HueParams::default(),
+        noise_seed: 0,
+    };
+    let ranges = CampaignRanges {
+        distance_m: (lo, hi),
+        ..CampaignRanges::default()
+    };
+    let mut renderer = Renderer::new(KinectModel::default())?;
+    let base_dir = base_dir_of(&args.scenario);
+    let campaign = Campaign {
+        base: &scenario,
+        base_dir: &base_dir,
+        origin: &origin,
+        params,
+        ranges,
+    };
+    let report = campaign.run(args.trials, args.seed, &mut renderer, |t| {
+        eprintln!(
+            "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}°, Hs {:.2} m → {}{}",
+            t.index + 1,
+            args.trials,
+            t.distance_m,
+            t.bearing_deg,
+            t.sun_relative_deg,
+            t.hs_m,
+            t.result,
+            t.time_to_dock_s
+                .map_or(String::new(), |s| format!(" in {s:.1} s"))
+        )
+    })?;
+    write_atomic(
+        &args.out.join("campaign.json"),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    println!(
+        "{} trials: {:.0} % docked, median time {}",
+        report.overall.trials,
+        100.0 * report.overall.success_rate,
+        report
+            .overall
+            .median_time_s
+            .map_or("–".into(), |t| format!("{t:.1} s"))
+    );
+    for (condition, tally) in &report.by_condition {
+        println!(
+            "  {condition:<14} {:>3} trials, {:>5.1} % docked, failures {:?}",
+            tally.trials,
+            100.0 * tally.success_rate,
+            tally.failures
+        );
+    }
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "trials": report.overall.trials,
+                "success_rate": report.overall.success_rate,
+                "median_time_s": report.overall.median_time_s,
+                "failures": report.overall.failures,
+                "by_condition": report.by_condition,
+            })
+        );
+    }
+    Ok(())
+}
