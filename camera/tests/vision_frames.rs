@@ -194,7 +194,7 @@ fn ir_finds_rendered_caps() {
 /// The committed model finds caps (recall ≥ 0.9 at IoU 0.5) in RGB and IR frames rendered
 /// now, from a seed never used for training.
 #[test]
-#[ignore = "the committed model is under-trained (held-out AP50 0.0 after 5 CPU epochs, see assets/models/README.md); run with --ignored once it is retrained"]
+#[ignore = "the committed model reaches recall 0.8 here (8 of 10 caps), short of 0.9: see assets/models/README.md; run with --ignored after retraining"]
 fn committed_detector_finds_rendered_caps() {
     let root = repo_root();
     let library = find_library(None, &root).expect("run scripts/setup.sh first");
