@@ -45,9 +45,24 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
     );
     println!(
         "{:<5} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9}",
-        "src", "frames", "caps", "precision", "recall", "mAP50", "frameacc", "empty", "fp", "miss", "hit", "ms/frame"
+        "src",
+        "frames",
+        "caps",
+        "precision",
+        "recall",
+        "mAP50",
+        "frameacc",
+        "empty",
+        "fp",
+        "miss",
+        "hit",
+        "ms/frame"
     );
-    for (name, s) in [("ir", &report.ir), ("hue", &report.hue), ("ssd", &report.ssd)] {
+    for (name, s) in [
+        ("ir", &report.ir),
+        ("hue", &report.hue),
+        ("ssd", &report.ssd),
+    ] {
         print_row(name, s);
     }
     if args.json {
