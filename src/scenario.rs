@@ -21,6 +21,10 @@ use crate::simulation::{Simulation, Tracked};
 pub const DEFAULT_SCENARIO: &str = include_str!("../assets/scenarios/default.ron");
 /// Name under which the embedded default scenario reports errors.
 pub const DEFAULT_SCENARIO_ORIGIN: &str = "assets/scenarios/default.ron";
+/// The embedded default docking scenario (`assets/scenarios/dock-calm.ron`).
+pub const DEFAULT_DOCK_SCENARIO: &str = include_str!("../assets/scenarios/dock-calm.ron");
+/// Name under which the embedded docking scenario reports errors.
+pub const DEFAULT_DOCK_SCENARIO_ORIGIN: &str = "assets/scenarios/dock-calm.ron";
 
 /// A scenario: world, contents, timing and seed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -109,6 +113,27 @@ impl Scenario {
     /// The embedded default scenario.
     pub fn default_scenario() -> Result<Self, ScenarioError> {
         Self::from_ron_str(DEFAULT_SCENARIO, DEFAULT_SCENARIO_ORIGIN)
+    }
+
+    /// The scenario at `path`, or the embedded `text` (named `origin`) when `path` is `None`;
+    /// with the name errors use and the directory relative files are resolved against.
+    pub fn load_or_embedded(
+        path: Option<&Path>,
+        text: &str,
+        origin: &str,
+    ) -> Result<(Self, String, PathBuf), ScenarioError> {
+        Ok(match path {
+            Some(path) => (
+                Self::load(path)?,
+                path.display().to_string(),
+                base_dir_of(path),
+            ),
+            None => (
+                Self::from_ron_str(text, origin)?,
+                origin.to_string(),
+                PathBuf::from("."),
+            ),
+        })
     }
 
     /// Parses and validates scenario text; `origin` names it in errors.

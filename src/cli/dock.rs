@@ -9,13 +9,9 @@ use clap::Args;
 use lagoon::closed_loop::{self, LoopParams};
 use lagoon::docking::DockingParams;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
-use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::{HueParams, TrackerParams};
-
-/// The embedded default docking scenario.
-const DEFAULT_DOCK_SCENARIO: &str = include_str!("../../assets/scenarios/dock-calm.ron");
-const DEFAULT_DOCK_ORIGIN: &str = "assets/scenarios/dock-calm.ron";
 
 #[derive(Args)]
 pub struct DockArgs {
@@ -37,18 +33,11 @@ pub struct DockArgs {
 }
 
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
-    let (mut scenario, origin, base_dir) = match &args.scenario {
-        Some(path) => (
-            Scenario::load(path)?,
-            path.display().to_string(),
-            base_dir_of(path),
-        ),
-        None => (
-            Scenario::from_ron_str(DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_ORIGIN)?,
-            DEFAULT_DOCK_ORIGIN.to_string(),
-            PathBuf::from("."),
-        ),
-    };
+    let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
+        args.scenario.as_deref(),
+        DEFAULT_DOCK_SCENARIO,
+        DEFAULT_DOCK_SCENARIO_ORIGIN,
+    )?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }

@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::Args;
 use lagoon::output::prepare_dir;
 use lagoon::physics_run;
-use lagoon::scenario::{DEFAULT_SCENARIO_ORIGIN, Scenario, base_dir_of};
+use lagoon::scenario::{DEFAULT_SCENARIO, DEFAULT_SCENARIO_ORIGIN, Scenario};
 
 #[derive(Args)]
 pub struct RunArgs {
@@ -27,18 +27,11 @@ pub struct RunArgs {
 }
 
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
-    let (mut scenario, origin, base_dir) = match &args.scenario {
-        Some(path) => (
-            Scenario::load(path)?,
-            path.display().to_string(),
-            base_dir_of(path),
-        ),
-        None => (
-            Scenario::default_scenario()?,
-            DEFAULT_SCENARIO_ORIGIN.to_string(),
-            PathBuf::from("."),
-        ),
-    };
+    let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
+        args.scenario.as_deref(),
+        DEFAULT_SCENARIO,
+        DEFAULT_SCENARIO_ORIGIN,
+    )?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
