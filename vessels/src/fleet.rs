@@ -122,11 +122,7 @@ impl Apad {
     }
     /// Ground-truth pose.
     pub fn pose(&self, world: &World) -> Option<Pose> {
-        world
-            .physics()
-            .bodies
-            .get(self.handle)
-            .map(|b| *b.position())
+        body_pose(world, self.handle)
     }
     /// Ground-truth body-frame speeds `[u v r]` over ground.
     pub fn true_nu(&self, world: &World) -> Option<[f32; 3]> {
@@ -205,11 +201,7 @@ impl Amussel {
     }
     /// Ground-truth pose.
     pub fn pose(&self, world: &World) -> Option<Pose> {
-        world
-            .physics()
-            .bodies
-            .get(self.handle)
-            .map(|b| *b.position())
+        body_pose(world, self.handle)
     }
 }
 
@@ -718,4 +710,9 @@ fn report_of(
         surfaced: m.surfaced,
         charging_request: m.batteries.primary < comms.charge_request_below,
     })
+}
+
+/// Ground-truth pose of a rigid body, `None` if it is not in the world.
+fn body_pose(world: &World, handle: RigidBodyHandle) -> Option<Pose> {
+    world.physics().bodies.get(handle).map(|b| *b.position())
 }
