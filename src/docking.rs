@@ -37,12 +37,17 @@ pub struct DockingParams {
     /// Consecutive detections before the tracker outputs (used by the tracker, kept here
     /// so one parameter set describes a sea state).
     pub consecutive_detections: u32,
-    /// Image y (normalised, down positive) past which the shutter closes: 25 % of the image
-    /// height from the bottom edge is y = 0.5.
+    /// Image y (normalised, down positive) past which the final approach (Grasp) starts:
+    /// 25 % of the image height from the bottom edge is y = 0.5 (the thesis' threshold).
     pub grasp_threshold_y: f32,
-    /// Approach speed kept while the shutter closes (m/s).
+    /// Image y past which the shutter starts closing, or where the cap leaves the view.
+    /// *Lagoon*: the thesis closes at `grasp_threshold_y`; Lagoon's assumed mount sees the
+    /// cap until it is 0.24 m from the coil plate, and at y = 0.95 the cap is ≈ 0.25 m out,
+    /// so the arm, closing in ≈ 1 s while the hull creeps on, sweeps in behind it.
+    pub shutter_close_y: f32,
+    /// Approach speed of the final approach (m/s).
     pub grasp_speed_m_s: f32,
-    /// Time allowed from closing the shutter to a confirmed capture (s).
+    /// Time allowed from the start of the final approach to a confirmed capture (s).
     pub grasp_timeout_s: f32,
     /// Backing-away speed while undocking (m/s) and its duration (s).
     pub undock_speed_m_s: f32,
@@ -62,8 +67,9 @@ impl DockingParams {
             search_yaw_rate_rad_s: 0.3,
             consecutive_detections: 6,
             grasp_threshold_y: 0.5,
+            shutter_close_y: 0.95,
             grasp_speed_m_s: 0.1,
-            grasp_timeout_s: 4.0,
+            grasp_timeout_s: 8.0,
             undock_speed_m_s: 0.15,
             undock_time_s: 6.0,
             timeout_s: 180.0,
@@ -107,11 +113,13 @@ impl DockingParams {
                 return Err((field.into(), format!("a speed in [0, 1] m/s, got {v}")));
             }
         }
-        if !(self.grasp_threshold_y.is_finite() && (-1.0..=1.0).contains(&self.grasp_threshold_y)) {
-            return Err((
-                "grasp_threshold_y".into(),
-                format!("an image y in [−1, 1], got {}", self.grasp_threshold_y),
-            ));
+        for (field, v) in [
+            ("grasp_threshold_y", self.grasp_threshold_y),
+            ("shutter_close_y", self.shutter_close_y),
+        ] {
+            if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
+                return Err((field.into(), format!("an image y in [−1, 1], got {v}")));
+            }
         }
         if self.consecutive_detections == 0 {
             return Err(("consecutive_detections".into(), "at least 1".into()));
@@ -141,7 +149,7 @@ pub enum Phase {
     Search,
     /// Visual servoing towards the cap.
     Approach,
-    /// Shutter closing on the cap.
+    /// Final approach at grasp speed; the shutter closes as the cap reaches the slot.
     Grasp,
     /// Captured and locked: charging may start.
     Docked,
@@ -198,6 +206,8 @@ pub struct DockingController {
     phase: Phase,
     started_s: Option<f64>,
     phase_since_s: f64,
+    /// The shutter has been told to close in this Grasp (latched until the phase ends).
+    closing: bool,
     timeline: Vec<PhaseChange>,
 }
 
@@ -210,6 +220,7 @@ impl DockingController {
             phase: Phase::Idle,
             started_s: None,
             phase_since_s: 0.0,
+            closing: false,
             timeline: Vec::new(),
         }
     }
@@ -244,6 +255,7 @@ impl DockingController {
         if self.phase != phase {
             self.phase = phase;
             self.phase_since_s = time_s;
+            self.closing = false;
             self.timeline.push(PhaseChange { time_s, phase });
         }
     }
@@ -279,6 +291,11 @@ impl DockingController {
             Phase::Grasp if in_phase_s > self.params.grasp_timeout_s => {
                 self.enter(Phase::Failed(Failure::MissedGrasp), t)
             }
+            Phase::Grasp => {
+                self.closing |= obs
+                    .target
+                    .is_none_or(|[_, e_y]| e_y >= self.params.shutter_close_y)
+            }
             Phase::Undock if in_phase_s > self.params.undock_time_s => self.enter(Phase::Idle, t),
             _ => {}
         }
@@ -302,10 +319,21 @@ impl DockingController {
                     p.yaw_rate_rad_s(e_x),
                 )))
             }
-            Phase::Grasp => Command {
-                nu_ref: Some(dock_speed_reference(self.dock, p.grasp_speed_m_s, 0.0)),
-                shutter: ShutterCommand::Close,
-            },
+            Phase::Grasp => {
+                let e_x = obs.target.map_or(0.0, |[x, _]| x);
+                Command {
+                    nu_ref: Some(dock_speed_reference(
+                        self.dock,
+                        p.grasp_speed_m_s,
+                        p.yaw_rate_rad_s(e_x),
+                    )),
+                    shutter: if self.closing {
+                        ShutterCommand::Close
+                    } else {
+                        ShutterCommand::Open
+                    },
+                }
+            }
             Phase::Docked => Command {
                 nu_ref: None,
                 shutter: ShutterCommand::Close,
@@ -381,7 +409,16 @@ mod tests {
         c.update(&obs(0.5, Some([0.1, 0.2])));
         let cmd = c.update(&obs(0.6, Some([0.05, 0.55])));
         assert_eq!(c.phase(), Phase::Grasp);
+        assert_eq!(
+            cmd.shutter,
+            ShutterCommand::Open,
+            "the final approach starts with the shutter open"
+        );
+        assert!((cmd.nu_ref.unwrap()[0] - 0.1).abs() < 1e-6, "grasp speed");
+        let cmd = c.update(&obs(0.7, Some([0.05, 0.97])));
         assert_eq!(cmd.shutter, ShutterCommand::Close);
+        let cmd = c.update(&obs(0.8, Some([0.05, 0.7])));
+        assert_eq!(cmd.shutter, ShutterCommand::Close, "closing is latched");
         let captured = Observation {
             captured: true,
             ..obs(0.9, None)
@@ -433,7 +470,13 @@ mod tests {
         c.update(&obs(0.2, Some([0.0, 0.0])));
         c.update(&obs(0.3, Some([0.0, 0.6])));
         assert_eq!(c.phase(), Phase::Grasp);
-        c.update(&obs(5.0, None));
+        let cmd = c.update(&obs(0.4, None));
+        assert_eq!(
+            cmd.shutter,
+            ShutterCommand::Close,
+            "a cap gone from view closes"
+        );
+        c.update(&obs(9.0, None));
         assert_eq!(c.phase(), Phase::Failed(Failure::MissedGrasp));
     }
 

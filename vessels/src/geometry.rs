@@ -221,11 +221,14 @@ pub const PAN_PIVOT: Vector = Vector::new(0.0, 0.0, APAD_HEIGHT_M);
 /// lifts the tube 0.30 m above the deck.
 pub const KINECT_HEIGHT_M: f32 = 0.685;
 /// Horizontal offset of the optical centre from the pan axis along the look direction (m).
-/// *assumed*
-pub const KINECT_RADIAL_OFFSET_M: f32 = 0.05;
-/// Downward tilt of the optical axis below the horizontal (rad). *assumed*: 32° puts the dock
-/// near the bottom of the (sideways, 57° tall) view and the horizon near its top.
-pub const KINECT_PITCH_DOWN_RAD: f32 = 0.5585;
+/// *assumed*: the pan arm carries the tube out to 0.18 m from the deck edge, so the camera
+/// looks down past the edge into the dock: a cap stays in view until it is 0.24 m from the
+/// coil plate, instead of vanishing behind the deck 0.6 m out.
+pub const KINECT_RADIAL_OFFSET_M: f32 = 0.20;
+/// Downward tilt of the optical axis below the horizontal (rad). *assumed*: 22° puts the far
+/// edge of the vision ROI (the upright view's far 25 % is cropped) 6 m out on flat water, so a
+/// cap 4–5 m away is seen, and the image bottom on the dock's funnel.
+pub const KINECT_PITCH_DOWN_RAD: f32 = 0.384;
 /// Plexiglass tube radius (m). *assumed*
 pub const KINECT_TUBE_RADIUS_M: f32 = 0.06;
 /// Plexiglass tube length along the camera's (sideways) long axis (m). *assumed*
