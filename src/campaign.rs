@@ -4,13 +4,14 @@
 use std::collections::BTreeMap;
 
 use lagoon_camera::render::Renderer;
+use lagoon_camera::vision::Detector;
 use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::rng::RngStreams;
 use lagoon_engine::waves::{Spectrum, WaveSpec};
 use rand::Rng;
 use serde::Serialize;
 
-use crate::closed_loop::{self, LoopError, LoopParams};
+use crate::closed_loop::{self, LoopError, LoopIo, LoopParams};
 use crate::docking::{Failure, Phase};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
@@ -20,8 +21,10 @@ use crate::simulation::Simulation;
 pub struct CampaignRanges {
     /// Start distance of the aMussel from the aPad (m).
     pub distance_m: (f32, f32),
-    /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial draws
-    /// a sea-state level in [0, 1] and scales all three by it.
+    /// Range of the sea-state level in [0, 1] each trial draws.
+    pub sea_level: (f32, f32),
+    /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial scales
+    /// all three by its sea-state level.
     pub max_hs_m: f32,
     pub max_wind_m_s: f32,
     pub max_current_m_s: f32,
@@ -31,6 +34,7 @@ impl Default for CampaignRanges {
     fn default() -> Self {
         Self {
             distance_m: (2.0, 8.0),
+            sea_level: (0.0, 1.0),
             max_hs_m: 0.3,
             max_wind_m_s: 8.0,
             max_current_m_s: 0.3,
@@ -139,6 +143,7 @@ impl Campaign<'_> {
         n: u32,
         seed: u64,
         renderer: &mut Renderer,
+        mut detector: Option<&mut Detector>,
         mut progress: impl FnMut(&Trial),
     ) -> Result<CampaignReport, CampaignError> {
         let (base, base_dir, origin, params, ranges) = (
@@ -154,7 +159,7 @@ impl Campaign<'_> {
             let distance_m = rng.random_range(ranges.distance_m.0..=ranges.distance_m.1);
             let bearing_deg: f32 = rng.random_range(-180.0..180.0);
             let sun_relative_deg: f32 = rng.random_range(-180.0..180.0);
-            let level: f32 = rng.random_range(0.0..=1.0);
+            let level: f32 = rng.random_range(ranges.sea_level.0..=ranges.sea_level.1);
             let trial_seed = rng.random::<u64>();
             let mut scenario = base.clone();
             scenario.seed = trial_seed;
@@ -209,12 +214,13 @@ impl Campaign<'_> {
                 noise_seed: trial_seed,
                 ..*params
             };
-            let outcome = closed_loop::dock(
-                &mut sim,
+            let io = LoopIo {
                 renderer,
-                &trial_params,
-                f64::from(scenario.duration_s),
-            )?;
+                detector: detector.as_deref_mut(),
+                observer: &mut (),
+            };
+            let outcome =
+                closed_loop::dock(&mut sim, io, &trial_params, f64::from(scenario.duration_s))?;
             let result = match outcome.final_phase {
                 Phase::Docked => "docked",
                 Phase::Failed(Failure::MissedGrasp) => "missed_grasp",

@@ -1,21 +1,28 @@
 //! The closed docking loop: physics at a fixed step; the pan-mounted Kinect rendered every
-//! camera tick; hue/CLAHE thresholding → fusion tracker (EKF) → docking controller → the
-//! aPad's speed controller, allocation and thrusters. Capture is decided by the dock's prong,
-//! shutter and slot sensor contacts in the physics. Ground truth is only logged, never fed
-//! back.
+//! camera tick (RGB by day, IR when the sun is below the horizon); hue/CLAHE thresholding
+//! (IR thresholding at night) and the SSD detector → fusion tracker (EKF) → docking
+//! controller → the aPad's speed controller, allocation and thrusters. Capture is decided by
+//! the dock's prong, shutter and slot sensor contacts in the physics. Ground truth is only
+//! logged, never fed back.
 
 use lagoon_camera::render::snapshot::Environment;
-use lagoon_camera::render::{RenderError, Renderer, Sensor};
-use lagoon_camera::vision::fusion::hue_measurement;
+use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor};
+use lagoon_camera::vision::detection::BoxPx;
+use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
+use lagoon_camera::vision::runtime;
 use lagoon_camera::vision::{
-    HueParams, HueThresholder, Tracker, TrackerInput, TrackerParams, VisionError,
+    Detection, Detector, HueParams, HueThresholder, IrParams, IrThresholder, Tracker, TrackerInput,
+    TrackerParams, VisionError,
 };
 use lagoon_vessels::VesselError;
+use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::docking::{DockingController, DockingParams, Observation, Phase, PhaseChange};
+use crate::docking::{
+    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
+};
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
 
@@ -30,6 +37,8 @@ pub enum LoopError {
     Vision(#[from] VisionError),
     #[error("the scenario has no aPad with id {0}")]
     NoApad(u32),
+    #[error("writing the loop's log: {0}")]
+    Log(#[from] std::io::Error),
 }
 
 /// Loop settings.
@@ -43,11 +52,30 @@ pub struct LoopParams {
     pub docking: DockingParams,
     pub tracker: TrackerParams,
     pub hue: HueParams,
+    pub ir: IrParams,
     /// Seed of the sensor-noise stream.
     pub noise_seed: u64,
 }
 
-/// One camera tick of the log.
+impl LoopParams {
+    /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
+    /// 10 Hz, default thresholders, sensor noise from `noise_seed`.
+    pub fn new(apad_id: u32, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
+        Self {
+            apad_id,
+            dock,
+            camera_period_s: 0.1,
+            docking: set.docking(),
+            tracker: set.tracker(),
+            hue: HueParams::default(),
+            ir: IrParams::default(),
+            noise_seed,
+        }
+    }
+}
+
+/// One camera tick of the log. Image positions are normalised upright coordinates `[e_x,
+/// e_y]`; boxes are raw-frame pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct LoopSample {
     pub time_s: f64,
@@ -55,11 +83,55 @@ pub struct LoopSample {
     pub apad_m: [f32; 2],
     pub heading_rad: f32,
     pub phase: Phase,
-    /// Hue thresholder measurement and tracker output (normalised image coordinates).
-    pub hue: Option<[f64; 2]>,
+    /// Which camera the frame came from (IR at night).
+    pub sensor: Sensor,
+    /// The thresholder's find (hue/CLAHE by day, IR at night).
+    pub threshold_box: Option<BoxPx>,
+    pub threshold: Option<[f64; 2]>,
+    /// The detector's best find, when a detector runs.
+    pub detector_box: Option<BoxPx>,
+    pub detector: Option<[f64; 2]>,
+    /// Tracker output: position, velocity (units/s) and position variances (units²).
     pub tracked: Option<[f64; 2]>,
-    /// Ground-truth horizontal distance from the aPad to the nearest aMussel (m), logged only.
-    pub nearest_amussel_m: f32,
+    pub tracked_velocity: Option<[f64; 2]>,
+    pub tracked_variance: Option<[f64; 2]>,
+    /// The controller's body-frame speed reference `[u v r]` (m/s, m/s, rad/s); `None` =
+    /// hold position.
+    pub nu_ref: Option<[f32; 3]>,
+    /// The shutter is commanded closed.
+    pub shutter_closing: bool,
+    /// Ground truth, logged only: position of the nearest aMussel (m, world) and its
+    /// horizontal distance from the aPad (m).
+    pub nearest_amussel_m: [f32; 2],
+    pub nearest_amussel_distance_m: f32,
+}
+
+/// Sees every camera tick as the loop runs: the log written, the frame rendered.
+pub trait LoopObserver {
+    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> std::io::Result<()>;
+}
+
+/// Observes nothing.
+impl LoopObserver for () {
+    fn tick(&mut self, _: &LoopSample, _: &Frame) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// What the loop renders with, sees with and reports to.
+pub struct LoopIo<'a> {
+    pub renderer: &'a mut Renderer,
+    /// The SSD detector; `None` runs the thresholder alone.
+    pub detector: Option<&'a mut Detector>,
+    pub observer: &'a mut dyn LoopObserver,
+}
+
+/// The committed detector with ONNX Runtime from the repository's `.venv` (or
+/// `ORT_DYLIB_PATH`), on one thread.
+pub fn load_detector() -> Result<Detector, VisionError> {
+    let root = runtime::repo_root();
+    let library = runtime::find_library(None, &root)?;
+    Detector::load(&Detector::default_model(&root), &library, 1)
 }
 
 /// The outcome of one docking attempt.
@@ -82,10 +154,15 @@ pub struct DockOutcome {
 /// or `max_time_s` of simulated time (rounded to whole camera periods).
 pub fn dock(
     sim: &mut Simulation,
-    renderer: &mut Renderer,
+    io: LoopIo<'_>,
     params: &LoopParams,
     max_time_s: f64,
 ) -> Result<DockOutcome, LoopError> {
+    let LoopIo {
+        renderer,
+        mut detector,
+        observer,
+    } = io;
     let apad_index = sim
         .fleet
         .apads()
@@ -93,6 +170,12 @@ pub fn dock(
         .position(|a| a.id() == params.apad_id)
         .ok_or(LoopError::NoApad(params.apad_id))?;
     let mut hue = HueThresholder::new(params.hue)?;
+    let ir = IrThresholder { params: params.ir };
+    let sensor = if sim.world.config().sun.elevation_deg < 0.0 {
+        Sensor::Ir
+    } else {
+        Sensor::Rgb
+    };
     let mut tracker = Tracker::new(params.tracker);
     let mut controller = DockingController::new(params.docking, params.dock);
     let start_s = sim.world.time_s();
@@ -112,17 +195,27 @@ pub fn dock(
         let pan_moving = apad.pan().moving();
         let captured = apad.docks()[params.dock].captured.is_some();
         let snapshot = world_snapshot(sim, apad_index, Environment::default(), Vec::new());
-        let frame = renderer.render(&snapshot, Sensor::Rgb, params.noise_seed ^ frames, false)?;
+        let frame = renderer.render(&snapshot, sensor, params.noise_seed ^ frames, false)?;
         frames += 1;
-        let seen = hue.detect(&frame.pixels)?.map(|d| d.centre());
-        let tracked = tracker
-            .step(&TrackerInput {
-                time_s: t,
-                pan_moving,
-                hue: seen.map(hue_measurement),
-                detector: None,
-            })
-            .map(|o| o.position);
+        let threshold = match sensor {
+            Sensor::Rgb => hue.detect(&frame.pixels)?,
+            Sensor::Ir => ir.detect(&frame.pixels)?,
+        };
+        let channels = match sensor {
+            Sensor::Rgb => 3,
+            Sensor::Ir => 1,
+        };
+        let found: Option<Detection> = match detector.as_deref_mut() {
+            Some(d) => d.detect(&frame.pixels, channels)?.into_iter().next(),
+            None => None,
+        };
+        let output = tracker.step(&TrackerInput {
+            time_s: t,
+            pan_moving,
+            hue: threshold.map(|d| hue_measurement(d.centre())),
+            detector: found.map(|d| detector_measurement(d.centre())),
+        });
+        let tracked = output.map(|o| o.position);
         last_tracked = tracked.or(last_tracked);
         let command = controller.update(&Observation {
             time_s: t,
@@ -135,15 +228,27 @@ pub fn dock(
             .ok_or(LoopError::NoApad(params.apad_id))?;
         let apad_m = [pose.translation.x, pose.translation.y];
         let heading_rad = lagoon_vessels::fleet::heading_rad(pose.rotation);
-        samples.push(LoopSample {
+        let (nearest_amussel_m, nearest_amussel_distance_m) = nearest_amussel(sim, apad_m);
+        let sample = LoopSample {
             time_s: t,
             apad_m,
             heading_rad,
             phase: controller.phase(),
-            hue: seen,
+            sensor,
+            threshold_box: threshold.map(|d| d.bbox_px),
+            threshold: threshold.map(|d| d.centre()),
+            detector_box: found.map(|d| d.bbox_px),
+            detector: found.map(|d| d.centre()),
             tracked,
-            nearest_amussel_m: nearest_amussel_m(sim, apad_m),
-        });
+            tracked_velocity: output.map(|o| o.velocity),
+            tracked_variance: output.map(|o| o.variance),
+            nu_ref: command.nu_ref,
+            shutter_closing: command.shutter == ShutterCommand::Close,
+            nearest_amussel_m,
+            nearest_amussel_distance_m,
+        };
+        observer.tick(&sample, &frame)?;
+        samples.push(sample);
         let primitive = match command.nu_ref {
             Some(nu) => {
                 hold_at = None;
@@ -180,11 +285,17 @@ pub fn dock(
     })
 }
 
-fn nearest_amussel_m(sim: &Simulation, apad_m: [f32; 2]) -> f32 {
+/// The nearest aMussel's position (m, world) and horizontal distance from `apad_m` (m).
+fn nearest_amussel(sim: &Simulation, apad_m: [f32; 2]) -> ([f32; 2], f32) {
     sim.fleet
         .amussels()
         .iter()
         .filter_map(|m| m.pose(&sim.world))
-        .map(|p| (p.translation.x - apad_m[0]).hypot(p.translation.y - apad_m[1]))
-        .fold(f32::INFINITY, f32::min)
+        .map(|p| {
+            let at = [p.translation.x, p.translation.y];
+            (at, (at[0] - apad_m[0]).hypot(at[1] - apad_m[1]))
+        })
+        .fold(([f32::NAN; 2], f32::INFINITY), |best, c| {
+            if c.1 < best.1 { c } else { best }
+        })
 }

@@ -16,9 +16,36 @@
 //! [u v]_ref = R(α) [u_ref 0]ᵀ,   α = i_dock · π/2
 //! ```
 
+use lagoon_camera::vision::TrackerParams;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::dock_speed_reference;
 use serde::{Deserialize, Serialize};
+
+/// Which of Table 2.2's parameter sets a docking uses (a scenario's `docking_parameters`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+pub enum ParameterSet {
+    #[default]
+    Calm,
+    Turbulent,
+}
+
+impl ParameterSet {
+    /// The controller's parameters.
+    pub fn docking(self) -> DockingParams {
+        match self {
+            Self::Calm => DockingParams::calm(),
+            Self::Turbulent => DockingParams::turbulent(),
+        }
+    }
+
+    /// The tracker's parameters (its consecutive-detections count is the same row).
+    pub fn tracker(self) -> TrackerParams {
+        match self {
+            Self::Calm => TrackerParams::calm(),
+            Self::Turbulent => TrackerParams::turbulent(),
+        }
+    }
+}
 
 /// Controller parameters (Table 2.2 plus the timing Lagoon needs).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -34,9 +61,6 @@ pub struct DockingParams {
     pub a: f32,
     /// Yaw rate while searching (rad/s).
     pub search_yaw_rate_rad_s: f32,
-    /// Consecutive detections before the tracker outputs (used by the tracker, kept here
-    /// so one parameter set describes a sea state).
-    pub consecutive_detections: u32,
     /// Image y (normalised, down positive) past which the final approach (Grasp) starts:
     /// 25 % of the image height from the bottom edge is y = 0.5 (the thesis' threshold).
     pub grasp_threshold_y: f32,
@@ -65,7 +89,6 @@ impl DockingParams {
             sigma: 0.245,
             a: 1.0,
             search_yaw_rate_rad_s: 0.3,
-            consecutive_detections: 6,
             grasp_threshold_y: 0.5,
             shutter_close_y: 0.95,
             grasp_speed_m_s: 0.1,
@@ -83,7 +106,6 @@ impl DockingParams {
             k2_rad_s: 0.4,
             sigma: 0.35,
             search_yaw_rate_rad_s: 0.4,
-            consecutive_detections: 3,
             ..Self::calm()
         }
     }
@@ -120,9 +142,6 @@ impl DockingParams {
             if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
                 return Err((field.into(), format!("an image y in [−1, 1], got {v}")));
             }
-        }
-        if self.consecutive_detections == 0 {
-            return Err(("consecutive_detections".into(), "at least 1".into()));
         }
         Ok(())
     }

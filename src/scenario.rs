@@ -14,6 +14,7 @@ use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::docking::ParameterSet;
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
 
@@ -58,6 +59,9 @@ pub struct Scenario {
     /// Passive floating or sunken objects.
     #[serde(default)]
     pub objects: Vec<ObjectSpec>,
+    /// Table 2.2's parameter set for docking in this water (`Calm` or `Turbulent`).
+    #[serde(default)]
+    pub docking_parameters: ParameterSet,
 }
 
 fn default_dt() -> f32 {

@@ -1,22 +1,25 @@
 //! The closed docking loop, headless: rendered frames → hue/CLAHE → tracker → docking
 //! controller → vessels → physics.
 
-use lagoon::closed_loop::{LoopParams, dock};
-use lagoon::docking::{DockingParams, Phase};
+use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, dock};
+use lagoon::docking::{ParameterSet, Phase};
 use lagoon::scenario::Scenario;
+use lagoon::simulation::Simulation;
 use lagoon_camera::render::{KinectModel, Renderer};
-use lagoon_camera::vision::{HueParams, TrackerParams};
 
 fn calm_params() -> LoopParams {
-    LoopParams {
-        apad_id: 1,
-        dock: 0,
-        camera_period_s: 0.1,
-        docking: DockingParams::calm(),
-        tracker: TrackerParams::calm(),
-        hue: HueParams::default(),
-        noise_seed: 1,
-    }
+    LoopParams::new(1, 0, ParameterSet::Calm, 1)
+}
+
+/// Runs one attempt with the hue thresholder alone and no observer.
+fn run_dock(sim: &mut Simulation, params: &LoopParams, max_time_s: f64) -> DockOutcome {
+    let mut renderer = Renderer::new(KinectModel::default()).unwrap();
+    let io = LoopIo {
+        renderer: &mut renderer,
+        detector: None,
+        observer: &mut (),
+    };
+    dock(sim, io, params, max_time_s).unwrap()
 }
 
 fn dock_calm() -> (Scenario, std::path::PathBuf) {
@@ -30,8 +33,7 @@ fn calm_docking_succeeds_end_to_end_and_replays_identically() {
     let (scenario, path) = dock_calm();
     let run = || {
         let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-        let mut renderer = Renderer::new(KinectModel::default()).unwrap();
-        let outcome = dock(&mut sim, &mut renderer, &calm_params(), 60.0).unwrap();
+        let outcome = run_dock(&mut sim, &calm_params(), 60.0);
         let dock0 = sim.fleet.apads()[0].docks()[0];
         (outcome, dock0.captured, dock0.coils_aligned)
     };
@@ -65,8 +67,7 @@ fn with_no_amussel_the_controller_never_grasps() {
     let (mut scenario, path) = dock_calm();
     scenario.amussels.clear();
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-    let mut renderer = Renderer::new(KinectModel::default()).unwrap();
-    let outcome = dock(&mut sim, &mut renderer, &calm_params(), 8.0).unwrap();
+    let outcome = run_dock(&mut sim, &calm_params(), 8.0);
     assert!(!outcome.success);
     assert!(
         matches!(outcome.final_phase, Phase::Search | Phase::Failed(_)),

@@ -6,12 +6,12 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use lagoon::closed_loop::{self, LoopParams};
-use lagoon::docking::DockingParams;
+use clap::ValueEnum;
+use lagoon::closed_loop::{self, LoopIo, LoopParams, load_detector};
+use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_camera::render::{KinectModel, Renderer};
-use lagoon_camera::vision::{HueParams, TrackerParams};
 
 #[derive(Args)]
 pub struct DockArgs {
@@ -24,9 +24,12 @@ pub struct DockArgs {
     /// Which dock (0..3) to dock with.
     #[arg(long, default_value_t = 0)]
     dock: usize,
-    /// Use Table 2.2's turbulent-water parameters instead of the calm ones.
+    /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
+    #[arg(long, value_enum)]
+    parameters: Option<ParameterSet>,
+    /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
-    turbulent: bool,
+    no_detector: bool,
     /// Output directory.
     #[arg(long, default_value = "out/dock")]
     out: PathBuf,
@@ -55,58 +58,60 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer =
         Renderer::new(KinectModel::default()).context("starting the off-screen renderer")?;
-    let (docking, tracker) = if args.turbulent {
-        (DockingParams::turbulent(), TrackerParams::turbulent())
-    } else {
-        (DockingParams::calm(), TrackerParams::calm())
-    };
-    let params = LoopParams {
-        apad_id,
-        dock: args.dock,
-        camera_period_s: 0.1,
-        docking,
-        tracker,
-        hue: HueParams::default(),
-        noise_seed: scenario.seed,
-    };
+    let set = args.parameters.unwrap_or(scenario.docking_parameters);
+    let params = LoopParams::new(apad_id, args.dock, set, scenario.seed);
+    let mut detector = (!args.no_detector).then(load_detector).transpose()?;
     println!(
         "lagoon dock: scenario `{}` ({origin}), seed {}, aPad {apad_id} dock {}, {} parameters, renderer {}",
         scenario.name,
         scenario.seed,
         args.dock,
-        if args.turbulent { "turbulent" } else { "calm" },
+        set.to_possible_value()
+            .map_or("?".into(), |v| v.get_name().to_string()),
         renderer.adapter_label()
     );
     let wall = Instant::now();
-    let outcome = closed_loop::dock(
-        &mut sim,
-        &mut renderer,
-        &params,
-        f64::from(scenario.duration_s),
-    )?;
+    let io = LoopIo {
+        renderer: &mut renderer,
+        detector: detector.as_mut(),
+        observer: &mut (),
+    };
+    let outcome = closed_loop::dock(&mut sim, io, &params, f64::from(scenario.duration_s))?;
     let wall_s = wall.elapsed().as_secs_f64();
     let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
 
     let mut csv = AtomicFile::create(&args.out.join("samples.csv"))?;
     writeln!(
         csv,
-        "time_s,x_m,y_m,heading_rad,phase,hue_ex,hue_ey,tracked_ex,tracked_ey,nearest_amussel_m"
+        "time_s,x_m,y_m,heading_rad,phase,sensor,threshold_ex,threshold_ey,detector_ex,detector_ey,\
+         tracked_ex,tracked_ey,u_ref_m_s,v_ref_m_s,r_ref_rad_s,shutter_closing,\
+         amussel_x_m,amussel_y_m,amussel_distance_m"
     )?;
     let opt = |v: Option<[f64; 2]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
+    let nu = |v: Option<[f32; 3]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
     for s in &outcome.samples {
         writeln!(
             csv,
-            "{:.2},{:.4},{:.4},{:.4},{:?},{},{},{},{},{:.3}",
+            "{:.2},{:.4},{:.4},{:.4},{:?},{:?},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.3}",
             s.time_s,
             s.apad_m[0],
             s.apad_m[1],
             s.heading_rad,
             s.phase,
-            opt(s.hue, 0),
-            opt(s.hue, 1),
+            s.sensor,
+            opt(s.threshold, 0),
+            opt(s.threshold, 1),
+            opt(s.detector, 0),
+            opt(s.detector, 1),
             opt(s.tracked, 0),
             opt(s.tracked, 1),
-            s.nearest_amussel_m
+            nu(s.nu_ref, 0),
+            nu(s.nu_ref, 1),
+            nu(s.nu_ref, 2),
+            u8::from(s.shutter_closing),
+            s.nearest_amussel_m[0],
+            s.nearest_amussel_m[1],
+            s.nearest_amussel_distance_m
         )?;
     }
     csv.commit()?;

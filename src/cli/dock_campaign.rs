@@ -4,12 +4,11 @@ use std::path::PathBuf;
 
 use clap::Args;
 use lagoon::campaign::{Campaign, CampaignRanges};
-use lagoon::closed_loop::LoopParams;
-use lagoon::docking::DockingParams;
+use lagoon::closed_loop::{LoopParams, load_detector};
+use lagoon::docking::ParameterSet;
 use lagoon::output::{prepare_dir, write_atomic};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_camera::render::{KinectModel, Renderer};
-use lagoon_camera::vision::{HueParams, TrackerParams};
 
 #[derive(Args)]
 pub struct DockCampaignArgs {
@@ -25,9 +24,16 @@ pub struct DockCampaignArgs {
     /// Shortest and longest start distance (m).
     #[arg(long, num_args = 2, default_values_t = [2.0, 8.0])]
     distance_m: Vec<f32>,
-    /// Use Table 2.2's turbulent-water parameters.
+    /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
+    #[arg(long, value_enum)]
+    parameters: Option<ParameterSet>,
+    /// Sea-state levels drawn from [MIN, MAX] ⊂ [0, 1]: each trial scales Hs 0.3 m, wind
+    /// 8 m/s and current 0.3 m/s by its level (0 0 keeps the water calm).
+    #[arg(long, num_args = 2, default_values_t = [0.0, 1.0])]
+    sea_level: Vec<f32>,
+    /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
-    turbulent: bool,
+    no_detector: bool,
     /// Output directory for campaign.json.
     #[arg(long, default_value = "out/dock-campaign")]
     out: PathBuf,
@@ -43,26 +49,21 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         0.5 <= lo && lo <= hi && hi <= 30.0,
         "--distance-m: expected 0.5 ≤ min ≤ max ≤ 30, got {lo} {hi}"
     );
+    let (sea_lo, sea_hi) = (args.sea_level[0], args.sea_level[1]);
+    anyhow::ensure!(
+        0.0 <= sea_lo && sea_lo <= sea_hi && sea_hi <= 1.0,
+        "--sea-level: expected 0 ≤ min ≤ max ≤ 1, got {sea_lo} {sea_hi}"
+    );
     let scenario = Scenario::load(&args.scenario)?;
     let origin = args.scenario.display().to_string();
     prepare_dir(&args.out)?;
-    let (docking, tracker) = if args.turbulent {
-        (DockingParams::turbulent(), TrackerParams::turbulent())
-    } else {
-        (DockingParams::calm(), TrackerParams::calm())
-    };
+    let set = args.parameters.unwrap_or(scenario.docking_parameters);
     let apad_id = scenario.apads.first().map_or(0, |a| a.id);
-    let params = LoopParams {
-        apad_id,
-        dock: 0,
-        camera_period_s: 0.1,
-        docking,
-        tracker,
-        hue: HueParams::default(),
-        noise_seed: 0,
-    };
+    let params = LoopParams::new(apad_id, 0, set, 0);
+    let mut detector = (!args.no_detector).then(load_detector).transpose()?;
     let ranges = CampaignRanges {
         distance_m: (lo, hi),
+        sea_level: (sea_lo, sea_hi),
         ..CampaignRanges::default()
     };
     let mut renderer = Renderer::new(KinectModel::default())?;
@@ -74,20 +75,26 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         params,
         ranges,
     };
-    let report = campaign.run(args.trials, args.seed, &mut renderer, |t| {
-        eprintln!(
-            "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}°, Hs {:.2} m → {}{}",
-            t.index + 1,
-            args.trials,
-            t.distance_m,
-            t.bearing_deg,
-            t.sun_relative_deg,
-            t.hs_m,
-            t.result,
-            t.time_to_dock_s
-                .map_or(String::new(), |s| format!(" in {s:.1} s"))
-        )
-    })?;
+    let report = campaign.run(
+        args.trials,
+        args.seed,
+        &mut renderer,
+        detector.as_mut(),
+        |t| {
+            eprintln!(
+                "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}°, Hs {:.2} m → {}{}",
+                t.index + 1,
+                args.trials,
+                t.distance_m,
+                t.bearing_deg,
+                t.sun_relative_deg,
+                t.hs_m,
+                t.result,
+                t.time_to_dock_s
+                    .map_or(String::new(), |s| format!(" in {s:.1} s"))
+            )
+        },
+    )?;
     write_atomic(
         &args.out.join("campaign.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
