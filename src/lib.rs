@@ -4,6 +4,7 @@
 
 pub mod campaign;
 pub mod closed_loop;
+pub mod dock_log;
 pub mod docking;
 pub mod objects;
 pub mod output;

@@ -8,6 +8,7 @@ use anyhow::Context;
 use clap::Args;
 use clap::ValueEnum;
 use lagoon::closed_loop::{self, LoopIo, LoopParams, load_detector};
+use lagoon::dock_log::DockLog;
 use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
@@ -70,14 +71,17 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
             .map_or("?".into(), |v| v.get_name().to_string()),
         renderer.adapter_label()
     );
+    let max_time_s = f64::from(scenario.duration_s);
+    let mut log = DockLog::create(&args.out, max_time_s)?;
     let wall = Instant::now();
     let io = LoopIo {
         renderer: &mut renderer,
         detector: detector.as_mut(),
-        observer: &mut (),
+        observer: &mut log,
     };
-    let outcome = closed_loop::dock(&mut sim, io, &params, f64::from(scenario.duration_s))?;
+    let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s)?;
     let wall_s = wall.elapsed().as_secs_f64();
+    let outputs = log.finish(&outcome.samples)?;
     let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
 
     let mut csv = AtomicFile::create(&args.out.join("samples.csv"))?;
@@ -149,10 +153,16 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         outcome.frames,
         simulated_s / wall_s.max(1e-9)
     );
-    println!(
-        "report: {}, samples: {}",
-        args.out.join("report.json").display(),
-        args.out.join("samples.csv").display()
-    );
+    println!("outputs:");
+    for path in [
+        &args.out.join("report.json"),
+        &args.out.join("samples.csv"),
+        &outputs.trajectory,
+        &outputs.offsets,
+        &outputs.contact_sheet,
+        &outputs.mcap,
+    ] {
+        println!("  {}", path.display());
+    }
     Ok(())
 }
