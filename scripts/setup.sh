@@ -12,6 +12,7 @@ apt_packages=(
   mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri
   libopencv-dev
   python3 python3-venv python3-pip
+  fonts-dejavu-core
 )
 
 as_root() {

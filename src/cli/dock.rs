@@ -1,18 +1,20 @@
 //! `lagoon dock`: one headless closed-loop docking attempt.
 
-use std::io::Write;
+use std::io::{self, Write};
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
 use clap::ValueEnum;
-use lagoon::closed_loop::{self, LoopIo, LoopParams, load_detector};
+use lagoon::closed_loop::{self, LoopIo, LoopObserver, LoopParams, LoopSample, load_detector};
 use lagoon::dock_log::DockLog;
 use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
-use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::render::{Frame, KinectModel, Renderer};
 
 #[derive(Args)]
 pub struct DockArgs {
@@ -34,6 +36,22 @@ pub struct DockArgs {
     /// Output directory.
     #[arg(long, default_value = "out/dock")]
     out: PathBuf,
+}
+
+/// The outputs' observer, stopped by Ctrl-C: the loop ends with an error and every output
+/// is dropped unwritten.
+struct Interruptible<'a> {
+    log: &'a mut DockLog,
+    interrupt: &'a AtomicBool,
+}
+
+impl LoopObserver for Interruptible<'_> {
+    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> io::Result<()> {
+        if self.interrupt.load(Ordering::Relaxed) {
+            return Err(io::Error::new(io::ErrorKind::Interrupted, "interrupted"));
+        }
+        self.log.tick(sample, frame)
+    }
 }
 
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
@@ -72,14 +90,26 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         renderer.adapter_label()
     );
     let max_time_s = f64::from(scenario.duration_s);
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&interrupt);
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
     let mut log = DockLog::create(&args.out, max_time_s)?;
     let wall = Instant::now();
     let io = LoopIo {
         renderer: &mut renderer,
         detector: detector.as_mut(),
-        observer: &mut log,
+        observer: &mut Interruptible {
+            log: &mut log,
+            interrupt: &interrupt,
+        },
     };
-    let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s)?;
+    let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s);
+    anyhow::ensure!(
+        !interrupt.load(Ordering::Relaxed),
+        "interrupted; nothing was written"
+    );
+    let outcome = outcome?;
     let wall_s = wall.elapsed().as_secs_f64();
     let outputs = log.finish(&outcome.samples)?;
     let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
