@@ -252,7 +252,7 @@ pub fn dock(
         let primitive = match command.nu_ref {
             Some(nu) => {
                 hold_at = None;
-                Primitive::Velocity { nu }
+                Primitive::VelocityThroughWater { nu }
             }
             None => *hold_at.get_or_insert(Primitive::Hold {
                 target_m: apad_m,

@@ -106,6 +106,9 @@ impl DockingParams {
             k2_rad_s: 0.4,
             sigma: 0.35,
             search_yaw_rate_rad_s: 0.4,
+            // *Lagoon*: waves toss the cap in and out of view; a brisker final approach
+            // reaches the slot before the chop carries it off.
+            grasp_speed_m_s: 0.25,
             ..Self::calm()
         }
     }

@@ -572,6 +572,20 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
             GuidanceOutput::Off => [0.0; 3],
             GuidanceOutput::Wrench(tau) => tau,
             GuidanceOutput::Speed(nu) => apad.controller.update(nu, est.nu, dt, apad.saturated),
+            GuidanceOutput::SpeedThroughWater(nu) => {
+                let [cx, cy] =
+                    world
+                        .current()
+                        .velocity_m_s(est.position_m[0], est.position_m[1], 0.0, t);
+                let (s, c) = est.heading_rad.sin_cos();
+                let through_water = [
+                    est.nu[0] - (c * cx + s * cy),
+                    est.nu[1] - (-s * cx + c * cy),
+                    est.nu[2],
+                ];
+                apad.controller
+                    .update(nu, through_water, dt, apad.saturated)
+            }
         }
     };
     apad.tau_n = tau;

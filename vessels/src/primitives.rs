@@ -62,8 +62,12 @@ pub enum Primitive {
     Idle,
     /// Open-loop body-frame wrench `[X Y N]` (N, N, N·m), bypassing the speed controller.
     Wrench { tau: [f32; 3] },
-    /// Body-frame speed reference `[u v r]` (m/s, m/s, rad/s): the docking controller's hook.
+    /// Body-frame speed reference `[u v r]` over ground (m/s, m/s, rad/s).
     Velocity { nu: [f32; 3] },
+    /// Body-frame speed reference `[u v r]` through the water (relative to the surface
+    /// current), as the hull's speed log measures it: the visual servo's hook, so a target
+    /// floating in the same water is approached as in still water. *assumed*: a speed log.
+    VelocityThroughWater { nu: [f32; 3] },
     /// Go to a point at `speed_m_s`; arrived within `victory_radius_m`, then hold there.
     GoTo {
         target_m: [f32; 2],
@@ -112,8 +116,10 @@ pub enum GuidanceOutput {
     Off,
     /// Open-loop wrench (body frame).
     Wrench([f32; 3]),
-    /// Speed reference for the PI controller (body frame).
+    /// Speed reference over ground for the PI controller (body frame).
     Speed([f32; 3]),
+    /// Speed reference through the water for the PI controller (body frame).
+    SpeedThroughWater([f32; 3]),
 }
 
 /// Guidance state of one aPad: the active primitive and its progress.
@@ -198,6 +204,7 @@ impl Guidance {
             Primitive::Idle => GuidanceOutput::Off,
             Primitive::Wrench { tau } => GuidanceOutput::Wrench(tau),
             Primitive::Velocity { nu } => GuidanceOutput::Speed(nu),
+            Primitive::VelocityThroughWater { nu } => GuidanceOutput::SpeedThroughWater(nu),
             Primitive::Hold { target_m, .. } => GuidanceOutput::Speed(self.hold(target_m, est)),
             Primitive::GoTo {
                 target_m,

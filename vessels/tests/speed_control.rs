@@ -44,3 +44,43 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
     assert!(mean[1].abs() < 0.01, "sway {} over ground", mean[1]);
     assert!(mean[2].abs() < 0.01, "yaw rate {}", mean[2]);
 }
+
+#[test]
+fn through_water_reference_rides_the_current() {
+    // Heading east, current north-east at 0.2 m/s: asked for 0.3 m/s surge through the
+    // water, the hull makes good 0.3 m/s east plus the current over ground.
+    let current = (0.12, 0.16);
+    let mut world = common::world(5.0, current, (0.0, 0.0), WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::VelocityThroughWater {
+                nu: [0.3, 0.0, 0.0],
+            },
+        )
+        .unwrap();
+    let (mut t, mut sum, mut n) = (0.0f32, [0.0f64; 2], 0);
+    common::run(&mut world, &mut fleet, 40.0, |w, f| {
+        t += w.dt_s();
+        if t > 30.0 {
+            // Over ground, body frame; the heading stays east, so u is east and v north.
+            let nu = f.apad(0).unwrap().true_nu(w).unwrap();
+            sum[0] += f64::from(nu[0]);
+            sum[1] += f64::from(nu[1]);
+            n += 1;
+        }
+    });
+    let mean = sum.map(|s| s / f64::from(n));
+    println!("mean velocity over ground over 30..40 s: {mean:?}");
+    assert!(
+        (mean[0] - f64::from(0.3 + current.0)).abs() < 0.01,
+        "east {}",
+        mean[0]
+    );
+    assert!(
+        (mean[1] - f64::from(current.1)).abs() < 0.01,
+        "north {}",
+        mean[1]
+    );
+}
