@@ -121,32 +121,20 @@ pub fn offsets(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
             let mut chart = chart(area, &caption, t0..t1, e.clone(), ("time (s)", unit))?;
             bands(&mut chart, samples, t1, e, false)?;
             for sensor in [Sensor::Rgb, Sensor::Ir] {
-                let dots: Vec<(f64, f64)> = samples
+                let found = samples
                     .iter()
                     .filter(|s| s.sensor == sensor)
-                    .filter_map(|s| s.threshold.map(|e| (s.time_s, e[axis])))
-                    .collect();
-                if dots.is_empty() {
-                    continue;
-                }
-                let colour = threshold_colour(sensor);
-                chart
-                    .draw_series(dots.into_iter().map(|p| Circle::new(p, 2, colour.filled())))
-                    .map_err(DockLogError::plot)?
-                    .label(match sensor {
-                        Sensor::Rgb => "hue/CLAHE",
-                        Sensor::Ir => "IR threshold",
-                    })
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+                    .filter_map(|s| s.threshold.map(|e| (s.time_s, e[axis])));
+                let label = match sensor {
+                    Sensor::Rgb => "hue/CLAHE",
+                    Sensor::Ir => "IR threshold",
+                };
+                dots(&mut chart, found.collect(), threshold_colour(sensor), label)?;
             }
-            chart
-                .draw_series(samples.iter().filter_map(|s| {
-                    s.detector
-                        .map(|e| Circle::new((s.time_s, e[axis]), 2, DETECTOR_COLOUR.filled()))
-                }))
-                .map_err(DockLogError::plot)?
-                .label("detector")
-                .legend(|(x, y)| Circle::new((x + 10, y), 4, DETECTOR_COLOUR.filled()));
+            let found = samples
+                .iter()
+                .filter_map(|s| s.detector.map(|e| (s.time_s, e[axis])));
+            dots(&mut chart, found.collect(), DETECTOR_COLOUR, "detector")?;
             let tracked = segments(samples, |s| s.tracked.map(|e| e[axis]));
             lines(&mut chart, tracked, TRACKED_COLOUR, "fused tracker")?;
             legend(&mut chart, SeriesLabelPosition::UpperRight)?;
@@ -285,6 +273,28 @@ fn bands<'a, DB: DrawingBackend + 'a>(
             });
         }
     }
+    Ok(())
+}
+
+/// Draws `points` as dots in one colour under one legend entry; nothing when there are none.
+fn dots<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    points: Vec<(f64, f64)>,
+    colour: RGBColor,
+    label: &str,
+) -> Result<(), DockLogError> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    chart
+        .draw_series(
+            points
+                .into_iter()
+                .map(|p| Circle::new(p, 2, colour.filled())),
+        )
+        .map_err(DockLogError::plot)?
+        .label(label)
+        .legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
     Ok(())
 }
 
