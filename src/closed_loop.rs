@@ -6,7 +6,7 @@
 //! logged, never fed back.
 
 use lagoon_camera::render::snapshot::Environment;
-use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor};
+use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
 use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
 use lagoon_camera::vision::runtime;
@@ -55,6 +55,9 @@ pub struct LoopParams {
     pub ir: IrParams,
     /// Seed of the sensor-noise stream.
     pub noise_seed: u64,
+    /// Render the ground-truth passes and log the cap's label each tick
+    /// ([`LoopSample::truth`]); costs render time, never reaches the controller.
+    pub label_frames: bool,
 }
 
 impl LoopParams {
@@ -70,6 +73,7 @@ impl LoopParams {
             hue: HueParams::default(),
             ir: IrParams::default(),
             noise_seed,
+            label_frames: false,
         }
     }
 }
@@ -104,6 +108,20 @@ pub struct LoopSample {
     /// horizontal distance from the aPad (m).
     pub nearest_amussel_m: [f32; 2],
     pub nearest_amussel_distance_m: f32,
+    /// Ground truth, logged only when [`LoopParams::label_frames`]: the label of the cap
+    /// covering most of the frame, if any cap's projection touches it.
+    pub truth: Option<CapTruth>,
+}
+
+/// A cap's ground-truth label in one frame (from the renderer's ID passes).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CapTruth {
+    /// Cap-centre projection, normalised upright coordinates `[e_x, e_y]`.
+    pub centre: [f32; 2],
+    /// Pixels it would cover with nothing in front, and the fraction of them that show
+    /// (waves, the hull and being under water hide the rest).
+    pub unoccluded_pixels: u32,
+    pub visible_fraction: f32,
 }
 
 /// Sees every camera tick as the loop runs: the log written, the frame rendered.
@@ -195,7 +213,23 @@ pub fn dock(
         let pan_moving = apad.pan().moving();
         let captured = apad.docks()[params.dock].captured.is_some();
         let snapshot = world_snapshot(sim, apad_index, Environment::default(), Vec::new());
-        let frame = renderer.render(&snapshot, sensor, params.noise_seed ^ frames, false)?;
+        let frame = renderer.render(
+            &snapshot,
+            sensor,
+            params.noise_seed ^ frames,
+            params.label_frames,
+        )?;
+        let truth = label_frame(&snapshot, &frame).and_then(|labels| {
+            labels
+                .caps
+                .iter()
+                .max_by_key(|c| c.unoccluded_pixels)
+                .map(|c| CapTruth {
+                    centre: c.upright_centre,
+                    unoccluded_pixels: c.unoccluded_pixels,
+                    visible_fraction: c.visible_fraction,
+                })
+        });
         frames += 1;
         let threshold = match sensor {
             Sensor::Rgb => hue.detect(&frame.pixels)?,
@@ -246,6 +280,7 @@ pub fn dock(
             shutter_closing: command.shutter == ShutterCommand::Close,
             nearest_amussel_m,
             nearest_amussel_distance_m,
+            truth,
         };
         observer.tick(&sample, &frame)?;
         samples.push(sample);

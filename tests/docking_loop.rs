@@ -1,7 +1,7 @@
-//! The closed docking loop, headless: rendered frames → hue/CLAHE → tracker → docking
-//! controller → vessels → physics.
+//! The closed docking loop, headless: rendered frames → hue/CLAHE and the SSD detector →
+//! tracker → docking controller → vessels → physics.
 
-use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, dock};
+use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, LoopSample, dock, load_detector};
 use lagoon::docking::{ParameterSet, Phase};
 use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
@@ -11,35 +11,60 @@ fn calm_params() -> LoopParams {
     LoopParams::new(1, 0, ParameterSet::Calm, 1)
 }
 
-/// Runs one attempt with the hue thresholder alone and no observer.
-fn run_dock(sim: &mut Simulation, params: &LoopParams, max_time_s: f64) -> DockOutcome {
+/// Runs one attempt, with the committed detector beside the thresholder when `detector`.
+fn run_dock(
+    sim: &mut Simulation,
+    params: &LoopParams,
+    max_time_s: f64,
+    detector: bool,
+) -> DockOutcome {
     let mut renderer = Renderer::new(KinectModel::default()).unwrap();
+    let mut detector = detector.then(|| load_detector().unwrap());
     let io = LoopIo {
         renderer: &mut renderer,
-        detector: None,
+        detector: detector.as_mut(),
         observer: &mut (),
     };
     dock(sim, io, params, max_time_s).unwrap()
 }
 
-fn dock_calm() -> (Scenario, std::path::PathBuf) {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dock-calm.ron");
+fn scenario(name: &str) -> (Scenario, std::path::PathBuf) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios")
+        .join(name);
     (Scenario::load(&path).unwrap(), path)
 }
 
+fn dock_calm() -> (Scenario, std::path::PathBuf) {
+    scenario("dock-calm.ron")
+}
+
 #[test]
-fn calm_docking_succeeds_end_to_end_and_replays_identically() {
+fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
     let (scenario, path) = dock_calm();
     let run = || {
         let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-        let outcome = run_dock(&mut sim, &calm_params(), 60.0);
+        let outcome = run_dock(&mut sim, &calm_params(), 60.0, true);
         let dock0 = sim.fleet.apads()[0].docks()[0];
         (outcome, dock0.captured, dock0.coils_aligned)
     };
     let (outcome, captured, coils_aligned) = run();
     let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
     assert!(outcome.success, "{phases:?}");
+    let start = &outcome.samples[0];
+    assert!(
+        (start.nearest_amussel_distance_m - 4.5).abs() < 0.05,
+        "starts {} m away",
+        start.nearest_amussel_distance_m
+    );
+    assert!(
+        start.threshold.is_none() && start.detector.is_none(),
+        "the aMussel is out of view at the start"
+    );
+    assert!(
+        outcome.samples.iter().any(|s| s.detector.is_some()),
+        "the detector took part"
+    );
     assert_eq!(phases.first(), Some(&Phase::Pan));
     assert!(
         phases.contains(&Phase::Search)
@@ -67,7 +92,7 @@ fn with_no_amussel_the_controller_never_grasps() {
     let (mut scenario, path) = dock_calm();
     scenario.amussels.clear();
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-    let outcome = run_dock(&mut sim, &calm_params(), 8.0);
+    let outcome = run_dock(&mut sim, &calm_params(), 8.0, false);
     assert!(!outcome.success);
     assert!(
         matches!(outcome.final_phase, Phase::Search | Phase::Failed(_)),
@@ -86,5 +111,46 @@ fn with_no_amussel_the_controller_never_grasps() {
     assert!(
         turned.abs() > 1.0,
         "heading changed by {turned} rad in 8 s of search"
+    );
+}
+
+/// Rough water (Hs 0.3 m, 8 m/s wind, 0.2 m/s current, the aMussel drifting) with the
+/// turbulent set docks; on the way the chop hides the cap (its ground-truth label, from the
+/// renderer's ID passes, shows it in the frame but mostly covered by water), both sources
+/// lose it, and it is found again.
+#[test]
+fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
+    let (scenario, path) = scenario("dock-rough.ron");
+    assert_eq!(scenario.docking_parameters, ParameterSet::Turbulent);
+    let mut sim = scenario
+        .build(path.parent().unwrap(), "dock-rough")
+        .unwrap();
+    let params = LoopParams {
+        label_frames: true,
+        ..LoopParams::new(1, 0, scenario.docking_parameters, scenario.seed)
+    };
+    let outcome = run_dock(&mut sim, &params, f64::from(scenario.duration_s), true);
+    let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
+    assert!(outcome.success, "{phases:?}");
+    let hidden = |s: &LoopSample| {
+        s.phase == Phase::Approach
+            && s.threshold.is_none()
+            && s.detector.is_none()
+            && s.truth.is_some_and(|t| {
+                t.unoccluded_pixels >= 20
+                    && t.visible_fraction < 0.5
+                    && t.centre.iter().all(|e| e.abs() < 0.9)
+            })
+    };
+    let first_hidden = outcome
+        .samples
+        .iter()
+        .position(hidden)
+        .expect("the chop never hid the cap: the test no longer tests reacquisition");
+    assert!(
+        outcome.samples[first_hidden..]
+            .iter()
+            .any(|s| s.threshold.is_some() || s.detector.is_some()),
+        "the cap was seen again after the wave"
     );
 }

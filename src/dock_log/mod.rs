@@ -241,6 +241,7 @@ pub(crate) mod tests {
             shutter_closing: false,
             nearest_amussel_m: [2.0, 1.0],
             nearest_amussel_distance_m: 2.0 - time_s as f32 * 0.1,
+            truth: None,
         }
     }
 
