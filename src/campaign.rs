@@ -137,14 +137,15 @@ const CONDITIONS: [Condition; 8] = [
 ];
 
 impl Campaign<'_> {
-    /// Runs `n` trials with draws from `seed`; `progress` is called after each.
+    /// Runs `n` trials with draws from `seed`; `progress` is called after each with the
+    /// trial and the scenario it ran (which `lagoon dock` replays exactly).
     pub fn run(
         &self,
         n: u32,
         seed: u64,
         renderer: &mut Renderer,
         mut detector: Option<&mut Detector>,
-        mut progress: impl FnMut(&Trial),
+        mut progress: impl FnMut(&Trial, &Scenario),
     ) -> Result<CampaignReport, CampaignError> {
         let (base, base_dir, origin, params, ranges) = (
             self.base,
@@ -241,7 +242,7 @@ impl Campaign<'_> {
                 time_to_dock_s: outcome.time_to_dock_s,
                 result,
             };
-            progress(&trial);
+            progress(&trial, &scenario);
             trials.push(trial);
         }
         let by_condition = CONDITIONS

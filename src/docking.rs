@@ -69,6 +69,9 @@ pub struct DockingParams {
     /// cap until it is 0.24 m from the coil plate, and at y = 0.95 the cap is ≈ 0.25 m out,
     /// so the arm, closing in ≈ 1 s while the hull creeps on, sweeps in behind it.
     pub shutter_close_y: f32,
+    /// Image y above which a final approach whose shutter has not started closing goes back
+    /// to Approach: the cap is far again (a false find, a wave). *Lagoon*
+    pub grasp_abort_y: f32,
     /// Approach speed of the final approach (m/s).
     pub grasp_speed_m_s: f32,
     /// Time allowed from the start of the final approach to a confirmed capture (s).
@@ -91,6 +94,7 @@ impl DockingParams {
             search_yaw_rate_rad_s: 0.3,
             grasp_threshold_y: 0.5,
             shutter_close_y: 0.95,
+            grasp_abort_y: 0.2,
             grasp_speed_m_s: 0.1,
             grasp_timeout_s: 8.0,
             undock_speed_m_s: 0.15,
@@ -141,6 +145,7 @@ impl DockingParams {
         for (field, v) in [
             ("grasp_threshold_y", self.grasp_threshold_y),
             ("shutter_close_y", self.shutter_close_y),
+            ("grasp_abort_y", self.grasp_abort_y),
         ] {
             if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
                 return Err((field.into(), format!("an image y in [−1, 1], got {v}")));
@@ -313,6 +318,14 @@ impl DockingController {
             Phase::Grasp if in_phase_s > self.params.grasp_timeout_s => {
                 self.enter(Phase::Failed(Failure::MissedGrasp), t)
             }
+            Phase::Grasp
+                if !self.closing
+                    && obs
+                        .target
+                        .is_some_and(|[_, e_y]| e_y < self.params.grasp_abort_y) =>
+            {
+                self.enter(Phase::Approach, t)
+            }
             Phase::Grasp => {
                 self.closing |= obs
                     .target
@@ -436,7 +449,14 @@ mod tests {
             ShutterCommand::Open,
             "the final approach starts with the shutter open"
         );
-        assert!((cmd.nu_ref.unwrap()[0] - 0.1).abs() < 1e-6, "grasp speed");
+        assert!(
+            (cmd.nu_ref.unwrap()[0] - 0.25).abs() < 1e-6,
+            "turbulent grasp speed"
+        );
+        c.update(&obs(0.65, Some([0.05, 0.1])));
+        assert_eq!(c.phase(), Phase::Approach, "the cap is far again");
+        c.update(&obs(0.66, Some([0.05, 0.6])));
+        assert_eq!(c.phase(), Phase::Grasp);
         let cmd = c.update(&obs(0.7, Some([0.05, 0.97])));
         assert_eq!(cmd.shutter, ShutterCommand::Close);
         let cmd = c.update(&obs(0.8, Some([0.05, 0.7])));
@@ -465,6 +485,8 @@ mod tests {
                 Phase::Search,
                 Phase::Approach,
                 Phase::Search,
+                Phase::Approach,
+                Phase::Grasp,
                 Phase::Approach,
                 Phase::Grasp,
                 Phase::Docked,

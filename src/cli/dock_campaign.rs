@@ -75,12 +75,16 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         params,
         ranges,
     };
+    let mut failed = Vec::new();
     let report = campaign.run(
         args.trials,
         args.seed,
         &mut renderer,
         detector.as_mut(),
-        |t| {
+        |t, trial_scenario| {
+            if !t.success {
+                failed.push((t.index, trial_scenario.clone()));
+            }
             eprintln!(
                 "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}°, Hs {:.2} m → {}{}",
                 t.index + 1,
@@ -99,6 +103,17 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         &args.out.join("campaign.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
+    let pretty = ron::ser::PrettyConfig::new().struct_names(true);
+    for (index, trial_scenario) in &failed {
+        let path = args.out.join(format!("failed-trial-{:03}.ron", index + 1));
+        let text = ron::ser::to_string_pretty(trial_scenario, pretty.clone())?;
+        write_atomic(&path, text.as_bytes())?;
+        eprintln!(
+            "replay trial {}: lagoon dock --scenario {}",
+            index + 1,
+            path.display()
+        );
+    }
     println!(
         "{} trials: {:.0} % docked, median time {}",
         report.overall.trials,
