@@ -1,7 +1,13 @@
-//! The off-screen renderer: one scene pass (objects, then water blended over them) into an
-//! HDR target and an object-id target, an optional unoccluded-cap id pass for the labels,
-//! and a compute post pass producing the 8-bit sensor image; all read back through staging
-//! buffers. Pipelines and buffers are created once and reused for every frame.
+//! The off-screen renderer: a compute pre-pass evaluating the wavefield at every water-grid
+//! and object vertex, one scene pass (objects, then water blended over them) into an HDR
+//! target and an object-id target, an optional unoccluded-cap id pass for the labels, and a
+//! full-screen post pass producing the packed 8-bit sensor image; all read back through
+//! staging buffers. Pipelines and buffers are created once and reused for every frame.
+//!
+//! Cost on CPU rasterisers (lavapipe): vertex stages run on one thread while compute and
+//! fragment work is spread over all cores, hence the wave pre-pass; both sides of every
+//! shader branch are executed, so the shaders avoid work behind branches; the post pass
+//! visits only the droplets listed for each pixel's 32 × 32 px cell.
 
 use bytemuck::{Pod, Zeroable};
 use lagoon_engine::rapier3d::glamx::glam::Vec3;
@@ -19,12 +25,18 @@ use super::water::{WaveUniform, polar_grid};
 
 const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const ID_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// The post pass's output: RGBA8 packed in one `u32` per pixel.
+const OUTPUT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// A cap (or any object) still counts as seen through the water while no more than this
 /// depth of water lies above it (m); in turbid lagoon water it is then faint but visible.
 pub const VISIBLE_DEPTH_M: f32 = 0.05;
-/// Droplet and splash slots in the post uniform.
+/// Droplet and splash slots in the post uniform (two 32-bit cell masks hold them).
 const MAX_DROPLETS: usize = 48;
+/// Side of the post pass's droplet cells (px).
+const DROP_CELL_PX: u32 = 32;
+const DROP_CELLS_X: u32 = WIDTH.div_ceil(DROP_CELL_PX);
+const DROP_CELLS: usize = (DROP_CELLS_X * HEIGHT.div_ceil(DROP_CELL_PX)) as usize;
 /// Sensor full well (e⁻) and read noise (e⁻ rms) of the RGB and IR cameras.
 const RGB_NOISE: (f32, f32) = (6000.0, 6.0);
 const IR_NOISE: (f32, f32) = (3000.0, 8.0);
@@ -70,6 +82,7 @@ struct CameraUniform {
     rot: [[f32; 4]; 3],
     intrinsics: [f32; 4],
     params: [f32; 4],
+    counts: [u32; 4],
 }
 
 #[repr(C)]
@@ -82,10 +95,13 @@ struct PostUniform {
     blur: [f32; 4],
     sun_cam: [f32; 4],
     droplets: [[f32; 4]; MAX_DROPLETS],
+    drop_cells: [[u32; 4]; DROP_CELLS / 2],
 }
 
 struct Targets {
     hdr: wgpu::TextureView,
+    output: wgpu::Texture,
+    output_view: wgpu::TextureView,
     id: wgpu::Texture,
     id_view: wgpu::TextureView,
     depth: wgpu::TextureView,
@@ -104,18 +120,22 @@ pub struct Renderer {
     water_id_pipeline: wgpu::RenderPipeline,
     cap_pipeline: wgpu::RenderPipeline,
     sky_pipeline: wgpu::RenderPipeline,
-    post_pipeline: wgpu::ComputePipeline,
+    water_wave_pipeline: wgpu::ComputePipeline,
+    object_wave_pipeline: wgpu::ComputePipeline,
+    post_pipeline: wgpu::RenderPipeline,
     camera_buf: wgpu::Buffer,
     lighting_buf: wgpu::Buffer,
     waves_buf: wgpu::Buffer,
     post_buf: wgpu::Buffer,
     scene_bind: wgpu::BindGroup,
+    wave_bind: wgpu::BindGroup,
     post_bind: wgpu::BindGroup,
-    water_vertices: wgpu::Buffer,
+    water_surface: wgpu::Buffer,
+    water_vertex_count: u32,
     water_indices: wgpu::Buffer,
     water_index_count: u32,
     object_vertices: wgpu::Buffer,
-    output: wgpu::Buffer,
+    object_eta: wgpu::Buffer,
     staging_pixels: wgpu::Buffer,
     staging_ids: wgpu::Buffer,
     staging_caps: wgpu::Buffer,
@@ -159,6 +179,8 @@ fn buffer(
 }
 
 const IMAGE_BYTES: u64 = WIDTH as u64 * HEIGHT as u64 * 4;
+/// Bytes per water vertex written by the wave pre-pass: two `vec4<f32>`.
+const WATER_VERTEX_BYTES: u64 = 32;
 const OBJECT_VERTEX_CAPACITY: u64 = 1 << 16;
 
 impl Renderer {
@@ -172,8 +194,11 @@ impl Renderer {
         let hdr = target(device, "hdr", HDR_FORMAT, attach | sampled);
         let id = target(device, "id", ID_FORMAT, attach | copy);
         let cap_id = target(device, "cap-id", ID_FORMAT, attach | copy);
+        let output = target(device, "output", OUTPUT_FORMAT, attach | copy);
         let targets = Targets {
             hdr: hdr.create_view(&Default::default()),
+            output_view: output.create_view(&Default::default()),
+            output,
             id_view: id.create_view(&Default::default()),
             id,
             depth: target(device, "depth", DEPTH_FORMAT, attach).create_view(&Default::default()),
@@ -215,7 +240,7 @@ impl Renderer {
             entries: &(0..4)
                 .map(|binding| wgpu::BindGroupLayoutEntry {
                     binding,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
@@ -254,16 +279,35 @@ impl Renderer {
             ],
         });
 
-        let object_layout = wgpu::VertexBufferLayout {
-            array_stride: size_of::<Vertex>() as u64,
+        let object_layout = [
+            wgpu::VertexBufferLayout {
+                array_stride: size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32, 3 => Uint32],
+            },
+            wgpu::VertexBufferLayout {
+                array_stride: 4,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![4 => Float32],
+            },
+        ];
+        // The wave pre-pass output: (x, y, η, 0) and (∂η/∂x, ∂η/∂y, 0, 0) per vertex.
+        let water_layout = [wgpu::VertexBufferLayout {
+            array_stride: WATER_VERTEX_BYTES,
             step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Uint32, 3 => Uint32],
-        };
-        let water_layout = wgpu::VertexBufferLayout {
-            array_stride: 12,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3],
-        };
+            attributes: &[
+                wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x3,
+                    offset: 0,
+                    shader_location: 0,
+                },
+                wgpu::VertexAttribute {
+                    format: wgpu::VertexFormat::Float32x2,
+                    offset: 16,
+                    shader_location: 1,
+                },
+            ],
+        }];
         let depth = |write: bool| wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(write),
@@ -294,7 +338,7 @@ impl Renderer {
         let pipeline = |label,
                         vs,
                         fs,
-                        layout: wgpu::VertexBufferLayout<'_>,
+                        layout: &[wgpu::VertexBufferLayout<'_>],
                         targets: &[Option<wgpu::ColorTargetState>],
                         depth_write: bool| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -304,7 +348,7 @@ impl Renderer {
                     module: &scene_module,
                     entry_point: Some(vs),
                     compilation_options: Default::default(),
-                    buffers: &[Some(layout)],
+                    buffers: &layout.iter().cloned().map(Some).collect::<Vec<_>>(),
                 },
                 primitive: wgpu::PrimitiveState {
                     cull_mode: None,
@@ -326,7 +370,7 @@ impl Renderer {
             "objects",
             "vs_object",
             "fs_object",
-            object_layout.clone(),
+            &object_layout,
             &[hdr_target(None), id_target.clone()],
             true,
         );
@@ -341,7 +385,7 @@ impl Renderer {
             "water",
             "vs_water",
             "fs_water",
-            water_layout.clone(),
+            &water_layout,
             &[hdr_target(Some(water_blend)), masked(&id_target)],
             true,
         );
@@ -350,7 +394,7 @@ impl Renderer {
             "water-id",
             "vs_water_id",
             "fs_water_id",
-            water_layout,
+            &water_layout,
             &[masked(&hdr_target(None)), id_target.clone()],
             false,
         );
@@ -358,7 +402,7 @@ impl Renderer {
             "caps",
             "vs_object",
             "fs_id",
-            object_layout,
+            &object_layout,
             std::slice::from_ref(&id_target),
             true,
         );
@@ -382,22 +426,74 @@ impl Renderer {
                 module: &scene_module,
                 entry_point: Some("fs_sky"),
                 compilation_options: Default::default(),
-                targets: &[hdr_target(None), id_target],
+                targets: &[hdr_target(None), id_target.clone()],
             }),
             multiview_mask: None,
             cache: None,
         });
 
-        let post_pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        let storage_entry = |binding, read_only| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let wave_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("waves"),
+            entries: &[
+                storage_entry(0, true),
+                storage_entry(1, false),
+                storage_entry(2, true),
+                storage_entry(3, false),
+            ],
+        });
+        let wave_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("waves"),
+            bind_group_layouts: &[Some(&scene_layout), Some(&wave_layout)],
+            immediate_size: 0,
+        });
+        let wave_pipeline = |entry| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&wave_pipeline_layout),
+                module: &scene_module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let water_wave_pipeline = wave_pipeline("cs_water");
+        let object_wave_pipeline = wave_pipeline("cs_objects");
+
+        let post_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some("post"),
             layout: None,
-            module: &post_module,
-            entry_point: Some("cs_post"),
-            compilation_options: Default::default(),
+            vertex: wgpu::VertexState {
+                module: &post_module,
+                entry_point: Some("vs_post"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &post_module,
+                entry_point: Some("fs_post"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: OUTPUT_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
             cache: None,
         });
-        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
-        let output = buffer(device, "output", IMAGE_BYTES, storage);
         let post_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("post"),
             layout: &post_pipeline.get_bind_group_layout(0),
@@ -414,19 +510,22 @@ impl Renderer {
                     binding: 2,
                     resource: post_buf.as_entire_binding(),
                 },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: output.as_entire_binding(),
-                },
             ],
         });
 
         let (grid, indices) = polar_grid();
-        let water_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("water-vertices"),
+        let water_grid = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("water-grid"),
             contents: bytemuck::cast_slice(&grid),
-            usage: wgpu::BufferUsages::VERTEX,
+            usage: wgpu::BufferUsages::STORAGE,
         });
+        let computed = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::VERTEX;
+        let water_surface = buffer(
+            device,
+            "water-surface",
+            grid.len() as u64 * WATER_VERTEX_BYTES,
+            computed,
+        );
         let water_indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("water-indices"),
             contents: bytemuck::cast_slice(&indices),
@@ -436,8 +535,31 @@ impl Renderer {
             device,
             "object-vertices",
             OBJECT_VERTEX_CAPACITY * size_of::<Vertex>() as u64,
-            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         );
+        let object_eta = buffer(device, "object-eta", OBJECT_VERTEX_CAPACITY * 4, computed);
+        let wave_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("waves"),
+            layout: &wave_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: water_grid.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: water_surface.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: object_vertices.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: object_eta.as_entire_binding(),
+                },
+            ],
+        });
         let readback = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
         let staging_pixels = buffer(device, "staging-pixels", IMAGE_BYTES, readback);
         let staging_ids = buffer(device, "staging-ids", IMAGE_BYTES, readback);
@@ -450,18 +572,22 @@ impl Renderer {
             water_id_pipeline,
             cap_pipeline,
             sky_pipeline,
+            water_wave_pipeline,
+            object_wave_pipeline,
             post_pipeline,
             camera_buf,
             lighting_buf,
             waves_buf,
             post_buf,
             scene_bind,
+            wave_bind,
             post_bind,
-            water_vertices,
+            water_surface,
+            water_vertex_count: grid.len() as u32,
             water_indices,
             water_index_count: indices.len() as u32,
             object_vertices,
-            output,
+            object_eta,
             staging_pixels,
             staging_ids,
             staging_caps,
@@ -535,6 +661,7 @@ impl Renderer {
             rot: rot.map(|c| c.extend(0.0).to_array()),
             intrinsics: [intrinsics.fx, intrinsics.fy, intrinsics.cx, intrinsics.cy],
             params: [VISIBLE_DEPTH_M, 0.0, 0.0, 0.0],
+            counts: [self.water_vertex_count, vertex_count as u32, 0, 0],
         };
         queue.write_buffer(&self.camera_buf, 0, bytemuck::bytes_of(&cam_u));
         queue.write_buffer(&self.lighting_buf, 0, bytemuck::bytes_of(&light_u));
@@ -562,6 +689,20 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("waves"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.scene_bind, &[]);
+            pass.set_bind_group(1, &self.wave_bind, &[]);
+            pass.set_pipeline(&self.water_wave_pipeline);
+            pass.dispatch_workgroups(self.water_vertex_count.div_ceil(64), 1, 1);
+            if vertex_count > 0 {
+                pass.set_pipeline(&self.object_wave_pipeline);
+                pass.dispatch_workgroups((vertex_count as u32).div_ceil(64), 1, 1);
+            }
+        }
         let body = light_u.water;
         let clear = wgpu::Color {
             r: f64::from(body[0]),
@@ -606,9 +747,10 @@ impl Renderer {
             if vertex_count > 0 {
                 pass.set_pipeline(&self.object_pipeline);
                 pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                pass.set_vertex_buffer(1, self.object_eta.slice(..));
                 pass.draw(0..vertex_count as u32, 0..1);
             }
-            pass.set_vertex_buffer(0, self.water_vertices.slice(..));
+            pass.set_vertex_buffer(0, self.water_surface.slice(..));
             pass.set_index_buffer(self.water_indices.slice(..), wgpu::IndexFormat::Uint32);
             if ground_truth {
                 pass.set_pipeline(&self.water_id_pipeline);
@@ -632,22 +774,27 @@ impl Renderer {
                 pass.set_bind_group(0, &self.scene_bind, &[]);
                 pass.set_pipeline(&self.cap_pipeline);
                 pass.set_vertex_buffer(0, self.object_vertices.slice(..));
+                pass.set_vertex_buffer(1, self.object_eta.slice(..));
                 pass.draw(0..cap_vertices, 0..1);
             }
         }
         {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("post"),
+                color_attachments: &[color(&self.targets.output_view, wgpu::Color::TRANSPARENT)],
+                depth_stencil_attachment: None,
                 timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
             });
             pass.set_pipeline(&self.post_pipeline);
             pass.set_bind_group(0, &self.post_bind, &[]);
-            pass.dispatch_workgroups(WIDTH.div_ceil(8), HEIGHT.div_ceil(8), 1);
+            pass.draw(0..3, 0..1);
         }
-        encoder.copy_buffer_to_buffer(&self.output, 0, &self.staging_pixels, 0, IMAGE_BYTES);
+        copy_target(&mut encoder, &self.targets.output, &self.staging_pixels);
         if ground_truth {
-            copy_ids(&mut encoder, &self.targets.id, &self.staging_ids);
-            copy_ids(&mut encoder, &self.targets.cap_id, &self.staging_caps);
+            copy_target(&mut encoder, &self.targets.id, &self.staging_ids);
+            copy_target(&mut encoder, &self.targets.cap_id, &self.staging_caps);
         }
         queue.submit([encoder.finish()]);
 
@@ -698,6 +845,7 @@ impl Renderer {
         } / 2.6;
         let g = env.glare_strength;
         let mut droplets = [[0.0f32; 4]; MAX_DROPLETS];
+        let mut drop_cells = [[0u32; 4]; DROP_CELLS / 2];
         let mut rng = RngStreams::new(env.tube_seed).stream("tube");
         let n_drops = (env.droplets * 36.0).round() as usize;
         let n_splash = (env.splash * 8.0).round() as usize;
@@ -714,6 +862,7 @@ impl Renderer {
                 radius,
                 if splash { 1.0 } else { 0.0 },
             ];
+            mark_droplet_cells(&mut drop_cells, i, *slot);
         }
         // Motion blur: rotation about optical y moves the image along x, about x along −y.
         let [wx, wy, _] = snapshot.camera.angular_velocity_rad_s;
@@ -734,19 +883,61 @@ impl Renderer {
             size: [
                 WIDTH,
                 HEIGHT,
-                (noise_seed ^ (noise_seed >> 32)) as u32,
-                (n_drops + n_splash) as u32,
+                hash_u32((noise_seed ^ (noise_seed >> 32)) as u32),
+                0,
             ],
             sensor: [lighting.exposure, full_well, read_noise, 0.0],
             glare: [g * sun_level, 0.35 * g * sun_level, g, env.vignetting],
             blur: [blur[0], blur[1], taps, 0.0],
             sun_cam: sun_cam.extend(lighting.sun_visibility).to_array(),
             droplets,
+            drop_cells,
         }
     }
 }
 
-fn copy_ids(encoder: &mut wgpu::CommandEncoder, texture: &wgpu::Texture, staging: &wgpu::Buffer) {
+/// Sets droplet `i`'s bit in every droplet cell its disc `[x, y, radius, _]` (px) may touch;
+/// one pixel of margin keeps the test conservative.
+fn mark_droplet_cells(cells: &mut [[u32; 4]; DROP_CELLS / 2], i: usize, [x, y, r, _]: [f32; 4]) {
+    let size = DROP_CELL_PX as f32;
+    let reach = r + 1.0;
+    let range = |c: f32, n: u32| {
+        let lo = ((c - reach) / size).floor().max(0.0) as u32;
+        let hi = (((c + reach) / size).floor() as u32).min(n - 1);
+        lo..=hi
+    };
+    for cy in range(y, HEIGHT.div_ceil(DROP_CELL_PX)) {
+        for cx in range(x, DROP_CELLS_X) {
+            // Distance from the disc's centre to the cell's rectangle.
+            let dx = (cx as f32 * size - x)
+                .max(x - (cx + 1) as f32 * size)
+                .max(0.0);
+            let dy = (cy as f32 * size - y)
+                .max(y - (cy + 1) as f32 * size)
+                .max(0.0);
+            if dx * dx + dy * dy < reach * reach {
+                let cell = (cy * DROP_CELLS_X + cx) as usize;
+                let word = (cell % 2) * 2 + i / 32;
+                cells[cell / 2][word] |= 1 << (i % 32);
+            }
+        }
+    }
+}
+
+/// The shaders' `hash_u32` (common.wgsl), for values hashed once per frame on the CPU.
+fn hash_u32(x: u32) -> u32 {
+    let mut h = (x ^ 61) ^ (x >> 16);
+    h = h.wrapping_mul(9);
+    h ^= h >> 4;
+    h = h.wrapping_mul(0x27d4_eb2d);
+    h ^ (h >> 15)
+}
+
+fn copy_target(
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+    staging: &wgpu::Buffer,
+) {
     encoder.copy_texture_to_buffer(
         wgpu::TexelCopyTextureInfo {
             texture,

@@ -1,5 +1,6 @@
-// Scene pass: opaque objects, then the water surface blended over them, then the sky where
-// nothing was drawn; writes HDR radiance (location 0) and object ids (location 1).
+// Wave pre-pass (compute): the wavefield at every water-grid and object vertex, once per
+// frame. Scene pass: opaque objects, then the water surface blended over them, then the sky
+// where nothing was drawn; writes HDR radiance (location 0) and object ids (location 1).
 // Reversed depth (1 near, 0 far).
 
 struct Camera {
@@ -14,6 +15,8 @@ struct Camera {
     intrinsics: vec4<f32>,
     // x: depth of water through which objects still count as visible in the id pass (m).
     params: vec4<f32>,
+    // x: number of water-grid vertices; y: number of object vertices.
+    counts: vec4<u32>,
 }
 
 struct Waves {
@@ -80,6 +83,8 @@ fn vs_object(
     @location(1) normal: vec3<f32>,
     @location(2) material: u32,
     @location(3) object: u32,
+    // Surface elevation above the vertex's xy (m), from the wave pre-pass.
+    @location(4) eta: f32,
 ) -> ObjectVarying {
     var o: ObjectVarying;
     o.clip = camera.view_proj * vec4<f32>(position, 1.0);
@@ -87,7 +92,7 @@ fn vs_object(
     o.normal = normal;
     o.material = material;
     o.object = object;
-    o.eta = wave_sample(position.xy, 0.0).x;
+    o.eta = eta;
     return o;
 }
 
@@ -160,27 +165,25 @@ struct WaterVarying {
     @location(1) slope: vec2<f32>,
 }
 
-fn water_vertex(grid: vec3<f32>, lowered_m: f32) -> WaterVarying {
-    let azimuth = camera.position.w + grid.y;
-    let xy = camera.position.xy + grid.x * vec2<f32>(cos(azimuth), sin(azimuth));
-    let w = wave_sample(xy, grid.z);
+// `surface`: world x, y and elevation η (m) from the wave pre-pass; `slope`: ∂η/∂x, ∂η/∂y.
+fn water_vertex(surface: vec3<f32>, slope: vec2<f32>, lowered_m: f32) -> WaterVarying {
     var o: WaterVarying;
-    o.world = vec3<f32>(xy, w.x - lowered_m);
+    o.world = vec3<f32>(surface.xy, surface.z - lowered_m);
     o.clip = camera.view_proj * vec4<f32>(o.world, 1.0);
-    o.slope = w.yz;
+    o.slope = slope;
     return o;
 }
 
 @vertex
-fn vs_water(@location(0) grid: vec3<f32>) -> WaterVarying {
-    return water_vertex(grid, 0.0);
+fn vs_water(@location(0) surface: vec3<f32>, @location(1) slope: vec2<f32>) -> WaterVarying {
+    return water_vertex(surface, slope, 0.0);
 }
 
 // The id surface: the water lowered by `params.x`, so that objects just under the surface
 // keep their ids (the colour pass draws the true surface).
 @vertex
-fn vs_water_id(@location(0) grid: vec3<f32>) -> WaterVarying {
-    return water_vertex(grid, camera.params.x);
+fn vs_water_id(@location(0) surface: vec3<f32>, @location(1) slope: vec2<f32>) -> WaterVarying {
+    return water_vertex(surface, slope, camera.params.x);
 }
 
 @fragment
@@ -253,4 +256,39 @@ fn fs_sky(@builtin(position) frag: vec4<f32>) -> SceneOut {
     o.radiance = vec4<f32>(sky_radiance(world, light, true), 1.0);
     o.id = 0u;
     return o;
+}
+
+// ---------------------------------------------------------------- wave pre-pass
+
+// The static polar grid: (r, θ, spacing) per vertex (see water.rs).
+@group(1) @binding(0) var<storage, read> grid: array<f32>;
+// Per grid vertex: (x, y, η, 0) and (∂η/∂x, ∂η/∂y, 0, 0); the water's vertex buffer.
+@group(1) @binding(1) var<storage, read_write> surface: array<vec4<f32>>;
+// The object vertices (meshes.rs `Vertex`: position, normal, material, object; 8 words).
+@group(1) @binding(2) var<storage, read> object_vertices: array<f32>;
+// Per object vertex: η above its xy (m); the objects' second vertex buffer.
+@group(1) @binding(3) var<storage, read_write> object_eta: array<f32>;
+
+@compute @workgroup_size(64)
+fn cs_water(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= camera.counts.x {
+        return;
+    }
+    let g = vec3<f32>(grid[3u * i], grid[3u * i + 1u], grid[3u * i + 2u]);
+    let azimuth = camera.position.w + g.y;
+    let xy = camera.position.xy + g.x * vec2<f32>(cos(azimuth), sin(azimuth));
+    let w = wave_sample(xy, g.z);
+    surface[2u * i] = vec4<f32>(xy, w.x, 0.0);
+    surface[2u * i + 1u] = vec4<f32>(w.yz, 0.0, 0.0);
+}
+
+@compute @workgroup_size(64)
+fn cs_objects(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= camera.counts.y {
+        return;
+    }
+    let xy = vec2<f32>(object_vertices[8u * i], object_vertices[8u * i + 1u]);
+    object_eta[i] = wave_sample(xy, 0.0).x;
 }
