@@ -110,19 +110,25 @@ struct Targets {
     cap_depth: wgpu::TextureView,
 }
 
+/// The pipelines whose fragment shaders depend on the sensor (`IR_SENSOR` in the shaders).
+struct SensorPipelines {
+    object: wgpu::RenderPipeline,
+    water: wgpu::RenderPipeline,
+    sky: wgpu::RenderPipeline,
+    post: wgpu::RenderPipeline,
+}
+
 /// The headless Kinect renderer. Reuse one per thread for all frames.
 pub struct Renderer {
     gpu: GpuContext,
     kinect: KinectModel,
     targets: Targets,
-    object_pipeline: wgpu::RenderPipeline,
-    water_pipeline: wgpu::RenderPipeline,
+    rgb_pipelines: SensorPipelines,
+    ir_pipelines: SensorPipelines,
     water_id_pipeline: wgpu::RenderPipeline,
     cap_pipeline: wgpu::RenderPipeline,
-    sky_pipeline: wgpu::RenderPipeline,
     water_wave_pipeline: wgpu::ComputePipeline,
     object_wave_pipeline: wgpu::ComputePipeline,
-    post_pipeline: wgpu::RenderPipeline,
     camera_buf: wgpu::Buffer,
     lighting_buf: wgpu::Buffer,
     waves_buf: wgpu::Buffer,
@@ -176,6 +182,19 @@ fn buffer(
         usage,
         mapped_at_creation: false,
     })
+}
+
+fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
 }
 
 const IMAGE_BYTES: u64 = WIDTH as u64 * HEIGHT as u64 * 4;
@@ -238,15 +257,11 @@ impl Renderer {
         let scene_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene"),
             entries: &(0..4)
-                .map(|binding| wgpu::BindGroupLayoutEntry {
-                    binding,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
+                .map(|binding| {
+                    uniform_entry(
+                        binding,
+                        wgpu::ShaderStages::VERTEX_FRAGMENT | wgpu::ShaderStages::COMPUTE,
+                    )
                 })
                 .collect::<Vec<_>>(),
         });
@@ -340,7 +355,8 @@ impl Renderer {
                         fs,
                         layout: &[wgpu::VertexBufferLayout<'_>],
                         targets: &[Option<wgpu::ColorTargetState>],
-                        depth_write: bool| {
+                        depth_write: bool,
+                        constants: &[(&str, f64)]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
                 layout: Some(&scene_pipeline_layout),
@@ -359,36 +375,22 @@ impl Renderer {
                 fragment: Some(wgpu::FragmentState {
                     module: &scene_module,
                     entry_point: Some(fs),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants,
+                        ..Default::default()
+                    },
                     targets,
                 }),
                 multiview_mask: None,
                 cache: None,
             })
         };
-        let object_pipeline = pipeline(
-            "objects",
-            "vs_object",
-            "fs_object",
-            &object_layout,
-            &[hdr_target(None), id_target.clone()],
-            true,
-        );
         let masked = |t: &Option<wgpu::ColorTargetState>| {
             t.clone().map(|t| wgpu::ColorTargetState {
                 write_mask: wgpu::ColorWrites::empty(),
                 ..t
             })
         };
-        // Water colour: blended over what lies below; ids come from the lowered id surface.
-        let water_pipeline = pipeline(
-            "water",
-            "vs_water",
-            "fs_water",
-            &water_layout,
-            &[hdr_target(Some(water_blend)), masked(&id_target)],
-            true,
-        );
         // Water ids: the surface lowered by `VISIBLE_DEPTH_M`, ids only, no depth write.
         let water_id_pipeline = pipeline(
             "water-id",
@@ -397,6 +399,7 @@ impl Renderer {
             &water_layout,
             &[masked(&hdr_target(None)), id_target.clone()],
             false,
+            &[],
         );
         let cap_pipeline = pipeline(
             "caps",
@@ -405,33 +408,8 @@ impl Renderer {
             &object_layout,
             std::slice::from_ref(&id_target),
             true,
+            &[],
         );
-        let sky_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("sky"),
-            layout: Some(&scene_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &scene_module,
-                entry_point: Some("vs_sky"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            // Drawn last at depth 0: only where nothing else was drawn.
-            depth_stencil: Some(wgpu::DepthStencilState {
-                depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
-                ..depth(false)
-            }),
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &scene_module,
-                entry_point: Some("fs_sky"),
-                compilation_options: Default::default(),
-                targets: &[hdr_target(None), id_target.clone()],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-
         let storage_entry = |binding, read_only| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -469,34 +447,114 @@ impl Renderer {
         let water_wave_pipeline = wave_pipeline("cs_water");
         let object_wave_pipeline = wave_pipeline("cs_objects");
 
-        let post_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        let post_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("post"),
-            layout: None,
-            vertex: wgpu::VertexState {
-                module: &post_module,
-                entry_point: Some("vs_post"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &post_module,
-                entry_point: Some("fs_post"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: OUTPUT_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
+                uniform_entry(2, wgpu::ShaderStages::FRAGMENT),
+            ],
         });
+        let post_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("post"),
+            bind_group_layouts: &[Some(&post_layout)],
+            immediate_size: 0,
+        });
+        let sensor_pipelines = |ir: bool| {
+            let constants = [("IR_SENSOR", f64::from(u8::from(ir)))];
+            SensorPipelines {
+                object: pipeline(
+                    "objects",
+                    "vs_object",
+                    "fs_object",
+                    &object_layout,
+                    &[hdr_target(None), id_target.clone()],
+                    true,
+                    &constants,
+                ),
+                // Water colour: blended over what lies below; ids come from the lowered id
+                // surface.
+                water: pipeline(
+                    "water",
+                    "vs_water",
+                    "fs_water",
+                    &water_layout,
+                    &[hdr_target(Some(water_blend)), masked(&id_target)],
+                    true,
+                    &constants,
+                ),
+                sky: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("sky"),
+                    layout: Some(&scene_pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &scene_module,
+                        entry_point: Some("vs_sky"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: Default::default(),
+                    // Drawn last at depth 0: only where nothing else was drawn.
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        depth_compare: Some(wgpu::CompareFunction::GreaterEqual),
+                        ..depth(false)
+                    }),
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &scene_module,
+                        entry_point: Some("fs_sky"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        targets: &[hdr_target(None), id_target.clone()],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }),
+                post: device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("post"),
+                    layout: Some(&post_pipeline_layout),
+                    vertex: wgpu::VertexState {
+                        module: &post_module,
+                        entry_point: Some("vs_post"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: Default::default(),
+                    depth_stencil: None,
+                    multisample: Default::default(),
+                    fragment: Some(wgpu::FragmentState {
+                        module: &post_module,
+                        entry_point: Some("fs_post"),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: OUTPUT_FORMAT,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                }),
+            }
+        };
+        let rgb_pipelines = sensor_pipelines(false);
+        let ir_pipelines = sensor_pipelines(true);
         let post_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("post"),
-            layout: &post_pipeline.get_bind_group_layout(0),
+            layout: &post_layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -567,14 +625,12 @@ impl Renderer {
         Ok(Self {
             kinect,
             targets,
-            object_pipeline,
-            water_pipeline,
+            rgb_pipelines,
+            ir_pipelines,
             water_id_pipeline,
             cap_pipeline,
-            sky_pipeline,
             water_wave_pipeline,
             object_wave_pipeline,
-            post_pipeline,
             camera_buf,
             lighting_buf,
             waves_buf,
@@ -686,6 +742,10 @@ impl Renderer {
         queue.write_buffer(&self.post_buf, 0, bytemuck::bytes_of(&post_u));
 
         let device = &self.gpu.device;
+        let pipelines = match sensor {
+            Sensor::Rgb => &self.rgb_pipelines,
+            Sensor::Ir => &self.ir_pipelines,
+        };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
@@ -745,7 +805,7 @@ impl Renderer {
             });
             pass.set_bind_group(0, &self.scene_bind, &[]);
             if vertex_count > 0 {
-                pass.set_pipeline(&self.object_pipeline);
+                pass.set_pipeline(&pipelines.object);
                 pass.set_vertex_buffer(0, self.object_vertices.slice(..));
                 pass.set_vertex_buffer(1, self.object_eta.slice(..));
                 pass.draw(0..vertex_count as u32, 0..1);
@@ -756,9 +816,9 @@ impl Renderer {
                 pass.set_pipeline(&self.water_id_pipeline);
                 pass.draw_indexed(0..self.water_index_count, 0, 0..1);
             }
-            pass.set_pipeline(&self.water_pipeline);
+            pass.set_pipeline(&pipelines.water);
             pass.draw_indexed(0..self.water_index_count, 0, 0..1);
-            pass.set_pipeline(&self.sky_pipeline);
+            pass.set_pipeline(&pipelines.sky);
             pass.draw(0..3, 0..1);
         }
         if ground_truth {
@@ -787,7 +847,7 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.post_pipeline);
+            pass.set_pipeline(&pipelines.post);
             pass.set_bind_group(0, &self.post_bind, &[]);
             pass.draw(0..3, 0..1);
         }

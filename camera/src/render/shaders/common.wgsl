@@ -1,4 +1,8 @@
-// Shared by scene.wgsl and post.wgsl: lighting uniform, sky model, hashing.
+// Shared by scene.wgsl and post.wgsl: sensor constant, lighting uniform, sky model, hashing.
+
+// The sensor, fixed when a pipeline is created (true for the IR camera's pipelines): a CPU
+// rasteriser executes both sides of a branch on a uniform, but drops a constant's dead side.
+override IR_SENSOR: bool = false;
 
 struct Lighting {
     // xyz: unit vector towards the sun (world); w: sun-disc radiance.
@@ -13,7 +17,7 @@ struct Lighting {
     water: vec4<f32>,
     // xyz: IR projector position (world, m); w: projector radiant intensity (0 in RGB).
     projector: vec4<f32>,
-    // x: 0 = RGB, 1 = IR; y: cloud-pattern seed; z, w: unused.
+    // x: 0 = RGB, 1 = IR (the shaders use IR_SENSOR); y: cloud-pattern seed; z, w: unused.
     mode: vec4<u32>,
 }
 
@@ -59,7 +63,7 @@ fn cloud_density(dir: vec3<f32>, l: Lighting) -> f32 {
 // `detailed` false the cloud pattern is replaced by its mean (for reflections in the water).
 fn sky_radiance(dir_in: vec3<f32>, l: Lighting, detailed: bool) -> vec3<f32> {
     let dir = normalize(vec3<f32>(dir_in.xy, max(dir_in.z, 0.0)));
-    let ir = l.mode.x == 1u;
+    let ir = IR_SENSOR;
     let t = sqrt(clamp(dir.z, 0.0, 1.0));
     var base = mix(l.sky_horizon.rgb, l.sky_zenith.rgb, t);
     if ir {

@@ -72,7 +72,7 @@ fn sense(radiance: f32, idx: u32, ch: u32) -> f32 {
 fn fs_post(@builtin(position) frag: vec4<f32>) -> @location(0) u32 {
     let gid = vec2<u32>(frag.xy);
     let p = vec2<f32>(gid.xy) + 0.5;
-    let ir = light.mode.x == 1u;
+    let ir = IR_SENSOR;
     // Sun glare: veil around the sun direction (in or out of view) and haze in the tube.
     let ray = optical_ray(p);
     // 1 − cos θ ≈ θ²/2 for the angle θ to the sun; the veil falls off as θ⁻².

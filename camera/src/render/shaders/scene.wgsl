@@ -107,7 +107,7 @@ fn shade_object(v_in: ObjectVarying) -> vec3<f32> {
     }
     let l = light.sun_dir.xyz;
     let ndl = max(dot(n, l), 0.0);
-    let ir = light.mode.x == 1u;
+    let ir = IR_SENSOR;
     var rad: vec3<f32>;
     if ir {
         // Active illumination from the projector (at the IR camera) plus the sun's IR.
@@ -218,7 +218,7 @@ fn fs_water(v_in: WaterVarying) -> SceneOut {
     let fresnel = 0.02 + 0.98 * pow(1.0 - ndv, 5.0);
     var r = reflect(-v, n);
     r.z = abs(r.z);
-    let ir = light.mode.x == 1u;
+    let ir = IR_SENSOR;
     let l = light.sun_dir.xyz;
     let h = normalize(l + v);
     let glint_lobe = pow(max(dot(n, h), 0.0), 600.0) * 75.0 * step(0.0, l.z);
