@@ -23,6 +23,9 @@ pub struct CampaignRanges {
     pub distance_m: (f32, f32),
     /// Range of the sea-state level in [0, 1] each trial draws.
     pub sea_level: (f32, f32),
+    /// When set, the aPad is told where the aMussel is (its reported GPS fix, this far off
+    /// at most in each axis, m) and transits towards it first.
+    pub reported_error_m: Option<f32>,
     /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial scales
     /// all three by its sea-state level.
     pub max_hs_m: f32,
@@ -35,6 +38,7 @@ impl Default for CampaignRanges {
         Self {
             distance_m: (2.0, 8.0),
             sea_level: (0.0, 1.0),
+            reported_error_m: None,
             max_hs_m: 0.3,
             max_wind_m_s: 8.0,
             max_current_m_s: 0.3,
@@ -211,8 +215,17 @@ impl Campaign<'_> {
             world.wind.speed_m_s = wind_m_s;
             world.wind.direction_deg = rng.random_range(0.0..360.0);
             let mut sim: Simulation = scenario.build(base_dir, origin).map_err(Box::new)?;
+            let reported_m = ranges.reported_error_m.map(|e| {
+                let mut fix = RngStreams::new(trial_seed).stream("campaign.reported");
+                let start = scenario.amussels[0].position_m;
+                [
+                    start.0 + fix.random_range(-e..=e),
+                    start.1 + fix.random_range(-e..=e),
+                ]
+            });
             let trial_params = LoopParams {
                 noise_seed: trial_seed,
+                reported_m,
                 ..*params
             };
             let io = LoopIo {

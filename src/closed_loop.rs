@@ -21,7 +21,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::docking::{
-    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
+    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange, Reported,
 };
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
@@ -58,6 +58,9 @@ pub struct LoopParams {
     /// Render the ground-truth passes and log the cap's label each tick
     /// ([`LoopSample::truth`]); costs render time, never reaches the controller.
     pub label_frames: bool,
+    /// The target's reported position (m, world), e.g. its last GPS fix: the aPad transits
+    /// towards it before docking proper. `None` starts with Pan and Search.
+    pub reported_m: Option<[f32; 2]>,
 }
 
 impl LoopParams {
@@ -74,6 +77,7 @@ impl LoopParams {
             ir: IrParams::default(),
             noise_seed,
             label_frames: false,
+            reported_m: None,
         }
     }
 }
@@ -198,7 +202,7 @@ pub fn dock(
     let mut controller = DockingController::new(params.docking, params.dock);
     let start_s = sim.world.time_s();
     sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
-    controller.start(start_s);
+    controller.start(start_s, params.reported_m.is_some());
     let steps_per_frame = (params.camera_period_s / f64::from(sim.world.dt_s()))
         .round()
         .max(1.0) as u64;
@@ -251,11 +255,20 @@ pub fn dock(
         });
         let tracked = output.map(|o| o.position);
         last_tracked = tracked.or(last_tracked);
+        let nav = apad.estimate();
+        let reported = params.reported_m.map(|[x, y]| {
+            let (dx, dy) = (x - nav.position_m[0], y - nav.position_m[1]);
+            Reported {
+                range_m: dx.hypot(dy),
+                bearing_rad: dy.atan2(dx) - nav.heading_rad,
+            }
+        });
         let command = controller.update(&Observation {
             time_s: t,
             target: tracked.map(|[x, y]| [x as f32, y as f32]),
             pan_moving,
             captured,
+            reported,
         });
         let pose = apad
             .pose(&sim.world)

@@ -47,6 +47,11 @@ impl ParameterSet {
     }
 }
 
+/// Transit ends once the dock axis points within this of the reported bearing (rad).
+const TRANSIT_ALIGNED_RAD: f32 = 0.15;
+/// Yaw gain turning the dock towards the reported bearing in transit (1/s).
+const TRANSIT_YAW_GAIN_1_S: f32 = 1.0;
+
 /// Controller parameters (Table 2.2 plus the timing Lagoon needs).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -81,6 +86,10 @@ pub struct DockingParams {
     pub undock_time_s: f32,
     /// Give up after this long without docking (s).
     pub timeout_s: f32,
+    /// Transit towards a reported position: speed through the water (m/s), and the range
+    /// at which docking proper (Pan, Search) starts (m). *Lagoon*: inside the ROI's ≈ 6 m.
+    pub transit_speed_m_s: f32,
+    pub transit_stop_m: f32,
 }
 
 impl DockingParams {
@@ -100,6 +109,8 @@ impl DockingParams {
             undock_speed_m_s: 0.15,
             undock_time_s: 6.0,
             timeout_s: 180.0,
+            transit_speed_m_s: 0.4,
+            transit_stop_m: 4.0,
         }
     }
 
@@ -128,6 +139,7 @@ impl DockingParams {
             ("grasp_timeout_s", self.grasp_timeout_s),
             ("undock_time_s", self.undock_time_s),
             ("timeout_s", self.timeout_s),
+            ("transit_stop_m", self.transit_stop_m),
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -137,6 +149,7 @@ impl DockingParams {
         for (field, v) in [
             ("grasp_speed_m_s", self.grasp_speed_m_s),
             ("undock_speed_m_s", self.undock_speed_m_s),
+            ("transit_speed_m_s", self.transit_speed_m_s),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
                 return Err((field.into(), format!("a speed in [0, 1] m/s, got {v}")));
@@ -170,6 +183,8 @@ impl DockingParams {
 pub enum Phase {
     /// Holding position; nothing to dock.
     Idle,
+    /// Heading for the target's reported position, the chosen dock turned towards it.
+    Transit,
     /// Turning the Kinect to look over the chosen dock.
     Pan,
     /// Rotating in place until the tracker reports a cap.
@@ -207,6 +222,16 @@ pub struct Observation {
     pub pan_moving: bool,
     /// The chosen dock's slot sensor reports a latched capture.
     pub captured: bool,
+    /// Where the target was last reported (e.g. its GPS fix sent over the mesh), from the
+    /// aPad's navigation estimate: range (m) and bearing from the bow (rad, CCW).
+    pub reported: Option<Reported>,
+}
+
+/// A reported target position relative to the aPad.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reported {
+    pub range_m: f32,
+    pub bearing_rad: f32,
 }
 
 /// What the controller asks of the vessel this tick.
@@ -267,10 +292,18 @@ impl DockingController {
         &self.timeline
     }
 
-    /// Starts docking at `time_s`: pan to the dock, then search.
-    pub fn start(&mut self, time_s: f64) {
+    /// Starts docking at `time_s`: with a reported target position, transit towards it
+    /// first; then pan to the dock and search.
+    pub fn start(&mut self, time_s: f64, reported: bool) {
         self.started_s = Some(time_s);
-        self.enter(Phase::Pan, time_s);
+        self.enter(if reported { Phase::Transit } else { Phase::Pan }, time_s);
+    }
+
+    /// The dock axis' angle from the reported bearing (rad, wrapped to ±π).
+    fn dock_off_rad(&self, r: &Reported) -> f32 {
+        let alpha = self.dock as f32 * std::f32::consts::FRAC_PI_2;
+        (r.bearing_rad - alpha + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+            - std::f32::consts::PI
     }
 
     /// Starts undocking at `time_s`: open the shutter and back away.
@@ -293,7 +326,7 @@ impl DockingController {
         let in_phase_s = (t - self.phase_since_s) as f32;
         let attempting = matches!(
             self.phase,
-            Phase::Pan | Phase::Search | Phase::Approach | Phase::Grasp
+            Phase::Transit | Phase::Pan | Phase::Search | Phase::Approach | Phase::Grasp
         );
         if attempting
             && self
@@ -303,6 +336,11 @@ impl DockingController {
             self.enter(Phase::Failed(Failure::Timeout), t);
         }
         match self.phase {
+            Phase::Transit => match obs.reported {
+                Some(r) if r.range_m > self.params.transit_stop_m => {}
+                Some(r) if self.dock_off_rad(&r).abs() > TRANSIT_ALIGNED_RAD => {}
+                _ => self.enter(Phase::Pan, t),
+            },
             Phase::Pan if !obs.pan_moving => self.enter(Phase::Search, t),
             Phase::Search if obs.target.is_some() && !obs.pan_moving => {
                 self.enter(Phase::Approach, t)
@@ -344,6 +382,17 @@ impl DockingController {
             shutter: ShutterCommand::Open,
         };
         match self.phase {
+            Phase::Transit => open(obs.reported.map(|r| {
+                let speed = if r.range_m > p.transit_stop_m {
+                    p.transit_speed_m_s
+                } else {
+                    0.0
+                };
+                let (s, c) = r.bearing_rad.sin_cos();
+                let yaw =
+                    (TRANSIT_YAW_GAIN_1_S * self.dock_off_rad(&r)).clamp(-p.k2_rad_s, p.k2_rad_s);
+                [speed * c, speed * s, yaw]
+            })),
             Phase::Idle | Phase::Pan | Phase::Failed(_) => open(None),
             Phase::Search => open(Some([0.0, 0.0, p.search_yaw_rate_rad_s])),
             Phase::Approach => {
@@ -392,6 +441,7 @@ mod tests {
             target,
             pan_moving: false,
             captured: false,
+            reported: None,
         }
     }
 
@@ -407,7 +457,7 @@ mod tests {
             "a cap left of centre turns the hull left (CCW)"
         );
         let mut c = DockingController::new(p, 1);
-        c.start(0.0);
+        c.start(0.0, false);
         c.update(&obs(0.1, None));
         c.update(&obs(0.2, Some([0.0, 0.0])));
         let cmd = c.update(&obs(0.3, Some([0.0, 0.0])));
@@ -423,7 +473,7 @@ mod tests {
     fn walks_through_the_state_machine() {
         let mut c = DockingController::new(DockingParams::turbulent(), 0);
         assert_eq!(c.phase(), Phase::Idle);
-        c.start(0.0);
+        c.start(0.0, false);
         let panning = Observation {
             pan_moving: true,
             ..obs(0.1, Some([0.0, 0.0]))
@@ -503,13 +553,13 @@ mod tests {
             ..DockingParams::calm()
         };
         let mut c = DockingController::new(p, 2);
-        c.start(0.0);
+        c.start(0.0, false);
         for i in 1..=60 {
             c.update(&obs(f64::from(i) * 0.1, None));
         }
         assert_eq!(c.phase(), Phase::Failed(Failure::Timeout));
         let mut c = DockingController::new(DockingParams::calm(), 2);
-        c.start(0.0);
+        c.start(0.0, false);
         c.update(&obs(0.1, None));
         c.update(&obs(0.2, Some([0.0, 0.0])));
         c.update(&obs(0.3, Some([0.0, 0.6])));
@@ -522,6 +572,28 @@ mod tests {
         );
         c.update(&obs(9.0, None));
         assert_eq!(c.phase(), Phase::Failed(Failure::MissedGrasp));
+    }
+
+    #[test]
+    fn transits_to_a_reported_position_then_searches() {
+        let mut c = DockingController::new(DockingParams::calm(), 1);
+        c.start(0.0, true);
+        assert_eq!(c.phase(), Phase::Transit);
+        let far = |time_s, range_m, bearing_rad| Observation {
+            reported: Some(Reported {
+                range_m,
+                bearing_rad,
+            }),
+            ..obs(time_s, None)
+        };
+        // 8 m dead ahead: move ahead at transit speed and turn dock 1 (port) towards it.
+        let [u, v, r] = c.update(&far(0.1, 8.0, 0.0)).nu_ref.unwrap();
+        assert!((u - 0.4).abs() < 1e-6 && v.abs() < 1e-6, "{u} {v}");
+        assert!(r < 0.0, "dock 1 faces port: turn clockwise, got {r}");
+        c.update(&far(0.2, 3.5, 0.5));
+        assert_eq!(c.phase(), Phase::Transit, "still turning the dock to it");
+        c.update(&far(0.3, 3.5, std::f32::consts::FRAC_PI_2 + 0.05));
+        assert_eq!(c.phase(), Phase::Pan);
     }
 
     #[test]

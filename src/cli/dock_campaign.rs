@@ -31,6 +31,10 @@ pub struct DockCampaignArgs {
     /// 8 m/s and current 0.3 m/s by its level (0 0 keeps the water calm).
     #[arg(long, num_args = 2, default_values_t = [0.0, 1.0])]
     sea_level: Vec<f32>,
+    /// Tell the aPad where the aMussel is, with a GPS-like error up to this many metres in
+    /// each axis: it transits towards the fix before searching (as a mission would).
+    #[arg(long)]
+    reported_error_m: Option<f32>,
     /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
     no_detector: bool,
@@ -54,6 +58,11 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         0.0 <= sea_lo && sea_lo <= sea_hi && sea_hi <= 1.0,
         "--sea-level: expected 0 ≤ min ≤ max ≤ 1, got {sea_lo} {sea_hi}"
     );
+    anyhow::ensure!(
+        args.reported_error_m
+            .is_none_or(|e| e.is_finite() && (0.0..=10.0).contains(&e)),
+        "--reported-error-m: expected 0 to 10 m"
+    );
     let scenario = Scenario::load(&args.scenario)?;
     let origin = args.scenario.display().to_string();
     prepare_dir(&args.out)?;
@@ -64,6 +73,7 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
     let ranges = CampaignRanges {
         distance_m: (lo, hi),
         sea_level: (sea_lo, sea_hi),
+        reported_error_m: args.reported_error_m,
         ..CampaignRanges::default()
     };
     let mut renderer = Renderer::new(KinectModel::default())?;

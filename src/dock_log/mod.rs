@@ -61,6 +61,7 @@ impl DockLogError {
 pub fn phase_colour(phase: Phase) -> RGBColor {
     match phase {
         Phase::Idle => RGBColor(150, 150, 150),
+        Phase::Transit => RGBColor(0, 170, 190),
         Phase::Pan => RGBColor(152, 78, 163),
         Phase::Search => RGBColor(255, 127, 0),
         Phase::Approach => RGBColor(55, 126, 184),
