@@ -69,7 +69,11 @@ pub struct DockingParams {
     /// Image y (normalised, down positive) past which the final approach (Grasp) starts:
     /// 25 % of the image height from the bottom edge is y = 0.5 (the thesis' threshold).
     pub grasp_threshold_y: f32,
-    /// Image y past which the shutter starts closing, or where the cap leaves the view.
+    /// Time in Approach before a find at the grasp threshold counts (s). *Lagoon*: a cap
+    /// comes down the image as the hull closes in; one that appears there at once is glint.
+    pub grasp_min_approach_s: f32,
+    /// Image y past which the shutter starts closing; the tracker carries a cap that leaves
+    /// the bottom of the view past it.
     /// *Lagoon*: the thesis closes at `grasp_threshold_y`; Lagoon's assumed mount sees the
     /// cap until it is 0.24 m from the coil plate, and at y = 0.95 the cap is ≈ 0.25 m out,
     /// so the arm, closing in ≈ 1 s while the hull creeps on, sweeps in behind it.
@@ -102,6 +106,7 @@ impl DockingParams {
             a: 1.0,
             search_yaw_rate_rad_s: 0.3,
             grasp_threshold_y: 0.5,
+            grasp_min_approach_s: 1.0,
             shutter_close_y: 0.95,
             grasp_abort_y: 0.2,
             grasp_speed_m_s: 0.1,
@@ -137,6 +142,7 @@ impl DockingParams {
             ("a", self.a),
             ("search_yaw_rate_rad_s", self.search_yaw_rate_rad_s),
             ("grasp_timeout_s", self.grasp_timeout_s),
+            ("grasp_min_approach_s", self.grasp_min_approach_s),
             ("undock_time_s", self.undock_time_s),
             ("timeout_s", self.timeout_s),
             ("transit_stop_m", self.transit_stop_m),
@@ -347,7 +353,10 @@ impl DockingController {
             }
             Phase::Approach => match obs.target {
                 None => self.enter(Phase::Search, t),
-                Some([_, e_y]) if e_y >= self.params.grasp_threshold_y => {
+                Some([_, e_y])
+                    if e_y >= self.params.grasp_threshold_y
+                        && in_phase_s >= self.params.grasp_min_approach_s =>
+                {
                     self.enter(Phase::Grasp, t)
                 }
                 Some(_) => {}
@@ -364,10 +373,11 @@ impl DockingController {
             {
                 self.enter(Phase::Approach, t)
             }
+            Phase::Grasp if !self.closing && obs.target.is_none() => self.enter(Phase::Search, t),
             Phase::Grasp => {
                 self.closing |= obs
                     .target
-                    .is_none_or(|[_, e_y]| e_y >= self.params.shutter_close_y)
+                    .is_some_and(|[_, e_y]| e_y >= self.params.shutter_close_y)
             }
             Phase::Undock if in_phase_s > self.params.undock_time_s => self.enter(Phase::Idle, t),
             _ => {}
@@ -492,7 +502,13 @@ mod tests {
             "a lost target goes back to Search"
         );
         c.update(&obs(0.5, Some([0.1, 0.2])));
-        let cmd = c.update(&obs(0.6, Some([0.05, 0.55])));
+        c.update(&obs(0.6, Some([0.05, 0.55])));
+        assert_eq!(
+            c.phase(),
+            Phase::Approach,
+            "a find at the grasp line at once is not trusted"
+        );
+        let cmd = c.update(&obs(1.6, Some([0.05, 0.55])));
         assert_eq!(c.phase(), Phase::Grasp);
         assert_eq!(
             cmd.shutter,
@@ -503,17 +519,17 @@ mod tests {
             (cmd.nu_ref.unwrap()[0] - 0.25).abs() < 1e-6,
             "turbulent grasp speed"
         );
-        c.update(&obs(0.65, Some([0.05, 0.1])));
+        c.update(&obs(1.65, Some([0.05, 0.1])));
         assert_eq!(c.phase(), Phase::Approach, "the cap is far again");
-        c.update(&obs(0.66, Some([0.05, 0.6])));
+        c.update(&obs(2.7, Some([0.05, 0.6])));
         assert_eq!(c.phase(), Phase::Grasp);
-        let cmd = c.update(&obs(0.7, Some([0.05, 0.97])));
+        let cmd = c.update(&obs(2.8, Some([0.05, 0.97])));
         assert_eq!(cmd.shutter, ShutterCommand::Close);
-        let cmd = c.update(&obs(0.8, Some([0.05, 0.7])));
+        let cmd = c.update(&obs(2.9, Some([0.05, 0.7])));
         assert_eq!(cmd.shutter, ShutterCommand::Close, "closing is latched");
         let captured = Observation {
             captured: true,
-            ..obs(0.9, None)
+            ..obs(3.0, None)
         };
         let cmd = c.update(&captured);
         assert_eq!(c.phase(), Phase::Docked);
@@ -562,15 +578,21 @@ mod tests {
         c.start(0.0, false);
         c.update(&obs(0.1, None));
         c.update(&obs(0.2, Some([0.0, 0.0])));
-        c.update(&obs(0.3, Some([0.0, 0.6])));
+        c.update(&obs(1.3, Some([0.0, 0.6])));
         assert_eq!(c.phase(), Phase::Grasp);
-        let cmd = c.update(&obs(0.4, None));
+        c.update(&obs(1.4, None));
         assert_eq!(
-            cmd.shutter,
-            ShutterCommand::Close,
-            "a cap gone from view closes"
+            c.phase(),
+            Phase::Search,
+            "lost before the shutter closes: search"
         );
-        c.update(&obs(9.0, None));
+        c.update(&obs(1.5, Some([0.0, 0.2])));
+        c.update(&obs(2.5, Some([0.0, 0.6])));
+        let cmd = c.update(&obs(2.6, Some([0.0, 0.96])));
+        assert_eq!(cmd.shutter, ShutterCommand::Close);
+        c.update(&obs(2.7, None));
+        assert_eq!(c.phase(), Phase::Grasp, "closing on a cap now out of view");
+        c.update(&obs(10.6, None));
         assert_eq!(c.phase(), Phase::Failed(Failure::MissedGrasp));
     }
 
