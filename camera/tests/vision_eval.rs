@@ -74,7 +74,7 @@ fn frame_breakdown_follows_table_2_4() {
             },
         },
     ];
-    let s = score(&frames);
+    let s = score(&frames, 0.0);
     assert_eq!(
         (
             s.correct_empty,
@@ -90,6 +90,28 @@ fn frame_breakdown_follows_table_2_4() {
     assert!((s.recall - 1.0 / 3.0).abs() < 1e-12);
     // 4 scored detections (the ignored one left out), 1 hit.
     assert!((s.precision - 0.25).abs() < 1e-12, "{}", s.precision);
+}
+
+#[test]
+fn operating_threshold_splits_the_breakdown_from_ap() {
+    let cap = [100.0, 100.0, 140.0, 150.0];
+    let frames = [
+        FrameResult {
+            detections: vec![det(cap, 0.2)],
+            truth: truth(&[cap]),
+        },
+        FrameResult {
+            detections: vec![det(cap, 0.9)],
+            truth: truth(&[cap]),
+        },
+    ];
+    let s = score(&frames, 0.35);
+    assert_eq!((s.missed, s.correct_detection), (1, 1));
+    assert!((s.recall - 0.5).abs() < 1e-12);
+    assert_eq!(s.precision, 1.0);
+    // Both hits rank for AP, below the operating threshold too.
+    assert!((s.map50 - 1.0).abs() < 1e-12, "{}", s.map50);
+    assert!((score(&frames, 0.0).recall - 1.0).abs() < 1e-12);
 }
 
 #[test]

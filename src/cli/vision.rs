@@ -1,13 +1,17 @@
 //! `lagoon eval-vision`: scores the IR, hue and detector sources on a `lagoon dataset`
-//! directory; with `--json` the last line printed is the report as JSON.
+//! directory and, with `--approaches N`, the fusion tracker on N rendered docking-like
+//! approaches; with `--json` the last line printed is the report as JSON.
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
+use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::detector::Detector;
+use lagoon_camera::vision::eval::sequence::{ApproachParams, SequenceReport, score_approach};
 use lagoon_camera::vision::eval::{self, SourceReport};
 use lagoon_camera::vision::runtime::{find_library, repo_root};
+use lagoon_camera::vision::{HueParams, HueThresholder};
 
 #[derive(Args)]
 pub struct EvalVisionArgs {
@@ -23,6 +27,10 @@ pub struct EvalVisionArgs {
     /// Score at most this many frames.
     #[arg(long)]
     limit: Option<usize>,
+    /// Also render this many docking-like approaches (seeds 1..=N) and score the fusion
+    /// tracker against hue and the detector on them (JSON key `fused`).
+    #[arg(long, default_value_t = 0)]
+    approaches: u64,
     /// Print the report as one JSON object on the last line.
     #[arg(long)]
     json: bool,
@@ -44,7 +52,7 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         report.dataset.display()
     );
     println!(
-        "{:<5} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9}",
+        "{:<5} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9} {:>9}",
         "src",
         "frames",
         "caps",
@@ -56,7 +64,8 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         "fp",
         "miss",
         "hit",
-        "ms/frame"
+        "ms/frame",
+        "cpu ms"
     );
     for (name, s) in [
         ("ir", &report.ir),
@@ -65,8 +74,30 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
     ] {
         print_row(name, s);
     }
+    let mut fused: Vec<SequenceReport> = Vec::new();
+    if args.approaches > 0 {
+        let mut renderer = Renderer::new(KinectModel::default())?;
+        let mut hue = HueThresholder::new(HueParams::default())?;
+        println!("approach  joint  rms_hue  rms_ssd  rms_fused");
+        for seed in 1..=args.approaches {
+            let params = ApproachParams {
+                seed,
+                ..ApproachParams::default()
+            };
+            let r = score_approach(&mut renderer, &mut hue, &mut detector, &params)?;
+            println!(
+                "{seed:>8} {:>6} {:>8.4} {:>8.4} {:>10.4}",
+                r.joint_frames, r.rms_hue, r.rms_detector, r.rms_fused
+            );
+            fused.push(r);
+        }
+    }
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        let mut json = serde_json::to_value(&report)?;
+        if !fused.is_empty() {
+            json["fused"] = serde_json::to_value(&fused)?;
+        }
+        println!("{json}");
     }
     Ok(())
 }
@@ -74,7 +105,7 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
 fn print_row(name: &str, s: &SourceReport) {
     let o = &s.overall;
     println!(
-        "{name:<5} {:>6} {:>6} {:>9.3} {:>7.3} {:>7.3} {:>8.3} {:>6} {:>6} {:>6} {:>6} {:>9.2}",
+        "{name:<5} {:>6} {:>6} {:>9.3} {:>7.3} {:>7.3} {:>8.3} {:>6} {:>6} {:>6} {:>6} {:>9.2} {:>9}",
         o.frames,
         o.caps,
         o.precision,
@@ -85,6 +116,9 @@ fn print_row(name: &str, s: &SourceReport) {
         o.false_positive,
         o.missed,
         o.correct_detection,
-        s.latency_ms.mean
+        s.latency_ms.mean,
+        s.latency_ms
+            .cpu_mean
+            .map_or_else(|| "n/a".to_string(), |c| format!("{c:.2}"))
     );
 }

@@ -33,17 +33,27 @@ impl Blob {
 }
 
 /// The blobs of a non-zero mask of the region of interest, background excluded, in label order.
+/// Labelling runs only on the bounding rectangle of the non-zero pixels (the same blobs, at a
+/// fraction of the cost when little of the mask is set).
 pub fn blobs(mask: &Mat) -> Result<Vec<Blob>, VisionError> {
+    let rect = imgproc::bounding_rect(mask)?;
+    if rect.area() == 0 {
+        return Ok(Vec::new());
+    }
+    let set = Mat::roi(mask, rect)?;
     let (mut labels, mut stats, mut centroids) = (Mat::default(), Mat::default(), Mat::default());
     let n = imgproc::connected_components_with_stats(
-        mask,
+        &set,
         &mut labels,
         &mut stats,
         &mut centroids,
         8,
         core::CV_32S,
     )?;
-    let (ox, oy) = (ROI_RAW.0 as f32, ROI_RAW.1 as f32);
+    let (ox, oy) = (
+        (ROI_RAW.0 as i32 + rect.x) as f32,
+        (ROI_RAW.1 as i32 + rect.y) as f32,
+    );
     (1..n)
         .map(|i| {
             let stat = |c: i32| stats.at_2d::<i32>(i, c).copied();

@@ -72,6 +72,12 @@ pub enum VisionError {
     /// Inference failed.
     #[error("detector inference: {0}")]
     Inference(String),
+    /// A source's settings cannot be used.
+    #[error("invalid settings: {0}")]
+    InvalidParams(String),
+    /// Rendering a scored sequence failed.
+    #[error("rendering: {0}")]
+    Render(String),
 }
 
 fn list(paths: &[PathBuf]) -> String {

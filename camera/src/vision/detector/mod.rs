@@ -91,11 +91,23 @@ impl Detector {
     }
 
     /// Detects caps in a raw 640 × 480 frame (`channels` 3: RGB8, 1: L8 IR). Boxes are in
-    /// raw-frame pixels, best first, after the score threshold and NMS.
+    /// raw-frame pixels, best first, after the config's score threshold and NMS.
     pub fn detect(
         &mut self,
         pixels: &[u8],
         channels: usize,
+    ) -> Result<Vec<Detection>, VisionError> {
+        self.detect_above(pixels, channels, self.config.score_threshold)
+    }
+
+    /// As [`Self::detect`] with the score threshold `min_score` instead of the config's
+    /// (evaluation ranks detections below the operating threshold for AP). Greedy NMS keeps
+    /// the same boxes above any higher threshold.
+    pub fn detect_above(
+        &mut self,
+        pixels: &[u8],
+        channels: usize,
+        min_score: f32,
     ) -> Result<Vec<Detection>, VisionError> {
         preprocess::preprocess(pixels, channels, &self.config, &mut self.input)?;
         let s = self.config.input_size as usize;
@@ -126,7 +138,7 @@ impl Detector {
             .iter()
             .zip(deltas.chunks_exact(4))
             .zip(&self.anchors)
-            .filter(|((score, _), _)| **score >= c.score_threshold)
+            .filter(|((score, _), _)| **score >= min_score)
             .map(|((score, d), anchor)| {
                 let [x0, y0, x1, y1] = decode([d[0], d[1], d[2], d[3]], anchor, c.box_variance);
                 Detection {

@@ -15,7 +15,9 @@ pub const IGNORE_IOU: f32 = 0.3;
 /// One frame as a source saw it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameResult {
-    /// What the source reported, any order.
+    /// What the source reported, any order, down to the AP score floor: precision, recall and
+    /// the frame breakdown count those at or above the operating threshold passed to
+    /// [`score`], AP ranks them all (VOC ranks every detection).
     pub detections: Vec<Detection>,
     /// The ground truth.
     pub truth: Truth,
@@ -104,8 +106,8 @@ pub fn average_precision(mut scored: Vec<(f32, bool)>, caps: usize) -> f64 {
     ap
 }
 
-/// Scores `frames`.
-pub fn score<'a>(frames: impl IntoIterator<Item = &'a FrameResult>) -> Scores {
+/// Scores `frames`; `operating` is the source's score threshold (0 for the thresholders).
+pub fn score<'a>(frames: impl IntoIterator<Item = &'a FrameResult>, operating: f32) -> Scores {
     let mut s = Scores {
         frames: 0,
         caps: 0,
@@ -123,8 +125,9 @@ pub fn score<'a>(frames: impl IntoIterator<Item = &'a FrameResult>) -> Scores {
         s.frames += 1;
         s.caps += frame.truth.boxes.len();
         let matched = match_frame(frame);
-        let hit = matched.iter().any(|m| m.1 == Some(true));
-        let reported = matched.iter().any(|m| m.1.is_some());
+        let operating = || matched.iter().filter(|m| m.0 >= operating);
+        let hit = operating().any(|m| m.1 == Some(true));
+        let reported = operating().any(|m| m.1.is_some());
         match (frame.truth.boxes.is_empty(), reported) {
             (true, false) => s.correct_empty += 1,
             (true, true) => s.false_positive += 1,
@@ -133,11 +136,13 @@ pub fn score<'a>(frames: impl IntoIterator<Item = &'a FrameResult>) -> Scores {
         }
         scored.extend(matched.into_iter().filter_map(|(sc, m)| m.map(|h| (sc, h))));
     }
-    let tp = scored.iter().filter(|m| m.1).count();
-    s.precision = if scored.is_empty() {
+    let at_operating = || scored.iter().filter(|m| m.0 >= operating);
+    let reported = at_operating().count();
+    let tp = at_operating().filter(|m| m.1).count();
+    s.precision = if reported == 0 {
         0.0
     } else {
-        tp as f64 / scored.len() as f64
+        tp as f64 / reported as f64
     };
     s.recall = if s.caps == 0 {
         1.0

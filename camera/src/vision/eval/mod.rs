@@ -7,6 +7,7 @@
 //! cap that counts: `near_0_1m`, `mid_1_2m`, `far_2m_plus`, `empty`.
 
 pub mod metrics;
+pub mod sequence;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -25,34 +26,73 @@ use crate::render::Sensor;
 use crate::render::dataset::manifest::FrameRecord;
 use crate::render::image_io::read_png;
 
-/// Time per frame of a source (ms).
+/// Time per frame of a source (ms): wall time, and the time the thread spent on a core (what
+/// one core costs, unaffected by waiting for one on a loaded machine).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Latency {
-    /// Mean.
+    /// Mean wall time.
     pub mean: f64,
-    /// Median.
+    /// Median wall time.
     pub p50: f64,
-    /// 95th percentile.
+    /// 95th-percentile wall time.
     pub p95: f64,
+    /// Mean on-core time; `None` where the kernel does not report it.
+    pub cpu_mean: Option<f64>,
+    /// Median on-core time.
+    pub cpu_p50: Option<f64>,
+}
+
+/// Mean, median and 95th percentile.
+fn stats(mut ms: Vec<f64>) -> [f64; 3] {
+    if ms.is_empty() {
+        return [0.0; 3];
+    }
+    ms.sort_by(f64::total_cmp);
+    let at = |q: f64| ms[((ms.len() - 1) as f64 * q).round() as usize];
+    [ms.iter().sum::<f64>() / ms.len() as f64, at(0.5), at(0.95)]
 }
 
 impl Latency {
-    fn of(mut ms: Vec<f64>) -> Self {
-        if ms.is_empty() {
-            return Self {
-                mean: 0.0,
-                p50: 0.0,
-                p95: 0.0,
-            };
-        }
-        ms.sort_by(f64::total_cmp);
-        let at = |q: f64| ms[((ms.len() - 1) as f64 * q).round() as usize];
+    fn of(ran: &[Ran]) -> Self {
+        let [mean, p50, p95] = stats(ran.iter().map(|r| r.ms).collect());
+        let cpu: Option<Vec<f64>> = ran.iter().map(|r| r.cpu_ms).collect();
+        let cpu = cpu.filter(|c| !c.is_empty()).map(stats);
         Self {
-            mean: ms.iter().sum::<f64>() / ms.len() as f64,
-            p50: at(0.5),
-            p95: at(0.95),
+            mean,
+            p50,
+            p95,
+            cpu_mean: cpu.map(|c| c[0]),
+            cpu_p50: cpu.map(|c| c[1]),
         }
     }
+}
+
+/// Time this thread has spent on a core (ms): `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`,
+/// exact to the nanosecond (the scheduler's own accounting, unlike tick-sampled counters).
+#[cfg(target_os = "linux")]
+fn thread_cpu_ms() -> Option<f64> {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
+    unsafe extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    let mut t = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout); the call only writes it.
+    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    (rc == 0).then_some(t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6)
+}
+
+/// Not measured off Linux.
+#[cfg(not(target_os = "linux"))]
+fn thread_cpu_ms() -> Option<f64> {
+    None
 }
 
 /// One source's report.
@@ -95,6 +135,7 @@ struct Ran {
     conditions: Vec<&'static str>,
     result: FrameResult,
     ms: f64,
+    cpu_ms: Option<f64>,
 }
 
 fn conditions(record: &FrameRecord, truth: &Truth) -> Vec<&'static str> {
@@ -164,13 +205,23 @@ fn load(dataset: &Path, record: FrameRecord) -> Result<Loaded, VisionError> {
     })
 }
 
-fn timed<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<(T, f64), VisionError> {
+/// `f`'s result, its wall time and its on-core time (ms).
+fn timed<T>(
+    f: impl FnOnce() -> Result<T, VisionError>,
+) -> Result<(T, f64, Option<f64>), VisionError> {
+    let cpu = thread_cpu_ms();
     let start = Instant::now();
     let out = f()?;
-    Ok((out, start.elapsed().as_secs_f64() * 1e3))
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let cpu = cpu.zip(thread_cpu_ms()).map(|(a, b)| b - a);
+    Ok((out, ms, cpu))
 }
 
-fn report(ran: &[Ran]) -> SourceReport {
+/// Lowest detector score ranked for AP (the training script's held-out AP uses the same).
+pub const AP_SCORE_FLOOR: f32 = 0.05;
+
+/// Scores of a source whose operating score threshold is `operating`.
+fn report(ran: &[Ran], operating: f32) -> SourceReport {
     let mut by_condition: BTreeMap<String, Vec<&FrameResult>> = BTreeMap::new();
     for r in ran {
         for c in &r.conditions {
@@ -181,11 +232,11 @@ fn report(ran: &[Ran]) -> SourceReport {
         }
     }
     SourceReport {
-        overall: score(ran.iter().map(|r| &r.result)),
-        latency_ms: Latency::of(ran.iter().map(|r| r.ms).collect()),
+        overall: score(ran.iter().map(|r| &r.result), operating),
+        latency_ms: Latency::of(ran),
         by_condition: by_condition
             .into_iter()
-            .map(|(k, v)| (k, score(v)))
+            .map(|(k, v)| (k, score(v, operating)))
             .collect(),
     }
 }
@@ -206,31 +257,33 @@ pub fn evaluate(
     for (_, record) in all.into_iter().take(take) {
         let frame = load(dataset, record)?;
         let conds = conditions(&frame.record, &frame.truth);
-        let ran = |detections: Vec<Detection>, ms: f64| Ran {
+        let ran = |detections: Vec<Detection>, ms: f64, cpu_ms: Option<f64>| Ran {
             conditions: conds.clone(),
             result: FrameResult {
                 detections,
                 truth: frame.truth.clone(),
             },
             ms,
+            cpu_ms,
         };
-        let (found, ms) = match frame.record.sensor {
+        let (found, ms, cpu) = match frame.record.sensor {
             Sensor::Rgb => timed(|| hue.detect(&frame.pixels))?,
             Sensor::Ir => timed(|| ir.detect(&frame.pixels))?,
         };
-        let thresholded = ran(found.into_iter().collect(), ms);
+        let thresholded = ran(found.into_iter().collect(), ms, cpu);
         match frame.record.sensor {
             Sensor::Rgb => hue_ran.push(thresholded),
             Sensor::Ir => ir_ran.push(thresholded),
         }
-        let (found, ms) = timed(|| detector.detect(&frame.pixels, frame.channels))?;
-        ssd_ran.push(ran(found, ms));
+        let (found, ms, cpu) =
+            timed(|| detector.detect_above(&frame.pixels, frame.channels, AP_SCORE_FLOOR))?;
+        ssd_ran.push(ran(found, ms, cpu));
     }
     Ok(Report {
         dataset: dataset.to_path_buf(),
         frames: take,
-        ir: report(&ir_ran),
-        hue: report(&hue_ran),
-        ssd: report(&ssd_ran),
+        ir: report(&ir_ran, 0.0),
+        hue: report(&hue_ran, 0.0),
+        ssd: report(&ssd_ran, detector.config().score_threshold),
     })
 }
