@@ -1,13 +1,18 @@
 //! Determinism of frames and datasets; shards merge into the single-run output; resume;
-//! argument errors before any work.
+//! argument errors before any work; datasets randomised around a fixed world.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use lagoon_camera::render::dataset::{DatasetConfig, Shard, generate, prepare};
+use lagoon_camera::render::dataset::manifest::Manifest;
+use lagoon_camera::render::dataset::scene::{SceneBase, sample_frame_on};
+use lagoon_camera::render::dataset::{DatasetConfig, Shard, generate, generate_from, prepare};
 use lagoon_camera::render::scenes::FixedScene;
+use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
 use lagoon_camera::render::{KinectModel, RenderError, Renderer};
+use lagoon_engine::SunSpec;
+use lagoon_engine::waves::WaveSpec;
 
 fn tree(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
@@ -190,4 +195,85 @@ fn bad_arguments_fail_before_any_work() {
         Err(RenderError::InvalidArgument(_))
     ));
     std::fs::remove_dir_all(taken).expect("clean up");
+}
+
+fn base() -> SceneBase {
+    SceneBase {
+        name: "test world".into(),
+        waves: WaveSpec::Regular {
+            height_m: 0.2,
+            period_s: 2.0,
+            direction_deg: 40.0,
+        },
+        depth_m: 3.0,
+        sun: SunSpec {
+            azimuth_deg: 75.0,
+            elevation_deg: 30.0,
+        },
+        apad_xy_m: [2.0, -1.0],
+        apad_yaw_rad: 0.5,
+        mussels_xy_m: vec![[4.0, 0.5], [6.0, 1.5]],
+        distractors: vec![Distractor {
+            kind: DistractorKind::RedBuoy,
+            world_from_body: Pose::from_position_rpy([5.0, 2.0, 9.0], 0.0, 0.0, 0.0),
+            scale: 1.0,
+        }],
+    }
+}
+
+#[test]
+fn a_fixed_world_keeps_its_sea_sun_and_objects_in_every_frame() {
+    let base = base();
+    let kinect = KinectModel::default();
+    for index in 0..12 {
+        let f = sample_frame_on(Some(&base), 3, index, &kinect);
+        assert_eq!(
+            (f.params.hs_m, f.params.tp_s, f.params.wave_direction_deg),
+            (0.2, 2.0, 40.0)
+        );
+        assert_eq!(f.snapshot.sun, base.sun);
+        let apad = f.snapshot.apads[0].world_from_body.position_m;
+        assert_eq!([apad[0], apad[1]], base.apad_xy_m);
+        let xy: Vec<[f32; 2]> = f
+            .snapshot
+            .mussels
+            .iter()
+            .map(|m| {
+                [
+                    m.world_from_body.position_m[0],
+                    m.world_from_body.position_m[1],
+                ]
+            })
+            .collect();
+        assert_eq!(xy, base.mussels_xy_m);
+        let buoy = f.snapshot.distractors[0].world_from_body.position_m;
+        assert_eq!([buoy[0], buoy[1]], [5.0, 2.0]);
+        assert!(
+            buoy[2].abs() < 0.2,
+            "floats on the surface, not at the given z"
+        );
+    }
+
+    let out = scratch("base");
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let cfg = DatasetConfig {
+        frames: 2,
+        ..config(&out, Shard::ALL)
+    };
+    generate_from(
+        &cfg,
+        Some(&base),
+        &mut renderer,
+        &AtomicBool::new(false),
+        &mut |_| {},
+    )
+    .expect("dataset");
+    let manifest: Manifest =
+        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).expect("manifest"))
+            .expect("manifest json");
+    assert_eq!(manifest.scene, "scene test world");
+    assert!(manifest.records.iter().all(|r| r.params.sun == base.sun));
+    // Another scene's dataset is refused in that directory.
+    assert!(prepare(&cfg).is_err());
+    std::fs::remove_dir_all(&out).expect("cleanup");
 }

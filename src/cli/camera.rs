@@ -1,15 +1,20 @@
 //! Camera commands: `lagoon dataset` and `lagoon bench render`.
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
+use lagoon::objects::Shape;
+use lagoon::scenario::Scenario;
+use lagoon_camera::render::dataset::scene::{self as dataset_scene, SceneBase};
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
 use lagoon_camera::render::scenes::FixedScene;
+use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
 use lagoon_camera::render::{KinectModel, Renderer, Sensor};
+use lagoon_engine::SeabedSpec;
 
 #[derive(Subcommand)]
 pub enum CameraCommand {
@@ -20,7 +25,15 @@ pub enum CameraCommand {
 
 #[derive(Args)]
 pub struct DatasetArgs {
-    /// Scenario file to randomise around (not supported yet: the embedded docking scene is used).
+    /// Scenario file whose world the frames are randomised around. Kept from it: the sea
+    /// state (waves spec), the sun, the flat seabed's depth (5 m for bathymetry files), the
+    /// first aPad's position and heading (it carries the camera), the aMussels' positions
+    /// (all floating at their waterline) and the objects as floating distractors (boxes up
+    /// to 1 m: debris, larger: pontoons, cylinders: buoys; scaled to their size). Still
+    /// randomised per frame: wave phases and time, the dock looked over and pan jitter, the
+    /// aPad's roll, pitch and motion, RGB or IR, clouds, turbidity, water colour, glare,
+    /// droplets, splash, vignetting, exposure, and each aMussel's sink and tilt. Without it:
+    /// the embedded randomised docking scene.
     #[arg(long)]
     scenario: Option<PathBuf>,
     /// Number of frames of the whole dataset.
@@ -43,20 +56,76 @@ pub fn run(command: CameraCommand) -> anyhow::Result<()> {
     }
 }
 
-fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
-    if let Some(path) = &args.scenario {
-        bail!(
-            "--scenario {}: scenario-driven datasets are not supported yet; omit --scenario to use the embedded randomised docking scene",
+/// The world of the scenario at `path` as the base of a randomised dataset (see
+/// [`DatasetArgs::scenario`] for what is kept).
+fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
+    let scenario = Scenario::load(path)?;
+    let world = &scenario.world;
+    let apad = scenario.apads.first().ok_or_else(|| {
+        anyhow!(
+            "{}: a dataset's camera rides the scenario's first aPad, and it has none",
             path.display()
-        );
-    }
+        )
+    })?;
+    let depth_m = match world.seabed {
+        SeabedSpec::Flat { depth_m } => depth_m,
+        SeabedSpec::Bathymetry { .. } => dataset_scene::DEPTH_M,
+    };
+    let distractors = scenario
+        .objects
+        .iter()
+        .map(|o| {
+            let (kind, scale) = match o.shape {
+                Shape::Cuboid {
+                    half_extents_m: (x, y, z),
+                } => {
+                    let half = x.max(y).max(z);
+                    if half > 1.0 {
+                        (DistractorKind::Pontoon, half / 2.0)
+                    } else {
+                        (DistractorKind::Debris, half / 0.2)
+                    }
+                }
+                Shape::Cylinder { radius_m, .. } => (DistractorKind::RedBuoy, radius_m / 0.15),
+            };
+            let (x, y, _) = o.position_m;
+            Distractor {
+                kind,
+                world_from_body: Pose::from_position_rpy(
+                    [x, y, 0.0],
+                    0.0,
+                    0.0,
+                    o.rpy_deg.2.to_radians(),
+                ),
+                scale,
+            }
+        })
+        .collect();
+    Ok(SceneBase {
+        name: format!("{} ({})", scenario.name, path.display()),
+        waves: world.waves.clone(),
+        depth_m,
+        sun: world.sun,
+        apad_xy_m: [apad.position_m.0, apad.position_m.1],
+        apad_yaw_rad: apad.heading_deg.to_radians(),
+        mussels_xy_m: scenario
+            .amussels
+            .iter()
+            .map(|m| [m.position_m.0, m.position_m.1])
+            .collect(),
+        distractors,
+    })
+}
+
+fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
+    let base = args.scenario.as_deref().map(scene_base).transpose()?;
     let config = DatasetConfig {
         frames: args.frames,
         seed: args.seed,
         out: args.out.clone(),
         shard: Shard::parse(&args.shard)?,
     };
-    dataset::prepare(&config)?;
+    dataset::prepare_from(&config, base.as_ref())?;
     let cancel = dataset::cancel_on_ctrl_c()?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let show = std::io::stderr().is_terminal();
@@ -79,7 +148,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
             let _ = std::io::stderr().flush();
         }
     };
-    let summary = dataset::generate(&config, &mut renderer, &cancel, &mut bar);
+    let summary = dataset::generate_from(&config, base.as_ref(), &mut renderer, &cancel, &mut bar);
     if show {
         eprintln!();
     }
@@ -197,4 +266,98 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use lagoon_camera::render::dataset::manifest::Manifest;
+
+    fn scenario_path(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("assets/scenarios")
+            .join(name)
+    }
+
+    #[test]
+    fn a_scenario_dataset_keeps_its_sea_state_and_sun() {
+        let path = scenario_path("dock-rough.ron");
+        let scenario = Scenario::load(&path).expect("scenario");
+        let base = scene_base(&path).expect("base");
+        let out = std::env::temp_dir().join(format!("lagoon-cli-dataset-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let config = DatasetConfig {
+            frames: 3,
+            seed: 4,
+            out: out.clone(),
+            shard: Shard::ALL,
+        };
+        let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+        dataset::generate_from(
+            &config,
+            Some(&base),
+            &mut renderer,
+            &AtomicBool::new(false),
+            &mut |_| {},
+        )
+        .expect("dataset");
+        let manifest: Manifest =
+            serde_json::from_slice(&std::fs::read(out.join("manifest.json")).expect("manifest"))
+                .expect("manifest json");
+        assert!(manifest.scene.contains("dock-rough"), "{}", manifest.scene);
+        let lagoon_engine::waves::WaveSpec::Irregular {
+            hs_m,
+            tp_s,
+            direction_deg,
+            ..
+        } = scenario.world.waves
+        else {
+            panic!("dock-rough has an irregular sea");
+        };
+        for r in &manifest.records {
+            assert_eq!(
+                (r.params.hs_m, r.params.tp_s, r.params.wave_direction_deg),
+                (hs_m, tp_s, direction_deg)
+            );
+            assert_eq!(r.params.sun, scenario.world.sun);
+            assert_eq!(r.params.mussels, scenario.amussels.len());
+        }
+        // The directory now belongs to this scene: the embedded scene is refused there.
+        assert!(dataset::prepare(&config).is_err());
+        std::fs::remove_dir_all(&out).expect("cleanup");
+    }
+
+    #[test]
+    fn a_bad_scenario_fails_before_any_work() {
+        let out = std::env::temp_dir().join(format!("lagoon-cli-bad-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let missing = scenario_path("no-such-scenario.ron");
+        let args = DatasetArgs {
+            scenario: Some(missing.clone()),
+            frames: 2,
+            seed: 0,
+            out: out.clone(),
+            shard: "0/1".into(),
+        };
+        let error = run_dataset(&args)
+            .expect_err("missing scenario")
+            .to_string();
+        assert!(error.contains("no-such-scenario.ron"), "{error}");
+        assert!(
+            !out.exists(),
+            "nothing may be written before the scenario loads"
+        );
+
+        let broken =
+            std::env::temp_dir().join(format!("lagoon-cli-broken-{}.ron", std::process::id()));
+        std::fs::write(&broken, "Scenario(\n    name: \"x\",\n    seed: oops,\n)\n")
+            .expect("write");
+        let error = format!("{:#}", scene_base(&broken).expect_err("syntax error"));
+        assert!(
+            error.contains(&format!("{}:3:", broken.display())),
+            "{error}"
+        );
+        std::fs::remove_file(&broken).expect("cleanup");
+    }
 }

@@ -31,7 +31,8 @@ pub struct FrameRecord {
 pub struct Manifest {
     /// Generator name and version.
     pub generator: String,
-    /// Scene source (`embedded docking scene`).
+    /// Scene source: `embedded randomised docking scene`, or `scene NAME (FILE)` of a
+    /// scenario.
     pub scene: String,
     /// Master seed.
     pub seed: u64,

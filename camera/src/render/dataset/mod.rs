@@ -1,4 +1,5 @@
-//! The labelled dataset generator: renders frames of the randomised docking scene and writes
+//! The labelled dataset generator: renders frames of the randomised docking scene (embedded,
+//! or randomised around a [`SceneBase`] such as a scenario's world) and writes
 //! PNG images with Pascal VOC XML (LabelImg layout), YOLO txt and COCO JSON labels, a
 //! train/val/test split and a manifest with every frame's seed and parameters.
 //!
@@ -34,7 +35,7 @@ use std::sync::{Arc, mpsc};
 use serde::{Deserialize, Serialize};
 
 use self::manifest::{FrameRecord, Manifest};
-use self::scene::{Split, sample_frame};
+use self::scene::{SceneBase, Split, sample_frame_on};
 use super::error::RenderError;
 use super::image_io::{TEMP_PREFIX, encode_png, frame_image, write_atomic};
 use super::kinect::{KinectModel, Sensor};
@@ -140,6 +141,12 @@ fn record_path(out: &Path, index: u64) -> PathBuf {
 
 /// Checks the arguments and the output directory, creating it; fails before any rendering.
 pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
+    prepare_from(config, None)
+}
+
+/// [`prepare`] for a dataset of `base` (`None`: the embedded scene); a directory holding
+/// another scene's dataset is refused.
+pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<(), RenderError> {
     if !(1..=MAX_FRAMES).contains(&config.frames) {
         return Err(RenderError::InvalidArgument(format!(
             "--frames must be in 1..={MAX_FRAMES}, got {}",
@@ -160,7 +167,7 @@ pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
         }
     }
     let id = DatasetId {
-        scene: SCENE.into(),
+        scene: scene_name(base),
         seed: config.seed,
         frames: config.frames,
     };
@@ -174,10 +181,12 @@ pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
             })?;
         if found != id {
             return Err(RenderError::InvalidArgument(format!(
-                "{} holds a dataset with seed {} and {} frames, not seed {} and {} frames; choose another --out",
+                "{} holds a dataset of the {} with seed {} and {} frames, not of the {} with seed {} and {} frames; choose another --out",
                 out.display(),
+                found.scene,
                 found.seed,
                 found.frames,
+                id.scene,
                 config.seed,
                 config.frames
             )));
@@ -203,6 +212,11 @@ pub fn cancel_on_ctrl_c() -> Result<Arc<AtomicBool>, RenderError> {
     Ok(flag)
 }
 
+/// The scene name recorded in `dataset.json` and the manifest.
+fn scene_name(base: Option<&SceneBase>) -> String {
+    base.map_or(SCENE.into(), |b| format!("scene {}", b.name))
+}
+
 /// Generates this run's shard of the dataset, then the aggregates if every frame is
 /// complete. `cancel` is polled between frames (frames in flight are finished);
 /// `progress` is called after each frame.
@@ -212,7 +226,18 @@ pub fn generate(
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Summary, RenderError> {
-    prepare(config)?;
+    generate_from(config, None, renderer, cancel, progress)
+}
+
+/// [`generate`] for a dataset randomised around `base` (`None`: the embedded scene).
+pub fn generate_from(
+    config: &DatasetConfig,
+    base: Option<&SceneBase>,
+    renderer: &mut Renderer,
+    cancel: &AtomicBool,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Summary, RenderError> {
+    prepare_from(config, base)?;
     let out = config.out.as_path();
     let kinect = *renderer.kinect();
     let todo: Vec<u64> = config.shard.frames(config.frames).collect();
@@ -242,7 +267,7 @@ pub fn generate(
                 progress(Progress { done, total });
                 continue;
             }
-            let scene = sample_frame(config.seed, index, &kinect);
+            let scene = sample_frame_on(base, config.seed, index, &kinect);
             let frame = match renderer.render(&scene.snapshot, scene.sensor, scene.noise_seed, true)
             {
                 Ok(f) => f,
@@ -292,7 +317,7 @@ pub fn generate(
         }
         Ok(written)
     })?;
-    let finalised = finalise(config, &kinect)?;
+    let finalised = finalise(config, base, &kinect)?;
     Ok(Summary {
         written,
         skipped,
@@ -334,7 +359,11 @@ fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
 
 /// Writes COCO, splits and the manifest when every frame's record exists; `Ok(false)` when
 /// some are still missing (other shards still running).
-pub fn finalise(config: &DatasetConfig, kinect: &KinectModel) -> Result<bool, RenderError> {
+pub fn finalise(
+    config: &DatasetConfig,
+    base: Option<&SceneBase>,
+    kinect: &KinectModel,
+) -> Result<bool, RenderError> {
     let out = &config.out;
     if !(0..config.frames).all(|i| record_path(out, i).exists()) {
         return Ok(false);
@@ -366,7 +395,7 @@ pub fn finalise(config: &DatasetConfig, kinect: &KinectModel) -> Result<bool, Re
     )?;
     let manifest = Manifest {
         generator: format!("lagoon-camera {}", env!("CARGO_PKG_VERSION")),
-        scene: SCENE.into(),
+        scene: scene_name(base),
         seed: config.seed,
         frames: config.frames,
         classes: vec![CLASS.into()],

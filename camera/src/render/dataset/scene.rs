@@ -1,14 +1,16 @@
 //! The embedded randomised docking scene: one aPad looking over a dock, 0–4 aMussels in
 //! view at 0.3–15 m, distractors, and randomised sea, sun, clouds, glare, water, tube
-//! effects, pan angle, aPad motion and camera (RGB or IR). Frame `i` of seed `s` depends
-//! only on `(s, i)`, so shards and reruns reproduce it exactly.
+//! effects, pan angle, aPad motion and camera (RGB or IR). A [`SceneBase`] (a scenario's
+//! world) replaces the random sea state, sun, aPad placement, aMussels and distractors with
+//! its own. Frame `i` of seed `s` depends only on `(s, i)` (and the base), so shards and
+//! reruns reproduce it exactly.
 
 use std::f32::consts::{PI, TAU};
 
 use lagoon_engine::SunSpec;
 use lagoon_engine::rapier3d::glamx::glam::{Vec2, Vec3};
 use lagoon_engine::rng::{RngStreams, StreamRng};
-use lagoon_engine::waves::{Spectrum, WaveSpec, Wavefield};
+use lagoon_engine::waves::{Spectrum, WaveClock, WaveSpec, Wavefield};
 use lagoon_vessels::geometry as g;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -48,6 +50,50 @@ impl Split {
             Split::Val => "val",
             Split::Test => "test",
         }
+    }
+}
+
+/// A fixed world to randomise around, e.g. a scenario file's. What it holds is the same in
+/// every frame; the wave phases and time, which dock the camera looks over, the pan jitter,
+/// the aPad's wave-driven roll and pitch, its motion, the camera (RGB or IR), clouds,
+/// turbidity, water colour, glare strength, droplets, splash, vignetting, exposure and each
+/// aMussel's sink and tilt are still drawn per frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneBase {
+    /// What it is, recorded as the dataset's scene (e.g. the scenario's name and file).
+    pub name: String,
+    /// The sea state.
+    pub waves: WaveSpec,
+    /// Water depth for the waves' dispersion (m).
+    pub depth_m: f32,
+    /// The sun.
+    pub sun: SunSpec,
+    /// Position of the camera's aPad (m, world east/north).
+    pub apad_xy_m: [f32; 2],
+    /// Its heading (rad, counter-clockwise from east).
+    pub apad_yaw_rad: f32,
+    /// aMussel positions (m, world east/north); each floats at its waterline.
+    pub mussels_xy_m: Vec<[f32; 2]>,
+    /// Distractors; each floats on the local surface (the pose's z is replaced).
+    pub distractors: Vec<Distractor>,
+}
+
+/// Significant (or regular) height (m), peak period (s) and direction (degrees) of a sea
+/// state; zeros for calm water.
+fn sea_figures(spec: &WaveSpec) -> (f32, f32, f32) {
+    match *spec {
+        WaveSpec::Calm => (0.0, 0.0, 0.0),
+        WaveSpec::Regular {
+            height_m,
+            period_s,
+            direction_deg,
+        } => (height_m, period_s, direction_deg),
+        WaveSpec::Irregular {
+            hs_m,
+            tp_s,
+            direction_deg,
+            ..
+        } => (hs_m, tp_s, direction_deg),
     }
 }
 
@@ -95,8 +141,19 @@ pub struct SceneFrame {
     pub params: SceneParams,
 }
 
-/// Frame `index` of the randomised docking scene for `seed`.
+/// Frame `index` of the embedded randomised docking scene for `seed`.
 pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
+    sample_frame_on(None, seed, index, kinect)
+}
+
+/// Frame `index` for `seed` of the embedded randomised scene (`base` `None`) or of `base`
+/// with the rest randomised.
+pub fn sample_frame_on(
+    base: Option<&SceneBase>,
+    seed: u64,
+    index: u64,
+    kinect: &KinectModel,
+) -> SceneFrame {
     let streams = RngStreams::new(seed);
     let mut rng = streams.stream(&format!("dataset.frame.{index}"));
     let split = match streams
@@ -131,17 +188,23 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
             },
         }
     };
-    let field = Wavefield::from_spec(&spec, DEPTH_M, &mut rng);
+    let (spec, depth_m, (hs_m, tp_s, wave_direction_deg)) = match base {
+        Some(b) => (b.waves.clone(), b.depth_m, sea_figures(&b.waves)),
+        None => (spec, DEPTH_M, (hs_m, tp_s, wave_direction_deg)),
+    };
+    let field = Wavefield::from_spec(&spec, depth_m, &mut rng);
     let time_s = rng.random_range(0.0..1000.0);
     let waves = WaveState::of(&field, time_s);
     let clock = field.at_time(time_s);
 
     // The aPad rides the waves: heave on the local surface, roll and pitch from its slope.
     let yaw = rng.random_range(0.0..TAU);
-    let mut apad = floating_apad(&clock, [0.0, 0.0], yaw);
+    let (apad_xy, yaw) = base.map_or(([0.0, 0.0], yaw), |b| (b.apad_xy_m, b.apad_yaw_rad));
+    let mut apad = floating_apad(&clock, apad_xy, yaw);
     let d = 0.3;
-    let sx = (clock.elevation_m(d, 0.0) - clock.elevation_m(-d, 0.0)) / (2.0 * d);
-    let sy = (clock.elevation_m(0.0, d) - clock.elevation_m(0.0, -d)) / (2.0 * d);
+    let [ax, ay] = apad_xy;
+    let sx = (clock.elevation_m(ax + d, ay) - clock.elevation_m(ax - d, ay)) / (2.0 * d);
+    let sy = (clock.elevation_m(ax, ay + d) - clock.elevation_m(ax, ay - d)) / (2.0 * d);
     let (sin_y, cos_y) = yaw.sin_cos();
     let along = sx * cos_y + sy * sin_y;
     let across = -sx * sin_y + sy * cos_y;
@@ -182,9 +245,17 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
     } else {
         rng.random_range(0.0..TAU)
     };
-    let sun = SunSpec {
+    let mut sun = SunSpec {
         azimuth_deg: azimuth.to_degrees().rem_euclid(360.0),
         elevation_deg,
+    };
+    let (facing_sun, elevation_deg) = match base {
+        Some(b) => {
+            sun = b.sun;
+            let off = (sun.azimuth_deg.to_radians() - heading + PI).rem_euclid(TAU) - PI;
+            (off.abs() < 25.0f32.to_radians(), sun.elevation_deg)
+        }
+        None => (facing_sun, elevation_deg),
     };
     let sensor = if elevation_deg < -3.0 || rng.random::<f32>() < 0.25 {
         Sensor::Ir
@@ -234,66 +305,83 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
         .truncate()
         .normalize_or_zero();
     let (sin_h, cos_h) = (bow.y, bow.x);
-    let mussels = (0..count)
-        .map(|i| {
-            let xy = if i == 0 && rng.random::<f32>() < 0.1 {
-                let slot = g::dock_to_body(dock, g::DOCK_SLOT_CENTRE);
-                apad.world_from_body.transform_point(slot).truncate()
-            } else {
-                place_outside_hull(
-                    &mut rng,
-                    cam_pos,
-                    heading,
-                    apad.world_from_body.position(),
-                    (sin_h, cos_h),
-                )
-            };
-            let sink = match rng.random::<f32>() {
-                u if u < 0.7 => rng.random_range(-0.01..0.01),
-                _ => rng.random_range(0.0..0.2),
-            };
-            let tilt = 8.0f32.to_radians();
-            let z = clock.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
-            MusselState {
-                id: i as u32,
-                world_from_body: Pose::from_position_rpy(
-                    [xy.x, xy.y, z],
-                    rng.random_range(-tilt..tilt),
-                    rng.random_range(-tilt..tilt),
-                    rng.random_range(0.0..TAU),
-                ),
-            }
-        })
-        .collect();
+    let mussels: Vec<MusselState> = match base {
+        Some(b) => based_mussels(&mut rng, &clock, &b.mussels_xy_m),
+        None => (0..count)
+            .map(|i| {
+                let xy = if i == 0 && rng.random::<f32>() < 0.1 {
+                    let slot = g::dock_to_body(dock, g::DOCK_SLOT_CENTRE);
+                    apad.world_from_body.transform_point(slot).truncate()
+                } else {
+                    place_outside_hull(
+                        &mut rng,
+                        cam_pos,
+                        heading,
+                        apad.world_from_body.position(),
+                        (sin_h, cos_h),
+                    )
+                };
+                let sink = match rng.random::<f32>() {
+                    u if u < 0.7 => rng.random_range(-0.01..0.01),
+                    _ => rng.random_range(0.0..0.2),
+                };
+                let tilt = 8.0f32.to_radians();
+                let z = clock.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
+                MusselState {
+                    id: i as u32,
+                    world_from_body: Pose::from_position_rpy(
+                        [xy.x, xy.y, z],
+                        rng.random_range(-tilt..tilt),
+                        rng.random_range(-tilt..tilt),
+                        rng.random_range(0.0..TAU),
+                    ),
+                }
+            })
+            .collect(),
+    };
+    let count = mussels.len();
 
     let n_distractors = rng.random_range(0..=5);
-    let distractors = (0..n_distractors)
-        .map(|_| {
-            let kind = match rng.random_range(0..4) {
-                0 => DistractorKind::Debris,
-                1 => DistractorKind::LilyPad,
-                2 => DistractorKind::RedBuoy,
-                _ => DistractorKind::Pontoon,
-            };
-            let range = if kind == DistractorKind::Pontoon {
-                rng.random_range(12.0..40.0)
-            } else {
-                rng.random_range(1.5..25.0)
-            };
-            let a = heading + rng.random_range(-0.7..0.7);
-            let (x, y) = (cam_pos.x + range * a.cos(), cam_pos.y + range * a.sin());
-            Distractor {
-                kind,
-                world_from_body: Pose::from_position_rpy(
-                    [x, y, clock.elevation_m(x, y)],
-                    0.0,
-                    0.0,
-                    rng.random_range(0.0..TAU),
-                ),
-                scale: rng.random_range(0.7..1.4),
-            }
-        })
-        .collect();
+    let distractors: Vec<Distractor> = match base {
+        Some(b) => b
+            .distractors
+            .iter()
+            .map(|d| {
+                let [x, y, _] = d.world_from_body.position_m;
+                let mut d = *d;
+                d.world_from_body.position_m[2] = clock.elevation_m(x, y);
+                d
+            })
+            .collect(),
+        None => (0..n_distractors)
+            .map(|_| {
+                let kind = match rng.random_range(0..4) {
+                    0 => DistractorKind::Debris,
+                    1 => DistractorKind::LilyPad,
+                    2 => DistractorKind::RedBuoy,
+                    _ => DistractorKind::Pontoon,
+                };
+                let range = if kind == DistractorKind::Pontoon {
+                    rng.random_range(12.0..40.0)
+                } else {
+                    rng.random_range(1.5..25.0)
+                };
+                let a = heading + rng.random_range(-0.7..0.7);
+                let (x, y) = (cam_pos.x + range * a.cos(), cam_pos.y + range * a.sin());
+                Distractor {
+                    kind,
+                    world_from_body: Pose::from_position_rpy(
+                        [x, y, clock.elevation_m(x, y)],
+                        0.0,
+                        0.0,
+                        rng.random_range(0.0..TAU),
+                    ),
+                    scale: rng.random_range(0.7..1.4),
+                }
+            })
+            .collect(),
+    };
+    let n_distractors = distractors.len();
 
     let params = SceneParams {
         hs_m,
@@ -326,6 +414,36 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
         split,
         params,
     }
+}
+
+/// The base's aMussels floating at their waterline (most within ±1 cm, some up to 20 cm
+/// lower), tilted up to 8°, any yaw.
+fn based_mussels(
+    rng: &mut StreamRng,
+    clock: &WaveClock<'_>,
+    positions_xy_m: &[[f32; 2]],
+) -> Vec<MusselState> {
+    let tilt = 8.0f32.to_radians();
+    positions_xy_m
+        .iter()
+        .enumerate()
+        .map(|(i, &[x, y])| {
+            let sink = match rng.random::<f32>() {
+                u if u < 0.7 => rng.random_range(-0.01..0.01),
+                _ => rng.random_range(0.0..0.2),
+            };
+            let z = clock.elevation_m(x, y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
+            MusselState {
+                id: i as u32,
+                world_from_body: Pose::from_position_rpy(
+                    [x, y, z],
+                    rng.random_range(-tilt..tilt),
+                    rng.random_range(-tilt..tilt),
+                    rng.random_range(0.0..TAU),
+                ),
+            }
+        })
+        .collect()
 }
 
 /// A horizontal position at 0.3–15 m from the camera, within ±35° of its heading (one in
