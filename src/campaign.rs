@@ -26,6 +26,8 @@ pub struct CampaignRanges {
     /// When set, the aPad is told where the aMussel is (its reported GPS fix, this far off
     /// at most in each axis, m) and transits towards it first.
     pub reported_error_m: Option<f32>,
+    /// Sun azimuth relative to the approach (degrees) drawn from this range.
+    pub sun_relative_deg: (f32, f32),
     /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial scales
     /// all three by its sea-state level.
     pub max_hs_m: f32,
@@ -39,6 +41,7 @@ impl Default for CampaignRanges {
             distance_m: (2.0, 8.0),
             sea_level: (0.0, 1.0),
             reported_error_m: None,
+            sun_relative_deg: (-180.0, 180.0),
             max_hs_m: 0.3,
             max_wind_m_s: 8.0,
             max_current_m_s: 0.3,
@@ -163,7 +166,8 @@ impl Campaign<'_> {
         for index in 0..n {
             let distance_m = rng.random_range(ranges.distance_m.0..=ranges.distance_m.1);
             let bearing_deg: f32 = rng.random_range(-180.0..180.0);
-            let sun_relative_deg: f32 = rng.random_range(-180.0..180.0);
+            let sun_relative_deg: f32 =
+                rng.random_range(ranges.sun_relative_deg.0..=ranges.sun_relative_deg.1);
             let level: f32 = rng.random_range(ranges.sea_level.0..=ranges.sea_level.1);
             let trial_seed = rng.random::<u64>();
             let mut scenario = base.clone();

@@ -21,10 +21,11 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::docking::{
-    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange, Reported,
+    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
+use crate::transit::TransitPlan;
 
 /// Why the loop could not run.
 #[derive(Debug, Error)]
@@ -61,6 +62,9 @@ pub struct LoopParams {
     /// The target's reported position (m, world), e.g. its last GPS fix: the aPad transits
     /// towards it before docking proper. `None` starts with Pan and Search.
     pub reported_m: Option<[f32; 2]>,
+    /// With a reported position, choose the approach side that keeps a low sun behind the
+    /// camera ([`TransitPlan`]).
+    pub sun_side: bool,
 }
 
 impl LoopParams {
@@ -78,6 +82,7 @@ impl LoopParams {
             noise_seed,
             label_frames: false,
             reported_m: None,
+            sun_side: false,
         }
     }
 }
@@ -193,7 +198,8 @@ pub fn dock(
         .ok_or(LoopError::NoApad(params.apad_id))?;
     let mut hue = HueThresholder::new(params.hue)?;
     let ir = IrThresholder { params: params.ir };
-    let sensor = if sim.world.config().sun.elevation_deg < 0.0 {
+    let sun = sim.world.config().sun;
+    let sensor = if sun.elevation_deg < 0.0 {
         Sensor::Ir
     } else {
         Sensor::Rgb
@@ -202,7 +208,18 @@ pub fn dock(
     let mut controller = DockingController::new(params.docking, params.dock);
     let start_s = sim.world.time_s();
     sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
-    controller.start(start_s, params.reported_m.is_some());
+    let mut transit = params.reported_m.map(|target_m| {
+        let nav = sim.fleet.apads()[apad_index].estimate();
+        TransitPlan::new(
+            nav.position_m,
+            target_m,
+            params.docking.transit_stop_m,
+            params
+                .sun_side
+                .then_some((sun.azimuth_deg, sun.elevation_deg)),
+        )
+    });
+    controller.start(start_s, transit.is_some());
     let steps_per_frame = (params.camera_period_s / f64::from(sim.world.dt_s()))
         .round()
         .max(1.0) as u64;
@@ -256,19 +273,14 @@ pub fn dock(
         let tracked = output.map(|o| o.position);
         last_tracked = tracked.or(last_tracked);
         let nav = apad.estimate();
-        let reported = params.reported_m.map(|[x, y]| {
-            let (dx, dy) = (x - nav.position_m[0], y - nav.position_m[1]);
-            Reported {
-                range_m: dx.hypot(dy),
-                bearing_rad: dy.atan2(dx) - nav.heading_rad,
-            }
-        });
         let command = controller.update(&Observation {
             time_s: t,
             target: tracked.map(|[x, y]| [x as f32, y as f32]),
             pan_moving,
             captured,
-            reported,
+            transit: transit
+                .as_mut()
+                .map(|plan| plan.goal(nav.position_m, nav.heading_rad)),
         });
         let pose = apad
             .pose(&sim.world)

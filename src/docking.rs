@@ -47,10 +47,13 @@ impl ParameterSet {
     }
 }
 
-/// Transit ends once the dock axis points within this of the reported bearing (rad).
+/// Transit ends once the dock axis points within this of the target's bearing (rad).
 const TRANSIT_ALIGNED_RAD: f32 = 0.15;
-/// Yaw gain turning the dock towards the reported bearing in transit (1/s).
+/// Transit ends within this of its last goal (m).
+const TRANSIT_ARRIVED_M: f32 = 0.4;
+/// Gains of the transit: yaw towards the target (1/s), speed towards the goal (1/s).
 const TRANSIT_YAW_GAIN_1_S: f32 = 1.0;
+const TRANSIT_SPEED_GAIN_1_S: f32 = 0.5;
 
 /// Controller parameters (Table 2.2 plus the timing Lagoon needs).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,7 +94,8 @@ pub struct DockingParams {
     /// Give up after this long without docking (s).
     pub timeout_s: f32,
     /// Transit towards a reported position: speed through the water (m/s), and the range
-    /// at which docking proper (Pan, Search) starts (m). *Lagoon*: inside the ROI's ≈ 6 m.
+    /// from the target at which docking proper (Pan, Search) starts (m). *Lagoon*: inside
+    /// the ROI's ≈ 6 m.
     pub transit_speed_m_s: f32,
     pub transit_stop_m: f32,
 }
@@ -228,16 +232,20 @@ pub struct Observation {
     pub pan_moving: bool,
     /// The chosen dock's slot sensor reports a latched capture.
     pub captured: bool,
-    /// Where the target was last reported (e.g. its GPS fix sent over the mesh), from the
-    /// aPad's navigation estimate: range (m) and bearing from the bow (rad, CCW).
-    pub reported: Option<Reported>,
+    /// Where to go before docking proper, from the target's reported position (see
+    /// [`crate::transit`]); `None` when nothing was reported.
+    pub transit: Option<TransitGoal>,
 }
 
-/// A reported target position relative to the aPad.
+/// The transit's current goal and the reported target, relative to the aPad (from its
+/// navigation estimate): ranges (m) and bearings from the bow (rad, CCW).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reported {
-    pub range_m: f32,
-    pub bearing_rad: f32,
+pub struct TransitGoal {
+    pub goal_range_m: f32,
+    pub goal_bearing_rad: f32,
+    pub target_bearing_rad: f32,
+    /// The goal is the last one: docking proper starts there.
+    pub last: bool,
 }
 
 /// What the controller asks of the vessel this tick.
@@ -298,17 +306,17 @@ impl DockingController {
         &self.timeline
     }
 
-    /// Starts docking at `time_s`: with a reported target position, transit towards it
-    /// first; then pan to the dock and search.
-    pub fn start(&mut self, time_s: f64, reported: bool) {
+    /// Starts docking at `time_s`: with a transit to make, that first; then pan to the
+    /// dock and search.
+    pub fn start(&mut self, time_s: f64, transit: bool) {
         self.started_s = Some(time_s);
-        self.enter(if reported { Phase::Transit } else { Phase::Pan }, time_s);
+        self.enter(if transit { Phase::Transit } else { Phase::Pan }, time_s);
     }
 
-    /// The dock axis' angle from the reported bearing (rad, wrapped to ±π).
-    fn dock_off_rad(&self, r: &Reported) -> f32 {
+    /// The dock axis' angle from the target's bearing (rad, wrapped to ±π).
+    fn dock_off_rad(&self, g: &TransitGoal) -> f32 {
         let alpha = self.dock as f32 * std::f32::consts::FRAC_PI_2;
-        (r.bearing_rad - alpha + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
+        (g.target_bearing_rad - alpha + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
             - std::f32::consts::PI
     }
 
@@ -342,9 +350,9 @@ impl DockingController {
             self.enter(Phase::Failed(Failure::Timeout), t);
         }
         match self.phase {
-            Phase::Transit => match obs.reported {
-                Some(r) if r.range_m > self.params.transit_stop_m => {}
-                Some(r) if self.dock_off_rad(&r).abs() > TRANSIT_ALIGNED_RAD => {}
+            Phase::Transit => match obs.transit {
+                Some(g) if !g.last || g.goal_range_m > TRANSIT_ARRIVED_M => {}
+                Some(g) if self.dock_off_rad(&g).abs() > TRANSIT_ALIGNED_RAD => {}
                 _ => self.enter(Phase::Pan, t),
             },
             Phase::Pan if !obs.pan_moving => self.enter(Phase::Search, t),
@@ -392,15 +400,15 @@ impl DockingController {
             shutter: ShutterCommand::Open,
         };
         match self.phase {
-            Phase::Transit => open(obs.reported.map(|r| {
-                let speed = if r.range_m > p.transit_stop_m {
-                    p.transit_speed_m_s
-                } else {
+            Phase::Transit => open(obs.transit.map(|g| {
+                let speed = if g.last && g.goal_range_m <= TRANSIT_ARRIVED_M {
                     0.0
+                } else {
+                    (TRANSIT_SPEED_GAIN_1_S * g.goal_range_m).clamp(0.05, p.transit_speed_m_s)
                 };
-                let (s, c) = r.bearing_rad.sin_cos();
+                let (s, c) = g.goal_bearing_rad.sin_cos();
                 let yaw =
-                    (TRANSIT_YAW_GAIN_1_S * self.dock_off_rad(&r)).clamp(-p.k2_rad_s, p.k2_rad_s);
+                    (TRANSIT_YAW_GAIN_1_S * self.dock_off_rad(&g)).clamp(-p.k2_rad_s, p.k2_rad_s);
                 [speed * c, speed * s, yaw]
             })),
             Phase::Idle | Phase::Pan | Phase::Failed(_) => open(None),
@@ -451,7 +459,7 @@ mod tests {
             target,
             pan_moving: false,
             captured: false,
-            reported: None,
+            transit: None,
         }
     }
 
@@ -601,20 +609,25 @@ mod tests {
         let mut c = DockingController::new(DockingParams::calm(), 1);
         c.start(0.0, true);
         assert_eq!(c.phase(), Phase::Transit);
-        let far = |time_s, range_m, bearing_rad| Observation {
-            reported: Some(Reported {
-                range_m,
-                bearing_rad,
+        let goal = |time_s, goal_range_m, target_bearing_rad, last| Observation {
+            transit: Some(TransitGoal {
+                goal_range_m,
+                goal_bearing_rad: 0.0,
+                target_bearing_rad,
+                last,
             }),
             ..obs(time_s, None)
         };
-        // 8 m dead ahead: move ahead at transit speed and turn dock 1 (port) towards it.
-        let [u, v, r] = c.update(&far(0.1, 8.0, 0.0)).nu_ref.unwrap();
+        // A goal 4 m dead ahead: move ahead at transit speed and turn dock 1 (port) to the
+        // target.
+        let [u, v, r] = c.update(&goal(0.1, 4.0, 0.0, true)).nu_ref.unwrap();
         assert!((u - 0.4).abs() < 1e-6 && v.abs() < 1e-6, "{u} {v}");
         assert!(r < 0.0, "dock 1 faces port: turn clockwise, got {r}");
-        c.update(&far(0.2, 3.5, 0.5));
+        c.update(&goal(0.2, 0.3, std::f32::consts::FRAC_PI_2, false));
+        assert_eq!(c.phase(), Phase::Transit, "a waypoint on the way");
+        c.update(&goal(0.3, 0.3, 0.5, true));
         assert_eq!(c.phase(), Phase::Transit, "still turning the dock to it");
-        c.update(&far(0.3, 3.5, std::f32::consts::FRAC_PI_2 + 0.05));
+        c.update(&goal(0.4, 0.3, std::f32::consts::FRAC_PI_2 + 0.05, true));
         assert_eq!(c.phase(), Phase::Pan);
     }
 

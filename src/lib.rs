@@ -13,3 +13,4 @@ pub mod physics_run;
 pub mod scenario;
 pub mod simulation;
 pub mod snapshot;
+pub mod transit;

@@ -35,6 +35,13 @@ pub struct DockCampaignArgs {
     /// each axis: it transits towards the fix before searching (as a mission would).
     #[arg(long)]
     reported_error_m: Option<f32>,
+    /// With a reported fix, choose the approach side that keeps a low sun behind the camera.
+    #[arg(long)]
+    sun_side: bool,
+    /// Sun azimuth relative to the approach drawn from [MIN, MAX] degrees (0 = straight
+    /// into the sun).
+    #[arg(long, num_args = 2, allow_negative_numbers = true, default_values_t = [-180.0, 180.0])]
+    sun_relative_deg: Vec<f32>,
     /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
     no_detector: bool,
@@ -63,17 +70,26 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
             .is_none_or(|e| e.is_finite() && (0.0..=10.0).contains(&e)),
         "--reported-error-m: expected 0 to 10 m"
     );
+    let (sun_lo, sun_hi) = (args.sun_relative_deg[0], args.sun_relative_deg[1]);
+    anyhow::ensure!(
+        -180.0 <= sun_lo && sun_lo <= sun_hi && sun_hi <= 180.0,
+        "--sun-relative-deg: expected −180 ≤ min ≤ max ≤ 180, got {sun_lo} {sun_hi}"
+    );
     let scenario = Scenario::load(&args.scenario)?;
     let origin = args.scenario.display().to_string();
     prepare_dir(&args.out)?;
     let set = args.parameters.unwrap_or(scenario.docking_parameters);
     let apad_id = scenario.apads.first().map_or(0, |a| a.id);
-    let params = LoopParams::new(apad_id, 0, set, 0);
+    let params = LoopParams {
+        sun_side: args.sun_side,
+        ..LoopParams::new(apad_id, 0, set, 0)
+    };
     let mut detector = (!args.no_detector).then(load_detector).transpose()?;
     let ranges = CampaignRanges {
         distance_m: (lo, hi),
         sea_level: (sea_lo, sea_hi),
         reported_error_m: args.reported_error_m,
+        sun_relative_deg: (args.sun_relative_deg[0], args.sun_relative_deg[1]),
         ..CampaignRanges::default()
     };
     let mut renderer = Renderer::new(KinectModel::default())?;
