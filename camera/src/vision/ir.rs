@@ -1,7 +1,8 @@
 //! IR intensity thresholding (thesis §2.5.3): blur the greyscale IR frame mildly, take its
 //! maximum, keep the pixels within a fraction of it, and take the bounding box of the
 //! largest bright blob. The same region of interest as the other sources; blobs larger than
-//! a cap can be at docking range (the aPad's own hull, lit by the projector) are rejected.
+//! a cap can be at docking range (the aPad's own hull, lit by the projector) and blobs at the
+//! near edge of the image (the dock's prongs) are rejected.
 
 use opencv::core::{self, Mat, Rect, Scalar, Size};
 use opencv::imgproc;
@@ -28,6 +29,9 @@ pub struct IrParams {
     pub min_area_px: i32,
     /// Blobs larger than this are not a cap (px). Default 12000.
     pub max_area_px: i32,
+    /// Blobs reaching within this of the near (upright bottom) edge are the aPad's own dock
+    /// prongs, lit by the projector, not a cap (raw px). Default 2.
+    pub near_edge_px: f32,
 }
 
 impl Default for IrParams {
@@ -38,6 +42,7 @@ impl Default for IrParams {
             min_peak: 60.0,
             min_area_px: 20,
             max_area_px: 12000,
+            near_edge_px: 2.0,
         }
     }
 }
@@ -89,6 +94,7 @@ impl IrThresholder {
             let best = found
                 .iter()
                 .filter(|b| (p.min_area_px..=p.max_area_px).contains(&b.area_px))
+                .filter(|b| b.bbox_px[0] > ROI_RAW.0 as f32 + p.near_edge_px)
                 .max_by_key(|b| b.area_px);
             if let Some(b) = best {
                 return Ok(Some(b.detection()));
