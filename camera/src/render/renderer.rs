@@ -862,21 +862,26 @@ impl Renderer {
         if ground_truth {
             buffers.extend([&self.staging_ids, &self.staging_caps]);
         }
-        let mut words = read_back(device, &buffers)?.into_iter();
-        let rgba = words.next().unwrap_or_default();
-        let pixels = match sensor {
-            Sensor::Rgb => rgba
-                .iter()
-                .flat_map(|&p| [p as u8, (p >> 8) as u8, (p >> 16) as u8])
-                .collect(),
-            Sensor::Ir => rgba.iter().map(|&p| p as u8).collect(),
-        };
-        let ground_truth = match (words.next(), words.next()) {
-            (Some(scene), Some(caps_unoccluded)) => Some(IdPasses {
-                scene,
-                caps_unoccluded,
-            }),
-            _ => None,
+        map_for_reading(device, &buffers)?;
+        // RGBA8 in each little-endian u32: keep RGB, or the grey value of IR.
+        let pixels = read_mapped(&self.staging_pixels, |rgba| match sensor {
+            Sensor::Rgb => {
+                let mut rgb = Vec::with_capacity(rgba.len() / 4 * 3);
+                for px in rgba.chunks_exact(4) {
+                    rgb.extend_from_slice(&px[..3]);
+                }
+                rgb
+            }
+            Sensor::Ir => rgba.chunks_exact(4).map(|px| px[0]).collect(),
+        })?;
+        let ground_truth = if ground_truth {
+            let words = |b: &[u8]| bytemuck::cast_slice::<u8, u32>(b).to_vec();
+            Some(IdPasses {
+                scene: read_mapped(&self.staging_ids, words)?,
+                caps_unoccluded: read_mapped(&self.staging_caps, words)?,
+            })
+        } else {
+            None
         };
         Ok(Frame {
             sensor,
@@ -1021,34 +1026,33 @@ fn copy_target(
     );
 }
 
-/// Maps the staging buffers, copies their words out and unmaps them.
-fn read_back(
-    device: &wgpu::Device,
-    buffers: &[&wgpu::Buffer],
-) -> Result<Vec<Vec<u32>>, RenderError> {
+/// Maps the staging buffers for reading and waits until they are.
+fn map_for_reading(device: &wgpu::Device, buffers: &[&wgpu::Buffer]) -> Result<(), RenderError> {
     let (tx, rx) = std::sync::mpsc::channel();
-    for (i, b) in buffers.iter().enumerate() {
+    for b in buffers {
         let tx = tx.clone();
         b.map_async(wgpu::MapMode::Read, .., move |r| {
             // The receiver outlives the poll below; a send error cannot happen.
-            let _ = tx.send((i, r));
+            let _ = tx.send(r);
         });
     }
     drop(tx);
     device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| RenderError::Readback(e.to_string()))?;
-    for (_, result) in rx.iter() {
+    for result in rx.iter() {
         result.map_err(|e| RenderError::Readback(e.to_string()))?;
     }
-    let mut out = Vec::with_capacity(buffers.len());
-    for b in buffers {
-        let view = b
-            .get_mapped_range(..)
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        out.push(bytemuck::cast_slice::<u8, u32>(&view).to_vec());
-        drop(view);
-        b.unmap();
-    }
+    Ok(())
+}
+
+/// `take` of a mapped staging buffer's bytes; unmaps it.
+fn read_mapped<T>(buffer: &wgpu::Buffer, take: impl FnOnce(&[u8]) -> T) -> Result<T, RenderError> {
+    let view = buffer
+        .get_mapped_range(..)
+        .map_err(|e| RenderError::Readback(e.to_string()))?;
+    let out = take(&view);
+    drop(view);
+    buffer.unmap();
     Ok(out)
 }
