@@ -28,6 +28,8 @@ pub struct CampaignRanges {
     pub reported_error_m: Option<f32>,
     /// Sun azimuth relative to the approach (degrees) drawn from this range.
     pub sun_relative_deg: (f32, f32),
+    /// Fraction of trials at night (sun 10° below the horizon: the IR camera docks).
+    pub night_fraction: f32,
     /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial scales
     /// all three by its sea-state level.
     pub max_hs_m: f32,
@@ -42,6 +44,7 @@ impl Default for CampaignRanges {
             sea_level: (0.0, 1.0),
             reported_error_m: None,
             sun_relative_deg: (-180.0, 180.0),
+            night_fraction: 0.0,
             max_hs_m: 0.3,
             max_wind_m_s: 8.0,
             max_current_m_s: 0.3,
@@ -61,6 +64,8 @@ pub struct Trial {
     /// approaching straight into the sun).
     pub sun_relative_deg: f32,
     pub hs_m: f32,
+    /// Sun elevation (degrees; below 0 at night).
+    pub sun_elevation_deg: f32,
     pub wind_m_s: f32,
     pub current_m_s: f32,
     pub success: bool,
@@ -128,7 +133,7 @@ pub struct Campaign<'a> {
 type Condition = (&'static str, fn(&Trial) -> bool);
 
 /// The conditions of [`CampaignReport::by_condition`].
-const CONDITIONS: [Condition; 8] = [
+const CONDITIONS: [Condition; 9] = [
     ("distance_2_4m", |t| t.distance_m < 4.0),
     ("distance_4_6m", |t| {
         4.0 <= t.distance_m && t.distance_m < 6.0
@@ -141,6 +146,7 @@ const CONDITIONS: [Condition; 8] = [
         45.0 <= t.sun_relative_deg.abs() && t.sun_relative_deg.abs() < 135.0
     }),
     ("sun_behind", |t| t.sun_relative_deg.abs() >= 135.0),
+    ("night", |t| t.sun_elevation_deg < 0.0),
 ];
 
 impl Campaign<'_> {
@@ -169,6 +175,7 @@ impl Campaign<'_> {
             let sun_relative_deg: f32 =
                 rng.random_range(ranges.sun_relative_deg.0..=ranges.sun_relative_deg.1);
             let level: f32 = rng.random_range(ranges.sea_level.0..=ranges.sea_level.1);
+            let night = rng.random::<f32>() < ranges.night_fraction;
             let trial_seed = rng.random::<u64>();
             let mut scenario = base.clone();
             scenario.seed = trial_seed;
@@ -194,6 +201,10 @@ impl Campaign<'_> {
             );
             let world = &mut scenario.world;
             world.sun.azimuth_deg = bearing_world.to_degrees() + sun_relative_deg;
+            if night {
+                world.sun.elevation_deg = -10.0;
+            }
+            let sun_elevation_deg = world.sun.elevation_deg;
             world.waves = if hs_m < 0.02 {
                 WaveSpec::Calm
             } else {
@@ -253,6 +264,7 @@ impl Campaign<'_> {
                 bearing_deg,
                 sun_relative_deg,
                 hs_m,
+                sun_elevation_deg,
                 wind_m_s,
                 current_m_s,
                 success: outcome.success,

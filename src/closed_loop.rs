@@ -23,6 +23,7 @@ use thiserror::Error;
 use crate::docking::{
     DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
+use crate::own_mask::OwnMask;
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
 use crate::transit::TransitPlan;
@@ -227,19 +228,25 @@ pub fn dock(
     let mut frames = 0u64;
     let mut last_tracked = None;
     let mut hold_at: Option<Primitive> = None;
+    let mut own: Option<OwnMask> = None;
     let max_frames = (max_time_s / params.camera_period_s).round() as u64;
     while frames < max_frames {
         let t = sim.world.time_s();
         let apad = &sim.fleet.apads()[apad_index];
         let pan_moving = apad.pan().moving();
-        let captured = apad.docks()[params.dock].captured.is_some();
+        let dock_state = apad.docks()[params.dock];
+        let (in_slot, captured) = (dock_state.slot.is_some(), dock_state.captured.is_some());
         let snapshot = world_snapshot(sim, apad_index, Environment::default(), Vec::new());
+        let calibrate = own.is_none() && !pan_moving;
         let frame = renderer.render(
             &snapshot,
             sensor,
             params.noise_seed ^ frames,
-            params.label_frames,
+            params.label_frames || calibrate,
         )?;
+        if calibrate {
+            own = OwnMask::from_frame(&frame);
+        }
         let truth = label_frame(&snapshot, &frame).and_then(|labels| {
             labels
                 .caps
@@ -252,16 +259,28 @@ pub fn dock(
                 })
         });
         frames += 1;
+        let on_hull = |d: &Detection| own.as_ref().is_some_and(|m| m.covers(d));
         let threshold = match sensor {
             Sensor::Rgb => hue.detect(&frame.pixels)?,
-            Sensor::Ir => ir.detect(&frame.pixels)?,
-        };
+            Sensor::Ir => match &own {
+                Some(m) => {
+                    let mut pixels = frame.pixels.clone();
+                    m.blank(&mut pixels);
+                    ir.detect(&pixels)?
+                }
+                None => ir.detect(&frame.pixels)?,
+            },
+        }
+        .filter(|d| !on_hull(d));
         let channels = match sensor {
             Sensor::Rgb => 3,
             Sensor::Ir => 1,
         };
         let found: Option<Detection> = match detector.as_deref_mut() {
-            Some(d) => d.detect(&frame.pixels, channels)?.into_iter().next(),
+            Some(d) => d
+                .detect(&frame.pixels, channels)?
+                .into_iter()
+                .find(|d| !on_hull(d)),
             None => None,
         };
         let output = tracker.step(&TrackerInput {
@@ -277,6 +296,7 @@ pub fn dock(
             time_s: t,
             target: tracked.map(|[x, y]| [x as f32, y as f32]),
             pan_moving,
+            in_slot,
             captured,
             transit: transit
                 .as_mut()

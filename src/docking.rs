@@ -75,12 +75,6 @@ pub struct DockingParams {
     /// Time in Approach before a find at the grasp threshold counts (s). *Lagoon*: a cap
     /// comes down the image as the hull closes in; one that appears there at once is glint.
     pub grasp_min_approach_s: f32,
-    /// Image y past which the shutter starts closing; the tracker carries a cap that leaves
-    /// the bottom of the view past it.
-    /// *Lagoon*: the thesis closes at `grasp_threshold_y`; Lagoon's assumed mount sees the
-    /// cap until it is 0.24 m from the coil plate, and at y = 0.95 the cap is ≈ 0.25 m out,
-    /// so the arm, closing in ≈ 1 s while the hull creeps on, sweeps in behind it.
-    pub shutter_close_y: f32,
     /// Image y above which a final approach whose shutter has not started closing goes back
     /// to Approach: the cap is far again (a false find, a wave). *Lagoon*
     pub grasp_abort_y: f32,
@@ -111,7 +105,6 @@ impl DockingParams {
             search_yaw_rate_rad_s: 0.3,
             grasp_threshold_y: 0.5,
             grasp_min_approach_s: 1.0,
-            shutter_close_y: 0.95,
             grasp_abort_y: 0.2,
             grasp_speed_m_s: 0.1,
             grasp_timeout_s: 8.0,
@@ -167,7 +160,6 @@ impl DockingParams {
         }
         for (field, v) in [
             ("grasp_threshold_y", self.grasp_threshold_y),
-            ("shutter_close_y", self.shutter_close_y),
             ("grasp_abort_y", self.grasp_abort_y),
         ] {
             if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
@@ -201,7 +193,9 @@ pub enum Phase {
     Search,
     /// Visual servoing towards the cap.
     Approach,
-    /// Final approach at grasp speed; the shutter closes as the cap reaches the slot.
+    /// Final approach at grasp speed; the shutter closes once the slot sensor sees the
+    /// aMussel in the slot. *Lagoon*: the thesis closes at the grasp threshold; Lagoon's
+    /// assumed mount sees the cap there still ≈ 0.5 m out, beyond the arm's 0.18 m reach.
     Grasp,
     /// Captured and locked: charging may start.
     Docked,
@@ -230,6 +224,8 @@ pub struct Observation {
     pub target: Option<[f32; 2]>,
     /// The pan mechanism is still moving.
     pub pan_moving: bool,
+    /// The chosen dock's slot sensor sees an aMussel in the slot.
+    pub in_slot: bool,
     /// The chosen dock's slot sensor reports a latched capture.
     pub captured: bool,
     /// Where to go before docking proper, from the target's reported position (see
@@ -381,12 +377,10 @@ impl DockingController {
             {
                 self.enter(Phase::Approach, t)
             }
-            Phase::Grasp if !self.closing && obs.target.is_none() => self.enter(Phase::Search, t),
-            Phase::Grasp => {
-                self.closing |= obs
-                    .target
-                    .is_some_and(|[_, e_y]| e_y >= self.params.shutter_close_y)
+            Phase::Grasp if !self.closing && !obs.in_slot && obs.target.is_none() => {
+                self.enter(Phase::Search, t)
             }
+            Phase::Grasp => self.closing |= obs.in_slot,
             Phase::Undock if in_phase_s > self.params.undock_time_s => self.enter(Phase::Idle, t),
             _ => {}
         }
@@ -458,6 +452,7 @@ mod tests {
             time_s,
             target,
             pan_moving: false,
+            in_slot: false,
             captured: false,
             transit: None,
         }
@@ -532,6 +527,12 @@ mod tests {
         c.update(&obs(2.7, Some([0.05, 0.6])));
         assert_eq!(c.phase(), Phase::Grasp);
         let cmd = c.update(&obs(2.8, Some([0.05, 0.97])));
+        assert_eq!(cmd.shutter, ShutterCommand::Open, "nothing in the slot yet");
+        let in_slot = Observation {
+            in_slot: true,
+            ..obs(2.85, None)
+        };
+        let cmd = c.update(&in_slot);
         assert_eq!(cmd.shutter, ShutterCommand::Close);
         let cmd = c.update(&obs(2.9, Some([0.05, 0.7])));
         assert_eq!(cmd.shutter, ShutterCommand::Close, "closing is latched");
@@ -596,7 +597,11 @@ mod tests {
         );
         c.update(&obs(1.5, Some([0.0, 0.2])));
         c.update(&obs(2.5, Some([0.0, 0.6])));
-        let cmd = c.update(&obs(2.6, Some([0.0, 0.96])));
+        let in_slot = Observation {
+            in_slot: true,
+            ..obs(2.6, Some([0.0, 0.96]))
+        };
+        let cmd = c.update(&in_slot);
         assert_eq!(cmd.shutter, ShutterCommand::Close);
         c.update(&obs(2.7, None));
         assert_eq!(c.phase(), Phase::Grasp, "closing on a cap now out of view");

@@ -8,6 +8,7 @@ pub mod dock_log;
 pub mod docking;
 pub mod objects;
 pub mod output;
+pub mod own_mask;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;

@@ -5,7 +5,7 @@ use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, LoopSample, dock, loa
 use lagoon::docking::{ParameterSet, Phase};
 use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
-use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::render::{KinectModel, Renderer, Sensor};
 
 fn calm_params() -> LoopParams {
     LoopParams::new(1, 0, ParameterSet::Calm, 1)
@@ -152,5 +152,26 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
             .iter()
             .any(|s| s.threshold.is_some() || s.detector.is_some()),
         "the cap was seen again after the wave"
+    );
+}
+
+/// At night (sun below the horizon) the loop renders the IR camera and thresholds IR: the
+/// cap's retro-reflective tape under the Kinect's illuminator, the aPad's own lit prongs
+/// masked out.
+#[test]
+fn night_docking_with_ir_succeeds() {
+    let (mut scenario, path) = dock_calm();
+    scenario.world.sun.elevation_deg = -10.0;
+    let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
+    let outcome = run_dock(&mut sim, &calm_params(), 60.0, false);
+    let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
+    assert!(outcome.success, "{phases:?}");
+    assert!(outcome.samples.iter().all(|s| s.sensor == Sensor::Ir));
+    assert!(
+        outcome
+            .samples
+            .iter()
+            .any(|s| s.threshold.is_some() && s.nearest_amussel_distance_m > 4.0),
+        "the IR thresholder found the cap from beyond 4 m"
     );
 }

@@ -42,6 +42,9 @@ pub struct DockCampaignArgs {
     /// into the sun).
     #[arg(long, num_args = 2, allow_negative_numbers = true, default_values_t = [-180.0, 180.0])]
     sun_relative_deg: Vec<f32>,
+    /// Fraction of trials at night (sun below the horizon: IR camera and thresholder).
+    #[arg(long, default_value_t = 0.0)]
+    night_fraction: f32,
     /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
     no_detector: bool,
@@ -75,6 +78,11 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         -180.0 <= sun_lo && sun_lo <= sun_hi && sun_hi <= 180.0,
         "--sun-relative-deg: expected −180 ≤ min ≤ max ≤ 180, got {sun_lo} {sun_hi}"
     );
+    anyhow::ensure!(
+        (0.0..=1.0).contains(&args.night_fraction),
+        "--night-fraction: expected 0 to 1, got {}",
+        args.night_fraction
+    );
     let scenario = Scenario::load(&args.scenario)?;
     let origin = args.scenario.display().to_string();
     prepare_dir(&args.out)?;
@@ -90,6 +98,7 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         sea_level: (sea_lo, sea_hi),
         reported_error_m: args.reported_error_m,
         sun_relative_deg: (args.sun_relative_deg[0], args.sun_relative_deg[1]),
+        night_fraction: args.night_fraction,
         ..CampaignRanges::default()
     };
     let mut renderer = Renderer::new(KinectModel::default())?;
@@ -112,12 +121,13 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
                 failed.push((t.index, trial_scenario.clone()));
             }
             eprintln!(
-                "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}°, Hs {:.2} m → {}{}",
+                "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}° at {:>3.0}°, Hs {:.2} m → {}{}",
                 t.index + 1,
                 args.trials,
                 t.distance_m,
                 t.bearing_deg,
                 t.sun_relative_deg,
+                t.sun_elevation_deg,
                 t.hs_m,
                 t.result,
                 t.time_to_dock_s
