@@ -1,4 +1,11 @@
 //! The headless GPU: adapter selection (Vulkan first, GL fallback), device and queue.
+//!
+//! Without a display, Mesa's implicit `VK_LAYER_MESA_device_select` layer prints
+//! `error: XDG_RUNTIME_DIR is invalid or not set in the environment.` twice when the
+//! instance is created: wgpu-hal 30 always enables `VK_KHR_wayland_surface` when the driver
+//! offers it, and the layer then tries to reach a Wayland compositor to pick the default GPU.
+//! wgpu has no option to leave the surface extensions out, so the renderer cannot avoid it;
+//! the message is harmless, and `NODEVICE_SELECT=1` in the environment disables the layer.
 
 use super::error::RenderError;
 
