@@ -28,8 +28,9 @@ pub struct DatasetArgs {
     /// Scenario file whose world the frames are randomised around. Kept from it: the sea
     /// state (waves spec), the sun, the flat seabed's depth (5 m for bathymetry files), the
     /// first aPad's position and heading (it carries the camera), the aMussels' positions
-    /// (all floating at their waterline) and the objects as floating distractors (boxes up
-    /// to 1 m: debris, larger: pontoons, cylinders: buoys; scaled to their size). Still
+    /// (all floating at their waterline) and the objects as floating distractors (boxes with
+    /// half-extents up to 1 m: debris, larger: pontoons, cylinders: buoys; scaled to their
+    /// size). Current and wind are not drawn. Still
     /// randomised per frame: wave phases and time, the dock looked over and pan jitter, the
     /// aPad's roll, pitch and motion, RGB or IR, clouds, turbidity, water colour, glare,
     /// droplets, splash, vignetting, exposure, and each aMussel's sink and tilt. Without it:
