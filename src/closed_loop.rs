@@ -79,7 +79,14 @@ impl LoopParams {
             docking: set.docking(),
             tracker: set.tracker(),
             hue: HueParams::default(),
-            ir: IrParams::default(),
+            // The own-vessel mask removes the lit prongs that the area and near-edge limits
+            // guard against; a cap near the slot under the illuminator blooms past
+            // 12 000 px, its glow on the water reaching the bottom edge.
+            ir: IrParams {
+                max_area_px: 60_000,
+                near_edge_px: -1.0,
+                ..IrParams::default()
+            },
             noise_seed,
             label_frames: false,
             reported_m: None,

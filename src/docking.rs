@@ -47,6 +47,11 @@ impl ParameterSet {
     }
 }
 
+/// A cap last tracked below this image y has left the view towards the slot.
+const GRASP_BOTTOM_Y: f32 = 0.85;
+/// How long a final approach goes on blind after the cap left the view that way (s).
+const GRASP_BLIND_S: f64 = 3.0;
+
 /// Transit ends once the dock axis points within this of the target's bearing (rad).
 const TRANSIT_ALIGNED_RAD: f32 = 0.15;
 /// Transit ends within this of its last goal (m).
@@ -270,6 +275,8 @@ pub struct DockingController {
     phase_since_s: f64,
     /// The shutter has been told to close in this Grasp (latched until the phase ends).
     closing: bool,
+    /// When and where (image y) the target was last tracked.
+    last_seen: Option<(f64, f32)>,
     timeline: Vec<PhaseChange>,
 }
 
@@ -283,6 +290,7 @@ impl DockingController {
             started_s: None,
             phase_since_s: 0.0,
             closing: false,
+            last_seen: None,
             timeline: Vec::new(),
         }
     }
@@ -377,14 +385,29 @@ impl DockingController {
             {
                 self.enter(Phase::Approach, t)
             }
-            Phase::Grasp if !self.closing && !obs.in_slot && obs.target.is_none() => {
+            Phase::Grasp
+                if !self.closing
+                    && !obs.in_slot
+                    && obs.target.is_none()
+                    && !self.blind_final_approach(t) =>
+            {
                 self.enter(Phase::Search, t)
             }
             Phase::Grasp => self.closing |= obs.in_slot,
             Phase::Undock if in_phase_s > self.params.undock_time_s => self.enter(Phase::Idle, t),
             _ => {}
         }
+        if let Some([_, e_y]) = obs.target {
+            self.last_seen = Some((t, e_y));
+        }
         self.command(obs)
+    }
+
+    /// The cap left the bottom of the view towards the slot less than
+    /// [`GRASP_BLIND_S`] ago: keep creeping in without it.
+    fn blind_final_approach(&self, t: f64) -> bool {
+        self.last_seen
+            .is_some_and(|(seen_s, e_y)| e_y >= GRASP_BOTTOM_Y && t - seen_s < GRASP_BLIND_S)
     }
 
     fn command(&self, obs: &Observation) -> Command {
@@ -607,6 +630,21 @@ mod tests {
         assert_eq!(c.phase(), Phase::Grasp, "closing on a cap now out of view");
         c.update(&obs(10.6, None));
         assert_eq!(c.phase(), Phase::Failed(Failure::MissedGrasp));
+    }
+
+    #[test]
+    fn a_cap_gone_out_of_the_bottom_is_followed_in_blind() {
+        let mut c = DockingController::new(DockingParams::calm(), 0);
+        c.start(0.0, false);
+        c.update(&obs(0.1, None));
+        c.update(&obs(0.2, Some([0.0, 0.0])));
+        c.update(&obs(1.3, Some([0.0, 0.6])));
+        c.update(&obs(1.4, Some([0.0, 0.95])));
+        let cmd = c.update(&obs(1.5, None));
+        assert_eq!(c.phase(), Phase::Grasp, "creeping on towards the slot");
+        assert!(cmd.nu_ref.unwrap()[0] > 0.0);
+        c.update(&obs(4.5, None));
+        assert_eq!(c.phase(), Phase::Search, "nothing reached the slot in 3 s");
     }
 
     #[test]
