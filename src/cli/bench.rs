@@ -1,7 +1,12 @@
 //! `lagoon bench <target>`: benchmarks; with `--json` the last line printed is JSON.
 
 use clap::{Args, ValueEnum};
+use std::time::Instant;
+
+use lagoon::closed_loop::{self, LoopIo, LoopParams, load_detector};
 use lagoon::physics_bench;
+use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
+use lagoon_camera::render::{KinectModel, Renderer};
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -22,6 +27,8 @@ enum Target {
     Render,
     /// The planner stack and the discrete-event missions.
     Planner,
+    /// One closed-loop docking trial: the default docking scenario, rendered, detector on.
+    Dock,
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
@@ -30,7 +37,48 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Target::Vessels => super::vessels::bench(args.json),
         Target::Render => super::camera::bench(args.json),
         Target::Planner => super::planner::bench(args.json),
+        Target::Dock => dock(args.json),
     }
+}
+
+/// The README's main job without its outputs: render → vision → control → physics.
+fn dock(json: bool) -> anyhow::Result<()> {
+    let (scenario, origin, base_dir) =
+        Scenario::load_or_embedded(None, DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN)?;
+    let mut sim = scenario.build(&base_dir, &origin)?;
+    let mut renderer = Renderer::new(KinectModel::default())?;
+    let mut detector = load_detector()?;
+    let apad_id = scenario.apads.first().map_or(0, |a| a.id);
+    let params = LoopParams::new(apad_id, 0, scenario.docking_parameters, scenario.seed);
+    let io = LoopIo {
+        renderer: &mut renderer,
+        detector: Some(&mut detector),
+        observer: &mut (),
+    };
+    let wall = Instant::now();
+    let outcome = closed_loop::dock(&mut sim, io, &params, f64::from(scenario.duration_s))?;
+    let wall_s = wall.elapsed().as_secs_f64();
+    let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
+    let rtf = simulated_s / wall_s.max(1e-9);
+    println!(
+        "docking trial ({origin}, {}): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}",
+        renderer.adapter_label(),
+        outcome.frames,
+        outcome.success
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "rtf_dock": rtf,
+                "docked": outcome.success,
+                "simulated_s": simulated_s,
+                "wall_s": wall_s,
+                "frames": outcome.frames,
+            })
+        );
+    }
+    Ok(())
 }
 
 /// Simulated seconds measured per scene, after a settling warm-up.
