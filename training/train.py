@@ -125,9 +125,9 @@ class Exported(nn.Module):
         return torch.sigmoid(logits), deltas
 
 
-def anchors(cfg):
-    """[A, 4] anchors (cx, cy, w, h) in input pixels; order level, row, column, size, ratio."""
-    s = cfg["input_size"]
+def anchors(cfg, s):
+    """[A, 4] anchors (cx, cy, w, h) for an s x s input, in input pixels; order level, row,
+    column, size, ratio."""
     out = []
     for level in cfg["levels"]:
         stride = level["stride"]
@@ -224,14 +224,28 @@ def window_boxes(boxes, u0, v0, side, size):
 
 
 def sample(frame, bank, cfg, rng, train):
-    size = cfg["input_size"]
+    """One input: at evaluation the region of interest resized to `input_size`; in training a
+    `crop_size` window at the inference scale (times a random zoom), centred near a cap that
+    counts with `cap_crop_probability`, anywhere in the frame otherwise. The detector is fully
+    convolutional, so small crops at the inference scale train it at a fraction of the cost."""
     h, w = frame["image"].shape[:2]
     roi = cfg["roi_raw"]
-    if not train or rng.random() < 0.4:
+    if not train:
+        size = cfg["input_size"]
         u0, v0, side = roi[0], roi[1], roi[2]
     else:
-        side = int(rng.uniform(0.5, 1.0) * h)
-        u0, v0 = rng.randint(0, w - side), rng.randint(0, h - side)
+        t = cfg["train"]
+        size = t["crop_size"]
+        scale = cfg["input_size"] / roi[2] * rng.uniform(*t["zoom"])  # input px per raw px
+        side = min(h, int(round(size / scale)))
+        boxes = frame["boxes"]
+        if len(boxes) and rng.random() < t["cap_crop_probability"]:
+            b = boxes[rng.randrange(len(boxes))]
+            cx, cy = (b[0] + b[2]) / 2, (b[1] + b[3]) / 2
+            u0 = int(np.clip(cx - rng.uniform(0.15, 0.85) * side, 0, w - side))
+            v0 = int(np.clip(cy - rng.uniform(0.15, 0.85) * side, 0, h - side))
+        else:
+            u0, v0 = rng.randint(0, w - side), rng.randint(0, h - side)
     x = crop_resize(frame["image"], u0, v0, side, size)
     boxes, part = window_boxes(frame["boxes"], u0, v0, side, size)
     ign_a, ign_b = window_boxes(frame["ignore"], u0, v0, side, size)
@@ -356,6 +370,12 @@ def evaluate(model, frames, cfg, anc):
     return average_precision(dets, gts)
 
 
+def dataset_info(root):
+    """Seed and frame count of a `lagoon dataset` directory (its dataset.json)."""
+    meta = json.loads((Path(root) / "dataset.json").read_text())
+    return dict(path=str(root), seed=meta["seed"], frames=meta["frames"])
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--data", action="append", required=True, help="dataset directory written by `lagoon dataset`")
@@ -373,15 +393,18 @@ def main():
     torch.set_num_threads(t["threads"])
     epochs = args.epochs or t["epochs"]
 
+    start = time.time()
     frames = [f for d in args.data for f in load_dataset(d, cfg["min_box_px"])]
     train = [f for f in frames if f["split"] != "test"]
     val = [f for f in frames if f["split"] == "test"]
     bank = cap_bank(train)
-    print(f"{len(train)} training frames ({sum(len(f['boxes']) for f in train)} caps), {len(val)} held-out frames, {len(bank)} cut-outs")
+    print(f"{len(train)} training frames ({sum(len(f['boxes']) for f in train)} caps), {len(val)} held-out frames, "
+          f"{len(bank)} cut-outs; loaded in {(time.time() - start) / 60:.1f} min", flush=True)
 
     model = SSDLite(cfg)
-    anc = anchors(cfg)
-    anc_xyxy = to_corners(anc)
+    anc = anchors(cfg, cfg["input_size"])  # evaluation and export: the whole region of interest
+    crop_anc = anchors(cfg, t["crop_size"])  # training crops
+    crop_anc_xyxy = to_corners(crop_anc)
     opt = torch.optim.AdamW(model.parameters(), lr=t["lr"], weight_decay=t["weight_decay"])
     steps_per_epoch = math.ceil(len(train) / t["batch_size"])
     budget_s = 60 * t["time_budget_min"]
@@ -398,6 +421,7 @@ def main():
     history = []
     done_epochs = 0
     step = 0
+    best = (-1.0, 0, None)  # held-out AP50, epoch, weights
     for epoch in range(epochs):
         order = list(range(len(train)))
         rng.shuffle(order)
@@ -405,7 +429,7 @@ def main():
         for s in range(steps_per_epoch):
             batch = [sample(train[i], bank, cfg, rng, True) for i in order[s * t["batch_size"]:(s + 1) * t["batch_size"]]]
             x = torch.stack([b[0] for b in batch])
-            tg = [targets(b[1], b[2], anc_xyxy, anc, cfg) for b in batch]
+            tg = [targets(b[1], b[2], crop_anc_xyxy, crop_anc, cfg) for b in batch]
             label = torch.stack([g[0] for g in tg])
             reg = torch.stack([g[1] for g in tg])
             logits, deltas = model(x)
@@ -420,14 +444,18 @@ def main():
             step += 1
             total += loss.item()
         done_epochs = epoch + 1
+        ap50 = evaluate(model, val, cfg, anc) if val else float("nan")
+        if not ap50 <= best[0]:  # keeps the first epoch when there is no held-out split (NaN)
+            best = (ap50, done_epochs, {k: v.clone() for k, v in model.state_dict().items()})
         elapsed = (time.time() - start) / 60
-        history.append(dict(epoch=done_epochs, loss=total / steps_per_epoch, minutes=round(elapsed, 2)))
-        print(f"epoch {done_epochs}/{epochs} loss {total / steps_per_epoch:.4f} {elapsed:.1f} min", flush=True)
+        history.append(dict(epoch=done_epochs, loss=total / steps_per_epoch, heldout_ap50=ap50, minutes=round(elapsed, 2)))
+        print(f"epoch {done_epochs}/{epochs} loss {total / steps_per_epoch:.4f} held-out AP50 {ap50:.4f} {elapsed:.1f} min", flush=True)
         if elapsed * 60 * (1 + 1 / done_epochs) > budget_s:  # the next epoch would overrun
             print("time budget reached", flush=True)
             break
-    ap50 = evaluate(model, val, cfg, anc) if val else float("nan")
-    print(f"held-out AP50 {ap50:.4f}")
+    ap50, best_epoch, weights = best
+    model.load_state_dict(weights)
+    print(f"exporting epoch {best_epoch}: held-out AP50 {ap50:.4f}")
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -437,8 +465,10 @@ def main():
     torch.onnx.export(Exported(model), dummy, str(onnx_path), input_names=["image"], output_names=["scores", "deltas"],
                       opset_version=17, dynamo=False)
     shutil.copy(args.config, out / f"{args.name}.json")
-    summary = dict(data=args.data, frames_train=len(train), caps_train=int(sum(len(f["boxes"]) for f in train)),
-                   frames_heldout=len(val), cutouts=len(bank), seed=t["seed"], epochs_run=done_epochs,
+    summary = dict(data=[dataset_info(d) for d in args.data], frames_train=len(train),
+                   caps_train=int(sum(len(f["boxes"]) for f in train)), frames_heldout=len(val),
+                   caps_heldout=int(sum(len(f["boxes"]) for f in val)), cutouts=len(bank), seed=t["seed"],
+                   epochs_run=done_epochs, exported_epoch=best_epoch, samples_seen=step * t["batch_size"],
                    minutes=round((time.time() - start) / 60, 1), heldout_ap50=ap50, history=history,
                    anchors=int(anc.shape[0]), torch=torch.__version__)
     (out / f"{args.name}.train.json").write_text(json.dumps(summary, indent=1))

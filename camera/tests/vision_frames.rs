@@ -194,7 +194,6 @@ fn ir_finds_rendered_caps() {
 /// The committed model finds caps (recall ≥ 0.9 at IoU 0.5) in RGB and IR frames rendered
 /// now, from a seed never used for training.
 #[test]
-#[ignore = "the committed model reaches recall 0.8 here (8 of 10 caps), short of 0.9: see assets/models/README.md; run with --ignored after retraining"]
 fn committed_detector_finds_rendered_caps() {
     let root = repo_root();
     let library = find_library(None, &root).expect("run scripts/setup.sh first");
@@ -214,5 +213,6 @@ fn committed_detector_finds_rendered_caps() {
             .count();
     }
     let recall = found as f64 / caps as f64;
+    println!("recall {recall:.3}: {found} of {caps} caps");
     assert!(recall >= 0.9, "recall {recall:.3}: {found} of {caps} caps");
 }

@@ -46,12 +46,12 @@ fn rendered_approach_scores_every_source() {
     }
 }
 
-/// The fusion floor. Not met on rendered approaches: hue's box centre is within ≈ 0.001–0.02
-/// units of the truth and the detector's within ≈ 0.004–0.015, while the tracker (SPEC §3
-/// variances ζ_nn = 0.075 and ζ_hue ≥ 0.1, far above the errors here, with white-acceleration
-/// density q = 0.5) lags the accelerating image track by ≈ 0.02–0.08 (BENCHMARKS.md § Vision).
+/// The fusion floor. Not met on rendered approaches: hue's box centre is within ≈ 0–0.01
+/// units of the truth and the detector's within ≈ 0.002–0.01, while the tracker (SPEC §3
+/// variances ζ_nn = 0.075 and ζ_hue ≥ 0.1, far above those errors, with white-acceleration
+/// density q = 0.5) trails the accelerating image track by ≈ 0.02–0.07 (BENCHMARKS.md § Vision).
 #[test]
-#[ignore = "not met on rendered approaches: the tracker lags (fused RMS 0.059 against hue 0.000 and detector 0.004 with seed 1); see BENCHMARKS.md § Vision"]
+#[ignore = "not met on rendered approaches: the tracker lags (fused RMS 0.066 against hue 0.000 and detector 0.002 with seed 1); see BENCHMARKS.md § Vision"]
 fn fused_track_beats_either_source_on_a_rendered_approach() {
     let r = score(&ApproachParams::default());
     assert!(
