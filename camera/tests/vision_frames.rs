@@ -82,6 +82,24 @@ fn hue_rejects_small_blobs_and_large_blobs_high_in_the_image() {
     let mut near = water();
     rect(&mut near, 3, [20, 150, 90, 260], &RED);
     assert!(hue.detect(&near).expect("hue").is_some(), "large and low");
+    // A red tint over a large region (a low red sun), red at the near edge (the dock's
+    // prongs) and red cut by the far edge of the region are not caps.
+    let mut tint = water();
+    rect(&mut tint, 3, [100, 50, 400, 400], &RED);
+    assert!(
+        hue.detect(&tint).expect("hue").is_none(),
+        "longer than a cap"
+    );
+    let mut edges = water();
+    rect(&mut edges, 3, [0, 200, 40, 230], &RED);
+    rect(&mut edges, 3, [460, 100, 480, 120], &RED);
+    assert!(hue.detect(&edges).expect("hue").is_none(), "at the edges");
+    rect(&mut edges, 3, [300, 300, 320, 330], &RED);
+    let d = hue
+        .detect(&edges)
+        .expect("hue")
+        .expect("the cap between them");
+    assert_eq!(d.bbox_px, [300.0, 300.0, 320.0, 330.0]);
     // Red beyond the region of interest (the far 25 % of the upright image) is not seen.
     let mut far = water();
     ellipse(&mut far, 3, [500, 200, 560, 260], &RED);

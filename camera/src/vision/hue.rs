@@ -1,6 +1,6 @@
 //! Hue thresholding (thesis §2.5.4): crop the region of interest, convert to HSV, apply
 //! CLAHE to the value channel, threshold red hue, and take the bounding box of the largest
-//! blob that passes the minimum-size and large-and-high rejections.
+//! blob that passes the minimum-size, large-and-high, longest-side and edge rejections.
 //!
 //! CLAHE is OpenCV's algorithm (tile histograms clipped and redistributed, per-tile lookup
 //! tables, bilinear interpolation between tiles), evaluated only at the pixels whose hue and
@@ -38,6 +38,15 @@ pub struct HueParams {
     /// ...with their centre above this upright `e_y` (−1 top, +1 bottom) are rejected.
     /// Defaults 4000 px and −0.2.
     pub large_above_e_y: f64,
+    /// Blobs with a box side longer than this are not a cap (a low red sun tints whole
+    /// regions; a cap at the grasp line is ≈ 130 px) (raw px). Default 240.
+    pub max_side_px: f32,
+    /// Blobs reaching within this of the near (upright bottom) edge are the aPad's own dock
+    /// prongs, not a cap (raw px). Default 2.
+    pub near_edge_px: f32,
+    /// Blobs reaching within this of the far edge of the region of interest are cut by it:
+    /// buoys and far clutter more often than a cap (raw px). Default 2.
+    pub far_edge_px: f32,
 }
 
 impl Default for HueParams {
@@ -52,6 +61,9 @@ impl Default for HueParams {
             min_area_px: 30,
             large_area_px: 4000,
             large_above_e_y: -0.2,
+            max_side_px: 240.0,
+            near_edge_px: 2.0,
+            far_edge_px: 2.0,
         }
     }
 }
@@ -203,6 +215,13 @@ impl HueThresholder {
             .into_iter()
             .filter(|b| b.area_px >= p.min_area_px)
             .filter(|b| !(b.area_px > p.large_area_px && b.centre()[1] < p.large_above_e_y))
+            .filter(|b| {
+                let [x0, y0, x1, y1] = b.bbox_px;
+                let far = (ROI_RAW.0 + ROI_RAW.2) as f32 - p.far_edge_px;
+                (x1 - x0).max(y1 - y0) <= p.max_side_px
+                    && x0 > ROI_RAW.0 as f32 + p.near_edge_px
+                    && x1 < far
+            })
             .max_by_key(|b| b.area_px);
         Ok(best.map(Blob::detection))
     }
