@@ -181,6 +181,8 @@ pub struct DockOutcome {
     pub timeline: Vec<PhaseChange>,
     /// The last tracked cap position.
     pub last_tracked: Option<[f64; 2]>,
+    /// The captured aMussel charges: its receiver coils sit over the dock's coils.
+    pub charging: bool,
     pub frames: u64,
     pub samples: Vec<LoopSample>,
 }
@@ -367,6 +369,7 @@ pub fn dock(
         final_phase: controller.phase(),
         timeline: controller.timeline().to_vec(),
         last_tracked,
+        charging: sim.fleet.amussels().iter().any(|m| m.charging()),
         frames,
         samples,
     })

@@ -80,6 +80,7 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
         coils_aligned,
         "captured with the receiver coils over the dock coils"
     );
+    assert!(outcome.charging, "charging starts once captured");
     let (again, _, _) = run();
     assert_eq!(
         outcome, again,

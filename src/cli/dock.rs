@@ -157,6 +157,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         "final_phase": format!("{:?}", outcome.final_phase),
         "timeline": outcome.timeline,
         "last_tracked": outcome.last_tracked,
+        "charging": outcome.charging,
         "frames": outcome.frames,
         "simulated_s": simulated_s,
         "wall_s": wall_s,
@@ -172,7 +173,10 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         println!("  {:>7.2} s  {:?}", change.time_s, change.phase);
     }
     match outcome.time_to_dock_s {
-        Some(t) => println!("docked: yes, {t:.1} s after the start"),
+        Some(t) => println!(
+            "docked: yes, {t:.1} s after the start; charging: {}",
+            if outcome.charging { "yes" } else { "no" }
+        ),
         None => println!("docked: no, ended in {:?}", outcome.final_phase),
     }
     if let Some([x, y]) = outcome.last_tracked {
