@@ -8,10 +8,11 @@ use lagoon_camera::vision::Detector;
 use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::rng::RngStreams;
 use lagoon_engine::waves::{Spectrum, WaveSpec};
+use lagoon_vessels::geometry::{AMUSSEL_BODY_RADIUS_M, APAD_LENGTH_M, PRONG_FLARE, dock_angle_rad};
 use rand::Rng;
 use serde::Serialize;
 
-use crate::closed_loop::{self, LoopError, LoopIo, LoopParams};
+use crate::closed_loop::{self, LoopError, LoopIo, LoopParams, LoopSample};
 use crate::docking::{Failure, Phase};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
@@ -70,7 +71,8 @@ pub struct Trial {
     pub current_m_s: f32,
     pub success: bool,
     pub time_to_dock_s: Option<f64>,
-    /// `docked`, `lost_target` (ended searching), `timeout`, `missed_grasp`.
+    /// `docked`, `lost_target` (ended searching), `timeout`, `missed_grasp`, or
+    /// `collision` (failed after the aMussel touched the hull outside the chosen dock).
     pub result: &'static str,
 }
 
@@ -80,6 +82,9 @@ pub struct Tally {
     pub trials: usize,
     pub success_rate: f64,
     pub median_time_s: Option<f64>,
+    /// 10th and 90th percentiles of the time to dock (nearest rank, s).
+    pub time_p10_s: Option<f64>,
+    pub time_p90_s: Option<f64>,
     pub failures: BTreeMap<&'static str, usize>,
 }
 
@@ -92,6 +97,10 @@ impl Tally {
             0 => None,
             n if n % 2 == 1 => Some(times[n / 2]),
             n => Some((times[n / 2 - 1] + times[n / 2]) / 2.0),
+        };
+        let rank = |q: f64| {
+            (!times.is_empty())
+                .then(|| times[((q * times.len() as f64).ceil() as usize).max(1) - 1])
         };
         let mut failures = BTreeMap::new();
         for t in trials.iter().filter(|t| !t.success) {
@@ -106,6 +115,8 @@ impl Tally {
                 successes as f64 / trials.len() as f64
             },
             median_time_s,
+            time_p10_s: rank(0.1),
+            time_p90_s: rank(0.9),
             failures,
         }
     }
@@ -250,8 +261,13 @@ impl Campaign<'_> {
             };
             let outcome =
                 closed_loop::dock(&mut sim, io, &trial_params, f64::from(scenario.duration_s))?;
+            let collided = outcome
+                .samples
+                .iter()
+                .any(|s| hull_contact_outside_dock(s, params.dock));
             let result = match outcome.final_phase {
                 Phase::Docked => "docked",
+                _ if collided => "collision",
                 Phase::Failed(Failure::MissedGrasp) => "missed_grasp",
                 Phase::Failed(Failure::Timeout) => "timeout",
                 Phase::Search | Phase::Pan => "lost_target",
@@ -291,6 +307,22 @@ impl Campaign<'_> {
     }
 }
 
+/// Ground truth, for the tally only: the aMussel (body radius included) touches the hull's
+/// footprint anywhere but in front of the chosen dock's funnel.
+fn hull_contact_outside_dock(s: &LoopSample, dock: usize) -> bool {
+    let half = APAD_LENGTH_M / 2.0 + AMUSSEL_BODY_RADIUS_M;
+    let (dx, dy) = (
+        s.nearest_amussel_m[0] - s.apad_m[0],
+        s.nearest_amussel_m[1] - s.apad_m[1],
+    );
+    let (sin, cos) = (s.heading_rad + dock_angle_rad(dock)).sin_cos();
+    // Along and across the dock's axis.
+    let (along, across) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+    let touching = along.abs() < half && across.abs() < half;
+    let in_funnel = along > 0.0 && across.abs() < PRONG_FLARE[1][1];
+    touching && !in_funnel
+}
+
 /// Why a campaign could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum CampaignError {
@@ -300,4 +332,35 @@ pub enum CampaignError {
     Scenario(#[from] Box<crate::scenario::ScenarioError>),
     #[error(transparent)]
     Loop(#[from] LoopError),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hull_contact_counts_outside_the_chosen_dock_only() {
+        let at = |x: f32, y: f32| LoopSample {
+            apad_m: [0.0, 0.0],
+            heading_rad: 0.0,
+            nearest_amussel_m: [x, y],
+            ..crate::dock_log::tests::sample(0.0)
+        };
+        assert!(
+            !hull_contact_outside_dock(&at(0.41, 0.0), 0),
+            "in dock 0's funnel"
+        );
+        assert!(
+            hull_contact_outside_dock(&at(0.0, 0.41), 0),
+            "against the port side"
+        );
+        assert!(
+            !hull_contact_outside_dock(&at(0.0, 0.41), 1),
+            "port is dock 1's funnel"
+        );
+        assert!(
+            !hull_contact_outside_dock(&at(1.5, 0.0), 0),
+            "clear of the hull"
+        );
+    }
 }

@@ -151,13 +151,12 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
         );
     }
     println!(
-        "{} trials: {:.0} % docked, median time {}",
+        "{} trials: {:.0} % docked, median time {} (10–90 %: {} – {})",
         report.overall.trials,
         100.0 * report.overall.success_rate,
-        report
-            .overall
-            .median_time_s
-            .map_or("–".into(), |t| format!("{t:.1} s"))
+        seconds(report.overall.median_time_s),
+        seconds(report.overall.time_p10_s),
+        seconds(report.overall.time_p90_s)
     );
     for (condition, tally) in &report.by_condition {
         println!(
@@ -174,10 +173,17 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
                 "trials": report.overall.trials,
                 "success_rate": report.overall.success_rate,
                 "median_time_s": report.overall.median_time_s,
+                "time_p10_s": report.overall.time_p10_s,
+                "time_p90_s": report.overall.time_p90_s,
                 "failures": report.overall.failures,
                 "by_condition": report.by_condition,
             })
         );
     }
     Ok(())
+}
+
+/// A time for the summary, `–` when there is none.
+fn seconds(t: Option<f64>) -> String {
+    t.map_or("–".into(), |t| format!("{t:.1} s"))
 }
