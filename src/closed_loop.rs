@@ -256,7 +256,11 @@ pub fn dock(
         if calibrate {
             own = OwnMask::from_frame(&frame);
         }
-        let truth = label_frame(&snapshot, &frame).and_then(|labels| {
+        let labels = params
+            .label_frames
+            .then(|| label_frame(&snapshot, &frame))
+            .flatten();
+        let truth = labels.and_then(|labels| {
             labels
                 .caps
                 .iter()
