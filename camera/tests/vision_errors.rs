@@ -79,6 +79,7 @@ fn corrupt_model_says_how_to_restore_it() {
         .err()
         .expect("no config");
     assert!(err.to_string().contains("config"), "{err}");
+    std::fs::remove_dir_all(&dir).expect("cleanup");
 }
 
 #[test]

@@ -168,4 +168,7 @@ fn report_has_every_source_and_condition() {
             .map_or(0, |v| v["frames"].as_u64().unwrap_or(0));
         assert!(n <= report.frames as u64);
     }
+    if std::env::var_os("LAGOON_VISION_EVAL_DATASET").is_none() {
+        std::fs::remove_dir_all(&dataset).expect("cleanup");
+    }
 }
