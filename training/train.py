@@ -18,6 +18,7 @@ import math
 import random
 import shutil
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -158,31 +159,44 @@ def decode(d, anc, var):
 
 
 # --------------------------------------------------------------------------- data
-def load_dataset(root, min_box):
-    """Frames of a `lagoon dataset` directory: (image HxWx3 uint8, sensor, split, boxes, ignore)."""
+def load_record(rec_path, root, roi, min_box):
+    """One frame of a `lagoon dataset` directory, cropped to the region of interest (the only
+    part the detector ever sees): (image HxWx3 uint8, sensor, split, boxes, ignore, caps), boxes
+    in region pixels. A cap that counts is visible, >= 30 % unoccluded and >= `min_box` px on
+    its shorter side; other caps are ignored, among them caps in frame whose every pixel is
+    hidden (by water or the hull) over their projected box: a cap just under the surface still
+    shows through the water, and is no negative."""
+    rec = json.loads(rec_path.read_text())
+    x0, y0, w, h = roi
+    img = np.asarray(Image.open(root / rec["image"]))
+    if img.ndim == 2:
+        img = np.repeat(img[..., None], 3, 2)
+    img = np.array(img[y0:y0 + h, x0:x0 + w, :3], copy=True)
+    shift = np.array([x0, y0, x0, y0], np.float32)
+    boxes, ignore, caps = [], [], []
+    for cap in rec["labels"]["caps"]:
+        b = cap["bbox_px"]
+        if b is None:
+            if cap["unoccluded_pixels"] > 0:
+                ignore.append(cap["projected_bbox_px"])
+            continue
+        small = min(b[2] - b[0], b[3] - b[1]) < min_box
+        if cap["visible"] and cap["visible_fraction"] >= 0.3 and not small:
+            boxes.append(b)
+        else:
+            ignore.append(b)
+        caps.append(dict(cap, bbox_px=(np.array(b, np.float32) - shift).tolist()))
+    as_boxes = lambda v: np.array(v, np.float32).reshape(-1, 4) - shift
+    return dict(image=img, sensor=rec["sensor"], split=rec["split"], boxes=as_boxes(boxes),
+                ignore=as_boxes(ignore), caps=caps)
+
+
+def load_dataset(root, roi, min_box, workers=2):
+    """All frames of a `lagoon dataset` directory (see `load_record`), decoded in parallel."""
     root = Path(root)
-    frames = []
-    for rec_path in sorted((root / "records").glob("*.json")):
-        rec = json.loads(rec_path.read_text())
-        img = np.asarray(Image.open(root / rec["image"]))
-        if img.ndim == 2:
-            img = np.repeat(img[..., None], 3, 2)
-        boxes, ignore = [], []
-        for cap in rec["labels"]["caps"]:
-            b = cap["bbox_px"]
-            if b is None:
-                continue
-            small = min(b[2] - b[0], b[3] - b[1]) < min_box
-            if cap["visible"] and cap["visible_fraction"] >= 0.3 and not small:
-                boxes.append(b)
-            else:
-                ignore.append(b)
-        frames.append(
-            dict(image=np.array(img[..., :3], copy=True), sensor=rec["sensor"], split=rec["split"],
-                 boxes=np.array(boxes, np.float32).reshape(-1, 4), ignore=np.array(ignore, np.float32).reshape(-1, 4),
-                 caps=rec["labels"]["caps"])
-        )
-    return frames
+    paths = sorted((root / "records").glob("*.json"))
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(lambda p: load_record(p, root, roi, min_box), paths))
 
 
 def cap_bank(frames):
@@ -194,7 +208,8 @@ def cap_bank(frames):
             if b is None or not cap["visible"] or cap["truncated"] or cap["visible_fraction"] < 0.9:
                 continue
             x0, y0, x1, y1 = (int(v) for v in b)
-            if x1 - x0 < 8 or y1 - y0 < 8:
+            h, w = f["image"].shape[:2]
+            if x1 - x0 < 8 or y1 - y0 < 8 or x0 < 0 or y0 < 0 or x1 > w or y1 > h:
                 continue
             patch = f["image"][y0:y1, x0:x1].astype(np.float32)
             h, w = patch.shape[:2]
@@ -228,11 +243,11 @@ def sample(frame, bank, cfg, rng, train):
     `crop_size` window at the inference scale (times a random zoom), centred near a cap that
     counts with `cap_crop_probability`, anywhere in the frame otherwise. The detector is fully
     convolutional, so small crops at the inference scale train it at a fraction of the cost."""
-    h, w = frame["image"].shape[:2]
+    h, w = frame["image"].shape[:2]  # the region of interest
     roi = cfg["roi_raw"]
     if not train:
         size = cfg["input_size"]
-        u0, v0, side = roi[0], roi[1], roi[2]
+        u0, v0, side = 0, 0, w
     else:
         t = cfg["train"]
         size = t["crop_size"]
@@ -383,6 +398,7 @@ def main():
     ap.add_argument("--out", default=str(HERE.parent / "assets" / "models"))
     ap.add_argument("--name", default="amussel_ssdlite")
     ap.add_argument("--epochs", type=int, help="override the config's epoch count")
+    ap.add_argument("--init", help="start from the weights of an earlier run (its <name>.pt)")
     args = ap.parse_args()
 
     cfg = json.loads(Path(args.config).read_text())
@@ -394,7 +410,7 @@ def main():
     epochs = args.epochs or t["epochs"]
 
     start = time.time()
-    frames = [f for d in args.data for f in load_dataset(d, cfg["min_box_px"])]
+    frames = [f for d in args.data for f in load_dataset(d, cfg["roi_raw"], cfg["min_box_px"])]
     train = [f for f in frames if f["split"] != "test"]
     val = [f for f in frames if f["split"] == "test"]
     bank = cap_bank(train)
@@ -402,6 +418,8 @@ def main():
           f"{len(bank)} cut-outs; loaded in {(time.time() - start) / 60:.1f} min", flush=True)
 
     model = SSDLite(cfg)
+    if args.init:
+        model.load_state_dict(torch.load(args.init))
     anc = anchors(cfg, cfg["input_size"])  # evaluation and export: the whole region of interest
     crop_anc = anchors(cfg, t["crop_size"])  # training crops
     crop_anc_xyxy = to_corners(crop_anc)
@@ -465,6 +483,7 @@ def main():
     torch.onnx.export(Exported(model), dummy, str(onnx_path), input_names=["image"], output_names=["scores", "deltas"],
                       opset_version=17, dynamo=False)
     shutil.copy(args.config, out / f"{args.name}.json")
+    torch.save(model.state_dict(), out / f"{args.name}.pt")
     summary = dict(data=[dataset_info(d) for d in args.data], frames_train=len(train),
                    caps_train=int(sum(len(f["boxes"]) for f in train)), frames_heldout=len(val),
                    caps_heldout=int(sum(len(f["boxes"]) for f in val)), cutouts=len(bank), seed=t["seed"],

@@ -10,7 +10,7 @@ use lagoon_camera::render::dataset::scene::{SceneBase, sample_frame_on};
 use lagoon_camera::render::dataset::{DatasetConfig, Shard, generate, generate_from, prepare};
 use lagoon_camera::render::scenes::FixedScene;
 use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
-use lagoon_camera::render::{KinectModel, RenderError, Renderer};
+use lagoon_camera::render::{KinectModel, RenderError, RenderJob, RenderPool, Renderer};
 use lagoon_engine::SunSpec;
 use lagoon_engine::waves::WaveSpec;
 
@@ -69,11 +69,33 @@ fn frames_are_bit_identical_across_renders_and_renderers() {
         .render(&scene, FixedScene::Waves.sensor(), 10, true)
         .expect("render");
     assert_ne!(first.pixels, noisier.pixels, "the noise seed matters");
+
+    // A pool of two renderers returns the same frames, in the order asked for.
+    let mut pool = RenderPool::new(KinectModel::default(), 2).expect("renderers");
+    let jobs = [9, 10, 9].map(|noise_seed| RenderJob {
+        snapshot: scene.clone(),
+        sensor: FixedScene::Waves.sensor(),
+        noise_seed,
+        ground_truth: true,
+    });
+    let mut frames = Vec::new();
+    pool.render_all(jobs.into_iter().enumerate(), |i, job, frame| {
+        frames.push((i, job.noise_seed, frame));
+        Ok(())
+    })
+    .expect("pool");
+    assert_eq!(frames.len(), 3);
+    for (k, (i, seed, frame)) in frames.iter().enumerate() {
+        assert_eq!((*i, *seed), (k, [9, 10, 9][k]));
+        assert_eq!(frame, if *seed == 9 { &first } else { &noisier });
+    }
 }
 
 #[test]
 fn datasets_repeat_shards_merge_and_reruns_resume() {
-    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    // Two renderers at once for most runs, one for the repeat: the output does not depend on it.
+    let mut renderer = RenderPool::new(KinectModel::default(), 2).expect("renderers");
+    let mut one = RenderPool::new(KinectModel::default(), 1).expect("renderer");
     let never = AtomicBool::new(false);
     let single = scratch("single");
     let s = generate(
@@ -99,13 +121,7 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
     );
 
     let repeat = scratch("repeat");
-    generate(
-        &config(&repeat, Shard::ALL),
-        &mut renderer,
-        &never,
-        &mut |_| {},
-    )
-    .expect("repeat");
+    generate(&config(&repeat, Shard::ALL), &mut one, &never, &mut |_| {}).expect("repeat");
     assert!(tree(&repeat) == reference, "a second run differs");
 
     let sharded = scratch("sharded");
@@ -255,7 +271,7 @@ fn a_fixed_world_keeps_its_sea_sun_and_objects_in_every_frame() {
     }
 
     let out = scratch("base");
-    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let mut renderer = RenderPool::new(KinectModel::default(), 1).expect("renderer");
     let cfg = DatasetConfig {
         frames: 2,
         ..config(&out, Shard::ALL)

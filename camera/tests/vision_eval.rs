@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use lagoon_camera::render::dataset::{DatasetConfig, Shard, generate};
-use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::render::{KinectModel, RenderPool};
 use lagoon_camera::vision::Detection;
 use lagoon_camera::vision::detector::Detector;
 use lagoon_camera::vision::eval::evaluate;
@@ -128,7 +128,7 @@ fn report_has_every_source_and_condition() {
                 out: out.clone(),
                 shard: Shard::ALL,
             };
-            let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+            let mut renderer = RenderPool::new(KinectModel::default(), 1).expect("renderer");
             generate(&config, &mut renderer, &AtomicBool::new(false), &mut |_| {})
                 .expect("dataset");
             out

@@ -11,9 +11,10 @@ use lagoon::objects::Shape;
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::dataset::scene::{self as dataset_scene, SceneBase};
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
+use lagoon_camera::render::pool::DEFAULT_RENDERERS;
 use lagoon_camera::render::scenes::FixedScene;
 use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
-use lagoon_camera::render::{KinectModel, Renderer, Sensor};
+use lagoon_camera::render::{KinectModel, RenderJob, RenderPool, Sensor, WorldSnapshot};
 use lagoon_engine::SeabedSpec;
 
 #[derive(Subcommand)]
@@ -49,6 +50,10 @@ pub struct DatasetArgs {
     /// Render only shard i of N (frames with index mod N = i), e.g. 0/4.
     #[arg(long, default_value = "0/1")]
     shard: String,
+    /// Renderers working at once, each with its own device (the output does not depend on
+    /// it; two keep a 2-core CPU machine busy).
+    #[arg(long, default_value_t = DEFAULT_RENDERERS)]
+    renderers: usize,
 }
 
 pub fn run(command: CameraCommand) -> anyhow::Result<()> {
@@ -119,6 +124,9 @@ fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
 }
 
 fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
+    if args.renderers == 0 {
+        return Err(anyhow!("--renderers must be at least 1"));
+    }
     let base = args.scenario.as_deref().map(scene_base).transpose()?;
     let config = DatasetConfig {
         frames: args.frames,
@@ -128,7 +136,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
     };
     dataset::prepare_from(&config, base.as_ref())?;
     let cancel = dataset::cancel_on_ctrl_c()?;
-    let mut renderer = Renderer::new(KinectModel::default())?;
+    let mut pool = RenderPool::new(KinectModel::default(), args.renderers)?;
     let show = std::io::stderr().is_terminal();
     let start = Instant::now();
     let mut last_draw = 0.0;
@@ -149,7 +157,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
             let _ = std::io::stderr().flush();
         }
     };
-    let summary = dataset::generate_from(&config, base.as_ref(), &mut renderer, &cancel, &mut bar);
+    let summary = dataset::generate_from(&config, base.as_ref(), &mut pool, &cancel, &mut bar);
     if show {
         eprintln!();
     }
@@ -180,15 +188,13 @@ fn process_cpu_s() -> Option<f64> {
     Some(ticks / 100.0)
 }
 
-/// Frames per second and CPU milliseconds per frame of `frames` calls of `work`.
+/// Frames per second and CPU milliseconds per frame of `work`, which makes `frames` frames.
 fn measure(
     frames: u64,
-    mut work: impl FnMut(u64) -> anyhow::Result<()>,
+    work: impl FnOnce() -> anyhow::Result<()>,
 ) -> anyhow::Result<(f64, Option<f64>)> {
     let (cpu0, t) = (process_cpu_s(), Instant::now());
-    for i in 0..frames {
-        work(i)?;
-    }
+    work()?;
     let wall = t.elapsed().as_secs_f64();
     let cpu_ms = process_cpu_s()
         .zip(cpu0)
@@ -196,59 +202,84 @@ fn measure(
     Ok((frames as f64 / wall, cpu_ms))
 }
 
-/// `lagoon bench render`: prints the renderer figures; with `json` the last line is JSON.
-pub fn bench(json: bool) -> anyhow::Result<()> {
-    let mut renderer = Renderer::new(KinectModel::default())?;
-    let scene = FixedScene::Glare.snapshot();
-    let frames = 60u64;
-    let mut fps = |sensor: Sensor| -> anyhow::Result<(f64, Option<f64>)> {
-        for seed in 0..3 {
-            renderer.render(&scene, sensor, seed, false)?;
-        }
-        measure(frames, |seed| {
-            renderer
-                .render(&scene, sensor, seed, false)
-                .map(drop)
-                .map_err(Into::into)
+/// Frames of each timed stream of `lagoon bench render`.
+const BENCH_FRAMES: u64 = 150;
+
+/// Frames per second and CPU ms per frame of `pool` streaming `frames` frames of `scene`
+/// (after a warm-up frame per renderer).
+fn stream_rate(
+    pool: &mut RenderPool,
+    scene: &WorldSnapshot,
+    sensor: Sensor,
+    frames: u64,
+) -> anyhow::Result<(f64, Option<f64>)> {
+    let jobs = |n: u64| {
+        (0..n).map(move |seed| {
+            let job = RenderJob {
+                snapshot: scene.clone(),
+                sensor,
+                noise_seed: seed,
+                ground_truth: false,
+            };
+            ((), job)
         })
     };
-    let (rgb_fps, rgb_cpu_ms) = fps(Sensor::Rgb)?;
-    let (ir_fps, ir_cpu_ms) = fps(Sensor::Ir)?;
+    pool.render_all(jobs(pool.renderers() as u64), |_, _, _| Ok(()))?;
+    measure(frames, || {
+        pool.render_all(jobs(frames), |_, _, _| Ok(()))
+            .map_err(Into::into)
+    })
+}
+
+/// `lagoon bench render`: prints the renderer figures; with `json` the last line is JSON.
+pub fn bench(json: bool) -> anyhow::Result<()> {
+    let scene = FixedScene::Glare.snapshot();
+    let mut pool = RenderPool::new(KinectModel::default(), DEFAULT_RENDERERS)?;
+    let (rgb_fps, rgb_cpu_ms) = stream_rate(&mut pool, &scene, Sensor::Rgb, BENCH_FRAMES)?;
+    let (ir_fps, ir_cpu_ms) = stream_rate(&mut pool, &scene, Sensor::Ir, BENCH_FRAMES)?;
     // Warm-up: the CPU rasteriser compiles the id pipelines' shaders on first use.
     let warm_dir = std::env::temp_dir().join(format!("lagoon-bench-warm-{}", std::process::id()));
     let warm = DatasetConfig {
-        frames: 3,
+        frames: 2 * pool.renderers() as u64,
         seed: 2,
         out: warm_dir.clone(),
         shard: Shard::ALL,
     };
-    dataset::generate(&warm, &mut renderer, &AtomicBool::new(false), &mut |_| {})?;
+    dataset::generate(&warm, &mut pool, &AtomicBool::new(false), &mut |_| {})?;
     std::fs::remove_dir_all(&warm_dir)
         .with_context(|| format!("removing {}", warm_dir.display()))?;
     let dir = std::env::temp_dir().join(format!("lagoon-bench-dataset-{}", std::process::id()));
-    let dataset_frames = 60u64;
+    let dataset_frames = 100u64;
     let config = DatasetConfig {
         frames: dataset_frames,
         seed: 1,
         out: dir.clone(),
         shard: Shard::ALL,
     };
-    let (cpu0, t) = (process_cpu_s(), Instant::now());
-    let summary = dataset::generate(&config, &mut renderer, &AtomicBool::new(false), &mut |_| {});
-    let dataset_fps = dataset_frames as f64 / t.elapsed().as_secs_f64();
-    let dataset_cpu_ms = process_cpu_s()
-        .zip(cpu0)
-        .map(|(b, a)| (b - a) * 1000.0 / dataset_frames as f64);
+    let timed = measure(dataset_frames, || {
+        dataset::generate(&config, &mut pool, &AtomicBool::new(false), &mut |_| {})
+            .map(drop)
+            .map_err(Into::into)
+    });
     std::fs::remove_dir_all(&dir).with_context(|| format!("removing {}", dir.display()))?;
-    summary?;
-    let adapter = renderer.adapter_label();
+    let (dataset_fps, dataset_cpu_ms) = timed?;
+    let renderers = pool.renderers();
+    drop(pool);
+    // One renderer: the rate of a single stream, as the closed loop renders.
+    let mut one = RenderPool::new(KinectModel::default(), 1)?;
+    let (rgb_fps_one, rgb_cpu_ms_one) = stream_rate(&mut one, &scene, Sensor::Rgb, BENCH_FRAMES)?;
+    let adapter = one.adapter_label();
     let ms = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.1} ms CPU/frame"));
-    println!("adapter: {adapter}");
+    println!("adapter: {adapter}; {renderers} renderers at once, {BENCH_FRAMES} frames a stream");
     println!(
         "rgb: {rgb_fps:.1} frames/s, {} (640x480 glare scene with waves, rendered and read back)",
         ms(rgb_cpu_ms)
     );
     println!("ir: {ir_fps:.1} frames/s, {}", ms(ir_cpu_ms));
+    println!(
+        "rgb, one renderer: {rgb_fps_one:.1} frames/s, {}",
+        ms(rgb_cpu_ms_one)
+    );
     println!(
         "dataset: {dataset_fps:.1} labelled frames/s written, {} (PNG + VOC + YOLO + record; COCO, splits and manifest at the end)",
         ms(dataset_cpu_ms)
@@ -259,10 +290,13 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
             serde_json::json!({
                 "adapter": adapter,
                 "width": 640, "height": 480,
+                "renderers": renderers,
                 "rgb_fps": rgb_fps, "ir_fps": ir_fps, "dataset_fps": dataset_fps,
+                "rgb_fps_one_renderer": rgb_fps_one,
                 "rgb_cpu_ms_per_frame": rgb_cpu_ms, "ir_cpu_ms_per_frame": ir_cpu_ms,
                 "dataset_cpu_ms_per_frame": dataset_cpu_ms,
-                "frames": frames, "dataset_frames": dataset_frames,
+                "rgb_cpu_ms_per_frame_one_renderer": rgb_cpu_ms_one,
+                "frames": BENCH_FRAMES, "dataset_frames": dataset_frames,
             })
         );
     }
@@ -294,11 +328,11 @@ mod tests {
             out: out.clone(),
             shard: Shard::ALL,
         };
-        let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+        let mut pool = RenderPool::new(KinectModel::default(), 1).expect("renderer");
         dataset::generate_from(
             &config,
             Some(&base),
-            &mut renderer,
+            &mut pool,
             &AtomicBool::new(false),
             &mut |_| {},
         )
@@ -334,13 +368,19 @@ mod tests {
         let out = std::env::temp_dir().join(format!("lagoon-cli-bad-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&out);
         let missing = scenario_path("no-such-scenario.ron");
-        let args = DatasetArgs {
-            scenario: Some(missing.clone()),
+        let args = |scenario: Option<PathBuf>, renderers| DatasetArgs {
+            scenario,
             frames: 2,
             seed: 0,
             out: out.clone(),
             shard: "0/1".into(),
+            renderers,
         };
+        let error = run_dataset(&args(None, 0))
+            .expect_err("no renderer")
+            .to_string();
+        assert!(error.contains("--renderers"), "{error}");
+        let args = args(Some(missing.clone()), 1);
         let error = run_dataset(&args)
             .expect_err("missing scenario")
             .to_string();

@@ -2,7 +2,9 @@
 //! interest. A cap counts when it is visible (≥ 30 % of it showing, VOC's `difficult`
 //! cut), at least [`MIN_BOX_PX`] on its shorter side and at least [`MIN_INSIDE_FRACTION`]
 //! inside the region; other caps touching the region are *ignored* (neither a hit nor a
-//! miss, VOC's difficult objects).
+//! miss, VOC's difficult objects). A cap in frame whose every pixel is hidden (by water or
+//! the hull) is ignored over its projected box: a cap a few centimetres under the surface
+//! still shows through the water in the image, so a source finding it is not wrong.
 
 use super::detection::{BoxPx, ROI_RAW, area};
 use crate::render::labels::CapLabel;
@@ -34,7 +36,10 @@ impl Truth {
         let roi = [x as f32, y as f32, (x + w) as f32, (y + h) as f32];
         let mut truth = Self::default();
         for cap in caps {
-            let Some(b) = cap.bbox_px else { continue };
+            let hidden = (cap.unoccluded_pixels > 0).then_some(cap.projected_bbox_px);
+            let Some(b) = cap.bbox_px.or(hidden) else {
+                continue;
+            };
             let clipped = [
                 b[0].max(roi[0]),
                 b[1].max(roi[1]),
@@ -62,5 +67,53 @@ impl Truth {
             }
         }
         truth
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cap(bbox: Option<BoxPx>, visible: u32, unoccluded: u32) -> CapLabel {
+        let fraction = if unoccluded > 0 {
+            visible as f32 / unoccluded as f32
+        } else {
+            0.0
+        };
+        CapLabel {
+            mussel_id: 0,
+            bbox_px: bbox,
+            projected_bbox_px: [100.0, 100.0, 120.0, 140.0],
+            visible_pixels: visible,
+            unoccluded_pixels: unoccluded,
+            visible_fraction: fraction,
+            visible: visible >= 4 && fraction >= 0.05,
+            truncated: false,
+            distance_m: 2.0,
+            bearing_rad: 0.0,
+            upright_centre: [0.0, 0.0],
+            glare: false,
+        }
+    }
+
+    #[test]
+    fn visible_caps_count_and_hidden_caps_in_frame_are_ignored() {
+        let shown = cap(Some([100.0, 100.0, 120.0, 140.0]), 600, 600);
+        let under_water = cap(None, 0, 600);
+        let outside = cap(None, 0, 0);
+        let truth = Truth::of(&[shown, under_water, outside]);
+        assert_eq!(truth.boxes, vec![[100.0, 100.0, 120.0, 140.0]]);
+        assert_eq!(truth.ignore, vec![[100.0, 100.0, 120.0, 140.0]]);
+        assert_eq!(truth.nearest_m, Some(2.0));
+    }
+
+    #[test]
+    fn small_or_mostly_hidden_caps_are_ignored() {
+        let tiny = cap(Some([100.0, 100.0, 104.0, 140.0]), 100, 100);
+        let mostly_hidden = cap(Some([100.0, 100.0, 120.0, 140.0]), 100, 600);
+        let truth = Truth::of(&[tiny, mostly_hidden]);
+        assert!(truth.boxes.is_empty());
+        assert_eq!(truth.ignore.len(), 2);
+        assert_eq!(truth.nearest_m, None);
     }
 }

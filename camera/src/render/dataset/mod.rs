@@ -40,7 +40,8 @@ use super::error::RenderError;
 use super::image_io::{TEMP_PREFIX, encode_png, frame_image, write_atomic};
 use super::kinect::{KinectModel, Sensor};
 use super::labels::label_frame;
-use super::renderer::{Frame, Renderer};
+use super::pool::{RenderJob, RenderPool};
+use super::renderer::Frame;
 
 /// The one class.
 pub const CLASS: &str = "amussel";
@@ -222,28 +223,32 @@ fn scene_name(base: Option<&SceneBase>) -> String {
 /// `progress` is called after each frame.
 pub fn generate(
     config: &DatasetConfig,
-    renderer: &mut Renderer,
+    pool: &mut RenderPool,
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Summary, RenderError> {
-    generate_from(config, None, renderer, cancel, progress)
+    generate_from(config, None, pool, cancel, progress)
 }
 
 /// [`generate`] for a dataset randomised around `base` (`None`: the embedded scene).
 pub fn generate_from(
     config: &DatasetConfig,
     base: Option<&SceneBase>,
-    renderer: &mut Renderer,
+    pool: &mut RenderPool,
     cancel: &AtomicBool,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<Summary, RenderError> {
     prepare_from(config, base)?;
     let out = config.out.as_path();
-    let kinect = *renderer.kinect();
-    let todo: Vec<u64> = config.shard.frames(config.frames).collect();
-    let total = todo.len() as u64;
-    let mut done = 0u64;
-    let mut skipped = 0u64;
+    let kinect = *pool.kinect();
+    let (todo, complete): (Vec<u64>, Vec<u64>) = config
+        .shard
+        .frames(config.frames)
+        .partition(|&index| !record_path(out, index).exists());
+    let skipped = complete.len() as u64;
+    let total = skipped + todo.len() as u64;
+    let mut done = skipped;
+    progress(Progress { done, total });
     let (tx, rx) = mpsc::sync_channel::<Pending>(2);
     let written = std::thread::scope(|scope| -> Result<u64, RenderError> {
         let writer = scope.spawn(move || -> Result<u64, RenderError> {
@@ -254,62 +259,48 @@ pub fn generate_from(
             }
             Ok(n)
         });
-        let mut interrupted = false;
-        let mut render_result = Ok(());
-        for &index in &todo {
-            if cancel.load(Ordering::SeqCst) {
-                interrupted = true;
-                break;
-            }
-            if record_path(out, index).exists() {
-                skipped += 1;
-                done += 1;
-                progress(Progress { done, total });
-                continue;
-            }
-            let scene = sample_frame_on(base, config.seed, index, &kinect);
-            let frame = match renderer.render(&scene.snapshot, scene.sensor, scene.noise_seed, true)
-            {
-                Ok(f) => f,
-                Err(e) => {
-                    render_result = Err(e);
-                    break;
-                }
-            };
-            let Some(labels) = label_frame(&scene.snapshot, &frame) else {
-                render_result = Err(RenderError::Readback(
-                    "the frame came back without its id passes".into(),
-                ));
-                break;
-            };
+        let jobs = todo
+            .iter()
+            .take_while(|_| !cancel.load(Ordering::SeqCst))
+            .map(|&index| {
+                let scene = sample_frame_on(base, config.seed, index, &kinect);
+                let job = RenderJob {
+                    snapshot: scene.snapshot,
+                    sensor: scene.sensor,
+                    noise_seed: scene.noise_seed,
+                    ground_truth: true,
+                };
+                ((index, scene.split, scene.params), job)
+            });
+        let rendered = pool.render_all(jobs, |(index, split, params), job, frame| {
+            let labels = label_frame(&job.snapshot, &frame).ok_or_else(|| {
+                RenderError::Readback("the frame came back without its id passes".into())
+            })?;
             let record = FrameRecord {
                 index,
-                image: format!("images/{}.png", image_name(index, scene.sensor)),
-                split: scene.split,
-                sensor: scene.sensor,
-                noise_seed: scene.noise_seed,
-                params: scene.params,
+                image: format!("images/{}.png", image_name(index, job.sensor)),
+                split,
+                sensor: job.sensor,
+                noise_seed: job.noise_seed,
+                params,
                 labels,
             };
-            if tx
-                .send(Pending {
-                    index,
-                    frame,
-                    record,
-                })
-                .is_err()
-            {
-                break;
-            }
+            tx.send(Pending {
+                index,
+                frame,
+                record,
+            })
+            .map_err(|_| RenderError::Readback("the writer thread stopped".into()))?;
             done += 1;
             progress(Progress { done, total });
-        }
+            Ok(())
+        });
         drop(tx);
         let written = writer
             .join()
             .map_err(|_| RenderError::Readback("the writer thread panicked".into()))??;
-        render_result?;
-        if interrupted {
+        rendered?;
+        if skipped + written < total {
             return Err(RenderError::Interrupted {
                 done: (skipped + written) as usize,
                 total: total as usize,
