@@ -1,7 +1,7 @@
 //! The fusion tracker on rendered frames: a docking-like approach in an irregular sea
 //! (`vision::eval::sequence`) scored for hue, the committed detector and the tracker against
 //! the ground-truth box centres; and the fusion floor (the tracker's RMS position error below
-//! either source's), which is not met yet.
+//! either source's).
 
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::detector::Detector;
@@ -46,14 +46,34 @@ fn rendered_approach_scores_every_source() {
     }
 }
 
-/// The fusion floor. Not met on rendered approaches: hue's box centre is within ≈ 0–0.01
-/// units of the truth and the detector's within ≈ 0.002–0.01, while the tracker (SPEC §3
-/// variances ζ_nn = 0.075 and ζ_hue ≥ 0.1, far above those errors, with white-acceleration
-/// density q = 0.5) trails the accelerating image track by ≈ 0.02–0.07 (BENCHMARKS.md § Vision).
+/// The fusion floor, over eight rendered approaches (seeds 1–4, Hs 0.2 and 0.4 m, 60 frames
+/// each): the tracker's RMS position error below either source's. Hue's box is the cap's red
+/// pixels, nearly exact, but now and then another red blob; the detector's centre scatters
+/// by ≈ 0.003 units. The disagreement gate drops the blob, the fusion averages the rest.
 #[test]
-#[ignore = "not met on rendered approaches: the tracker lags (fused RMS 0.066 against hue 0.000 and detector 0.002 with seed 1); see BENCHMARKS.md § Vision"]
-fn fused_track_beats_either_source_on_a_rendered_approach() {
-    let r = score(&ApproachParams::default());
+fn fused_track_beats_either_source_on_rendered_approaches() {
+    let root = repo_root();
+    let library = find_library(None, &root).expect("run scripts/setup.sh first");
+    let mut detector =
+        Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
+    let mut hue = HueThresholder::new(HueParams::default()).expect("clahe");
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let mut reports = Vec::new();
+    for hs_m in [0.2, 0.4] {
+        for seed in 1..=4 {
+            let params = ApproachParams {
+                seed,
+                hs_m,
+                steps: 60,
+                ..ApproachParams::default()
+            };
+            reports.push(
+                score_approach(&mut renderer, &mut hue, &mut detector, &params).expect("approach"),
+            );
+        }
+    }
+    let r = SequenceReport::pooled(&reports);
+    assert!(r.joint_frames >= 300, "{r:?}");
     assert!(
         r.rms_fused < r.rms_hue && r.rms_fused < r.rms_detector,
         "RMS error: fused {:.4}, hue {:.4}, detector {:.4} ({r:?})",

@@ -16,12 +16,18 @@ fn assert_close(actual: f64, expected: f64, what: &str) {
     assert!(close(actual, expected), "{what}: {actual} != {expected}");
 }
 
+/// q = 0.5 keeps the hand computations short.
+const Q_HALF: EkfParams = EkfParams {
+    acceleration_psd: 0.5,
+    initial_speed_variance: 0.25,
+};
+
 /// x0 = (0.2, −0.4, 0, 0), P0 = diag(0.1, 0.1, 0.25, 0.25), q = 0.5, Δt = 0.1:
 /// P_xx = 0.1 + Δt² 0.25 + q Δt³/3, P_xv = Δt 0.25 + q Δt²/2, P_vv = 0.25 + q Δt.
 #[test]
 fn predict_matches_hand_computation() {
     let mut ekf = Ekf::new(
-        EkfParams::default(),
+        Q_HALF,
         &Measurement {
             e: [0.2, -0.4],
             variance: [0.1, 0.1],
@@ -42,7 +48,7 @@ fn predict_matches_hand_computation() {
 #[test]
 fn update_matches_hand_computation() {
     let mut ekf = Ekf::new(
-        EkfParams::default(),
+        Q_HALF,
         &Measurement {
             e: [0.2, -0.4],
             variance: [0.1, 0.1],
@@ -224,6 +230,49 @@ fn flushes_after_three_seconds_without_measurements() {
 /// 0.9 over 12 s), both sources measuring at 10 Hz with noise proportional to their variance
 /// models (σ = 0.1 √ζ) and dropping frames. The tracker's RMS position error after it
 /// confirms is lower than either source's alone.
+/// Hue at a blob 0.3 units from the cap: the detector (no prediction yet), then the source
+/// nearer the prediction, is kept; sources that agree are fused.
+#[test]
+fn disagreeing_sources_keep_the_one_nearer_the_prediction() {
+    let both = |t: f64, hue: [f64; 2], nn: [f64; 2]| TrackerInput {
+        time_s: t,
+        pan_moving: false,
+        hue: Some(hue_measurement(hue)),
+        detector: Some(detector_measurement(nn)),
+    };
+    let mut tracker = Tracker::new(TrackerParams::turbulent());
+    let out = run(
+        &mut tracker,
+        &[
+            both(0.0, [0.5, 0.2], [0.2, 0.2]),
+            both(0.1, [0.2, 0.2], [0.2, 0.2]),
+            seen(0.2, [0.2, 0.2]),
+        ],
+    );
+    let o = out[2].expect("three detections");
+    assert!(
+        (o.position[0] - 0.2).abs() < 1e-9,
+        "the blob was fused: {o:?}"
+    );
+    // The detector now jumps to a distractor while hue stays on the cap.
+    let o = tracker
+        .step(&both(0.3, [0.21, 0.2], [-0.3, 0.2]))
+        .expect("tracking");
+    assert!(
+        (o.position[0] - 0.21).abs() < 0.005,
+        "kept the far source: {o:?}"
+    );
+    // Agreeing within the gate: fused by eqs. 2.16-2.19, between the two.
+    let o = tracker
+        .step(&both(0.4, [0.25, 0.2], [0.2, 0.2]))
+        .expect("tracking");
+    assert!(o.position[0] > 0.2 && o.position[0] < 0.25, "{o:?}");
+}
+
+/// Noise as measured on rendered approaches (BENCHMARKS.md § Vision): hue's box is the cap's
+/// red pixels, nearly exact, but one frame in twenty it picks another red blob; the
+/// detector's box centre scatters by ≈ 0.003 units and misses two frames in five. The cap's
+/// image track drifts with the approach and shakes with the aPad's pitch and roll.
 #[test]
 fn fused_track_beats_either_source_on_an_approach() {
     use rand::{Rng, SeedableRng};
@@ -237,19 +286,25 @@ fn fused_track_beats_either_source_on_an_approach() {
     };
     let mut tracker = Tracker::new(TrackerParams::turbulent());
     let (mut err_hue, mut err_nn, mut err_fused) = (Vec::new(), Vec::new(), Vec::new());
-    for k in 0..120 {
+    for k in 0..200 {
         let t = 0.1 * k as f64;
-        let truth = [0.3 * (0.4 * t).sin(), -0.4 + 1.3 * t / 12.0];
-        let noisy = |zeta: f64, rng: &mut ChaCha8Rng| {
-            let s = 0.1 * zeta.sqrt();
-            [truth[0] + s * unit(rng), truth[1] + s * unit(rng)]
+        let shake = |f: f64, phase: f64| 0.04 * (std::f64::consts::TAU * f * t + phase).sin();
+        let truth = [
+            0.3 * (0.4 * t).sin() + shake(0.5, 0.0),
+            -0.4 + 1.3 * t / 20.0 + shake(0.4, 1.0),
+        ];
+        let noisy = |sigma: f64, rng: &mut ChaCha8Rng| {
+            [truth[0] + sigma * unit(rng), truth[1] + sigma * unit(rng)]
         };
         let hue = (rng.random::<f64>() < 0.8).then(|| {
-            let z = hue_variance(truth[1]);
-            hue_measurement(noisy(z, &mut rng))
+            let e = if rng.random::<f64>() < 0.05 {
+                [truth[0] + 0.3, truth[1] - 0.1]
+            } else {
+                noisy(0.0005, &mut rng)
+            };
+            hue_measurement(e)
         });
-        let nn = (rng.random::<f64>() < 0.6)
-            .then(|| detector_measurement(noisy(DETECTOR_VARIANCE, &mut rng)));
+        let nn = (rng.random::<f64>() < 0.6).then(|| detector_measurement(noisy(0.003, &mut rng)));
         let out = tracker.step(&TrackerInput {
             time_s: t,
             pan_moving: false,
@@ -265,7 +320,7 @@ fn fused_track_beats_either_source_on_an_approach() {
     }
     let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
     let (h, n, f) = (rms(&err_hue), rms(&err_nn), rms(&err_fused));
-    assert!(err_fused.len() > 30, "{} joint steps", err_fused.len());
+    assert!(err_fused.len() > 50, "{} joint steps", err_fused.len());
     assert!(
         f < h && f < n,
         "RMS error: fused {f:.4}, hue {h:.4}, detector {n:.4}"

@@ -91,11 +91,17 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
             );
             fused.push(r);
         }
+        let all = SequenceReport::pooled(&fused);
+        println!(
+            "{:>8} {:>6} {:>8.4} {:>8.4} {:>10.4}",
+            "all", all.joint_frames, all.rms_hue, all.rms_detector, all.rms_fused
+        );
     }
     if args.json {
         let mut json = serde_json::to_value(&report)?;
         if !fused.is_empty() {
             json["fused"] = serde_json::to_value(&fused)?;
+            json["fused_pooled"] = serde_json::to_value(SequenceReport::pooled(&fused))?;
         }
         println!("{json}");
     }

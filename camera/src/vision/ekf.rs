@@ -31,7 +31,10 @@ pub struct Measurement {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EkfParams {
     /// Spectral density `q` of the white acceleration noise per axis (units² s⁻³).
-    /// Default 0.5: the cap's image speed changes by ≈ 0.7 units/s over a second.
+    /// Default 2000, chosen against SPEC §3's measurement variances (ζ_nn = 0.075, fused
+    /// ≥ 0.0375): it gives a steady position gain of 0.96–0.98 per 10 Hz step, because the image track
+    /// of a cap seen from a pitching, yawing aPad is not smooth at 10 Hz. With q = 0.5 the
+    /// estimate trailed both sources by 0.02–0.07 units on rendered approaches.
     pub acceleration_psd: f64,
     /// Variance of the speeds when the filter starts (units² s⁻²). Default 0.25.
     pub initial_speed_variance: f64,
@@ -40,7 +43,7 @@ pub struct EkfParams {
 impl Default for EkfParams {
     fn default() -> Self {
         Self {
-            acceleration_psd: 0.5,
+            acceleration_psd: 2000.0,
             initial_speed_variance: 0.25,
         }
     }

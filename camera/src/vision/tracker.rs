@@ -6,6 +6,12 @@
 //! 3. it outputs only after N consecutive steps with a detection (6 calm, 3 turbulent);
 //! 4. after more than 3 s without measurements it is flushed and starts again.
 //!
+//! A fifth, Lagoon's own: when both sources report positions more than
+//! [`TrackerParams::disagreement_gate`] apart (either axis), one of them has found something
+//! else (a red buoy, a glint); the one nearer the filter's prediction is kept, the detector
+//! when there is no prediction yet. SPEC §3's variances (ζ ≥ 0.075 against box-centre errors
+//! of ≈ 0.005) are far too wide to reject such a blob on their own.
+//!
 //! A pure struct: time is the `time_s` of each [`TrackerInput`]; nothing reads a clock.
 
 use super::ekf::{Ekf, EkfParams, Measurement};
@@ -20,6 +26,9 @@ pub struct TrackerParams {
     pub consecutive_detections: u32,
     /// Seconds without a measurement after which the filter is flushed (s). Default 3.
     pub flush_after_s: f64,
+    /// Largest per-axis difference between the two sources' positions that fuses them
+    /// (normalised units). Default 0.1 (≈ 24 raw px), twenty times their usual disagreement.
+    pub disagreement_gate: f64,
 }
 
 impl TrackerParams {
@@ -29,6 +38,7 @@ impl TrackerParams {
             ekf: EkfParams::default(),
             consecutive_detections: 6,
             flush_after_s: 3.0,
+            disagreement_gate: 0.1,
         }
     }
 
@@ -116,13 +126,39 @@ impl Tracker {
         self.confirmed = false;
     }
 
+    /// The measurements of `input` to fuse: both, or the one the disagreement gate keeps.
+    fn agreeing<'a>(
+        &self,
+        input: &'a TrackerInput,
+    ) -> (Option<&'a Measurement>, Option<&'a Measurement>) {
+        let (Some(hue), Some(detector)) = (&input.hue, &input.detector) else {
+            return (input.hue.as_ref(), input.detector.as_ref());
+        };
+        let apart = |a: &[f64; 2], b: &[f64; 2]| (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
+        if apart(&hue.e, &detector.e) <= self.params.disagreement_gate {
+            return (Some(hue), Some(detector));
+        }
+        let Some(f) = &self.filter else {
+            return (None, Some(detector));
+        };
+        let x = f.state();
+        let dt = input.time_s - self.state_time_s;
+        let predicted = [x[0] + x[2] * dt, x[1] + x[3] * dt];
+        if apart(&hue.e, &predicted) < apart(&detector.e, &predicted) {
+            (Some(hue), None)
+        } else {
+            (None, Some(detector))
+        }
+    }
+
     /// Advances to `input.time_s`, fuses and applies its measurements, and returns the
     /// estimate when the heuristics allow one.
     pub fn step(&mut self, input: &TrackerInput) -> Option<TrackerOutput> {
         let measurement = if input.pan_moving {
             None
         } else {
-            fuse(input.hue.as_ref(), input.detector.as_ref())
+            let (hue, detector) = self.agreeing(input);
+            fuse(hue, detector)
         };
         if self.filter.is_some()
             && input.time_s - self.last_measurement_s > self.params.flush_after_s

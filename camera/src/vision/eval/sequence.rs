@@ -122,7 +122,7 @@ pub fn approach_snapshots(p: &ApproachParams) -> Vec<WorldSnapshot> {
 }
 
 /// RMS position error of one source over the joint steps.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct SequenceReport {
     /// Frames rendered.
     pub frames: usize,
@@ -144,6 +144,32 @@ pub struct SequenceReport {
     pub rms_fused: f64,
 }
 
+impl SequenceReport {
+    /// The report of several approaches together (RMS over all their joint steps).
+    pub fn pooled(reports: &[SequenceReport]) -> Self {
+        let mut all = Self::default();
+        let mut sums = [0.0f64; 3];
+        for r in reports {
+            all.frames += r.frames;
+            all.frames_with_cap += r.frames_with_cap;
+            all.hue_frames += r.hue_frames;
+            all.detector_frames += r.detector_frames;
+            all.tracker_frames += r.tracker_frames;
+            all.joint_frames += r.joint_frames;
+            let n = r.joint_frames as f64;
+            for (sum, rms) in sums
+                .iter_mut()
+                .zip([r.rms_hue, r.rms_detector, r.rms_fused])
+            {
+                *sum += rms * rms * n;
+            }
+        }
+        let n = all.joint_frames.max(1) as f64;
+        [all.rms_hue, all.rms_detector, all.rms_fused] = sums.map(|s| (s / n).sqrt());
+        all
+    }
+}
+
 /// Renders the approach and scores hue, the detector and the tracker (Table 2.2's turbulent
 /// setting, 3 consecutive detections) on it.
 pub fn score_approach(
@@ -156,14 +182,7 @@ pub fn score_approach(
     let snapshots = approach_snapshots(params);
     let mut report = SequenceReport {
         frames: snapshots.len(),
-        frames_with_cap: 0,
-        hue_frames: 0,
-        detector_frames: 0,
-        tracker_frames: 0,
-        joint_frames: 0,
-        rms_hue: 0.0,
-        rms_detector: 0.0,
-        rms_fused: 0.0,
+        ..SequenceReport::default()
     };
     let mut sums = [0.0f64; 3];
     let render = |e: crate::render::RenderError| VisionError::Render(e.to_string());
