@@ -8,12 +8,8 @@
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
-use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
 use lagoon_camera::vision::runtime;
-use lagoon_camera::vision::{
-    Detection, Detector, HueParams, HueThresholder, IrParams, IrThresholder, Tracker, TrackerInput,
-    TrackerParams, VisionError,
-};
+use lagoon_camera::vision::{Detector, HueParams, IrParams, TrackerParams, VisionError};
 use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
@@ -23,7 +19,7 @@ use thiserror::Error;
 use crate::docking::{
     DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
-use crate::own_mask::OwnMask;
+use crate::loop_vision::{LoopVision, Seen};
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
 use crate::transit::TransitPlan;
@@ -197,7 +193,7 @@ pub fn dock(
 ) -> Result<DockOutcome, LoopError> {
     let LoopIo {
         renderer,
-        mut detector,
+        detector,
         observer,
     } = io;
     let apad_index = sim
@@ -206,15 +202,13 @@ pub fn dock(
         .iter()
         .position(|a| a.id() == params.apad_id)
         .ok_or(LoopError::NoApad(params.apad_id))?;
-    let mut hue = HueThresholder::new(params.hue)?;
-    let ir = IrThresholder { params: params.ir };
     let sun = sim.world.config().sun;
     let sensor = if sun.elevation_deg < 0.0 {
         Sensor::Ir
     } else {
         Sensor::Rgb
     };
-    let mut tracker = Tracker::new(params.tracker);
+    let mut vision = LoopVision::new(sensor, params, detector)?;
     let mut controller = DockingController::new(params.docking, params.dock);
     let start_s = sim.world.time_s();
     sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
@@ -237,7 +231,6 @@ pub fn dock(
     let mut frames = 0u64;
     let mut last_tracked = None;
     let mut hold_at: Option<Primitive> = None;
-    let mut own: Option<OwnMask> = None;
     let max_frames = (max_time_s / params.camera_period_s).round() as u64;
     while frames < max_frames {
         let t = sim.world.time_s();
@@ -246,16 +239,12 @@ pub fn dock(
         let dock_state = apad.docks()[params.dock];
         let (in_slot, captured) = (dock_state.slot.is_some(), dock_state.captured.is_some());
         let snapshot = world_snapshot(sim, apad_index, Environment::default(), Vec::new());
-        let calibrate = own.is_none() && !pan_moving;
         let frame = renderer.render(
             &snapshot,
             sensor,
             params.noise_seed ^ frames,
-            params.label_frames || calibrate,
+            params.label_frames || vision.wants_id_passes(pan_moving),
         )?;
-        if calibrate {
-            own = OwnMask::from_frame(&frame);
-        }
         let labels = params
             .label_frames
             .then(|| label_frame(&snapshot, &frame))
@@ -272,36 +261,11 @@ pub fn dock(
                 })
         });
         frames += 1;
-        let on_hull = |d: &Detection| own.as_ref().is_some_and(|m| m.covers(d));
-        let threshold = match sensor {
-            Sensor::Rgb => hue.detect(&frame.pixels)?,
-            Sensor::Ir => match &own {
-                Some(m) => {
-                    let mut pixels = frame.pixels.clone();
-                    m.blank(&mut pixels);
-                    ir.detect(&pixels)?
-                }
-                None => ir.detect(&frame.pixels)?,
-            },
-        }
-        .filter(|d| !on_hull(d));
-        let channels = match sensor {
-            Sensor::Rgb => 3,
-            Sensor::Ir => 1,
-        };
-        let found: Option<Detection> = match detector.as_deref_mut() {
-            Some(d) => d
-                .detect(&frame.pixels, channels)?
-                .into_iter()
-                .find(|d| !on_hull(d)),
-            None => None,
-        };
-        let output = tracker.step(&TrackerInput {
-            time_s: t,
-            pan_moving,
-            hue: threshold.map(|d| hue_measurement(d.centre())),
-            detector: found.map(|d| detector_measurement(d.centre())),
-        });
+        let Seen {
+            threshold,
+            detector: found,
+            tracked: output,
+        } = vision.see(&frame, t, pan_moving)?;
         let tracked = output.map(|o| o.position);
         last_tracked = tracked.or(last_tracked);
         let nav = apad.estimate();

@@ -6,6 +6,7 @@ pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
 pub mod docking;
+pub mod loop_vision;
 pub mod objects;
 pub mod output;
 pub mod own_mask;

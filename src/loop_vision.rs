@@ -1,0 +1,105 @@
+//! The docking loop's vision on one Kinect frame: the thresholder (hue/CLAHE by day, IR at
+//! night) and the SSD detector, with the own-vessel mask keeping the aPad's lit prongs and
+//! hull out of both, then the fusion tracker (EKF) on what they found.
+
+use lagoon_camera::render::{Frame, Sensor};
+use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
+use lagoon_camera::vision::{
+    Detection, Detector, HueThresholder, IrThresholder, Tracker, TrackerInput, TrackerOutput,
+    VisionError,
+};
+
+use crate::closed_loop::LoopParams;
+use crate::own_mask::OwnMask;
+
+/// What the vision made of one frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Seen {
+    /// The thresholder's box (hue/CLAHE, or IR at night), off the own vessel.
+    pub threshold: Option<Detection>,
+    /// The detector's best box off the own vessel.
+    pub detector: Option<Detection>,
+    /// The tracker's estimate, when its heuristics allow one.
+    pub tracked: Option<TrackerOutput>,
+}
+
+/// Thresholder, detector, own-vessel mask and tracker of one docking attempt.
+pub struct LoopVision<'a> {
+    sensor: Sensor,
+    hue: HueThresholder,
+    ir: IrThresholder,
+    detector: Option<&'a mut Detector>,
+    own: Option<OwnMask>,
+    tracker: Tracker,
+}
+
+impl<'a> LoopVision<'a> {
+    /// The vision for frames of `sensor`, with `params`' thresholds and tracker settings;
+    /// without a detector only the thresholder feeds the tracker.
+    pub fn new(
+        sensor: Sensor,
+        params: &LoopParams,
+        detector: Option<&'a mut Detector>,
+    ) -> Result<Self, VisionError> {
+        Ok(Self {
+            sensor,
+            hue: HueThresholder::new(params.hue)?,
+            ir: IrThresholder { params: params.ir },
+            detector,
+            own: None,
+            tracker: Tracker::new(params.tracker),
+        })
+    }
+
+    /// Whether the next frame must carry its id passes: the own-vessel mask is taken from
+    /// the first frame after the pan has stopped.
+    pub fn wants_id_passes(&self, pan_moving: bool) -> bool {
+        self.own.is_none() && !pan_moving
+    }
+
+    /// Runs both sources on `frame` (taken at `time_s`) and steps the tracker.
+    pub fn see(
+        &mut self,
+        frame: &Frame,
+        time_s: f64,
+        pan_moving: bool,
+    ) -> Result<Seen, VisionError> {
+        if self.wants_id_passes(pan_moving) {
+            self.own = OwnMask::from_frame(frame);
+        }
+        let own = &self.own;
+        let on_hull = |d: &Detection| own.as_ref().is_some_and(|m| m.covers(d));
+        let threshold = match (self.sensor, own) {
+            (Sensor::Rgb, _) => self.hue.detect(&frame.pixels)?,
+            (Sensor::Ir, Some(m)) => {
+                let mut pixels = frame.pixels.clone();
+                m.blank(&mut pixels);
+                self.ir.detect(&pixels)?
+            }
+            (Sensor::Ir, None) => self.ir.detect(&frame.pixels)?,
+        }
+        .filter(|d| !on_hull(d));
+        let channels = match self.sensor {
+            Sensor::Rgb => 3,
+            Sensor::Ir => 1,
+        };
+        let detector = match self.detector.as_deref_mut() {
+            Some(d) => d
+                .detect(&frame.pixels, channels)?
+                .into_iter()
+                .find(|d| !on_hull(d)),
+            None => None,
+        };
+        let tracked = self.tracker.step(&TrackerInput {
+            time_s,
+            pan_moving,
+            hue: threshold.map(|d| hue_measurement(d.centre())),
+            detector: detector.map(|d| detector_measurement(d.centre())),
+        });
+        Ok(Seen {
+            threshold,
+            detector,
+            tracked,
+        })
+    }
+}
