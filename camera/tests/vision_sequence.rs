@@ -25,19 +25,24 @@ fn approach_closes_on_the_cap() {
     assert!(first > 3.0 && last < 1.8, "gap {first:.2} m → {last:.2} m");
 }
 
-fn score(params: &ApproachParams) -> SequenceReport {
+/// Hue, the committed detector and the tracker on `approaches`, pooled.
+fn score(approaches: &[ApproachParams]) -> SequenceReport {
     let root = repo_root();
     let library = find_library(None, &root).expect("run scripts/setup.sh first");
     let mut detector =
         Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
     let mut hue = HueThresholder::new(HueParams::default()).expect("clahe");
     let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
-    score_approach(&mut renderer, &mut hue, &mut detector, params).expect("approach")
+    let reports: Vec<SequenceReport> = approaches
+        .iter()
+        .map(|p| score_approach(&mut renderer, &mut hue, &mut detector, p).expect("approach"))
+        .collect();
+    SequenceReport::pooled(&reports)
 }
 
 #[test]
 fn rendered_approach_scores_every_source() {
-    let r = score(&ApproachParams::default());
+    let r = score(&[ApproachParams::default()]);
     assert!(r.frames_with_cap >= 35, "{r:?}");
     assert!(r.hue_frames >= 30 && r.detector_frames >= 25, "{r:?}");
     assert!(r.tracker_frames >= 30 && r.joint_frames >= 20, "{r:?}");
@@ -52,27 +57,18 @@ fn rendered_approach_scores_every_source() {
 /// by ≈ 0.003 units. The disagreement gate drops the blob, the fusion averages the rest.
 #[test]
 fn fused_track_beats_either_source_on_rendered_approaches() {
-    let root = repo_root();
-    let library = find_library(None, &root).expect("run scripts/setup.sh first");
-    let mut detector =
-        Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
-    let mut hue = HueThresholder::new(HueParams::default()).expect("clahe");
-    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
-    let mut reports = Vec::new();
-    for hs_m in [0.2, 0.4] {
-        for seed in 1..=4 {
-            let params = ApproachParams {
+    let approaches: Vec<ApproachParams> = [0.2, 0.4]
+        .into_iter()
+        .flat_map(|hs_m| {
+            (1..=4).map(move |seed| ApproachParams {
                 seed,
                 hs_m,
                 steps: 60,
                 ..ApproachParams::default()
-            };
-            reports.push(
-                score_approach(&mut renderer, &mut hue, &mut detector, &params).expect("approach"),
-            );
-        }
-    }
-    let r = SequenceReport::pooled(&reports);
+            })
+        })
+        .collect();
+    let r = score(&approaches);
     assert!(r.joint_frames >= 300, "{r:?}");
     assert!(
         r.rms_fused < r.rms_hue && r.rms_fused < r.rms_detector,
