@@ -16,7 +16,6 @@ import argparse
 import json
 import math
 import random
-import shutil
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -254,7 +253,13 @@ def sample(frame, bank, cfg, rng, train):
         scale = cfg["input_size"] / roi[2] * rng.uniform(*t["zoom"])  # input px per raw px
         side = min(h, int(round(size / scale)))
         boxes = frame["boxes"]
-        if len(boxes) and rng.random() < t["cap_crop_probability"]:
+        negatives = frame.get("negatives", ())
+        if len(negatives) and rng.random() < t["negative_crop_probability"]:
+            b = negatives[rng.randrange(len(negatives))]
+            cx, cy = (b[0] + b[2]) / 2, (b[1] + b[3]) / 2
+            u0 = int(np.clip(cx - rng.uniform(0.15, 0.85) * side, 0, w - side))
+            v0 = int(np.clip(cy - rng.uniform(0.15, 0.85) * side, 0, h - side))
+        elif len(boxes) and rng.random() < t["cap_crop_probability"]:
             b = boxes[rng.randrange(len(boxes))]
             cx, cy = (b[0] + b[2]) / 2, (b[1] + b[3]) / 2
             u0 = int(np.clip(cx - rng.uniform(0.15, 0.85) * side, 0, w - side))
@@ -385,6 +390,37 @@ def evaluate(model, frames, cfg, anc):
     return average_precision(dets, gts)
 
 
+@torch.no_grad()
+def mine_negatives(model, frames, cfg, anc, rng):
+    """Hard negatives: boxes (region px) where `model` scores >= `train.mine_score` on up to
+    `train.mine_frames` training frames away from every cap (IoU < 0.1 with caps that count
+    or are ignored): red buoys, lily pads, glints. Training crops are then centred on them
+    with `train.negative_crop_probability`."""
+    t = cfg["train"]
+    model.eval()
+    picked = rng.sample(range(len(frames)), min(t["mine_frames"], len(frames)))
+    k = cfg["roi_raw"][2] / cfg["input_size"]  # region px per input px
+    found = 0
+    for i in picked:
+        f = frames[i]
+        x, boxes, ignore = sample(f, [], cfg, None, False)
+        logits, deltas = model(x[None])
+        scores = torch.sigmoid(logits[0])
+        keep = scores >= t["mine_score"]
+        if not keep.any():
+            continue
+        b = decode(deltas[0][keep], anc[keep], cfg["box_variance"])
+        b = b[nms(b, scores[keep], cfg["nms_iou"])]
+        known = torch.cat([boxes, ignore])
+        if len(known):
+            b = b[box_iou(b, known).max(1).values < 0.1]
+        if len(b):
+            f["negatives"] = (b * k).numpy()
+            found += len(b)
+    model.train()
+    return found
+
+
 def dataset_info(root):
     """Seed and frame count of a `lagoon dataset` directory (its dataset.json)."""
     meta = json.loads((Path(root) / "dataset.json").read_text())
@@ -399,9 +435,14 @@ def main():
     ap.add_argument("--name", default="amussel_ssdlite")
     ap.add_argument("--epochs", type=int, help="override the config's epoch count")
     ap.add_argument("--init", help="start from the weights of an earlier run (its <name>.pt)")
+    ap.add_argument("--train-overrides", help="JSON file of `train` settings that replace the config's")
+    ap.add_argument("--mine", action="store_true",
+                    help="with --init: first mine hard negatives with those weights (see mine_negatives)")
     args = ap.parse_args()
 
     cfg = json.loads(Path(args.config).read_text())
+    if args.train_overrides:
+        cfg["train"].update(json.loads(Path(args.train_overrides).read_text()))
     t = cfg["train"]
     random.seed(t["seed"])
     np.random.seed(t["seed"])
@@ -435,6 +476,13 @@ def main():
         return t["lr"] * warm * 0.5 * (1 + math.cos(math.pi * min(progress, 1.0)))
 
     rng = random.Random(t["seed"])
+    mined = 0
+    if args.mine:
+        if not args.init:
+            ap.error("--mine needs --init")
+        mine_start = time.time()
+        mined = mine_negatives(model, train, cfg, anc, rng)
+        print(f"{mined} hard negatives mined in {(time.time() - mine_start) / 60:.1f} min", flush=True)
     start = time.time()
     history = []
     done_epochs = 0
@@ -482,14 +530,15 @@ def main():
     dummy = torch.zeros(1, 3, cfg["input_size"], cfg["input_size"])
     torch.onnx.export(Exported(model), dummy, str(onnx_path), input_names=["image"], output_names=["scores", "deltas"],
                       opset_version=17, dynamo=False)
-    shutil.copy(args.config, out / f"{args.name}.json")
+    (out / f"{args.name}.json").write_text(json.dumps(cfg, indent=2) + "\n")
     torch.save(model.state_dict(), out / f"{args.name}.pt")
     summary = dict(data=[dataset_info(d) for d in args.data], frames_train=len(train),
                    caps_train=int(sum(len(f["boxes"]) for f in train)), frames_heldout=len(val),
                    caps_heldout=int(sum(len(f["boxes"]) for f in val)), cutouts=len(bank), seed=t["seed"],
                    epochs_run=done_epochs, exported_epoch=best_epoch, samples_seen=step * t["batch_size"],
                    minutes=round((time.time() - start) / 60, 1), heldout_ap50=ap50, history=history,
-                   anchors=int(anc.shape[0]), torch=torch.__version__)
+                   anchors=int(anc.shape[0]), torch=torch.__version__, init=args.init,
+                   hard_negatives=mined)
     (out / f"{args.name}.train.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps({k: v for k, v in summary.items() if k != "history"}))
 
