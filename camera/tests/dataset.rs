@@ -284,9 +284,7 @@ fn a_fixed_world_keeps_its_sea_sun_and_objects_in_every_frame() {
         &mut |_| {},
     )
     .expect("dataset");
-    let manifest: Manifest =
-        serde_json::from_slice(&std::fs::read(out.join("manifest.json")).expect("manifest"))
-            .expect("manifest json");
+    let manifest = Manifest::load(&out).expect("manifest");
     assert_eq!(manifest.scene, "scene test world");
     assert!(manifest.records.iter().all(|r| r.params.sun == base.sun));
     // Another scene's dataset is refused in that directory.

@@ -337,9 +337,7 @@ mod tests {
             &mut |_| {},
         )
         .expect("dataset");
-        let manifest: Manifest =
-            serde_json::from_slice(&std::fs::read(out.join("manifest.json")).expect("manifest"))
-                .expect("manifest json");
+        let manifest = Manifest::load(&out).expect("manifest");
         assert!(manifest.scene.contains("dock-rough"), "{}", manifest.scene);
         let lagoon_engine::waves::WaveSpec::Irregular {
             hs_m,

@@ -1,10 +1,16 @@
 //! The per-frame record (parameters, seed, labels) and the dataset manifest.
 
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
 
 use super::scene::{SceneParams, Split};
+use crate::render::error::RenderError;
 use crate::render::kinect::{Intrinsics, Sensor};
 use crate::render::labels::FrameLabels;
+
+/// The manifest's file name in a dataset directory.
+pub const MANIFEST_FILE: &str = "manifest.json";
 
 /// Everything about one written frame; stored as `records/NNNNNN.json`, written last, so its
 /// presence marks the frame complete.
@@ -44,4 +50,13 @@ pub struct Manifest {
     pub intrinsics: [(Sensor, Intrinsics); 2],
     /// Frame records.
     pub records: Vec<FrameRecord>,
+}
+
+impl Manifest {
+    /// Reads the manifest of the dataset directory `dir`.
+    pub fn load(dir: &Path) -> Result<Self, RenderError> {
+        let path = dir.join(MANIFEST_FILE);
+        let bytes = std::fs::read(&path).map_err(|e| RenderError::io(&path, e))?;
+        serde_json::from_slice(&bytes).map_err(|error| RenderError::Json { path, error })
+    }
 }

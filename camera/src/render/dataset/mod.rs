@@ -34,7 +34,7 @@ use std::sync::{Arc, mpsc};
 
 use serde::{Deserialize, Serialize};
 
-use self::manifest::{FrameRecord, Manifest};
+use self::manifest::{FrameRecord, MANIFEST_FILE, Manifest};
 use self::scene::{SceneBase, Split, sample_frame_on};
 use super::error::RenderError;
 use super::image_io::{TEMP_PREFIX, encode_png, frame_image, write_atomic};
@@ -393,7 +393,7 @@ pub fn finalise(
         intrinsics: [Sensor::Rgb, Sensor::Ir].map(|s| (s, kinect.intrinsics(s))),
         records,
     };
-    let path = out.join("manifest.json");
+    let path = out.join(MANIFEST_FILE);
     write_atomic(
         &path,
         &serde_json::to_vec_pretty(&manifest).map_err(json_err(&path))?,
