@@ -6,6 +6,8 @@ use lagoon_camera::render::dataset::scene::sample_frame;
 use lagoon_camera::render::kinect::{HEIGHT, WIDTH};
 use lagoon_camera::render::labels::project_box;
 use lagoon_camera::render::meshes::cap_rim_points;
+use lagoon_camera::render::scenes::{FixedScene, floating_mussel};
+use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
 use lagoon_camera::render::{KinectModel, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::{ROI_RAW, iou};
 use lagoon_camera::vision::detector::Detector;
@@ -188,6 +190,51 @@ fn hue_finds_rendered_caps() {
         "hue found {hits} of {} rendered caps",
         frames.len()
     );
+}
+
+/// A red buoy (Ø 0.3 m) floating 2.5 m ahead in the calm scene is as red as a cap: hue
+/// without the cap-width prior boxes it. With the prior it is too wide for a cap at that
+/// range and hue reports nothing, while a cap at the same spot is found.
+#[test]
+fn hue_tells_a_rendered_buoy_from_a_cap_by_its_width() {
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let (field, t) = FixedScene::Calm.sea();
+    let clock = field.at_time(t);
+    let xy = [2.5, 0.0];
+    let mut buoy = FixedScene::Calm.snapshot();
+    buoy.mussels.clear();
+    buoy.distractors = vec![Distractor {
+        kind: DistractorKind::RedBuoy,
+        world_from_body: Pose::from_position_rpy(
+            [xy[0], xy[1], clock.elevation_m(xy[0], xy[1])],
+            0.0,
+            0.0,
+            0.0,
+        ),
+        scale: 1.0,
+    }];
+    let mut cap = buoy.clone();
+    cap.distractors.clear();
+    cap.mussels = vec![floating_mussel(&clock, 0, xy, 0.0, 0.0)];
+    let mut render = |snapshot| {
+        renderer
+            .render(snapshot, Sensor::Rgb, 1, false)
+            .expect("render")
+            .pixels
+    };
+    let (buoy, cap) = (render(&buoy), render(&cap));
+    let mut hue = HueThresholder::new(HueParams::default()).expect("clahe");
+    let mut no_prior = HueThresholder::new(HueParams {
+        size_prior: None,
+        ..HueParams::default()
+    })
+    .expect("clahe");
+    assert!(
+        no_prior.detect(&buoy).expect("hue").is_some(),
+        "the buoy is red"
+    );
+    assert_eq!(hue.detect(&buoy).expect("hue"), None, "too wide for a cap");
+    assert!(hue.detect(&cap).expect("hue").is_some(), "the cap");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Hue thresholding (thesis §2.5.4): crop the region of interest, convert to HSV, apply
 //! CLAHE to the value channel, threshold red hue, and take the bounding box of the largest
-//! blob that passes the minimum-size, large-and-high, longest-side and edge rejections.
+//! blob that passes the minimum-size, large-and-high, longest-side, edge and cap-width
+//! ([`CapSizePrior`]) rejections.
 //!
 //! CLAHE is OpenCV's algorithm (tile histograms clipped and redistributed, per-tile lookup
 //! tables, bilinear interpolation between tiles), evaluated only at the pixels whose hue and
@@ -14,6 +15,8 @@ use opencv::prelude::*;
 use super::blobs::{Blob, blobs};
 use super::detection::{Detection, ROI_RAW};
 use super::error::VisionError;
+use super::size_prior::CapSizePrior;
+use crate::render::Sensor;
 use crate::render::kinect::{HEIGHT, WIDTH};
 
 /// Settings of the hue thresholder. Hue is OpenCV's 8-bit hue (0–180); S and V are 0–255.
@@ -47,6 +50,9 @@ pub struct HueParams {
     /// Blobs reaching within this of the far edge of the region of interest are cut by it:
     /// buoys and far clutter more often than a cap (raw px). Default 2.
     pub far_edge_px: f32,
+    /// Blobs wider than this prior admits at their row are red buoys or other large red
+    /// things, not a cap. Default: the Kinect's RGB camera; `None` turns the check off.
+    pub size_prior: Option<CapSizePrior>,
 }
 
 impl Default for HueParams {
@@ -64,6 +70,7 @@ impl Default for HueParams {
             max_side_px: 240.0,
             near_edge_px: 2.0,
             far_edge_px: 2.0,
+            size_prior: Some(CapSizePrior::kinect(Sensor::Rgb)),
         }
     }
 }
@@ -222,6 +229,7 @@ impl HueThresholder {
                     && x0 > ROI_RAW.0 as f32 + p.near_edge_px
                     && x1 < far
             })
+            .filter(|b| p.size_prior.is_none_or(|s| s.admits(&b.bbox_px)))
             .max_by_key(|b| b.area_px);
         Ok(best.map(Blob::detection))
     }

@@ -11,6 +11,8 @@
 //! - [`hue`], [`ir`]: the OpenCV thresholders; [`blobs`]: their connected components.
 //! - [`detector`]: the ONNX SSDLite detector with Rust pre/post-processing; [`runtime`]:
 //!   finding and loading ONNX Runtime.
+//! - [`size_prior`]: how wide a cap can be at each image row; both hue and the detector
+//!   drop wider candidates.
 //! - [`truth`]: the ground truth inside the region of interest that sources are scored on.
 //! - [`eval`]: scoring every source over a `lagoon dataset` directory.
 //! - [`error`]: the error type, [`VisionError`].
@@ -25,6 +27,7 @@ pub mod fusion;
 pub mod hue;
 pub mod ir;
 pub mod runtime;
+pub mod size_prior;
 pub mod tracker;
 pub mod truth;
 
@@ -34,4 +37,5 @@ pub use ekf::{Ekf, EkfParams, Measurement};
 pub use error::VisionError;
 pub use hue::{HueParams, HueThresholder};
 pub use ir::{IrParams, IrThresholder};
+pub use size_prior::CapSizePrior;
 pub use tracker::{Tracker, TrackerInput, TrackerOutput, TrackerParams};

@@ -1,7 +1,7 @@
 //! The one-class SSDLite detector (MobileNetV2 backbone, trained by `training/train.py`),
 //! run through ONNX Runtime loaded at run time. Pre-processing ([`preprocess`]), anchor
-//! decoding ([`anchors`]), the score threshold and [`nms`] are done here in Rust; the graph
-//! returns only per-anchor scores and box offsets.
+//! decoding ([`anchors`]), the score threshold, the cap-width prior ([`CapSizePrior`]) and
+//! [`nms`] are done here in Rust; the graph returns only per-anchor scores and box offsets.
 
 pub mod anchors;
 pub mod config;
@@ -19,6 +19,8 @@ use self::config::DetectorConfig;
 use super::detection::Detection;
 use super::error::VisionError;
 use super::runtime;
+use super::size_prior::CapSizePrior;
+use crate::render::Sensor;
 
 /// The committed model, relative to the repository root.
 pub const DEFAULT_MODEL: &str = "assets/models/amussel_ssdlite.onnx";
@@ -91,7 +93,8 @@ impl Detector {
     }
 
     /// Detects caps in a raw 640 × 480 frame (`channels` 3: RGB8, 1: L8 IR). Boxes are in
-    /// raw-frame pixels, best first, after the config's score threshold and NMS.
+    /// raw-frame pixels, best first, after the config's score threshold, the cap-width prior
+    /// ([`CapSizePrior::kinect`]: boxes wider than a cap at their row are dropped) and NMS.
     pub fn detect(
         &mut self,
         pixels: &[u8],
@@ -104,6 +107,17 @@ impl Detector {
     /// (evaluation ranks detections below the operating threshold for AP). Greedy NMS keeps
     /// the same boxes above any higher threshold.
     pub fn detect_above(
+        &mut self,
+        pixels: &[u8],
+        channels: usize,
+        min_score: f32,
+    ) -> Result<Vec<Detection>, VisionError> {
+        let candidates = self.candidates(pixels, channels, min_score)?;
+        Ok(self.select(candidates, Some(sensor_of(channels))))
+    }
+
+    /// Every anchor's box (raw px) scoring at least `min_score`, before the prior and NMS.
+    pub fn candidates(
         &mut self,
         pixels: &[u8],
         channels: usize,
@@ -134,7 +148,7 @@ impl Detector {
         let c = &self.config;
         let [rx, ry, rw, rh] = c.roi_raw.map(|v| v as f32);
         let (kx, ky) = (rw / s as f32, rh / s as f32);
-        let candidates = scores
+        Ok(scores
             .iter()
             .zip(deltas.chunks_exact(4))
             .zip(&self.anchors)
@@ -146,7 +160,29 @@ impl Detector {
                     score: *score,
                 }
             })
-            .collect();
-        Ok(nms::nms(candidates, c.nms_iou, c.max_detections))
+            .collect())
+    }
+
+    /// The detections among `candidates`: those the cap-width prior of `prior_sensor`
+    /// admits (all with `None`), then NMS.
+    pub fn select(
+        &self,
+        mut candidates: Vec<Detection>,
+        prior_sensor: Option<Sensor>,
+    ) -> Vec<Detection> {
+        if let Some(sensor) = prior_sensor {
+            let prior = CapSizePrior::kinect(sensor);
+            candidates.retain(|d| prior.admits(&d.bbox_px));
+        }
+        nms::nms(candidates, self.config.nms_iou, self.config.max_detections)
+    }
+}
+
+/// The Kinect camera a frame of `channels` channels comes from.
+pub fn sensor_of(channels: usize) -> Sensor {
+    if channels == 1 {
+        Sensor::Ir
+    } else {
+        Sensor::Rgb
     }
 }

@@ -120,6 +120,8 @@ pub struct Report {
     pub hue: SourceReport,
     /// The SSDLite detector, on all frames.
     pub ssd: SourceReport,
+    /// The detector's network alone: the same boxes without the cap-width prior.
+    pub ssd_network: SourceReport,
 }
 
 /// One frame of a dataset with its pixels.
@@ -251,7 +253,8 @@ pub fn evaluate(
     opencv::core::set_num_threads(1)?;
     let mut hue = HueThresholder::new(HueParams::default())?;
     let ir = IrThresholder::default();
-    let (mut ir_ran, mut hue_ran, mut ssd_ran) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut ir_ran, mut hue_ran) = (Vec::new(), Vec::new());
+    let (mut ssd_ran, mut network_ran) = (Vec::new(), Vec::new());
     let all = records(dataset)?;
     let take = limit.unwrap_or(all.len()).min(all.len());
     for (_, record) in all.into_iter().take(take) {
@@ -275,9 +278,13 @@ pub fn evaluate(
             Sensor::Rgb => hue_ran.push(thresholded),
             Sensor::Ir => ir_ran.push(thresholded),
         }
-        let (found, ms, cpu) =
-            timed(|| detector.detect_above(&frame.pixels, frame.channels, AP_SCORE_FLOOR))?;
+        let sensor = Some(frame.record.sensor);
+        let ((found, candidates), ms, cpu) = timed(|| {
+            let candidates = detector.candidates(&frame.pixels, frame.channels, AP_SCORE_FLOOR)?;
+            Ok((detector.select(candidates.clone(), sensor), candidates))
+        })?;
         ssd_ran.push(ran(found, ms, cpu));
+        network_ran.push(ran(detector.select(candidates, None), ms, cpu));
     }
     Ok(Report {
         dataset: dataset.to_path_buf(),
@@ -285,5 +292,6 @@ pub fn evaluate(
         ir: report(&ir_ran, 0.0),
         hue: report(&hue_ran, 0.0),
         ssd: report(&ssd_ran, detector.config().score_threshold),
+        ssd_network: report(&network_ran, detector.config().score_threshold),
     })
 }
