@@ -141,6 +141,22 @@ def anchors(cfg, s):
     return torch.tensor(out, dtype=torch.float32)
 
 
+def prior_keep(boxes, sensor, cfg):
+    """Mask of `boxes` ([N, 4], input px) that the cap-width prior admits: no wider (raw y
+    extent) than `max_width_ratio` caps at their row on flat water. The same test as
+    `camera/src/vision/size_prior.rs` (`CapSizePrior::kinect`, whose constants the config's
+    `size_prior` block copies; a Rust test keeps them equal)."""
+    p = cfg["size_prior"]
+    fx, fy = p["focal_px"][sensor]
+    k = cfg["roi_raw"][2] / cfg["input_size"]
+    u = (boxes[:, 0] + boxes[:, 2]) / 2 * k + cfg["roi_raw"][0]
+    below = torch.atan((p["principal_u_px"] - u) / fx)
+    depression = p["pitch_down_rad"] + below
+    depth = p["camera_height_m"] / torch.sin(depression).clamp(min=1e-6) * torch.cos(below)
+    width = (boxes[:, 3] - boxes[:, 1]) * k
+    return (depression > 0) & (width <= p["max_width_ratio"] * fy * p["cap_diameter_m"] / depth)
+
+
 def to_corners(b):
     return torch.cat([b[:, :2] - b[:, 2:] / 2, b[:, :2] + b[:, 2:] / 2], 1)
 
@@ -374,8 +390,9 @@ def average_precision(dets, gts):
 
 @torch.no_grad()
 def evaluate(model, frames, cfg, anc):
+    """Held-out AP50 of the network alone and with the cap-width prior (as deployed)."""
     model.eval()
-    dets, gts = [], {}
+    dets, prior_dets, gts = [], [], {}
     for k, f in enumerate(frames):
         x, boxes, ignore = sample(f, [], cfg, None, False)
         logits, deltas = model(x[None])
@@ -383,18 +400,21 @@ def evaluate(model, frames, cfg, anc):
         keep = scores >= 0.05
         b = decode(deltas[0][keep], anc[keep], cfg["box_variance"])
         s = scores[keep]
-        order = nms(b, s, cfg["nms_iou"])[: cfg["max_detections"]]
-        dets += [(k, float(s[i]), b[i].tolist()) for i in order]
+        admitted = prior_keep(b, f["sensor"], cfg)
+        for out, bb, ss in ((dets, b, s), (prior_dets, b[admitted], s[admitted])):
+            order = nms(bb, ss, cfg["nms_iou"])[: cfg["max_detections"]]
+            out += [(k, float(ss[i]), bb[i].tolist()) for i in order]
         gts[k] = (boxes.numpy(), ignore.numpy())
     model.train()
-    return average_precision(dets, gts)
+    return average_precision(dets, gts), average_precision(prior_dets, gts)
 
 
 @torch.no_grad()
 def mine_negatives(model, frames, cfg, anc, rng):
     """Hard negatives: boxes (region px) where `model` scores >= `train.mine_score` on up to
     `train.mine_frames` training frames away from every cap (IoU < 0.1 with caps that count
-    or are ignored): red buoys, lily pads, glints. Training crops are then centred on them
+    or are ignored) and that the cap-width prior admits (it drops the rest at inference):
+    lily pads, distant buoys, lens droplets, glints. Training crops are then centred on them
     with `train.negative_crop_probability`."""
     t = cfg["train"]
     model.eval()
@@ -410,7 +430,10 @@ def mine_negatives(model, frames, cfg, anc, rng):
         if not keep.any():
             continue
         b = decode(deltas[0][keep], anc[keep], cfg["box_variance"])
-        b = b[nms(b, scores[keep], cfg["nms_iou"])]
+        s = scores[keep]
+        admitted = prior_keep(b, f["sensor"], cfg)
+        b, s = b[admitted], s[admitted]
+        b = b[nms(b, s, cfg["nms_iou"])]
         known = torch.cat([boxes, ignore])
         if len(known):
             b = b[box_iou(b, known).max(1).values < 0.1]
@@ -510,12 +533,14 @@ def main():
             step += 1
             total += loss.item()
         done_epochs = epoch + 1
-        ap50 = evaluate(model, val, cfg, anc) if val else float("nan")
+        network_ap50, ap50 = evaluate(model, val, cfg, anc) if val else (float("nan"), float("nan"))
         if not ap50 <= best[0]:  # keeps the first epoch when there is no held-out split (NaN)
             best = (ap50, done_epochs, {k: v.clone() for k, v in model.state_dict().items()})
         elapsed = (time.time() - start) / 60
-        history.append(dict(epoch=done_epochs, loss=total / steps_per_epoch, heldout_ap50=ap50, minutes=round(elapsed, 2)))
-        print(f"epoch {done_epochs}/{epochs} loss {total / steps_per_epoch:.4f} held-out AP50 {ap50:.4f} {elapsed:.1f} min", flush=True)
+        history.append(dict(epoch=done_epochs, loss=total / steps_per_epoch, heldout_ap50=ap50,
+                            heldout_network_ap50=network_ap50, minutes=round(elapsed, 2)))
+        print(f"epoch {done_epochs}/{epochs} loss {total / steps_per_epoch:.4f} held-out AP50 {ap50:.4f} "
+              f"(network alone {network_ap50:.4f}) {elapsed:.1f} min", flush=True)
         if elapsed * 60 * (1 + 1 / done_epochs) > budget_s:  # the next epoch would overrun
             print("time budget reached", flush=True)
             break

@@ -100,6 +100,38 @@ mod tests {
     }
 
     #[test]
+    fn the_training_config_holds_the_same_prior() {
+        // training/train.py mines hard negatives and selects epochs with this prior.
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../training/config.json");
+        let config: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(path).expect("config")).expect("json");
+        let p = &config["size_prior"];
+        let close = |key: &str, v: f32| {
+            let got = p[key].as_f64().expect(key) as f32;
+            assert!((got - v).abs() < 1e-3, "{key}: config {got}, Rust {v}");
+        };
+        for (sensor, name) in [(Sensor::Rgb, "Rgb"), (Sensor::Ir, "Ir")] {
+            let prior = CapSizePrior::kinect(sensor);
+            close("camera_height_m", prior.camera_height_m);
+            close("pitch_down_rad", prior.pitch_down_rad);
+            close("cap_diameter_m", prior.cap_diameter_m);
+            close("max_width_ratio", prior.max_width_ratio);
+            close("principal_u_px", prior.intrinsics.cx);
+            let focal = &p["focal_px"][name];
+            for (i, f) in [prior.intrinsics.fx, prior.intrinsics.fy]
+                .into_iter()
+                .enumerate()
+            {
+                let got = focal[i].as_f64().expect("focal") as f32;
+                assert!(
+                    (got - f).abs() < 0.01,
+                    "{name} focal {i}: config {got}, Rust {f}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn admits_caps_and_rejects_a_buoy_twice_as_wide() {
         let p = CapSizePrior::kinect(Sensor::Rgb);
         let u = 320.0;
