@@ -179,7 +179,7 @@ impl Detector {
 }
 
 /// The Kinect camera a frame of `channels` channels comes from.
-pub fn sensor_of(channels: usize) -> Sensor {
+fn sensor_of(channels: usize) -> Sensor {
     if channels == 1 {
         Sensor::Ir
     } else {
