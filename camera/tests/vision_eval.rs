@@ -140,7 +140,7 @@ fn report_has_every_source_and_condition() {
     let report = evaluate(&dataset, &mut detector, None).expect("evaluate");
     let json: serde_json::Value = serde_json::to_value(&report).expect("json");
     println!("{}", serde_json::to_string(&report).expect("json"));
-    for source in ["ir", "hue", "ssd", "ssd_network"] {
+    for source in ["ir", "hue", "ssd", "ssd_first_stage", "ssd_network"] {
         for key in [
             "precision",
             "recall",
@@ -162,6 +162,9 @@ fn report_has_every_source_and_condition() {
     );
     assert_eq!(report.ssd.overall.frames, report.frames);
     assert_eq!(report.ssd_network.overall.frames, report.frames);
+    assert_eq!(report.ssd_first_stage.overall.frames, report.frames);
+    // The committed model has its second stage beside it.
+    assert!(detector.has_verifier(), "assets/models/amussel_ssdlite.verifier.onnx");
     let conditions = &json["ssd"]["by_condition"];
     for c in ["glare", "no_glare"] {
         let n = conditions

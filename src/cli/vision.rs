@@ -52,7 +52,7 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         report.dataset.display()
     );
     println!(
-        "{:<11} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9} {:>9}",
+        "{:<15} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>6} {:>6} {:>9} {:>9}",
         "src",
         "frames",
         "caps",
@@ -71,6 +71,7 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         ("ir", &report.ir),
         ("hue", &report.hue),
         ("ssd", &report.ssd),
+        ("ssd_first_stage", &report.ssd_first_stage),
         ("ssd_network", &report.ssd_network),
     ] {
         print_row(name, s);
@@ -112,7 +113,7 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
 fn print_row(name: &str, s: &SourceReport) {
     let o = &s.overall;
     println!(
-        "{name:<11} {:>6} {:>6} {:>9.3} {:>7.3} {:>7.3} {:>8.3} {:>6} {:>6} {:>6} {:>6} {:>9.2} {:>9}",
+        "{name:<15} {:>6} {:>6} {:>9.3} {:>7.3} {:>7.3} {:>8.3} {:>6} {:>6} {:>6} {:>6} {:>9.2} {:>9}",
         o.frames,
         o.caps,
         o.precision,

@@ -43,7 +43,7 @@ pub enum VisionError {
     },
     /// The model file does not exist.
     #[error(
-        "detector model {} not found; use the committed assets/models/amussel_ssdlite.onnx or train one with training/train.py (see training/README.md)",
+        "model {} not found; use the committed one in assets/models/ or train it with training/train.py (the detector) or training/verifier.py (its verifier); see training/README.md",
         path.display()
     )]
     ModelNotFound {
@@ -52,7 +52,7 @@ pub enum VisionError {
     },
     /// The model file exists but ONNX Runtime cannot use it.
     #[error(
-        "detector model {} is not a usable ONNX model ({message}); restore it with `git checkout -- {}` or re-export it with training/train.py",
+        "model {} is not a usable ONNX model ({message}); restore it with `git checkout -- {}` or re-export it with training/train.py or training/verifier.py",
         path.display(), path.display()
     )]
     ModelInvalid {

@@ -1,4 +1,5 @@
-//! Finding and loading the ONNX Runtime shared library that `ort` opens at run time.
+//! Finding and loading the ONNX Runtime shared library that `ort` opens at run time, and
+//! loading a model with the JSON config beside it.
 //!
 //! Order: an explicit path (a command-line flag), then `ORT_DYLIB_PATH`, then the
 //! `onnxruntime` wheel in the repository's `.venv` made by `scripts/setup.sh`. The same
@@ -8,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use ort::environment::Environment;
+use ort::session::Session;
+use serde::de::DeserializeOwned;
 
 use super::error::VisionError;
 
@@ -86,4 +89,46 @@ pub fn environment(library: &Path) -> Result<Environment, VisionError> {
         .map_err(|e| load_error(e.to_string()))?;
     *slot = Some(env.clone());
     Ok(env)
+}
+
+/// Loads the ONNX model at `model` and its config (the `.json` beside it) with the ONNX
+/// Runtime library at `library`, on `threads` intra-op threads, and checks that the graph
+/// has every output in `outputs`.
+pub fn load_model<C: DeserializeOwned>(
+    model: &Path,
+    library: &Path,
+    threads: usize,
+    outputs: &[&str],
+) -> Result<(Session, C), VisionError> {
+    if !model.is_file() {
+        return Err(VisionError::ModelNotFound {
+            path: model.to_path_buf(),
+        });
+    }
+    let invalid = |message: String| VisionError::ModelInvalid {
+        path: model.to_path_buf(),
+        message,
+    };
+    let config_path = model.with_extension("json");
+    let config_text = std::fs::read_to_string(&config_path)
+        .map_err(|e| invalid(format!("its config {}: {e}", config_path.display())))?;
+    let config: C = serde_json::from_str(&config_text)
+        .map_err(|e| invalid(format!("its config {}: {e}", config_path.display())))?;
+    let env = environment(library)?;
+    let runtime_error = |e: ort::Error<_>| VisionError::Inference(e.to_string());
+    let mut builder = Session::builder(&env)
+        .map_err(|e| VisionError::Inference(e.to_string()))?
+        .with_intra_threads(threads)
+        .map_err(runtime_error)?
+        .with_inter_threads(1)
+        .map_err(runtime_error)?;
+    let session = builder
+        .commit_from_file(model)
+        .map_err(|e| invalid(e.to_string()))?;
+    for name in outputs {
+        if !session.outputs().iter().any(|o| o.name() == *name) {
+            return Err(invalid(format!("it has no output `{name}`")));
+        }
+    }
+    Ok((session, config))
 }

@@ -1,13 +1,16 @@
 //! The one-class SSDLite detector (MobileNetV2 backbone, trained by `training/train.py`),
-//! run through ONNX Runtime loaded at run time. Pre-processing ([`preprocess`]), anchor
-//! decoding ([`anchors`]), the score threshold, the cap-width prior ([`CapSizePrior`]) and
-//! [`nms`] are done here in Rust; the graph returns only per-anchor scores and box offsets.
+//! run through ONNX Runtime loaded at run time, with its second stage, the crop
+//! [`verifier`] (`training/verifier.py`). Pre-processing ([`preprocess`]), anchor
+//! decoding ([`anchors`]), the score threshold, the cap-width prior ([`CapSizePrior`]),
+//! [`nms`] and the verifier's crops are done here in Rust; the graphs return only
+//! per-anchor scores and box offsets, and per-crop probabilities.
 
 pub mod anchors;
 pub mod config;
 pub mod latest;
 pub mod nms;
 pub mod preprocess;
+pub mod verifier;
 
 use std::path::{Path, PathBuf};
 
@@ -16,6 +19,7 @@ use ort::value::TensorRef;
 
 use self::anchors::{Anchor, anchors, decode};
 use self::config::DetectorConfig;
+use self::verifier::Verifier;
 use super::detection::Detection;
 use super::error::VisionError;
 use super::runtime;
@@ -31,54 +35,28 @@ pub struct Detector {
     config: DetectorConfig,
     anchors: Vec<Anchor>,
     input: Vec<f32>,
+    /// The second stage, when the model has one beside it ([`verifier_path`]).
+    verifier: Option<Verifier>,
 }
 
 impl Detector {
-    /// Loads the ONNX model at `model` (its config is the `.json` beside it) with the ONNX
-    /// Runtime library at `library` (see [`runtime::find_library`]), on `threads` intra-op
-    /// threads.
+    /// Loads the ONNX model at `model` (its config is the `.json` beside it), and its
+    /// verifier when there is one beside it ([`verifier_path`]), with the ONNX Runtime
+    /// library at `library` (see [`runtime::find_library`]), on `threads` intra-op threads.
     pub fn load(model: &Path, library: &Path, threads: usize) -> Result<Self, VisionError> {
-        if !model.is_file() {
-            return Err(VisionError::ModelNotFound {
-                path: model.to_path_buf(),
-            });
-        }
-        let invalid = |message: String| VisionError::ModelInvalid {
-            path: model.to_path_buf(),
-            message,
-        };
-        let config_path = model.with_extension("json");
-        let config_text = std::fs::read_to_string(&config_path)
-            .map_err(|e| invalid(format!("its config {}: {e}", config_path.display())))?;
-        let config: DetectorConfig = serde_json::from_str(&config_text)
-            .map_err(|e| invalid(format!("its config {}: {e}", config_path.display())))?;
-        let env = runtime::environment(library)?;
-        let runtime_error = |e: ort::Error<_>| VisionError::Inference(e.to_string());
-        let mut builder = Session::builder(&env)
-            .map_err(|e| VisionError::Inference(e.to_string()))?
-            .with_intra_threads(threads)
-            .map_err(runtime_error)?
-            .with_inter_threads(1)
-            .map_err(runtime_error)?;
-        let session = builder
-            .commit_from_file(model)
-            .map_err(|e| invalid(e.to_string()))?;
-        let anchors = anchors(&config);
-        let expect = |name: &str| {
-            session
-                .outputs()
-                .iter()
-                .any(|o| o.name() == name)
-                .then_some(())
-                .ok_or_else(|| invalid(format!("it has no output `{name}`")))
-        };
-        expect("scores")?;
-        expect("deltas")?;
+        let (session, config) =
+            runtime::load_model::<DetectorConfig>(model, library, threads, &["scores", "deltas"])?;
+        let verifier_path = verifier_path(model);
+        let verifier = verifier_path
+            .is_file()
+            .then(|| Verifier::load(&verifier_path, library, threads))
+            .transpose()?;
         Ok(Self {
             session,
+            anchors: anchors(&config),
             config,
-            anchors,
             input: Vec::new(),
+            verifier,
         })
     }
 
@@ -92,28 +70,52 @@ impl Detector {
         &self.config
     }
 
+    /// Whether the model has a verifier (second stage).
+    pub fn has_verifier(&self) -> bool {
+        self.verifier.is_some()
+    }
+
+    /// The operating threshold on a detection's final score: the verifier's on the fused
+    /// score, or the config's on the SSD's.
+    pub fn score_threshold(&self) -> f32 {
+        self.verifier
+            .as_ref()
+            .map_or(self.config.score_threshold, |v| v.config().score_threshold)
+    }
+
     /// Detects caps in a raw 640 × 480 frame (`channels` 3: RGB8, 1: L8 IR). Boxes are in
-    /// raw-frame pixels, best first, after the config's score threshold, the cap-width prior
-    /// ([`CapSizePrior::kinect`]: boxes wider than a cap at their row are dropped) and NMS.
+    /// raw-frame pixels, best first, scoring at least [`Self::score_threshold`], after the
+    /// cap-width prior ([`CapSizePrior::kinect`]: boxes wider than a cap at their row are
+    /// dropped), NMS and the verifier.
     pub fn detect(
         &mut self,
         pixels: &[u8],
         channels: usize,
     ) -> Result<Vec<Detection>, VisionError> {
-        self.detect_above(pixels, channels, self.config.score_threshold)
+        let first = self
+            .verifier
+            .as_ref()
+            .map_or(self.config.score_threshold, |v| v.config().candidate_score);
+        let candidates = self.candidates(pixels, channels, first)?;
+        let selected = self.select(candidates, Some(sensor_of(channels)));
+        let mut found = self.verify(pixels, channels, selected)?;
+        let threshold = self.score_threshold();
+        found.retain(|d| d.score >= threshold);
+        Ok(found)
     }
 
-    /// As [`Self::detect`] with the score threshold `min_score` instead of the config's
-    /// (evaluation ranks detections below the operating threshold for AP). Greedy NMS keeps
-    /// the same boxes above any higher threshold.
-    pub fn detect_above(
+    /// `detections` of a raw frame rescored by the verifier, best first (as they are
+    /// without one).
+    pub fn verify(
         &mut self,
         pixels: &[u8],
         channels: usize,
-        min_score: f32,
+        mut detections: Vec<Detection>,
     ) -> Result<Vec<Detection>, VisionError> {
-        let candidates = self.candidates(pixels, channels, min_score)?;
-        Ok(self.select(candidates, Some(sensor_of(channels))))
+        if let Some(verifier) = self.verifier.as_mut() {
+            verifier.rescore(pixels, channels, &self.config, &mut detections)?;
+        }
+        Ok(detections)
     }
 
     /// Every anchor's box (raw px) scoring at least `min_score`, before the prior and NMS.
@@ -176,6 +178,12 @@ impl Detector {
         }
         nms::nms(candidates, self.config.nms_iou, self.config.max_detections)
     }
+}
+
+/// Where the verifier of the detector at `model` lives: `<stem>.verifier.onnx` beside it.
+pub fn verifier_path(model: &Path) -> PathBuf {
+    let stem = model.file_stem().unwrap_or_default().to_string_lossy();
+    model.with_file_name(format!("{stem}.verifier.onnx"))
 }
 
 /// The Kinect camera a frame of `channels` channels comes from.

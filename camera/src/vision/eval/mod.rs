@@ -118,8 +118,11 @@ pub struct Report {
     pub ir: SourceReport,
     /// Hue/CLAHE thresholding, on the RGB frames.
     pub hue: SourceReport,
-    /// The SSDLite detector, on all frames.
+    /// The detector as deployed, on all frames: the SSDLite, the cap-width prior, NMS and
+    /// the verifier (when the model has one).
     pub ssd: SourceReport,
+    /// Its first stage: the same boxes with the SSDLite's scores, before the verifier.
+    pub ssd_first_stage: SourceReport,
     /// The detector's network alone: the same boxes without the cap-width prior.
     pub ssd_network: SourceReport,
 }
@@ -254,7 +257,7 @@ pub fn evaluate(
     let mut hue = HueThresholder::new(HueParams::default())?;
     let ir = IrThresholder::default();
     let (mut ir_ran, mut hue_ran) = (Vec::new(), Vec::new());
-    let (mut ssd_ran, mut network_ran) = (Vec::new(), Vec::new());
+    let (mut ssd_ran, mut first_ran, mut network_ran) = (Vec::new(), Vec::new(), Vec::new());
     let all = records(dataset)?;
     let take = limit.unwrap_or(all.len()).min(all.len());
     for (_, record) in all.into_iter().take(take) {
@@ -279,11 +282,14 @@ pub fn evaluate(
             Sensor::Ir => ir_ran.push(thresholded),
         }
         let sensor = Some(frame.record.sensor);
-        let ((found, candidates), ms, cpu) = timed(|| {
+        let ((found, first, candidates), ms, cpu) = timed(|| {
             let candidates = detector.candidates(&frame.pixels, frame.channels, AP_SCORE_FLOOR)?;
-            Ok((detector.select(candidates.clone(), sensor), candidates))
+            let first = detector.select(candidates.clone(), sensor);
+            let found = detector.verify(&frame.pixels, frame.channels, first.clone())?;
+            Ok((found, first, candidates))
         })?;
         ssd_ran.push(ran(found, ms, cpu));
+        first_ran.push(ran(first, ms, cpu));
         network_ran.push(ran(detector.select(candidates, None), ms, cpu));
     }
     Ok(Report {
@@ -291,7 +297,8 @@ pub fn evaluate(
         frames: take,
         ir: report(&ir_ran, 0.0),
         hue: report(&hue_ran, 0.0),
-        ssd: report(&ssd_ran, detector.config().score_threshold),
+        ssd: report(&ssd_ran, detector.score_threshold()),
+        ssd_first_stage: report(&first_ran, detector.config().score_threshold),
         ssd_network: report(&network_ran, detector.config().score_threshold),
     })
 }
