@@ -164,7 +164,10 @@ fn report_has_every_source_and_condition() {
     assert_eq!(report.ssd_network.overall.frames, report.frames);
     assert_eq!(report.ssd_first_stage.overall.frames, report.frames);
     // The committed model has its second stage beside it.
-    assert!(detector.has_verifier(), "assets/models/amussel_ssdlite.verifier.onnx");
+    assert!(
+        detector.has_verifier(),
+        "assets/models/amussel_ssdlite.verifier.onnx"
+    );
     let conditions = &json["ssd"]["by_condition"];
     for c in ["glare", "no_glare"] {
         let n = conditions
