@@ -281,3 +281,70 @@ fn committed_detector_finds_rendered_caps() {
     println!("recall {recall:.3}: {found} of {caps} caps");
     assert!(recall >= 0.9, "recall {recall:.3}: {found} of {caps} caps");
 }
+
+/// The verifier keeps the caps the first stage finds and drops most of its false boxes: on
+/// frames rendered now (RGB and IR, with and without caps, from a seed never used for
+/// training), boxes above the operating threshold before and after rescoring.
+#[test]
+fn verifier_drops_false_boxes_and_keeps_caps() {
+    let root = repo_root();
+    let library = find_library(None, &root).expect("run scripts/setup.sh first");
+    let mut detector =
+        Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
+    assert!(
+        detector.has_verifier(),
+        "the committed model has a verifier"
+    );
+    let kinect = KinectModel::default();
+    let mut renderer = Renderer::new(kinect).expect("renderer");
+    let (first_threshold, threshold) = (
+        detector.config().score_threshold,
+        detector.score_threshold(),
+    );
+    let [
+        mut caps_first,
+        mut caps_verified,
+        mut false_first,
+        mut false_verified,
+    ] = [0; 4];
+    for index in 0..60 {
+        let scene = sample_frame(5160, index, &kinect);
+        let frame = renderer
+            .render(&scene.snapshot, scene.sensor, scene.noise_seed, true)
+            .expect("render");
+        let truth = Truth::of(&label_frame(&scene.snapshot, &frame).expect("labels").caps);
+        let channels = frame.pixels.len() / (W * H);
+        let candidates = detector
+            .candidates(&frame.pixels, channels, 0.05)
+            .expect("inference");
+        for first in detector.select(candidates, Some(scene.sensor)) {
+            let verified = detector
+                .verify(&frame.pixels, channels, vec![first])
+                .expect("verifier")[0];
+            let near =
+                |boxes: &[[f32; 4]], at: f32| boxes.iter().any(|t| iou(&first.bbox_px, t) >= at);
+            let (count_first, count_verified) = if near(&truth.boxes, 0.5) {
+                (&mut caps_first, &mut caps_verified)
+            } else if near(&truth.boxes, 0.1) || near(&truth.ignore, 0.1) {
+                continue;
+            } else {
+                (&mut false_first, &mut false_verified)
+            };
+            *count_first += usize::from(first.score >= first_threshold);
+            *count_verified += usize::from(verified.score >= threshold);
+        }
+    }
+    println!("caps {caps_first} -> {caps_verified}, false boxes {false_first} -> {false_verified}");
+    assert!(
+        caps_first >= 10,
+        "too few caps found to judge: {caps_first}"
+    );
+    assert!(
+        caps_verified as f64 >= 0.95 * caps_first as f64,
+        "caps above the threshold {caps_first} -> {caps_verified}"
+    );
+    assert!(
+        2 * false_verified <= false_first,
+        "false boxes above the threshold {false_first} -> {false_verified}"
+    );
+}
