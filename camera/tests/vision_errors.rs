@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use lagoon_camera::vision::VisionError;
-use lagoon_camera::vision::detector::Detector;
+use lagoon_camera::vision::detector::{Detector, verifier_path};
 use lagoon_camera::vision::runtime::{environment, find_library, repo_root};
 
 fn scratch(name: &str) -> std::path::PathBuf {
@@ -79,6 +79,41 @@ fn corrupt_model_says_how_to_restore_it() {
         .err()
         .expect("no config");
     assert!(err.to_string().contains("config"), "{err}");
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// A verifier beside the model is loaded with it; a corrupt one is named in the error, and a
+/// model without one loads as a single-stage detector.
+#[test]
+fn corrupt_verifier_is_named_and_a_missing_one_is_optional() {
+    let root = repo_root();
+    let library = find_library(None, &root).expect("run scripts/setup.sh first");
+    let dir = scratch("verifier");
+    let model = dir.join("amussel_ssdlite.onnx");
+    let committed = Detector::default_model(&root);
+    for ext in ["onnx", "json"] {
+        std::fs::copy(committed.with_extension(ext), model.with_extension(ext)).expect("copy");
+    }
+    let single = Detector::load(&model, &library, 1).expect("without a verifier");
+    assert!(!single.has_verifier());
+    assert_eq!(single.score_threshold(), single.config().score_threshold);
+    let verifier = verifier_path(&model);
+    assert_eq!(verifier, dir.join("amussel_ssdlite.verifier.onnx"));
+    std::fs::write(&verifier, b"not a graph").expect("write");
+    std::fs::copy(
+        verifier_path(&committed).with_extension("json"),
+        verifier.with_extension("json"),
+    )
+    .expect("config");
+    let err = Detector::load(&model, &library, 1)
+        .err()
+        .expect("corrupt verifier");
+    assert!(matches!(err, VisionError::ModelInvalid { .. }), "{err:?}");
+    let text = err.to_string();
+    assert!(
+        text.contains("amussel_ssdlite.verifier.onnx") && text.contains("verifier.py"),
+        "{text}"
+    );
     std::fs::remove_dir_all(&dir).expect("cleanup");
 }
 
