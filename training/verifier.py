@@ -60,8 +60,8 @@ def crop(img, box, v):
 
 
 class Verifier(nn.Module):
-    """Five 3x3 convolutions (two of stride 2 and one more of stride 2), global average pool, one
-    logit."""
+    """Six 3x3 convolutions with batch norm and ReLU (three of stride 2), global average pool,
+    one logit."""
 
     def __init__(self, v):
         super().__init__()
@@ -143,30 +143,30 @@ def jittered(box, rng):
 def mine(args, v):
     model, cfg, anc = load_detector(args.detector)
     rng = random.Random(v["train"]["seed"])
-    crops, labels, scores = [], [], []
+    crops, labels = [], []
     for d in args.data:
         start = time.time()
         count = 0
         for f in frames_of(d, cfg, lambda split: split != "test"):
             count += 1
-            boxes, s = candidates(model, cfg, anc, f)
+            boxes, _ = candidates(model, cfg, anc, f)
             gt = torch.from_numpy(f["boxes"])
             known = torch.cat([gt, torch.from_numpy(f["ignore"])])
             hit = box_iou(boxes, gt).max(1).values if len(gt) else torch.zeros(len(boxes))
             near = box_iou(boxes, known).max(1).values if len(known) else torch.zeros(len(boxes))
-            for b, sc, iou, n in zip(boxes.tolist(), s.tolist(), hit.tolist(), near.tolist()):
+            for b, iou, n in zip(boxes.tolist(), hit.tolist(), near.tolist()):
                 if iou >= 0.5 or n < 0.3:
                     crops.append(crop(f["image"], b, v).round().astype(np.uint8))
                     labels.append(int(iou >= 0.5))
-                    scores.append(sc)
             for b in f["boxes"].tolist():
                 for _ in range(v["train"]["jitter_copies"]):
                     crops.append(crop(f["image"], jittered(b, rng), v).round().astype(np.uint8))
                     labels.append(1)
-                    scores.append(-1.0)  # not a detector candidate
         print(f"{d}: {count} frames, {len(labels)} crops so far ({sum(labels)} positive), "
               f"{(time.time() - start) / 60:.1f} min", flush=True)
-    np.savez(args.out, crops=np.stack(crops), labels=np.array(labels, np.uint8), scores=np.array(scores, np.float32))
+    if not crops:
+        raise SystemExit(f"no boxes or caps in the train/val frames of {args.data}: nothing to train on")
+    np.savez(args.out, crops=np.stack(crops), labels=np.array(labels, np.uint8))
 
 
 def augment(x, rng):

@@ -256,14 +256,18 @@ fn ir_finds_rendered_caps() {
     );
 }
 
+/// The committed detector (with its verifier), on one thread.
+fn committed_detector() -> Detector {
+    let root = repo_root();
+    let library = find_library(None, &root).expect("run scripts/setup.sh first");
+    Detector::load(&Detector::default_model(&root), &library, 1).expect("detector")
+}
+
 /// The committed model finds caps (recall ≥ 0.9 at IoU 0.5) in RGB and IR frames rendered
 /// now, from a seed never used for training.
 #[test]
 fn committed_detector_finds_rendered_caps() {
-    let root = repo_root();
-    let library = find_library(None, &root).expect("run scripts/setup.sh first");
-    let mut detector =
-        Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
+    let mut detector = committed_detector();
     let mut frames = rendered(Sensor::Rgb, 5150, 6, 2.2, 4);
     frames.extend(rendered(Sensor::Ir, 5151, 3, 2.2, 4));
     let (mut caps, mut found) = (0, 0);
@@ -287,10 +291,7 @@ fn committed_detector_finds_rendered_caps() {
 /// training), boxes above the operating threshold before and after rescoring.
 #[test]
 fn verifier_drops_false_boxes_and_keeps_caps() {
-    let root = repo_root();
-    let library = find_library(None, &root).expect("run scripts/setup.sh first");
-    let mut detector =
-        Detector::load(&Detector::default_model(&root), &library, 1).expect("detector");
+    let mut detector = committed_detector();
     assert!(
         detector.has_verifier(),
         "the committed model has a verifier"
