@@ -5,7 +5,7 @@
 //! the dock's prong, shutter and slot sensor contacts in the physics. Ground truth is only
 //! logged, never fed back.
 
-use lagoon_camera::render::snapshot::Environment;
+use lagoon_camera::render::snapshot::{Environment, WorldSnapshot};
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
 use lagoon_camera::vision::runtime;
@@ -137,6 +137,22 @@ pub struct CapTruth {
     pub visible_fraction: f32,
 }
 
+impl CapTruth {
+    /// The label of the cap covering most of `frame` (rendered with its ID passes from
+    /// `snapshot`), if any cap's projection touches it.
+    fn largest(snapshot: &WorldSnapshot, frame: &Frame) -> Option<Self> {
+        label_frame(snapshot, frame)?
+            .caps
+            .iter()
+            .max_by_key(|c| c.unoccluded_pixels)
+            .map(|c| Self {
+                centre: c.upright_centre,
+                unoccluded_pixels: c.unoccluded_pixels,
+                visible_fraction: c.visible_fraction,
+            })
+    }
+}
+
 /// Sees every camera tick as the loop runs: the log written, the frame rendered.
 pub trait LoopObserver {
     fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> std::io::Result<()>;
@@ -245,21 +261,10 @@ pub fn dock(
             params.noise_seed ^ frames,
             params.label_frames || vision.wants_id_passes(pan_moving),
         )?;
-        let labels = params
+        let truth = params
             .label_frames
-            .then(|| label_frame(&snapshot, &frame))
+            .then(|| CapTruth::largest(&snapshot, &frame))
             .flatten();
-        let truth = labels.and_then(|labels| {
-            labels
-                .caps
-                .iter()
-                .max_by_key(|c| c.unoccluded_pixels)
-                .map(|c| CapTruth {
-                    centre: c.upright_centre,
-                    unoccluded_pixels: c.unoccluded_pixels,
-                    visible_fraction: c.visible_fraction,
-                })
-        });
         frames += 1;
         let Seen {
             threshold,
