@@ -12,7 +12,7 @@ use lagoon_vessels::geometry::{AMUSSEL_BODY_RADIUS_M, APAD_LENGTH_M, PRONG_FLARE
 use rand::Rng;
 use serde::Serialize;
 
-use crate::closed_loop::{self, LoopError, LoopIo, LoopParams, LoopSample};
+use crate::closed_loop::{self, LoopError, LoopIo, LoopParams, SampleTruth};
 use crate::docking::{Failure, Phase};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
@@ -264,7 +264,7 @@ impl Campaign<'_> {
             let collided = outcome
                 .samples
                 .iter()
-                .any(|s| hull_contact_outside_dock(s, params.dock));
+                .any(|s| hull_contact_outside_dock(&s.truth, params.dock));
             let result = match outcome.final_phase {
                 Phase::Docked => "docked",
                 _ if collided => "collision",
@@ -309,7 +309,7 @@ impl Campaign<'_> {
 
 /// Ground truth, for the tally only: the aMussel (body radius included) touches the hull's
 /// footprint anywhere but in front of the chosen dock's funnel.
-fn hull_contact_outside_dock(s: &LoopSample, dock: usize) -> bool {
+fn hull_contact_outside_dock(s: &SampleTruth, dock: usize) -> bool {
     let half = APAD_LENGTH_M / 2.0 + AMUSSEL_BODY_RADIUS_M;
     let (dx, dy) = (
         s.nearest_amussel_m[0] - s.apad_m[0],
@@ -340,11 +340,11 @@ mod tests {
 
     #[test]
     fn hull_contact_counts_outside_the_chosen_dock_only() {
-        let at = |x: f32, y: f32| LoopSample {
+        let at = |x: f32, y: f32| SampleTruth {
             apad_m: [0.0, 0.0],
             heading_rad: 0.0,
             nearest_amussel_m: [x, y],
-            ..crate::dock_log::tests::sample(0.0)
+            ..crate::dock_log::tests::sample(0.0).truth
         };
         assert!(
             !hull_contact_outside_dock(&at(0.41, 0.0), 0),

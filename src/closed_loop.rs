@@ -35,8 +35,8 @@ pub enum LoopError {
     Vision(#[from] VisionError),
     #[error("the scenario has no aPad with id {0}")]
     NoApad(u32),
-    #[error("writing the loop's log: {0}")]
-    Log(#[from] std::io::Error),
+    #[error("observer: {0}")]
+    Observer(#[from] ObserverError),
 }
 
 /// Loop settings.
@@ -62,6 +62,9 @@ pub struct LoopParams {
     /// With a reported position, choose the approach side that keeps a low sun behind the
     /// camera ([`TransitPlan`]).
     pub sun_side: bool,
+    /// After a capture, how long the loop goes on holding the aMussel (s), to see whether
+    /// the coils stay aligned and it charges. Default 30 s; 0 stops at the capture.
+    pub settle_s: f64,
 }
 
 impl LoopParams {
@@ -87,21 +90,25 @@ impl LoopParams {
             label_frames: false,
             reported_m: None,
             sun_side: false,
+            settle_s: 30.0,
         }
     }
 }
 
 /// One camera tick of the log. Image positions are normalised upright coordinates `[e_x,
-/// e_y]`; boxes are raw-frame pixels.
+/// e_y]`; boxes are raw-frame pixels. Everything but [`LoopSample::truth`] is what the
+/// aPad itself sensed, estimated or commanded.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct LoopSample {
     pub time_s: f64,
-    /// aPad position (m, world) and heading (rad, from east counter-clockwise).
-    pub apad_m: [f32; 2],
-    pub heading_rad: f32,
     pub phase: Phase,
-    /// Which camera the frame came from (IR at night).
+    /// Which camera the loop docks with (IR at night). After the capture nothing is
+    /// rendered (the controller holds and needs no camera) and the finds are empty.
     pub sensor: Sensor,
+    /// The aPad's navigation estimate: position (m, world) and heading (rad, from east
+    /// counter-clockwise).
+    pub estimate_m: [f32; 2],
+    pub estimate_heading_rad: f32,
     /// The thresholder's find (hue/CLAHE by day, IR at night).
     pub threshold_box: Option<BoxPx>,
     pub threshold: Option<[f64; 2]>,
@@ -117,13 +124,25 @@ pub struct LoopSample {
     pub nu_ref: Option<[f32; 3]>,
     /// The shutter is commanded closed.
     pub shutter_closing: bool,
-    /// Ground truth, logged only: position of the nearest aMussel (m, world) and its
-    /// horizontal distance from the aPad (m).
+    /// Ground truth, for logs and scoring only: nothing in the loop reads it back.
+    pub truth: SampleTruth,
+}
+
+/// Ground truth at one camera tick, logged and scored, never fed back.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SampleTruth {
+    /// aPad position (m, world) and heading (rad, from east counter-clockwise).
+    pub apad_m: [f32; 2],
+    pub heading_rad: f32,
+    /// Position of the nearest aMussel (m, world) and its horizontal distance from the
+    /// aPad (m).
     pub nearest_amussel_m: [f32; 2],
     pub nearest_amussel_distance_m: f32,
-    /// Ground truth, logged only when [`LoopParams::label_frames`]: the label of the cap
-    /// covering most of the frame, if any cap's projection touches it.
-    pub truth: Option<CapTruth>,
+    /// The captured aMussel charges: its receiver coils sit over the dock's coils.
+    pub charging: bool,
+    /// Only when [`LoopParams::label_frames`]: the label of the cap covering most of the
+    /// frame, if any cap's projection touches it.
+    pub cap: Option<CapTruth>,
 }
 
 /// A cap's ground-truth label in one frame (from the renderer's ID passes).
@@ -153,14 +172,28 @@ impl CapTruth {
     }
 }
 
-/// Sees every camera tick as the loop runs: the log written, the frame rendered.
+/// Why an observer stopped the loop.
+#[derive(Debug, Error)]
+pub enum ObserverError {
+    /// The user asked the run to stop (Ctrl-C, SIGTERM).
+    #[error("interrupted")]
+    Interrupted,
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// Anything else the observer could not do, e.g. encode a log message.
+    #[error("{0}")]
+    Other(String),
+}
+
+/// Sees every camera tick as the loop runs: the log written, and the frame rendered
+/// (`None` once the loop stops rendering after a capture).
 pub trait LoopObserver {
-    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> std::io::Result<()>;
+    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError>;
 }
 
 /// Observes nothing.
 impl LoopObserver for () {
-    fn tick(&mut self, _: &LoopSample, _: &Frame) -> std::io::Result<()> {
+    fn tick(&mut self, _: &LoopSample, _: Option<&Frame>) -> Result<(), ObserverError> {
         Ok(())
     }
 }
@@ -193,14 +226,283 @@ pub struct DockOutcome {
     pub timeline: Vec<PhaseChange>,
     /// The last tracked cap position.
     pub last_tracked: Option<[f64; 2]>,
-    /// The captured aMussel charges: its receiver coils sit over the dock's coils.
+    /// The captured aMussel charges at the end: its receiver coils sit over the dock's
+    /// coils.
     pub charging: bool,
+    /// After a capture: how long the loop went on holding the aMussel (s) and the fraction
+    /// of those camera ticks it charged.
+    pub settled_s: f64,
+    pub charging_fraction: Option<f64>,
+    /// Frames rendered (none are rendered while settling).
     pub frames: u64,
     pub samples: Vec<LoopSample>,
 }
 
-/// Runs one docking attempt from the simulation's current state until capture, failure
-/// or `max_time_s` of simulated time (rounded to whole camera periods).
+impl DockOutcome {
+    /// Docked, and charging over at least [`CHARGING_FRACTION_MIN`] of the settling time.
+    pub fn docked_and_charging(&self) -> bool {
+        self.success
+            && self
+                .charging_fraction
+                .is_some_and(|f| f >= CHARGING_FRACTION_MIN)
+    }
+}
+
+/// Fraction of the settling ticks the captured aMussel must charge for "docked and
+/// charging".
+pub const CHARGING_FRACTION_MIN: f64 = 0.9;
+
+/// One docking attempt, a camera tick at a time: [`DockingLoop::new`] pans the camera and
+/// starts the controller, every [`DockingLoop::tick`] renders the Kinect, runs the vision,
+/// commands the aPad and steps the physics to the next tick, [`DockingLoop::finish`] gives
+/// the outcome. Campaigns, missions and stress runs drive the same loop.
+pub struct DockingLoop<'a> {
+    renderer: &'a mut Renderer,
+    vision: LoopVision<'a>,
+    controller: DockingController,
+    transit: Option<TransitPlan>,
+    params: LoopParams,
+    apad_index: usize,
+    sensor: Sensor,
+    start_s: f64,
+    steps_per_frame: u64,
+    /// Camera ticks before the attempt times out, and those after a capture.
+    max_ticks: u64,
+    settle_ticks: u64,
+    ticks: u64,
+    frames: u64,
+    docked_ticks: u64,
+    charging_ticks: u64,
+    last_tracked: Option<[f64; 2]>,
+    hold_at: Option<Primitive>,
+    samples: Vec<LoopSample>,
+    done: bool,
+}
+
+/// What one tick of the loop produced.
+pub struct TickOutput<'s> {
+    pub sample: &'s LoopSample,
+    /// The frame rendered this tick; `None` while settling after a capture.
+    pub frame: Option<Frame>,
+}
+
+impl<'a> DockingLoop<'a> {
+    /// Starts an attempt from the simulation's current state, ending at capture plus
+    /// `params.settle_s`, failure or `max_time_s` of simulated time (rounded to whole camera
+    /// periods).
+    pub fn new(
+        sim: &mut Simulation,
+        renderer: &'a mut Renderer,
+        detector: Option<&'a mut Detector>,
+        params: &LoopParams,
+        max_time_s: f64,
+    ) -> Result<Self, LoopError> {
+        let apad_index = sim
+            .fleet
+            .apads()
+            .iter()
+            .position(|a| a.id() == params.apad_id)
+            .ok_or(LoopError::NoApad(params.apad_id))?;
+        let sun = sim.world.config().sun;
+        let sensor = if sun.elevation_deg < 0.0 {
+            Sensor::Ir
+        } else {
+            Sensor::Rgb
+        };
+        let vision = LoopVision::new(sensor, params, detector)?;
+        let mut controller = DockingController::new(params.docking, params.dock);
+        let start_s = sim.world.time_s();
+        sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
+        let transit = params.reported_m.map(|target_m| {
+            let nav = sim.fleet.apads()[apad_index].estimate();
+            TransitPlan::new(
+                nav.position_m,
+                target_m,
+                params.docking.transit_stop_m,
+                params
+                    .sun_side
+                    .then_some((sun.azimuth_deg, sun.elevation_deg)),
+            )
+        });
+        controller.start(start_s, transit.is_some());
+        let steps_per_frame = (params.camera_period_s / f64::from(sim.world.dt_s()))
+            .round()
+            .max(1.0) as u64;
+        Ok(Self {
+            renderer,
+            vision,
+            controller,
+            transit,
+            params: *params,
+            apad_index,
+            sensor,
+            start_s,
+            steps_per_frame,
+            max_ticks: (max_time_s / params.camera_period_s).round() as u64,
+            settle_ticks: (params.settle_s / params.camera_period_s).round() as u64,
+            ticks: 0,
+            frames: 0,
+            docked_ticks: 0,
+            charging_ticks: 0,
+            last_tracked: None,
+            hold_at: None,
+            samples: Vec::new(),
+            done: false,
+        })
+    }
+
+    /// Whether the attempt has ended (captured and settled, failed or timed out).
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// One camera tick: sense (render and see, until the capture), decide, command, log,
+    /// then step the physics to the next tick. `None` once the attempt has ended.
+    pub fn tick(&mut self, sim: &mut Simulation) -> Result<Option<TickOutput<'_>>, LoopError> {
+        if self.done || self.ticks >= self.max_ticks + self.docked_ticks {
+            self.done = true;
+            return Ok(None);
+        }
+        let params = self.params;
+        let t = sim.world.time_s();
+        let apad = &sim.fleet.apads()[self.apad_index];
+        let pan_moving = apad.pan().moving();
+        let dock_state = apad.docks()[params.dock];
+        let (in_slot, captured) = (dock_state.slot.is_some(), dock_state.captured.is_some());
+        let nav = *apad.estimate();
+        let docked = self.controller.phase() == Phase::Docked;
+        // Once captured the controller holds and needs no camera: nothing is rendered.
+        let (frame, seen, cap) = if docked {
+            (None, Seen::default(), None)
+        } else {
+            let snapshot = world_snapshot(sim, self.apad_index, Environment::default(), Vec::new());
+            let frame = self.renderer.render(
+                &snapshot,
+                self.sensor,
+                params.noise_seed ^ self.frames,
+                params.label_frames || self.vision.wants_id_passes(pan_moving),
+            )?;
+            let cap = params
+                .label_frames
+                .then(|| CapTruth::largest(&snapshot, &frame))
+                .flatten();
+            self.frames += 1;
+            let seen = self.vision.see(&frame, t, pan_moving)?;
+            (Some(frame), seen, cap)
+        };
+        let tracked = seen.tracked.map(|o| o.position);
+        self.last_tracked = tracked.or(self.last_tracked);
+        let command = self.controller.update(&Observation {
+            time_s: t,
+            target: tracked.map(|[x, y]| [x as f32, y as f32]),
+            pan_moving,
+            in_slot,
+            captured,
+            transit: self
+                .transit
+                .as_mut()
+                .map(|plan| plan.goal(nav.position_m, nav.heading_rad)),
+        });
+        let truth = self.truth(sim, cap)?;
+        self.ticks += 1;
+        if docked {
+            self.docked_ticks += 1;
+            self.charging_ticks += u64::from(truth.charging);
+        }
+        let phase = self.controller.phase();
+        self.samples.push(LoopSample {
+            time_s: t,
+            phase,
+            sensor: self.sensor,
+            estimate_m: nav.position_m,
+            estimate_heading_rad: nav.heading_rad,
+            threshold_box: seen.threshold.map(|d| d.bbox_px),
+            threshold: seen.threshold.map(|d| d.centre()),
+            detector_box: seen.detector.map(|d| d.bbox_px),
+            detector: seen.detector.map(|d| d.centre()),
+            tracked,
+            tracked_velocity: seen.tracked.map(|o| o.velocity),
+            tracked_variance: seen.tracked.map(|o| o.variance),
+            nu_ref: command.nu_ref,
+            shutter_closing: command.shutter == ShutterCommand::Close,
+            truth,
+        });
+        // Hold where the aPad believes it is: its navigation estimate, never the truth.
+        let primitive = match command.nu_ref {
+            Some(nu) => {
+                self.hold_at = None;
+                Primitive::VelocityThroughWater { nu }
+            }
+            None => *self.hold_at.get_or_insert(Primitive::Hold {
+                target_m: nav.position_m,
+                heading_rad: nav.heading_rad,
+            }),
+        };
+        sim.fleet.command(params.apad_id, primitive)?;
+        sim.fleet
+            .set_shutter(params.apad_id, params.dock, command.shutter)?;
+        self.done = match phase {
+            Phase::Failed(_) => true,
+            Phase::Docked => self.docked_ticks >= self.settle_ticks,
+            _ => false,
+        };
+        if !self.done {
+            for _ in 0..self.steps_per_frame {
+                sim.step()?;
+            }
+        }
+        let sample = self.samples.last().expect("pushed above");
+        Ok(Some(TickOutput { sample, frame }))
+    }
+
+    /// Ground truth of this tick, for the log.
+    fn truth(&self, sim: &Simulation, cap: Option<CapTruth>) -> Result<SampleTruth, LoopError> {
+        let pose = sim.fleet.apads()[self.apad_index]
+            .pose(&sim.world)
+            .ok_or(LoopError::NoApad(self.params.apad_id))?;
+        let apad_m = [pose.translation.x, pose.translation.y];
+        let (nearest_amussel_m, nearest_amussel_distance_m) = nearest_amussel(sim, apad_m);
+        Ok(SampleTruth {
+            apad_m,
+            heading_rad: lagoon_vessels::fleet::heading_rad(pose.rotation),
+            nearest_amussel_m,
+            nearest_amussel_distance_m,
+            charging: sim.fleet.amussels().iter().any(|m| m.charging()),
+            cap,
+        })
+    }
+
+    /// The samples logged so far.
+    pub fn samples(&self) -> &[LoopSample] {
+        &self.samples
+    }
+
+    /// The outcome of the attempt (at any tick; complete once [`Self::done`]).
+    pub fn finish(self) -> DockOutcome {
+        let docked_at = self
+            .controller
+            .timeline()
+            .iter()
+            .find(|c| c.phase == Phase::Docked)
+            .map(|c| c.time_s - self.start_s);
+        DockOutcome {
+            success: docked_at.is_some(),
+            time_to_dock_s: docked_at,
+            final_phase: self.controller.phase(),
+            timeline: self.controller.timeline().to_vec(),
+            last_tracked: self.last_tracked,
+            charging: self.samples.last().is_some_and(|s| s.truth.charging),
+            settled_s: self.docked_ticks as f64 * self.params.camera_period_s,
+            charging_fraction: (self.docked_ticks > 0)
+                .then(|| self.charging_ticks as f64 / self.docked_ticks as f64),
+            frames: self.frames,
+            samples: self.samples,
+        }
+    }
+}
+
+/// Runs one docking attempt from the simulation's current state to its end (see
+/// [`DockingLoop::new`]), every tick shown to `io.observer`.
 pub fn dock(
     sim: &mut Simulation,
     io: LoopIo<'_>,
@@ -212,140 +514,11 @@ pub fn dock(
         detector,
         observer,
     } = io;
-    let apad_index = sim
-        .fleet
-        .apads()
-        .iter()
-        .position(|a| a.id() == params.apad_id)
-        .ok_or(LoopError::NoApad(params.apad_id))?;
-    let sun = sim.world.config().sun;
-    let sensor = if sun.elevation_deg < 0.0 {
-        Sensor::Ir
-    } else {
-        Sensor::Rgb
-    };
-    let mut vision = LoopVision::new(sensor, params, detector)?;
-    let mut controller = DockingController::new(params.docking, params.dock);
-    let start_s = sim.world.time_s();
-    sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
-    let mut transit = params.reported_m.map(|target_m| {
-        let nav = sim.fleet.apads()[apad_index].estimate();
-        TransitPlan::new(
-            nav.position_m,
-            target_m,
-            params.docking.transit_stop_m,
-            params
-                .sun_side
-                .then_some((sun.azimuth_deg, sun.elevation_deg)),
-        )
-    });
-    controller.start(start_s, transit.is_some());
-    let steps_per_frame = (params.camera_period_s / f64::from(sim.world.dt_s()))
-        .round()
-        .max(1.0) as u64;
-    let mut samples = Vec::new();
-    let mut frames = 0u64;
-    let mut last_tracked = None;
-    let mut hold_at: Option<Primitive> = None;
-    let max_frames = (max_time_s / params.camera_period_s).round() as u64;
-    while frames < max_frames {
-        let t = sim.world.time_s();
-        let apad = &sim.fleet.apads()[apad_index];
-        let pan_moving = apad.pan().moving();
-        let dock_state = apad.docks()[params.dock];
-        let (in_slot, captured) = (dock_state.slot.is_some(), dock_state.captured.is_some());
-        let snapshot = world_snapshot(sim, apad_index, Environment::default(), Vec::new());
-        let frame = renderer.render(
-            &snapshot,
-            sensor,
-            params.noise_seed ^ frames,
-            params.label_frames || vision.wants_id_passes(pan_moving),
-        )?;
-        let truth = params
-            .label_frames
-            .then(|| CapTruth::largest(&snapshot, &frame))
-            .flatten();
-        frames += 1;
-        let Seen {
-            threshold,
-            detector: found,
-            tracked: output,
-        } = vision.see(&frame, t, pan_moving)?;
-        let tracked = output.map(|o| o.position);
-        last_tracked = tracked.or(last_tracked);
-        let nav = apad.estimate();
-        let command = controller.update(&Observation {
-            time_s: t,
-            target: tracked.map(|[x, y]| [x as f32, y as f32]),
-            pan_moving,
-            in_slot,
-            captured,
-            transit: transit
-                .as_mut()
-                .map(|plan| plan.goal(nav.position_m, nav.heading_rad)),
-        });
-        let pose = apad
-            .pose(&sim.world)
-            .ok_or(LoopError::NoApad(params.apad_id))?;
-        let apad_m = [pose.translation.x, pose.translation.y];
-        let heading_rad = lagoon_vessels::fleet::heading_rad(pose.rotation);
-        let (nearest_amussel_m, nearest_amussel_distance_m) = nearest_amussel(sim, apad_m);
-        let sample = LoopSample {
-            time_s: t,
-            apad_m,
-            heading_rad,
-            phase: controller.phase(),
-            sensor,
-            threshold_box: threshold.map(|d| d.bbox_px),
-            threshold: threshold.map(|d| d.centre()),
-            detector_box: found.map(|d| d.bbox_px),
-            detector: found.map(|d| d.centre()),
-            tracked,
-            tracked_velocity: output.map(|o| o.velocity),
-            tracked_variance: output.map(|o| o.variance),
-            nu_ref: command.nu_ref,
-            shutter_closing: command.shutter == ShutterCommand::Close,
-            nearest_amussel_m,
-            nearest_amussel_distance_m,
-            truth,
-        };
-        observer.tick(&sample, &frame)?;
-        samples.push(sample);
-        let primitive = match command.nu_ref {
-            Some(nu) => {
-                hold_at = None;
-                Primitive::VelocityThroughWater { nu }
-            }
-            None => *hold_at.get_or_insert(Primitive::Hold {
-                target_m: apad_m,
-                heading_rad,
-            }),
-        };
-        sim.fleet.command(params.apad_id, primitive)?;
-        sim.fleet
-            .set_shutter(params.apad_id, params.dock, command.shutter)?;
-        if matches!(controller.phase(), Phase::Docked | Phase::Failed(_)) {
-            break;
-        }
-        for _ in 0..steps_per_frame {
-            sim.step()?;
-        }
+    let mut run = DockingLoop::new(sim, renderer, detector, params, max_time_s)?;
+    while let Some(out) = run.tick(sim)? {
+        observer.tick(out.sample, out.frame.as_ref())?;
     }
-    let docked_at = controller
-        .timeline()
-        .iter()
-        .find(|c| c.phase == Phase::Docked)
-        .map(|c| c.time_s - start_s);
-    Ok(DockOutcome {
-        success: docked_at.is_some(),
-        time_to_dock_s: docked_at,
-        final_phase: controller.phase(),
-        timeline: controller.timeline().to_vec(),
-        last_tracked,
-        charging: sim.fleet.amussels().iter().any(|m| m.charging()),
-        frames,
-        samples,
-    })
+    Ok(run.finish())
 }
 
 /// The nearest aMussel's position (m, world) and horizontal distance from `apad_m` (m).

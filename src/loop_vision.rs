@@ -13,7 +13,7 @@ use crate::closed_loop::LoopParams;
 use crate::own_mask::OwnMask;
 
 /// What the vision made of one frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Seen {
     /// The thresholder's box (hue/CLAHE, or IR at night), off the own vessel.
     pub threshold: Option<Detection>,

@@ -30,22 +30,22 @@ impl Simulation {
         Ok(())
     }
 
-    /// Commands every aPad to hold its current position and heading (dynamic positioning).
+    /// Commands every aPad to hold the position and heading it believes it has (its
+    /// navigation estimate; dynamic positioning).
     pub fn hold_station(&mut self) -> Result<(), VesselError> {
         let holds: Vec<(u32, Primitive)> = self
             .fleet
             .apads()
             .iter()
-            .filter_map(|a| {
-                let pose = a.pose(&self.world)?;
-                let heading_rad = lagoon_vessels::fleet::heading_rad(pose.rotation);
-                Some((
+            .map(|a| {
+                let nav = a.estimate();
+                (
                     a.id(),
                     Primitive::Hold {
-                        target_m: [pose.translation.x, pose.translation.y],
-                        heading_rad,
+                        target_m: nav.position_m,
+                        heading_rad: nav.heading_rad,
                     },
-                ))
+                )
             })
             .collect();
         for (id, hold) in holds {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine;
 use lagoon::closed_loop::{
-    DockOutcome, LoopError, LoopIo, LoopObserver, LoopParams, LoopSample, dock,
+    DockOutcome, LoopError, LoopIo, LoopObserver, LoopParams, LoopSample, ObserverError, dock,
 };
 use lagoon::dock_log::mcap_log::topics;
 use lagoon::dock_log::plots::{OFFSETS_PX, TRAJECTORY_PX};
@@ -111,7 +111,7 @@ fn a_short_docking_writes_a_readable_mcap_plots_and_a_contact_sheet() {
             topics::PHASE => assert_eq!(json["phase"], phase_name(sample.phase)),
             topics::APAD_POSE => {
                 let x = json["pose"]["position"]["x"].as_f64().unwrap();
-                assert!((x - f64::from(sample.apad_m[0])).abs() < 1e-6);
+                assert!((x - f64::from(sample.truth.apad_m[0])).abs() < 1e-6);
             }
             _ => {}
         }
@@ -147,10 +147,10 @@ struct FailingAt {
 }
 
 impl LoopObserver for FailingAt {
-    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> io::Result<()> {
+    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
         self.ticks += 1;
         if self.ticks == self.fail_at {
-            return Err(io::Error::other("disk full"));
+            return Err(io::Error::other("disk full").into());
         }
         self.log.tick(sample, frame)
     }

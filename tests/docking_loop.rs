@@ -53,9 +53,9 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
     assert!(outcome.success, "{phases:?}");
     let start = &outcome.samples[0];
     assert!(
-        (start.nearest_amussel_distance_m - 4.5).abs() < 0.05,
+        (start.truth.nearest_amussel_distance_m - 4.5).abs() < 0.05,
         "starts {} m away",
-        start.nearest_amussel_distance_m
+        start.truth.nearest_amussel_distance_m
     );
     assert!(
         start.threshold.is_none() && start.detector.is_none(),
@@ -108,7 +108,8 @@ fn with_no_amussel_the_controller_never_grasps() {
     );
     assert_eq!(outcome.frames, 80);
     // Searching turns the hull in place at r_ref,search.
-    let turned = outcome.samples.last().unwrap().heading_rad - outcome.samples[0].heading_rad;
+    let turned =
+        outcome.samples.last().unwrap().truth.heading_rad - outcome.samples[0].truth.heading_rad;
     assert!(
         turned.abs() > 1.0,
         "heading changed by {turned} rad in 8 s of search"
@@ -137,7 +138,7 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
         s.phase == Phase::Approach
             && s.threshold.is_none()
             && s.detector.is_none()
-            && s.truth.is_some_and(|t| {
+            && s.truth.cap.is_some_and(|t| {
                 t.unoccluded_pixels >= 20
                     && t.visible_fraction < 0.5
                     && t.centre.iter().all(|e| e.abs() < 0.9)
@@ -172,7 +173,7 @@ fn night_docking_with_ir_succeeds() {
         outcome
             .samples
             .iter()
-            .any(|s| s.threshold.is_some() && s.nearest_amussel_distance_m > 4.0),
+            .any(|s| s.threshold.is_some() && s.truth.nearest_amussel_distance_m > 4.0),
         "the IR thresholder found the cap from beyond 4 m"
     );
 }

@@ -49,7 +49,11 @@ fn dock(json: bool) -> anyhow::Result<()> {
     let mut renderer = Renderer::new(KinectModel::default())?;
     let mut detector = load_detector()?;
     let apad_id = scenario.apads.first().map_or(0, |a| a.id);
-    let params = LoopParams::new(apad_id, 0, scenario.docking_parameters, scenario.seed);
+    // Up to the capture only, so that the figure stays the rate of the camera-driven part.
+    let params = LoopParams {
+        settle_s: 0.0,
+        ..LoopParams::new(apad_id, 0, scenario.docking_parameters, scenario.seed)
+    };
     let io = LoopIo {
         renderer: &mut renderer,
         detector: Some(&mut detector),

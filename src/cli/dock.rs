@@ -1,6 +1,6 @@
 //! `lagoon dock`: one headless closed-loop docking attempt.
 
-use std::io::{self, Write};
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -9,7 +9,9 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::Args;
 use clap::ValueEnum;
-use lagoon::closed_loop::{self, LoopIo, LoopObserver, LoopParams, LoopSample, load_detector};
+use lagoon::closed_loop::{
+    self, LoopIo, LoopObserver, LoopParams, LoopSample, ObserverError, load_detector,
+};
 use lagoon::dock_log::DockLog;
 use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
@@ -46,9 +48,9 @@ struct Interruptible<'a> {
 }
 
 impl LoopObserver for Interruptible<'_> {
-    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> io::Result<()> {
+    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
         if self.interrupt.load(Ordering::Relaxed) {
-            return Err(io::Error::new(io::ErrorKind::Interrupted, "interrupted"));
+            return Err(ObserverError::Interrupted);
         }
         self.log.tick(sample, frame)
     }
@@ -128,9 +130,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
             csv,
             "{:.2},{:.4},{:.4},{:.4},{:?},{:?},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.3}",
             s.time_s,
-            s.apad_m[0],
-            s.apad_m[1],
-            s.heading_rad,
+            s.truth.apad_m[0],
+            s.truth.apad_m[1],
+            s.truth.heading_rad,
             s.phase,
             s.sensor,
             opt(s.threshold, 0),
@@ -143,9 +145,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
             nu(s.nu_ref, 1),
             nu(s.nu_ref, 2),
             u8::from(s.shutter_closing),
-            s.nearest_amussel_m[0],
-            s.nearest_amussel_m[1],
-            s.nearest_amussel_distance_m
+            s.truth.nearest_amussel_m[0],
+            s.truth.nearest_amussel_m[1],
+            s.truth.nearest_amussel_distance_m
         )?;
     }
     csv.commit()?;
@@ -158,6 +160,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         "timeline": outcome.timeline,
         "last_tracked": outcome.last_tracked,
         "charging": outcome.charging,
+        "settled_s": outcome.settled_s,
+        "charging_fraction": outcome.charging_fraction,
+        "docked_and_charging": outcome.docked_and_charging(),
         "frames": outcome.frames,
         "simulated_s": simulated_s,
         "wall_s": wall_s,
@@ -174,7 +179,15 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     }
     match outcome.time_to_dock_s {
         Some(t) => println!(
-            "docked: yes, {t:.1} s after the start; charging: {}",
+            "docked: yes, {t:.1} s after the start; charging over {:.0} % of the {:.0} s after \
+             the capture ({}), at the end: {}",
+            100.0 * outcome.charging_fraction.unwrap_or(0.0),
+            outcome.settled_s,
+            if outcome.docked_and_charging() {
+                "docked and charging"
+            } else {
+                "docked, not charging"
+            },
             if outcome.charging { "yes" } else { "no" }
         ),
         None => println!("docked: no, ended in {:?}", outcome.final_phase),

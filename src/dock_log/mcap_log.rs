@@ -107,36 +107,42 @@ impl McapLog {
     pub fn tick(
         &mut self,
         sample: &LoopSample,
-        intrinsics: &Intrinsics,
-        thumbnail: &RgbImage,
+        view: Option<(&Intrinsics, &RgbImage)>,
     ) -> Result<(), DockLogError> {
         let time_ns = (sample.time_s.max(0.0) * 1e9).round() as u64;
         let stamp = json!({
             "sec": time_ns / 1_000_000_000,
             "nsec": time_ns % 1_000_000_000,
         });
-        let mut jpeg = Vec::new();
-        JpegEncoder::new_with_quality(&mut jpeg, JPEG_QUALITY).encode_image(thumbnail)?;
         let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>| {
             b.zip(e).map(|(b, e)| json!({ "box_raw_px": b, "e": e }))
         };
-        let (heading_sin, heading_cos) = (sample.heading_rad / 2.0).sin_cos();
-        let messages: [Value; 8] = [
-            json!({
-                "timestamp": stamp,
-                "frame_id": CAMERA,
-                "format": "jpeg",
-                "data": BASE64.encode(&jpeg),
-            }),
-            annotations(&stamp, sample, intrinsics),
+        let (heading_sin, heading_cos) = (sample.truth.heading_rad / 2.0).sin_cos();
+        // The camera and its annotations (channels 0 and 1) only on ticks that rendered.
+        let mut messages: Vec<(usize, Value)> = Vec::with_capacity(8);
+        if let Some((intrinsics, thumbnail)) = view {
+            let mut jpeg = Vec::new();
+            JpegEncoder::new_with_quality(&mut jpeg, JPEG_QUALITY).encode_image(thumbnail)?;
+            messages.push((
+                0,
+                json!({
+                    "timestamp": stamp,
+                    "frame_id": CAMERA,
+                    "format": "jpeg",
+                    "data": BASE64.encode(&jpeg),
+                }),
+            ));
+            messages.push((1, annotations(&stamp, sample, intrinsics)));
+        }
+        let rest: [Value; 6] = [
             pose(
                 &stamp,
-                sample.apad_m,
+                sample.truth.apad_m,
                 json!({ "x": 0.0, "y": 0.0, "z": heading_sin, "w": heading_cos }),
             ),
             pose(
                 &stamp,
-                sample.nearest_amussel_m,
+                sample.truth.nearest_amussel_m,
                 json!({ "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 }),
             ),
             json!({
@@ -157,10 +163,12 @@ impl McapLog {
             }),
             json!({
                 "phase": phase_name(sample.phase),
-                "amussel_distance_m": sample.nearest_amussel_distance_m,
+                "amussel_distance_m": sample.truth.nearest_amussel_distance_m,
             }),
         ];
-        for (&channel_id, message) in self.channels.iter().zip(messages) {
+        messages.extend(rest.into_iter().enumerate().map(|(i, m)| (i + 2, m)));
+        for (channel, message) in messages {
+            let channel_id = self.channels[channel];
             self.writer.write_to_known_channel(
                 &MessageHeader {
                     channel_id,

@@ -20,7 +20,7 @@ use lagoon_camera::render::{Frame, RenderError, Sensor};
 use plotters::style::RGBColor;
 use thiserror::Error;
 
-use crate::closed_loop::{LoopObserver, LoopSample};
+use crate::closed_loop::{LoopObserver, LoopSample, ObserverError};
 use crate::docking::Phase;
 use crate::output::write_atomic;
 use contact_sheet::ContactSheet;
@@ -208,13 +208,19 @@ impl DockLog {
 }
 
 impl LoopObserver for DockLog {
-    fn tick(&mut self, sample: &LoopSample, frame: &Frame) -> io::Result<()> {
+    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
         self.progress.tick(sample);
-        let thumbnail = upright_thumbnail(frame).map_err(io::Error::other)?;
-        self.mcap
-            .tick(sample, &frame.intrinsics, &thumbnail)
-            .map_err(io::Error::other)?;
-        self.sheet.tick(sample, &frame.intrinsics, thumbnail);
+        let failed = |e: DockLogError| ObserverError::Other(e.to_string());
+        match frame {
+            Some(frame) => {
+                let thumbnail = upright_thumbnail(frame).map_err(failed)?;
+                self.mcap
+                    .tick(sample, Some((&frame.intrinsics, &thumbnail)))
+                    .map_err(failed)?;
+                self.sheet.tick(sample, &frame.intrinsics, thumbnail);
+            }
+            None => self.mcap.tick(sample, None).map_err(failed)?,
+        }
         Ok(())
     }
 }
@@ -222,14 +228,15 @@ impl LoopObserver for DockLog {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::closed_loop::SampleTruth;
 
     /// A tick at `time_s` in Approach with both boxes and a tracked point.
     pub fn sample(time_s: f64) -> LoopSample {
         LoopSample {
             time_s,
-            apad_m: [time_s as f32 * 0.1, 0.0],
-            heading_rad: 0.3,
             phase: Phase::Approach,
+            estimate_m: [time_s as f32 * 0.1, 0.0],
+            estimate_heading_rad: 0.3,
             sensor: Sensor::Rgb,
             threshold_box: Some([300.0, 200.0, 340.0, 240.0]),
             threshold: Some([-0.1, 0.0]),
@@ -240,9 +247,14 @@ pub(crate) mod tests {
             tracked_variance: Some([0.02, 0.02]),
             nu_ref: Some([0.2, 0.0, 0.05]),
             shutter_closing: false,
-            nearest_amussel_m: [2.0, 1.0],
-            nearest_amussel_distance_m: 2.0 - time_s as f32 * 0.1,
-            truth: None,
+            truth: SampleTruth {
+                apad_m: [time_s as f32 * 0.1, 0.0],
+                heading_rad: 0.3,
+                nearest_amussel_m: [2.0, 1.0],
+                nearest_amussel_distance_m: 2.0 - time_s as f32 * 0.1,
+                charging: false,
+                cap: None,
+            },
         }
     }
 

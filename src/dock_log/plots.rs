@@ -32,11 +32,11 @@ pub fn trajectory(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
     draw(TRAJECTORY_PX, |root| {
         let apad: Vec<(f64, f64)> = samples
             .iter()
-            .map(|s| (f64::from(s.apad_m[0]), f64::from(s.apad_m[1])))
+            .map(|s| (f64::from(s.truth.apad_m[0]), f64::from(s.truth.apad_m[1])))
             .collect();
         let amussel: Vec<(f64, f64)> = samples
             .iter()
-            .map(|s| s.nearest_amussel_m.map(f64::from))
+            .map(|s| s.truth.nearest_amussel_m.map(f64::from))
             .filter(|p| p.iter().all(|v| v.is_finite()))
             .map(|[x, y]| (x, y))
             .collect();
@@ -140,7 +140,7 @@ pub fn offsets(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
             legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         let distance = segments(samples, |s| {
-            let d = f64::from(s.nearest_amussel_distance_m);
+            let d = f64::from(s.truth.nearest_amussel_distance_m);
             d.is_finite().then_some(d)
         });
         let top = distance

@@ -12,6 +12,8 @@ pub enum Sensor {
     Gps,
     /// The IMU (accelerometers, gyro, attitude).
     Imu,
+    /// The water-speed log (Doppler velocity log) the current estimate comes from.
+    SpeedLog,
 }
 
 /// What goes wrong.

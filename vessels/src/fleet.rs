@@ -27,6 +27,7 @@ use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion};
 use crate::pan::PanServo;
 use crate::primitives::{Guidance, GuidanceOutput, Primitive, PrimitiveStatus};
 use crate::scenario::{AmusselSpec, ApadSpec, validate_fleet};
+use crate::speed_log::SpeedLog;
 use crate::thrusters::{THRUSTER_COUNT, ThrusterBank};
 
 /// Gain of the push that makes a drifting aMussel follow its drift velocity (N·s/m). *assumed*
@@ -44,6 +45,7 @@ pub struct Apad {
     thrusters: ThrusterBank,
     controller: PiController,
     nav: Navigation,
+    speed_log: SpeedLog,
     sensors: SensorHealth,
     guidance: Guidance,
     docks: Vec<Dock>,
@@ -67,6 +69,12 @@ impl Apad {
     /// Navigation estimate (what the controllers use).
     pub fn estimate(&self) -> &NavEstimate {
         self.nav.estimate()
+    }
+
+    /// The current as the aPad estimates it from its water-speed log (m/s, world
+    /// east/north): what the through-water speed control subtracts.
+    pub fn current_estimate_m_s(&self) -> [f32; 2] {
+        self.speed_log.current_estimate_m_s()
     }
     /// Active primitive.
     pub fn primitive(&self) -> Primitive {
@@ -272,6 +280,10 @@ impl Fleet {
                 thrusters,
                 controller: PiController::new(spec.gains, apad_damping_model()),
                 nav,
+                speed_log: SpeedLog::new(
+                    spec.speed_log,
+                    streams.stream(&format!("speed_log.{}", spec.id)),
+                ),
                 sensors: SensorHealth::default(),
                 guidance: Guidance::new(spec.guidance, heading),
                 docks,
@@ -485,6 +497,7 @@ impl Fleet {
                         match sensor {
                             Sensor::Gps => a.sensors.gps_dropout_until_s = until,
                             Sensor::Imu => a.sensors.imu_dropout_until_s = until,
+                            Sensor::SpeedLog => a.sensors.speed_log_dropout_until_s = until,
                         }
                     }
                 }
@@ -497,6 +510,7 @@ impl Fleet {
                         match sensor {
                             Sensor::Gps => a.sensors.gps_noise_scale = scale,
                             Sensor::Imu => a.sensors.imu_noise_scale = scale,
+                            Sensor::SpeedLog => a.sensors.speed_log_noise_scale = scale,
                         }
                     }
                 }
@@ -556,38 +570,8 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
         .ok_or(VesselError::MissingBody("aPad hull"))?;
     let pose = *rb.position();
     let rotation = pose.rotation;
-    let v = rb.linvel();
-    let w_body = rotation.inverse() * rb.angvel();
-    let truth = TrueMotion {
-        position_m: [pose.translation.x, pose.translation.y],
-        velocity_m_s: [v.x, v.y],
-        heading_rad: heading_rad(rotation),
-        yaw_rate_rad_s: w_body.z,
-    };
-    let est = apad.nav.update(&truth, &apad.sensors, t, dt);
-    let tau = if apad.battery.empty() {
-        [0.0; 3]
-    } else {
-        match apad.guidance.output(&est) {
-            GuidanceOutput::Off => [0.0; 3],
-            GuidanceOutput::Wrench(tau) => tau,
-            GuidanceOutput::Speed(nu) => apad.controller.update(nu, est.nu, dt, apad.saturated),
-            GuidanceOutput::SpeedThroughWater(nu) => {
-                let [cx, cy] =
-                    world
-                        .current()
-                        .velocity_m_s(est.position_m[0], est.position_m[1], 0.0, t);
-                let (s, c) = est.heading_rad.sin_cos();
-                let through_water = [
-                    est.nu[0] - (c * cx + s * cy),
-                    est.nu[1] - (-s * cx + c * cy),
-                    est.nu[2],
-                ];
-                apad.controller
-                    .update(nu, through_water, dt, apad.saturated)
-            }
-        }
-    };
+    let est = sense(apad, world, rb, t, dt);
+    let tau = control(apad, &est, dt);
     apad.tau_n = tau;
     let allocation = apad.thrusters.allocate(tau);
     apad.saturated = allocation.scale < 1.0;
@@ -619,6 +603,55 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
     };
     apad.battery.step(&loads, dt);
     Ok(())
+}
+
+/// The aPad's sensors read the true motion of its hull `rb` (and, for the water-speed log,
+/// of the water around it): the navigation filter and the current estimate advance. The
+/// only place the true state enters; what comes out is the aPad's own estimate.
+fn sense(apad: &mut Apad, world: &World, rb: &RigidBody, t: f64, dt: f32) -> NavEstimate {
+    let pose = *rb.position();
+    let v = rb.linvel();
+    let w_body = pose.rotation.inverse() * rb.angvel();
+    let truth = TrueMotion {
+        position_m: [pose.translation.x, pose.translation.y],
+        velocity_m_s: [v.x, v.y],
+        heading_rad: heading_rad(pose.rotation),
+        yaw_rate_rad_s: w_body.z,
+    };
+    let est = apad.nav.update(&truth, &apad.sensors, t, dt);
+    let [cx, cy] = world
+        .current()
+        .velocity_m_s(truth.position_m[0], truth.position_m[1], 0.0, t);
+    let (s, c) = truth.heading_rad.sin_cos();
+    let (wx, wy) = (v.x - cx, v.y - cy);
+    let through_water = [c * wx + s * wy, -s * wx + c * wy];
+    let healthy = t >= apad.sensors.speed_log_dropout_until_s;
+    apad.speed_log.update(
+        through_water,
+        &est,
+        healthy,
+        apad.sensors.speed_log_noise_scale,
+        dt,
+    );
+    est
+}
+
+/// The body-frame wrench the aPad's guidance and speed controller ask for (N, N, N·m),
+/// from its own estimate `est` alone: no world, no truth.
+fn control(apad: &mut Apad, est: &NavEstimate, dt: f32) -> [f32; 3] {
+    if apad.battery.empty() {
+        return [0.0; 3];
+    }
+    match apad.guidance.output(est) {
+        GuidanceOutput::Off => [0.0; 3],
+        GuidanceOutput::Wrench(tau) => tau,
+        GuidanceOutput::Speed(nu) => apad.controller.update(nu, est.nu, dt, apad.saturated),
+        GuidanceOutput::SpeedThroughWater(nu) => {
+            let through_water = apad.speed_log.through_water(est);
+            apad.controller
+                .update(nu, through_water, dt, apad.saturated)
+        }
+    }
 }
 
 /// Advances one aMussel; returns its true horizontal position (m).

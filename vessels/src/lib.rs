@@ -22,6 +22,7 @@ pub mod navigation;
 pub mod pan;
 pub mod primitives;
 pub mod scenario;
+pub mod speed_log;
 pub mod thrusters;
 
 pub use error::VesselError;

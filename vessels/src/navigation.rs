@@ -111,6 +111,10 @@ pub struct SensorHealth {
     pub gps_noise_scale: f32,
     /// Multiplier on IMU noise.
     pub imu_noise_scale: f32,
+    /// The water-speed log delivers nothing until this time (s).
+    pub speed_log_dropout_until_s: f64,
+    /// Multiplier on the water-speed log's noise.
+    pub speed_log_noise_scale: f32,
 }
 
 impl Default for SensorHealth {
@@ -120,6 +124,8 @@ impl Default for SensorHealth {
             imu_dropout_until_s: f64::NEG_INFINITY,
             gps_noise_scale: 1.0,
             imu_noise_scale: 1.0,
+            speed_log_dropout_until_s: f64::NEG_INFINITY,
+            speed_log_noise_scale: 1.0,
         }
     }
 }

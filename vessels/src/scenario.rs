@@ -15,6 +15,7 @@ use crate::gps::GpsParams;
 use crate::navigation::NavNoise;
 use crate::pan::PanParams;
 use crate::primitives::GuidanceParams;
+use crate::speed_log::SpeedLogSpec;
 use crate::thrusters::ThrusterParams;
 
 /// One aPad.
@@ -40,6 +41,9 @@ pub struct ApadSpec {
     /// Navigation sensor noise.
     #[serde(default)]
     pub nav_noise: NavNoise,
+    /// Water-speed log (DVL) and the current estimate taken from it.
+    #[serde(default)]
+    pub speed_log: SpeedLogSpec,
     /// Thruster characteristics.
     #[serde(default)]
     pub thrusters: ThrusterParams,
@@ -62,6 +66,7 @@ impl ApadSpec {
             gains: PiGains::default(),
             guidance: GuidanceParams::default(),
             nav_noise: NavNoise::default(),
+            speed_log: SpeedLogSpec::default(),
             thrusters: ThrusterParams::default(),
             pan: PanParams::default(),
             docks: DockParams::default(),
@@ -86,6 +91,9 @@ impl ApadSpec {
         self.nav_noise
             .validate()
             .map_err(|e| nested("nav_noise", e))?;
+        self.speed_log
+            .validate()
+            .map_err(|e| nested("speed_log", e))?;
         self.thrusters
             .validate()
             .map_err(|e| nested("thrusters", e))?;

@@ -3,8 +3,12 @@
 
 mod common;
 
+use lagoon_engine::current::Tide;
 use lagoon_engine::waves::WaveSpec;
+use lagoon_vessels::FaultSpec;
+use lagoon_vessels::faults::{FaultKind, Sensor};
 use lagoon_vessels::primitives::Primitive;
+use lagoon_vessels::speed_log::SpeedLogSpec;
 use lagoon_vessels::{ApadSpec, Fleet};
 
 #[test]
@@ -21,7 +25,7 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
         )
         .unwrap();
     let (mut t, mut sum, mut sway, mut n) = (0.0f32, [0.0f64; 3], 0.0f64, 0);
-    let mut z = 0.0f32;
+    let (mut z_min, mut z_max) = (f32::INFINITY, f32::NEG_INFINITY);
     common::run(&mut world, &mut fleet, 40.0, |w, f| {
         t += w.dt_s();
         let nu = f.apad(0).unwrap().true_nu(w).unwrap();
@@ -31,11 +35,13 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
             }
             sway = sway.max(f64::from(nu[1].abs()));
             n += 1;
+            let z = f.apad(0).unwrap().pose(w).unwrap().translation.z;
+            z_min = z_min.min(z);
+            z_max = z_max.max(z);
         }
-        z = f.apad(0).unwrap().pose(w).unwrap().translation.z;
     });
     let mean: Vec<f64> = sum.iter().map(|s| s / f64::from(n)).collect();
-    println!("mean true [u v r] over 30..40 s: {mean:?}, max |v| {sway}, z {z}");
+    println!("mean true [u v r] over 30..40 s: {mean:?}, max |v| {sway}, z {z_min}..{z_max}");
     assert!(
         (mean[0] - 0.5).abs() < 0.01,
         "surge speed {} for 0.5",
@@ -43,6 +49,12 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
     );
     assert!(mean[1].abs() < 0.01, "sway {} over ground", mean[1]);
     assert!(mean[2].abs() < 0.01, "yaw rate {}", mean[2]);
+    assert!(sway < 0.05, "sway reached {sway} m/s once settled");
+    assert!(
+        z_max - z_min < 0.01,
+        "the hull heaves {} m in calm water",
+        z_max - z_min
+    );
 }
 
 #[test]
@@ -82,5 +94,116 @@ fn through_water_reference_rides_the_current() {
         (mean[1] - f64::from(current.1)).abs() < 0.01,
         "north {}",
         mean[1]
+    );
+}
+
+/// A biased water-speed log biases the through-water speed by exactly its bias: it reads
+/// 0.02 m/s too much surge, so the hull makes 0.02 m/s less than asked (the speed control
+/// knows the water only through the log).
+#[test]
+fn a_biased_speed_log_shifts_the_through_water_speed_by_its_bias() {
+    let current = (0.12, 0.16);
+    let mut world = common::world(5.0, current, (0.0, 0.0), WaveSpec::Calm);
+    let spec = ApadSpec {
+        speed_log: SpeedLogSpec {
+            bias_m_s: (0.02, 0.0),
+            ..SpeedLogSpec::default()
+        },
+        ..ApadSpec::new(0, (0.0, 0.0))
+    };
+    let mut fleet = Fleet::spawn(&mut world, &[spec], &[], &[]).unwrap();
+    fleet
+        .command(
+            0,
+            Primitive::VelocityThroughWater {
+                nu: [0.3, 0.0, 0.0],
+            },
+        )
+        .unwrap();
+    let (mut t, mut east, mut n) = (0.0f32, 0.0f64, 0);
+    common::run(&mut world, &mut fleet, 40.0, |w, f| {
+        t += w.dt_s();
+        if t > 30.0 {
+            east += f64::from(f.apad(0).unwrap().true_nu(w).unwrap()[0]);
+            n += 1;
+        }
+    });
+    let east = east / f64::from(n);
+    let expected = f64::from(0.3 - 0.02 + current.0);
+    assert!(
+        (east - expected).abs() < 0.008,
+        "east {east} for {expected}"
+    );
+}
+
+/// The speed control knows the current only through its water-speed log: with the log
+/// failed, a tidal current that slackens from 0.25 m/s to nothing goes unnoticed. Asked to
+/// drift with the water (zero speed through it), the hull keeps making good the current it
+/// last estimated; a controller reading the true current would slow down with the tide.
+#[test]
+fn with_the_speed_log_failed_a_changing_current_goes_unnoticed() {
+    let mut config = common::config(5.0, (0.25, 0.0), (0.0, 0.0), WaveSpec::Calm);
+    config.current.tide = Some(Tide {
+        period_s: 120.0,
+        phase_deg: 0.0,
+    });
+    let mut world = common::build(&config);
+    let fault = FaultSpec {
+        at_s: 10.0,
+        kind: FaultKind::SensorDropout {
+            apad: 0,
+            sensor: Sensor::SpeedLog,
+            duration_s: 40.0,
+        },
+    };
+    let mut fleet =
+        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[fault]).unwrap();
+    fleet
+        .command(0, Primitive::VelocityThroughWater { nu: [0.0; 3] })
+        .unwrap();
+    let mut t = 0.0f32;
+    let (mut at_failure, mut late, mut n, mut recovered) = ([0.0f32; 2], 0.0f64, 0, [0.0f32; 2]);
+    let true_current = |t: f32| 0.25 * (std::f32::consts::TAU * t / 120.0).cos();
+    common::run(&mut world, &mut fleet, 80.0, |w, f| {
+        t += w.dt_s();
+        let apad = f.apad(0).unwrap();
+        // Just after the failure: what the aPad last knew.
+        if (t - 10.5).abs() < 0.005 {
+            at_failure = apad.current_estimate_m_s();
+        }
+        if (25.0..30.0).contains(&t) {
+            late += f64::from(apad.true_nu(w).unwrap()[0]);
+            n += 1;
+            assert_eq!(apad.current_estimate_m_s(), at_failure, "held at {t} s");
+        }
+        if (t - 80.0).abs() < 0.005 {
+            recovered = apad.current_estimate_m_s();
+        }
+    });
+    let late = late / f64::from(n);
+    println!(
+        "estimate at the failure {at_failure:?}; east over ground 25..30 s {late:.3} (true current {:.3} .. {:.3}); estimate after recovery {recovered:?} (true {:.3})",
+        true_current(25.0),
+        true_current(30.0),
+        true_current(80.0)
+    );
+    assert!(
+        (at_failure[0] - 0.25).abs() < 0.04,
+        "estimate {at_failure:?} before the failure"
+    );
+    assert!(
+        (late - f64::from(at_failure[0])).abs() < 0.03,
+        "the hull makes good {late:.3} m/s, not the {:.3} it believes in",
+        at_failure[0]
+    );
+    assert!(
+        late - f64::from(true_current(25.0)) > 0.1,
+        "the hull followed the true current ({late:.3} m/s)"
+    );
+    // Back from 50 s on, the estimate follows the tide again, a first-order lag of its
+    // 5 s time constant behind it (the tide changes nearly linearly over that time).
+    assert!(
+        (recovered[0] - true_current(75.0)).abs() < 0.02,
+        "after the log returns the estimate {recovered:?} follows the current again"
     );
 }

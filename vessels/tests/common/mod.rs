@@ -16,11 +16,21 @@ pub fn world(
     wind_m_s: (f32, f32),
     waves: WaveSpec,
 ) -> World {
+    build(&config(depth_m, current_m_s, wind_m_s, waves))
+}
+
+/// The configuration of [`world`].
+pub fn config(
+    depth_m: f32,
+    current_m_s: (f32, f32),
+    wind_m_s: (f32, f32),
+    waves: WaveSpec,
+) -> WorldConfig {
     let (speed, dir) = (
         wind_m_s.0.hypot(wind_m_s.1),
         wind_m_s.1.atan2(wind_m_s.0).to_degrees(),
     );
-    let config = WorldConfig {
+    WorldConfig {
         area: vec![
             (-100.0, -100.0),
             (100.0, -100.0),
@@ -44,9 +54,13 @@ pub fn world(
             air_density_kg_m3: 1.225,
         },
         sun: SunSpec::default(),
-    };
+    }
+}
+
+/// The world of `config`, at a 0.01 s step.
+pub fn build(config: &WorldConfig) -> World {
     World::new(
-        &config,
+        config,
         WorldParams {
             dt_s: 0.01,
             seed: 7,

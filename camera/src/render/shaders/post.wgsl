@@ -128,15 +128,14 @@ fn fs_post(@builtin(position) frag: vec4<f32>) -> @location(0) u32 {
         col += radiance(p + offset + post.blur.xy * f);
     }
     col = col / f32(taps) * gain + haze * 0.3 * light.sky_horizon.rgb;
-    // Bloom from very bright neighbours (glints).
-    var bloom = vec3<f32>(0.0);
-    if post.glare.z > 0.0 {
-        let bright = vec3<f32>(1.5);
-        bloom = max(radiance(p + vec2<f32>(6.0, 6.0)) - bright, vec3<f32>(0.0));
-        bloom += max(radiance(p + vec2<f32>(-6.0, 6.0)) - bright, vec3<f32>(0.0));
-        bloom += max(radiance(p + vec2<f32>(6.0, -6.0)) - bright, vec3<f32>(0.0));
-        bloom += max(radiance(p + vec2<f32>(-6.0, -6.0)) - bright, vec3<f32>(0.0));
-    }
+    // Bloom from very bright neighbours (glints), weighted by the glare strength below.
+    // Unconditional on purpose: the texture loads inside an `if` made lavapipe (Mesa 22.3)
+    // leak ≈ 1.4 MB per frame, for no gain (a CPU rasteriser runs both sides anyway).
+    let bright = vec3<f32>(1.5);
+    var bloom = max(radiance(p + vec2<f32>(6.0, 6.0)) - bright, vec3<f32>(0.0));
+    bloom += max(radiance(p + vec2<f32>(-6.0, 6.0)) - bright, vec3<f32>(0.0));
+    bloom += max(radiance(p + vec2<f32>(6.0, -6.0)) - bright, vec3<f32>(0.0));
+    bloom += max(radiance(p + vec2<f32>(-6.0, -6.0)) - bright, vec3<f32>(0.0));
     let sun_tint = select(light.sun_irr.rgb / max(light.sun_irr.g, 1e-4), vec3<f32>(1.0), ir);
     col += veil * sun_tint + bloom * post.glare.z * 0.06;
     // Vignetting.
