@@ -252,6 +252,8 @@ impl Campaign<'_> {
             let trial_params = LoopParams {
                 noise_seed: trial_seed,
                 reported_m,
+                environment: scenario.camera_environment(),
+                detector_latency_s: scenario.camera.detector_latency_s,
                 ..*params
             };
             let io = LoopIo {

@@ -20,6 +20,7 @@ use crate::docking::{
     DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
 use crate::loop_vision::{LoopVision, Seen};
+use crate::scenario::Scenario;
 use crate::simulation::Simulation;
 use crate::snapshot::world_snapshot;
 use crate::transit::TransitPlan;
@@ -65,11 +66,28 @@ pub struct LoopParams {
     /// After a capture, how long the loop goes on holding the aMussel (s), to see whether
     /// the coils stay aligned and it charges. Default 30 s; 0 stops at the capture.
     pub settle_s: f64,
+    /// The camera's conditions (a scenario's [`crate::scenario::Scenario::camera_environment`]).
+    pub environment: Environment,
+    /// Simulated compute time of the detector per frame (s); see
+    /// [`crate::scenario::CameraSpec::detector_latency_s`].
+    pub detector_latency_s: f64,
 }
 
 impl LoopParams {
+    /// Docking `scenario`'s aPad `apad_id` with `dock` under Table 2.2's `set`, with the
+    /// scenario's camera conditions, detector latency and seed.
+    pub fn for_scenario(scenario: &Scenario, apad_id: u32, dock: usize, set: ParameterSet) -> Self {
+        Self {
+            environment: scenario.camera_environment(),
+            detector_latency_s: scenario.camera.detector_latency_s,
+            ..Self::new(apad_id, dock, set, scenario.seed)
+        }
+    }
+
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
-    /// 10 Hz, default thresholders, sensor noise from `noise_seed`.
+    /// 10 Hz, default thresholders, sensor noise from `noise_seed`, the default camera
+    /// conditions ([`Environment::default`]: no droplets, splash or blur) and a detector
+    /// without latency.
     pub fn new(apad_id: u32, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
         Self {
             apad_id,
@@ -91,6 +109,8 @@ impl LoopParams {
             reported_m: None,
             sun_side: false,
             settle_s: 30.0,
+            environment: Environment::default(),
+            detector_latency_s: 0.0,
         }
     }
 }
@@ -375,7 +395,13 @@ impl<'a> DockingLoop<'a> {
         let (frame, seen, cap) = if docked {
             (None, Seen::default(), None)
         } else {
-            let snapshot = world_snapshot(sim, self.apad_index, Environment::default(), Vec::new());
+            let snapshot = world_snapshot(
+                sim,
+                self.apad_index,
+                (self.renderer.kinect(), self.sensor),
+                params.environment,
+                Vec::new(),
+            );
             let frame = self.renderer.render(
                 &snapshot,
                 self.sensor,

@@ -1,6 +1,11 @@
 //! The docking loop's vision on one Kinect frame: the thresholder (hue/CLAHE by day, IR at
 //! night) and the SSD detector, with the own-vessel mask keeping the aPad's lit prongs and
 //! hull out of both, then the fusion tracker (EKF) on what they found.
+//!
+//! The detector takes simulated time, as on the robot: when free it starts on the newest
+//! frame, and its find reaches the tracker `detector_latency_s` later (on the first camera
+//! tick at or after that time); frames that come while it works are not detected. The
+//! thresholder keeps up with the camera.
 
 use lagoon_camera::render::{Frame, Sensor};
 use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
@@ -29,9 +34,17 @@ pub struct LoopVision<'a> {
     hue: HueThresholder,
     ir: IrThresholder,
     detector: Option<&'a mut Detector>,
+    /// Simulated compute time of the detector per frame (s).
+    latency_s: f64,
+    /// The detector's job in progress: its find (off the own vessel) and when it is ready
+    /// (s, simulated).
+    pending: Option<(Option<Detection>, f64)>,
     own: Option<OwnMask>,
     tracker: Tracker,
 }
+
+/// Slack on simulated times compared tick against tick (s).
+const TIME_EPS_S: f64 = 1e-9;
 
 impl<'a> LoopVision<'a> {
     /// The vision for frames of `sensor`, with `params`' thresholds and tracker settings;
@@ -46,6 +59,8 @@ impl<'a> LoopVision<'a> {
             hue: HueThresholder::new(params.hue)?,
             ir: IrThresholder { params: params.ir },
             detector,
+            latency_s: params.detector_latency_s,
+            pending: None,
             own: None,
             tracker: Tracker::new(params.tracker),
         })
@@ -83,12 +98,21 @@ impl<'a> LoopVision<'a> {
             Sensor::Rgb => 3,
             Sensor::Ir => 1,
         };
-        let detector = match self.detector.as_deref_mut() {
-            Some(d) => d
+        if self.pending.is_none()
+            && let Some(d) = self.detector.as_deref_mut()
+        {
+            let found = d
                 .detect(&frame.pixels, channels)?
                 .into_iter()
-                .find(|d| !on_hull(d)),
-            None => None,
+                .find(|d| !on_hull(d));
+            self.pending = Some((found, time_s + self.latency_s));
+        }
+        let detector = match self.pending {
+            Some((found, ready_s)) if ready_s <= time_s + TIME_EPS_S => {
+                self.pending = None;
+                found
+            }
+            _ => None,
         };
         let tracked = self.tracker.step(&TrackerInput {
             time_s,

@@ -14,6 +14,9 @@ use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use lagoon_camera::render::snapshot::Environment;
+use lagoon_engine::rng::RngStreams;
+
 use crate::docking::ParameterSet;
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
@@ -62,6 +65,38 @@ pub struct Scenario {
     /// Table 2.2's parameter set for docking in this water (`Calm` or `Turbulent`).
     #[serde(default)]
     pub docking_parameters: ParameterSet,
+    /// The docking camera's conditions and the detector's compute time.
+    #[serde(default)]
+    pub camera: CameraSpec,
+}
+
+/// The docking camera's conditions and the detector's compute time (`camera: (...)`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Lighting, water optics and lens conditions (`Environment(...)`, every field); when
+    /// omitted, drawn from the scenario's seed the way the detector's training frames draw
+    /// them ([`Environment::random`]), so the loop's camera is the one it was trained for.
+    #[serde(default)]
+    pub environment: Option<Environment>,
+    /// Simulated time the detector takes per frame on the aPad's computer (s): its result
+    /// arrives this long after the frame, and it works on the newest frame when free.
+    /// Default 0.2 s, the original's; 0 gives the result in the frame's own tick.
+    #[serde(default = "default_detector_latency")]
+    pub detector_latency_s: f64,
+}
+
+impl Default for CameraSpec {
+    fn default() -> Self {
+        Self {
+            environment: None,
+            detector_latency_s: default_detector_latency(),
+        }
+    }
+}
+
+fn default_detector_latency() -> f64 {
+    0.2
 }
 
 fn default_dt() -> f32 {
@@ -200,7 +235,29 @@ impl Scenario {
                 .validate()
                 .map_err(|(field, expected)| (format!("objects[{i}].{field}"), expected))?;
         }
+        if let Some(environment) = &self.camera.environment {
+            environment
+                .validate()
+                .map_err(|(field, expected)| (format!("camera.environment.{field}"), expected))?;
+        }
+        let latency = self.camera.detector_latency_s;
+        if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {
+            return Err((
+                "camera.detector_latency_s".into(),
+                format!("a latency in [0, 5] s, got {latency}"),
+            ));
+        }
         Ok(())
+    }
+
+    /// The docking camera's conditions: the scenario's, or drawn from its seed as the
+    /// detector's training frames draw them (with an exposure time, so a turning hull
+    /// blurs the frame).
+    pub fn camera_environment(&self) -> Environment {
+        self.camera.environment.unwrap_or_else(|| {
+            let mut rng = RngStreams::new(self.seed).stream("camera.environment");
+            Environment::random(&mut rng, self.world.waves.significant_height_m(), true)
+        })
     }
 
     /// Builds the world, its vessels and objects; `base_dir` resolves relative files.

@@ -1,27 +1,32 @@
 //! The adapter from a live [`Simulation`] to the renderer's plain-data
 //! [`WorldSnapshot`]: poses from rapier, the wave state from the world's own wavefield, the
-//! pan angle and shutter arms from the fleet.
+//! pan angle and shutter arms from the fleet, and the camera's angular velocity (its motion
+//! blur) from its hull's. The renderer is a sensor model: it may see the truth.
 
 use lagoon_camera::render::snapshot::{
     ApadState, CameraState, Distractor, Environment, MusselState, Pose, WaveState, WorldSnapshot,
 };
+use lagoon_camera::render::{KinectModel, Sensor};
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
 use lagoon_vessels::geometry::SHUTTER_CLOSED_RAD;
 
 use crate::simulation::Simulation;
 
-/// The world as the Kinect on aPad number `camera_apad` (index in the fleet) sees it now.
+/// The world as `sensor` of the Kinect (mounted as `kinect` says) on aPad number
+/// `camera_apad` (index in the fleet) sees it now; the hull's rotation rate becomes the
+/// camera's, for motion blur over the environment's exposure time.
 pub fn world_snapshot(
     sim: &Simulation,
     camera_apad: usize,
+    (kinect, sensor): (&KinectModel, Sensor),
     environment: Environment,
     distractors: Vec<Distractor>,
 ) -> WorldSnapshot {
     let world = &sim.world;
     let apads = sim.fleet.apads();
     let camera_rad = apads.get(camera_apad).map_or(0.0, |a| a.pan().angle_rad());
-    WorldSnapshot {
+    let mut snapshot = WorldSnapshot {
         time_s: world.time_s(),
         camera: CameraState {
             apad: camera_apad,
@@ -50,7 +55,13 @@ pub fn world_snapshot(
         sun: world.config().sun,
         environment,
         distractors,
+    };
+    if let Some(apad) = apads.get(camera_apad) {
+        let w = world.physics().bodies[apad.handle()].angvel();
+        let optical = kinect.camera_pose(&snapshot, sensor).rotation().transpose() * w;
+        snapshot.camera.angular_velocity_rad_s = optical.to_array();
     }
+    snapshot
 }
 
 fn pose_of(world: &World, handle: RigidBodyHandle) -> Pose {

@@ -16,7 +16,13 @@ fn the_camera_sees_the_floating_amussel_ahead_and_not_the_sunk_one() {
     for _ in 0..200 {
         sim.step().unwrap();
     }
-    let snapshot = world_snapshot(&sim, 0, Environment::default(), Vec::new());
+    let snapshot = world_snapshot(
+        &sim,
+        0,
+        (&KinectModel::default(), Sensor::Rgb),
+        Environment::default(),
+        Vec::new(),
+    );
     // The snapshot carries exactly the physics' sea.
     assert_eq!(
         snapshot.waves.components,

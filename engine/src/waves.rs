@@ -110,6 +110,16 @@ pub mod limits {
 }
 
 impl WaveSpec {
+    /// The significant wave height the spec asks for, `4 √m0` (m): 0 in calm water, `√2 H`
+    /// for a regular wave of height `H`, `hs_m` for an irregular sea.
+    pub fn significant_height_m(&self) -> f32 {
+        match self {
+            Self::Calm => 0.0,
+            Self::Regular { height_m, .. } => std::f32::consts::SQRT_2 * height_m,
+            Self::Irregular { hs_m, .. } => *hs_m,
+        }
+    }
+
     /// Checks ranges; returns the offending field and what was expected.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let check_height = |field: &'static str, h: f32| {

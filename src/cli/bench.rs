@@ -52,7 +52,7 @@ fn dock(json: bool) -> anyhow::Result<()> {
     // Up to the capture only, so that the figure stays the rate of the camera-driven part.
     let params = LoopParams {
         settle_s: 0.0,
-        ..LoopParams::new(apad_id, 0, scenario.docking_parameters, scenario.seed)
+        ..LoopParams::for_scenario(&scenario, apad_id, 0, scenario.docking_parameters)
     };
     let io = LoopIo {
         renderer: &mut renderer,

@@ -80,7 +80,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let mut renderer =
         Renderer::new(KinectModel::default()).context("starting the off-screen renderer")?;
     let set = args.parameters.unwrap_or(scenario.docking_parameters);
-    let params = LoopParams::new(apad_id, args.dock, set, scenario.seed);
+    let params = LoopParams::for_scenario(&scenario, apad_id, args.dock, set);
     let mut detector = (!args.no_detector).then(load_detector).transpose()?;
     println!(
         "lagoon dock: scenario `{}` ({origin}), seed {}, aPad {apad_id} dock {}, {} parameters, renderer {}",

@@ -6,6 +6,7 @@
 use lagoon_engine::SunSpec;
 use lagoon_engine::rapier3d::glamx::glam::{Quat, Vec3};
 use lagoon_engine::waves::{WaveComponent, Wavefield};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::error::RenderError;
@@ -161,6 +162,66 @@ impl Default for Environment {
     }
 }
 
+impl Environment {
+    /// Checks every range the renderer relies on; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let ranges = [
+            ("cloud_cover", self.cloud_cover, 0.0, 1.0),
+            ("turbidity_per_m", self.turbidity_per_m, 0.0, 20.0),
+            ("water_rgb[0]", self.water_rgb[0], 0.0, 1.0),
+            ("water_rgb[1]", self.water_rgb[1], 0.0, 1.0),
+            ("water_rgb[2]", self.water_rgb[2], 0.0, 1.0),
+            ("glare_strength", self.glare_strength, 0.0, 2.0),
+            ("droplets", self.droplets, 0.0, 1.0),
+            ("splash", self.splash, 0.0, 1.0),
+            ("vignetting", self.vignetting, 0.0, 1.0),
+            ("exposure_s", self.exposure_s, 0.0, 0.1),
+        ];
+        for (field, v, lo, hi) in ranges {
+            if !(lo..=hi).contains(&v) {
+                return Err((field.into(), format!("a value in [{lo}, {hi}], got {v}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Conditions drawn from `rng` the way the detector's training frames draw them (the
+    /// dataset generator calls this): cloud cover, turbidity, water colour, glare, droplets,
+    /// splash (more likely and stronger in higher seas of significant height `hs_m`, m),
+    /// the tube's droplet layout, vignetting and, with `blur`, an exposure time of
+    /// 5–30 ms, so that a turning camera smears.
+    pub fn random(rng: &mut impl Rng, hs_m: f32, blur: bool) -> Self {
+        let green = rng.random::<f32>();
+        Self {
+            cloud_cover: rng.random::<f32>().powi(2),
+            turbidity_per_m: rng.random_range(1.5..8.0),
+            water_rgb: [
+                0.02 + 0.02 * green,
+                0.04 + 0.04 * green,
+                0.05 - 0.01 * green,
+            ],
+            glare_strength: rng.random_range(0.4..1.6),
+            droplets: if rng.random::<f32>() < 0.4 {
+                rng.random_range(0.0..0.7)
+            } else {
+                0.0
+            },
+            splash: if hs_m > 0.15 && rng.random::<f32>() < 0.5 {
+                (rng.random::<f32>() * hs_m * 2.0).min(1.0)
+            } else {
+                0.0
+            },
+            tube_seed: rng.random(),
+            vignetting: rng.random_range(0.0..0.6),
+            exposure_s: if blur {
+                rng.random_range(0.005..0.03)
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
 /// Kinds of clutter that are not aMussels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum DistractorKind {
@@ -262,26 +323,8 @@ impl WorldSnapshot {
         {
             return bad("camera.pan_rad / sun", "finite angles".into());
         }
-        let e = &self.environment;
-        let unit = [e.cloud_cover, e.droplets, e.splash, e.vignetting];
-        if !unit.iter().all(|v| (0.0..=1.0).contains(v)) {
-            return bad(
-                "environment",
-                format!("cloud_cover, droplets, splash, vignetting in [0, 1], got {unit:?}"),
-            );
-        }
-        if !((0.0..=2.0).contains(&e.glare_strength)
-            && (0.0..=20.0).contains(&e.turbidity_per_m)
-            && (0.0..=0.1).contains(&e.exposure_s))
-        {
-            return bad(
-                "environment",
-                format!(
-                    "glare_strength in [0, 2], turbidity_per_m in [0, 20], exposure_s in [0, 0.1], got {}, {}, {}",
-                    e.glare_strength, e.turbidity_per_m, e.exposure_s
-                ),
-            );
-        }
-        Ok(())
+        self.environment
+            .validate()
+            .or_else(|(field, expected)| bad("environment", format!("{field}: {expected}")))
     }
 }

@@ -263,34 +263,8 @@ pub fn sample_frame_on(
         Sensor::Rgb
     };
 
-    let green = rng.random::<f32>();
-    let environment = Environment {
-        cloud_cover: rng.random::<f32>().powi(2),
-        turbidity_per_m: rng.random_range(1.5..8.0),
-        water_rgb: [
-            0.02 + 0.02 * green,
-            0.04 + 0.04 * green,
-            0.05 - 0.01 * green,
-        ],
-        glare_strength: rng.random_range(0.4..1.6),
-        droplets: if rng.random::<f32>() < 0.4 {
-            rng.random_range(0.0..0.7)
-        } else {
-            0.0
-        },
-        splash: if hs_m > 0.15 && rng.random::<f32>() < 0.5 {
-            (rng.random::<f32>() * hs_m * 2.0).min(1.0)
-        } else {
-            0.0
-        },
-        tube_seed: rng.random(),
-        vignetting: rng.random_range(0.0..0.6),
-        exposure_s: if camera.angular_velocity_rad_s == [0.0; 3] {
-            0.0
-        } else {
-            rng.random_range(0.005..0.03)
-        },
-    };
+    let environment =
+        Environment::random(&mut rng, hs_m, camera.angular_velocity_rad_s != [0.0; 3]);
 
     // aMussels: mostly in front of the camera, nearer ones more often; some docked, some
     // partly or fully submerged, a few anywhere around.
