@@ -2,11 +2,19 @@
 # Idempotent set-up of everything Lagoon needs on a fresh Debian 12 machine:
 # system packages (Vulkan/lavapipe, OpenCV, clang for bindgen) and a Python
 # virtual environment at .venv holding the pinned ONNX Runtime whose
-# libonnxruntime.so Lagoon loads at run time. Safe to run any number of times.
+# libonnxruntime.so Lagoon loads at run time, and the pinned pycocotools and
+# PyYAML that the dataset tests check the COCO and YOLO files with
+# (scripts/interop/*.py). Safe to run any number of times.
 set -euo pipefail
 
 repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 ort_version=1.31.1
+python_packages=(
+  "onnxruntime==$ort_version"
+  "numpy==2.4.6"
+  "pycocotools==2.0.11"
+  "PyYAML==6.0.3"
+)
 apt_packages=(
   build-essential pkg-config clang libclang-dev
   mesa-vulkan-drivers libvulkan1 libegl1 libgl1-mesa-dri
@@ -37,9 +45,18 @@ if ! command -v cargo >/dev/null 2>&1; then
 fi
 
 venv="$repo_root/.venv"
-if ! "$venv/bin/python" -c "import onnxruntime, sys; sys.exit(onnxruntime.__version__ != '$ort_version')" 2>/dev/null; then
-  echo "setup: creating $venv with onnxruntime==$ort_version"
-  python3 -m venv "$venv"
-  "$venv/bin/pip" install --quiet --disable-pip-version-check "onnxruntime==$ort_version"
+# Exit status 0 only when every pinned package is installed at its version.
+have_pinned() {
+  "$venv/bin/python" - "${python_packages[@]}" <<'EOF' 2>/dev/null
+import sys
+from importlib.metadata import version
+sys.exit(any(version(n) != v for n, v in (p.split("==") for p in sys.argv[1:])))
+EOF
+}
+if ! have_pinned; then
+  echo "setup: installing ${python_packages[*]} into $venv"
+  [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+  "$venv/bin/pip" install --quiet --disable-pip-version-check "${python_packages[@]}"
+  have_pinned || { echo "setup: $venv does not hold ${python_packages[*]}" >&2; exit 1; }
 fi
-echo "setup: ok (ONNX Runtime $ort_version in $venv)"
+echo "setup: ok (${python_packages[*]} in $venv)"

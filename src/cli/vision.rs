@@ -1,15 +1,19 @@
 //! `lagoon eval-vision`: scores the IR, hue and detector sources on a `lagoon dataset`
 //! directory and, with `--approaches N`, the fusion tracker on N rendered docking-like
-//! approaches; with `--json` the last line printed is the report as JSON.
+//! approaches; with `--json` the last line printed is the report as JSON; with
+//! `--detections-out DIR` every source's detections are written as COCO results.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::Args;
+use lagoon::output::{prepare_dir, write_atomic};
+use lagoon_camera::render::dataset::coco::EVALUATION_FILE;
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::detector::Detector;
+use lagoon_camera::vision::eval::coco::results_json;
 use lagoon_camera::vision::eval::sequence::{ApproachParams, SequenceReport, score_approach};
-use lagoon_camera::vision::eval::{self, SourceReport};
+use lagoon_camera::vision::eval::{self, Detections, SourceReport};
 use lagoon_camera::vision::runtime::{find_library, repo_root};
 use lagoon_camera::vision::{HueParams, HueThresholder};
 
@@ -34,6 +38,14 @@ pub struct EvalVisionArgs {
     /// Print the report as one JSON object on the last line.
     #[arg(long)]
     json: bool,
+    /// Write each source's detections (the detector's down to score 0.05, all that its
+    /// mAP50 ranks) to DIR/<source>.json as COCO results (image_id = frame index,
+    /// category_id 1, bbox [x, y, width, height] in raw-frame pixels, score), and
+    /// DIR/sources.json: the ground truth file and the frames each source ran on.
+    /// pycocotools' AP50 of a source against the dataset's coco/evaluation.json on those
+    /// images is its mAP50 here within 0.01 (101-point against all-point interpolation).
+    #[arg(long, value_name = "DIR")]
+    detections_out: Option<PathBuf>,
 }
 
 pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
@@ -44,8 +56,15 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| Detector::default_model(&root));
     let mut detector = Detector::load(&model, &library, 1)?;
-    let report = eval::evaluate(&args.dataset, &mut detector, args.limit)
-        .with_context(|| format!("cannot evaluate on {}", args.dataset.display()))?;
+    if let Some(dir) = &args.detections_out {
+        prepare_dir(dir)?;
+    }
+    let (report, detections) =
+        eval::evaluate_with_detections(&args.dataset, &mut detector, args.limit)
+            .with_context(|| format!("cannot evaluate on {}", args.dataset.display()))?;
+    if let Some(dir) = &args.detections_out {
+        write_detections(dir, &args.dataset, &detections)?;
+    }
     println!(
         "{} frames of {}; one thread per source",
         report.frames,
@@ -107,6 +126,31 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         }
         println!("{json}");
     }
+    Ok(())
+}
+
+/// Writes `DIR/<source>.json` (COCO results) and `DIR/sources.json` (the ground truth file
+/// and, per source, the image ids it ran on).
+fn write_detections(dir: &Path, dataset: &Path, detections: &Detections) -> anyhow::Result<()> {
+    let mut image_ids = serde_json::Map::new();
+    for (name, source) in detections.sources() {
+        let path = dir.join(format!("{name}.json"));
+        write_atomic(&path, &results_json(source)?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        image_ids.insert(name.into(), serde_json::to_value(&source.image_ids)?);
+    }
+    let index = serde_json::json!({
+        "ground_truth": dataset.join(EVALUATION_FILE),
+        "image_ids": image_ids,
+    });
+    let path = dir.join("sources.json");
+    write_atomic(&path, &serde_json::to_vec(&index)?)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    println!(
+        "detections as COCO results in {} (ground truth {})",
+        dir.display(),
+        dataset.join(EVALUATION_FILE).display()
+    );
     Ok(())
 }
 

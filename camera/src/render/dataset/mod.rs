@@ -1,25 +1,28 @@
 //! The labelled dataset generator: renders frames of the randomised docking scene (embedded,
 //! or randomised around a [`SceneBase`] such as a scenario's world) and writes
-//! PNG images with Pascal VOC XML (LabelImg layout), YOLO txt and COCO JSON labels, a
-//! train/val/test split and a manifest with every frame's seed and parameters.
+//! PNG images with Pascal VOC XML (LabelImg layout), YOLO txt (Ultralytics layout) and COCO
+//! JSON labels, a train/val/test split and a manifest with every frame's seed and
+//! parameters.
 //!
-//! Layout under the output directory:
+//! Layout under the output directory (`{split}` is `train`, `val` or `test`):
 //!
 //! ```text
-//! dataset.json                 seed, frame count, scene: fixed at the first run
-//! images/NNNNNN_{rgb,ir}.png   raw sideways Kinect frames
-//! voc/NNNNNN_{rgb,ir}.xml      Pascal VOC, LabelImg layout
-//! yolo/NNNNNN_{rgb,ir}.txt     YOLO, class 0 = amussel; yolo/classes.txt
-//! records/NNNNNN.json          per-frame record (written last: marks the frame complete)
-//! coco/instances_{split}.json  COCO, written once every frame is complete
-//! splits/{split}.txt           image paths per split
-//! manifest.json                seed, settings and all records
+//! dataset.json                         layout, seed, frame count, scene: fixed at the first run
+//! images/{split}/NNNNNN_{rgb,ir}.png   raw sideways Kinect frames
+//! labels/{split}/NNNNNN_{rgb,ir}.txt   YOLO, class 0 = amussel
+//! voc/NNNNNN_{rgb,ir}.xml              Pascal VOC, LabelImg layout
+//! records/NNNNNN.json                  per-frame record (written last: marks the frame complete)
+//! coco/instances_{split}.json          COCO training labels  } written once every
+//! coco/evaluation.json                 COCO evaluation truth } frame is complete
+//! data.yaml                            Ultralytics dataset file }
+//! splits/{split}.txt                   image paths per split    }
+//! manifest.json                        seed, settings and all records }
 //! ```
 //!
 //! Frame `i` depends only on `(seed, i)`: shard `k/N` renders the frames with `i mod N = k`,
-//! and the shards' outputs together are byte-identical to a single run's. Every file is
-//! written atomically; a rerun skips complete frames; the aggregate files are (re)written by
-//! whichever run finds all frames complete.
+//! and the shards' outputs together are byte-identical to a single run's (`data.yaml` names
+//! the directory it is in). Every file is written atomically; a rerun skips complete frames;
+//! the aggregate files are (re)written by whichever run finds all frames complete.
 
 pub mod coco;
 pub mod manifest;
@@ -48,7 +51,25 @@ pub const CLASS: &str = "amussel";
 /// Most frames per dataset.
 pub const MAX_FRAMES: u64 = 10_000_000;
 const SCENE: &str = "embedded randomised docking scene";
-const SUBDIRS: [&str; 6] = ["images", "voc", "yolo", "records", "coco", "splits"];
+/// The directory layout written (see the module's documentation); `dataset.json` records it,
+/// and a directory of another layout is refused. 1: images, `yolo/` labels and COCO ids
+/// of `frame·16 + n` before issue 19; 2: Ultralytics' `images/{split}` and `labels/{split}`,
+/// COCO ids from 1 and `coco/evaluation.json`.
+pub const LAYOUT: u32 = 2;
+/// Ultralytics' dataset file in a dataset directory.
+pub const DATA_YAML: &str = "data.yaml";
+const SUBDIRS: [&str; 10] = [
+    "images/train",
+    "images/val",
+    "images/test",
+    "labels/train",
+    "labels/val",
+    "labels/test",
+    "voc",
+    "records",
+    "coco",
+    "splits",
+];
 
 /// A slice `index/count` of the frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -100,9 +121,16 @@ pub struct DatasetConfig {
 /// `dataset.json`: what the directory holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct DatasetId {
+    /// [`LAYOUT`]; directories written before the field existed are layout 1.
+    #[serde(default = "first_layout")]
+    layout: u32,
     scene: String,
     seed: u64,
     frames: u64,
+}
+
+fn first_layout() -> u32 {
+    1
 }
 
 /// Progress of a run.
@@ -168,6 +196,7 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         }
     }
     let id = DatasetId {
+        layout: LAYOUT,
         scene: scene_name(base),
         seed: config.seed,
         frames: config.frames,
@@ -182,11 +211,13 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
             })?;
         if found != id {
             return Err(RenderError::InvalidArgument(format!(
-                "{} holds a dataset of the {} with seed {} and {} frames, not of the {} with seed {} and {} frames; choose another --out",
+                "{} holds a dataset (layout {}) of the {} with seed {} and {} frames, not (layout {}) of the {} with seed {} and {} frames; choose another --out",
                 out.display(),
+                found.layout,
                 found.scene,
                 found.seed,
                 found.frames,
+                id.layout,
                 id.scene,
                 config.seed,
                 config.frames
@@ -278,7 +309,11 @@ pub fn generate_from(
             })?;
             let record = FrameRecord {
                 index,
-                image: format!("images/{}.png", image_name(index, job.sensor)),
+                image: format!(
+                    "images/{}/{}.png",
+                    split.name(),
+                    image_name(index, job.sensor)
+                ),
                 split,
                 sensor: job.sensor,
                 noise_seed: job.noise_seed,
@@ -331,8 +366,9 @@ fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
         &encode_png(&frame_image(&p.frame)?, &image_path)?,
     )?;
     let depth = if p.frame.sensor == Sensor::Rgb { 3 } else { 1 };
+    let split = p.record.split.name();
     let voc = voc::annotation(
-        "images",
+        &format!("images/{split}"),
         &format!("{name}.png"),
         depth,
         &p.record.labels,
@@ -340,7 +376,7 @@ fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
     );
     write_atomic(&out.join("voc").join(format!("{name}.xml")), voc.as_bytes())?;
     write_atomic(
-        &out.join("yolo").join(format!("{name}.txt")),
+        &out.join("labels").join(split).join(format!("{name}.txt")),
         yolo::labels_txt(&p.record.labels, 0).as_bytes(),
     )?;
     let path = record_path(out, p.index);
@@ -365,27 +401,47 @@ pub fn finalise(
         let bytes = fs::read(&path).map_err(|e| RenderError::io(&path, e))?;
         records.push(serde_json::from_slice::<FrameRecord>(&bytes).map_err(json_err(&path))?);
     }
+    let generator = format!("lagoon-camera {}", env!("CARGO_PKG_VERSION"));
+    let info = coco::Info {
+        description: format!(
+            "Lagoon synthetic Kinect frames of the {}, seed {}, {} frames",
+            scene_name(base),
+            config.seed,
+            config.frames
+        ),
+        version: generator.clone(),
+        contributor: "Lagoon".into(),
+    };
     for split in Split::ALL {
-        let of_split: Vec<&FrameRecord> = records.iter().filter(|r| r.split == split).collect();
         let path = out
             .join("coco")
             .join(format!("instances_{}.json", split.name()));
         write_atomic(
             &path,
-            &coco::to_json(&of_split, CLASS).map_err(json_err(&path))?,
+            &coco::instances_json(&records, split, &info, CLASS).map_err(json_err(&path))?,
         )?;
-        let list: String = of_split.iter().map(|r| format!("{}\n", r.image)).collect();
+        let list: String = records
+            .iter()
+            .filter(|r| r.split == split)
+            .map(|r| format!("{}\n", r.image))
+            .collect();
         write_atomic(
             &out.join("splits").join(format!("{}.txt", split.name())),
             list.as_bytes(),
         )?;
     }
+    let path = out.join(coco::EVALUATION_FILE);
     write_atomic(
-        &out.join("yolo").join("classes.txt"),
-        format!("{CLASS}\n").as_bytes(),
+        &path,
+        &coco::evaluation_json(&records, &info, CLASS).map_err(json_err(&path))?,
+    )?;
+    let root = fs::canonicalize(out).map_err(|e| RenderError::io(out, e))?;
+    write_atomic(
+        &out.join(DATA_YAML),
+        yolo::data_yaml(&root, &[CLASS]).as_bytes(),
     )?;
     let manifest = Manifest {
-        generator: format!("lagoon-camera {}", env!("CARGO_PKG_VERSION")),
+        generator,
         scene: scene_name(base),
         seed: config.seed,
         frames: config.frames,

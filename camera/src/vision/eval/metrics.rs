@@ -1,16 +1,23 @@
 //! Scores of one source over a set of frames: precision and recall at its operating point,
 //! VOC-style AP at IoU 0.5 (all-point interpolation, ignored caps neither hits nor misses),
 //! and the frame breakdown of the thesis' Table 2.4.
+//!
+//! Matching is pycocotools' for a dataset's `coco/evaluation.json` (ignored caps as
+//! `iscrowd` regions): detections best score first, each to the unmatched cap of highest
+//! IoU ≥ 0.5, else ignored when at least half of it lies inside an ignored cap, else a false
+//! positive. pycocotools' AP50 on the same detections differs only by its 101-point
+//! interpolation, by less than 0.01.
 
 use serde::Serialize;
 
-use crate::vision::detection::{Detection, iou};
+use crate::vision::detection::{BoxPx, Detection, area, iou};
 use crate::vision::truth::Truth;
 
 /// IoU at which a detection matches a cap.
 pub const MATCH_IOU: f32 = 0.5;
-/// IoU with an ignored cap at which a detection is neither a hit nor a false positive.
-pub const IGNORE_IOU: f32 = 0.3;
+/// Fraction of a detection's area inside an ignored cap's box at which the detection is
+/// neither a hit nor a false positive (COCO's crowd rule, at the match threshold).
+pub const IGNORE_INSIDE_FRACTION: f32 = 0.5;
 
 /// One frame as a source saw it.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,10 +80,27 @@ fn match_frame(frame: &FrameResult) -> Vec<(f32, Option<bool>)> {
                 .truth
                 .ignore
                 .iter()
-                .any(|t| iou(&d.bbox_px, t) >= IGNORE_IOU);
+                .any(|t| inside_fraction(&d.bbox_px, t) >= IGNORE_INSIDE_FRACTION);
             (d.score, if on_ignored { None } else { Some(false) })
         })
         .collect()
+}
+
+/// Fraction of `d`'s area inside `region` (0 for an empty `d`): pycocotools' IoU with a
+/// crowd region.
+fn inside_fraction(d: &BoxPx, region: &BoxPx) -> f32 {
+    let inside = [
+        d[0].max(region[0]),
+        d[1].max(region[1]),
+        d[2].min(region[2]),
+        d[3].min(region[3]),
+    ];
+    let whole = area(d);
+    if whole > 0.0 {
+        area(&inside) / whole
+    } else {
+        0.0
+    }
 }
 
 /// VOC all-point AP from `(score, hit)` pairs and the number of caps.

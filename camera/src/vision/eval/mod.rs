@@ -6,6 +6,7 @@
 //! / `no_glare`; `calm` (Hs < 0.05 m), `moderate` (< 0.25 m), `rough`; and by the nearest
 //! cap that counts: `near_0_1m`, `mid_1_2m`, `far_2m_plus`, `empty`.
 
+pub mod coco;
 pub mod metrics;
 pub mod sequence;
 
@@ -127,6 +128,57 @@ pub struct Report {
     pub ssd_network: SourceReport,
 }
 
+/// One source's detections over the frames it ran on.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SourceDetections {
+    /// Image ids (frame indices, as in the dataset's COCO files) of the frames it ran on, in
+    /// order.
+    pub image_ids: Vec<u64>,
+    /// What it reported on them (down to [`AP_SCORE_FLOOR`] for the detector), each with
+    /// its frame's image id.
+    pub detections: Vec<(u64, Detection)>,
+}
+
+impl SourceDetections {
+    fn of(ran: &[Ran]) -> Self {
+        Self {
+            image_ids: ran.iter().map(|r| r.image_id).collect(),
+            detections: ran
+                .iter()
+                .flat_map(|r| r.result.detections.iter().map(|d| (r.image_id, *d)))
+                .collect(),
+        }
+    }
+}
+
+/// Every source's detections, named as in [`Report`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Detections {
+    /// IR thresholding, on the IR frames.
+    pub ir: SourceDetections,
+    /// Hue/CLAHE thresholding, on the RGB frames.
+    pub hue: SourceDetections,
+    /// The detector as deployed.
+    pub ssd: SourceDetections,
+    /// Its first stage.
+    pub ssd_first_stage: SourceDetections,
+    /// Its network alone.
+    pub ssd_network: SourceDetections,
+}
+
+impl Detections {
+    /// The sources with their report names.
+    pub fn sources(&self) -> [(&'static str, &SourceDetections); 5] {
+        [
+            ("ir", &self.ir),
+            ("hue", &self.hue),
+            ("ssd", &self.ssd),
+            ("ssd_first_stage", &self.ssd_first_stage),
+            ("ssd_network", &self.ssd_network),
+        ]
+    }
+}
+
 /// One frame of a dataset with its pixels.
 struct Loaded {
     record: FrameRecord,
@@ -137,6 +189,7 @@ struct Loaded {
 
 /// What each source produced for one frame.
 struct Ran {
+    image_id: u64,
     conditions: Vec<&'static str>,
     result: FrameResult,
     ms: f64,
@@ -253,6 +306,15 @@ pub fn evaluate(
     detector: &mut Detector,
     limit: Option<usize>,
 ) -> Result<Report, VisionError> {
+    Ok(evaluate_with_detections(dataset, detector, limit)?.0)
+}
+
+/// [`evaluate`], also returning what every source reported on every frame.
+pub fn evaluate_with_detections(
+    dataset: &Path,
+    detector: &mut Detector,
+    limit: Option<usize>,
+) -> Result<(Report, Detections), VisionError> {
     opencv::core::set_num_threads(1)?;
     let mut hue = HueThresholder::new(HueParams::default())?;
     let ir = IrThresholder::default();
@@ -264,6 +326,7 @@ pub fn evaluate(
         let frame = load(dataset, record)?;
         let conds = conditions(&frame.record, &frame.truth);
         let ran = |detections: Vec<Detection>, ms: f64, cpu_ms: Option<f64>| Ran {
+            image_id: frame.record.index,
             conditions: conds.clone(),
             result: FrameResult {
                 detections,
@@ -292,7 +355,7 @@ pub fn evaluate(
         first_ran.push(ran(first, ms, cpu));
         network_ran.push(ran(detector.select(candidates, None), ms, cpu));
     }
-    Ok(Report {
+    let report = Report {
         dataset: dataset.to_path_buf(),
         frames: take,
         ir: report(&ir_ran, 0.0),
@@ -300,5 +363,13 @@ pub fn evaluate(
         ssd: report(&ssd_ran, detector.score_threshold()),
         ssd_first_stage: report(&first_ran, detector.config().score_threshold),
         ssd_network: report(&network_ran, detector.config().score_threshold),
-    })
+    };
+    let detections = Detections {
+        ir: SourceDetections::of(&ir_ran),
+        hue: SourceDetections::of(&hue_ran),
+        ssd: SourceDetections::of(&ssd_ran),
+        ssd_first_stage: SourceDetections::of(&first_ran),
+        ssd_network: SourceDetections::of(&network_ran),
+    };
+    Ok((report, detections))
 }
