@@ -1,5 +1,6 @@
 //! Determinism of frames and datasets; shards merge into the single-run output; resume;
-//! argument errors before any work; datasets randomised around a fixed world.
+//! argument errors before any work; datasets randomised around a fixed world; COCO ids.
+//! (pycocotools and Ultralytics' rules on the files: `tests/dataset_interop.rs`.)
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -14,6 +15,8 @@ use lagoon_camera::render::{KinectModel, RenderError, RenderJob, RenderPool, Ren
 use lagoon_engine::SunSpec;
 use lagoon_engine::waves::WaveSpec;
 
+/// Every file under `root` with its bytes, but `data.yaml`, whose `path` is `root` itself
+/// (checked by [`data_yaml_names`]).
 fn tree(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![root.to_path_buf()];
@@ -22,7 +25,7 @@ fn tree(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
             let path = entry.expect("entry").path();
             if path.is_dir() {
                 stack.push(path);
-            } else {
+            } else if path != root.join("data.yaml") {
                 out.insert(
                     path.strip_prefix(root).expect("prefix").to_path_buf(),
                     std::fs::read(&path).expect("read"),
@@ -31,6 +34,13 @@ fn tree(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
         }
     }
     out
+}
+
+/// Whether `dir`'s `data.yaml` names `dir` (absolute) as its `path`.
+fn data_yaml_names(dir: &Path) -> bool {
+    let text = std::fs::read_to_string(dir.join("data.yaml")).expect("data.yaml");
+    let root = std::fs::canonicalize(dir).expect("canonical");
+    text.contains(&format!("path: {:?}\n", root.to_str().expect("utf-8")))
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -110,15 +120,48 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
     for name in [
         "manifest.json",
         "coco/instances_train.json",
+        "coco/evaluation.json",
         "splits/train.txt",
-        "yolo/classes.txt",
     ] {
         assert!(reference.contains_key(Path::new(name)), "{name} missing");
     }
-    assert_eq!(
-        reference.keys().filter(|p| p.starts_with("images")).count(),
-        8
-    );
+    assert!(data_yaml_names(&single));
+    // Ultralytics' layout: images/{split}/X.png beside labels/{split}/X.txt.
+    let images: Vec<&PathBuf> = reference
+        .keys()
+        .filter(|p| p.starts_with("images"))
+        .collect();
+    assert_eq!(images.len(), 8);
+    for image in images {
+        let mut parts: Vec<_> = image.iter().collect();
+        assert_eq!(parts.len(), 3, "{}", image.display());
+        parts[0] = "labels".as_ref();
+        let label = parts.iter().collect::<PathBuf>().with_extension("txt");
+        assert!(
+            reference.contains_key(&label),
+            "{} missing",
+            label.display()
+        );
+    }
+    // COCO annotation ids: 1, 2, … over the whole dataset, each in one split file.
+    let mut ids: Vec<u64> = ["train", "val", "test"]
+        .iter()
+        .flat_map(|split| {
+            let json: serde_json::Value = serde_json::from_slice(
+                &reference[Path::new(&format!("coco/instances_{split}.json"))],
+            )
+            .expect("COCO JSON");
+            json["annotations"]
+                .as_array()
+                .expect("annotations")
+                .iter()
+                .map(|a| a["id"].as_u64().expect("id"))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    ids.sort_unstable();
+    assert!(!ids.is_empty());
+    assert_eq!(ids, (1..=ids.len() as u64).collect::<Vec<_>>());
 
     let repeat = scratch("repeat");
     generate(&config(&repeat, Shard::ALL), &mut one, &never, &mut |_| {}).expect("repeat");
@@ -146,6 +189,7 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
         tree(&sharded) == reference,
         "merged shards differ from the single run"
     );
+    assert!(data_yaml_names(&sharded));
 
     // Resume: remove one frame's record and image; only that frame is rendered again.
     let record = tree(&single)
@@ -210,6 +254,17 @@ fn bad_arguments_fail_before_any_work() {
         prepare(&other_seed),
         Err(RenderError::InvalidArgument(_))
     ));
+    // A dataset of the layout before Ultralytics' (no `layout` in dataset.json) is refused.
+    let id = taken.join("dataset.json");
+    let mut old: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&id).expect("dataset.json")).expect("JSON");
+    old.as_object_mut().expect("object").remove("layout");
+    std::fs::write(&id, old.to_string()).expect("write");
+    let err = prepare(&config(&taken, Shard::ALL));
+    assert!(
+        matches!(&err, Err(RenderError::InvalidArgument(m)) if m.contains("layout 1")),
+        "{err:?}"
+    );
     std::fs::remove_dir_all(taken).expect("clean up");
 }
 

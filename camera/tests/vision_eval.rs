@@ -93,6 +93,27 @@ fn frame_breakdown_follows_table_2_4() {
 }
 
 #[test]
+fn detections_half_inside_an_ignored_region_count_for_nothing() {
+    // A far cap 4 px wide, ignored; its region is 6 × 18 px.
+    let ignored = Truth {
+        ignore: vec![[100.0, 100.0, 104.0, 112.0]],
+        ..Truth::default()
+    };
+    let frame = |d: [f32; 4]| FrameResult {
+        detections: vec![det(d, 0.9)],
+        truth: ignored.clone(),
+    };
+    // The detector's 8 px box on it: 3/4 inside the region (IoU with the cap 0.5).
+    let on_cap = score(&[frame([98.0, 100.0, 106.0, 112.0])], 0.0);
+    assert_eq!((on_cap.correct_empty, on_cap.false_positive), (1, 0));
+    // Beside it (1/4 inside), or a box 40 px wide around it (1/15 inside): false positives.
+    for d in [[103.0, 100.0, 111.0, 112.0], [82.0, 86.0, 122.0, 126.0]] {
+        let s = score(&[frame(d)], 0.0);
+        assert_eq!((s.correct_empty, s.false_positive), (0, 1), "{d:?}");
+    }
+}
+
+#[test]
 fn operating_threshold_splits_the_breakdown_from_ap() {
     let cap = [100.0, 100.0, 140.0, 150.0];
     let frames = [

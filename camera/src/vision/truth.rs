@@ -5,6 +5,11 @@
 //! miss, VOC's difficult objects). A cap in frame whose every pixel is hidden (by water or
 //! the hull) is ignored over its projected box: a cap a few centimetres under the surface
 //! still shows through the water in the image, so a source finding it is not wrong.
+//!
+//! A detection on an ignored cap is one that lies at least half inside its region
+//! ([`Truth::ignore_regions`]: the box with a margin of a quarter of its size, so the
+//! detector's few-pixel-wider box on a far cap counts too): pycocotools' rule for `iscrowd`
+//! regions, which is how a dataset's `coco/evaluation.json` carries them.
 
 use super::detection::{BoxPx, ROI_RAW, area};
 use crate::render::labels::CapLabel;
@@ -15,13 +20,32 @@ pub const MIN_BOX_PX: f32 = 6.0;
 pub const MIN_INSIDE_FRACTION: f32 = 0.6;
 /// Visible fraction below which a cap is `difficult`.
 pub const MIN_VISIBLE_FRACTION: f32 = 0.3;
+/// Margin of an ignored cap's region on each side, as a fraction of its box's width (left
+/// and right) and height (top and bottom).
+pub const IGNORE_MARGIN_FRACTION: f32 = 0.25;
+
+/// The region of interest `[x0, y0, x1, y1]` (raw px).
+fn roi() -> BoxPx {
+    let (x, y, w, h) = ROI_RAW;
+    [x as f32, y as f32, (x + w) as f32, (y + h) as f32]
+}
+
+/// `b` clipped to `region`.
+fn clip(b: &BoxPx, region: &BoxPx) -> BoxPx {
+    [
+        b[0].max(region[0]),
+        b[1].max(region[1]),
+        b[2].min(region[2]),
+        b[3].min(region[3]),
+    ]
+}
 
 /// The caps of one frame that count, and those to ignore, clipped to the region (raw px).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Truth {
     /// Caps a source should find.
     pub boxes: Vec<BoxPx>,
-    /// Caps a source may find or not.
+    /// Caps a source may find or not (their boxes; see [`Truth::ignore_regions`]).
     pub ignore: Vec<BoxPx>,
     /// Distance of the nearest cap that counts (m).
     pub nearest_m: Option<f32>,
@@ -32,20 +56,14 @@ pub struct Truth {
 impl Truth {
     /// The ground truth of a frame's cap labels.
     pub fn of(caps: &[CapLabel]) -> Self {
-        let (x, y, w, h) = ROI_RAW;
-        let roi = [x as f32, y as f32, (x + w) as f32, (y + h) as f32];
+        let roi = roi();
         let mut truth = Self::default();
         for cap in caps {
             let hidden = (cap.unoccluded_pixels > 0).then_some(cap.projected_bbox_px);
             let Some(b) = cap.bbox_px.or(hidden) else {
                 continue;
             };
-            let clipped = [
-                b[0].max(roi[0]),
-                b[1].max(roi[1]),
-                b[2].min(roi[2]),
-                b[3].min(roi[3]),
-            ];
+            let clipped = clip(&b, &roi);
             let inside = area(&clipped);
             if inside <= 0.0 {
                 continue;
@@ -67,6 +85,22 @@ impl Truth {
             }
         }
         truth
+    }
+
+    /// The regions of the ignored caps, where a detection that matches no cap that counts
+    /// and lies at least half inside one counts for nothing: each box grown by
+    /// [`IGNORE_MARGIN_FRACTION`] of its width and height on every side, clipped to the
+    /// region of interest (raw px).
+    pub fn ignore_regions(&self) -> Vec<BoxPx> {
+        let roi = roi();
+        self.ignore
+            .iter()
+            .map(|b| {
+                let mx = IGNORE_MARGIN_FRACTION * (b[2] - b[0]);
+                let my = IGNORE_MARGIN_FRACTION * (b[3] - b[1]);
+                clip(&[b[0] - mx, b[1] - my, b[2] + mx, b[3] + my], &roi)
+            })
+            .collect()
     }
 }
 
@@ -105,6 +139,22 @@ mod tests {
         assert_eq!(truth.boxes, vec![[100.0, 100.0, 120.0, 140.0]]);
         assert_eq!(truth.ignore, vec![[100.0, 100.0, 120.0, 140.0]]);
         assert_eq!(truth.nearest_m, Some(2.0));
+        // A quarter of the box's width and height on each side.
+        assert_eq!(truth.ignore_regions(), vec![[95.0, 90.0, 125.0, 150.0]]);
+    }
+
+    #[test]
+    fn ignore_regions_stay_inside_the_region_of_interest() {
+        let truth = Truth {
+            ignore: vec![[0.0, 460.0, 40.0, 480.0]],
+            ..Truth::default()
+        };
+        let [x0, y0, x1, y1] = roi();
+        assert_eq!(
+            truth.ignore_regions(),
+            vec![[x0, 455.0, 50.0, y1.min(485.0)]]
+        );
+        assert_eq!((x0, y0), (0.0, 0.0));
     }
 
     #[test]

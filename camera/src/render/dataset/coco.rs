@@ -65,8 +65,9 @@ struct Annotation {
     bbox: [f32; 4],
     /// px².
     area: f32,
-    /// 1: a region where detections count for nothing (pycocotools' crowd rule: a
-    /// detection matching no counted cap that lies at least half inside it is ignored).
+    /// 1: an ignored cap's region, where detections count for nothing (pycocotools' crowd
+    /// rule: a detection matching no counted cap that lies at least half inside it is
+    /// ignored).
     iscrowd: u8,
     /// Visible fraction of the cap (0–1), an extension field (instances files only).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -180,8 +181,9 @@ pub fn instances_json(
 
 /// The evaluation ground truth of every frame in `records`, as [`Truth::of`] makes it and
 /// `lagoon eval-vision` scores it: the caps that count (inside the detector's region, the
-/// shorter side at least 6 px, at least 30 % visible) as plain annotations, every other cap
-/// touching the region as an `iscrowd` 1 region, both clipped to the region.
+/// shorter side at least 6 px, at least 30 % visible) as plain annotations clipped to the
+/// region, every other cap touching the region as an `iscrowd` 1 annotation of its
+/// [`Truth::ignore_regions`] region.
 pub fn evaluation_json(
     records: &[FrameRecord],
     info: &Info,
@@ -192,11 +194,12 @@ pub fn evaluation_json(
     for r in records {
         coco.push_image(r);
         let truth = Truth::of(&r.labels.caps);
-        let counted = truth.boxes.iter().map(|b| (b, false));
-        for (b, ignored) in counted.chain(truth.ignore.iter().map(|b| (b, true))) {
+        let counted = truth.boxes.iter().map(|b| (*b, false));
+        let ignored = truth.ignore_regions().into_iter().map(|b| (b, true));
+        for (b, crowd) in counted.chain(ignored) {
             id += 1;
             coco.annotations
-                .push(Annotation::of_box(id, r.index, *b, ignored));
+                .push(Annotation::of_box(id, r.index, b, crowd));
         }
     }
     serde_json::to_vec(&coco)

@@ -2,11 +2,11 @@
 //! VOC-style AP at IoU 0.5 (all-point interpolation, ignored caps neither hits nor misses),
 //! and the frame breakdown of the thesis' Table 2.4.
 //!
-//! Matching is pycocotools' for a dataset's `coco/evaluation.json` (ignored caps as
-//! `iscrowd` regions): detections best score first, each to the unmatched cap of highest
-//! IoU ≥ 0.5, else ignored when at least half of it lies inside an ignored cap, else a false
-//! positive. pycocotools' AP50 on the same detections differs only by its 101-point
-//! interpolation, by less than 0.01.
+//! Matching is pycocotools' for a dataset's `coco/evaluation.json` (ignored caps' regions,
+//! [`Truth::ignore_regions`], as `iscrowd` annotations): detections best score first, each to
+//! the unmatched cap of highest IoU ≥ 0.5, else ignored when at least half of it lies inside
+//! an ignored cap's region, else a false positive. pycocotools' AP50 on the same detections
+//! differs only by its 101-point interpolation, by less than 0.01.
 
 use serde::Serialize;
 
@@ -15,7 +15,7 @@ use crate::vision::truth::Truth;
 
 /// IoU at which a detection matches a cap.
 pub const MATCH_IOU: f32 = 0.5;
-/// Fraction of a detection's area inside an ignored cap's box at which the detection is
+/// Fraction of a detection's area inside an ignored cap's region at which the detection is
 /// neither a hit nor a false positive (COCO's crowd rule, at the match threshold).
 pub const IGNORE_INSIDE_FRACTION: f32 = 0.5;
 
@@ -61,6 +61,7 @@ fn match_frame(frame: &FrameResult) -> Vec<(f32, Option<bool>)> {
     let mut dets = frame.detections.clone();
     dets.sort_by(|a, b| b.score.total_cmp(&a.score));
     let mut used = vec![false; frame.truth.boxes.len()];
+    let ignore = frame.truth.ignore_regions();
     dets.iter()
         .map(|d| {
             let best = frame
@@ -76,9 +77,7 @@ fn match_frame(frame: &FrameResult) -> Vec<(f32, Option<bool>)> {
                 return (d.score, Some(true));
             }
             // A duplicate on a cap already matched is a false positive, as in VOC.
-            let on_ignored = frame
-                .truth
-                .ignore
+            let on_ignored = ignore
                 .iter()
                 .any(|t| inside_fraction(&d.bbox_px, t) >= IGNORE_INSIDE_FRACTION);
             (d.score, if on_ignored { None } else { Some(false) })
