@@ -149,12 +149,9 @@ mod tests {
             ignore: vec![[0.0, 460.0, 40.0, 480.0]],
             ..Truth::default()
         };
-        let [x0, y0, x1, y1] = roi();
-        assert_eq!(
-            truth.ignore_regions(),
-            vec![[x0, 455.0, 50.0, y1.min(485.0)]]
-        );
-        assert_eq!((x0, y0), (0.0, 0.0));
+        let [x0, _, _, y1] = roi();
+        assert_eq!((x0, y1), (0.0, 480.0));
+        assert_eq!(truth.ignore_regions(), vec![[0.0, 455.0, 50.0, 480.0]]);
     }
 
     #[test]
