@@ -176,11 +176,13 @@ fn a_frame_with_32_visible_caps_keeps_its_annotation_ids_unique() {
 #[test]
 fn pycocotools_on_eval_vision_detections_reproduces_its_map50() {
     let out = scratch("eval");
+    std::fs::create_dir_all(&out).expect("scratch");
     let detections = out.join("detections");
     let lagoon = env!("CARGO_BIN_EXE_lagoon");
     let run = |args: &[&str]| {
         let output = Command::new(lagoon)
             .args(args)
+            .current_dir(&out)
             .output()
             .expect("run lagoon");
         assert!(
@@ -204,13 +206,14 @@ fn pycocotools_on_eval_vision_detections_reproduces_its_map50() {
         "--out",
         dir,
     ]);
+    // Relative paths: sources.json must still name the ground truth wherever it is read.
     let printed = run(&[
         "eval-vision",
         "--dataset",
-        dir,
+        ".",
         "--json",
         "--detections-out",
-        detections.to_str().expect("utf-8 path"),
+        "detections",
     ]);
     let report: Value =
         serde_json::from_str(printed.lines().last().expect("report")).expect("JSON report");

@@ -96,7 +96,7 @@ def score(dataset, detections):
     index = json.loads((detections / "sources.json").read_text())
     truth = Path(index["ground_truth"])
     if not truth.is_absolute():
-        truth = Path.cwd() / truth
+        fail(f"{detections / 'sources.json'}: ground truth {truth} is not an absolute path")
     if truth.resolve() != (dataset / "coco" / "evaluation.json").resolve():
         fail(f"{detections / 'sources.json'} names {truth}, not {dataset}'s evaluation.json")
     with quiet():

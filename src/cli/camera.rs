@@ -171,7 +171,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         config.frames,
         args.out.display(),
         if summary.finalised {
-            "; manifest, COCO and splits written"
+            "; manifest, COCO, data.yaml and splits written"
         } else {
             "; other shards still missing"
         }

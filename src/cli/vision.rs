@@ -129,9 +129,12 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `DIR/<source>.json` (COCO results) and `DIR/sources.json` (the ground truth file
-/// and, per source, the image ids it ran on).
+/// Writes `DIR/<source>.json` (COCO results) and `DIR/sources.json` (the ground truth file's
+/// absolute path and, per source, the image ids it ran on).
 fn write_detections(dir: &Path, dataset: &Path, detections: &Detections) -> anyhow::Result<()> {
+    let truth = std::fs::canonicalize(dataset)
+        .with_context(|| format!("cannot find {}", dataset.display()))?
+        .join(EVALUATION_FILE);
     let mut image_ids = serde_json::Map::new();
     for (name, source) in detections.sources() {
         let path = dir.join(format!("{name}.json"));
@@ -140,7 +143,7 @@ fn write_detections(dir: &Path, dataset: &Path, detections: &Detections) -> anyh
         image_ids.insert(name.into(), serde_json::to_value(&source.image_ids)?);
     }
     let index = serde_json::json!({
-        "ground_truth": dataset.join(EVALUATION_FILE),
+        "ground_truth": truth,
         "image_ids": image_ids,
     });
     let path = dir.join("sources.json");
@@ -149,7 +152,7 @@ fn write_detections(dir: &Path, dataset: &Path, detections: &Detections) -> anyh
     println!(
         "detections as COCO results in {} (ground truth {})",
         dir.display(),
-        dataset.join(EVALUATION_FILE).display()
+        truth.display()
     );
     Ok(())
 }
