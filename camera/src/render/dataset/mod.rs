@@ -12,11 +12,13 @@
 //! labels/{split}/NNNNNN_{rgb,ir}.txt   YOLO, class 0 = amussel
 //! voc/NNNNNN_{rgb,ir}.xml              Pascal VOC, LabelImg layout
 //! records/NNNNNN.json                  per-frame record (written last: marks the frame complete)
-//! coco/instances_{split}.json          COCO training labels  } written once every
-//! coco/evaluation.json                 COCO evaluation truth } frame is complete
-//! data.yaml                            Ultralytics dataset file }
-//! splits/{split}.txt                   image paths per split    }
-//! manifest.json                        seed, settings and all records }
+//!
+//! written once every frame is complete:
+//! coco/instances_{split}.json          COCO training labels (every visible cap)
+//! coco/evaluation.json                 COCO ground truth of `lagoon eval-vision`, all frames
+//! data.yaml                            Ultralytics' dataset file
+//! splits/{split}.txt                   image paths per split
+//! manifest.json                        seed, settings and all records
 //! ```
 //!
 //! Frame `i` depends only on `(seed, i)`: shard `k/N` renders the frames with `i mod N = k`,
