@@ -13,6 +13,8 @@ use lagoon_camera::vision::{Detector, HueParams, IrParams, TrackerParams, Vision
 use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use serde::Serialize;
 use thiserror::Error;
 
@@ -74,14 +76,19 @@ pub struct LoopParams {
 }
 
 impl LoopParams {
-    /// Docking `scenario`'s aPad `apad_id` with `dock` under Table 2.2's `set`, with the
-    /// scenario's camera conditions, detector latency and seed.
-    pub fn for_scenario(scenario: &Scenario, apad_id: u32, dock: usize, set: ParameterSet) -> Self {
-        Self {
+    /// Docking as `scenario` says (its `docking`, `docking_parameters` and `camera`
+    /// sections and its seed) with its first aPad, `None` when it has none.
+    pub fn for_scenario(scenario: &Scenario) -> Option<Self> {
+        let apad = scenario.apads.first()?;
+        let d = &scenario.docking;
+        Some(Self {
             environment: scenario.camera_environment(),
             detector_latency_s: scenario.camera.detector_latency_s,
-            ..Self::new(apad_id, dock, set, scenario.seed)
-        }
+            reported_m: d.reported_position_m.map(|(x, y)| [x, y]),
+            sun_side: d.sun_side,
+            settle_s: d.settle_s,
+            ..Self::new(apad.id, d.dock, scenario.docking_parameters, scenario.seed)
+        })
     }
 
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
@@ -215,6 +222,22 @@ pub trait LoopObserver {
 impl LoopObserver for () {
     fn tick(&mut self, _: &LoopSample, _: Option<&Frame>) -> Result<(), ObserverError> {
         Ok(())
+    }
+}
+
+/// Forwards every tick to `inner` and stops the loop with [`ObserverError::Interrupted`]
+/// once `flag` is set (by SIGINT or SIGTERM).
+pub struct Interruptible<'a> {
+    pub inner: &'a mut dyn LoopObserver,
+    pub flag: &'a AtomicBool,
+}
+
+impl LoopObserver for Interruptible<'_> {
+    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
+        if self.flag.load(Ordering::Relaxed) {
+            return Err(ObserverError::Interrupted);
+        }
+        self.inner.tick(sample, frame)
     }
 }
 

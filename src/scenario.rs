@@ -68,6 +68,40 @@ pub struct Scenario {
     /// The docking camera's conditions and the detector's compute time.
     #[serde(default)]
     pub camera: CameraSpec,
+    /// How `lagoon dock` docks: which dock, what the aPad is told, whether the detector
+    /// runs (a failed campaign trial records all of it, so it replays exactly).
+    #[serde(default)]
+    pub docking: DockingSpec,
+}
+
+/// How the first aPad docks with the scenario's aMussel (`docking: (...)`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DockingSpec {
+    /// Which dock (0..3). Default 0.
+    pub dock: usize,
+    /// The aMussel's position as reported to the aPad (m, world east/north), e.g. its last
+    /// GPS fix: the aPad transits towards it before searching. Default none.
+    pub reported_position_m: Option<(f32, f32)>,
+    /// With a reported position, approach from the side that keeps a low sun behind the
+    /// camera. Default false.
+    pub sun_side: bool,
+    /// Run the SSD detector beside the thresholder. Default true.
+    pub detector: bool,
+    /// After the capture, hold the aMussel this long to see that it charges (s). Default 30.
+    pub settle_s: f64,
+}
+
+impl Default for DockingSpec {
+    fn default() -> Self {
+        Self {
+            dock: 0,
+            reported_position_m: None,
+            sun_side: false,
+            detector: true,
+            settle_s: 30.0,
+        }
+    }
 }
 
 /// The docking camera's conditions and the detector's compute time (`camera: (...)`).
@@ -239,6 +273,27 @@ impl Scenario {
             environment
                 .validate()
                 .map_err(|(field, expected)| (format!("camera.environment.{field}"), expected))?;
+        }
+        let d = &self.docking;
+        if d.dock > 3 {
+            return Err((
+                "docking.dock".into(),
+                format!("a dock index 0..3, got {}", d.dock),
+            ));
+        }
+        if let Some((x, y)) = d.reported_position_m
+            && !(x.is_finite() && y.is_finite())
+        {
+            return Err((
+                "docking.reported_position_m".into(),
+                format!("a finite position (m), got ({x}, {y})"),
+            ));
+        }
+        if !(d.settle_s.is_finite() && (0.0..=3600.0).contains(&d.settle_s)) {
+            return Err((
+                "docking.settle_s".into(),
+                format!("a time in [0, 3600] s, got {}", d.settle_s),
+            ));
         }
         let latency = self.camera.detector_latency_s;
         if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {

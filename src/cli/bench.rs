@@ -1,5 +1,6 @@
 //! `lagoon bench <target>`: benchmarks; with `--json` the last line printed is JSON.
 
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::time::Instant;
 
@@ -48,11 +49,10 @@ fn dock(json: bool) -> anyhow::Result<()> {
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let mut detector = load_detector()?;
-    let apad_id = scenario.apads.first().map_or(0, |a| a.id);
     // Up to the capture only, so that the figure stays the rate of the camera-driven part.
     let params = LoopParams {
         settle_s: 0.0,
-        ..LoopParams::for_scenario(&scenario, apad_id, 0, scenario.docking_parameters)
+        ..LoopParams::for_scenario(&scenario).context("the docking scenario has an aPad")?
     };
     let io = LoopIo {
         renderer: &mut renderer,

@@ -135,7 +135,7 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         shard: Shard::parse(&args.shard)?,
     };
     dataset::prepare_from(&config, base.as_ref())?;
-    let cancel = dataset::cancel_on_ctrl_c()?;
+    let cancel = super::interrupt::flag()?;
     let mut pool = RenderPool::new(KinectModel::default(), args.renderers)?;
     let show = std::io::stderr().is_terminal();
     let start = Instant::now();

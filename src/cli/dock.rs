@@ -2,21 +2,18 @@
 
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
 use clap::ValueEnum;
-use lagoon::closed_loop::{
-    self, LoopIo, LoopObserver, LoopParams, LoopSample, ObserverError, load_detector,
-};
+use lagoon::closed_loop::{self, Interruptible, LoopIo, LoopParams, load_detector};
 use lagoon::dock_log::DockLog;
 use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
-use lagoon_camera::render::{Frame, KinectModel, Renderer};
+use lagoon_camera::render::{KinectModel, Renderer};
 
 #[derive(Args)]
 pub struct DockArgs {
@@ -26,34 +23,19 @@ pub struct DockArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     seed: Option<u64>,
-    /// Which dock (0..3) to dock with.
-    #[arg(long, default_value_t = 0)]
-    dock: usize,
+    /// Which dock (0..3) to dock with; the scenario's `docking.dock` when omitted.
+    #[arg(long)]
+    dock: Option<usize>,
     /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
     #[arg(long, value_enum)]
     parameters: Option<ParameterSet>,
-    /// Run the hue (or IR) thresholder alone, without the SSD detector.
+    /// Run the hue (or IR) thresholder alone, without the SSD detector (overrides the
+    /// scenario's `docking.detector`).
     #[arg(long)]
     no_detector: bool,
     /// Output directory.
     #[arg(long, default_value = "out/dock")]
     out: PathBuf,
-}
-
-/// The outputs' observer, stopped by Ctrl-C: the loop ends with an error and every output
-/// is dropped unwritten.
-struct Interruptible<'a> {
-    log: &'a mut DockLog,
-    interrupt: &'a AtomicBool,
-}
-
-impl LoopObserver for Interruptible<'_> {
-    fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
-        if self.interrupt.load(Ordering::Relaxed) {
-            return Err(ObserverError::Interrupted);
-        }
-        self.log.tick(sample, frame)
-    }
 }
 
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
@@ -65,45 +47,42 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
-    anyhow::ensure!(
-        args.dock < 4,
-        "--dock: expected a dock index 0..3, got {}",
-        args.dock
-    );
-    let apad_id = scenario
-        .apads
-        .first()
-        .map(|a| a.id)
+    if let Some(dock) = args.dock {
+        anyhow::ensure!(dock < 4, "--dock: expected a dock index 0..3, got {dock}");
+        scenario.docking.dock = dock;
+    }
+    if let Some(set) = args.parameters {
+        scenario.docking_parameters = set;
+    }
+    scenario.docking.detector &= !args.no_detector;
+    let params = LoopParams::for_scenario(&scenario)
         .with_context(|| format!("{origin}: the scenario has no aPad"))?;
+    let set = scenario.docking_parameters;
     prepare_dir(&args.out)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer =
         Renderer::new(KinectModel::default()).context("starting the off-screen renderer")?;
-    let set = args.parameters.unwrap_or(scenario.docking_parameters);
-    let params = LoopParams::for_scenario(&scenario, apad_id, args.dock, set);
-    let mut detector = (!args.no_detector).then(load_detector).transpose()?;
+    let mut detector = scenario.docking.detector.then(load_detector).transpose()?;
     println!(
-        "lagoon dock: scenario `{}` ({origin}), seed {}, aPad {apad_id} dock {}, {} parameters, renderer {}",
+        "lagoon dock: scenario `{}` ({origin}), seed {}, aPad {} dock {}, {} parameters, renderer {}",
         scenario.name,
         scenario.seed,
-        args.dock,
+        params.apad_id,
+        params.dock,
         set.to_possible_value()
             .map_or("?".into(), |v| v.get_name().to_string()),
         renderer.adapter_label()
     );
     let max_time_s = f64::from(scenario.duration_s);
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupt);
-    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
-        .context("installing the Ctrl-C handler")?;
+    let interrupt = super::interrupt::flag()?;
     let mut log = DockLog::create(&args.out, max_time_s)?;
     let wall = Instant::now();
     let io = LoopIo {
         renderer: &mut renderer,
         detector: detector.as_mut(),
         observer: &mut Interruptible {
-            log: &mut log,
-            interrupt: &interrupt,
+            inner: &mut log,
+            flag: &interrupt,
         },
     };
     let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s);

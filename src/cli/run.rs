@@ -1,8 +1,6 @@
 //! `lagoon run`: headless physics run of a scenario.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::Context;
 use clap::Args;
@@ -44,10 +42,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     prepare_dir(&args.out)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     sim.hold_station()?;
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&interrupt);
-    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
-        .context("installing the Ctrl-C handler")?;
+    let interrupt = super::interrupt::flag()?;
     let trajectory = args.out.join("trajectory.csv");
     println!(
         "lagoon run: scenario `{}` ({origin}), seed {}, {} s at dt {} s; {} aPads holding station, {} aMussels, {} objects",

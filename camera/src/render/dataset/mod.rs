@@ -35,7 +35,7 @@ pub mod yolo;
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, mpsc};
+use std::sync::mpsc;
 
 use serde::{Deserialize, Serialize};
 
@@ -233,17 +233,6 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         write_atomic(&id_path, &bytes)?;
     }
     Ok(())
-}
-
-/// Sets the returned flag on Ctrl-C (SIGINT), for [`generate`]'s `cancel`: the run then
-/// stops between frames and leaves only complete files. Call once per process.
-pub fn cancel_on_ctrl_c() -> Result<Arc<AtomicBool>, RenderError> {
-    let flag = Arc::new(AtomicBool::new(false));
-    let f = flag.clone();
-    ctrlc::set_handler(move || f.store(true, Ordering::SeqCst)).map_err(|e| {
-        RenderError::InvalidArgument(format!("cannot install the Ctrl-C handler: {e}"))
-    })?;
-    Ok(flag)
 }
 
 /// The scene name recorded in `dataset.json` and the manifest.
