@@ -1,29 +1,46 @@
 //! Docking campaigns: randomised closed-loop trials from one base scenario, scored by
-//! success, time to dock and failure reason, split by condition.
+//! success (docked, and docked and charging), time to dock and failure reason, split by
+//! condition.
+//!
+//! A campaign is drawn in full first ([`Campaign::draw`]: every trial's scenario, from the
+//! campaign seed alone), then its trials run in any order and on any number of workers
+//! ([`run_trials`]): a trial's result depends only on its own scenario, so the report is the
+//! same for every `--jobs`, shard split and resume. The journal ([`journal`]) keeps every
+//! finished trial on disk as it finishes.
+
+pub mod journal;
 
 use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, mpsc};
 
-use lagoon_camera::render::Renderer;
-use lagoon_camera::vision::Detector;
+use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::rng::RngStreams;
 use lagoon_engine::waves::{Spectrum, WaveSpec};
 use lagoon_vessels::geometry::{AMUSSEL_BODY_RADIUS_M, APAD_LENGTH_M, PRONG_FLARE, dock_angle_rad};
 use rand::Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::closed_loop::{self, LoopError, LoopIo, LoopParams, SampleTruth};
-use crate::docking::{Failure, Phase};
+use crate::closed_loop::{
+    self, Interruptible, LoopError, LoopIo, LoopParams, ObserverError, SampleTruth, load_detector,
+};
+use crate::docking::{Failure, ParameterSet, Phase};
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+
+/// How far the camera and vision find a cap on their own (m): the far edge of the region of
+/// interest. Trials starting farther away need the aMussel's reported position.
+pub const VISION_RANGE_M: f32 = 6.0;
 
 /// Ranges the trials are drawn from.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CampaignRanges {
-    /// Start distance of the aMussel from the aPad (m).
-    pub distance_m: (f32, f32),
-    /// Range of the sea-state level in [0, 1] each trial draws.
-    pub sea_level: (f32, f32),
+    /// Start distance of the aMussel from the aPad (m); `None`: the base scenario's, ±0.5 m.
+    pub distance_m: Option<(f32, f32)>,
+    /// Range of the sea-state level in [0, 1] each trial draws (scaling the largest Hs,
+    /// wind and current below); `None` keeps the base scenario's sea, wind and current.
+    pub sea_level: Option<(f32, f32)>,
     /// When set, the aPad is told where the aMussel is (its reported GPS fix, this far off
     /// at most in each axis, m) and transits towards it first.
     pub reported_error_m: Option<f32>,
@@ -31,8 +48,8 @@ pub struct CampaignRanges {
     pub sun_relative_deg: (f32, f32),
     /// Fraction of trials at night (sun 10° below the horizon: the IR camera docks).
     pub night_fraction: f32,
-    /// Largest significant wave height (m), wind (m/s) and current (m/s); each trial scales
-    /// all three by its sea-state level.
+    /// Largest significant wave height (m), wind (m/s) and current (m/s); a drawn sea-state
+    /// level scales all three.
     pub max_hs_m: f32,
     pub max_wind_m_s: f32,
     pub max_current_m_s: f32,
@@ -41,8 +58,8 @@ pub struct CampaignRanges {
 impl Default for CampaignRanges {
     fn default() -> Self {
         Self {
-            distance_m: (2.0, 8.0),
-            sea_level: (0.0, 1.0),
+            distance_m: None,
+            sea_level: None,
             reported_error_m: None,
             sun_relative_deg: (-180.0, 180.0),
             night_fraction: 0.0,
@@ -53,8 +70,21 @@ impl Default for CampaignRanges {
     }
 }
 
+/// How a trial ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrialResult {
+    Docked,
+    /// Ended searching.
+    LostTarget,
+    Timeout,
+    MissedGrasp,
+    /// Failed after the aMussel touched the hull outside the chosen dock.
+    Collision,
+}
+
 /// One trial's conditions and outcome.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Trial {
     pub index: u32,
     pub seed: u64,
@@ -69,27 +99,32 @@ pub struct Trial {
     pub sun_elevation_deg: f32,
     pub wind_m_s: f32,
     pub current_m_s: f32,
+    /// Captured and locked.
     pub success: bool,
+    /// Captured and charging over at least 90 % of the settling time after it.
+    pub docked_and_charging: bool,
+    pub charging_fraction: Option<f64>,
     pub time_to_dock_s: Option<f64>,
-    /// `docked`, `lost_target` (ended searching), `timeout`, `missed_grasp`, or
-    /// `collision` (failed after the aMussel touched the hull outside the chosen dock).
-    pub result: &'static str,
+    /// Simulated time of the trial, settling included (s).
+    pub simulated_s: f64,
+    pub result: TrialResult,
 }
 
-/// Aggregate figures of a set of trials.
+/// Aggregate figures of a set of trials; rates and times are `None` without trials.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Tally {
     pub trials: usize,
-    pub success_rate: f64,
+    pub success_rate: Option<f64>,
+    pub docked_and_charging_rate: Option<f64>,
     pub median_time_s: Option<f64>,
     /// 10th and 90th percentiles of the time to dock (nearest rank, s).
     pub time_p10_s: Option<f64>,
     pub time_p90_s: Option<f64>,
-    pub failures: BTreeMap<&'static str, usize>,
+    pub failures: BTreeMap<TrialResult, usize>,
 }
 
 impl Tally {
-    fn of<'a>(trials: impl Iterator<Item = &'a Trial>) -> Self {
+    pub fn of<'a>(trials: impl Iterator<Item = &'a Trial>) -> Self {
         let trials: Vec<&Trial> = trials.collect();
         let mut times: Vec<f64> = trials.iter().filter_map(|t| t.time_to_dock_s).collect();
         times.sort_by(f64::total_cmp);
@@ -106,14 +141,14 @@ impl Tally {
         for t in trials.iter().filter(|t| !t.success) {
             *failures.entry(t.result).or_insert(0) += 1;
         }
-        let successes = trials.iter().filter(|t| t.success).count();
+        let rate = |keep: fn(&Trial) -> bool| {
+            (!trials.is_empty())
+                .then(|| trials.iter().filter(|t| keep(t)).count() as f64 / trials.len() as f64)
+        };
         Self {
             trials: trials.len(),
-            success_rate: if trials.is_empty() {
-                0.0
-            } else {
-                successes as f64 / trials.len() as f64
-            },
+            success_rate: rate(|t| t.success),
+            docked_and_charging_rate: rate(|t| t.docked_and_charging),
             median_time_s,
             time_p10_s: rank(0.1),
             time_p90_s: rank(0.9),
@@ -122,7 +157,8 @@ impl Tally {
     }
 }
 
-/// The campaign's report: every trial, the overall tally and tallies by condition.
+/// The campaign's report: every trial in index order, the overall tally and tallies by
+/// condition.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CampaignReport {
     pub trials: Vec<Trial>,
@@ -130,14 +166,25 @@ pub struct CampaignReport {
     pub by_condition: BTreeMap<String, Tally>,
 }
 
-/// A campaign: the base scenario (its first aPad docks with its first aMussel), where its
-/// relative files live, the loop settings and the ranges trials are drawn from.
-pub struct Campaign<'a> {
-    pub base: &'a Scenario,
-    pub base_dir: &'a std::path::Path,
-    pub origin: &'a str,
-    pub params: LoopParams,
-    pub ranges: CampaignRanges,
+impl CampaignReport {
+    /// The report of `trials` (any order).
+    pub fn of(mut trials: Vec<Trial>) -> Self {
+        trials.sort_by_key(|t| t.index);
+        let by_condition = CONDITIONS
+            .iter()
+            .map(|(name, keep)| {
+                (
+                    name.to_string(),
+                    Tally::of(trials.iter().filter(|t| keep(t))),
+                )
+            })
+            .collect();
+        Self {
+            overall: Tally::of(trials.iter()),
+            by_condition,
+            trials,
+        }
+    }
 }
 
 /// A named condition trials are split by.
@@ -160,153 +207,305 @@ const CONDITIONS: [Condition; 9] = [
     ("night", |t| t.sun_elevation_deg < 0.0),
 ];
 
-impl Campaign<'_> {
-    /// Runs `n` trials with draws from `seed`; `progress` is called after each with the
-    /// trial and the scenario it ran (which `lagoon dock` replays exactly).
-    pub fn run(
-        &self,
-        n: u32,
-        seed: u64,
-        renderer: &mut Renderer,
-        mut detector: Option<&mut Detector>,
-        mut progress: impl FnMut(&Trial, &Scenario),
-    ) -> Result<CampaignReport, CampaignError> {
-        let (base, base_dir, origin, params, ranges) = (
-            self.base,
-            self.base_dir,
-            self.origin,
-            &self.params,
-            &self.ranges,
-        );
-        let mut rng = RngStreams::new(seed).stream("campaign");
-        let mut trials = Vec::with_capacity(n as usize);
-        for index in 0..n {
-            let distance_m = rng.random_range(ranges.distance_m.0..=ranges.distance_m.1);
+/// A campaign: the base scenario (its first aPad docks with its first aMussel), the
+/// settings every trial shares and the ranges trials are drawn from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Campaign {
+    pub base: Scenario,
+    /// Table 2.2's parameter set of every trial.
+    pub set: ParameterSet,
+    /// Whether the SSD detector runs beside the thresholder.
+    pub detector: bool,
+    /// With a reported fix, approach from the side that keeps a low sun behind the camera.
+    pub sun_side: bool,
+    pub ranges: CampaignRanges,
+    pub trials: u32,
+    pub seed: u64,
+}
+
+/// One drawn trial: its conditions and the scenario it runs, which `lagoon dock
+/// --scenario` replays exactly.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialSetup {
+    pub index: u32,
+    pub scenario: Scenario,
+    pub distance_m: f32,
+    pub bearing_deg: f32,
+    pub sun_relative_deg: f32,
+    pub hs_m: f32,
+    pub wind_m_s: f32,
+    pub current_m_s: f32,
+}
+
+impl Campaign {
+    /// The start distances trials draw from (m).
+    pub fn distance_range_m(&self) -> Result<(f32, f32), CampaignError> {
+        if let Some(range) = self.ranges.distance_m {
+            return Ok(range);
+        }
+        let (apad, mussel) = self.pair()?;
+        let d = (mussel.0 - apad.0).hypot(mussel.1 - apad.1);
+        Ok(((d - 0.5).max(1.0), (d + 0.5).max(1.0)))
+    }
+
+    fn pair(&self) -> Result<((f32, f32), (f32, f32)), CampaignError> {
+        let apad = self
+            .base
+            .apads
+            .first()
+            .ok_or(CampaignError::Shape("an aPad"))?;
+        let mussel = self
+            .base
+            .amussels
+            .first()
+            .ok_or(CampaignError::Shape("an aMussel"))?;
+        Ok((apad.position_m, mussel.position_m))
+    }
+
+    /// Checks that every trial can be run: a base with an aPad and an aMussel, and start
+    /// distances within the vision's reach unless the aPad is told where to look.
+    pub fn validate(&self) -> Result<(), CampaignError> {
+        let (_, far) = self.distance_range_m()?;
+        if far > VISION_RANGE_M && self.ranges.reported_error_m.is_none() {
+            return Err(CampaignError::OutOfReach { far_m: far });
+        }
+        Ok(())
+    }
+
+    /// Every trial of the campaign, drawn from its seed in index order.
+    pub fn draw(&self) -> Result<Vec<TrialSetup>, CampaignError> {
+        self.validate()?;
+        let ranges = &self.ranges;
+        let distance = self.distance_range_m()?;
+        let mut rng = RngStreams::new(self.seed).stream("campaign");
+        let mut setups = Vec::with_capacity(self.trials as usize);
+        for index in 0..self.trials {
+            let distance_m = rng.random_range(distance.0..=distance.1);
             let bearing_deg: f32 = rng.random_range(-180.0..180.0);
             let sun_relative_deg: f32 =
                 rng.random_range(ranges.sun_relative_deg.0..=ranges.sun_relative_deg.1);
-            let level: f32 = rng.random_range(ranges.sea_level.0..=ranges.sea_level.1);
+            let level = ranges.sea_level.map(|(lo, hi)| rng.random_range(lo..=hi));
             let night = rng.random::<f32>() < ranges.night_fraction;
             let trial_seed = rng.random::<u64>();
-            let mut scenario = base.clone();
+            let mut scenario = self.base.clone();
             scenario.seed = trial_seed;
-            let apad = scenario
-                .apads
-                .first()
-                .ok_or(CampaignError::Shape("an aPad"))?
-                .clone();
-            let mussel = scenario
-                .amussels
-                .first_mut()
-                .ok_or(CampaignError::Shape("an aMussel"))?;
+            scenario.docking_parameters = self.set;
+            scenario.docking.detector = self.detector;
+            scenario.docking.sun_side = self.sun_side;
+            let apad = scenario.apads[0].clone();
+            scenario.amussels.truncate(1);
             let bearing_world = (apad.heading_deg + bearing_deg).to_radians();
-            mussel.position_m = (
+            let start = (
                 apad.position_m.0 + distance_m * bearing_world.cos(),
                 apad.position_m.1 + distance_m * bearing_world.sin(),
             );
-            scenario.amussels.truncate(1);
-            let (hs_m, wind_m_s, current_m_s) = (
-                level * ranges.max_hs_m,
-                level * ranges.max_wind_m_s,
-                level * ranges.max_current_m_s,
-            );
+            scenario.amussels[0].position_m = start;
             let world = &mut scenario.world;
             world.sun.azimuth_deg = bearing_world.to_degrees() + sun_relative_deg;
             if night {
                 world.sun.elevation_deg = -10.0;
             }
-            let sun_elevation_deg = world.sun.elevation_deg;
-            world.waves = if hs_m < 0.02 {
-                WaveSpec::Calm
-            } else {
-                WaveSpec::Irregular {
-                    hs_m,
-                    tp_s: 1.5 + 4.0 * hs_m,
-                    direction_deg: rng.random_range(0.0..360.0),
-                    spreading_s: 8.0,
-                    components: 32,
-                    spectrum: Spectrum::Jonswap { gamma: 3.3 },
-                }
-            };
-            let current_dir: f32 = rng.random_range(0.0..std::f32::consts::TAU);
-            world.current = CurrentSpec {
-                field: CurrentField::Uniform {
-                    velocity_m_s: (
-                        current_m_s * current_dir.cos(),
-                        current_m_s * current_dir.sin(),
-                    ),
-                },
-                tide: None,
-            };
-            world.wind.speed_m_s = wind_m_s;
-            world.wind.direction_deg = rng.random_range(0.0..360.0);
-            let mut sim: Simulation = scenario.build(base_dir, origin).map_err(Box::new)?;
-            let reported_m = ranges.reported_error_m.map(|e| {
+            if let Some(level) = level {
+                let hs_m = level * ranges.max_hs_m;
+                world.waves = if hs_m < 0.02 {
+                    WaveSpec::Calm
+                } else {
+                    WaveSpec::Irregular {
+                        hs_m,
+                        tp_s: 1.5 + 4.0 * hs_m,
+                        direction_deg: rng.random_range(0.0..360.0),
+                        spreading_s: 8.0,
+                        components: 32,
+                        spectrum: Spectrum::Jonswap { gamma: 3.3 },
+                    }
+                };
+                let current_m_s = level * ranges.max_current_m_s;
+                let current_dir: f32 = rng.random_range(0.0..std::f32::consts::TAU);
+                world.current = CurrentSpec {
+                    field: CurrentField::Uniform {
+                        velocity_m_s: (
+                            current_m_s * current_dir.cos(),
+                            current_m_s * current_dir.sin(),
+                        ),
+                    },
+                    tide: None,
+                };
+                world.wind.speed_m_s = level * ranges.max_wind_m_s;
+                world.wind.direction_deg = rng.random_range(0.0..360.0);
+            }
+            scenario.docking.reported_position_m = ranges.reported_error_m.map(|e| {
                 let mut fix = RngStreams::new(trial_seed).stream("campaign.reported");
-                let start = scenario.amussels[0].position_m;
-                [
+                (
                     start.0 + fix.random_range(-e..=e),
                     start.1 + fix.random_range(-e..=e),
-                ]
+                )
             });
-            let trial_params = LoopParams {
-                noise_seed: trial_seed,
-                reported_m,
-                environment: scenario.camera_environment(),
-                detector_latency_s: scenario.camera.detector_latency_s,
-                ..*params
-            };
-            let io = LoopIo {
-                renderer,
-                detector: detector.as_deref_mut(),
-                observer: &mut (),
-            };
-            let outcome =
-                closed_loop::dock(&mut sim, io, &trial_params, f64::from(scenario.duration_s))?;
-            let collided = outcome
-                .samples
-                .iter()
-                .any(|s| hull_contact_outside_dock(&s.truth, params.dock));
-            let result = match outcome.final_phase {
-                Phase::Docked => "docked",
-                _ if collided => "collision",
-                Phase::Failed(Failure::MissedGrasp) => "missed_grasp",
-                Phase::Failed(Failure::Timeout) => "timeout",
-                Phase::Search | Phase::Pan => "lost_target",
-                _ => "timeout",
-            };
-            let trial = Trial {
+            let (hs_m, wind_m_s, current_m_s) = (
+                world.waves.significant_height_m(),
+                world.wind.speed_m_s,
+                current_speed_m_s(&world.current),
+            );
+            setups.push(TrialSetup {
                 index,
-                seed: trial_seed,
+                scenario,
                 distance_m,
                 bearing_deg,
                 sun_relative_deg,
                 hs_m,
-                sun_elevation_deg,
                 wind_m_s,
                 current_m_s,
-                success: outcome.success,
-                time_to_dock_s: outcome.time_to_dock_s,
-                result,
-            };
-            progress(&trial, &scenario);
-            trials.push(trial);
+            });
         }
-        let by_condition = CONDITIONS
-            .iter()
-            .map(|(name, keep)| {
-                (
-                    name.to_string(),
-                    Tally::of(trials.iter().filter(|t| keep(t))),
-                )
-            })
-            .collect();
-        Ok(CampaignReport {
-            overall: Tally::of(trials.iter()),
-            by_condition,
-            trials,
-        })
+        Ok(setups)
     }
+}
+
+/// The speed of a uniform current (m/s); 0 for other fields (they vary in space).
+fn current_speed_m_s(current: &CurrentSpec) -> f32 {
+    match current.field {
+        CurrentField::Uniform {
+            velocity_m_s: (u, v),
+        } => u.hypot(v),
+        _ => 0.0,
+    }
+}
+
+/// Runs one trial with `renderer` and `detector` (loaded when the scenario asks for it);
+/// stops with [`CampaignError::Interrupted`] once `interrupt` is set.
+pub fn run_trial(
+    setup: &TrialSetup,
+    base_dir: &Path,
+    origin: &str,
+    renderer: &mut Renderer,
+    detector: Option<&mut lagoon_camera::vision::Detector>,
+    interrupt: &AtomicBool,
+) -> Result<Trial, CampaignError> {
+    let scenario = &setup.scenario;
+    let mut sim = scenario.build(base_dir, origin).map_err(Box::new)?;
+    let params = LoopParams::for_scenario(scenario).ok_or(CampaignError::Shape("an aPad"))?;
+    let io = LoopIo {
+        renderer,
+        detector: detector.filter(|_| scenario.docking.detector),
+        observer: &mut Interruptible {
+            inner: &mut (),
+            flag: interrupt,
+        },
+    };
+    let outcome = match closed_loop::dock(&mut sim, io, &params, f64::from(scenario.duration_s)) {
+        Err(LoopError::Observer(ObserverError::Interrupted)) => {
+            return Err(CampaignError::Interrupted);
+        }
+        other => other?,
+    };
+    let collided = outcome
+        .samples
+        .iter()
+        .any(|s| hull_contact_outside_dock(&s.truth, params.dock));
+    let result = match outcome.final_phase {
+        Phase::Docked => TrialResult::Docked,
+        _ if collided => TrialResult::Collision,
+        Phase::Failed(Failure::MissedGrasp) => TrialResult::MissedGrasp,
+        Phase::Failed(Failure::Timeout) => TrialResult::Timeout,
+        Phase::Search | Phase::Pan => TrialResult::LostTarget,
+        _ => TrialResult::Timeout,
+    };
+    let world = &scenario.world;
+    Ok(Trial {
+        index: setup.index,
+        seed: scenario.seed,
+        distance_m: setup.distance_m,
+        bearing_deg: setup.bearing_deg,
+        sun_relative_deg: setup.sun_relative_deg,
+        hs_m: setup.hs_m,
+        sun_elevation_deg: world.sun.elevation_deg,
+        wind_m_s: setup.wind_m_s,
+        current_m_s: setup.current_m_s,
+        success: outcome.success,
+        docked_and_charging: outcome.docked_and_charging(),
+        charging_fraction: outcome.charging_fraction,
+        time_to_dock_s: outcome.time_to_dock_s,
+        simulated_s: outcome.samples.last().map_or(0.0, |s| s.time_s),
+        result,
+    })
+}
+
+/// Runs `setups` on `jobs` workers, each with its own renderer and (when `detector`)
+/// detector; `done` is called on this thread with every finished trial and its setup, in
+/// the order they finish. Once `interrupt` is set no trial starts, the ones running stop,
+/// and the call ends with [`CampaignError::Interrupted`] after every finished one was
+/// handed to `done`.
+pub fn run_trials(
+    setups: &[TrialSetup],
+    jobs: usize,
+    (base_dir, origin): (&Path, &str),
+    detector: bool,
+    interrupt: &AtomicBool,
+    mut done: impl FnMut(Trial, &TrialSetup) -> Result<(), CampaignError>,
+) -> Result<(), CampaignError> {
+    let queue = Mutex::new(setups.iter());
+    let (tx, rx) = mpsc::channel();
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, setups.len().max(1)) {
+            let (tx, queue) = (tx.clone(), &queue);
+            scope.spawn(move || {
+                let worker = || -> Result<(), CampaignError> {
+                    let mut renderer = Renderer::new(KinectModel::default())
+                        .map_err(|e| CampaignError::Loop(e.into()))?;
+                    let mut detector = detector
+                        .then(load_detector)
+                        .transpose()
+                        .map_err(|e| CampaignError::Loop(e.into()))?;
+                    loop {
+                        if interrupt.load(Ordering::Relaxed) {
+                            return Err(CampaignError::Interrupted);
+                        }
+                        let Some(setup) = queue.lock().map_or(None, |mut q| q.next()) else {
+                            return Ok(());
+                        };
+                        let trial = run_trial(
+                            setup,
+                            base_dir,
+                            origin,
+                            &mut renderer,
+                            detector.as_mut(),
+                            interrupt,
+                        )?;
+                        if tx.send(Ok((trial, setup))).is_err() {
+                            return Ok(());
+                        }
+                    }
+                };
+                if let Err(e) = worker() {
+                    let _ = tx.send(Err(e));
+                }
+            });
+        }
+        drop(tx);
+        let mut first_error = None;
+        for message in rx {
+            match message {
+                Ok((trial, setup)) if first_error.is_none() => {
+                    if let Err(e) = done(trial, setup) {
+                        interrupt.store(true, Ordering::Relaxed);
+                        first_error = Some(e);
+                    }
+                }
+                Ok(_) => {}
+                Err(e) => {
+                    // Stop the other workers; an interruption is reported only if nothing
+                    // worse happened.
+                    interrupt.store(true, Ordering::Relaxed);
+                    if first_error
+                        .as_ref()
+                        .is_none_or(|f| matches!(f, CampaignError::Interrupted))
+                    {
+                        first_error = Some(e);
+                    }
+                }
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    })
 }
 
 /// Ground truth, for the tally only: the aMussel (body radius included) touches the hull's
@@ -330,10 +529,22 @@ fn hull_contact_outside_dock(s: &SampleTruth, dock: usize) -> bool {
 pub enum CampaignError {
     #[error("a docking campaign needs {0} in its scenario")]
     Shape(&'static str),
+    #[error(
+        "trials start up to {far_m:.1} m away, beyond the ≈ {VISION_RANGE_M} m the camera \
+         reaches on its own: give the aPad a reported fix (--reported-error-m) or shorter \
+         distances (--distance-m)"
+    )]
+    OutOfReach { far_m: f32 },
     #[error(transparent)]
     Scenario(#[from] Box<crate::scenario::ScenarioError>),
     #[error(transparent)]
     Loop(#[from] LoopError),
+    #[error("interrupted")]
+    Interrupted,
+    #[error(transparent)]
+    Journal(#[from] journal::JournalError),
+    #[error("{0}")]
+    Output(String),
 }
 
 #[cfg(test)]
@@ -364,5 +575,67 @@ mod tests {
             !hull_contact_outside_dock(&at(1.5, 0.0), 0),
             "clear of the hull"
         );
+    }
+
+    fn trial(index: u32, time_to_dock_s: Option<f64>) -> Trial {
+        Trial {
+            index,
+            seed: 0,
+            distance_m: 3.0,
+            bearing_deg: 0.0,
+            sun_relative_deg: 90.0,
+            hs_m: 0.0,
+            sun_elevation_deg: 40.0,
+            wind_m_s: 0.0,
+            current_m_s: 0.0,
+            success: time_to_dock_s.is_some(),
+            docked_and_charging: time_to_dock_s.is_some_and(|t| t < 25.0),
+            charging_fraction: None,
+            time_to_dock_s,
+            simulated_s: 0.0,
+            result: if time_to_dock_s.is_some() {
+                TrialResult::Docked
+            } else {
+                TrialResult::Timeout
+            },
+        }
+    }
+
+    /// Median, nearest-rank percentiles and rates against hand-computed values.
+    #[test]
+    fn tally_takes_median_percentiles_and_rates_by_hand() {
+        let times = [30.0, 10.0, 20.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0];
+        let mut trials: Vec<Trial> = times
+            .iter()
+            .enumerate()
+            .map(|(i, t)| trial(i as u32, Some(*t)))
+            .collect();
+        trials.push(trial(10, None));
+        trials.push(trial(11, None));
+        let tally = Tally::of(trials.iter());
+        assert_eq!(tally.trials, 12);
+        assert_eq!(tally.success_rate, Some(10.0 / 12.0));
+        // Docked and charging: the two docked under 25 s (10 and 20 s).
+        assert_eq!(tally.docked_and_charging_rate, Some(2.0 / 12.0));
+        // Ten times: the median is the mean of the 5th and 6th (50, 60).
+        assert_eq!(tally.median_time_s, Some(55.0));
+        // Nearest rank: ⌈0.1·10⌉ = 1st (10 s) and ⌈0.9·10⌉ = 9th (90 s).
+        assert_eq!(tally.time_p10_s, Some(10.0));
+        assert_eq!(tally.time_p90_s, Some(90.0));
+        assert_eq!(tally.failures.get(&TrialResult::Timeout), Some(&2));
+        let odd = Tally::of(trials[..3].iter());
+        assert_eq!(odd.median_time_s, Some(20.0));
+        let empty = Tally::of(std::iter::empty());
+        assert_eq!((empty.trials, empty.success_rate), (0, None));
+        assert_eq!(empty.median_time_s, None);
+    }
+
+    #[test]
+    fn the_report_is_the_same_in_any_order() {
+        let trials: Vec<Trial> = (0..5).map(|i| trial(i, Some(f64::from(i) * 7.0))).collect();
+        let mut shuffled = trials.clone();
+        shuffled.reverse();
+        shuffled.swap(1, 3);
+        assert_eq!(CampaignReport::of(trials), CampaignReport::of(shuffled));
     }
 }

@@ -20,6 +20,9 @@ enum Command {
     Dock(cli::dock::DockArgs),
     /// Randomised closed-loop docking trials: success rate, time to dock, failure reasons.
     DockCampaign(cli::dock_campaign::DockCampaignArgs),
+    /// Joins the output directories of a long job's shards.
+    #[command(subcommand)]
+    Merge(cli::dock_campaign::MergeCommand),
     /// Benchmarks; with --json the last line printed is a JSON object.
     Bench(cli::bench::BenchArgs),
     #[command(flatten)]
@@ -35,6 +38,7 @@ fn main() -> std::process::ExitCode {
         Command::Run(args) => cli::run::run(&args),
         Command::Dock(args) => cli::dock::run(&args),
         Command::DockCampaign(args) => cli::dock_campaign::run(&args),
+        Command::Merge(command) => cli::dock_campaign::merge(command),
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),

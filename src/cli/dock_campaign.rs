@@ -1,14 +1,18 @@
-//! `lagoon dock-campaign`: randomised closed-loop docking trials.
+//! `lagoon dock-campaign`: randomised closed-loop docking trials, in parallel, journalled,
+//! resumable and shardable; `lagoon merge campaign`: the shards joined.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
-use clap::Args;
-use lagoon::campaign::{Campaign, CampaignRanges};
-use lagoon::closed_loop::{LoopParams, load_detector};
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use lagoon::campaign::journal::{self, Journal, Manifest, Shard};
+use lagoon::campaign::{
+    Campaign, CampaignError, CampaignRanges, CampaignReport, Tally, run_trials,
+};
 use lagoon::docking::ParameterSet;
 use lagoon::output::{prepare_dir, write_atomic};
 use lagoon::scenario::{Scenario, base_dir_of};
-use lagoon_camera::render::{KinectModel, Renderer};
 
 #[derive(Args)]
 pub struct DockCampaignArgs {
@@ -21,16 +25,18 @@ pub struct DockCampaignArgs {
     /// Seed of the trial draws.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Shortest and longest start distance (m).
-    #[arg(long, num_args = 2, default_values_t = [2.0, 8.0])]
-    distance_m: Vec<f32>,
+    /// Shortest and longest start distance (m); the base scenario's distance ±0.5 m when
+    /// omitted. Beyond 6 m the camera cannot find the cap alone: add --reported-error-m.
+    #[arg(long, num_args = 2)]
+    distance_m: Option<Vec<f32>>,
     /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
     #[arg(long, value_enum)]
     parameters: Option<ParameterSet>,
     /// Sea-state levels drawn from [MIN, MAX] ⊂ [0, 1]: each trial scales Hs 0.3 m, wind
-    /// 8 m/s and current 0.3 m/s by its level (0 0 keeps the water calm).
-    #[arg(long, num_args = 2, default_values_t = [0.0, 1.0])]
-    sea_level: Vec<f32>,
+    /// 8 m/s and current 0.3 m/s by its level. When omitted every trial keeps the base
+    /// scenario's sea, wind and current.
+    #[arg(long, num_args = 2)]
+    sea_level: Option<Vec<f32>>,
     /// Tell the aPad where the aMussel is, with a GPS-like error up to this many metres in
     /// each axis: it transits towards the fix before searching (as a mission would).
     #[arg(long)]
@@ -48,7 +54,19 @@ pub struct DockCampaignArgs {
     /// Run the hue (or IR) thresholder alone, without the SSD detector.
     #[arg(long)]
     no_detector: bool,
-    /// Output directory for campaign.json.
+    /// Trials run at once, each with its own renderer and detector; the results do not
+    /// depend on it.
+    #[arg(long, default_value_t = 2)]
+    jobs: usize,
+    /// Run only shard i of N (the trials whose index is i modulo N); join the shards'
+    /// directories with `lagoon merge campaign`.
+    #[arg(long, default_value = "0/1")]
+    shard: Shard,
+    /// Start over in an --out that holds another (or this) campaign, discarding its trials.
+    #[arg(long)]
+    restart: bool,
+    /// Output directory: campaign-manifest.json, trials.jsonl (each trial as it finishes;
+    /// rerunning the same command resumes), failed-trial-NNN.ron, campaign.json.
     #[arg(long, default_value = "out/dock-campaign")]
     out: PathBuf,
     /// Print the summary as one JSON object on the last line.
@@ -56,72 +74,135 @@ pub struct DockCampaignArgs {
     json: bool,
 }
 
-pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
+#[derive(Subcommand)]
+pub enum MergeCommand {
+    /// Joins the directories of a docking campaign's shards into one campaign.json (the
+    /// same as one run of the whole campaign).
+    Campaign {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// A `[min, max]` pair from the command line, checked against `[lo, hi]`.
+fn range(flag: &str, v: &[f32], lo: f32, hi: f32) -> anyhow::Result<(f32, f32)> {
+    let (a, b) = (v[0], v[1]);
+    anyhow::ensure!(
+        a.is_finite() && b.is_finite() && lo <= a && a <= b && b <= hi,
+        "{flag}: expected {lo} ≤ min ≤ max ≤ {hi}, got {a} {b}"
+    );
+    Ok((a, b))
+}
+
+/// The campaign the arguments describe, checked before any work starts.
+fn campaign(args: &DockCampaignArgs) -> anyhow::Result<Campaign> {
     anyhow::ensure!(args.trials > 0, "--trials: expected at least 1");
-    let (lo, hi) = (args.distance_m[0], args.distance_m[1]);
     anyhow::ensure!(
-        0.5 <= lo && lo <= hi && hi <= 30.0,
-        "--distance-m: expected 0.5 ≤ min ≤ max ≤ 30, got {lo} {hi}"
+        (1..=64).contains(&args.jobs),
+        "--jobs: expected 1 to 64, got {}",
+        args.jobs
     );
-    let (sea_lo, sea_hi) = (args.sea_level[0], args.sea_level[1]);
-    anyhow::ensure!(
-        0.0 <= sea_lo && sea_lo <= sea_hi && sea_hi <= 1.0,
-        "--sea-level: expected 0 ≤ min ≤ max ≤ 1, got {sea_lo} {sea_hi}"
-    );
+    let distance_m = args
+        .distance_m
+        .as_deref()
+        .map(|v| range("--distance-m", v, 0.5, 30.0))
+        .transpose()?;
+    let sea_level = args
+        .sea_level
+        .as_deref()
+        .map(|v| range("--sea-level", v, 0.0, 1.0))
+        .transpose()?;
     anyhow::ensure!(
         args.reported_error_m
             .is_none_or(|e| e.is_finite() && (0.0..=10.0).contains(&e)),
         "--reported-error-m: expected 0 to 10 m"
     );
-    let (sun_lo, sun_hi) = (args.sun_relative_deg[0], args.sun_relative_deg[1]);
-    anyhow::ensure!(
-        -180.0 <= sun_lo && sun_lo <= sun_hi && sun_hi <= 180.0,
-        "--sun-relative-deg: expected −180 ≤ min ≤ max ≤ 180, got {sun_lo} {sun_hi}"
-    );
+    let sun_relative_deg = range("--sun-relative-deg", &args.sun_relative_deg, -180.0, 180.0)?;
     anyhow::ensure!(
         (0.0..=1.0).contains(&args.night_fraction),
         "--night-fraction: expected 0 to 1, got {}",
         args.night_fraction
     );
-    let scenario = Scenario::load(&args.scenario)?;
-    let origin = args.scenario.display().to_string();
-    prepare_dir(&args.out)?;
-    let set = args.parameters.unwrap_or(scenario.docking_parameters);
-    let apad_id = scenario.apads.first().map_or(0, |a| a.id);
-    let params = LoopParams {
-        sun_side: args.sun_side,
-        ..LoopParams::new(apad_id, 0, set, 0)
-    };
-    let mut detector = (!args.no_detector).then(load_detector).transpose()?;
-    let ranges = CampaignRanges {
-        distance_m: (lo, hi),
-        sea_level: (sea_lo, sea_hi),
-        reported_error_m: args.reported_error_m,
-        sun_relative_deg: (args.sun_relative_deg[0], args.sun_relative_deg[1]),
-        night_fraction: args.night_fraction,
-        ..CampaignRanges::default()
-    };
-    let mut renderer = Renderer::new(KinectModel::default())?;
-    let base_dir = base_dir_of(&args.scenario);
+    let base = Scenario::load(&args.scenario)?;
     let campaign = Campaign {
-        base: &scenario,
-        base_dir: &base_dir,
-        origin: &origin,
-        params,
-        ranges,
+        set: args.parameters.unwrap_or(base.docking_parameters),
+        detector: !args.no_detector,
+        sun_side: args.sun_side,
+        ranges: CampaignRanges {
+            distance_m,
+            sea_level,
+            reported_error_m: args.reported_error_m,
+            sun_relative_deg,
+            night_fraction: args.night_fraction,
+            ..CampaignRanges::default()
+        },
+        trials: args.trials,
+        seed: args.seed,
+        base,
     };
-    let mut failed = Vec::new();
-    let report = campaign.run(
-        args.trials,
-        args.seed,
-        &mut renderer,
-        detector.as_mut(),
-        |t, trial_scenario| {
+    campaign
+        .validate()
+        .with_context(|| args.scenario.display().to_string())?;
+    Ok(campaign)
+}
+
+pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
+    let campaign = campaign(args)?;
+    let setups = campaign.draw()?;
+    let interrupt = super::interrupt::flag()?;
+    prepare_dir(&args.out)?;
+    let manifest = Manifest::new(campaign.clone(), args.shard);
+    let mut journal = Journal::open(&args.out, &manifest, args.restart)?;
+    let todo: Vec<_> = setups
+        .into_iter()
+        .filter(|s| args.shard.owns(s.index) && !journal.finished().contains_key(&s.index))
+        .collect();
+    let owned = (0..args.trials).filter(|i| args.shard.owns(*i)).count();
+    if journal.finished().is_empty() {
+        eprintln!(
+            "dock-campaign: {owned} trials (shard {}/{}), {} at once",
+            args.shard.index, args.shard.count, args.jobs
+        );
+    } else {
+        eprintln!(
+            "dock-campaign: resuming, {} of {owned} trials already in {}",
+            journal.finished().len(),
+            args.out.join(journal::TRIALS).display()
+        );
+    }
+    let base_dir = base_dir_of(&args.scenario);
+    let origin = args.scenario.display().to_string();
+    let wall = Instant::now();
+    let mut simulated_s = 0.0;
+    let pretty = ron::ser::PrettyConfig::new().struct_names(true);
+    let result = run_trials(
+        &todo,
+        args.jobs,
+        (&base_dir, &origin),
+        campaign.detector,
+        &interrupt,
+        |t, setup| {
             if !t.success {
-                failed.push((t.index, trial_scenario.clone()));
+                let path = args
+                    .out
+                    .join(format!("failed-trial-{:03}.ron", t.index + 1));
+                let failed = |e: &dyn std::fmt::Display| {
+                    CampaignError::Output(format!("{}: {e}", path.display()))
+                };
+                let text = ron::ser::to_string_pretty(&setup.scenario, pretty.clone())
+                    .map_err(|e| failed(&e))?;
+                write_atomic(&path, text.as_bytes()).map_err(|e| failed(&e))?;
             }
+            journal.append(&t)?;
+            simulated_s += t.simulated_s;
             eprintln!(
-                "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}° at {:>3.0}°, Hs {:.2} m → {}{}",
+                "trial {:>3}/{}: {:>4.1} m, bearing {:>5.0}°, sun {:>5.0}° at {:>3.0}°, Hs {:.2} m → {:?}{}{}",
                 t.index + 1,
                 args.trials,
                 t.distance_m,
@@ -131,56 +212,131 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
                 t.hs_m,
                 t.result,
                 t.time_to_dock_s
-                    .map_or(String::new(), |s| format!(" in {s:.1} s"))
-            )
+                    .map_or(String::new(), |s| format!(" in {s:.1} s")),
+                match (t.success, t.docked_and_charging) {
+                    (true, true) => ", charging",
+                    (true, false) => ", NOT charging",
+                    _ => "",
+                }
+            );
+            Ok(())
         },
-    )?;
+    );
+    let wall_s = wall.elapsed().as_secs_f64();
+    match result {
+        Err(CampaignError::Interrupted) => anyhow::bail!(
+            "interrupted: {} of {owned} trials are in {}; run the same command to resume",
+            journal.finished().len(),
+            args.out.join(journal::TRIALS).display()
+        ),
+        other => other?,
+    }
+    let trials: Vec<_> = journal.finished().values().cloned().collect();
+    let report = CampaignReport::of(trials);
     write_atomic(
-        &args.out.join("campaign.json"),
+        &args.out.join(journal::REPORT),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
-    let pretty = ron::ser::PrettyConfig::new().struct_names(true);
-    for (index, trial_scenario) in &failed {
-        let path = args.out.join(format!("failed-trial-{:03}.ron", index + 1));
-        let text = ron::ser::to_string_pretty(trial_scenario, pretty.clone())?;
-        write_atomic(&path, text.as_bytes())?;
+    for t in report.trials.iter().filter(|t| !t.success) {
         eprintln!(
             "replay trial {}: lagoon dock --scenario {}",
-            index + 1,
-            path.display()
+            t.index + 1,
+            args.out
+                .join(format!("failed-trial-{:03}.ron", t.index + 1))
+                .display()
         );
     }
-    println!(
-        "{} trials: {:.0} % docked, median time {} (10–90 %: {} – {})",
-        report.overall.trials,
-        100.0 * report.overall.success_rate,
-        seconds(report.overall.median_time_s),
-        seconds(report.overall.time_p10_s),
-        seconds(report.overall.time_p90_s)
+    let rate = (wall_s > 0.0 && !todo.is_empty()).then(|| simulated_s / wall_s);
+    summary(&report, rate, args.json);
+    Ok(())
+}
+
+pub fn merge(command: MergeCommand) -> anyhow::Result<()> {
+    let MergeCommand::Campaign { dirs, out, json } = command;
+    let (manifest, trials) = journal::merge(&dirs)?;
+    prepare_dir(&out)?;
+    let report = CampaignReport::of(trials);
+    write_atomic(
+        &out.join(journal::MANIFEST),
+        serde_json::to_string_pretty(&manifest)?.as_bytes(),
+    )?;
+    let mut lines = String::new();
+    for t in &report.trials {
+        lines.push_str(&serde_json::to_string(t)?);
+        lines.push('\n');
+    }
+    write_atomic(&out.join(journal::TRIALS), lines.as_bytes())?;
+    write_atomic(
+        &out.join(journal::REPORT),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    for dir in &dirs {
+        copy_failed_trials(dir, &out)?;
+    }
+    eprintln!(
+        "merged {} shards: {} trials into {}",
+        dirs.len(),
+        report.trials.len(),
+        out.display()
     );
-    for (condition, tally) in &report.by_condition {
-        println!(
-            "  {condition:<14} {:>3} trials, {:>5.1} % docked, failures {:?}",
-            tally.trials,
-            100.0 * tally.success_rate,
-            tally.failures
-        );
+    summary(&report, None, json);
+    Ok(())
+}
+
+fn copy_failed_trials(from: &Path, to: &Path) -> anyhow::Result<()> {
+    for entry in std::fs::read_dir(from)? {
+        let path = entry?.path();
+        let name = path.file_name().unwrap_or_default().to_string_lossy();
+        if name.starts_with("failed-trial-") && name.ends_with(".ron") {
+            write_atomic(&to.join(&*name), &std::fs::read(&path)?)?;
+        }
     }
-    if args.json {
+    Ok(())
+}
+
+/// Prints the tallies (groups with trials only) and, with `json`, one JSON line.
+fn summary(report: &CampaignReport, sim_s_per_wall_s: Option<f64>, json: bool) {
+    let line = |name: &str, t: &Tally| {
+        println!(
+            "  {name:<14} {:>3} trials, {:>5.1} % docked, {:>5.1} % docked and charging, failures {:?}",
+            t.trials,
+            100.0 * t.success_rate.unwrap_or(0.0),
+            100.0 * t.docked_and_charging_rate.unwrap_or(0.0),
+            t.failures
+        )
+    };
+    let o = &report.overall;
+    println!(
+        "{} trials: {:.1} % docked, {:.1} % docked and charging, median time {} (10–90 %: {} – {})",
+        o.trials,
+        100.0 * o.success_rate.unwrap_or(0.0),
+        100.0 * o.docked_and_charging_rate.unwrap_or(0.0),
+        seconds(o.median_time_s),
+        seconds(o.time_p10_s),
+        seconds(o.time_p90_s)
+    );
+    for (condition, tally) in report.by_condition.iter().filter(|(_, t)| t.trials > 0) {
+        line(condition, tally);
+    }
+    if let Some(rate) = sim_s_per_wall_s {
+        println!("{rate:.2} simulated s per wall s over the trials run now");
+    }
+    if json {
         println!(
             "{}",
             serde_json::json!({
-                "trials": report.overall.trials,
-                "success_rate": report.overall.success_rate,
-                "median_time_s": report.overall.median_time_s,
-                "time_p10_s": report.overall.time_p10_s,
-                "time_p90_s": report.overall.time_p90_s,
-                "failures": report.overall.failures,
+                "trials": o.trials,
+                "success_rate": o.success_rate,
+                "docked_and_charging_rate": o.docked_and_charging_rate,
+                "median_time_s": o.median_time_s,
+                "time_p10_s": o.time_p10_s,
+                "time_p90_s": o.time_p90_s,
+                "failures": o.failures,
                 "by_condition": report.by_condition,
+                "campaign_sim_s_per_wall_s": sim_s_per_wall_s,
             })
         );
     }
-    Ok(())
 }
 
 /// A time for the summary, `–` when there is none.
