@@ -25,6 +25,8 @@ pub struct Indices {
     pub outlier_m: f64,
     /// Standard deviation of per-aMussel uptime, percentage points.
     pub imbalance_pct: f64,
+    /// Distance the aPad covered over ground, m. Reported beside `movement_s`, not scored.
+    pub movement_m: f64,
 }
 
 impl Indices {
@@ -36,6 +38,30 @@ impl Indices {
             self.outlier_m,
             self.imbalance_pct,
         ]
+    }
+
+    /// Field-wise mean of `items` (every field, `movement_m` included); zeros when empty.
+    pub fn mean(items: impl IntoIterator<Item = Indices>) -> Indices {
+        let (mut sum, mut n) = (Indices::default(), 0usize);
+        for i in items {
+            sum.uptime_pct += i.uptime_pct;
+            sum.movement_s += i.movement_s;
+            sum.outlier_m += i.outlier_m;
+            sum.imbalance_pct += i.imbalance_pct;
+            sum.movement_m += i.movement_m;
+            n += 1;
+        }
+        if n == 0 {
+            return sum;
+        }
+        let k = n as f64;
+        Indices {
+            uptime_pct: sum.uptime_pct / k,
+            movement_s: sum.movement_s / k,
+            outlier_m: sum.outlier_m / k,
+            imbalance_pct: sum.imbalance_pct / k,
+            movement_m: sum.movement_m / k,
+        }
     }
 }
 

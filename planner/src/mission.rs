@@ -6,6 +6,12 @@
 //! the original positions. Batteries follow eq. 2.4/2.5 at time scale θ, integrated exactly
 //! between events; activity intervals are exact, so indices are exact time integrals.
 //!
+//! Docking takes `dock_s` after the aPad reaches an aMussel and undocking `undock_s` after it
+//! reaches the aMussel's home (the aPad holds meanwhile: not movement). An aMussel stops
+//! sensing when it surfaces: when the aPad departs for it if `surface_on_departure` (thesis
+//! §4.4.2, Fig. 4.32 "Collect"), else on the aPad's arrival; it discharges until docked and
+//! senses again once undocked.
+//!
 //! Zones are disjoint and aPads never share aMussels, so zones are simulated one after the
 //! other; each has its own seeded streams.
 
@@ -55,6 +61,21 @@ impl Method {
         let mut m = vec![Method::Roulette, Method::RandomSelection, Method::Bandit];
         m.extend(s.pool.iter().map(|&h| Method::Single(h)));
         m
+    }
+
+    /// The thesis' methods on `s` (Tables 4.1-4.6): roulette, random selection, then each
+    /// pool heuristic alone; no bandit.
+    pub fn thesis(s: &PlannerScenario) -> Vec<Method> {
+        let mut m = vec![Method::Roulette, Method::RandomSelection];
+        m.extend(s.pool.iter().map(|&h| Method::Single(h)));
+        m
+    }
+
+    /// Whether runs from one start state and seed can differ by replicate (the selector or
+    /// the heuristic draws random numbers). Drift makes every method's runs differ too, but
+    /// the thesis repeats only the selectors, so only they count here.
+    pub fn is_stochastic(self) -> bool {
+        !matches!(self, Method::Single(h) if h != Heuristic::Random)
     }
 
     /// The method called `name`: a selector, or any heuristic's name.
@@ -122,7 +143,9 @@ pub struct Event {
     pub t_s: f64,
     /// aPad id (1-based).
     pub apad: u32,
-    /// `docked` or `undocked`.
+    /// `surfaced` (the aPad departs for it, only with `surface_on_departure`), `docked`
+    /// (docking finished; charging starts) or `undocked` (released at home; it senses again
+    /// `undock_s` later).
     pub kind: &'static str,
     /// aMussel id.
     pub amussel: u32,
@@ -182,6 +205,15 @@ pub struct MissionResult {
     pub partition: Partition,
 }
 
+impl MissionResult {
+    /// The thesis' v_ij (§4.2.1, "the mean value of the scores heuristic h_i achieved in
+    /// performance index e_j throughout the length of the experiment"): every index averaged
+    /// over the mission's charging cycles, all aPads pooled; zeros without cycles.
+    pub fn cycle_means(&self) -> Indices {
+        Indices::mean(self.cycles.iter().map(|c| c.indices))
+    }
+}
+
 /// State of one aMussel.
 struct Mussel {
     id: u32,
@@ -212,13 +244,17 @@ impl Model<'_> {
         }
     }
 
+    /// Releases `m` at its home at `t`: it stops charging and senses again from
+    /// `t + undock_s` until its battery runs out.
     fn undock(&self, m: &mut Mussel, t: f64) {
         m.u0 = self.battery(m, t);
         m.t0 = t;
         m.docked = false;
         m.position = m.home;
-        m.activity
-            .open(t, t + minutes_to_empty(m.u0) / self.min_per_s);
+        m.activity.open(
+            t + self.s.undock_s,
+            t + minutes_to_empty(m.u0) / self.min_per_s,
+        );
     }
 
     /// Arrival time when leaving `from` for `to` at `t` (thruster failure and current included).
@@ -227,17 +263,43 @@ impl Model<'_> {
         if d == 0.0 {
             return t;
         }
-        // Validation keeps |current| below the slowest speed, so every leg is reachable.
-        let speed = |v: f64| ground_speed(from, to, v, self.s.current_m_s).unwrap_or(v);
-        let full = speed(self.s.apad_speed_m_s);
+        let (full, slow) = self.ground_speeds(from, to);
         match &self.s.thruster_failure {
             Some(f) if t + d / full > f.at_s => {
-                let slow = speed(self.s.apad_speed_m_s * f.speed_factor);
                 let covered = full * (f.at_s - t).max(0.0);
                 t.max(f.at_s) + (d - covered) / slow
             }
             _ => t + d / full,
         }
+    }
+
+    /// Ground speeds from `from` to `to` before and after the thruster failure (equal when
+    /// there is none), m/s.
+    fn ground_speeds(&self, from: Point, to: Point) -> (f64, f64) {
+        // Validation keeps |current| below the slowest speed, so every leg is reachable.
+        let speed = |v: f64| ground_speed(from, to, v, self.s.current_m_s).unwrap_or(v);
+        let v = self.s.apad_speed_m_s;
+        match &self.s.thruster_failure {
+            Some(f) => (speed(v), speed(v * f.speed_factor)),
+            None => (speed(v), speed(v)),
+        }
+    }
+
+    /// Metres covered on the leg from `from` to `to` left at `t` when stopped at `stop`
+    /// (at most the leg's length).
+    fn covered_m(&self, from: Point, to: Point, t: f64, stop: f64) -> f64 {
+        let d = from.distance(to);
+        if d == 0.0 || stop <= t {
+            return 0.0;
+        }
+        let (full, slow) = self.ground_speeds(from, to);
+        let covered = match &self.s.thruster_failure {
+            Some(f) => {
+                full * (f.at_s.min(stop) - t).max(0.0) + slow * (stop - t.max(f.at_s)).max(0.0)
+            }
+            None => full * (stop - t),
+        };
+        covered.min(d)
     }
 }
 
@@ -257,6 +319,24 @@ pub fn run_from(
     method: Method,
     seed: u64,
 ) -> Result<MissionResult, PlannerError> {
+    run_replicate(s, start, method, seed, 0)
+}
+
+/// Stream-id stride between replicates: replicate `r` shifts the selector and zone streams by
+/// `r · REPLICATE_STRIDE`, so replicates never share a stream (zones < 1000).
+pub const REPLICATE_STRIDE: u64 = 10_000;
+
+/// Replicate `replicate` of the mission of `method` from `start` with seed `seed`: the same
+/// zones (the partition streams are not shifted), other selector and Random-heuristic/drift
+/// streams. Replicate 0 is [`run_from`]; the thesis protocol's best of five uses 0..5.
+pub fn run_replicate(
+    s: &PlannerScenario,
+    start: &StartState,
+    method: Method,
+    seed: u64,
+    replicate: u64,
+) -> Result<MissionResult, PlannerError> {
+    let shift = replicate * REPLICATE_STRIDE;
     let part = partition(s, &start.homes, &start.batteries, seed)?;
     let model = Model {
         s,
@@ -281,7 +361,8 @@ pub fn run_from(
             }
         })
         .collect();
-    let (mut cycles, mut events, mut movement_s) = (Vec::new(), Vec::new(), 0.0);
+    let (mut cycles, mut events) = (Vec::new(), Vec::new());
+    let (mut movement_s, mut movement_m) = (0.0, 0.0);
     let mut outlier_sum = 0.0;
     let mut active_mean = 0.0;
     for (p, &zone) in part.zone_of_apad.iter().enumerate() {
@@ -300,15 +381,17 @@ pub fn run_from(
             centroid,
             mussels: zone_mussels,
             movement_s: 0.0,
+            movement_m: 0.0,
             selector: method.selector(s),
             arms: method.arms(s),
-            selector_rng: stream(seed, streams::SELECTOR + zone as u64),
-            zone_rng: stream(seed, streams::ZONE + zone as u64),
+            selector_rng: stream(seed, streams::SELECTOR + zone as u64 + shift),
+            zone_rng: stream(seed, streams::ZONE + zone as u64 + shift),
             cycles: &mut cycles,
             events: &mut events,
         };
         sim.run()?;
         movement_s += sim.movement_s;
+        movement_m += sim.movement_m;
         let acts: Vec<&Activity> = sim.mussels.iter().map(|m| &m.activity).collect();
         let homes: Vec<Point> = sim.mussels.iter().map(|m| m.home).collect();
         let (r, n) = outlier_and_active(&acts, &homes, centroid, 0.0, s.mission_s);
@@ -324,6 +407,7 @@ pub fn run_from(
         movement_s,
         outlier_m: outlier_sum / part.zone_of_apad.len() as f64,
         imbalance_pct: std_dev(&uptime_pct),
+        movement_m,
     };
     Ok(MissionResult {
         method: method.name(),
@@ -346,6 +430,7 @@ struct ZoneSim<'a, 'm> {
     centroid: Point,
     mussels: Vec<&'m mut Mussel>,
     movement_s: f64,
+    movement_m: f64,
     selector: Box<dyn Selector>,
     arms: Vec<Heuristic>,
     selector_rng: ChaCha8Rng,
@@ -361,7 +446,7 @@ impl ZoneSim<'_, '_> {
         let need = s.docks.min(self.mussels.len());
         let (mut t, mut cycle) = (0.0, 0);
         loop {
-            let (start, moved_before) = (t, self.movement_s);
+            let (start, moved_before) = (t, (self.movement_s, self.movement_m));
             // Idle wait: until `need` aMussels are below the pool threshold.
             let mut crossings: Vec<f64> = self
                 .mussels
@@ -409,16 +494,31 @@ impl ZoneSim<'_, '_> {
             for &id in &route {
                 let k = self.index_of(id)?;
                 let drifted = self.drifted(k, t);
+                if s.surface_on_departure {
+                    self.mussels[k].activity.close(t);
+                    let battery = self.model.battery(&*self.mussels[k], t);
+                    self.events.push(Event {
+                        t_s: t,
+                        apad: self.apad,
+                        kind: "surfaced",
+                        amussel: id,
+                        battery,
+                    });
+                }
                 let Some(arrived) = self.travel(drifted, t) else {
                     return Ok(());
                 };
-                t = arrived;
+                // Surfaced on arrival at the latest; docking takes `dock_s`.
+                self.mussels[k].activity.close(arrived);
+                t = arrived + s.dock_s;
+                if t >= end {
+                    return Ok(());
+                }
                 let (model, m) = (self.model, &mut self.mussels[k]);
                 m.position = drifted;
                 m.u0 = model.battery(m, t);
                 m.t0 = t;
                 m.docked = true;
-                m.activity.close(t);
                 self.events.push(Event {
                     t_s: t,
                     apad: self.apad,
@@ -460,9 +560,17 @@ impl ZoneSim<'_, '_> {
                     amussel: id,
                     battery,
                 });
+                // The aPad waits while the aMussel detaches.
+                t += s.undock_s;
+                if t >= end {
+                    return Ok(());
+                }
             }
-            let (indices, sse_m2, active_mean) =
-                self.cycle_indices(start, t, self.movement_s - moved_before);
+            let moved = (
+                self.movement_s - moved_before.0,
+                self.movement_m - moved_before.1,
+            );
+            let (indices, sse_m2, active_mean) = self.cycle_indices(start, t, moved);
             if let Some(arm) = arm {
                 self.selector.observe(arm, &indices.to_array());
             }
@@ -513,6 +621,7 @@ impl ZoneSim<'_, '_> {
         let end = self.model.s.mission_s;
         let arrived = self.model.arrival(self.position, to, t);
         self.movement_s += arrived.min(end) - t;
+        self.movement_m += self.model.covered_m(self.position, to, t, arrived.min(end));
         self.position = to;
         (arrived < end).then_some(arrived)
     }
@@ -550,8 +659,8 @@ impl ZoneSim<'_, '_> {
         Ok(optimise(&problem, &params, &mut self.zone_rng)?.vector)
     }
 
-    /// Indices of the cycle [`a`, `b`] with `movement_s` of thruster time.
-    fn cycle_indices(&self, a: f64, b: f64, movement_s: f64) -> (Indices, f64, f64) {
+    /// Indices of the cycle [`a`, `b`] with `moved` = (thruster time, s; distance, m).
+    fn cycle_indices(&self, a: f64, b: f64, moved: (f64, f64)) -> (Indices, f64, f64) {
         let acts: Vec<&Activity> = self.mussels.iter().map(|m| &m.activity).collect();
         let homes: Vec<Point> = self.mussels.iter().map(|m| m.home).collect();
         let span = (b - a).max(f64::MIN_POSITIVE);
@@ -565,9 +674,10 @@ impl ZoneSim<'_, '_> {
         let zone_sse = sse(self.mussels.iter().map(|m| m.position), self.centroid);
         let indices = Indices {
             uptime_pct: uptime,
-            movement_s,
+            movement_s: moved.0,
             outlier_m: outlier,
             imbalance_pct: std_dev(&cumulative),
+            movement_m: moved.1,
         };
         (indices, zone_sse, active)
     }

@@ -128,6 +128,16 @@ pub struct PlannerScenario {
     pub full_threshold: f64,
     /// Docks per aPad (aMussels collected per cycle). Default 4.
     pub docks: usize,
+    /// Docking duration: from the aPad's arrival at an aMussel until it is docked and
+    /// charging, s. The aMussel is surfaced (not sensing) and discharging meanwhile; the aPad
+    /// holds position. *Assumed* default 0 (the thesis gives none).
+    pub dock_s: f64,
+    /// Undocking duration: from the aPad's arrival at an aMussel's home, where it stops
+    /// charging, until it senses again and the aPad leaves, s. *Assumed* default 0.
+    pub undock_s: f64,
+    /// Whether an aMussel surfaces (stops sensing) when the aPad departs for it, as in the
+    /// thesis' Collect step (§4.4.2), rather than when the aPad arrives. Default false.
+    pub surface_on_departure: bool,
     /// Heuristic pool of the selectors. Default Greedy, Cautious, Rescue, Rush.
     pub pool: Vec<Heuristic>,
     /// Moving-average window of the selectors, cycles. Default 50.
@@ -172,6 +182,9 @@ impl Default for PlannerScenario {
             pool_threshold: 0.8,
             full_threshold: 0.99,
             docks: 4,
+            dock_s: 0.0,
+            undock_s: 0.0,
+            surface_on_departure: false,
             pool: vec![
                 Heuristic::Greedy,
                 Heuristic::Cautious,
@@ -324,6 +337,11 @@ impl PlannerScenario {
             format!("at most 1, got {}", self.full_threshold)
         })?;
         check(self.docks >= 1, "docks", || "at least 1 dock".into())?;
+        for (field, v) in [("dock_s", self.dock_s), ("undock_s", self.undock_s)] {
+            check(v >= 0.0 && v.is_finite(), field, || {
+                format!("a non-negative duration, got {v}")
+            })?;
+        }
         check(!self.pool.is_empty(), "pool", || {
             "at least one heuristic".into()
         })?;

@@ -60,10 +60,81 @@ fn first_greedy_cycle_matches_a_hand_computation() {
     }
     assert!((c.end_s - (full + 9.0)).abs() < 1e-9);
     assert!((c.indices.movement_s - 21.0).abs() < 1e-9);
+    assert!((c.indices.movement_m - 21.0).abs() < 1e-9);
     // Cycle uptime: aMussels 1–4 active until docked (3+6+9+12 s) and after redeploy
     // (9, 6, 3, 0 s before the cycle end); aMussel 5 throughout.
     let span = c.end_s;
     let active = 30.0 + 18.0 + span;
+    assert!((c.indices.uptime_pct - 100.0 * active / (5.0 * span)).abs() < 1e-9);
+}
+
+#[test]
+fn docking_times_and_surfacing_on_departure_match_a_hand_computation() {
+    // The scenario above with 2 s docking, 1 s undocking, surfacing when the aPad departs.
+    let s = PlannerScenario {
+        mission_s: 200.0,
+        time_scale: 60.0,
+        amussels: 5,
+        apads: vec![Point::new(0.0, 0.0)],
+        apad_speed_m_s: 1.0,
+        dock_s: 2.0,
+        undock_s: 1.0,
+        surface_on_departure: true,
+        ..Default::default()
+    };
+    let start = StartState {
+        homes: [3.0, 6.0, 9.0, 12.0, 40.0]
+            .map(|x| Point::new(x, 0.0))
+            .to_vec(),
+        batteries: vec![0.79, 0.79, 0.79, 0.79, 1.0],
+    };
+    let r = run_from(&s, &start, Method::Single(Heuristic::Greedy), 1).unwrap();
+    let c = &r.cycles[0];
+    assert_eq!(c.route, vec![1, 2, 3, 4]);
+    let times = |kind: &str| -> Vec<f64> {
+        r.events
+            .iter()
+            .filter(|e| e.kind == kind)
+            .map(|e| e.t_s)
+            .take(4)
+            .collect()
+    };
+    // aMussel k surfaces when the aPad leaves the previous one (3 s legs, 2 s docking).
+    assert_eq!(times("surfaced"), vec![0.0, 5.0, 10.0, 15.0]);
+    assert_eq!(times("docked"), vec![5.0, 10.0, 15.0, 20.0]);
+    // Each discharges until docked, then charges to 0.99.
+    let full = (1..=4)
+        .map(|k| {
+            let t = 5.0 * k as f64;
+            t + minutes_to_charge_to(0.79 - t * DISCHARGE_PER_MIN, 0.99)
+        })
+        .fold(0.0, f64::max);
+    // Redeploy from (12, 0): 4 at once, then 3, 2, 1, each 3 s of travel plus 1 s undocking.
+    let undocked: Vec<(u32, f64)> = r
+        .events
+        .iter()
+        .filter(|e| e.kind == "undocked")
+        .map(|e| (e.amussel, e.t_s))
+        .take(4)
+        .collect();
+    let expected = [
+        (4, full),
+        (3, full + 4.0),
+        (2, full + 8.0),
+        (1, full + 12.0),
+    ];
+    for ((id, t), (eid, et)) in undocked.iter().zip(expected) {
+        assert_eq!(*id, eid);
+        assert!((t - et).abs() < 1e-9, "{t} vs {et}");
+    }
+    assert!((c.end_s - (full + 13.0)).abs() < 1e-9);
+    // Docking and undocking are not movement: 21 s and 21 m of travel, as without them.
+    assert!((c.indices.movement_s - 21.0).abs() < 1e-9);
+    assert!((c.indices.movement_m - 21.0).abs() < 1e-9);
+    // Uptime: before surfacing 0 + 5 + 10 + 15 s; after undocking (1 s later) 0, 4, 8, 12 s
+    // before the cycle end; aMussel 5 throughout.
+    let span = c.end_s;
+    let active = 30.0 + 24.0 + span;
     assert!((c.indices.uptime_pct - 100.0 * active / (5.0 * span)).abs() < 1e-9);
 }
 
