@@ -1,6 +1,9 @@
-//! Benchmarks of methods on shared start states: every method runs on the same seeds, each
-//! seed giving one start state; per seed the methods are ranked (§4.2.1), and across seeds
-//! means and 95 % bootstrap intervals summarise indices and total scores.
+//! Benchmarks of methods on shared start states (the `lagoon` protocol): every method runs
+//! on the same seeds, each seed giving one start state; per seed the methods are ranked on
+//! mission totals (§4.2.1), and across seeds means and 95 % bootstrap intervals summarise
+//! indices and total scores. Each method's per-seed total score is compared with roulette's
+//! by a paired bootstrap (seeds resampled together), since the scaling couples methods on a
+//! seed. The thesis' own protocol is in [`crate::protocol`].
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -12,7 +15,7 @@ use crate::mission::{Method, MissionResult, run_mission};
 use crate::partition::{stream, streams};
 use crate::ranking::{RankRow, rank};
 use crate::scenario::PlannerScenario;
-use crate::stats::{bootstrap_ci95, mean};
+use crate::stats::{PairedDiff, bootstrap_ci95, mean, paired_bootstrap_ci95};
 
 /// Bootstrap resamples for every interval.
 pub const BOOTSTRAP_RESAMPLES: usize = 2000;
@@ -66,6 +69,11 @@ pub struct MethodSummary {
     pub indices_ci95: [[f64; 2]; INDEX_COUNT],
     /// Mean number of active aMussels.
     pub active_mean: f64,
+    /// Mean aPad distance over ground, m.
+    pub movement_m: f64,
+    /// This method's per-seed total score minus roulette's, paired over seeds; `None` for
+    /// roulette itself or when roulette was not run.
+    pub vs_roulette: Option<PairedDiff>,
 }
 
 /// All missions of a benchmark and their summary.
@@ -146,6 +154,20 @@ pub fn summarise(
     let table = rank(&means);
     let mut rng = stream(0, streams::BOOTSTRAP);
     let totals: Vec<f64> = per_seed_totals.iter().map(|t| mean(t)).collect();
+    // A stream of its own, so adding the paired intervals left the others unchanged.
+    let mut paired_rng = stream(0, streams::PAIRED_BOOTSTRAP);
+    let roulette = methods.iter().position(|&m| m == Method::Roulette);
+    let vs_roulette: Vec<Option<PairedDiff>> = (0..methods.len())
+        .map(|m| {
+            let r = roulette.filter(|&r| r != m)?;
+            Some(paired_bootstrap_ci95(
+                &per_seed_totals[m],
+                &per_seed_totals[r],
+                BOOTSTRAP_RESAMPLES,
+                &mut paired_rng,
+            ))
+        })
+        .collect();
     let summary = methods
         .iter()
         .enumerate()
@@ -160,6 +182,13 @@ pub fn summarise(
                 bootstrap_ci95(&indices_of(m, j), BOOTSTRAP_RESAMPLES, &mut rng)
             }),
             active_mean: mean(&runs[m].iter().map(|r| r.active_mean).collect::<Vec<_>>()),
+            movement_m: mean(
+                &runs[m]
+                    .iter()
+                    .map(|r| r.indices.movement_m)
+                    .collect::<Vec<_>>(),
+            ),
+            vs_roulette: vs_roulette[m],
         })
         .collect();
     Benchmark {

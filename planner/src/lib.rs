@@ -5,7 +5,8 @@
 //! * [`kmeans`], [`de`], [`partition`], [`consensus`]: patrol zones and their assignment.
 //! * [`heuristics`], [`hyper`]: low-level heuristics and the selectors over them.
 //! * [`battery`], [`mission`], [`indices`]: the discrete-event mission model and its indices.
-//! * [`ranking`], [`benchmark`], [`stats`], [`plots`]: comparing methods.
+//! * [`ranking`], [`benchmark`], [`protocol`], [`stats`], [`plots`]: comparing methods (the
+//!   `lagoon` and `thesis` protocols).
 //! * [`scenario`]: `PlannerScenario` files.
 
 pub mod battery;
@@ -21,6 +22,7 @@ pub mod kmeans;
 pub mod mission;
 pub mod partition;
 pub mod plots;
+pub mod protocol;
 pub mod ranking;
 pub mod scenario;
 pub mod stats;

@@ -34,6 +34,8 @@ pub mod streams {
     pub const ZONE: u64 = 3_000;
     /// Bootstrap resampling.
     pub const BOOTSTRAP: u64 = 4_000;
+    /// Paired bootstrap resampling (differences to roulette).
+    pub const PAIRED_BOOTSTRAP: u64 = 4_001;
 }
 
 /// Patrol zones and how they were agreed.

@@ -1,6 +1,8 @@
-//! Summary statistics: mean and percentile-bootstrap confidence intervals.
+//! Summary statistics: mean, percentile-bootstrap confidence intervals, and paired
+//! comparisons.
 
 use rand::Rng;
+use serde::Serialize;
 
 /// Arithmetic mean; 0 when empty.
 pub fn mean(values: &[f64]) -> f64 {
@@ -30,6 +32,62 @@ pub fn bootstrap_ci95(values: &[f64], resamples: usize, rng: &mut impl Rng) -> [
     [at(0.025), at(0.975)]
 }
 
+/// What a paired comparison of A with B shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Verdict {
+    /// The interval of A − B lies above 0: A beats B.
+    Beats,
+    /// The interval lies below 0: B beats A.
+    Loses,
+    /// The interval contains 0: not resolved.
+    Unresolved,
+}
+
+/// A paired comparison of A with B over the same units (seeds): the mean of A − B with its
+/// 95 % percentile-bootstrap interval, pairs resampled together.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PairedDiff {
+    /// Mean of aᵢ − bᵢ, in the values' unit.
+    pub mean: f64,
+    /// 95 % bootstrap interval of that mean.
+    pub ci95: [f64; 2],
+    /// Pairs where A is strictly larger.
+    pub wins: usize,
+    /// Pairs compared.
+    pub n: usize,
+}
+
+impl PairedDiff {
+    /// [`Verdict::Beats`] or [`Verdict::Loses`] only where the interval excludes 0.
+    pub fn verdict(&self) -> Verdict {
+        if self.ci95[0] > 0.0 {
+            Verdict::Beats
+        } else if self.ci95[1] < 0.0 {
+            Verdict::Loses
+        } else {
+            Verdict::Unresolved
+        }
+    }
+}
+
+/// Paired bootstrap of `a` against `b` (`a[i]` and `b[i]` measured on the same unit, e.g. a
+/// seed): the percentile-bootstrap interval of the mean difference, resampling units, so
+/// what the units share cancels. Pairs beyond the shorter slice are ignored.
+pub fn paired_bootstrap_ci95(
+    a: &[f64],
+    b: &[f64],
+    resamples: usize,
+    rng: &mut impl Rng,
+) -> PairedDiff {
+    let diffs: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+    PairedDiff {
+        mean: mean(&diffs),
+        ci95: bootstrap_ci95(&diffs, resamples, rng),
+        wins: diffs.iter().filter(|&&d| d > 0.0).count(),
+        n: diffs.len(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -49,5 +107,36 @@ mod tests {
             bootstrap_ci95(&[3.0], 10, &mut ChaCha8Rng::seed_from_u64(0)),
             [3.0, 3.0]
         );
+    }
+
+    #[test]
+    fn paired_bootstrap_matches_known_answers() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // A shifted copy: the difference is exactly 2.5 on every seed, so the paired interval
+        // is [2.5, 2.5], although the unpaired intervals (spread 0..29) overlap widely.
+        let b: Vec<f64> = (0..30).map(|i| f64::from(i * 7 % 30)).collect();
+        let a: Vec<f64> = b.iter().map(|v| v + 2.5).collect();
+        let d = paired_bootstrap_ci95(&a, &b, 2000, &mut rng);
+        assert!((d.mean - 2.5).abs() < 1e-12 && (d.ci95[0] - 2.5).abs() < 1e-12);
+        assert!((d.ci95[1] - 2.5).abs() < 1e-12);
+        assert_eq!((d.wins, d.n, d.verdict()), (30, 30, Verdict::Beats));
+        let [_, hi_b] = bootstrap_ci95(&b, 2000, &mut rng);
+        let [lo_a, _] = bootstrap_ci95(&a, 2000, &mut rng);
+        assert!(lo_a < hi_b, "unpaired intervals overlap: {lo_a} < {hi_b}");
+        // Differences ±1 alternately, n = 400: mean 0, σ = 1, standard error 0.05, so the
+        // interval is 0 ± 1.96 · 0.05 = ±0.098: unresolved.
+        let zeros = vec![0.0; 400];
+        let pm: Vec<f64> = (0..400)
+            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let d = paired_bootstrap_ci95(&pm, &zeros, 4000, &mut rng);
+        assert_eq!(d.mean, 0.0);
+        assert!((d.ci95[0] + 0.098).abs() < 0.015 && (d.ci95[1] - 0.098).abs() < 0.015);
+        assert_eq!((d.wins, d.verdict()), (200, Verdict::Unresolved));
+        // Differences 0 or −2 (mean −1, σ = 1): interval −1 ± 0.098, B beats A.
+        let shifted: Vec<f64> = pm.iter().map(|v| v - 1.0).collect();
+        let d = paired_bootstrap_ci95(&shifted, &zeros, 4000, &mut rng);
+        assert!((d.ci95[0] + 1.098).abs() < 0.015 && (d.ci95[1] + 0.902).abs() < 0.015);
+        assert_eq!((d.wins, d.verdict()), (0, Verdict::Loses));
     }
 }
