@@ -71,6 +71,8 @@ pub struct MethodSummary {
     pub active_mean: f64,
     /// Mean aPad distance over ground, m.
     pub movement_m: f64,
+    /// Total score on every seed, in seed order.
+    pub per_seed_totals: Vec<f64>,
     /// This method's per-seed total score minus roulette's, paired over seeds; `None` for
     /// roulette itself or when roulette was not run.
     pub vs_roulette: Option<PairedDiff>,
@@ -124,6 +126,31 @@ pub fn benchmark_all(
             Ok(summarise(s.name.clone(), seeds.to_vec(), &methods, runs))
         })
         .collect()
+}
+
+/// Runs `methods` of one scenario on `seeds`, over `threads` threads.
+pub fn benchmark(
+    s: &PlannerScenario,
+    methods: &[Method],
+    seeds: &[u64],
+    threads: usize,
+) -> Result<Benchmark, PlannerError> {
+    let jobs: Vec<(Method, u64)> = methods
+        .iter()
+        .flat_map(|&m| seeds.iter().map(move |&seed| (m, seed)))
+        .collect();
+    let mut results =
+        parallel_map(&jobs, threads, |&(m, seed)| run_mission(s, m, seed)).into_iter();
+    let runs = methods
+        .iter()
+        .map(|_| {
+            results
+                .by_ref()
+                .take(seeds.len())
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(summarise(s.name.clone(), seeds.to_vec(), methods, runs))
 }
 
 /// Summarises `runs[method][seed]`.
@@ -188,6 +215,7 @@ pub fn summarise(
                     .map(|r| r.indices.movement_m)
                     .collect::<Vec<_>>(),
             ),
+            per_seed_totals: per_seed_totals[m].clone(),
             vs_roulette: vs_roulette[m],
         })
         .collect();

@@ -6,7 +6,7 @@
 //! * [`heuristics`], [`hyper`]: low-level heuristics and the selectors over them.
 //! * [`battery`], [`mission`], [`indices`]: the discrete-event mission model and its indices.
 //! * [`ranking`], [`benchmark`], [`protocol`], [`stats`], [`plots`]: comparing methods (the
-//!   `lagoon` and `thesis` protocols).
+//!   `lagoon` and `thesis` protocols), [`sweep`]: sensitivity sweeps of the regime.
 //! * [`scenario`]: `PlannerScenario` files.
 
 pub mod battery;
@@ -26,5 +26,6 @@ pub mod protocol;
 pub mod ranking;
 pub mod scenario;
 pub mod stats;
+pub mod sweep;
 
 pub use error::PlannerError;

@@ -1,0 +1,49 @@
+//! A sweep of one parameter: one row (and one table line) per value, in order, each from its
+//! own modified scenario.
+
+use lagoon_planner::protocol::Protocol;
+use lagoon_planner::scenario::PlannerScenario;
+use lagoon_planner::sweep::{Sweep, markdown, run_sweep};
+
+#[test]
+fn a_sweep_of_one_parameter_gives_one_row_per_value() {
+    let s = PlannerScenario {
+        mission_s: 20_000.0,
+        amussels: 12,
+        ..Default::default()
+    };
+    let sweep: Sweep = "amussels=6,12,18".parse().unwrap();
+    for protocol in [Protocol::Lagoon, Protocol::Thesis] {
+        let rows = run_sweep(&s, &sweep, protocol, &[0, 1, 2], 5, 2).unwrap();
+        let values: Vec<f64> = rows.iter().map(|r| r.value).collect();
+        assert_eq!(values, vec![6.0, 12.0, 18.0]);
+        assert!(
+            rows.iter()
+                .all(|r| r.methods.len() == 6 && r.total_scores.len() == 6)
+        );
+        assert!(rows.iter().all(|r| (1..=6).contains(&r.roulette_rank)));
+        // Each row comes from its own scenario: the scores differ between values.
+        assert_ne!(rows[0].total_scores, rows[2].total_scores);
+        assert_eq!(
+            rows.iter().all(|r| r.roulette_vs_best_other.is_some()),
+            protocol == Protocol::Lagoon
+        );
+        let table = markdown(sweep.param, &rows);
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines.len(), 2 + 3, "{table}");
+        for (line, v) in lines[2..].iter().zip(["6", "12", "18"]) {
+            assert!(line.starts_with(&format!("| {v} |")), "{line}");
+        }
+    }
+    // With 6 aMussels and 4 docks the aPad must wait for the pool; the row says so.
+    let rows = run_sweep(
+        &s,
+        &"amussels=6".parse().unwrap(),
+        Protocol::Lagoon,
+        &[0],
+        1,
+        1,
+    )
+    .unwrap();
+    assert!(rows[0].idle_wait_share > 0.0, "{:?}", rows[0]);
+}
