@@ -13,14 +13,19 @@ use lagoon_planner::kmeans::{KMeansParams, kmeans};
 use lagoon_planner::mission::{Method, MissionResult, run_mission, start_state};
 use lagoon_planner::partition::stream;
 use lagoon_planner::plots::{PALETTE, Series, grouped_bars, line_panels, radar};
+use lagoon_planner::protocol::{Protocol, THESIS_RUNS, ThesisBenchmark, thesis_benchmark};
 use lagoon_planner::scenario::PlannerScenario;
+use lagoon_planner::stats::{PairedDiff, Verdict};
+use lagoon_planner::sweep::{Sweep, markdown as sweep_markdown, run_sweep};
 use serde_json::{Value, json};
 
 #[derive(Subcommand)]
 pub enum PlannerCommand {
     /// Runs one planner mission; writes per-cycle and event logs (CSV) and a summary (JSON).
     Mission(MissionArgs),
-    /// Runs every method on the same start states and writes the ranking table and plots.
+    /// Runs every method under a protocol (`lagoon`: the same start states; `thesis`: one
+    /// start state, per-cycle means, best of five) and writes the ranking table (and plots),
+    /// or with `--sweep` a sensitivity table.
     BenchmarkPlanners(BenchmarkArgs),
 }
 
@@ -46,12 +51,24 @@ pub struct BenchmarkArgs {
     /// Planner scenario file (`PlannerScenario(...)`).
     #[arg(long)]
     scenario: PathBuf,
-    /// Number of seeds (start states) per method.
-    #[arg(long)]
+    /// `lagoon`: every method on `--seeds` start states, ranked per seed on mission totals,
+    /// paired intervals against roulette. `thesis`: the start state of `--first-seed` only,
+    /// indices as per-cycle means, best of `--runs` for roulette and random selection.
+    #[arg(long, default_value = "lagoon")]
+    protocol: String,
+    /// Number of seeds (start states) per method (`lagoon` protocol).
+    #[arg(long, default_value_t = 30)]
     seeds: u64,
     /// First seed; evaluation uses 0.., keep tuning runs on another range (e.g. 1000..).
     #[arg(long, default_value_t = 0)]
     first_seed: u64,
+    /// Runs per stochastic method in the `thesis` protocol (best of these).
+    #[arg(long, default_value_t = THESIS_RUNS)]
+    runs: usize,
+    /// Sensitivity sweep `PARAM=v1,v2,...` (amussels, area_scale, apad_speed, battery_min,
+    /// dock_s, undock_s): one table row per value, under `--protocol`.
+    #[arg(long)]
+    sweep: Option<String>,
     /// Worker threads; default: all cores.
     #[arg(long)]
     threads: Option<usize>,
@@ -199,8 +216,23 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
     if args.threads == Some(0) {
         bail!("--threads must be at least 1");
     }
+    if args.runs == 0 {
+        bail!("--runs must be at least 1");
+    }
+    let Some(protocol) = Protocol::parse(&args.protocol) else {
+        bail!(
+            "unknown --protocol {:?}; expected thesis or lagoon",
+            args.protocol
+        );
+    };
     create_out(&args.out)?;
     let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
+    if let Some(text) = &args.sweep {
+        return sweep_planners(&s, text, protocol, &seeds, args);
+    }
+    if protocol == Protocol::Thesis {
+        return thesis_planners(&s, args);
+    }
     let started = Instant::now();
     let b = benchmark_all(std::slice::from_ref(&s), &seeds, threads(args.threads))?
         .pop()
@@ -217,6 +249,144 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
         println!("{}", summary_json(&b));
     }
     Ok(())
+}
+
+fn sweep_planners(
+    s: &PlannerScenario,
+    text: &str,
+    protocol: Protocol,
+    seeds: &[u64],
+    args: &BenchmarkArgs,
+) -> anyhow::Result<()> {
+    let sweep: Sweep = text.parse()?;
+    let started = Instant::now();
+    let rows = run_sweep(s, &sweep, protocol, seeds, args.runs, threads(args.threads))?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let table = sweep_markdown(sweep.param, &rows);
+    let stem = format!("{}-sweep-{}-{}", s.name, sweep.param, protocol.name());
+    let regime = match protocol {
+        Protocol::Lagoon => format!(
+            "protocol lagoon, {} seeds ({}..={}); scores are mean per-seed total scores over the thesis' six methods",
+            seeds.len(),
+            seeds.first().copied().unwrap_or(0),
+            seeds.last().copied().unwrap_or(0)
+        ),
+        Protocol::Thesis => format!(
+            "protocol thesis, start state of seed {}, best of {}; scores are total scores of per-cycle means",
+            args.first_seed, args.runs
+        ),
+    };
+    let md = format!(
+        "# Planner sweep: {} over {}\n\n{regime}. Best per index from the index ranks; idle-wait cycles: share of cycles in which the aPad waited for the pool; thesis signature: idle waits occur and Rush and Cautious are each best on some index.\n\n{table}",
+        s.name, sweep.param
+    );
+    write_atomic(&args.out.join(format!("{stem}.md")), md.as_bytes())?;
+    write_atomic(
+        &args.out.join(format!("{stem}.json")),
+        serde_json::to_string_pretty(
+            &json!({"scenario": s.name, "protocol": protocol.name(), "sweep": sweep, "rows": rows}),
+        )?
+        .as_bytes(),
+    )?;
+    print!("{table}");
+    println!(
+        "{} values in {elapsed:.2} s; reports in {}",
+        rows.len(),
+        args.out.display()
+    );
+    if args.json {
+        println!(
+            "{}",
+            json!({"scenario": s.name, "protocol": protocol.name(), "rows": rows})
+        );
+    }
+    Ok(())
+}
+
+fn thesis_planners(s: &PlannerScenario, args: &BenchmarkArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let b = thesis_benchmark(s, args.first_seed, args.runs, threads(args.threads))?;
+    let elapsed = started.elapsed().as_secs_f64();
+    let table = thesis_table(&b);
+    let md = format!(
+        "# Planner benchmark (thesis protocol): {}\n\nOne start state (seed {}); the single heuristics run once, roulette and random selection {} times each \
+         (replicates with other selector streams), reporting the replicate with the highest total score when ranked beside the single heuristics alone. \
+         Indices are per-cycle means (v_ij, §4.2.1); the table's ranks, differential ranks (eq. 4.2) and total score (eq. 4.3) are of those means. \
+         `movement_m`: distance over ground per cycle (not scored); mission movement: the mission total thruster time.\n\n{table}",
+        b.scenario, b.seed, b.runs
+    );
+    let stem = format!("{}-thesis", b.scenario);
+    write_atomic(&args.out.join(format!("{stem}.md")), md.as_bytes())?;
+    write_atomic(
+        &args.out.join(format!("{stem}.json")),
+        serde_json::to_string_pretty(&b)?.as_bytes(),
+    )?;
+    print!("{table}");
+    println!(
+        "{} missions in {elapsed:.2} s; reports in {}",
+        b.methods
+            .iter()
+            .map(|m| m.replicate_scores.len().max(1))
+            .sum::<usize>(),
+        args.out.display()
+    );
+    if args.json {
+        println!("{}", serde_json::to_string(&b)?);
+    }
+    Ok(())
+}
+
+fn thesis_table(b: &ThesisBenchmark) -> String {
+    let mut t = String::from(
+        "| Method | Median [%] | Min [%] | Max [%] | Average rank | Total score | Rank | Run reported (scores of the runs) | uptime_pct | movement_s | movement_m | outlier_m | imbalance_pct | Cycles | Mission movement [s] |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for m in &b.methods {
+        let r = &m.table;
+        let runs = if m.replicate_scores.is_empty() {
+            "single run".to_string()
+        } else {
+            let scores: Vec<String> = m
+                .replicate_scores
+                .iter()
+                .map(|s| format!("{s:.1}"))
+                .collect();
+            format!("{} ({})", m.replicate, scores.join(", "))
+        };
+        let v = &m.cycle_means;
+        let _ = writeln!(
+            t,
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {} | {runs} | {:.2} | {:.1} | {:.1} | {:.2} | {:.2} | {} | {:.0} |",
+            m.method,
+            r.median_pct,
+            r.min_pct,
+            r.max_pct,
+            r.average_rank,
+            r.total_score,
+            b.rank_of(m.method).unwrap_or(0),
+            v.uptime_pct,
+            v.movement_s,
+            v.movement_m,
+            v.outlier_m,
+            v.imbalance_pct,
+            m.cycles,
+            m.totals.movement_s
+        );
+    }
+    t
+}
+
+fn verdict_name(d: &PairedDiff) -> &'static str {
+    match d.verdict() {
+        Verdict::Beats => "beats roulette",
+        Verdict::Loses => "roulette beats it",
+        Verdict::Unresolved => "not resolved",
+    }
+}
+
+fn paired_json(d: Option<PairedDiff>) -> Value {
+    d.map_or(Value::Null, |d| {
+        json!({"mean": d.mean, "ci95": d.ci95, "wins": d.wins, "n": d.n, "verdict": verdict_name(&d)})
+    })
 }
 
 fn summary_json(b: &Benchmark) -> Value {
@@ -242,7 +412,9 @@ fn summary_json(b: &Benchmark) -> Value {
                 "differential_min_pct": m.table.min_pct,
                 "differential_max_pct": m.table.max_pct,
                 "indices": indices,
+                "movement_m": m.movement_m,
                 "active_mean": m.active_mean,
+                "vs_roulette_paired": paired_json(m.vs_roulette),
             });
             (m.method.to_string(), value)
         })
@@ -252,7 +424,7 @@ fn summary_json(b: &Benchmark) -> Value {
 
 fn markdown_table(b: &Benchmark) -> String {
     let mut t = format!(
-        "| Method | Median [%] | Min [%] | Max [%] | Average rank | Total score (of means) | Mean total score [95 % CI] | {} |\n|---|---|---|---|---|---|---|{}\n",
+        "| Method | Median [%] | Min [%] | Max [%] | Average rank | Total score (of means) | Mean total score [95 % CI] | − roulette, paired [95 % CI] (wins) | {} | movement_m |\n|---|---|---|---|---|---|---|---|{}---|\n",
         INDEX_NAMES.join(" | "),
         "---|".repeat(INDEX_COUNT)
     );
@@ -271,6 +443,19 @@ fn markdown_table(b: &Benchmark) -> String {
             m.total_score_ci95[0],
             m.total_score_ci95[1]
         );
+        let _ = match m.vs_roulette {
+            Some(d) => write!(
+                t,
+                " {:+.2} [{:+.2}, {:+.2}] ({}/{}): {} |",
+                d.mean,
+                d.ci95[0],
+                d.ci95[1],
+                d.wins,
+                d.n,
+                verdict_name(&d)
+            ),
+            None => write!(t, " – |"),
+        };
         for j in 0..INDEX_COUNT {
             let _ = write!(
                 t,
@@ -278,7 +463,7 @@ fn markdown_table(b: &Benchmark) -> String {
                 m.indices_mean[j], m.indices_ci95[j][0], m.indices_ci95[j][1]
             );
         }
-        t.push('\n');
+        let _ = writeln!(t, " {:.0} |", m.movement_m);
     }
     t
 }
@@ -419,7 +604,10 @@ fn write_reports(s: &PlannerScenario, b: &Benchmark, out: &Path) -> anyhow::Resu
          Table columns follow the thesis (Tables 4.1-4.6): differential percent rank (eq. 4.2) median/min/max \
          over the four indices and average rank, from the index means over seeds; total score (eq. 4.3) of \
          those means; and the mean over seeds of the per-seed total score with its 95 % bootstrap interval. \
-         Index columns: mean over seeds [95 % bootstrap interval].\n\n{}\n\
+         \"− roulette, paired\": the mean over seeds of the method's per-seed total score minus roulette's, with a paired \
+         bootstrap interval (seeds resampled together) and the seeds on which the method scored higher; a method beats \
+         roulette, or roulette it, only where that interval excludes 0. \
+         Index columns: mean over seeds [95 % bootstrap interval]; movement_m: mean aPad distance over ground [m], not scored.\n\n{}\n\
          ## Plots (no text: colours by method)\n\nMethod colours: {}.\n\n\
          - `{name}-indices.png`: moving averages (window {}) of the cycle indices over time [h], seed {}; panels {}.\n\
          - `{name}-uptime.png`: uptime per aMussel [%], bars grouped by aMussel id, one colour per method, seed {}.\n\
@@ -516,6 +704,50 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
             roulette.map_or("?".into(), |r| r.to_string()),
             ucb_minus_roulette.unwrap_or(f64::NAN)
         );
+        // Paired differences to roulette over the six, and under the thesis protocol.
+        let paired: serde_json::Map<String, Value> = six
+            .summary
+            .iter()
+            .filter_map(|m| {
+                m.vs_roulette
+                    .map(|d| (m.method.to_string(), paired_json(Some(d))))
+            })
+            .collect();
+        for m in &six.summary {
+            if let Some(d) = m.vs_roulette {
+                println!(
+                    "    {} - roulette (6 scored, paired): {:+.2} [{:+.2}, {:+.2}], higher on {}/{} seeds: {}",
+                    m.method,
+                    d.mean,
+                    d.ci95[0],
+                    d.ci95[1],
+                    d.wins,
+                    d.n,
+                    verdict_name(&d)
+                );
+            }
+        }
+        let s = scenarios
+            .iter()
+            .find(|s| s.name == b.scenario)
+            .context("scenario of a benchmark")?;
+        let thesis = thesis_benchmark(s, 0, THESIS_RUNS, workers)?;
+        let thesis_scores: serde_json::Map<String, Value> = thesis
+            .methods
+            .iter()
+            .map(|m| (m.method.to_string(), json!(m.table.total_score)))
+            .collect();
+        let thesis_rank = thesis.rank_of("roulette");
+        println!(
+            "    thesis protocol (seed 0, best of {THESIS_RUNS}, per-cycle means): roulette rank {} of 6; scores {}",
+            thesis_rank.map_or("?".into(), |r| r.to_string()),
+            thesis
+                .methods
+                .iter()
+                .map(|m| format!("{} {:.2}", m.method, m.table.total_score))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
         let six_scores: serde_json::Map<String, Value> = six
             .summary
             .iter()
@@ -523,7 +755,14 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
             .collect();
         ranks.insert(
             b.scenario.clone(),
-            json!({"roulette_rank_of_6": roulette, "ucb_minus_roulette": ucb_minus_roulette, "six_method_total_scores": six_scores}),
+            json!({
+                "roulette_rank_of_6": roulette,
+                "ucb_minus_roulette": ucb_minus_roulette,
+                "six_method_total_scores": six_scores,
+                "six_method_minus_roulette_paired": paired,
+                "thesis_protocol_roulette_rank_of_6": thesis_rank,
+                "thesis_protocol_total_scores": thesis_scores,
+            }),
         );
     }
     if json {
