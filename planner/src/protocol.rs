@@ -9,8 +9,9 @@
 //!   the charging cycles ([`crate::mission::MissionResult::cycle_means`]), then ranked and
 //!   scored (eq. 4.2, total of the scaled means eq. 4.3) by [`crate::ranking::rank`].
 //! * **Best of five.** The single heuristics are deterministic and run once; every stochastic
-//!   method (roulette, random selection) runs as replicates 0..5 of the start state (other
-//!   selector streams, [`crate::mission::run_replicate`]). The rule for "best" (the thesis
+//!   method (roulette, random selection, and the Random heuristic where it is in the pool)
+//!   runs as replicates 0..5 of the start state (other selector and heuristic streams,
+//!   [`crate::mission::run_replicate`]). The rule for "best" (the thesis
 //!   does not state one): the replicate whose total score is highest when it is ranked
 //!   beside the deterministic methods alone — each stochastic method's choice independent of
 //!   the others' — ties to the earliest replicate. Without deterministic methods each

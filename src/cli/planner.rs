@@ -53,7 +53,8 @@ pub struct BenchmarkArgs {
     scenario: PathBuf,
     /// `lagoon`: every method on `--seeds` start states, ranked per seed on mission totals,
     /// paired intervals against roulette. `thesis`: the start state of `--first-seed` only,
-    /// indices as per-cycle means, best of `--runs` for roulette and random selection.
+    /// indices as per-cycle means, best of `--runs` for the stochastic methods (roulette,
+    /// random selection, the Random heuristic).
     #[arg(long, default_value = "lagoon")]
     protocol: String,
     /// Number of seeds (start states) per method (`lagoon` protocol).
@@ -266,7 +267,7 @@ fn sweep_planners(
     let stem = format!("{}-sweep-{}-{}", s.name, sweep.param, protocol.name());
     let regime = match protocol {
         Protocol::Lagoon => format!(
-            "protocol lagoon, {} seeds ({}..={}); scores are mean per-seed total scores over the thesis' six methods",
+            "protocol lagoon, {} seeds ({}..={}); scores are mean per-seed total scores over the thesis' methods",
             seeds.len(),
             seeds.first().copied().unwrap_or(0),
             seeds.last().copied().unwrap_or(0)
@@ -309,8 +310,8 @@ fn thesis_planners(s: &PlannerScenario, args: &BenchmarkArgs) -> anyhow::Result<
     let elapsed = started.elapsed().as_secs_f64();
     let table = thesis_table(&b);
     let md = format!(
-        "# Planner benchmark (thesis protocol): {}\n\nOne start state (seed {}); the single heuristics run once, roulette and random selection {} times each \
-         (replicates with other selector streams), reporting the replicate with the highest total score when ranked beside the single heuristics alone. \
+        "# Planner benchmark (thesis protocol): {}\n\nOne start state (seed {}); the deterministic single heuristics run once, every stochastic method (roulette, random selection, \
+         and the Random heuristic where it is in the pool) {} times (replicates with other selector streams), reporting the replicate with the highest total score when ranked beside the single heuristics alone. \
          Indices are per-cycle means (v_ij, §4.2.1); the table's ranks, differential ranks (eq. 4.2) and total score (eq. 4.3) are of those means. \
          `movement_m`: distance over ground per cycle (not scored); mission movement: the mission total thruster time.\n\n{table}",
         b.scenario, b.seed, b.runs
@@ -646,8 +647,74 @@ const VENICE: [&str; 4] = [
     "venice-outlier",
 ];
 
-/// The six methods of the thesis' Venice tables.
-const THESIS_METHODS: [&str; 6] = ["roulette", "random", "cautious", "greedy", "rescue", "rush"];
+/// The two Biograd scenarios, from the repository's assets.
+const BIOGRAD: [&str; 2] = ["biograd-pool", "biograd-bay"];
+
+/// Prints and returns, for one scenario's `lagoon` benchmark `b`: roulette's rank among the
+/// thesis' methods (scored over those only), their paired differences to roulette, and the
+/// thesis protocol's ranking from seed 0.
+fn report_scenario(s: &PlannerScenario, b: &Benchmark, workers: usize) -> anyhow::Result<Value> {
+    let names: Vec<&str> = Method::thesis(s).into_iter().map(Method::name).collect();
+    let n = names.len();
+    let thesis_set = b.subset(&names);
+    let roulette = thesis_set.method("roulette").map(|m| m.rank_by_total_score);
+    let total = |n: &str| b.method(n).map(|m| m.total_score);
+    let ucb_minus_roulette = total("ucb").zip(total("roulette")).map(|(u, r)| u - r);
+    println!(
+        "  {}: roulette rank {} of the {n} thesis methods; ucb - roulette mean total score (all {} scored) {:+.2}",
+        b.scenario,
+        roulette.map_or("?".into(), |r| r.to_string()),
+        b.methods.len(),
+        ucb_minus_roulette.unwrap_or(f64::NAN)
+    );
+    let mut paired = serde_json::Map::new();
+    for m in &thesis_set.summary {
+        if let Some(d) = m.vs_roulette {
+            println!(
+                "    {} - roulette ({n} scored, paired): {:+.2} [{:+.2}, {:+.2}], higher on {}/{} seeds: {}",
+                m.method,
+                d.mean,
+                d.ci95[0],
+                d.ci95[1],
+                d.wins,
+                d.n,
+                verdict_name(&d)
+            );
+            paired.insert(m.method.to_string(), paired_json(Some(d)));
+        }
+    }
+    let thesis = thesis_benchmark(s, 0, THESIS_RUNS, workers)?;
+    let thesis_scores: serde_json::Map<String, Value> = thesis
+        .methods
+        .iter()
+        .map(|m| (m.method.to_string(), json!(m.table.total_score)))
+        .collect();
+    let thesis_rank = thesis.rank_of("roulette");
+    println!(
+        "    thesis protocol (seed 0, best of {THESIS_RUNS}, per-cycle means): roulette rank {} of {n}; scores {}",
+        thesis_rank.map_or("?".into(), |r| r.to_string()),
+        thesis
+            .methods
+            .iter()
+            .map(|m| format!("{} {:.2}", m.method, m.table.total_score))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let scores: serde_json::Map<String, Value> = thesis_set
+        .summary
+        .iter()
+        .map(|m| (m.method.to_string(), json!(m.total_score)))
+        .collect();
+    Ok(json!({
+        "thesis_methods": n,
+        "roulette_rank_of_thesis_methods": roulette,
+        "ucb_minus_roulette": ucb_minus_roulette,
+        "thesis_method_total_scores": scores,
+        "thesis_method_minus_roulette_paired": paired,
+        "thesis_protocol_roulette_rank": thesis_rank,
+        "thesis_protocol_total_scores": thesis_scores,
+    }))
+}
 
 /// `lagoon bench planner`: prints the planner figures; with `json` the last line is JSON.
 pub fn bench(json: bool) -> anyhow::Result<()> {
@@ -692,78 +759,20 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
         "Venice: 4 scenarios x all methods x 30 seeds = {missions} missions in {venice_s:.2} s on {workers} threads"
     );
     let mut ranks = serde_json::Map::new();
-    for b in &benchmarks {
-        // Roulette's rank among the thesis' six methods, scored over those six only.
-        let six = b.subset(&THESIS_METHODS);
-        let roulette = six.method("roulette").map(|m| m.rank_by_total_score);
-        let total = |n: &str| b.method(n).map(|m| m.total_score);
-        let ucb_minus_roulette = total("ucb").zip(total("roulette")).map(|(u, r)| u - r);
-        println!(
-            "  {}: roulette rank {} of the 6 thesis methods; ucb - roulette mean total score (all 7 scored) {:+.2}",
-            b.scenario,
-            roulette.map_or("?".into(), |r| r.to_string()),
-            ucb_minus_roulette.unwrap_or(f64::NAN)
-        );
-        // Paired differences to roulette over the six, and under the thesis protocol.
-        let paired: serde_json::Map<String, Value> = six
-            .summary
-            .iter()
-            .filter_map(|m| {
-                m.vs_roulette
-                    .map(|d| (m.method.to_string(), paired_json(Some(d))))
-            })
-            .collect();
-        for m in &six.summary {
-            if let Some(d) = m.vs_roulette {
-                println!(
-                    "    {} - roulette (6 scored, paired): {:+.2} [{:+.2}, {:+.2}], higher on {}/{} seeds: {}",
-                    m.method,
-                    d.mean,
-                    d.ci95[0],
-                    d.ci95[1],
-                    d.wins,
-                    d.n,
-                    verdict_name(&d)
-                );
-            }
-        }
-        let s = scenarios
-            .iter()
-            .find(|s| s.name == b.scenario)
-            .context("scenario of a benchmark")?;
-        let thesis = thesis_benchmark(s, 0, THESIS_RUNS, workers)?;
-        let thesis_scores: serde_json::Map<String, Value> = thesis
-            .methods
-            .iter()
-            .map(|m| (m.method.to_string(), json!(m.table.total_score)))
-            .collect();
-        let thesis_rank = thesis.rank_of("roulette");
-        println!(
-            "    thesis protocol (seed 0, best of {THESIS_RUNS}, per-cycle means): roulette rank {} of 6; scores {}",
-            thesis_rank.map_or("?".into(), |r| r.to_string()),
-            thesis
-                .methods
-                .iter()
-                .map(|m| format!("{} {:.2}", m.method, m.table.total_score))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        let six_scores: serde_json::Map<String, Value> = six
-            .summary
-            .iter()
-            .map(|m| (m.method.to_string(), json!(m.total_score)))
-            .collect();
-        ranks.insert(
-            b.scenario.clone(),
-            json!({
-                "roulette_rank_of_6": roulette,
-                "ucb_minus_roulette": ucb_minus_roulette,
-                "six_method_total_scores": six_scores,
-                "six_method_minus_roulette_paired": paired,
-                "thesis_protocol_roulette_rank_of_6": thesis_rank,
-                "thesis_protocol_total_scores": thesis_scores,
-            }),
-        );
+    for (s, b) in scenarios.iter().zip(&benchmarks) {
+        ranks.insert(b.scenario.clone(), report_scenario(s, b, workers)?);
+    }
+    // Biograd (not timed): the same report.
+    let biograd: Vec<PlannerScenario> = BIOGRAD
+        .iter()
+        .map(|n| load(&dir.join(format!("{n}.ron"))))
+        .collect::<anyhow::Result<_>>()?;
+    let mut biograd_ranks = serde_json::Map::new();
+    for (s, b) in biograd
+        .iter()
+        .zip(benchmark_all(&biograd, &seeds, workers)?)
+    {
+        biograd_ranks.insert(b.scenario.clone(), report_scenario(s, &b, workers)?);
     }
     if json {
         println!(
@@ -774,6 +783,7 @@ pub fn bench(json: bool) -> anyhow::Result<()> {
                 "venice_missions": missions,
                 "threads": workers,
                 "venice": ranks,
+                "biograd": biograd_ranks,
             })
         );
     }
