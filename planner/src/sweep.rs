@@ -13,6 +13,7 @@ use thiserror::Error;
 
 use crate::PlannerError;
 use crate::benchmark::{BOOTSTRAP_RESAMPLES, benchmark};
+use crate::geometry::Point;
 use crate::heuristics::Heuristic;
 use crate::indices::INDEX_COUNT;
 use crate::mission::{Method, MissionResult};
@@ -107,12 +108,8 @@ impl SweepParam {
             }
             SweepParam::AreaScale => {
                 let o = s.area.min;
-                let scale = |p: crate::geometry::Point| {
-                    crate::geometry::Point::new(
-                        o.x + (p.x - o.x) * value,
-                        o.y + (p.y - o.y) * value,
-                    )
-                };
+                let scale =
+                    |p: Point| Point::new(o.x + (p.x - o.x) * value, o.y + (p.y - o.y) * value);
                 t.area.max = scale(s.area.max);
                 t.apads = s.apads.iter().map(|&p| scale(p)).collect();
                 t.outlier = s.outlier.map(scale);
@@ -345,13 +342,13 @@ mod tests {
     #[test]
     fn applying_a_value_changes_only_that_parameter_and_validates() {
         let s = PlannerScenario {
-            outlier: Some(crate::geometry::Point::new(300.0, 300.0)),
+            outlier: Some(Point::new(300.0, 300.0)),
             ..Default::default()
         };
         let t = SweepParam::AreaScale.apply(&s, 2.0).unwrap();
-        assert_eq!(t.area.max, crate::geometry::Point::new(200.0, 200.0));
-        assert_eq!(t.apads, vec![crate::geometry::Point::new(100.0, 100.0)]);
-        assert_eq!(t.outlier, Some(crate::geometry::Point::new(600.0, 600.0)));
+        assert_eq!(t.area.max, Point::new(200.0, 200.0));
+        assert_eq!(t.apads, vec![Point::new(100.0, 100.0)]);
+        assert_eq!(t.outlier, Some(Point::new(600.0, 600.0)));
         assert_eq!(SweepParam::DockS.apply(&s, 30.0).unwrap().dock_s, 30.0);
         let err = SweepParam::BatteryMin.apply(&s, 1.5).unwrap_err();
         assert!(matches!(err, SweepError::Invalid { ref field, .. } if field == "initial_battery"));

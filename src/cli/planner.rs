@@ -133,7 +133,7 @@ fn mission(args: &MissionArgs) -> anyhow::Result<()> {
     for name in INDEX_NAMES {
         write!(cycles, ",{name}")?;
     }
-    cycles.push_str(",sse_m2,active_mean");
+    cycles.push_str(",movement_m,sse_m2,active_mean");
     for h in &r.arms {
         write!(cycles, ",fitness_{}", h.name())?;
     }
@@ -154,7 +154,11 @@ fn mission(args: &MissionArgs) -> anyhow::Result<()> {
         for v in c.indices.to_array() {
             write!(cycles, ",{v}")?;
         }
-        write!(cycles, ",{},{}", c.sse_m2, c.active_mean)?;
+        write!(
+            cycles,
+            ",{},{},{}",
+            c.indices.movement_m, c.sse_m2, c.active_mean
+        )?;
         for f in &c.fitness {
             write!(cycles, ",{f}")?;
         }
@@ -191,12 +195,13 @@ fn mission(args: &MissionArgs) -> anyhow::Result<()> {
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
     println!(
-        "{} {} seed {}: uptime {:.2} %, movement {:.0} s, outlier {:.2} m, imbalance {:.2}, {} cycles -> {}",
+        "{} {} seed {}: uptime {:.2} %, movement {:.0} s ({:.0} m), outlier {:.2} m, imbalance {:.2}, {} cycles -> {}",
         s.name,
         r.method,
         r.seed,
         r.indices.uptime_pct,
         r.indices.movement_s,
+        r.indices.movement_m,
         r.indices.outlier_m,
         r.indices.imbalance_pct,
         r.cycles.len(),
@@ -476,7 +481,7 @@ fn csv_table(b: &Benchmark) -> String {
     for name in INDEX_NAMES {
         let _ = write!(t, ",{name},{name}_ci95_lo,{name}_ci95_hi");
     }
-    t.push('\n');
+    t.push_str(",movement_m,minus_roulette_paired,minus_roulette_ci95_lo,minus_roulette_ci95_hi,higher_than_roulette_seeds\n");
     for m in &b.summary {
         let r = &m.table;
         let _ = write!(
@@ -499,7 +504,11 @@ fn csv_table(b: &Benchmark) -> String {
                 m.indices_mean[j], m.indices_ci95[j][0], m.indices_ci95[j][1]
             );
         }
-        t.push('\n');
+        let _ = write!(t, ",{}", m.movement_m);
+        let _ = match m.vs_roulette {
+            Some(d) => writeln!(t, ",{},{},{},{}", d.mean, d.ci95[0], d.ci95[1], d.wins),
+            None => writeln!(t, ",,,,"),
+        };
     }
     t
 }
