@@ -199,7 +199,7 @@ pub struct MissionResult {
     pub arms: Vec<Heuristic>,
     /// Charging cycles, per aPad in order.
     pub cycles: Vec<CycleRecord>,
-    /// Dock and undock events.
+    /// Surfacing (with `surface_on_departure`), dock and undock events.
     pub events: Vec<Event>,
     /// Zones and consensus.
     pub partition: Partition,
