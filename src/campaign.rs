@@ -377,7 +377,7 @@ pub fn run_trial(
     base_dir: &Path,
     origin: &str,
     renderer: &mut Renderer,
-    detector: Option<&mut lagoon_camera::vision::Detector>,
+    detector: Option<&mut lagoon_camera::vision::DetectorWorker>,
     interrupt: &AtomicBool,
 ) -> Result<Trial, CampaignError> {
     let scenario = &setup.scenario;

@@ -9,7 +9,9 @@ use lagoon_camera::render::snapshot::{Environment, WorldSnapshot};
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
 use lagoon_camera::vision::runtime;
-use lagoon_camera::vision::{Detector, HueParams, IrParams, TrackerParams, VisionError};
+use lagoon_camera::vision::{
+    Detector, DetectorWorker, HueParams, IrParams, TrackerParams, VisionError,
+};
 use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
@@ -244,17 +246,21 @@ impl LoopObserver for Interruptible<'_> {
 /// What the loop renders with, sees with and reports to.
 pub struct LoopIo<'a> {
     pub renderer: &'a mut Renderer,
-    /// The SSD detector; `None` runs the thresholder alone.
-    pub detector: Option<&'a mut Detector>,
+    /// The SSD detector on its thread; `None` runs the thresholder alone.
+    pub detector: Option<&'a mut DetectorWorker>,
     pub observer: &'a mut dyn LoopObserver,
 }
 
 /// The committed detector with ONNX Runtime from the repository's `.venv` (or
-/// `ORT_DYLIB_PATH`), on one thread.
-pub fn load_detector() -> Result<Detector, VisionError> {
+/// `ORT_DYLIB_PATH`), one intra-op thread, on a thread of its own.
+pub fn load_detector() -> Result<DetectorWorker, VisionError> {
     let root = runtime::repo_root();
     let library = runtime::find_library(None, &root)?;
-    Detector::load(&Detector::default_model(&root), &library, 1)
+    DetectorWorker::spawn(Detector::load(
+        &Detector::default_model(&root),
+        &library,
+        1,
+    )?)
 }
 
 /// The outcome of one docking attempt.
@@ -325,8 +331,10 @@ pub struct DockingLoop<'a> {
 /// What one tick of the loop produced.
 pub struct TickOutput<'s> {
     pub sample: &'s LoopSample,
-    /// The frame rendered this tick; `None` while settling after a capture.
+    /// The frame rendered this tick and the world it shows (the truth the renderer saw);
+    /// `None` while settling after a capture.
     pub frame: Option<Frame>,
+    pub snapshot: Option<WorldSnapshot>,
 }
 
 impl<'a> DockingLoop<'a> {
@@ -336,7 +344,7 @@ impl<'a> DockingLoop<'a> {
     pub fn new(
         sim: &mut Simulation,
         renderer: &'a mut Renderer,
-        detector: Option<&'a mut Detector>,
+        detector: Option<&'a mut DetectorWorker>,
         params: &LoopParams,
         max_time_s: f64,
     ) -> Result<Self, LoopError> {
@@ -415,7 +423,7 @@ impl<'a> DockingLoop<'a> {
         let nav = *apad.estimate();
         let docked = self.controller.phase() == Phase::Docked;
         // Once captured the controller holds and needs no camera: nothing is rendered.
-        let (frame, seen, cap) = if docked {
+        let (view, seen, cap) = if docked {
             (None, Seen::default(), None)
         } else {
             let snapshot = world_snapshot(
@@ -437,7 +445,7 @@ impl<'a> DockingLoop<'a> {
                 .flatten();
             self.frames += 1;
             let seen = self.vision.see(&frame, t, pan_moving)?;
-            (Some(frame), seen, cap)
+            (Some((snapshot, frame)), seen, cap)
         };
         let tracked = seen.tracked.map(|o| o.position);
         self.last_tracked = tracked.or(self.last_tracked);
@@ -501,7 +509,12 @@ impl<'a> DockingLoop<'a> {
             }
         }
         let sample = self.samples.last().expect("pushed above");
-        Ok(Some(TickOutput { sample, frame }))
+        let (snapshot, frame) = view.unzip();
+        Ok(Some(TickOutput {
+            sample,
+            frame,
+            snapshot,
+        }))
     }
 
     /// Ground truth of this tick, for the log.

@@ -4,13 +4,15 @@
 //!
 //! The detector takes simulated time, as on the robot: when free it starts on the newest
 //! frame, and its find reaches the tracker `detector_latency_s` later (on the first camera
-//! tick at or after that time); frames that come while it works are not detected. The
-//! thresholder keeps up with the camera.
+//! tick at or after that time, when the detector is free again); frames that come while it
+//! works are not detected. The thresholder keeps up with the camera. The detector runs on
+//! its own thread ([`DetectorWorker`]) while the loop renders the next frames; which frames
+//! it sees and when its finds are used depend on simulated time only.
 
 use lagoon_camera::render::{Frame, Sensor};
 use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
 use lagoon_camera::vision::{
-    Detection, Detector, HueThresholder, IrThresholder, Tracker, TrackerInput, TrackerOutput,
+    Detection, DetectorWorker, HueThresholder, IrThresholder, Tracker, TrackerInput, TrackerOutput,
     VisionError,
 };
 
@@ -33,12 +35,11 @@ pub struct LoopVision<'a> {
     sensor: Sensor,
     hue: HueThresholder,
     ir: IrThresholder,
-    detector: Option<&'a mut Detector>,
+    detector: Option<&'a mut DetectorWorker>,
     /// Simulated compute time of the detector per frame (s).
     latency_s: f64,
-    /// The detector's job in progress: its find (off the own vessel) and when it is ready
-    /// (s, simulated).
-    pending: Option<(Option<Detection>, f64)>,
+    /// When the frame the detector works on is done (s, simulated).
+    ready_s: Option<f64>,
     own: Option<OwnMask>,
     tracker: Tracker,
 }
@@ -52,7 +53,7 @@ impl<'a> LoopVision<'a> {
     pub fn new(
         sensor: Sensor,
         params: &LoopParams,
-        detector: Option<&'a mut Detector>,
+        detector: Option<&'a mut DetectorWorker>,
     ) -> Result<Self, VisionError> {
         Ok(Self {
             sensor,
@@ -60,7 +61,7 @@ impl<'a> LoopVision<'a> {
             ir: IrThresholder { params: params.ir },
             detector,
             latency_s: params.detector_latency_s,
-            pending: None,
+            ready_s: None,
             own: None,
             tracker: Tracker::new(params.tracker),
         })
@@ -98,22 +99,24 @@ impl<'a> LoopVision<'a> {
             Sensor::Rgb => 3,
             Sensor::Ir => 1,
         };
-        if self.pending.is_none()
-            && let Some(d) = self.detector.as_deref_mut()
-        {
-            let found = d
-                .detect(&frame.pixels, channels)?
-                .into_iter()
-                .find(|d| !on_hull(d));
-            self.pending = Some((found, time_s + self.latency_s));
-        }
-        let detector = match self.pending {
-            Some((found, ready_s)) if ready_s <= time_s + TIME_EPS_S => {
-                self.pending = None;
-                found
+        let mut detector = None;
+        if let Some(worker) = self.detector.as_deref_mut() {
+            let due = |ready_s: Option<f64>| ready_s.is_some_and(|r| r <= time_s + TIME_EPS_S);
+            // The frame in flight is done by now: its find arrives, the detector is free.
+            if due(self.ready_s) {
+                self.ready_s = None;
+                detector = worker.wait()?.into_iter().find(|d| !on_hull(d));
             }
-            _ => None,
-        };
+            // Free: it starts on this frame (with no latency, it is done at once).
+            if self.ready_s.is_none() {
+                worker.submit(frame.pixels.clone(), channels)?;
+                self.ready_s = Some(time_s + self.latency_s);
+                if due(self.ready_s) {
+                    self.ready_s = None;
+                    detector = worker.wait()?.into_iter().find(|d| !on_hull(d));
+                }
+            }
+        }
         let tracked = self.tracker.step(&TrackerInput {
             time_s,
             pan_moving,
@@ -125,5 +128,14 @@ impl<'a> LoopVision<'a> {
             detector,
             tracked,
         })
+    }
+}
+
+impl Drop for LoopVision<'_> {
+    /// An attempt that ends while the detector works leaves it idle for the next one.
+    fn drop(&mut self) {
+        if let Some(worker) = self.detector.as_deref_mut() {
+            let _ = worker.discard();
+        }
     }
 }

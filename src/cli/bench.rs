@@ -4,7 +4,7 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::time::Instant;
 
-use lagoon::closed_loop::{self, LoopIo, LoopParams, load_detector};
+use lagoon::closed_loop::{DockingLoop, LoopParams, load_detector};
 use lagoon::physics_bench;
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_camera::render::{KinectModel, Renderer};
@@ -42,47 +42,79 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     }
 }
 
-/// The README's main job without its outputs: render → vision → control → physics.
+/// The README's main job without its outputs: render → vision → control → physics, up to
+/// the capture (no settling), with the scenario's camera conditions and detector latency.
+/// Besides the real-time factor, `loop_efficiency`: the wall time to render the loop's
+/// frames alone (re-rendered afterwards, nothing else running) ÷ the loop's wall time (1 =
+/// vision, control and physics entirely hidden behind rendering).
 fn dock(json: bool) -> anyhow::Result<()> {
     let (scenario, origin, base_dir) =
         Scenario::load_or_embedded(None, DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let mut detector = load_detector()?;
-    // Up to the capture only, so that the figure stays the rate of the camera-driven part.
     let params = LoopParams {
         settle_s: 0.0,
         ..LoopParams::for_scenario(&scenario).context("the docking scenario has an aPad")?
     };
-    let io = LoopIo {
-        renderer: &mut renderer,
-        detector: Some(&mut detector),
-        observer: &mut (),
-    };
+    let adapter = renderer.adapter_label();
     let wall = Instant::now();
-    let outcome = closed_loop::dock(&mut sim, io, &params, f64::from(scenario.duration_s))?;
+    let mut run = DockingLoop::new(
+        &mut sim,
+        &mut renderer,
+        Some(&mut detector),
+        &params,
+        f64::from(scenario.duration_s),
+    )?;
+    let mut views = Vec::new();
+    while let Some(out) = run.tick(&mut sim)? {
+        views.extend(out.snapshot.zip(out.frame.map(|f| f.sensor)));
+    }
     let wall_s = wall.elapsed().as_secs_f64();
+    let outcome = run.finish();
+    let alone = Instant::now();
+    for (i, (snapshot, sensor)) in views.iter().enumerate() {
+        renderer.render(snapshot, *sensor, params.noise_seed ^ i as u64, false)?;
+    }
+    let render_s = alone.elapsed().as_secs_f64();
     let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
     let rtf = simulated_s / wall_s.max(1e-9);
+    let efficiency = render_s / wall_s.max(1e-9);
+    let peak_mb = peak_resident_mb();
     println!(
-        "docking trial ({origin}, {}): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}",
-        renderer.adapter_label(),
-        outcome.frames,
-        outcome.success
+        "docking trial ({origin}, {adapter}, detector latency {} s): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}; its frames alone render in {render_s:.1} s (loop_efficiency {efficiency:.2}); peak resident {peak_mb:.0} MB",
+        params.detector_latency_s, outcome.frames, outcome.success
     );
     if json {
         println!(
             "{}",
             serde_json::json!({
                 "rtf_dock": rtf,
+                "loop_efficiency": efficiency,
                 "docked": outcome.success,
                 "simulated_s": simulated_s,
                 "wall_s": wall_s,
+                "render_wall_s": render_s,
                 "frames": outcome.frames,
+                "detector_latency_s": params.detector_latency_s,
+                "peak_resident_mb": peak_mb,
             })
         );
     }
     Ok(())
+}
+
+/// Peak resident memory of this process so far (MB), from `/proc/self/status` (`VmHWM`);
+/// 0 where it cannot be read.
+pub fn peak_resident_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1000.0)
 }
 
 /// Simulated seconds measured per scene, after a settling warm-up.

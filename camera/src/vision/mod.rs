@@ -33,6 +33,7 @@ pub mod truth;
 
 pub use detection::Detection;
 pub use detector::Detector;
+pub use detector::worker::DetectorWorker;
 pub use ekf::{Ekf, EkfParams, Measurement};
 pub use error::VisionError;
 pub use hue::{HueParams, HueThresholder};

@@ -11,6 +11,7 @@ pub mod latest;
 pub mod nms;
 pub mod preprocess;
 pub mod verifier;
+pub mod worker;
 
 use std::path::{Path, PathBuf};
 
