@@ -103,3 +103,37 @@ fn a_missing_file_names_it() {
     assert!(matches!(err, ScenarioError::Io { .. }));
     assert!(err.to_string().contains("/nonexistent/scenario.ron"));
 }
+
+/// The README's example scenario is a valid scenario, camera and docking sections included.
+#[test]
+fn the_readme_example_scenario_parses_and_validates() {
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let section = &readme[readme.find("## Scenario files").expect("the section")..];
+    let start = section.find("```ron\n").expect("a RON block") + "```ron\n".len();
+    let text = &section[start..start + section[start..].find("```").unwrap()];
+    let scenario = Scenario::from_ron_str(text, "README.md").unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scenario.camera.detector_latency_s, 0.2);
+    assert_eq!(scenario.docking.reported_position_m, Some((0.5, 4.0)));
+    assert_eq!(scenario.camera.environment.map(|e| e.droplets), Some(0.3));
+}
+
+/// Camera and docking settings a scenario cannot use are refused with their field.
+#[test]
+fn camera_and_docking_limits_are_validated() {
+    let base = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dock-calm.ron"),
+    )
+    .unwrap();
+    let with = |section: &str| {
+        let text = base.replacen("Scenario(", &format!("Scenario(\n    {section},"), 1);
+        Scenario::from_ron_str(&text, "x.ron")
+            .err()
+            .map(|e| e.to_string())
+    };
+    let latency = with("camera: (detector_latency_s: -1.0)").expect("refused");
+    assert!(latency.contains("camera.detector_latency_s"), "{latency}");
+    let dock = with("docking: (dock: 7)").expect("refused");
+    assert!(dock.contains("docking.dock"), "{dock}");
+    assert!(with("camera: (detector_latency_s: 0.0), docking: (settle_s: 0.0)").is_none());
+}
