@@ -26,8 +26,8 @@ use serde::{Deserialize, Serialize};
 use crate::closed_loop::{
     self, Interruptible, LoopError, LoopIo, LoopParams, ObserverError, SampleTruth, load_detector,
 };
-use crate::docking::{Failure, ParameterSet, Phase};
 use crate::scenario::Scenario;
+use lagoon_vessels::docking::{Failure, ParameterSet, Phase};
 
 /// How far the camera and vision find a cap on their own (m): the far edge of the region of
 /// interest. Trials starting farther away need the aMussel's reported position.
@@ -243,12 +243,6 @@ impl Campaign {
         if let Some(range) = self.ranges.distance_m {
             return Ok(range);
         }
-        let (apad, mussel) = self.pair()?;
-        let d = (mussel.0 - apad.0).hypot(mussel.1 - apad.1);
-        Ok(((d - 0.5).max(1.0), (d + 0.5).max(1.0)))
-    }
-
-    fn pair(&self) -> Result<((f32, f32), (f32, f32)), CampaignError> {
         let apad = self
             .base
             .apads
@@ -259,7 +253,9 @@ impl Campaign {
             .amussels
             .first()
             .ok_or(CampaignError::Shape("an aMussel"))?;
-        Ok((apad.position_m, mussel.position_m))
+        let ((ax, ay), (mx, my)) = (apad.position_m, mussel.position_m);
+        let d = (mx - ax).hypot(my - ay);
+        Ok(((d - 0.5).max(1.0), (d + 0.5).max(1.0)))
     }
 
     /// Checks that every trial can be run: a base with an aPad and an aMussel, and start

@@ -9,9 +9,7 @@ use lagoon_camera::render::snapshot::{Environment, WorldSnapshot};
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
 use lagoon_camera::vision::runtime;
-use lagoon_camera::vision::{
-    Detector, DetectorWorker, HueParams, IrParams, TrackerParams, VisionError,
-};
+use lagoon_camera::vision::{Detector, DetectorWorker, VisionError};
 use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
@@ -20,14 +18,14 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::docking::{
-    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
-};
-use crate::loop_vision::{LoopVision, Seen};
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
-use crate::snapshot::world_snapshot;
-use crate::transit::TransitPlan;
+use lagoon_camera::render::capture::world_snapshot;
+use lagoon_camera::vision::docking::{DockingVision, DockingVisionParams, Seen};
+use lagoon_vessels::docking::transit::TransitPlan;
+use lagoon_vessels::docking::{
+    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
+};
 
 /// Why the loop could not run.
 #[derive(Debug, Error)]
@@ -53,9 +51,8 @@ pub struct LoopParams {
     /// Camera and tracker period (s); the thesis runs the tracker at 10 Hz.
     pub camera_period_s: f64,
     pub docking: DockingParams,
-    pub tracker: TrackerParams,
-    pub hue: HueParams,
-    pub ir: IrParams,
+    /// Thresholders, tracker and the detector's latency.
+    pub vision: DockingVisionParams,
     /// Seed of the sensor-noise stream.
     pub noise_seed: u64,
     /// Render the ground-truth passes and log the cap's label each tick
@@ -72,9 +69,6 @@ pub struct LoopParams {
     pub settle_s: f64,
     /// The camera's conditions (a scenario's [`crate::scenario::Scenario::camera_environment`]).
     pub environment: Environment,
-    /// Simulated compute time of the detector per frame (s); see
-    /// [`crate::scenario::CameraSpec::detector_latency_s`].
-    pub detector_latency_s: f64,
 }
 
 impl LoopParams {
@@ -83,14 +77,16 @@ impl LoopParams {
     pub fn for_scenario(scenario: &Scenario) -> Option<Self> {
         let apad = scenario.apads.first()?;
         let d = &scenario.docking;
-        Some(Self {
-            environment: scenario.camera_environment(),
-            detector_latency_s: scenario.camera.detector_latency_s,
-            reported_m: d.reported_position_m.map(|(x, y)| [x, y]),
-            sun_side: d.sun_side,
-            settle_s: d.settle_s,
-            ..Self::new(apad.id, d.dock, scenario.docking_parameters, scenario.seed)
-        })
+        Some(
+            Self {
+                environment: scenario.camera_environment(),
+                reported_m: d.reported_position_m.map(|(x, y)| [x, y]),
+                sun_side: d.sun_side,
+                settle_s: d.settle_s,
+                ..Self::new(apad.id, d.dock, scenario.docking_parameters, scenario.seed)
+            }
+            .with_detector_latency(scenario.camera.detector_latency_s),
+        )
     }
 
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
@@ -103,24 +99,20 @@ impl LoopParams {
             dock,
             camera_period_s: 0.1,
             docking: set.docking(),
-            tracker: set.tracker(),
-            hue: HueParams::default(),
-            // The own-vessel mask removes the lit prongs that the area and near-edge limits
-            // guard against; a cap near the slot under the illuminator blooms past
-            // 12 000 px, its glow on the water reaching the bottom edge.
-            ir: IrParams {
-                max_area_px: 60_000,
-                near_edge_px: -1.0,
-                ..IrParams::default()
-            },
+            vision: DockingVisionParams::for_set(set),
             noise_seed,
             label_frames: false,
             reported_m: None,
             sun_side: false,
             settle_s: 30.0,
             environment: Environment::default(),
-            detector_latency_s: 0.0,
         }
+    }
+
+    /// These settings with the detector taking `latency_s` of simulated time per frame.
+    pub fn with_detector_latency(mut self, latency_s: f64) -> Self {
+        self.vision.detector_latency_s = latency_s;
+        self
     }
 }
 
@@ -307,7 +299,7 @@ pub const CHARGING_FRACTION_MIN: f64 = 0.9;
 /// the outcome. Campaigns, missions and stress runs drive the same loop.
 pub struct DockingLoop<'a> {
     renderer: &'a mut Renderer,
-    vision: LoopVision<'a>,
+    vision: DockingVision<'a>,
     controller: DockingController,
     transit: Option<TransitPlan>,
     params: LoopParams,
@@ -360,7 +352,7 @@ impl<'a> DockingLoop<'a> {
         } else {
             Sensor::Rgb
         };
-        let vision = LoopVision::new(sensor, params, detector)?;
+        let vision = DockingVision::new(sensor, &params.vision, detector)?;
         let mut controller = DockingController::new(params.docking, params.dock);
         let start_s = sim.world.time_s();
         sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
@@ -427,7 +419,8 @@ impl<'a> DockingLoop<'a> {
             (None, Seen::default(), None)
         } else {
             let snapshot = world_snapshot(
-                sim,
+                &sim.world,
+                &sim.fleet,
                 self.apad_index,
                 (self.renderer.kinect(), self.sensor),
                 params.environment,

@@ -5,14 +5,9 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
-pub mod docking;
-pub mod loop_vision;
 pub mod objects;
 pub mod output;
-pub mod own_mask;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
 pub mod simulation;
-pub mod snapshot;
-pub mod transit;

@@ -17,9 +17,9 @@ use thiserror::Error;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_engine::rng::RngStreams;
 
-use crate::docking::ParameterSet;
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
+use lagoon_vessels::docking::ParameterSet;
 
 /// The embedded default scenario (`assets/scenarios/default.ron`).
 pub const DEFAULT_SCENARIO: &str = include_str!("../assets/scenarios/default.ron");

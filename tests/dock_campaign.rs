@@ -217,7 +217,7 @@ fn the_journal_refuses_another_campaign_and_keeps_nothing_stale() {
 fn trials_beyond_the_cameras_reach_need_a_reported_fix() {
     let mut campaign = short_campaign();
     campaign.ranges.distance_m = Some((2.0, 8.0));
-    let error = campaign.draw().err().expect("refused").to_string();
+    let error = campaign.draw().expect_err("refused").to_string();
     assert!(error.contains("--reported-error-m"), "{error}");
     campaign.ranges.reported_error_m = Some(1.0);
     assert_eq!(campaign.draw().unwrap().len(), 4);

@@ -13,9 +13,9 @@ use lagoon::closed_loop::{
 use lagoon::dock_log::mcap_log::topics;
 use lagoon::dock_log::plots::{OFFSETS_PX, TRAJECTORY_PX};
 use lagoon::dock_log::{DockLog, DockLogPaths, phase_name};
-use lagoon::docking::ParameterSet;
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::{Frame, KinectModel, Renderer};
+use lagoon_vessels::docking::ParameterSet;
 
 /// A fresh empty directory for one test.
 fn out_dir(name: &str) -> PathBuf {

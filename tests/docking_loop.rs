@@ -2,10 +2,10 @@
 //! tracker → docking controller → vessels → physics.
 
 use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, LoopSample, dock, load_detector};
-use lagoon::docking::{ParameterSet, Phase};
 use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor};
+use lagoon_vessels::docking::{ParameterSet, Phase};
 
 fn calm_params() -> LoopParams {
     LoopParams::new(1, 0, ParameterSet::Calm, 1)

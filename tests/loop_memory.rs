@@ -3,9 +3,9 @@
 //! that no other test allocates beside it.
 
 use lagoon::closed_loop::{DockingLoop, LoopParams, load_detector};
-use lagoon::docking::ParameterSet;
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_vessels::docking::ParameterSet;
 
 /// Resident set size of this process (bytes), from `/proc/self/statm`.
 fn resident_bytes() -> u64 {

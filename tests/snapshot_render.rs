@@ -2,7 +2,7 @@
 //! turned into a `WorldSnapshot` by the adapter, rendered off-screen, labelled.
 
 use lagoon::scenario::Scenario;
-use lagoon::snapshot::world_snapshot;
+use lagoon_camera::render::capture::world_snapshot;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor, label_frame};
 
@@ -17,7 +17,8 @@ fn the_camera_sees_the_floating_amussel_ahead_and_not_the_sunk_one() {
         sim.step().unwrap();
     }
     let snapshot = world_snapshot(
-        &sim,
+        &sim.world,
+        &sim.fleet,
         0,
         (&KinectModel::default(), Sensor::Rgb),
         Environment::default(),

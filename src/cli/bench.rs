@@ -83,7 +83,7 @@ fn dock(json: bool) -> anyhow::Result<()> {
     let peak_mb = peak_resident_mb();
     println!(
         "docking trial ({origin}, {adapter}, detector latency {} s): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}; its frames alone render in {render_s:.1} s (loop_efficiency {efficiency:.2}); peak resident {peak_mb:.0} MB",
-        params.detector_latency_s, outcome.frames, outcome.success
+        params.vision.detector_latency_s, outcome.frames, outcome.success
     );
     if json {
         println!(
@@ -96,7 +96,7 @@ fn dock(json: bool) -> anyhow::Result<()> {
                 "wall_s": wall_s,
                 "render_wall_s": render_s,
                 "frames": outcome.frames,
-                "detector_latency_s": params.detector_latency_s,
+                "detector_latency_s": params.vision.detector_latency_s,
                 "peak_resident_mb": peak_mb,
             })
         );

@@ -7,13 +7,12 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use clap::ValueEnum;
 use lagoon::closed_loop::{self, Interruptible, LoopIo, LoopParams, load_detector};
 use lagoon::dock_log::DockLog;
-use lagoon::docking::ParameterSet;
 use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_vessels::docking::ParameterSet;
 
 #[derive(Args)]
 pub struct DockArgs {
@@ -27,7 +26,7 @@ pub struct DockArgs {
     #[arg(long)]
     dock: Option<usize>,
     /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = clap::value_parser!(ParameterSet))]
     parameters: Option<ParameterSet>,
     /// Run the hue (or IR) thresholder alone, without the SSD detector (overrides the
     /// scenario's `docking.detector`).
@@ -69,8 +68,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         scenario.seed,
         params.apad_id,
         params.dock,
-        set.to_possible_value()
-            .map_or("?".into(), |v| v.get_name().to_string()),
+        set.name(),
         renderer.adapter_label()
     );
     let max_time_s = f64::from(scenario.duration_s);

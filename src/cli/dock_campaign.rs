@@ -10,9 +10,9 @@ use lagoon::campaign::journal::{self, Journal, Manifest, Shard};
 use lagoon::campaign::{
     Campaign, CampaignError, CampaignRanges, CampaignReport, Tally, run_trials,
 };
-use lagoon::docking::ParameterSet;
 use lagoon::output::{prepare_dir, write_atomic};
 use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_vessels::docking::ParameterSet;
 
 #[derive(Args)]
 pub struct DockCampaignArgs {
@@ -30,7 +30,7 @@ pub struct DockCampaignArgs {
     #[arg(long, num_args = 2)]
     distance_m: Option<Vec<f32>>,
     /// Table 2.2's parameter set; the scenario's `docking_parameters` when omitted.
-    #[arg(long, value_enum)]
+    #[arg(long, value_parser = clap::value_parser!(ParameterSet))]
     parameters: Option<ParameterSet>,
     /// Sea-state levels drawn from [MIN, MAX] ⊂ [0, 1]: each trial scales Hs 0.3 m, wind
     /// 8 m/s and current 0.3 m/s by its level. When omitted every trial keeps the base

@@ -21,9 +21,9 @@ use plotters::style::RGBColor;
 use thiserror::Error;
 
 use crate::closed_loop::{LoopObserver, LoopSample, ObserverError};
-use crate::docking::Phase;
 use crate::output::write_atomic;
 use contact_sheet::ContactSheet;
+use lagoon_vessels::docking::Phase;
 use mcap_log::McapLog;
 use progress::Progress;
 

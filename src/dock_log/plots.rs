@@ -14,7 +14,7 @@ use super::{
     DETECTOR_COLOUR, DockLogError, TRACKED_COLOUR, font, phase_colour, phase_name, threshold_colour,
 };
 use crate::closed_loop::LoopSample;
-use crate::docking::Phase;
+use lagoon_vessels::docking::Phase;
 
 /// Plot sizes (px).
 pub const TRAJECTORY_PX: (u32, u32) = (900, 900);

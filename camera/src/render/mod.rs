@@ -10,6 +10,7 @@
 //!   frames, PNG and atomic writes.
 //! - [`dataset`]: the randomised docking scene and the dataset writers.
 
+pub mod capture;
 pub mod context;
 pub mod dataset;
 pub mod error;

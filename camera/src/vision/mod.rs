@@ -20,12 +20,14 @@
 pub mod blobs;
 pub mod detection;
 pub mod detector;
+pub mod docking;
 pub mod ekf;
 pub mod error;
 pub mod eval;
 pub mod fusion;
 pub mod hue;
 pub mod ir;
+pub mod own_mask;
 pub mod runtime;
 pub mod size_prior;
 pub mod tracker;

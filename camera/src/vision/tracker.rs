@@ -14,6 +14,8 @@
 //!
 //! A pure struct: time is the `time_s` of each [`TrackerInput`]; nothing reads a clock.
 
+use lagoon_vessels::docking::ParameterSet;
+
 use super::ekf::{Ekf, EkfParams, Measurement};
 use super::fusion::fuse;
 
@@ -47,6 +49,14 @@ impl TrackerParams {
         Self {
             consecutive_detections: 3,
             ..Self::calm()
+        }
+    }
+
+    /// The row of Table 2.2's `set` (its consecutive-detections count).
+    pub fn for_set(set: ParameterSet) -> Self {
+        match set {
+            ParameterSet::Calm => Self::calm(),
+            ParameterSet::Turbulent => Self::turbulent(),
         }
     }
 }

@@ -5,9 +5,9 @@
 //! it from one ground-truth ID pass after the pan stops (calibration of the vessel itself,
 //! never of the target).
 
-use lagoon_camera::render::Frame;
-use lagoon_camera::render::meshes::object_id;
-use lagoon_camera::vision::Detection;
+use crate::render::Frame;
+use crate::render::meshes::object_id;
+use crate::vision::Detection;
 
 /// Margin around the own parts (px): the IR blur and the hull's motion blur spread them.
 const DILATE_PX: usize = 6;

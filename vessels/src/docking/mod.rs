@@ -16,13 +16,15 @@
 //! [u v]_ref = R(α) [u_ref 0]ᵀ,   α = i_dock · π/2
 //! ```
 
-use lagoon_camera::vision::TrackerParams;
-use lagoon_vessels::docks::ShutterCommand;
-use lagoon_vessels::primitives::dock_speed_reference;
+pub mod transit;
+
 use serde::{Deserialize, Serialize};
 
+use crate::docks::ShutterCommand;
+use crate::primitives::dock_speed_reference;
+
 /// Which of Table 2.2's parameter sets a docking uses (a scenario's `docking_parameters`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ParameterSet {
     #[default]
     Calm,
@@ -38,11 +40,24 @@ impl ParameterSet {
         }
     }
 
-    /// The tracker's parameters (its consecutive-detections count is the same row).
-    pub fn tracker(self) -> TrackerParams {
+    /// The set's name on the command line and in logs: `calm` or `turbulent`.
+    pub fn name(self) -> &'static str {
         match self {
-            Self::Calm => TrackerParams::calm(),
-            Self::Turbulent => TrackerParams::turbulent(),
+            Self::Calm => "calm",
+            Self::Turbulent => "turbulent",
+        }
+    }
+}
+
+impl std::str::FromStr for ParameterSet {
+    type Err = String;
+
+    /// `calm` or `turbulent`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "calm" => Ok(Self::Calm),
+            "turbulent" => Ok(Self::Turbulent),
+            _ => Err(format!("expected `calm` or `turbulent`, got `{s}`")),
         }
     }
 }

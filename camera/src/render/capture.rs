@@ -1,30 +1,30 @@
-//! The adapter from a live [`Simulation`] to the renderer's plain-data
-//! [`WorldSnapshot`]: poses from rapier, the wave state from the world's own wavefield, the
+//! The adapter from a live simulation (its [`World`] and [`Fleet`]) to the renderer's
+//! plain-data [`WorldSnapshot`]: poses from rapier, the wave state from the world's own wavefield, the
 //! pan angle and shutter arms from the fleet, and the camera's angular velocity (its motion
 //! blur) from its hull's. The renderer is a sensor model: it may see the truth.
 
-use lagoon_camera::render::snapshot::{
-    ApadState, CameraState, Distractor, Environment, MusselState, Pose, WaveState, WorldSnapshot,
-};
-use lagoon_camera::render::{KinectModel, Sensor};
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
+use lagoon_vessels::Fleet;
 use lagoon_vessels::geometry::SHUTTER_CLOSED_RAD;
 
-use crate::simulation::Simulation;
+use crate::render::snapshot::{
+    ApadState, CameraState, Distractor, Environment, MusselState, Pose, WaveState, WorldSnapshot,
+};
+use crate::render::{KinectModel, Sensor};
 
 /// The world as `sensor` of the Kinect (mounted as `kinect` says) on aPad number
 /// `camera_apad` (index in the fleet) sees it now; the hull's rotation rate becomes the
 /// camera's, for motion blur over the environment's exposure time.
 pub fn world_snapshot(
-    sim: &Simulation,
+    world: &World,
+    fleet: &Fleet,
     camera_apad: usize,
     (kinect, sensor): (&KinectModel, Sensor),
     environment: Environment,
     distractors: Vec<Distractor>,
 ) -> WorldSnapshot {
-    let world = &sim.world;
-    let apads = sim.fleet.apads();
+    let apads = fleet.apads();
     let camera_rad = apads.get(camera_apad).map_or(0.0, |a| a.pan().angle_rad());
     let mut snapshot = WorldSnapshot {
         time_s: world.time_s(),
@@ -42,8 +42,7 @@ pub fn world_snapshot(
                     .map(|d| (d.shutter_angle_rad / SHUTTER_CLOSED_RAD).clamp(0.0, 1.0)),
             })
             .collect(),
-        mussels: sim
-            .fleet
+        mussels: fleet
             .amussels()
             .iter()
             .map(|m| MusselState {

@@ -1,4 +1,4 @@
-//! The docking loop's vision on one Kinect frame: the thresholder (hue/CLAHE by day, IR at
+//! The docking vision on one Kinect frame: the thresholder (hue/CLAHE by day, IR at
 //! night) and the SSD detector, with the own-vessel mask keeping the aPad's lit prongs and
 //! hull out of both, then the fusion tracker (EKF) on what they found.
 //!
@@ -9,15 +9,16 @@
 //! its own thread ([`DetectorWorker`]) while the loop renders the next frames; which frames
 //! it sees and when its finds are used depend on simulated time only.
 
-use lagoon_camera::render::{Frame, Sensor};
-use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
-use lagoon_camera::vision::{
-    Detection, DetectorWorker, HueThresholder, IrThresholder, Tracker, TrackerInput, TrackerOutput,
-    VisionError,
+use crate::render::{Frame, Sensor};
+use crate::vision::fusion::{detector_measurement, hue_measurement};
+use crate::vision::{
+    Detection, DetectorWorker, HueParams, HueThresholder, IrParams, IrThresholder, Tracker,
+    TrackerInput, TrackerOutput, TrackerParams, VisionError,
 };
 
-use crate::closed_loop::LoopParams;
-use crate::own_mask::OwnMask;
+use lagoon_vessels::docking::ParameterSet;
+
+use crate::vision::own_mask::OwnMask;
 
 /// What the vision made of one frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -30,8 +31,38 @@ pub struct Seen {
     pub tracked: Option<TrackerOutput>,
 }
 
+/// Settings of the docking vision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DockingVisionParams {
+    pub hue: HueParams,
+    pub ir: IrParams,
+    pub tracker: TrackerParams,
+    /// Simulated compute time of the detector per frame (s).
+    pub detector_latency_s: f64,
+}
+
+impl DockingVisionParams {
+    /// Table 2.2's `set` for the tracker, the default hue thresholder, the IR thresholder
+    /// as the own-vessel mask allows, and a detector without latency.
+    pub fn for_set(set: ParameterSet) -> Self {
+        Self {
+            hue: HueParams::default(),
+            // The own-vessel mask removes the lit prongs that the area and near-edge limits
+            // guard against; a cap near the slot under the illuminator blooms past
+            // 12 000 px, its glow on the water reaching the bottom edge.
+            ir: IrParams {
+                max_area_px: 60_000,
+                near_edge_px: -1.0,
+                ..IrParams::default()
+            },
+            tracker: TrackerParams::for_set(set),
+            detector_latency_s: 0.0,
+        }
+    }
+}
+
 /// Thresholder, detector, own-vessel mask and tracker of one docking attempt.
-pub struct LoopVision<'a> {
+pub struct DockingVision<'a> {
     sensor: Sensor,
     hue: HueThresholder,
     ir: IrThresholder,
@@ -47,12 +78,12 @@ pub struct LoopVision<'a> {
 /// Slack on simulated times compared tick against tick (s).
 const TIME_EPS_S: f64 = 1e-9;
 
-impl<'a> LoopVision<'a> {
+impl<'a> DockingVision<'a> {
     /// The vision for frames of `sensor`, with `params`' thresholds and tracker settings;
     /// without a detector only the thresholder feeds the tracker.
     pub fn new(
         sensor: Sensor,
-        params: &LoopParams,
+        params: &DockingVisionParams,
         detector: Option<&'a mut DetectorWorker>,
     ) -> Result<Self, VisionError> {
         Ok(Self {
@@ -131,7 +162,7 @@ impl<'a> LoopVision<'a> {
     }
 }
 
-impl Drop for LoopVision<'_> {
+impl Drop for DockingVision<'_> {
     /// An attempt that ends while the detector works leaves it idle for the next one.
     fn drop(&mut self) {
         if let Some(worker) = self.detector.as_deref_mut() {
