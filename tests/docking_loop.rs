@@ -11,6 +11,19 @@ fn calm_params() -> LoopParams {
     LoopParams::new(1, 0, ParameterSet::Calm, 1)
 }
 
+/// The honest loop as `lagoon dock` runs `scenario`: its camera conditions (drawn from its
+/// seed: droplets, splash, exposure and motion blur...), the detector's 0.2 s latency and
+/// 30 s of settling after the capture.
+fn as_dock_runs(scenario: &Scenario) -> LoopParams {
+    let params = LoopParams::for_scenario(scenario).unwrap();
+    assert_eq!(params.vision.detector_latency_s, 0.2);
+    assert!(
+        params.environment.exposure_s > 0.0,
+        "the camera blurs when the hull turns"
+    );
+    params
+}
+
 /// Runs one attempt, with the committed detector beside the thresholder when `detector`.
 fn run_dock(
     sim: &mut Simulation,
@@ -44,7 +57,7 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
     let (scenario, path) = dock_calm();
     let run = || {
         let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-        let outcome = run_dock(&mut sim, &calm_params(), 60.0, true);
+        let outcome = run_dock(&mut sim, &as_dock_runs(&scenario), 60.0, true);
         let dock0 = sim.fleet.apads()[0].docks()[0];
         (outcome, dock0.captured, dock0.coils_aligned)
     };
@@ -81,6 +94,31 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
         "captured with the receiver coils over the dock coils"
     );
     assert!(outcome.charging, "charging starts once captured");
+    assert!(
+        (outcome.settled_s - 30.0).abs() < 0.05,
+        "held {} s after the capture",
+        outcome.settled_s
+    );
+    assert!(
+        outcome.docked_and_charging(),
+        "the coils stay aligned: charging over {:?} of the settling",
+        outcome.charging_fraction
+    );
+    // With 0.2 s of latency at a 0.1 s camera period the detector's finds arrive on every
+    // second tick at most.
+    let finds: Vec<bool> = outcome
+        .samples
+        .iter()
+        .map(|s| s.detector.is_some())
+        .collect();
+    assert!(
+        finds.windows(2).all(|w| !(w[0] && w[1])),
+        "the detector delivered on consecutive ticks"
+    );
+    assert!(
+        finds.iter().filter(|f| **f).count() > 20,
+        "the detector took part"
+    );
     let (again, _, _) = run();
     assert_eq!(
         outcome, again,
@@ -129,7 +167,7 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
         .unwrap();
     let params = LoopParams {
         label_frames: true,
-        ..LoopParams::new(1, 0, scenario.docking_parameters, scenario.seed)
+        ..as_dock_runs(&scenario)
     };
     let outcome = run_dock(&mut sim, &params, f64::from(scenario.duration_s), true);
     let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
@@ -165,7 +203,7 @@ fn night_docking_with_ir_succeeds() {
     let (mut scenario, path) = dock_calm();
     scenario.world.sun.elevation_deg = -10.0;
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
-    let outcome = run_dock(&mut sim, &calm_params(), 60.0, false);
+    let outcome = run_dock(&mut sim, &as_dock_runs(&scenario), 60.0, false);
     let phases: Vec<Phase> = outcome.timeline.iter().map(|c| c.phase).collect();
     assert!(outcome.success, "{phases:?}");
     assert!(outcome.samples.iter().all(|s| s.sensor == Sensor::Ir));

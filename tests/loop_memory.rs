@@ -5,7 +5,6 @@
 use lagoon::closed_loop::{DockingLoop, LoopParams, load_detector};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::{KinectModel, Renderer};
-use lagoon_vessels::docking::ParameterSet;
 
 /// Resident set size of this process (bytes), from `/proc/self/statm`.
 fn resident_bytes() -> u64 {
@@ -24,7 +23,9 @@ fn resident_memory_stays_flat_over_300_camera_ticks() {
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
     let mut renderer = Renderer::new(KinectModel::default()).unwrap();
     let mut detector = load_detector().unwrap();
-    let params = LoopParams::new(1, 0, ParameterSet::Calm, 7);
+    // As `lagoon dock` runs it: the scenario's camera conditions, the detector on its thread
+    // with 0.2 s of latency.
+    let params = LoopParams::for_scenario(&scenario).unwrap();
     let mut run =
         DockingLoop::new(&mut sim, &mut renderer, Some(&mut detector), &params, 40.0).unwrap();
     // Warm-up: allocators, ONNX Runtime's arena and the driver's caches settle.
