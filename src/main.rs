@@ -48,7 +48,14 @@ fn main() -> std::process::ExitCode {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(error) => {
             eprintln!("error: {error:#}");
-            std::process::ExitCode::FAILURE
+            if error
+                .downcast_ref::<cli::interrupt::Interrupted>()
+                .is_some()
+            {
+                std::process::ExitCode::from(cli::interrupt::EXIT_INTERRUPTED)
+            } else {
+                std::process::ExitCode::FAILURE
+            }
         }
     }
 }

@@ -162,6 +162,13 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         eprintln!();
     }
     let summary = summary?;
+    if cancel.load(std::sync::atomic::Ordering::SeqCst) && !summary.finalised {
+        return Err(super::interrupt::Interrupted(format!(
+            "{} frames written; run the same command to resume",
+            summary.written + summary.skipped
+        ))
+        .into());
+    }
     println!(
         "dataset: {} frames written, {} already complete, shard {}/{} of {} frames in {}{}",
         summary.written,

@@ -84,10 +84,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         },
     };
     let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s);
-    anyhow::ensure!(
-        !interrupt.load(Ordering::Relaxed),
-        "interrupted; nothing was written"
-    );
+    if interrupt.load(Ordering::Relaxed) {
+        return Err(super::interrupt::Interrupted("nothing was written".into()).into());
+    }
     let outcome = outcome?;
     let wall_s = wall.elapsed().as_secs_f64();
     let outputs = log.finish(&outcome.samples)?;

@@ -224,11 +224,14 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
     );
     let wall_s = wall.elapsed().as_secs_f64();
     match result {
-        Err(CampaignError::Interrupted) => anyhow::bail!(
-            "interrupted: {} of {owned} trials are in {}; run the same command to resume",
-            journal.finished().len(),
-            args.out.join(journal::TRIALS).display()
-        ),
+        Err(CampaignError::Interrupted) => {
+            return Err(super::interrupt::Interrupted(format!(
+                "{} of {owned} trials are in {}; run the same command to resume",
+                journal.finished().len(),
+                args.out.join(journal::TRIALS).display()
+            ))
+            .into());
+        }
         other => other?,
     }
     let trials: Vec<_> = journal.finished().values().cloned().collect();
