@@ -108,6 +108,9 @@ pub struct Dock {
     latched: bool,
     slot: Option<usize>,
     coils_aligned: bool,
+    /// The slot's mechanical lock on a captured aMussel (its index in the fleet): a fixed
+    /// joint from the dock's coil seat to the aMussel's neck while the shutter is latched.
+    lock: Option<(usize, ImpulseJointHandle)>,
 }
 
 impl Dock {
@@ -152,7 +155,41 @@ impl Dock {
             latched: false,
             slot: None,
             coils_aligned: false,
+            lock: None,
         })
+    }
+
+    /// The slot's mechanical locking (thesis §2.3: the dock "is shaped in a way to provide
+    /// ... mechanical locking once the aMussel is in the slot", the shutter pushing on it,
+    /// which "ensured appropriate transmitter and receiver coil alignment"): once latched
+    /// with aMussel `captured` (its index and body) in the slot, its neck is held on the
+    /// dock's coil seat by a fixed joint, upright in the hull's frame; the joint goes when
+    /// the shutter unlatches. The slot's shape is not meshed, so without this the neck
+    /// would slide up and down between the prongs in a seaway.
+    pub fn hold(
+        &mut self,
+        world: &mut World,
+        hull: RigidBodyHandle,
+        captured: Option<(usize, RigidBodyHandle)>,
+    ) {
+        let physics = world.physics_mut();
+        match (self.lock, captured) {
+            (Some((k, _)), Some((c, _))) if k == c => {}
+            (Some((_, joint)), _) => {
+                physics.impulse_joints.remove(joint, true);
+                self.lock = None;
+            }
+            (None, Some((k, body))) => {
+                let seat = Pose::from_translation(dock_to_body(self.index, DOCK_SLOT_CENTRE));
+                let joint = FixedJointBuilder::new()
+                    .local_frame1(seat)
+                    .local_frame2(Pose::from_translation(AMUSSEL_NECK_CENTRE))
+                    .contacts_enabled(false);
+                let handle = physics.impulse_joints.insert(hull, body, joint, true);
+                self.lock = Some((k, handle));
+            }
+            (None, None) => {}
+        }
     }
 
     /// The arm's rigid body.

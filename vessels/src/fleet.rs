@@ -454,6 +454,7 @@ impl Fleet {
             update_apad(apad, world, t, dt)?;
         }
         self.sense_docks(world);
+        self.lock_docks(world);
         let receivers: Vec<(u32, [f32; 2])> = self
             .apads
             .iter()
@@ -557,6 +558,16 @@ impl Fleet {
                     m.docked = Some((apad_index, d));
                     m.charging = s.coils_aligned;
                 }
+            }
+        }
+    }
+
+    /// Engages or releases every dock's mechanical lock on what it has captured.
+    fn lock_docks(&mut self, world: &mut World) {
+        for apad in &mut self.apads {
+            for dock in &mut apad.docks {
+                let captured = dock.state().captured.map(|k| (k, self.amussels[k].handle));
+                dock.hold(world, apad.handle, captured);
             }
         }
     }

@@ -122,7 +122,7 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
     };
     let (mut world, mut fleet, captured) = approach(waves, 0.05, 0.0);
     assert!(captured, "not captured in waves");
-    let (mut lost, mut top_speed) = (0usize, 0.0f32);
+    let (mut lost, mut top_speed, mut misaligned) = (0usize, 0.0f32, 0usize);
     for nu in [
         [1.0, 0.0, 0.0],
         [-1.0, 0.0, 0.0],
@@ -135,11 +135,17 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
             let v = a.true_nu(w).unwrap();
             top_speed = top_speed.max(v[0].hypot(v[1]));
             lost += usize::from(a.docks()[0].captured != Some(0));
+            // The slot's mechanical lock keeps the neck on the coil seat in the seaway.
+            misaligned += usize::from(!f.amussels()[0].charging());
         });
     }
     println!("top speed while carrying {top_speed} m/s, steps not captured {lost}");
     assert!(top_speed > 0.7, "never reached full speed: {top_speed} m/s");
     assert_eq!(lost, 0, "lost the aMussel for {lost} steps");
+    assert_eq!(
+        misaligned, 0,
+        "coils out of alignment for {misaligned} steps"
+    );
     // Undock: open the shutter, back away.
     fleet.set_shutter(0, 0, ShutterCommand::Open).unwrap();
     common::run(&mut world, &mut fleet, 1.5, |_, _| {});
