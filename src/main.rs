@@ -34,6 +34,18 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // SAFETY: first thing in main, before any thread exists; nothing else reads or writes
+    // the environment or signal dispositions concurrently.
+    unsafe {
+        // Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is invalid" on
+        // headless machines although nothing is wrong; Lagoon picks its adapter itself.
+        if std::env::var_os("NODEVICE_SELECT").is_none() {
+            std::env::set_var("NODEVICE_SELECT", "1");
+        }
+        // A closed pipe (`lagoon mission ... | head`) ends the process quietly, as for
+        // other command-line tools, instead of panicking in `println!`.
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let result = match Cli::parse().command {
         Command::Run(args) => cli::run::run(&args),
         Command::Dock(args) => cli::dock::run(&args),
@@ -46,6 +58,10 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(error) if error.downcast_ref::<cli::dock::NotDocked>().is_some() => {
+            eprintln!("{error}");
+            std::process::ExitCode::from(cli::dock::EXIT_NOT_DOCKED)
+        }
         Err(error) => {
             eprintln!("error: {error:#}");
             if error

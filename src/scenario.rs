@@ -146,7 +146,7 @@ fn default_log_rate() -> f32 {
 /// Why a scenario could not be used. Every variant names the file.
 #[derive(Debug, Error)]
 pub enum ScenarioError {
-    #[error("{file}: cannot read scenario: {source}")]
+    #[error("{file}: cannot read scenario")]
     Io {
         file: String,
         source: std::io::Error,
@@ -166,9 +166,9 @@ pub enum ScenarioError {
         field: String,
         expected: String,
     },
-    #[error("{file}: {source}")]
+    #[error("{file}")]
     World { file: String, source: EngineError },
-    #[error("{file}: {source}")]
+    #[error("{file}")]
     Vessels { file: String, source: VesselError },
 }
 

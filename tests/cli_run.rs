@@ -78,3 +78,85 @@ fn a_bad_scenario_fails_with_its_location_and_writes_nothing() {
     assert!(!out.exists(), "nothing may be written for a bad scenario");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A failed read names the file and says the cause once (not once per error layer).
+#[test]
+fn a_missing_scenario_is_named_and_its_cause_said_once() {
+    let output = lagoon()
+        .args(["run", "--scenario", "/nonexistent/x.ron"])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("/nonexistent/x.ron"), "{stderr}");
+    assert_eq!(stderr.matches("No such file").count(), 1, "{stderr}");
+}
+
+/// Output into a closed pipe ends the command quietly, not with a panic (exit 101).
+#[test]
+fn a_closed_pipe_is_not_a_panic() {
+    let venice = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios/venice-baseline.ron");
+    let mut child = lagoon()
+        .args(["mission", "--method", "greedy", "--seed", "1", "--scenario"])
+        .arg(&venice)
+        .arg("--out")
+        .arg(temp_dir("pipe"))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_ne!(output.status.code(), Some(101), "{stderr}");
+}
+
+/// The README's main job succeeds silently on stderr's error channel: a successful
+/// `lagoon dock` prints no line starting with `error` (the Vulkan loader's XDG_RUNTIME_DIR
+/// complaint included), and exits 0; a run that cannot dock exits 3.
+#[test]
+fn a_successful_dock_prints_no_error_and_a_failed_one_exits_3() {
+    let out = temp_dir("dock");
+    let output = lagoon().args(["dock", "--out"]).arg(&out).output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        !stderr
+            .lines()
+            .chain(stdout.lines())
+            .any(|l| l.starts_with("error")),
+        "{stderr}"
+    );
+    let short = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dock-calm.ron"),
+    )
+    .unwrap()
+    .replace("duration_s: 90.0", "duration_s: 2.0");
+    assert!(
+        short.contains("duration_s: 2.0"),
+        "the scenario's duration moved"
+    );
+    let scenario = out.join("short.ron");
+    std::fs::write(&scenario, short).unwrap();
+    let output = lagoon()
+        .args(["dock", "--no-detector", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(out.join("short"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        output.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        out.join("short/report.json").exists(),
+        "the outputs are written"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+}

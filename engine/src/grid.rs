@@ -14,7 +14,7 @@ use thiserror::Error;
 /// Why a grid file could not be used.
 #[derive(Debug, Error)]
 pub enum GridError {
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read")]
     Io {
         path: PathBuf,
         source: std::io::Error,

@@ -86,7 +86,7 @@ impl Manifest {
 /// Why a campaign directory cannot be used.
 #[derive(Debug, Error)]
 pub enum JournalError {
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io { path: PathBuf, source: io::Error },
     #[error("{}:{line}: {message}", path.display())]
     Parse {

@@ -37,6 +37,21 @@ pub struct DockArgs {
     out: PathBuf,
 }
 
+/// The exit status of a `lagoon dock` that ran to the end without docking.
+pub const EXIT_NOT_DOCKED: u8 = 3;
+
+/// A docking attempt that ran but did not dock (its outputs are written).
+#[derive(Debug)]
+pub struct NotDocked(pub String);
+
+impl std::fmt::Display for NotDocked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "not docked: {}", self.0)
+    }
+}
+
+impl std::error::Error for NotDocked {}
+
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
         args.scenario.as_deref(),
@@ -187,5 +202,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     ] {
         println!("  {}", path.display());
     }
-    Ok(())
+    if outcome.success {
+        Ok(())
+    } else {
+        Err(NotDocked(format!("ended in {:?}", outcome.final_phase)).into())
+    }
 }

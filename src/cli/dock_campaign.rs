@@ -123,6 +123,10 @@ fn campaign(args: &DockCampaignArgs) -> anyhow::Result<Campaign> {
             .is_none_or(|e| e.is_finite() && (0.0..=10.0).contains(&e)),
         "--reported-error-m: expected 0 to 10 m"
     );
+    anyhow::ensure!(
+        !args.sun_side || args.reported_error_m.is_some(),
+        "--sun-side: needs --reported-error-m (the side is chosen from the reported fix)"
+    );
     let sun_relative_deg = range("--sun-relative-deg", &args.sun_relative_deg, -180.0, 180.0)?;
     anyhow::ensure!(
         (0.0..=1.0).contains(&args.night_fraction),

@@ -30,7 +30,7 @@ use progress::Progress;
 /// Why an output of `lagoon dock` could not be written.
 #[derive(Debug, Error)]
 pub enum DockLogError {
-    #[error("{}: {source}", path.display())]
+    #[error("{}", path.display())]
     Io { path: PathBuf, source: io::Error },
     #[error("MCAP log: {0}")]
     Mcap(#[from] mcap::McapError),
