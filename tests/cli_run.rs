@@ -160,3 +160,31 @@ fn a_successful_dock_prints_no_error_and_a_failed_one_exits_3() {
     );
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// Seeds that would run past u64::MAX are refused, not wrapped into an empty benchmark.
+#[test]
+fn benchmark_seeds_past_the_last_u64_are_refused() {
+    let venice = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/scenarios/venice-baseline.ron");
+    let output = lagoon()
+        .args([
+            "benchmark-planners",
+            "--seeds",
+            "1",
+            "--first-seed",
+            "18446744073709551615",
+        ])
+        .arg("--scenario")
+        .arg(&venice)
+        .arg("--out")
+        .arg(temp_dir("seeds"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("--first-seed"), "{stderr}");
+    assert!(
+        !temp_dir("seeds").exists(),
+        "nothing created before the check"
+    );
+}

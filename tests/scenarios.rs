@@ -137,3 +137,33 @@ fn camera_and_docking_limits_are_validated() {
     assert!(dock.contains("docking.dock"), "{dock}");
     assert!(with("camera: (detector_latency_s: 0.0), docking: (settle_s: 0.0)").is_none());
 }
+
+/// Planner scenarios with non-finite or out-of-area positions are refused with their field,
+/// before a mission can panic or report garbage (issue 18).
+#[test]
+fn planner_positions_must_be_finite_and_inside_the_area() {
+    let venice = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/venice-baseline.ron"),
+    )
+    .unwrap();
+    let refused = |from: &str, to: &str, field: &str| {
+        assert!(venice.contains(from), "venice-baseline.ron changed: {from}");
+        let text = venice.replacen(from, to, 1);
+        let error = PlannerScenario::from_ron_str(&text, "x.ron")
+            .expect_err(to)
+            .to_string();
+        assert!(error.contains(field), "{to}: {error}");
+    };
+    let area = "max: (x: 100.0, y: 100.0)";
+    refused(area, "max: (x: inf, y: 100.0)", "area");
+    refused(area, "max: (x: 1e308, y: 100.0)", "area");
+    refused("min: (x: 0.0, y: 0.0)", "min: (x: NaN, y: 0.0)", "area");
+    let apad = "apads: [(x: 50.0, y: 50.0)]";
+    refused(apad, "apads: [(x: NaN, y: 50.0)]", "apads[0]");
+    refused(apad, "apads: [(x: 500.0, y: 50.0)]", "apads[0]");
+    refused(
+        apad,
+        "apads: [(x: 50.0, y: 50.0)], outlier: Some((x: NaN, y: 0.0))",
+        "outlier",
+    );
+}

@@ -204,6 +204,10 @@ impl Default for PlannerScenario {
     }
 }
 
+/// Largest coordinate a planner area, aPad or outlier may have (m): far beyond any
+/// lagoon, small enough that distances and areas stay finite.
+pub const MAX_COORDINATE_M: f64 = 1.0e6;
+
 /// `Err(Invalid)` for `field` unless `ok`.
 fn check(ok: bool, field: &str, expected: impl FnOnce() -> String) -> Result<(), Invalid> {
     if ok {
@@ -266,14 +270,45 @@ impl PlannerScenario {
         check(positive(self.time_scale), "time_scale", || {
             format!("a positive θ, got {}", self.time_scale)
         })?;
+        let (min, max) = (self.area.min, self.area.max);
+        let coordinate = |v: f64| v.is_finite() && v.abs() <= MAX_COORDINATE_M;
         check(
-            self.area.max.x > self.area.min.x && self.area.max.y > self.area.min.y,
+            [min.x, min.y, max.x, max.y].into_iter().all(coordinate),
             "area",
-            || "max.x > min.x and max.y > min.y".into(),
+            || {
+                format!(
+                    "finite corners within ±{MAX_COORDINATE_M} m, got ({}, {}) .. ({}, {})",
+                    min.x, min.y, max.x, max.y
+                )
+            },
         )?;
+        check(max.x > min.x && max.y > min.y, "area", || {
+            "max.x > min.x and max.y > min.y".into()
+        })?;
         check(!self.apads.is_empty(), "apads", || {
             "at least one aPad position".into()
         })?;
+        let inside = |p: &Point| (min.x..=max.x).contains(&p.x) && (min.y..=max.y).contains(&p.y);
+        for (i, p) in self.apads.iter().enumerate() {
+            check(inside(p), &format!("apads[{i}]"), || {
+                format!("a position inside the area, got ({}, {})", p.x, p.y)
+            })?;
+        }
+        if let Some(p) = &self.outlier {
+            check(
+                p.x.is_finite()
+                    && p.y.is_finite()
+                    && p.x.abs() <= MAX_COORDINATE_M
+                    && p.y.abs() <= MAX_COORDINATE_M,
+                "outlier",
+                || {
+                    format!(
+                        "a finite position within ±{MAX_COORDINATE_M} m, got ({}, {})",
+                        p.x, p.y
+                    )
+                },
+            )?;
+        }
         check(self.amussels >= self.apads.len(), "amussels", || {
             format!(
                 "at least one aMussel per aPad ({}), got {}",

@@ -231,8 +231,16 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
             args.protocol
         );
     };
+    let Some(end) = args.first_seed.checked_add(args.seeds) else {
+        bail!(
+            "--first-seed {} with --seeds {}: the seeds run past {}",
+            args.first_seed,
+            args.seeds,
+            u64::MAX
+        );
+    };
     create_out(&args.out)?;
-    let seeds: Vec<u64> = (args.first_seed..args.first_seed + args.seeds).collect();
+    let seeds: Vec<u64> = (args.first_seed..end).collect();
     if let Some(text) = &args.sweep {
         return sweep_planners(&s, text, protocol, &seeds, args);
     }
