@@ -188,3 +188,77 @@ fn benchmark_seeds_past_the_last_u64_are_refused() {
         "nothing created before the check"
     );
 }
+
+/// Arguments that would run nothing or silently do something else are refused up front.
+#[test]
+fn arguments_that_would_mislead_are_refused() {
+    let refused = |args: &[&str], needle: &str| {
+        let output = lagoon().args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    };
+    let out = temp_dir("refused");
+    let out = out.to_str().unwrap();
+    refused(&["run", "--seconds", "0", "--out", out], "--seconds");
+    refused(
+        &[
+            "dataset",
+            "--frames",
+            "4",
+            "--seed",
+            "1",
+            "--renderers",
+            "100",
+            "--out",
+            out,
+        ],
+        "--renderers",
+    );
+    refused(
+        &["eval-vision", "--dataset", out, "--limit", "0"],
+        "--limit",
+    );
+    refused(
+        &[
+            "eval-vision",
+            "--dataset",
+            out,
+            "--onnxruntime",
+            "/nonexistent.so",
+        ],
+        "/nonexistent.so",
+    );
+    let calm = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenarios/dock-calm.ron"
+    );
+    refused(
+        &[
+            "dock-campaign",
+            "--scenario",
+            calm,
+            "--trials",
+            "1",
+            "--sun-side",
+            "--out",
+            out,
+        ],
+        "--sun-side",
+    );
+    refused(
+        &[
+            "dock-campaign",
+            "--scenario",
+            calm,
+            "--trials",
+            "1",
+            "--distance-m",
+            "2",
+            "8",
+            "--out",
+            out,
+        ],
+        "--reported-error-m",
+    );
+}

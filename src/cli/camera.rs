@@ -123,9 +123,16 @@ fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
     })
 }
 
+/// Most renderers a dataset may run at once.
+const MAX_RENDERERS: usize = 16;
+
 fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
-    if args.renderers == 0 {
-        return Err(anyhow!("--renderers must be at least 1"));
+    if !(1..=MAX_RENDERERS).contains(&args.renderers) {
+        return Err(anyhow!(
+            "--renderers: expected 1 to {MAX_RENDERERS} (each is a device with its own \
+             memory; two keep a 2-core machine busy), got {}",
+            args.renderers
+        ));
     }
     let base = args.scenario.as_deref().map(scene_base).transpose()?;
     let config = DatasetConfig {

@@ -34,6 +34,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         scenario.seed = seed;
     }
     if let Some(seconds) = args.seconds {
+        anyhow::ensure!(
+            seconds.is_finite() && seconds > 0.0 && seconds <= 1.0e7,
+            "--seconds: expected a duration in (0, 1e7] s, got {seconds}"
+        );
         scenario.duration_s = seconds;
     }
     scenario

@@ -49,6 +49,10 @@ pub struct EvalVisionArgs {
 }
 
 pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.limit != Some(0),
+        "--limit: expected at least 1 frame to score"
+    );
     let root = repo_root();
     let library = find_library(args.onnxruntime.as_deref(), &root)?;
     let model = args

@@ -23,13 +23,23 @@ pub fn repo_root() -> PathBuf {
     camera.parent().unwrap_or(camera).to_path_buf()
 }
 
-/// Locates `libonnxruntime.so`: `explicit` wins, then `ORT_DYLIB_PATH`, then `<repo>/.venv`.
+/// Locates `libonnxruntime.so`: `explicit` (it must exist: it is never replaced by another),
+/// else `ORT_DYLIB_PATH`, then `<repo>/.venv`.
 pub fn find_library(explicit: Option<&Path>, repo_root: &Path) -> Result<PathBuf, VisionError> {
+    // A library asked for by name is used or refused, never silently replaced.
+    if let Some(path) = explicit {
+        return if path.is_file() {
+            Ok(path.to_path_buf())
+        } else {
+            Err(VisionError::RuntimeNotFound {
+                searched: vec![path.to_path_buf()],
+            })
+        };
+    }
     let mut searched = Vec::new();
-    let candidates = explicit
-        .map(Path::to_path_buf)
+    let candidates = std::env::var_os("ORT_DYLIB_PATH")
+        .map(PathBuf::from)
         .into_iter()
-        .chain(std::env::var_os("ORT_DYLIB_PATH").map(PathBuf::from))
         .chain(venv_libraries(&repo_root.join(".venv")));
     for candidate in candidates {
         if candidate.is_file() {
