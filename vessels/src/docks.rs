@@ -159,13 +159,20 @@ impl Dock {
         })
     }
 
+    /// Whether the lock holds aMussel `k` (its index in the fleet).
+    pub fn holds(&self, k: usize) -> bool {
+        self.lock.is_some_and(|(held, _)| held == k)
+    }
+
     /// The slot's mechanical locking (thesis §2.3: the dock "is shaped in a way to provide
     /// ... mechanical locking once the aMussel is in the slot", the shutter pushing on it,
     /// which "ensured appropriate transmitter and receiver coil alignment"): once latched
-    /// with aMussel `captured` (its index and body) in the slot, its neck is held on the
-    /// dock's coil seat by a fixed joint, upright in the hull's frame; the joint goes when
-    /// the shutter unlatches. The slot's shape is not meshed, so without this the neck
-    /// would slide up and down between the prongs in a seaway.
+    /// with aMussel `captured` (its index and body) seated, its neck is held on the dock's
+    /// coil seat by a fixed joint, upright in the hull's frame; the joint goes when the
+    /// shutter unlatches. The fleet engages it only once the coils are aligned, and it keeps
+    /// the aMussel's orientation relative to the hull as it is then (forcing its yaw round
+    /// would fling it against the shutter). The slot's shape is not meshed, so without this
+    /// the neck would slide up and down between the prongs in a seaway.
     pub fn hold(
         &mut self,
         world: &mut World,
@@ -180,10 +187,17 @@ impl Dock {
                 self.lock = None;
             }
             (None, Some((k, body))) => {
+                let (Some(h), Some(m)) = (physics.bodies.get(hull), physics.bodies.get(body))
+                else {
+                    return;
+                };
                 let seat = Pose::from_translation(dock_to_body(self.index, DOCK_SLOT_CENTRE));
+                // Frame 2 turned so that both frames coincide in orientation now.
+                let neck =
+                    Pose::from_parts(AMUSSEL_NECK_CENTRE, m.rotation().inverse() * *h.rotation());
                 let joint = FixedJointBuilder::new()
                     .local_frame1(seat)
-                    .local_frame2(Pose::from_translation(AMUSSEL_NECK_CENTRE))
+                    .local_frame2(neck)
                     .contacts_enabled(false);
                 let handle = physics.impulse_joints.insert(hull, body, joint, true);
                 self.lock = Some((k, handle));

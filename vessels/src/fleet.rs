@@ -562,11 +562,16 @@ impl Fleet {
         }
     }
 
-    /// Engages or releases every dock's mechanical lock on what it has captured.
+    /// Engages every dock's mechanical lock on what it has captured once it sits on the
+    /// coil seat (coils aligned), and releases it when the capture ends.
     fn lock_docks(&mut self, world: &mut World) {
         for apad in &mut self.apads {
             for dock in &mut apad.docks {
-                let captured = dock.state().captured.map(|k| (k, self.amussels[k].handle));
+                let s = dock.state();
+                let captured = s
+                    .captured
+                    .filter(|k| s.coils_aligned || dock.holds(*k))
+                    .map(|k| (k, self.amussels[k].handle));
                 dock.hold(world, apad.handle, captured);
             }
         }
