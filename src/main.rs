@@ -58,20 +58,15 @@ fn main() -> std::process::ExitCode {
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(error) if error.downcast_ref::<cli::dock::NotDocked>().is_some() => {
-            eprintln!("{error}");
-            std::process::ExitCode::from(cli::dock::EXIT_NOT_DOCKED)
-        }
-        Err(error) => {
-            eprintln!("error: {error:#}");
-            if error
-                .downcast_ref::<cli::interrupt::Interrupted>()
-                .is_some()
-            {
-                std::process::ExitCode::from(cli::interrupt::EXIT_INTERRUPTED)
-            } else {
+        Err(error) => match error.downcast_ref::<cli::exit::Exit>() {
+            Some(exit) => {
+                eprintln!("{exit}");
+                std::process::ExitCode::from(exit.status)
+            }
+            None => {
+                eprintln!("error: {error:#}");
                 std::process::ExitCode::FAILURE
             }
-        }
+        },
     }
 }

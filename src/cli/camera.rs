@@ -170,11 +170,10 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
     }
     let summary = summary?;
     if cancel.load(std::sync::atomic::Ordering::SeqCst) && !summary.finalised {
-        return Err(super::interrupt::Interrupted(format!(
+        return Err(super::exit::interrupted(format!(
             "{} frames written; run the same command to resume",
             summary.written + summary.skipped
-        ))
-        .into());
+        )));
     }
     println!(
         "dataset: {} frames written, {} already complete, shard {}/{} of {} frames in {}{}",

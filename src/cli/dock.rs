@@ -37,21 +37,6 @@ pub struct DockArgs {
     out: PathBuf,
 }
 
-/// The exit status of a `lagoon dock` that ran to the end without docking.
-pub const EXIT_NOT_DOCKED: u8 = 3;
-
-/// A docking attempt that ran but did not dock (its outputs are written).
-#[derive(Debug)]
-pub struct NotDocked(pub String);
-
-impl std::fmt::Display for NotDocked {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "not docked: {}", self.0)
-    }
-}
-
-impl std::error::Error for NotDocked {}
-
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
         args.scenario.as_deref(),
@@ -100,7 +85,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     };
     let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s);
     if interrupt.load(Ordering::Relaxed) {
-        return Err(super::interrupt::Interrupted("nothing was written".into()).into());
+        return Err(super::exit::interrupted("nothing was written"));
     }
     let outcome = outcome?;
     let wall_s = wall.elapsed().as_secs_f64();
@@ -205,6 +190,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     if outcome.success {
         Ok(())
     } else {
-        Err(NotDocked(format!("ended in {:?}", outcome.final_phase)).into())
+        Err(super::exit::not_docked(format!(
+            "ended in {:?}",
+            outcome.final_phase
+        )))
     }
 }

@@ -229,12 +229,11 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
     let wall_s = wall.elapsed().as_secs_f64();
     match result {
         Err(CampaignError::Interrupted) => {
-            return Err(super::interrupt::Interrupted(format!(
+            return Err(super::exit::interrupted(format!(
                 "{} of {owned} trials are in {}; run the same command to resume",
                 journal.finished().len(),
                 args.out.join(journal::TRIALS).display()
-            ))
-            .into());
+            )));
         }
         other => other?,
     }

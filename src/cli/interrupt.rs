@@ -10,22 +10,6 @@ use anyhow::Context;
 
 static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 
-/// The exit status of a run stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
-pub const EXIT_INTERRUPTED: u8 = 130;
-
-/// A command stopped by SIGINT or SIGTERM: what was kept, or that nothing was written.
-/// `main` exits with [`EXIT_INTERRUPTED`] for it.
-#[derive(Debug)]
-pub struct Interrupted(pub String);
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "interrupted: {}", self.0)
-    }
-}
-
-impl std::error::Error for Interrupted {}
-
 /// The flag, with the handler installed on first use.
 pub fn flag() -> anyhow::Result<Arc<AtomicBool>> {
     if let Some(flag) = FLAG.get() {

@@ -4,6 +4,7 @@ pub mod bench;
 pub mod camera;
 pub mod dock;
 pub mod dock_campaign;
+pub mod exit;
 pub mod interrupt;
 pub mod planner;
 pub mod run;

@@ -67,11 +67,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     )
     .with_context(|| format!("running {origin}"))?;
     if summary.interrupted {
-        return Err(super::interrupt::Interrupted(format!(
+        return Err(super::exit::interrupted(format!(
             "at t = {:.2} s; nothing was written",
             summary.simulated_s
-        ))
-        .into());
+        )));
     }
     println!(
         "simulated {:.1} s in {} steps, {:.2} s wall ({:.0}× real time)",
