@@ -1,7 +1,6 @@
 //! The headless physics run: step a scenario's world for its duration, log every object's
 //! trajectory, and summarise what happened.
 
-use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -9,13 +8,28 @@ use std::time::Instant;
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::glamx::EulerRot;
 
-use crate::output::AtomicFile;
+use crate::output::CsvFile;
 use crate::simulation::{Simulation, Tracked};
 
-/// Header of the trajectory CSV. Positions world ENU (m), angles degrees (roll, pitch,
-/// yaw as ZYX Euler), velocities world (m/s), submerged fraction 0..1.
-pub const TRAJECTORY_HEADER: &str =
-    "time_s,object,x_m,y_m,z_m,roll_deg,pitch_deg,yaw_deg,vx_m_s,vy_m_s,vz_m_s,submerged_fraction";
+/// Columns of the trajectory CSV, one row per object per logged step: simulated time (s,
+/// 3 decimals), the object's name (quoted where it holds a comma or a quote), position
+/// world ENU (m, 5 decimals), roll, pitch and yaw as ZYX Euler angles (degrees, 3
+/// decimals), linear velocity world (m/s, 5 decimals), submerged fraction (0..1, 4
+/// decimals).
+pub const TRAJECTORY_COLUMNS: [&str; 12] = [
+    "time_s",
+    "object",
+    "x_m",
+    "y_m",
+    "z_m",
+    "roll_deg",
+    "pitch_deg",
+    "yaw_deg",
+    "vx_m_s",
+    "vy_m_s",
+    "vz_m_s",
+    "submerged_fraction",
+];
 
 /// Per-object statistics of a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,8 +78,7 @@ pub fn run(
 ) -> Result<RunSummary, RunError> {
     let objects = sim.tracked.clone();
     let objects = objects.as_slice();
-    let mut csv = AtomicFile::create(trajectory_path)?;
-    writeln!(csv, "{TRAJECTORY_HEADER}")?;
+    let mut csv = CsvFile::create(trajectory_path, TRAJECTORY_COLUMNS)?;
     let steps = (f64::from(duration_s) / f64::from(sim.world.dt_s())).round() as u64;
     let log_every = ((1.0 / (log_rate_hz * sim.world.dt_s())).round() as u64).max(1);
     let start_xy: Vec<[f32; 2]> = objects
@@ -129,7 +142,7 @@ pub fn run(
     })
 }
 
-fn log_row(csv: &mut impl Write, world: &World, objects: &[Tracked]) -> std::io::Result<()> {
+fn log_row(csv: &mut CsvFile, world: &World, objects: &[Tracked]) -> std::io::Result<()> {
     for o in objects {
         let body = &world.physics().bodies[o.handle];
         let t = body.translation();
@@ -138,22 +151,20 @@ fn log_row(csv: &mut impl Write, world: &World, objects: &[Tracked]) -> std::io:
         let s = world
             .hydro_state(o.handle)
             .map_or(0.0, |s| s.submerged_fraction);
-        writeln!(
-            csv,
-            "{:.3},{},{:.5},{:.5},{:.5},{:.3},{:.3},{:.3},{:.5},{:.5},{:.5},{:.4}",
-            world.time_s(),
-            o.name,
-            t.x,
-            t.y,
-            t.z,
-            roll.to_degrees(),
-            pitch.to_degrees(),
-            yaw.to_degrees(),
-            v.x,
-            v.y,
-            v.z,
-            s
-        )?;
+        csv.record([
+            format!("{:.3}", world.time_s()),
+            o.name.clone(),
+            format!("{:.5}", t.x),
+            format!("{:.5}", t.y),
+            format!("{:.5}", t.z),
+            format!("{:.3}", roll.to_degrees()),
+            format!("{:.3}", pitch.to_degrees()),
+            format!("{:.3}", yaw.to_degrees()),
+            format!("{:.5}", v.x),
+            format!("{:.5}", v.y),
+            format!("{:.5}", v.z),
+            format!("{s:.4}"),
+        ])?;
     }
     Ok(())
 }

@@ -52,6 +52,82 @@ fn default_run_writes_a_trajectory_and_is_reproducible() {
 }
 
 #[test]
+fn object_names_with_commas_and_quotes_keep_every_trajectory_row_in_its_columns() {
+    let dir = temp_dir("comma");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The default scenario with its objects named `buoy, red` and `debris "a"`.
+    let text = lagoon::scenario::DEFAULT_SCENARIO
+        .replace(r#"name: "buoy""#, r#"name: "buoy, red""#)
+        .replace(r#"name: "debris""#, r#"name: "debris \"a\"""#);
+    assert!(text.contains("buoy, red") && text.contains(r#"debris \"a\""#));
+    let scenario = dir.join("comma.ron");
+    std::fs::write(&scenario, text).unwrap();
+    let out = dir.join("out");
+    let output = lagoon()
+        .args(["run", "--seconds", "1", "--scenario"])
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let path = out.join("trajectory.csv");
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_path(&path)
+        .unwrap();
+    let header = reader.headers().unwrap().clone();
+    assert_eq!(&header, lagoon::physics_run::TRAJECTORY_COLUMNS.as_slice());
+    let mut objects = std::collections::BTreeMap::new();
+    for (i, row) in reader.records().enumerate() {
+        let row = row.unwrap();
+        assert_eq!(row.len(), header.len(), "row {}: {row:?}", i + 1);
+        for (k, field) in row.iter().enumerate().filter(|&(k, _)| k != 1) {
+            field
+                .parse::<f64>()
+                .unwrap_or_else(|e| panic!("row {}, {}: {field:?}: {e}", i + 1, &header[k]));
+        }
+        *objects.entry(row[1].to_string()).or_insert(0) += 1;
+    }
+    // 1 aPad, 2 aMussels and 2 objects × 11 rows (0 to 1 s at 10 Hz).
+    let expected = ["amussel1", "amussel2", "apad1", "buoy, red", "debris \"a\""];
+    assert_eq!(
+        objects.keys().map(String::as_str).collect::<Vec<_>>(),
+        expected
+    );
+    assert!(objects.values().all(|&n| n == 11), "{objects:?}");
+    let raw = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        raw.contains("\n0.000,\"buoy, red\",") && raw.contains("\n0.000,\"debris \"\"a\"\"\","),
+        "RFC 4180 quoting"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_readme_documents_every_trajectory_column_in_order() {
+    let readme =
+        std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md"))
+            .unwrap();
+    let start = readme
+        .find("#### `trajectory.csv`")
+        .expect("a trajectory.csv section");
+    let section = &readme[start..];
+    let section = &section[..section[1..].find("\n#").map_or(section.len(), |e| e + 1)];
+    let documented: Vec<&str> = section
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split_once('`'))
+        .map(|(name, _)| name)
+        .collect();
+    assert_eq!(documented, lagoon::physics_run::TRAJECTORY_COLUMNS);
+}
+
+#[test]
 fn a_bad_scenario_fails_with_its_location_and_writes_nothing() {
     let dir = temp_dir("bad");
     std::fs::create_dir_all(&dir).unwrap();

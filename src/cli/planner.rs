@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
+use lagoon::output::{self, CsvFile};
 use lagoon_planner::benchmark::{Benchmark, benchmark_all};
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
@@ -88,16 +89,86 @@ pub fn run(command: PlannerCommand) -> anyhow::Result<()> {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then rename.
+/// Writes `bytes` to `path` atomically (the workspace's one writer), naming the path on error.
 fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    output::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
+}
+
+/// Writes `rows` under `header` as the CSV file `path`, atomically, naming the path on error.
+fn write_csv(
+    path: &Path,
+    header: Vec<String>,
+    rows: impl IntoIterator<Item = Vec<String>>,
+) -> anyhow::Result<()> {
+    let write = || {
+        let mut csv = CsvFile::create(path, header)?;
+        for row in rows {
+            csv.record(row)?;
+        }
+        csv.commit()
+    };
+    write().with_context(|| format!("writing {}", path.display()))
+}
+
+/// The mission's CSV logs in `out`: `cycles.csv` (one row per aPad cycle), `events.csv`
+/// (one row per event) and `amussels.csv` (uptime per aMussel).
+fn write_mission_csvs(r: &MissionResult, out: &Path) -> anyhow::Result<()> {
+    let text = |s: &str| s.to_string();
+    let mut header: Vec<String> = [
+        "apad",
+        "cycle",
+        "start_s",
+        "planned_s",
+        "end_s",
+        "heuristic",
+        "route",
+    ]
+    .map(text)
+    .to_vec();
+    header.extend(INDEX_NAMES.map(text));
+    header.extend(["movement_m", "sse_m2", "active_mean"].map(text));
+    header.extend(r.arms.iter().map(|h| format!("fitness_{}", h.name())));
+    let rows = r.cycles.iter().map(|c| {
+        let route: Vec<String> = c.route.iter().map(u32::to_string).collect();
+        let mut row = vec![
+            c.apad.to_string(),
+            c.cycle.to_string(),
+            c.start_s.to_string(),
+            c.planned_s.to_string(),
+            c.end_s.to_string(),
+            heuristic_name(c.heuristic).to_string(),
+            route.join(" "),
+        ];
+        row.extend(c.indices.to_array().map(|v| v.to_string()));
+        row.extend([
+            c.indices.movement_m.to_string(),
+            c.sse_m2.to_string(),
+            c.active_mean.to_string(),
+        ]);
+        row.extend(c.fitness.iter().map(f64::to_string));
+        row
+    });
+    write_csv(&out.join("cycles.csv"), header, rows)?;
+    let header = ["t_s", "apad", "event", "amussel", "battery"]
+        .map(text)
+        .to_vec();
+    let rows = r.events.iter().map(|e| {
+        vec![
+            e.t_s.to_string(),
+            e.apad.to_string(),
+            e.kind.to_string(),
+            e.amussel.to_string(),
+            e.battery.to_string(),
+        ]
+    });
+    write_csv(&out.join("events.csv"), header, rows)?;
+    let header = ["amussel", "uptime_pct"].map(text).to_vec();
+    let rows = r
+        .uptime_pct
+        .iter()
+        .enumerate()
+        .map(|(i, u)| vec![(i + 1).to_string(), u.to_string()]);
+    write_csv(&out.join("amussels.csv"), header, rows)
 }
 
 fn load(path: &Path) -> anyhow::Result<PlannerScenario> {
@@ -129,53 +200,6 @@ fn mission(args: &MissionArgs) -> anyhow::Result<()> {
     };
     create_out(&args.out)?;
     let r = run_mission(&s, method, args.seed)?;
-    let mut cycles = String::from("apad,cycle,start_s,planned_s,end_s,heuristic,route");
-    for name in INDEX_NAMES {
-        write!(cycles, ",{name}")?;
-    }
-    cycles.push_str(",movement_m,sse_m2,active_mean");
-    for h in &r.arms {
-        write!(cycles, ",fitness_{}", h.name())?;
-    }
-    cycles.push('\n');
-    for c in &r.cycles {
-        let route: Vec<String> = c.route.iter().map(u32::to_string).collect();
-        write!(
-            cycles,
-            "{},{},{},{},{},{},{}",
-            c.apad,
-            c.cycle,
-            c.start_s,
-            c.planned_s,
-            c.end_s,
-            heuristic_name(c.heuristic),
-            route.join(" ")
-        )?;
-        for v in c.indices.to_array() {
-            write!(cycles, ",{v}")?;
-        }
-        write!(
-            cycles,
-            ",{},{},{}",
-            c.indices.movement_m, c.sse_m2, c.active_mean
-        )?;
-        for f in &c.fitness {
-            write!(cycles, ",{f}")?;
-        }
-        cycles.push('\n');
-    }
-    let mut events = String::from("t_s,apad,event,amussel,battery\n");
-    for e in &r.events {
-        writeln!(
-            events,
-            "{},{},{},{},{}",
-            e.t_s, e.apad, e.kind, e.amussel, e.battery
-        )?;
-    }
-    let mut amussels = String::from("amussel,uptime_pct\n");
-    for (i, u) in r.uptime_pct.iter().enumerate() {
-        writeln!(amussels, "{},{u}", i + 1)?;
-    }
     let summary = json!({
         "scenario": s.name,
         "method": r.method,
@@ -187,9 +211,7 @@ fn mission(args: &MissionArgs) -> anyhow::Result<()> {
         "consensus_payloads": r.partition.payloads,
         "adopted_from_apad": r.partition.adopted_from,
     });
-    write_atomic(&args.out.join("cycles.csv"), cycles.as_bytes())?;
-    write_atomic(&args.out.join("events.csv"), events.as_bytes())?;
-    write_atomic(&args.out.join("amussels.csv"), amussels.as_bytes())?;
+    write_mission_csvs(&r, &args.out)?;
     write_atomic(
         &args.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
@@ -474,43 +496,71 @@ fn markdown_table(b: &Benchmark) -> String {
     t
 }
 
-fn csv_table(b: &Benchmark) -> String {
-    let mut t = String::from(
-        "method,median_pct,min_pct,max_pct,average_rank,total_score_of_means,total_score,total_score_ci95_lo,total_score_ci95_hi",
-    );
+/// The benchmark's summary as the CSV file `path`: one row per method.
+fn write_csv_table(b: &Benchmark, path: &Path) -> anyhow::Result<()> {
+    let mut header: Vec<String> = [
+        "method",
+        "median_pct",
+        "min_pct",
+        "max_pct",
+        "average_rank",
+        "total_score_of_means",
+        "total_score",
+        "total_score_ci95_lo",
+        "total_score_ci95_hi",
+    ]
+    .map(str::to_string)
+    .to_vec();
     for name in INDEX_NAMES {
-        let _ = write!(t, ",{name},{name}_ci95_lo,{name}_ci95_hi");
+        header.extend([
+            name.to_string(),
+            format!("{name}_ci95_lo"),
+            format!("{name}_ci95_hi"),
+        ]);
     }
-    t.push_str(",movement_m,minus_roulette_paired,minus_roulette_ci95_lo,minus_roulette_ci95_hi,higher_than_roulette_seeds\n");
-    for m in &b.summary {
+    header.extend(
+        [
+            "movement_m",
+            "minus_roulette_paired",
+            "minus_roulette_ci95_lo",
+            "minus_roulette_ci95_hi",
+            "higher_than_roulette_seeds",
+        ]
+        .map(str::to_string),
+    );
+    let rows = b.summary.iter().map(|m| {
         let r = &m.table;
-        let _ = write!(
-            t,
-            "{},{},{},{},{},{},{},{},{}",
-            m.method,
-            r.median_pct,
-            r.min_pct,
-            r.max_pct,
-            r.average_rank,
-            r.total_score,
-            m.total_score,
-            m.total_score_ci95[0],
-            m.total_score_ci95[1]
-        );
+        let mut row = vec![
+            m.method.to_string(),
+            r.median_pct.to_string(),
+            r.min_pct.to_string(),
+            r.max_pct.to_string(),
+            r.average_rank.to_string(),
+            r.total_score.to_string(),
+            m.total_score.to_string(),
+            m.total_score_ci95[0].to_string(),
+            m.total_score_ci95[1].to_string(),
+        ];
         for j in 0..INDEX_COUNT {
-            let _ = write!(
-                t,
-                ",{},{},{}",
-                m.indices_mean[j], m.indices_ci95[j][0], m.indices_ci95[j][1]
-            );
+            row.extend([
+                m.indices_mean[j].to_string(),
+                m.indices_ci95[j][0].to_string(),
+                m.indices_ci95[j][1].to_string(),
+            ]);
         }
-        let _ = write!(t, ",{}", m.movement_m);
-        let _ = match m.vs_roulette {
-            Some(d) => writeln!(t, ",{},{},{},{}", d.mean, d.ci95[0], d.ci95[1], d.wins),
-            None => writeln!(t, ",,,,"),
-        };
-    }
-    t
+        row.push(m.movement_m.to_string());
+        match m.vs_roulette {
+            Some(d) => row.extend([
+                d.mean.to_string(),
+                d.ci95[0].to_string(),
+                d.ci95[1].to_string(),
+                d.wins.to_string(),
+            ]),
+            None => row.extend([String::new(), String::new(), String::new(), String::new()]),
+        }
+        row
+    });
+    write_csv(path, header, rows)
 }
 
 /// Moving average over `window` of `values`, paired with `times`.
@@ -635,7 +685,7 @@ fn write_reports(s: &PlannerScenario, b: &Benchmark, out: &Path) -> anyhow::Resu
         selector_notes
     );
     write_atomic(&out.join(format!("{name}.md")), md.as_bytes())?;
-    write_atomic(&out.join(format!("{name}.csv")), csv_table(b).as_bytes())?;
+    write_csv_table(b, &out.join(format!("{name}.csv")))?;
     write_atomic(
         &out.join(format!("{name}.json")),
         serde_json::to_string_pretty(&summary_json(b))?.as_bytes(),

@@ -1,8 +1,6 @@
-//! PNG encoding of frames and atomic file writes (temp file + rename).
+//! PNG encoding of frames, and the workspace's atomic file writes with the renderer's error.
 
-use std::fs;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
@@ -10,9 +8,6 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use super::error::RenderError;
 use super::kinect::Sensor;
 use super::renderer::Frame;
-
-/// Prefix of temporary files; a file with it is never part of a dataset.
-pub const TEMP_PREFIX: &str = ".partial-";
 
 /// The frame as an `image` buffer: RGB8 or L8.
 pub fn frame_image(frame: &Frame) -> Result<image::DynamicImage, RenderError> {
@@ -59,22 +54,8 @@ pub fn read_png(path: &Path) -> Result<image::DynamicImage, RenderError> {
     })
 }
 
-/// The temporary sibling of `path` used by [`write_atomic`].
-pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!("{TEMP_PREFIX}{name}"))
-}
-
-/// Writes `bytes` to `path` atomically: a temporary sibling is written and renamed over
-/// `path`, so a killed process leaves `path` with its old content or the new one, never a
-/// part (not synced to disk: a power cut may still lose recent files).
+/// [`lagoon_output::write_atomic`] (hidden temporary file beside `path`, fsync, rename) with
+/// its error as a [`RenderError`] naming `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), RenderError> {
-    let tmp = temp_path(path);
-    let mut f = fs::File::create(&tmp).map_err(|e| RenderError::io(&tmp, e))?;
-    f.write_all(bytes).map_err(|e| RenderError::io(&tmp, e))?;
-    drop(f);
-    fs::rename(&tmp, path).map_err(|e| RenderError::io(path, e))
+    lagoon_output::write_atomic(path, bytes).map_err(|e| RenderError::io(path, e))
 }

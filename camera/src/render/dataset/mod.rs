@@ -42,7 +42,7 @@ use serde::{Deserialize, Serialize};
 use self::manifest::{FrameRecord, MANIFEST_FILE, Manifest};
 use self::scene::{SceneBase, Split, sample_frame_on};
 use super::error::RenderError;
-use super::image_io::{TEMP_PREFIX, encode_png, frame_image, write_atomic};
+use super::image_io::{encode_png, frame_image, write_atomic};
 use super::kinect::{KinectModel, Sensor};
 use super::labels::label_frame;
 use super::pool::{RenderJob, RenderPool};
@@ -191,7 +191,7 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         // Leftovers of an interrupted write are never part of the dataset.
         let entries = fs::read_dir(&dir).map_err(|e| RenderError::io(&dir, e))?;
         for entry in entries.flatten() {
-            if entry.file_name().to_string_lossy().starts_with(TEMP_PREFIX) {
+            if lagoon_output::is_temporary(&entry.file_name()) {
                 let p = entry.path();
                 fs::remove_file(&p).map_err(|e| RenderError::io(&p, e))?;
             }
