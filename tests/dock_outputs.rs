@@ -1,5 +1,6 @@
 //! The outputs of `lagoon dock` from short headless docking runs: the MCAP log reads back,
-//! the plots and the contact sheet decode, and an aborted run leaves no file.
+//! the plots and the contact sheet decode, `samples.csv` and `report.json` parse column by
+//! column and field by field as README.md documents them, and an aborted run leaves no file.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
@@ -12,6 +13,8 @@ use lagoon::closed_loop::{
 };
 use lagoon::dock_log::mcap_log::topics;
 use lagoon::dock_log::plots::{OFFSETS_PX, TRAJECTORY_PX};
+use lagoon::dock_log::report::DockReport;
+use lagoon::dock_log::samples::{SAMPLE_COLUMNS, write_samples};
 use lagoon::dock_log::{DockLog, DockLogPaths, phase_name};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::{Frame, KinectModel, Renderer};
@@ -180,5 +183,168 @@ fn a_failing_or_aborted_run_leaves_no_file() {
         .expect("no directory to write in");
     assert!(error.to_string().contains("missing"), "{error}");
     assert_eq!(names(&dir), Vec::<String>::new());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The README section that documents `file` (from its `#### `file`` heading to the next
+/// heading).
+fn readme_section(file: &str) -> String {
+    let readme =
+        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let heading = format!("#### `{file}`");
+    let start = readme
+        .find(&heading)
+        .unwrap_or_else(|| panic!("README.md has no {heading}"));
+    let rest = &readme[start + heading.len()..];
+    rest[..rest.find("\n#").unwrap_or(rest.len())].to_string()
+}
+
+/// The names in the first column of a README table (`| `name` | ...`), in order.
+fn documented_names(section: &str) -> Vec<String> {
+    section
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split_once('`'))
+        .map(|(name, _)| name.to_string())
+        .collect()
+}
+
+/// An optional number: empty, or a float.
+fn optional(field: &str) -> Option<f64> {
+    (!field.is_empty()).then(|| field.parse().unwrap_or_else(|e| panic!("{field:?}: {e}")))
+}
+
+#[test]
+fn samples_csv_and_report_json_parse_as_documented() {
+    let dir = out_dir("samples");
+    // 6 s: the cap comes into view, so the finds' columns are filled as well as empty.
+    let outcome = run(&mut (), 6.0).unwrap();
+    let ticks = outcome.samples.len();
+    assert_eq!(ticks, 60, "6 s at the camera's 10 Hz");
+    let samples_path = dir.join("samples.csv");
+    write_samples(&samples_path, &outcome.samples).unwrap();
+    let report = DockReport::new("dock-calm", 1, &outcome, 6.0);
+    report.write(&dir.join("report.json")).unwrap();
+    assert_eq!(
+        names(&dir),
+        ["report.json", "samples.csv"],
+        "no temporary file"
+    );
+
+    // samples.csv: the documented header, one row per tick, every column parses and holds
+    // the tick's value.
+    assert_eq!(
+        documented_names(&readme_section("samples.csv")),
+        SAMPLE_COLUMNS,
+        "README.md documents every column, in order"
+    );
+    let mut reader = csv::Reader::from_path(&samples_path).unwrap();
+    assert_eq!(reader.headers().unwrap(), SAMPLE_COLUMNS.as_slice());
+    let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), ticks, "one row per tick");
+    let phases = [
+        "Idle",
+        "Transit",
+        "Pan",
+        "Search",
+        "Approach",
+        "Grasp",
+        "Docked",
+        "Undock",
+        "Failed(Timeout)",
+        "Failed(MissedGrasp)",
+    ];
+    let close = |field: &str, value: f64, decimals: i32| {
+        let parsed: f64 = field.parse().unwrap_or_else(|e| panic!("{field:?}: {e}"));
+        assert!(
+            (parsed - value).abs() <= 0.51 * 10f64.powi(-decimals),
+            "{field} for {value}"
+        );
+    };
+    let mut found = [0usize; 3];
+    for (row, s) in rows.iter().zip(&outcome.samples) {
+        assert_eq!(row.len(), SAMPLE_COLUMNS.len());
+        close(&row[0], s.time_s, 2);
+        close(&row[1], f64::from(s.truth.apad_m[0]), 4);
+        close(&row[2], f64::from(s.truth.apad_m[1]), 4);
+        close(&row[3], f64::from(s.truth.heading_rad), 4);
+        assert_eq!(&row[4], phase_name(s.phase));
+        assert!(phases.contains(&&row[4]), "{}", &row[4]);
+        assert_eq!(&row[5], format!("{:?}", s.sensor));
+        assert!(["Rgb", "Ir"].contains(&&row[5]));
+        for (k, find) in [s.threshold, s.detector, s.tracked].into_iter().enumerate() {
+            for axis in 0..2 {
+                let field = optional(&row[6 + 2 * k + axis]);
+                assert_eq!(
+                    field.is_some(),
+                    find.is_some(),
+                    "column {}",
+                    6 + 2 * k + axis
+                );
+                if let (Some(v), Some(e)) = (field, find) {
+                    assert!((v - e[axis]).abs() <= 5.1e-5 && v.abs() <= 1.5);
+                    found[k] += 1;
+                }
+            }
+        }
+        for axis in 0..3 {
+            let field = optional(&row[12 + axis]);
+            assert_eq!(field.is_some(), s.nu_ref.is_some());
+            if let (Some(v), Some(nu)) = (field, s.nu_ref) {
+                assert!((v - f64::from(nu[axis])).abs() <= 5.1e-5);
+            }
+        }
+        assert_eq!(&row[15], if s.shutter_closing { "1" } else { "0" });
+        close(&row[16], f64::from(s.truth.nearest_amussel_m[0]), 4);
+        close(&row[17], f64::from(s.truth.nearest_amussel_m[1]), 4);
+        close(&row[18], f64::from(s.truth.nearest_amussel_distance_m), 3);
+    }
+    assert!(
+        found[0] > 0 && found[2] > 0,
+        "the run found and tracked the cap: {found:?}"
+    );
+
+    // report.json: exactly the documented fields, each of its type and unit.
+    let json: serde_json::Value =
+        serde_json::from_slice(&fs::read(dir.join("report.json")).unwrap()).unwrap();
+    let object = json.as_object().unwrap();
+    let keys: Vec<&String> = object.keys().collect();
+    assert_eq!(
+        documented_names(&readme_section("report.json")),
+        keys.iter().map(|k| k.as_str()).collect::<Vec<_>>(),
+        "README.md documents every field, in the file's (sorted) order"
+    );
+    let last_time = outcome.samples.last().unwrap().time_s;
+    assert_eq!(json["scenario"], "dock-calm");
+    assert_eq!(json["seed"], 1);
+    assert_eq!(json["success"], outcome.success);
+    assert_eq!(json["frames"], 60);
+    assert_eq!(json["final_phase"], phase_name(outcome.final_phase));
+    assert_eq!(json["simulated_s"].as_f64(), Some(last_time));
+    assert_eq!(json["wall_s"].as_f64(), Some(6.0));
+    assert_eq!(json["real_time_factor"].as_f64(), Some(last_time / 6.0));
+    assert_eq!(json["time_to_dock_s"].as_f64(), outcome.time_to_dock_s);
+    assert_eq!(
+        json["charging_fraction"].as_f64(),
+        outcome.charging_fraction
+    );
+    assert_eq!(json["settled_s"].as_f64(), Some(outcome.settled_s));
+    assert_eq!(json["charging"], outcome.charging);
+    assert_eq!(json["docked_and_charging"], outcome.docked_and_charging());
+    let tracked: Option<Vec<f64>> = serde_json::from_value(json["last_tracked"].clone()).unwrap();
+    assert_eq!(tracked, outcome.last_tracked.map(|e| e.to_vec()));
+    let timeline = json["timeline"].as_array().unwrap();
+    assert_eq!(timeline.len(), outcome.timeline.len());
+    assert!(!timeline.is_empty());
+    for (entry, change) in timeline.iter().zip(&outcome.timeline) {
+        let keys: Vec<&String> = entry.as_object().unwrap().keys().collect();
+        assert_eq!(keys, ["phase", "time_s"]);
+        assert_eq!(entry["time_s"].as_f64(), Some(change.time_s));
+        assert!(change.time_s <= last_time);
+    }
+    assert_eq!(
+        timeline[0]["phase"], "Pan",
+        "the run starts by panning the camera"
+    );
     fs::remove_dir_all(&dir).unwrap();
 }

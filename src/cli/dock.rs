@@ -1,6 +1,5 @@
 //! `lagoon dock`: one headless closed-loop docking attempt.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::Instant;
@@ -9,7 +8,9 @@ use anyhow::Context;
 use clap::Args;
 use lagoon::closed_loop::{self, Interruptible, LoopIo, LoopParams, load_detector};
 use lagoon::dock_log::DockLog;
-use lagoon::output::{AtomicFile, prepare_dir, write_atomic};
+use lagoon::dock_log::report::DockReport;
+use lagoon::dock_log::samples::write_samples;
+use lagoon::output::prepare_dir;
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_vessels::docking::ParameterSet;
@@ -93,62 +94,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let outputs = log.finish(&outcome.samples)?;
     let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
 
-    let mut csv = AtomicFile::create(&args.out.join("samples.csv"))?;
-    writeln!(
-        csv,
-        "time_s,x_m,y_m,heading_rad,phase,sensor,threshold_ex,threshold_ey,detector_ex,detector_ey,\
-         tracked_ex,tracked_ey,u_ref_m_s,v_ref_m_s,r_ref_rad_s,shutter_closing,\
-         amussel_x_m,amussel_y_m,amussel_distance_m"
-    )?;
-    let opt = |v: Option<[f64; 2]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
-    let nu = |v: Option<[f32; 3]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
-    for s in &outcome.samples {
-        writeln!(
-            csv,
-            "{:.2},{:.4},{:.4},{:.4},{:?},{:?},{},{},{},{},{},{},{},{},{},{},{:.4},{:.4},{:.3}",
-            s.time_s,
-            s.truth.apad_m[0],
-            s.truth.apad_m[1],
-            s.truth.heading_rad,
-            s.phase,
-            s.sensor,
-            opt(s.threshold, 0),
-            opt(s.threshold, 1),
-            opt(s.detector, 0),
-            opt(s.detector, 1),
-            opt(s.tracked, 0),
-            opt(s.tracked, 1),
-            nu(s.nu_ref, 0),
-            nu(s.nu_ref, 1),
-            nu(s.nu_ref, 2),
-            u8::from(s.shutter_closing),
-            s.truth.nearest_amussel_m[0],
-            s.truth.nearest_amussel_m[1],
-            s.truth.nearest_amussel_distance_m
-        )?;
-    }
-    csv.commit()?;
-    let report = serde_json::json!({
-        "scenario": scenario.name,
-        "seed": scenario.seed,
-        "success": outcome.success,
-        "time_to_dock_s": outcome.time_to_dock_s,
-        "final_phase": format!("{:?}", outcome.final_phase),
-        "timeline": outcome.timeline,
-        "last_tracked": outcome.last_tracked,
-        "charging": outcome.charging,
-        "settled_s": outcome.settled_s,
-        "charging_fraction": outcome.charging_fraction,
-        "docked_and_charging": outcome.docked_and_charging(),
-        "frames": outcome.frames,
-        "simulated_s": simulated_s,
-        "wall_s": wall_s,
-        "real_time_factor": simulated_s / wall_s.max(1e-9),
-    });
-    write_atomic(
-        &args.out.join("report.json"),
-        serde_json::to_string_pretty(&report)?.as_bytes(),
-    )?;
+    write_samples(&args.out.join("samples.csv"), &outcome.samples)?;
+    DockReport::new(&scenario.name, scenario.seed, &outcome, wall_s)
+        .write(&args.out.join("report.json"))?;
 
     println!("phases:");
     for change in &outcome.timeline {

@@ -1,14 +1,17 @@
-//! The outputs of `lagoon dock` beyond the report and the samples: a trajectory plot, an
-//! offsets plot, a contact sheet of frames with the detections drawn, an MCAP log for
-//! Foxglove and a progress bar. [`DockLog`] is the loop's observer: the MCAP log and the
-//! contact sheet take each camera tick as it comes (memory stays bounded however long the
-//! run); the plots are drawn from the samples at the end. Every file is written atomically.
+//! The outputs of `lagoon dock`: the report (`report.json`, [`report`]), the samples
+//! (`samples.csv`, [`samples`]), a trajectory plot, an offsets plot, a contact sheet of
+//! frames with the detections drawn, an MCAP log for Foxglove and a progress bar.
+//! [`DockLog`] is the loop's observer: the MCAP log and the contact sheet take each camera
+//! tick as it comes (memory stays bounded however long the run); the plots are drawn from
+//! the samples at the end. Every file is written atomically.
 
 pub mod contact_sheet;
 pub mod font;
 pub mod mcap_log;
 pub mod plots;
 pub mod progress;
+pub mod report;
+pub mod samples;
 
 use std::io;
 use std::path::{Path, PathBuf};
