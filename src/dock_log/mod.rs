@@ -204,8 +204,8 @@ impl DockLog {
         self.progress.finish();
         self.mcap.finish()?;
         write_png(&self.paths.contact_sheet, self.sheet.image()?)?;
-        write_png(&self.paths.trajectory, plots::trajectory(samples)?)?;
-        write_png(&self.paths.offsets, plots::offsets(samples)?)?;
+        write_png(&self.paths.trajectory, plots::trajectory(samples)?.image)?;
+        write_png(&self.paths.offsets, plots::offsets(samples)?.image)?;
         Ok(self.paths)
     }
 }

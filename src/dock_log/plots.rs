@@ -23,12 +23,42 @@ pub const OFFSETS_PX: (u32, u32) = (1200, 1000);
 /// Colour of the aMussel's path.
 pub const AMUSSEL_COLOUR: RGBColor = RGBColor(110, 110, 110);
 
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+/// A chart's mapping from data coordinates to pixels.
+type Coords = Cartesian2d<RangedCoordf64, RangedCoordf64>;
+
+type Chart<'a, DB> = ChartContext<'a, DB, Coords>;
+
+/// A drawn plot and, for each of its panels, where its data lands in the image.
+pub struct Plot {
+    pub image: RgbImage,
+    panels: Vec<Coords>,
+}
+
+impl Plot {
+    /// The pixel `(column, row)` at which `point` (in panel `panel`'s data units) is drawn;
+    /// `None` outside that panel's plotting area or for a panel the plot does not have.
+    pub fn pixel(&self, panel: usize, point: (f64, f64)) -> Option<(u32, u32)> {
+        let coords = self.panels.get(panel)?;
+        let (x, y) = coords.translate(&point);
+        let (xs, ys) = (
+            coords.get_x_axis_pixel_range(),
+            coords.get_y_axis_pixel_range(),
+        );
+        let inside = (xs.start.min(xs.end)..=xs.start.max(xs.end)).contains(&x)
+            && (ys.start.min(ys.end)..=ys.start.max(ys.end)).contains(&y);
+        (inside && x >= 0 && y >= 0).then_some((x as u32, y as u32))
+    }
+
+    /// The number of panels.
+    pub fn panels(&self) -> usize {
+        self.panels.len()
+    }
+}
 
 /// Top view in world metres (x east, y north, equal scales): the aPad's path coloured by
 /// phase, the nearest aMussel's path dashed (ground truth), starts as dots, ends as a
-/// triangle (aPad) and a cross (aMussel).
-pub fn trajectory(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
+/// triangle (aPad) and a cross (aMussel). One panel.
+pub fn trajectory(samples: &[LoopSample]) -> Result<Plot, DockLogError> {
     draw(TRAJECTORY_PX, |root| {
         let apad: Vec<(f64, f64)> = samples
             .iter()
@@ -101,19 +131,21 @@ pub fn trajectory(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
                 .label("aMussel end")
                 .legend(|(x, y)| Cross::new((x + 10, y), 5, AMUSSEL_COLOUR.stroke_width(2)));
         }
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        Ok(vec![chart.as_coord_spec().clone()])
     })
 }
 
 /// Three panels over simulated time (s) with the phases as background bands: ê_x and ê_y
 /// (normalised upright image coordinates, x right, y down) from the thresholder (dots by
 /// sensor), the detector (dots) and the fused tracker (line); the horizontal distance to
-/// the nearest aMussel (m, ground truth).
-pub fn offsets(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
+/// the nearest aMussel (m, ground truth). Panels 0, 1 and 2, top to bottom.
+pub fn offsets(samples: &[LoopSample]) -> Result<Plot, DockLogError> {
     draw(OFFSETS_PX, |root| {
         let t0 = samples.first().map_or(0.0, |s| s.time_s);
         let t1 = samples.last().map_or(1.0, |s| s.time_s).max(t0 + 0.1);
         let panels = root.split_evenly((3, 1));
+        let mut coords = Vec::new();
         let axes = [("ê_x", "ê_x (right +)"), ("ê_y", "ê_y (down +)")];
         for (axis, (area, (name, unit))) in panels.iter().zip(axes).enumerate() {
             let e = -1.1..1.1;
@@ -138,6 +170,7 @@ pub fn offsets(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
             let tracked = segments(samples, |s| s.tracked.map(|e| e[axis]));
             lines(&mut chart, tracked, TRACKED_COLOUR, "fused tracker")?;
             legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+            coords.push(chart.as_coord_spec().clone());
         }
         let distance = segments(samples, |s| {
             let d = f64::from(s.truth.nearest_amussel_distance_m);
@@ -156,22 +189,25 @@ pub fn offsets(samples: &[LoopSample]) -> Result<RgbImage, DockLogError> {
         )?;
         bands(&mut chart, samples, t1, 0.0..top, true)?;
         lines(&mut chart, distance, BLACK, "distance")?;
-        legend(&mut chart, SeriesLabelPosition::UpperRight)
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        coords.push(chart.as_coord_spec().clone());
+        Ok(coords)
     })
 }
 
-/// Draws into a white image of `size`.
+/// Draws into a white image of `size`; `plot` returns its panels' coordinates.
 fn draw(
     size: (u32, u32),
-    plot: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), DockLogError>,
-) -> Result<RgbImage, DockLogError> {
-    let mut img = RgbImage::from_pixel(size.0, size.1, Rgb([255, 255, 255]));
-    {
-        let root = BitMapBackend::with_buffer(&mut img, size).into_drawing_area();
-        plot(&root)?;
+    plot: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<Vec<Coords>, DockLogError>,
+) -> Result<Plot, DockLogError> {
+    let mut image = RgbImage::from_pixel(size.0, size.1, Rgb([255, 255, 255]));
+    let panels = {
+        let root = BitMapBackend::with_buffer(&mut image, size).into_drawing_area();
+        let panels = plot(&root)?;
         root.present().map_err(DockLogError::plot)?;
-    }
-    Ok(img)
+        panels
+    };
+    Ok(Plot { image, panels })
 }
 
 /// A chart over `x` × `y`: with a caption, a grid and axis labels when text is available,
@@ -393,13 +429,168 @@ mod tests {
     fn plots_have_their_sizes_and_are_drawn() {
         let samples: Vec<LoopSample> = (0..50).map(|i| sample(f64::from(i) * 0.1)).collect();
         for (img, size) in [
-            (trajectory(&samples).unwrap(), TRAJECTORY_PX),
-            (offsets(&samples).unwrap(), OFFSETS_PX),
-            (trajectory(&[]).unwrap(), TRAJECTORY_PX),
+            (trajectory(&samples).unwrap().image, TRAJECTORY_PX),
+            (offsets(&samples).unwrap().image, OFFSETS_PX),
+            (trajectory(&[]).unwrap().image, TRAJECTORY_PX),
         ] {
             assert_eq!(img.dimensions(), size);
             let blank = img.pixels().filter(|p| p.0 == [255, 255, 255]).count();
             assert!(blank < img.pixels().len(), "something is drawn");
         }
+    }
+
+    /// Whether `colour` is drawn within `radius` px of `at`.
+    fn near(img: &RgbImage, at: (u32, u32), colour: RGBColor, radius: i64) -> bool {
+        let (w, h) = (i64::from(img.width()), i64::from(img.height()));
+        (-radius..=radius).any(|dy| {
+            (-radius..=radius).any(|dx| {
+                let (x, y) = (i64::from(at.0) + dx, i64::from(at.1) + dy);
+                (0..w).contains(&x)
+                    && (0..h).contains(&y)
+                    && img.get_pixel(x as u32, y as u32).0 == [colour.0, colour.1, colour.2]
+            })
+        })
+    }
+
+    /// `Ok` when every point of `points` in `panel` shows `colour` within `radius` px;
+    /// else the first point that does not (or lies outside the panel).
+    fn drawn_at(
+        plot: &Plot,
+        panel: usize,
+        points: impl IntoIterator<Item = (f64, f64)>,
+        colour: RGBColor,
+        radius: i64,
+    ) -> Result<usize, String> {
+        let mut n = 0;
+        for p in points {
+            let at = plot
+                .pixel(panel, p)
+                .ok_or_else(|| format!("{p:?} is outside panel {panel}"))?;
+            if !near(&plot.image, at, colour, radius) {
+                return Err(format!("no {colour:?} near {p:?} at pixel {at:?}"));
+            }
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// 50 ticks over 4.9 s: Search then Approach; the aPad along y = x / 2 from (0, 0) to
+    /// (4, 2) m, the aMussel up x = 3.5 m from y = −1 to 0.5 m; RGB then IR; thresholder,
+    /// detector (every fifth tick missing) and tracker (lost for ticks 10..13) apart in
+    /// both image axes; the distance from 3 m down to 0.55 m.
+    fn known_samples() -> Vec<LoopSample> {
+        (0..50)
+            .map(|i| {
+                let mut s = sample(f64::from(i) * 0.1);
+                let f = i as f32 / 49.0;
+                s.phase = if i < 20 {
+                    Phase::Search
+                } else {
+                    Phase::Approach
+                };
+                s.sensor = if i < 30 { Sensor::Rgb } else { Sensor::Ir };
+                s.truth.apad_m = [4.0 * f, 2.0 * f];
+                s.truth.nearest_amussel_m = [3.5, -1.0 + 1.5 * f];
+                s.truth.nearest_amussel_distance_m = 3.0 - 0.05 * i as f32;
+                let e = [-0.8 + 0.015 * f64::from(i), 0.1 - 0.015 * f64::from(i)];
+                s.threshold = Some(e);
+                s.detector = (i % 5 != 0).then_some([e[0] + 0.12, e[1] - 0.12]);
+                s.tracked = (!(10..13).contains(&i)).then_some([e[0] + 0.06, e[1] - 0.06]);
+                s
+            })
+            .collect()
+    }
+
+    /// Checks the trajectory plot's data against `samples` (see [`known_samples`]).
+    fn check_trajectory(plot: &Plot, samples: &[LoopSample]) -> Result<(), String> {
+        let apad = |s: &LoopSample| (f64::from(s.truth.apad_m[0]), f64::from(s.truth.apad_m[1]));
+        // The path in its phase colours (the boundary tick in either), clear of the start
+        // dot and the end triangle.
+        for (i, s) in samples.iter().enumerate().take(samples.len() - 2).skip(2) {
+            let p = apad(s);
+            let ok = drawn_at(plot, 0, [p], phase_colour(s.phase), 2).is_ok()
+                || (i > 0
+                    && samples[i - 1].phase != s.phase
+                    && drawn_at(plot, 0, [p], phase_colour(samples[i - 1].phase), 2).is_ok());
+            if !ok {
+                return Err(format!("tick {i}: no {:?} path at {p:?}", s.phase));
+            }
+        }
+        let (first, last) = (&samples[0], &samples[samples.len() - 1]);
+        drawn_at(plot, 0, [apad(first), apad(last)], BLACK, 1)?;
+        // The aMussel's dashed path: most points along it are drawn (8 px on, 5 off).
+        let along: Vec<(f64, f64)> = (0..=200)
+            .map(|k| {
+                let f = f64::from(k) / 200.0;
+                (3.5, -1.0 + 1.5 * f)
+            })
+            .collect();
+        let hits = along
+            .iter()
+            .filter(|&&p| drawn_at(plot, 0, [p], AMUSSEL_COLOUR, 1).is_ok())
+            .count();
+        if hits * 2 < along.len() {
+            return Err(format!("aMussel path: {hits} of {} points", along.len()));
+        }
+        Ok(())
+    }
+
+    /// Checks the offsets plot's data against `samples` (see [`known_samples`]).
+    fn check_offsets(plot: &Plot, samples: &[LoopSample]) -> Result<(), String> {
+        if plot.panels() != 3 {
+            return Err(format!("{} panels", plot.panels()));
+        }
+        for axis in 0..2 {
+            for s in samples {
+                let at = |e: Option<[f64; 2]>| e.map(|e| (s.time_s, e[axis]));
+                drawn_at(plot, axis, at(s.threshold), threshold_colour(s.sensor), 1)?;
+                drawn_at(plot, axis, at(s.detector), DETECTOR_COLOUR, 1)?;
+                drawn_at(plot, axis, at(s.tracked), TRACKED_COLOUR, 1)?;
+            }
+            // The phases as bands: tinted towards their colours where no data (and no grid
+            // line) is.
+            let tint = |t: f64, phase: Phase| -> Result<[u8; 3], String> {
+                let at = plot
+                    .pixel(axis, (t, -0.93))
+                    .ok_or_else(|| format!("t = {t} outside panel {axis}"))?;
+                let px = plot.image.get_pixel(at.0, at.1).0;
+                let c = phase_colour(phase);
+                let towards = [c.0, c.1, c.2].iter().zip(px).all(|(&c, p)| p >= c);
+                if px == [255; 3] || !towards {
+                    return Err(format!("{phase:?} band at t = {t}: {px:?}"));
+                }
+                Ok(px)
+            };
+            if tint(1.03, Phase::Search)? == tint(3.97, Phase::Approach)? {
+                return Err("Search and Approach bands alike".into());
+            }
+        }
+        let distance = samples
+            .iter()
+            .map(|s| (s.time_s, f64::from(s.truth.nearest_amussel_distance_m)));
+        drawn_at(plot, 2, distance, BLACK, 1)?;
+        Ok(())
+    }
+
+    #[test]
+    fn the_trajectory_plot_draws_the_paths_where_the_samples_are() {
+        let samples = known_samples();
+        check_trajectory(&trajectory(&samples).unwrap(), &samples).unwrap();
+        let empty = trajectory(&[]).unwrap();
+        assert!(
+            check_trajectory(&empty, &samples).is_err(),
+            "a plot without data fails the check"
+        );
+    }
+
+    #[test]
+    fn the_offsets_plot_draws_every_find_where_the_samples_are() {
+        let samples = known_samples();
+        check_offsets(&offsets(&samples).unwrap(), &samples).unwrap();
+        let empty = offsets(&[]).unwrap();
+        assert!(
+            check_offsets(&empty, &samples).is_err(),
+            "a plot without data fails the check"
+        );
     }
 }
