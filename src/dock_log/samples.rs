@@ -90,19 +90,26 @@ pub fn write_samples(path: &Path, samples: &[LoopSample]) -> Result<(), DockLogE
 mod tests {
     use super::*;
     use crate::dock_log::tests::sample;
+    use lagoon_camera::render::Sensor;
+    use lagoon_vessels::docking::{Failure, Phase};
 
     #[test]
     fn a_row_formats_every_column() {
         let mut s = sample(1.25);
-        s.detector = None;
-        s.shutter_closing = true;
         assert_eq!(
             sample_row(&s).join(","),
-            "1.25,0.1250,0.0000,0.3000,Approach,Rgb,-0.1000,0.0000,,,-0.0950,0.0050,\
-             0.2000,0.0000,0.0500,1,2.0000,1.0000,1.875"
+            "1.25,0.1250,0.0000,0.3000,Approach,Rgb,-0.1000,0.0000,-0.0900,0.0100,-0.0950,0.0050,\
+             0.2000,0.0000,0.0500,0,2.0000,1.0000,1.875"
         );
+        s.detector = None;
+        s.sensor = Sensor::Ir;
+        s.phase = Phase::Failed(Failure::Timeout);
+        s.shutter_closing = true;
         s.nu_ref = None;
-        let row = sample_row(&s);
-        assert_eq!(&row[12..15], ["", "", ""], "hold position: no reference");
+        assert_eq!(
+            sample_row(&s).join(","),
+            "1.25,0.1250,0.0000,0.3000,Failed(Timeout),Ir,-0.1000,0.0000,,,-0.0950,0.0050,\
+             ,,,1,2.0000,1.0000,1.875"
+        );
     }
 }
