@@ -305,8 +305,13 @@ fn samples_csv_and_report_json_parse_as_documented() {
     );
 
     // report.json: exactly the documented fields, each of its type and unit.
-    let json: serde_json::Value =
-        serde_json::from_slice(&fs::read(dir.join("report.json")).unwrap()).unwrap();
+    let text = fs::read_to_string(dir.join("report.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        text,
+        serde_json::to_string_pretty(&json).unwrap(),
+        "pretty-printed with the keys sorted at every level, as documented"
+    );
     let object = json.as_object().unwrap();
     let keys: Vec<&String> = object.keys().collect();
     assert_eq!(
