@@ -659,6 +659,34 @@ mod tests {
     }
 
     #[test]
+    fn spec_significant_height_is_zero_calm_root_two_h_regular_and_hs_irregular() {
+        assert_eq!(WaveSpec::Calm.significant_height_m(), 0.0);
+        let regular = WaveSpec::Regular {
+            height_m: 0.5,
+            period_s: 3.0,
+            direction_deg: 10.0,
+        };
+        assert!((regular.significant_height_m() - 0.5 * 2f32.sqrt()).abs() < 1e-6);
+        let irregular = WaveSpec::Irregular {
+            hs_m: 0.37,
+            tp_s: 2.5,
+            direction_deg: 0.0,
+            spreading_s: 10.0,
+            components: 32,
+            spectrum: Spectrum::PiersonMoskowitz,
+        };
+        assert_eq!(irregular.significant_height_m(), 0.37);
+        // The spec's figure is the one the wavefield it builds has (4 √m0).
+        for spec in [WaveSpec::Calm, regular, irregular] {
+            let field = Wavefield::from_spec(&spec, 5.0, &mut RngStreams::new(2).stream("waves"));
+            assert!(
+                (field.significant_height_m() - spec.significant_height_m()).abs() < 1e-5,
+                "{spec:?}"
+            );
+        }
+    }
+
+    #[test]
     fn invalid_specs_are_rejected() {
         let bad = WaveSpec::Irregular {
             hs_m: 50.0,
