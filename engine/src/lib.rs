@@ -4,6 +4,7 @@
 //! Pure Rust: no GPU, OpenCV or ONNX. Frames: world ENU, still water at z = 0.
 //! Entry point: [`World`], built from a [`WorldConfig`] and [`WorldParams`].
 
+pub mod angles;
 pub mod config;
 pub mod current;
 mod error;

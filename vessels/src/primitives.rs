@@ -4,6 +4,7 @@
 //! wrench). The aPad is omnidirectional: it translates towards its goals and holds its
 //! heading (yaw control is independent).
 
+use lagoon_engine::angles::wrap_pi;
 use serde::{Deserialize, Serialize};
 
 use crate::navigation::NavEstimate;
@@ -130,10 +131,6 @@ pub struct Guidance {
     primitive: Primitive,
     status: PrimitiveStatus,
     heading_ref_rad: f32,
-}
-
-fn wrap_pi(a: f32) -> f32 {
-    (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
 }
 
 impl Guidance {

@@ -6,6 +6,7 @@
 //! [`crate::render::renderer::VISIBLE_DEPTH_M`] of water lies above it: the id pass draws the
 //! water surface that much lower, so a cap awash is still seen, a sunk one is not.
 
+use lagoon_engine::angles::wrap_pi;
 use lagoon_engine::rapier3d::glamx::glam::Vec3;
 use serde::{Deserialize, Serialize};
 
@@ -180,10 +181,6 @@ pub fn project_box(camera: &CameraPose, k: &Intrinsics, points: &[Vec3]) -> Opti
         b = [b[0].min(u), b[1].min(v), b[2].max(u), b[3].max(v)];
     }
     Some(b)
-}
-
-fn wrap_pi(a: f32) -> f32 {
-    (a + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI
 }
 
 /// Saturated pixels around the cap (box grown by half its size, at least 8 px), or for RGB

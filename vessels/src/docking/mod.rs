@@ -18,6 +18,7 @@
 
 pub mod transit;
 
+use lagoon_engine::angles::wrap_pi;
 use serde::{Deserialize, Serialize};
 
 use crate::docks::ShutterCommand;
@@ -335,8 +336,7 @@ impl DockingController {
     /// The dock axis' angle from the target's bearing (rad, wrapped to ±π).
     fn dock_off_rad(&self, g: &TransitGoal) -> f32 {
         let alpha = self.dock as f32 * std::f32::consts::FRAC_PI_2;
-        (g.target_bearing_rad - alpha + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU)
-            - std::f32::consts::PI
+        wrap_pi(g.target_bearing_rad - alpha)
     }
 
     /// Starts undocking at `time_s`: open the shutter and back away.

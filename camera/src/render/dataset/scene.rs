@@ -8,6 +8,7 @@
 use std::f32::consts::{PI, TAU};
 
 use lagoon_engine::SunSpec;
+use lagoon_engine::angles::wrap_pi;
 use lagoon_engine::rapier3d::glamx::glam::{Vec2, Vec3};
 use lagoon_engine::rng::{RngStreams, StreamRng};
 use lagoon_engine::waves::{Spectrum, WaveClock, WaveSpec, Wavefield};
@@ -252,7 +253,7 @@ pub fn sample_frame_on(
     let (facing_sun, elevation_deg) = match base {
         Some(b) => {
             sun = b.sun;
-            let off = (sun.azimuth_deg.to_radians() - heading + PI).rem_euclid(TAU) - PI;
+            let off = wrap_pi(sun.azimuth_deg.to_radians() - heading);
             (off.abs() < 25.0f32.to_radians(), sun.elevation_deg)
         }
         None => (facing_sun, elevation_deg),
