@@ -27,15 +27,25 @@ fn hold_height(world: &mut World, fleet: &Fleet, dz_m: f32) {
     world.apply_force_at_point(m.handle(), f, com).unwrap();
 }
 
+/// What [`approach`] leaves behind.
+struct Approach {
+    world: World,
+    fleet: Fleet,
+    /// Whether dock 0 ended captured and latched.
+    captured: bool,
+    /// Physics steps (0.01 s) after which aMussel 0 was charging.
+    charging_steps: usize,
+}
+
 /// Drives an aPad at 0.15 m/s into a floating aMussel offset `lateral_m` across dock 0 and
-/// `vertical_m` in height; closes the shutter when the slot sensor fires. Returns the world
-/// and fleet after the approach and whether dock 0 ended captured and latched.
-fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, bool) {
+/// `vertical_m` in height; closes the shutter when the slot sensor fires.
+fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> Approach {
     let mut world = common::world(4.0, (0.0, 0.0), (0.0, 0.0), waves);
     let mut mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
     mussel.batteries.primary = 0.5;
     let mut fleet =
         Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
+    let mut charging_steps = 0;
     // Let the node settle at its height first.
     for _ in 0..300 {
         if vertical_m != 0.0 {
@@ -43,6 +53,7 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
         }
         fleet.update(&mut world).unwrap();
         world.step();
+        charging_steps += usize::from(fleet.amussels()[0].charging());
     }
     fleet
         .command(
@@ -59,6 +70,7 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
         }
         fleet.update(&mut world).unwrap();
         world.step();
+        charging_steps += usize::from(fleet.amussels()[0].charging());
         let dock = fleet.apad(0).unwrap().docks()[0];
         if !closing && dock.slot.is_some() {
             closing = true;
@@ -71,10 +83,25 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> (World, Fleet, 
     fleet
         .command(0, Primitive::Velocity { nu: [0.0; 3] })
         .unwrap();
-    common::run(&mut world, &mut fleet, 2.0, |_, _| {});
+    common::run(&mut world, &mut fleet, 2.0, |_, f| {
+        charging_steps += usize::from(f.amussels()[0].charging());
+    });
     let dock = fleet.apad(0).unwrap().docks()[0];
     println!("lateral {lateral_m} vertical {vertical_m}: {dock:?}");
-    (world, fleet, dock.latched && dock.captured == Some(0))
+    Approach {
+        world,
+        fleet,
+        captured: dock.latched && dock.captured == Some(0),
+        charging_steps,
+    }
+}
+
+/// aMussel 0's primary level had it only discharged since it spawned at `start`: the fleet
+/// steps its cells once per simulated second, on the step ending within half a step of it.
+fn discharged_only(world: &World, fleet: &Fleet, start: f32) -> f32 {
+    let spec = fleet.amussels()[0].batteries().spec;
+    let ticks = (world.time_s() + 0.5 * f64::from(world.dt_s())).floor() as u32;
+    (0..ticks).fold(start, |u, _| spec.discharge.step(u, spec.time_scale / 60.0))
 }
 
 #[test]
@@ -88,7 +115,9 @@ fn captures_within_tolerance_and_not_beyond() {
         (0.13, 0.05),
         (-0.13, -0.05),
     ] {
-        let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, vertical);
+        let Approach {
+            fleet, captured, ..
+        } = approach(WaveSpec::Calm, lateral, vertical);
         assert!(
             captured,
             "not captured at lateral {lateral} m, vertical {vertical} m"
@@ -100,12 +129,28 @@ fn captures_within_tolerance_and_not_beyond() {
         );
     }
     for lateral in [0.2, -0.2] {
-        let (_, fleet, captured) = approach(WaveSpec::Calm, lateral, 0.0);
+        let Approach {
+            world,
+            fleet,
+            captured,
+            charging_steps,
+        } = approach(WaveSpec::Calm, lateral, 0.0);
         assert!(!captured, "captured at lateral {lateral} m");
         assert!(fleet.apad(0).unwrap().docks()[0].slot.is_none());
-        assert!(
-            fleet.amussels()[0].batteries().primary < 0.5,
-            "charged without docking"
+        // Strict: not one step of charging, and the level is exactly the discharge-only one
+        // (a cell that charged for a while and discharged afterwards would still be < 0.5).
+        assert_eq!(
+            charging_steps, 0,
+            "charging without a capture at lateral {lateral} m"
+        );
+        let (primary, expected) = (
+            fleet.amussels()[0].batteries().primary,
+            discharged_only(&world, &fleet, 0.5),
+        );
+        assert_eq!(
+            primary, expected,
+            "charged without docking at lateral {lateral} m: primary {primary}, \
+             discharge alone {expected}"
         );
     }
 }
@@ -120,7 +165,12 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
         components: 32,
         spectrum: Spectrum::Jonswap { gamma: 3.3 },
     };
-    let (mut world, mut fleet, captured) = approach(waves, 0.05, 0.0);
+    let Approach {
+        mut world,
+        mut fleet,
+        captured,
+        ..
+    } = approach(waves, 0.05, 0.0);
     assert!(captured, "not captured in waves");
     let (mut lost, mut top_speed) = (0usize, 0.0f32);
     for nu in [
