@@ -8,6 +8,7 @@ use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::waves::{Spectrum, WaveSpec};
 use lagoon_engine::wind::WindSpec;
 use lagoon_engine::{EngineError, SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
+use lagoon_vessels::cpu_time::thread_cpu_s;
 
 use crate::objects::{ObjectSpec, Shape};
 
@@ -119,21 +120,11 @@ pub fn real_time_factor(world: &mut World, warmup: u64, steps: u64) -> Rtf {
         world.step();
     }
     let simulated = steps as f64 * f64::from(world.dt_s());
+    let cpu_s = thread_cpu_s().zip(cpu).map_or(f64::NAN, |(b, a)| b - a);
     Rtf {
         wall: simulated / wall.elapsed().as_secs_f64(),
-        thread_cpu: simulated / (thread_cpu_s() - cpu),
+        thread_cpu: simulated / cpu_s,
     }
-}
-
-/// CPU time consumed by the calling thread (s).
-fn thread_cpu_s() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `t` is a valid, writable timespec; CLOCK_THREAD_CPUTIME_ID is always available on Linux.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 /// Number of bodies rapier has put to sleep.

@@ -16,6 +16,7 @@ use lagoon_camera::render::scenes::FixedScene;
 use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
 use lagoon_camera::render::{KinectModel, RenderJob, RenderPool, Sensor, WorldSnapshot};
 use lagoon_engine::SeabedSpec;
+use lagoon_vessels::cpu_time::process_cpu_s;
 
 #[derive(Subcommand)]
 pub enum CameraCommand {
@@ -177,15 +178,6 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         }
     );
     Ok(())
-}
-
-/// CPU time of this process, all threads (the CPU rasteriser's included), in seconds;
-/// `None` where `/proc/self/stat` is unavailable.
-fn process_cpu_s() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    let fields: Vec<&str> = stat.rsplit(')').next()?.split_whitespace().collect();
-    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
 }
 
 /// Frames per second and CPU milliseconds per frame of `work`, which makes `frames` frames.

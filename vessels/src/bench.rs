@@ -11,6 +11,7 @@ use lagoon_engine::wind::WindSpec;
 use lagoon_engine::{SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
 
 use crate::buoyancy_engine::BuoyancyMode;
+use crate::cpu_time::thread_cpu_s;
 use crate::error::VesselError;
 use crate::fleet::Fleet;
 use crate::primitives::Primitive;
@@ -104,8 +105,8 @@ pub struct SwarmBench {
     pub sim_s: f64,
     /// Wall-clock time of the measured part (s).
     pub wall_s: f64,
-    /// CPU time of the measuring thread (s), from `/proc/thread-self/schedstat`; `None` where
-    /// that is unavailable.
+    /// CPU time of the measuring thread (s), from [`crate::cpu_time::thread_cpu_s`]; `None`
+    /// where that is unavailable.
     pub cpu_s: Option<f64>,
     /// Steps measured.
     pub steps: u64,
@@ -118,13 +119,6 @@ pub struct SwarmBench {
     /// Largest distance of an aPad from its hold point during the measured part (m), a check
     /// that the scene did the work it claims.
     pub max_hold_error_m: f32,
-}
-
-/// CPU time the calling thread has run (s), Linux only.
-fn thread_cpu_s() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
 }
 
 /// Runs the swarm scene: `warmup_s` simulated seconds unmeasured (floaters settle, sunk

@@ -11,6 +11,7 @@ pub mod bench;
 pub mod buoyancy_engine;
 pub mod comms;
 pub mod controller;
+pub mod cpu_time;
 pub mod docking;
 pub mod docks;
 mod error;

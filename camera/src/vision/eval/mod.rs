@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use lagoon_vessels::cpu_time::thread_cpu_s;
 use serde::Serialize;
 
 use self::metrics::{FrameResult, Scores, score};
@@ -66,34 +67,6 @@ impl Latency {
             cpu_p50: cpu.map(|c| c[1]),
         }
     }
-}
-
-/// Time this thread has spent on a core (ms): `clock_gettime(CLOCK_THREAD_CPUTIME_ID)`,
-/// exact to the nanosecond (the scheduler's own accounting, unlike tick-sampled counters).
-#[cfg(target_os = "linux")]
-fn thread_cpu_ms() -> Option<f64> {
-    #[repr(C)]
-    struct Timespec {
-        tv_sec: i64,
-        tv_nsec: i64,
-    }
-    const CLOCK_THREAD_CPUTIME_ID: i32 = 3;
-    unsafe extern "C" {
-        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
-    }
-    let mut t = Timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: `t` is a valid, writable timespec (64-bit Linux layout); the call only writes it.
-    let rc = unsafe { clock_gettime(CLOCK_THREAD_CPUTIME_ID, &mut t) };
-    (rc == 0).then_some(t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6)
-}
-
-/// Not measured off Linux.
-#[cfg(not(target_os = "linux"))]
-fn thread_cpu_ms() -> Option<f64> {
-    None
 }
 
 /// One source's report.
@@ -267,11 +240,11 @@ fn load(dataset: &Path, record: FrameRecord) -> Result<Loaded, VisionError> {
 fn timed<T>(
     f: impl FnOnce() -> Result<T, VisionError>,
 ) -> Result<(T, f64, Option<f64>), VisionError> {
-    let cpu = thread_cpu_ms();
+    let cpu = thread_cpu_s();
     let start = Instant::now();
     let out = f()?;
     let ms = start.elapsed().as_secs_f64() * 1e3;
-    let cpu = cpu.zip(thread_cpu_ms()).map(|(a, b)| b - a);
+    let cpu = cpu.zip(thread_cpu_s()).map(|(a, b)| (b - a) * 1e3);
     Ok((out, ms, cpu))
 }
 
