@@ -44,7 +44,10 @@ fn main() -> std::process::ExitCode {
         }
         // A closed pipe (`lagoon mission ... | head`) ends the process quietly, as for
         // other command-line tools, instead of panicking in `println!`.
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+        let _ = nix::sys::signal::signal(
+            nix::sys::signal::Signal::SIGPIPE,
+            nix::sys::signal::SigHandler::SigDfl,
+        );
     }
     let result = match Cli::parse().command {
         Command::Run(args) => cli::run::run(&args),
