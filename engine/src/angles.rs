@@ -23,8 +23,9 @@ mod tests {
         assert_eq!(wrap_pi(0.0), 0.0);
         assert_eq!(wrap_pi(PI), -PI, "π is the open end");
         assert_eq!(wrap_pi(-PI), -PI);
-        assert_eq!(wrap_pi(TAU), 0.0);
-        assert_eq!(wrap_pi(-TAU), 0.0);
+        // Whole turns come back within rounding of the f32 sum `a + π`.
+        assert!(wrap_pi(TAU).abs() < 1e-6, "{}", wrap_pi(TAU));
+        assert!(wrap_pi(-TAU).abs() < 1e-6, "{}", wrap_pi(-TAU));
         for (a, expected) in [
             (PI - 1e-3, PI - 1e-3),
             (-PI + 1e-3, -PI + 1e-3),
