@@ -114,15 +114,7 @@ pub fn benchmark_all(
         .iter()
         .map(|s| {
             let methods = Method::all(s);
-            let runs = methods
-                .iter()
-                .map(|_| {
-                    results
-                        .by_ref()
-                        .take(seeds.len())
-                        .collect::<Result<Vec<_>, _>>()
-                })
-                .collect::<Result<Vec<_>, _>>()?;
+            let runs = per_method(&mut results, methods.len(), seeds.len())?;
             Ok(summarise(s.name.clone(), seeds.to_vec(), &methods, runs))
         })
         .collect()
@@ -141,16 +133,20 @@ pub fn benchmark(
         .collect();
     let mut results =
         parallel_map(&jobs, threads, |&(m, seed)| run_mission(s, m, seed)).into_iter();
-    let runs = methods
-        .iter()
-        .map(|_| {
-            results
-                .by_ref()
-                .take(seeds.len())
-                .collect::<Result<Vec<_>, _>>()
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let runs = per_method(&mut results, methods.len(), seeds.len())?;
     Ok(summarise(s.name.clone(), seeds.to_vec(), methods, runs))
+}
+
+/// The next `methods × seeds` results of `results` (method-major, as the jobs were made),
+/// one vector of `seeds` runs per method; the first error if any run failed.
+fn per_method<T, E>(
+    results: &mut impl Iterator<Item = Result<T, E>>,
+    methods: usize,
+    seeds: usize,
+) -> Result<Vec<Vec<T>>, E> {
+    (0..methods)
+        .map(|_| results.by_ref().take(seeds).collect())
+        .collect()
 }
 
 /// Summarises `runs[method][seed]`.
