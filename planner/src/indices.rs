@@ -91,6 +91,12 @@ pub struct Activity {
 }
 
 impl Activity {
+    /// No activity at all.
+    pub const EMPTY: Activity = Activity {
+        closed: Vec::new(),
+        open: None,
+    };
+
     /// Starts an active stretch at `start_s` that lasts at most until `until_s`.
     pub fn open(&mut self, start_s: f64, until_s: f64) {
         self.open = Some((start_s, until_s));

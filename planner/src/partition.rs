@@ -30,12 +30,14 @@ pub mod streams {
     pub const DE: u64 = 1_000;
     /// Selector of zone z: `SELECTOR + z`.
     pub const SELECTOR: u64 = 2_000;
-    /// Random heuristic and drift of zone z: `ZONE + z`.
+    /// Random heuristic and DE of zone z's mission planner: `ZONE + z`.
     pub const ZONE: u64 = 3_000;
     /// Bootstrap resampling.
     pub const BOOTSTRAP: u64 = 4_000;
     /// Paired bootstrap resampling (differences to roulette).
     pub const PAIRED_BOOTSTRAP: u64 = 4_001;
+    /// aMussel drift in zone z of the discrete-event model: `DRIFT + z`.
+    pub const DRIFT: u64 = 5_000;
 }
 
 /// Patrol zones and how they were agreed.
