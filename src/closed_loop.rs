@@ -293,18 +293,126 @@ impl DockOutcome {
 /// charging".
 pub const CHARGING_FRACTION_MIN: f64 = 0.9;
 
-/// One docking attempt, a camera tick at a time: [`DockingLoop::new`] pans the camera and
-/// starts the controller, every [`DockingLoop::tick`] renders the Kinect, runs the vision,
-/// commands the aPad and steps the physics to the next tick, [`DockingLoop::finish`] gives
-/// the outcome. Campaigns, missions and stress runs drive the same loop.
-pub struct DockingLoop<'a> {
+/// What the docking loop sees with: each camera tick, the vision's finds and the tracker's
+/// estimate from the aPad's camera, and, when it renders, the frame and the world it shows.
+pub trait Eyes {
+    /// The camera the loop docks with (IR at night).
+    fn sensor(&self) -> Sensor;
+    /// Looks from aPad `apad_index` at time `t` (s).
+    fn look(
+        &mut self,
+        sim: &Simulation,
+        apad_index: usize,
+        t: f64,
+        pan_moving: bool,
+    ) -> Result<Look, LoopError>;
+}
+
+/// One camera tick of an [`Eyes`].
+#[derive(Default)]
+pub struct Look {
+    pub seen: Seen,
+    /// The frame rendered and the world it shows, when the eyes render.
+    pub view: Option<(WorldSnapshot, Frame)>,
+    /// The largest cap's ground-truth label, with [`LoopParams::label_frames`].
+    pub cap: Option<CapTruth>,
+}
+
+/// The camera of the pixel loop: the Kinect rendered with the scenario's conditions, then
+/// the docking vision (thresholder, detector, tracker) on the frame.
+pub struct CameraEyes<'a> {
     renderer: &'a mut Renderer,
     vision: DockingVision<'a>,
+    sensor: Sensor,
+    environment: Environment,
+    noise_seed: u64,
+    label_frames: bool,
+    frames: u64,
+}
+
+impl<'a> CameraEyes<'a> {
+    /// Renders with `renderer` for the world's sun (IR at night) and sees with the docking
+    /// vision under `params` (and the detector, if any).
+    pub fn new(
+        sim: &Simulation,
+        renderer: &'a mut Renderer,
+        detector: Option<&'a mut DetectorWorker>,
+        params: &LoopParams,
+    ) -> Result<Self, LoopError> {
+        let sensor = sensor_for(sim);
+        Ok(Self {
+            vision: DockingVision::new(sensor, &params.vision, detector)?,
+            renderer,
+            sensor,
+            environment: params.environment,
+            noise_seed: params.noise_seed,
+            label_frames: params.label_frames,
+            frames: 0,
+        })
+    }
+}
+
+impl Eyes for CameraEyes<'_> {
+    fn sensor(&self) -> Sensor {
+        self.sensor
+    }
+
+    fn look(
+        &mut self,
+        sim: &Simulation,
+        apad_index: usize,
+        t: f64,
+        pan_moving: bool,
+    ) -> Result<Look, LoopError> {
+        let snapshot = world_snapshot(
+            &sim.world,
+            &sim.fleet,
+            apad_index,
+            (self.renderer.kinect(), self.sensor),
+            self.environment,
+            Vec::new(),
+        );
+        let frame = self.renderer.render(
+            &snapshot,
+            self.sensor,
+            self.noise_seed ^ self.frames,
+            self.label_frames || self.vision.wants_id_passes(pan_moving),
+        )?;
+        self.frames += 1;
+        let cap = self
+            .label_frames
+            .then(|| CapTruth::largest(&snapshot, &frame))
+            .flatten();
+        let seen = self.vision.see(&frame, t, pan_moving)?;
+        Ok(Look {
+            seen,
+            view: Some((snapshot, frame)),
+            cap,
+        })
+    }
+}
+
+/// The camera the world's sun calls for: RGB by day, IR when the sun is below the horizon.
+pub fn sensor_for(sim: &Simulation) -> Sensor {
+    if sim.world.config().sun.elevation_deg < 0.0 {
+        Sensor::Ir
+    } else {
+        Sensor::Rgb
+    }
+}
+
+/// One docking attempt, a camera tick at a time: [`DockingLoop::new`] pans the camera and
+/// starts the controller, every [`DockingLoop::tick`] looks with the [`Eyes`] (by default
+/// the rendered Kinect and the vision), commands the aPad and steps the physics to the next
+/// tick, [`DockingLoop::finish`] gives the outcome. Campaigns and missions drive the same
+/// loop; a mission with several aPads calls [`DockingLoop::control`] (no physics step) and
+/// steps the shared world itself.
+pub struct DockingLoop<E: Eyes> {
+    eyes: E,
     controller: DockingController,
     transit: Option<TransitPlan>,
     params: LoopParams,
     apad_index: usize,
-    sensor: Sensor,
     start_s: f64,
     steps_per_frame: u64,
     /// Camera ticks before the attempt times out, and those after a capture.
@@ -324,19 +432,32 @@ pub struct DockingLoop<'a> {
 pub struct TickOutput<'s> {
     pub sample: &'s LoopSample,
     /// The frame rendered this tick and the world it shows (the truth the renderer saw);
-    /// `None` while settling after a capture.
+    /// `None` while settling after a capture, and from eyes that do not render.
     pub frame: Option<Frame>,
     pub snapshot: Option<WorldSnapshot>,
 }
 
-impl<'a> DockingLoop<'a> {
-    /// Starts an attempt from the simulation's current state, ending at capture plus
-    /// `params.settle_s`, failure or `max_time_s` of simulated time (rounded to whole camera
-    /// periods).
+impl<'a> DockingLoop<CameraEyes<'a>> {
+    /// Starts an attempt from the simulation's current state with the rendered Kinect and
+    /// the docking vision, ending at capture plus `params.settle_s`, failure or
+    /// `max_time_s` of simulated time (rounded to whole camera periods).
     pub fn new(
         sim: &mut Simulation,
         renderer: &'a mut Renderer,
         detector: Option<&'a mut DetectorWorker>,
+        params: &LoopParams,
+        max_time_s: f64,
+    ) -> Result<Self, LoopError> {
+        let eyes = CameraEyes::new(sim, renderer, detector, params)?;
+        Self::with_eyes(sim, eyes, params, max_time_s)
+    }
+}
+
+impl<E: Eyes> DockingLoop<E> {
+    /// Starts an attempt that sees with `eyes` (see [`DockingLoop::new`]).
+    pub fn with_eyes(
+        sim: &mut Simulation,
+        eyes: E,
         params: &LoopParams,
         max_time_s: f64,
     ) -> Result<Self, LoopError> {
@@ -347,12 +468,6 @@ impl<'a> DockingLoop<'a> {
             .position(|a| a.id() == params.apad_id)
             .ok_or(LoopError::NoApad(params.apad_id))?;
         let sun = sim.world.config().sun;
-        let sensor = if sun.elevation_deg < 0.0 {
-            Sensor::Ir
-        } else {
-            Sensor::Rgb
-        };
-        let vision = DockingVision::new(sensor, &params.vision, detector)?;
         let mut controller = DockingController::new(params.docking, params.dock);
         let start_s = sim.world.time_s();
         sim.fleet.pan_to_dock(params.apad_id, params.dock)?;
@@ -372,13 +487,11 @@ impl<'a> DockingLoop<'a> {
             .round()
             .max(1.0) as u64;
         Ok(Self {
-            renderer,
-            vision,
+            eyes,
             controller,
             transit,
             params: *params,
             apad_index,
-            sensor,
             start_s,
             steps_per_frame,
             max_ticks: (max_time_s / params.camera_period_s).round() as u64,
@@ -394,14 +507,53 @@ impl<'a> DockingLoop<'a> {
         })
     }
 
+    /// Physics steps per camera tick.
+    pub fn steps_per_tick(&self) -> u64 {
+        self.steps_per_frame
+    }
+
     /// Whether the attempt has ended (captured and settled, failed or timed out).
     pub fn done(&self) -> bool {
         self.done
     }
 
-    /// One camera tick: sense (render and see, until the capture), decide, command, log,
-    /// then step the physics to the next tick. `None` once the attempt has ended.
+    /// One camera tick: sense (look, until the capture), decide, command, log, then step
+    /// the physics to the next tick. `None` once the attempt has ended.
     pub fn tick(&mut self, sim: &mut Simulation) -> Result<Option<TickOutput<'_>>, LoopError> {
+        let Some(view) = self.sense_and_command(sim)? else {
+            return Ok(None);
+        };
+        if !self.done {
+            for _ in 0..self.steps_per_frame {
+                sim.step()?;
+            }
+        }
+        Ok(Some(self.output(view)))
+    }
+
+    /// The tick of [`Self::tick`] without the physics step: the caller steps the world
+    /// [`Self::steps_per_tick`] times before the next call. `None` once the attempt has
+    /// ended.
+    pub fn control(&mut self, sim: &mut Simulation) -> Result<Option<TickOutput<'_>>, LoopError> {
+        Ok(self.sense_and_command(sim)?.map(|view| self.output(view)))
+    }
+
+    fn output(&self, view: Option<(WorldSnapshot, Frame)>) -> TickOutput<'_> {
+        let (snapshot, frame) = view.unzip();
+        TickOutput {
+            sample: self.samples.last().expect("a tick logs a sample"),
+            frame,
+            snapshot,
+        }
+    }
+
+    /// Senses, decides, commands and logs one tick; `None` once the attempt has ended,
+    /// else the frame rendered, if any.
+    #[allow(clippy::type_complexity)]
+    fn sense_and_command(
+        &mut self,
+        sim: &mut Simulation,
+    ) -> Result<Option<Option<(WorldSnapshot, Frame)>>, LoopError> {
         if self.done || self.ticks >= self.max_ticks + self.docked_ticks {
             self.done = true;
             return Ok(None);
@@ -414,32 +566,14 @@ impl<'a> DockingLoop<'a> {
         let (in_slot, captured) = (dock_state.slot.is_some(), dock_state.captured.is_some());
         let nav = *apad.estimate();
         let docked = self.controller.phase() == Phase::Docked;
-        // Once captured the controller holds and needs no camera: nothing is rendered.
-        let (view, seen, cap) = if docked {
-            (None, Seen::default(), None)
+        // Once captured the controller holds and needs no camera: nothing is seen.
+        let look = if docked {
+            Look::default()
         } else {
-            let snapshot = world_snapshot(
-                &sim.world,
-                &sim.fleet,
-                self.apad_index,
-                (self.renderer.kinect(), self.sensor),
-                params.environment,
-                Vec::new(),
-            );
-            let frame = self.renderer.render(
-                &snapshot,
-                self.sensor,
-                params.noise_seed ^ self.frames,
-                params.label_frames || self.vision.wants_id_passes(pan_moving),
-            )?;
-            let cap = params
-                .label_frames
-                .then(|| CapTruth::largest(&snapshot, &frame))
-                .flatten();
-            self.frames += 1;
-            let seen = self.vision.see(&frame, t, pan_moving)?;
-            (Some((snapshot, frame)), seen, cap)
+            self.eyes.look(sim, self.apad_index, t, pan_moving)?
         };
+        let Look { seen, view, cap } = look;
+        self.frames += u64::from(view.is_some());
         let tracked = seen.tracked.map(|o| o.position);
         self.last_tracked = tracked.or(self.last_tracked);
         let command = self.controller.update(&Observation {
@@ -463,7 +597,7 @@ impl<'a> DockingLoop<'a> {
         self.samples.push(LoopSample {
             time_s: t,
             phase,
-            sensor: self.sensor,
+            sensor: self.eyes.sensor(),
             estimate_m: nav.position_m,
             estimate_heading_rad: nav.heading_rad,
             threshold_box: seen.threshold.map(|d| d.bbox_px),
@@ -496,18 +630,7 @@ impl<'a> DockingLoop<'a> {
             Phase::Docked => self.docked_ticks >= self.settle_ticks,
             _ => false,
         };
-        if !self.done {
-            for _ in 0..self.steps_per_frame {
-                sim.step()?;
-            }
-        }
-        let sample = self.samples.last().expect("pushed above");
-        let (snapshot, frame) = view.unzip();
-        Ok(Some(TickOutput {
-            sample,
-            frame,
-            snapshot,
-        }))
+        Ok(Some(view))
     }
 
     /// Ground truth of this tick, for the log.
