@@ -19,6 +19,7 @@ use lagoon_engine::rng::RngStreams;
 
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
+use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::docking::ParameterSet;
 
 /// The embedded default scenario (`assets/scenarios/default.ron`).
@@ -72,6 +73,11 @@ pub struct Scenario {
     /// runs (a failed campaign trial records all of it, so it replays exactly).
     #[serde(default)]
     pub docking: DockingSpec,
+    /// A planner mission on this world (`mission: PlannerScenario(...)`): its aPad start
+    /// positions, aMussel placement, batteries, drift, θ, thresholds and length make the
+    /// fleet, so `apads` and `amussels` stay empty; `lagoon mission` runs it at any fidelity.
+    #[serde(default)]
+    pub mission: Option<PlannerScenario>,
 }
 
 /// How the first aPad docks with the scenario's aMussel (`docking: (...)`).
@@ -294,6 +300,22 @@ impl Scenario {
                 "docking.settle_s".into(),
                 format!("a time in [0, 3600] s, got {}", d.settle_s),
             ));
+        }
+        if let Some(mission) = &self.mission {
+            mission
+                .validate()
+                .map_err(|inv| (format!("mission.{}", inv.field), inv.expected))?;
+            for (field, n) in [
+                ("apads", self.apads.len()),
+                ("amussels", self.amussels.len()),
+            ] {
+                if n > 0 {
+                    return Err((
+                        field.into(),
+                        "none with a `mission` (its fleet comes from the mission)".into(),
+                    ));
+                }
+            }
         }
         let latency = self.camera.detector_latency_s;
         if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {

@@ -11,7 +11,7 @@ use lagoon_planner::benchmark::{Benchmark, benchmark_all};
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
 use lagoon_planner::kmeans::{KMeansParams, kmeans};
-use lagoon_planner::mission::{Method, MissionResult, run_mission, start_state};
+use lagoon_planner::mission::{Method, MissionResult, start_state};
 use lagoon_planner::partition::stream;
 use lagoon_planner::plots::{PALETTE, Series, grouped_bars, line_panels, radar};
 use lagoon_planner::protocol::{Protocol, THESIS_RUNS, ThesisBenchmark, thesis_benchmark};
@@ -23,28 +23,11 @@ use serde_json::{Value, json};
 #[derive(Subcommand)]
 pub enum PlannerCommand {
     /// Runs one planner mission; writes per-cycle and event logs (CSV) and a summary (JSON).
-    Mission(MissionArgs),
+    Mission(super::mission::MissionArgs),
     /// Runs every method under a protocol (`lagoon`: the same start states; `thesis`: one
     /// start state, per-cycle means, best of five) and writes the ranking table (and plots),
     /// or with `--sweep` a sensitivity table.
     BenchmarkPlanners(BenchmarkArgs),
-}
-
-#[derive(Args)]
-pub struct MissionArgs {
-    /// Planner scenario file (`PlannerScenario(...)`).
-    #[arg(long)]
-    scenario: PathBuf,
-    /// Method: roulette, random, ucb, or a heuristic (greedy, cautious, rescue, rush,
-    /// random-heuristic).
-    #[arg(long)]
-    method: String,
-    /// Seed of the start state and of every random stream.
-    #[arg(long)]
-    seed: u64,
-    /// Output directory.
-    #[arg(long, default_value = "out/mission")]
-    out: PathBuf,
 }
 
 #[derive(Args)]
@@ -84,13 +67,13 @@ pub struct BenchmarkArgs {
 
 pub fn run(command: PlannerCommand) -> anyhow::Result<()> {
     match command {
-        PlannerCommand::Mission(args) => mission(&args),
+        PlannerCommand::Mission(args) => super::mission::run(&args),
         PlannerCommand::BenchmarkPlanners(args) => benchmark_planners(&args),
     }
 }
 
 /// Writes `bytes` to `path` atomically (the workspace's one writer), naming the path on error.
-fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     output::write_atomic(path, bytes).with_context(|| format!("writing {}", path.display()))
 }
 
@@ -112,7 +95,7 @@ fn write_csv(
 
 /// The mission's CSV logs in `out`: `cycles.csv` (one row per aPad cycle), `events.csv`
 /// (one row per event) and `amussels.csv` (uptime per aMussel).
-fn write_mission_csvs(r: &MissionResult, out: &Path) -> anyhow::Result<()> {
+pub(super) fn write_mission_csvs(r: &MissionResult, out: &Path) -> anyhow::Result<()> {
     let text = |s: &str| s.to_string();
     let mut header: Vec<String> = [
         "apad",
@@ -175,61 +158,13 @@ fn load(path: &Path) -> anyhow::Result<PlannerScenario> {
     Ok(PlannerScenario::load(path)?)
 }
 
-fn create_out(dir: &Path) -> anyhow::Result<()> {
+pub(super) fn create_out(dir: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating output directory {}", dir.display()))
 }
 
 fn heuristic_name(h: Option<Heuristic>) -> &'static str {
     h.map_or("de", Heuristic::name)
-}
-
-fn mission(args: &MissionArgs) -> anyhow::Result<()> {
-    let s = load(&args.scenario)?;
-    let Some(method) = Method::parse(&args.method) else {
-        let valid: Vec<&str> = [Method::Roulette, Method::RandomSelection, Method::Bandit]
-            .into_iter()
-            .chain(Heuristic::ALL.map(Method::Single))
-            .map(Method::name)
-            .collect();
-        bail!(
-            "unknown --method {:?}; expected one of {}",
-            args.method,
-            valid.join(", ")
-        );
-    };
-    create_out(&args.out)?;
-    let r = run_mission(&s, method, args.seed)?;
-    let summary = json!({
-        "scenario": s.name,
-        "method": r.method,
-        "seed": r.seed,
-        "indices": r.indices,
-        "active_mean": r.active_mean,
-        "cycles": r.cycles.len(),
-        "zone_of_apad": r.partition.zone_of_apad,
-        "consensus_payloads": r.partition.payloads,
-        "adopted_from_apad": r.partition.adopted_from,
-    });
-    write_mission_csvs(&r, &args.out)?;
-    write_atomic(
-        &args.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
-    println!(
-        "{} {} seed {}: uptime {:.2} %, movement {:.0} s ({:.0} m), outlier {:.2} m, imbalance {:.2}, {} cycles -> {}",
-        s.name,
-        r.method,
-        r.seed,
-        r.indices.uptime_pct,
-        r.indices.movement_s,
-        r.indices.movement_m,
-        r.indices.outlier_m,
-        r.indices.imbalance_pct,
-        r.cycles.len(),
-        args.out.display()
-    );
-    Ok(())
 }
 
 fn threads(requested: Option<usize>) -> usize {

@@ -33,6 +33,8 @@ pub enum Order {
     Charge { amussels: Vec<u32>, threshold: f64 },
     /// Carry `amussel` to `home` (m) and release it there.
     Release { amussel: u32, home: Point },
+    /// Nothing more to do this mission (no charging): stay idle to the end.
+    Rest,
 }
 
 /// How the last order ended.
@@ -117,6 +119,7 @@ pub struct ZoneAgent<'a> {
     selector_rng: ChaCha8Rng,
     /// Draws of the Random heuristic and of DE.
     plan_rng: ChaCha8Rng,
+    charging: bool,
     step: Step,
     cycle: CycleStart,
     cycles: Vec<CycleRecord>,
@@ -124,6 +127,8 @@ pub struct ZoneAgent<'a> {
 
 /// Streams and selector of one zone's agent.
 pub struct AgentSetup {
+    /// Whether the agent charges at all (`false`: [`Order::Rest`] from the start).
+    pub charging: bool,
     pub selector: Box<dyn Selector>,
     pub arms: Vec<Heuristic>,
     pub selector_rng: ChaCha8Rng,
@@ -148,6 +153,7 @@ impl<'a> ZoneAgent<'a> {
             arms: setup.arms,
             selector_rng: setup.selector_rng,
             plan_rng: setup.plan_rng,
+            charging: setup.charging,
             step: Step::Begin,
             cycle: CycleStart::default(),
             cycles: Vec::new(),
@@ -177,6 +183,9 @@ impl<'a> ZoneAgent<'a> {
     /// The next order, after the previous one ended with `outcome` at the moment `view`
     /// shows.
     pub fn next(&mut self, outcome: Outcome, view: &dyn ZoneView) -> Result<Order, PlannerError> {
+        if !self.charging {
+            return Ok(Order::Rest);
+        }
         loop {
             let step = std::mem::replace(&mut self.step, Step::Begin);
             self.step = match step {

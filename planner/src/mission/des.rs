@@ -239,6 +239,7 @@ impl ZoneSim<'_, '_> {
                 }
                 self.t = full;
             }
+            Order::Rest => self.t = end,
             Order::Release { amussel, home } => {
                 let k = self.index_of(amussel)?;
                 let Some(arrived) = self.travel(home, t) else {

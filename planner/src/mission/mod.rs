@@ -37,6 +37,8 @@ pub enum Method {
     Bandit,
     /// One heuristic throughout.
     Single(Heuristic),
+    /// No charging: the aPads stay idle (the thesis' baseline, Table 4.5).
+    None,
 }
 
 impl Method {
@@ -47,6 +49,7 @@ impl Method {
             Method::RandomSelection => "random",
             Method::Bandit => "ucb",
             Method::Single(h) => h.name(),
+            Method::None => "none",
         }
     }
 
@@ -69,21 +72,27 @@ impl Method {
     /// the heuristic draws random numbers). Drift makes every method's runs differ too, but
     /// the thesis repeats only the selectors, so only they count here.
     pub fn is_stochastic(self) -> bool {
-        !matches!(self, Method::Single(h) if h != Heuristic::Random)
+        !matches!(self, Method::Single(h) if h != Heuristic::Random) && self != Method::None
     }
 
-    /// The method called `name`: a selector, or any heuristic's name.
+    /// The method called `name`: a selector, any heuristic's name, or `none`.
     pub fn parse(name: &str) -> Option<Method> {
-        [Method::Roulette, Method::RandomSelection, Method::Bandit]
-            .into_iter()
-            .chain(Heuristic::ALL.map(Method::Single))
-            .find(|m| m.name() == name)
+        [
+            Method::Roulette,
+            Method::RandomSelection,
+            Method::Bandit,
+            Method::None,
+        ]
+        .into_iter()
+        .chain(Heuristic::ALL.map(Method::Single))
+        .find(|m| m.name() == name)
     }
 
-    /// The heuristics this method selects among.
+    /// The heuristics this method selects among (none for [`Method::None`]).
     pub fn arms(self, s: &PlannerScenario) -> Vec<Heuristic> {
         match self {
             Method::Single(h) => vec![h],
+            Method::None => Vec::new(),
             _ => s.pool.clone(),
         }
     }
@@ -94,7 +103,7 @@ impl Method {
             Method::Roulette => Box::new(Roulette::new(n, s.cma_window, s.roulette.clone())),
             Method::RandomSelection => Box::new(RandomSelection::new(n)),
             Method::Bandit => Box::new(Ucb::new(n, s.cma_window, s.bandit.clone())),
-            Method::Single(_) => Box::new(Fixed::new(0, 1)),
+            Method::Single(_) | Method::None => Box::new(Fixed::new(0, 1)),
         }
     }
 }
@@ -317,6 +326,7 @@ pub fn zone_agents<'a>(
                 .map(|i| (i as u32 + 1, homes[i]))
                 .collect();
             let setup = AgentSetup {
+                charging: method != Method::None,
                 selector: method.selector(s),
                 arms: method.arms(s),
                 selector_rng: stream(seed, streams::SELECTOR + zone as u64 + shift),

@@ -1,0 +1,206 @@
+//! `lagoon mission`: one mission at one fidelity. A `PlannerScenario(...)` file runs at
+//! `des` only; a `Scenario(...)` with a `mission` section at `des`, `physics` or `pixels`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+
+use anyhow::{bail, ensure};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
+use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_planner::heuristics::Heuristic;
+use lagoon_planner::mission::Method;
+use lagoon_planner::scenario::PlannerScenario;
+use serde_json::json;
+
+use super::exit;
+use super::planner::{create_out, write_atomic, write_mission_csvs};
+
+#[derive(Args)]
+pub struct MissionArgs {
+    /// Mission scenario: a `Scenario(...)` with a `mission: PlannerScenario(...)` section
+    /// (any fidelity), or a bare `PlannerScenario(...)` file (`des` only).
+    #[arg(long)]
+    scenario: PathBuf,
+    /// Method: roulette, random, ucb, a heuristic (greedy, cautious, rescue, rush,
+    /// random-heuristic), or none (no charging).
+    #[arg(long)]
+    method: String,
+    /// Seed of the start state and of every random stream.
+    #[arg(long)]
+    seed: u64,
+    /// What executes the planner's orders: des (the discrete-event model), physics (rapier
+    /// aPads, docking through the vision's measurement model), pixels (docking through the
+    /// rendered Kinect and the real vision).
+    #[arg(long, default_value = "des", value_parser = clap::value_parser!(Fidelity))]
+    fidelity: Fidelity,
+    /// Output directory.
+    #[arg(long, default_value = "out/mission")]
+    out: PathBuf,
+    /// Print the report as JSON on the last line.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The method called `name`, or a clear error listing them all.
+pub fn parse_method(name: &str) -> anyhow::Result<Method> {
+    Method::parse(name).ok_or_else(|| {
+        let valid: Vec<&str> = [
+            Method::Roulette,
+            Method::RandomSelection,
+            Method::Bandit,
+            Method::None,
+        ]
+        .into_iter()
+        .chain(Heuristic::ALL.map(Method::Single))
+        .map(Method::name)
+        .collect();
+        anyhow::anyhow!(
+            "unknown --method {name:?}; expected one of {}",
+            valid.join(", ")
+        )
+    })
+}
+
+/// Whether the RON text's top level is `Scenario(...)` (else `PlannerScenario(...)`).
+fn is_world_scenario(text: &str) -> bool {
+    text.lines()
+        .map(str::trim_start)
+        .find(|l| !l.is_empty() && !l.starts_with("//"))
+        .is_some_and(|l| l.starts_with("Scenario"))
+}
+
+pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
+    let method = parse_method(&args.method)?;
+    let origin = args.scenario.display().to_string();
+    let text = std::fs::read_to_string(&args.scenario)
+        .map_err(|e| anyhow::anyhow!("{origin}: cannot read scenario: {e}"))?;
+    let run = if is_world_scenario(&text) {
+        let scenario = Scenario::from_ron_str(&text, &origin)?;
+        let Some(planner) = &scenario.mission else {
+            bail!("{origin}: the scenario has no `mission: PlannerScenario(...)` section");
+        };
+        create_out(&args.out)?;
+        run_world(
+            &scenario,
+            planner,
+            (&origin, &base_dir_of(&args.scenario)),
+            method,
+            args,
+        )?
+    } else {
+        ensure!(
+            args.fidelity == Fidelity::Des,
+            "{origin}: a PlannerScenario file has no world, so it runs at --fidelity des only; \
+             --fidelity {} needs a Scenario(...) with a `mission` section (e.g. \
+             assets/scenarios/vil-pool.ron)",
+            args.fidelity.name()
+        );
+        let s = PlannerScenario::from_ron_str(&text, &origin)?;
+        create_out(&args.out)?;
+        mission::run_des(&s, method, args.seed)?
+    };
+    report(&run, &scenario_name(&text, &origin), args)
+}
+
+/// Runs a world scenario's mission with a progress bar; SIGINT/SIGTERM stop it before any
+/// output is written.
+fn run_world(
+    scenario: &Scenario,
+    planner: &PlannerScenario,
+    at: (&str, &Path),
+    method: Method,
+    args: &MissionArgs,
+) -> anyhow::Result<MissionRun> {
+    let flag = super::interrupt::flag()?;
+    let bar = ProgressBar::with_draw_target(
+        Some(planner.mission_s.round() as u64),
+        ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed:>4} wall [{bar:32}] {pos}/{len} s simulated")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let progress = |t: f64| {
+        bar.set_position(t as u64);
+        !flag.load(Ordering::Relaxed)
+    };
+    let how = (method, args.seed, args.fidelity);
+    let run = match args.fidelity {
+        Fidelity::Des => mission::run_des(planner, method, args.seed),
+        Fidelity::Physics => bail!("--fidelity physics: not yet wired"),
+        Fidelity::Pixels => bail!("--fidelity pixels: not yet wired"),
+    };
+    bar.finish_and_clear();
+    match run {
+        Err(MissionError::Interrupted(t)) => Err(exit::interrupted(format_args!(
+            "mission stopped at {t:.1} s simulated; nothing written to {}",
+            args.out.display()
+        ))),
+        other => Ok(other?),
+    }
+}
+
+fn scenario_name(text: &str, origin: &str) -> String {
+    text.lines()
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("name:")
+                .map(|v| v.trim().trim_end_matches(',').trim_matches('"').to_string())
+        })
+        .unwrap_or_else(|| origin.to_string())
+}
+
+/// Writes the logs and the summary and prints the report.
+fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()> {
+    let r = &run.result;
+    let charged = r.events.iter().filter(|e| e.kind == "docked").count();
+    let summary = json!({
+        "scenario": name,
+        "fidelity": run.fidelity,
+        "method": r.method,
+        "seed": r.seed,
+        "uptime_mean_pct": r.indices.uptime_pct,
+        "uptime_max_pct": r.uptime_pct.iter().copied().fold(f64::NAN, f64::max),
+        "uptime_min_pct": r.uptime_pct.iter().copied().fold(f64::NAN, f64::min),
+        "movement_s": r.indices.movement_s,
+        "movement_m": r.indices.movement_m,
+        "active_mean": r.active_mean,
+        "cycles": r.cycles.len(),
+        "charged": charged,
+        "docking_attempts": run.attempts,
+        "captures": run.captures,
+        "sim_s": run.sim_s,
+        "wall_s": run.wall_s,
+        "indices": r.indices,
+        "zone_of_apad": r.partition.zone_of_apad,
+    });
+    write_mission_csvs(r, &args.out)?;
+    write_atomic(
+        &args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    println!(
+        "{name} {} seed {} at {}: uptime {:.2} % (min {:.2}, max {:.2}), movement {:.0} s ({:.0} m), {:.2} active on average, {} cycles, {charged} dockings ({} attempts), {:.0} s simulated in {:.1} s wall -> {}",
+        r.method,
+        r.seed,
+        run.fidelity.name(),
+        r.indices.uptime_pct,
+        summary["uptime_min_pct"].as_f64().unwrap_or(f64::NAN),
+        summary["uptime_max_pct"].as_f64().unwrap_or(f64::NAN),
+        r.indices.movement_s,
+        r.indices.movement_m,
+        r.active_mean,
+        r.cycles.len(),
+        run.attempts,
+        run.sim_s,
+        run.wall_s,
+        args.out.display()
+    );
+    if args.json {
+        println!("{summary}");
+    }
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! Missions at three fidelities: the planner's agents ([`lagoon_planner::mission::agent`])
+//! decide at every one; what carries their orders out differs.
+//! - `des`: the planner's discrete-event model, exact in closed form.
+//! - `physics`: rapier aPads and aMussels ([`physics::PhysicsMission`]), docking by the
+//!   docking loop seeing through the vision's measurement model.
+//! - `pixels`: as `physics`, the docking loop seeing through the rendered Kinect and the
+//!   real vision.
+//!
+//! A mission scenario is a `Scenario(...)` with a `mission: PlannerScenario(...)` section:
+//! the world, faults and docking settings come from the scenario, the fleet from the
+//! mission ([`mission_scenario`]).
+
+pub mod physics;
+
+use std::time::Instant;
+
+use lagoon_planner::mission::{Method, MissionResult, run_mission, start_state, zone_agents};
+use lagoon_planner::partition::partition;
+use lagoon_planner::scenario::PlannerScenario;
+use lagoon_vessels::battery::ChargeProfile;
+use lagoon_vessels::buoyancy_engine::BuoyancyMode;
+use lagoon_vessels::{AmusselSpec, ApadSpec};
+use serde::Serialize;
+
+use crate::closed_loop::LoopError;
+use crate::scenario::{Scenario, ScenarioError};
+use physics::{DockingKit, PhysicsMission};
+
+/// What executes the planner's orders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fidelity {
+    Des,
+    Physics,
+    Pixels,
+}
+
+impl Fidelity {
+    /// `des`, `physics` or `pixels`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Des => "des",
+            Self::Physics => "physics",
+            Self::Pixels => "pixels",
+        }
+    }
+}
+
+impl std::str::FromStr for Fidelity {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "des" => Ok(Self::Des),
+            "physics" => Ok(Self::Physics),
+            "pixels" => Ok(Self::Pixels),
+            _ => Err(format!("expected des, physics or pixels, got `{s}`")),
+        }
+    }
+}
+
+/// Why a mission could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum MissionError {
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Loop(#[from] LoopError),
+    #[error(transparent)]
+    Planner(#[from] lagoon_planner::PlannerError),
+    #[error(transparent)]
+    Vessels(#[from] lagoon_vessels::VesselError),
+    #[error("{0}: the scenario has no `mission: PlannerScenario(...)` section")]
+    NoMission(String),
+    /// The caller's progress callback asked to stop (SIGINT, SIGTERM).
+    #[error("interrupted at {0:.1} s simulated")]
+    Interrupted(f64),
+}
+
+/// One mission's outcome at one fidelity.
+#[derive(Clone, Debug, Serialize)]
+pub struct MissionRun {
+    pub fidelity: Fidelity,
+    pub result: MissionResult,
+    /// Simulated and wall-clock time, s.
+    pub sim_s: f64,
+    pub wall_s: f64,
+    /// Docking attempts and captures (physical fidelities; 0 at `des`).
+    pub attempts: u64,
+    pub captures: u64,
+}
+
+/// The physical scenario of `scenario`'s mission with start state `seed`: one aPad per
+/// mission aPad position (ids from 1), one aMussel per home (id `i + 1`) resting on the bed
+/// with its drawn battery, charged per eq. 2.5 and discharged per eq. 2.4 at the mission's
+/// θ; the world's streams seeded with `seed`.
+pub fn mission_scenario(
+    scenario: &Scenario,
+    mission: &PlannerScenario,
+    seed: u64,
+) -> (Scenario, lagoon_planner::mission::StartState) {
+    let start = start_state(mission, seed);
+    let mut physical = scenario.clone();
+    physical.seed = seed;
+    physical.mission = None;
+    physical.apads = mission
+        .apads
+        .iter()
+        .enumerate()
+        .map(|(i, p)| ApadSpec::new(i as u32 + 1, (p.x as f32, p.y as f32)))
+        .collect();
+    physical.amussels = start
+        .homes
+        .iter()
+        .zip(&start.batteries)
+        .enumerate()
+        .map(|(i, (h, &u))| {
+            let mut spec =
+                AmusselSpec::new(i as u32 + 1, (h.x as f32, h.y as f32), BuoyancyMode::Sink);
+            spec.batteries.primary = u as f32;
+            spec.batteries.time_scale = mission.time_scale as f32;
+            spec.batteries.primary_charge = ChargeProfile::Eq25;
+            spec
+        })
+        .collect();
+    (physical, start)
+}
+
+/// Runs `scenario`'s mission with `method` from start state `seed` on the physical testbed
+/// (`fidelity` `physics` or `pixels`, which only names the run), docking with `kit`.
+/// `origin` names the scenario in errors and `base_dir` resolves its relative files.
+/// `progress` sees the mission time after every tick and stops the mission by returning
+/// `false`.
+pub fn run_physical<K: DockingKit>(
+    scenario: &Scenario,
+    (origin, base_dir): (&str, &std::path::Path),
+    (method, seed, fidelity): (Method, u64, Fidelity),
+    kit: K,
+    mut progress: impl FnMut(f64) -> bool,
+) -> Result<MissionRun, MissionError> {
+    let mission = scenario
+        .mission
+        .as_ref()
+        .ok_or_else(|| MissionError::NoMission(origin.into()))?;
+    let wall = Instant::now();
+    let (physical, start) = mission_scenario(scenario, mission, seed);
+    let sim = physical.build(base_dir, origin)?;
+    let part = partition(mission, &start.homes, &start.batteries, seed)?;
+    let agents = zone_agents(mission, &part, &start.homes, method, seed, 0);
+    let mut m = PhysicsMission::new(mission, sim, kit, (&start, part), agents);
+    while m.tick()? {
+        if !progress(m.time_s()) {
+            return Err(MissionError::Interrupted(m.time_s()));
+        }
+    }
+    let sim_s = m.time_s();
+    let (attempts, captures) = (m.attempts, m.captures);
+    Ok(MissionRun {
+        fidelity,
+        result: m.finish(method, seed),
+        sim_s,
+        wall_s: wall.elapsed().as_secs_f64(),
+        attempts,
+        captures,
+    })
+}
+
+/// Runs `mission` with `method` from start state `seed` in the discrete-event model.
+pub fn run_des(
+    mission: &PlannerScenario,
+    method: Method,
+    seed: u64,
+) -> Result<MissionRun, MissionError> {
+    let wall = Instant::now();
+    let result = run_mission(mission, method, seed)?;
+    Ok(MissionRun {
+        fidelity: Fidelity::Des,
+        result,
+        sim_s: mission.mission_s,
+        wall_s: wall.elapsed().as_secs_f64(),
+        attempts: 0,
+        captures: 0,
+    })
+}

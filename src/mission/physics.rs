@@ -1,0 +1,590 @@
+//! The physical executor: the planner's [`ZoneAgent`]s drive rapier aPads through transit,
+//! docking, charging and redeployment in one shared world.
+//!
+//! Every camera tick (0.1 s) each aPad carries its current order one step further, then the
+//! world steps to the next tick:
+//! - `AwaitPool`: thrusters off (drifting, no movement), until `need` zone aMussels have
+//!   reported a battery at or below the threshold.
+//! - `Collect`: the aMussel is told to surface; the aPad goes to where it was last known
+//!   (`GoTo` at the planner's speed through the water) until it is within
+//!   [`DOCKING_RANGE_M`] of it, then docks it with the docking loop on a free dock (its
+//!   transit, pan, search, visual servo and grasp; the loop's [`Eyes`] are the vision's
+//!   measurement model or the rendered Kinect); done once the dock has captured it.
+//! - `Charge`: thrusters off until every docked aMussel reports a battery above the
+//!   threshold; it charges through the coils per eq. 2.5 at the aMussels' θ.
+//! - `Release`: `GoTo` its home, open the shutter; once the dock has let it go it is told
+//!   to sink, and the aPad leaves after [`RELEASE_SETTLE_S`].
+//!
+//! What the agents see is what the aPads were told ([`Knowledge`]): each aMussel's last
+//! report (battery, GPS fix) over the acoustic and Wi-Fi links, its sensing record (which it
+//! keeps itself: it knows when it is surfaced or charging), and each aPad's own navigation
+//! estimate and thruster log. The truth is read only for the event log's batteries.
+
+use lagoon_planner::geometry::Point;
+use lagoon_planner::indices::Activity;
+use lagoon_planner::mission::agent::{Movement, Order, Outcome, ZoneAgent, ZoneView};
+use lagoon_planner::mission::{Event, Method, MissionResult, StartState, mission_result};
+use lagoon_planner::partition::Partition;
+use lagoon_planner::scenario::PlannerScenario;
+use lagoon_vessels::buoyancy_engine::BuoyancyMode;
+use lagoon_vessels::docking::Phase;
+use lagoon_vessels::docks::ShutterCommand;
+use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
+
+use super::MissionError;
+use crate::closed_loop::{DockingLoop, Eyes, LoopError, LoopParams};
+use crate::simulation::Simulation;
+
+/// The mission's tick, the docking camera's period (s).
+pub const TICK_S: f64 = 0.1;
+/// Range from the aMussel's last known position at which docking proper takes over from
+/// the mission's transit (m): inside the camera's ≈ 6 m reach, beyond the docking loop's
+/// own transit stop.
+pub const DOCKING_RANGE_M: f32 = 6.0;
+/// How long the aPad stays after a release, for the aMussel to sink clear (s).
+pub const RELEASE_SETTLE_S: f64 = 5.0;
+/// Longest a release may take once at the home before the aPad gives up waiting for the
+/// dock to let go (s).
+pub const RELEASE_TIMEOUT_S: f64 = 60.0;
+/// Most orders one aPad may begin in one tick (orders that end at once, e.g. a pool that is
+/// already full, follow each other within the tick).
+const MAX_ORDERS_PER_TICK: usize = 16;
+/// Victory radius of the mission's transits (m).
+const ARRIVED_M: f32 = 0.5;
+
+/// What the aPads know of every aMussel (index `i` is aMussel id `i + 1`).
+#[derive(Clone, Debug)]
+pub struct Knowledge {
+    pub home: Point,
+    /// Last reported primary battery, 0..1.
+    pub battery: f64,
+    /// Last reported GPS fix, or the home once redeployed, m.
+    pub last_known: Point,
+    /// When it sensed, as it keeps it.
+    pub activity: Activity,
+    sensing: bool,
+}
+
+/// The order an aPad is carrying out.
+enum Task<E: Eyes> {
+    /// Idle to the end of the mission.
+    Rest,
+    Await {
+        need: usize,
+        threshold: f64,
+        members: Vec<u32>,
+    },
+    /// Heading for the aMussel's last known position.
+    Approach {
+        amussel: u32,
+        target: Point,
+    },
+    /// Docking it.
+    Dock {
+        amussel: u32,
+        run: Box<DockingLoop<E>>,
+    },
+    Charge {
+        amussels: Vec<u32>,
+        threshold: f64,
+    },
+    /// Going home with it; then releasing from `opened_s` on.
+    Release {
+        amussel: u32,
+        home: Point,
+        opened_s: Option<f64>,
+        free_s: Option<f64>,
+    },
+}
+
+/// One aPad: its planner, its current order and its logs.
+struct ApadRun<'a, E: Eyes> {
+    id: u32,
+    agent: ZoneAgent<'a>,
+    task: Option<Task<E>>,
+    /// The outcome of the order last ended, for the agent's next call.
+    outcome: Option<Outcome>,
+    movement: Movement,
+    last_estimate: [f32; 2],
+    last_moving_s: f64,
+}
+
+/// How docking is set up for one attempt: the loop's parameters for aPad `apad_id` and
+/// dock `dock`, and the eyes it sees with.
+pub trait DockingKit {
+    type Eyes: Eyes;
+    fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams;
+    fn eyes(&mut self, sim: &Simulation, params: &LoopParams) -> Result<Self::Eyes, LoopError>;
+}
+
+/// A mission on the physical testbed.
+pub struct PhysicsMission<'a, K: DockingKit> {
+    s: &'a PlannerScenario,
+    sim: Simulation,
+    kit: K,
+    apads: Vec<ApadRun<'a, K::Eyes>>,
+    knowledge: Vec<Knowledge>,
+    events: Vec<Event>,
+    homes: Vec<Point>,
+    part: Partition,
+    /// Docking attempts, and those that captured.
+    pub attempts: u64,
+    pub captures: u64,
+    steps_per_tick: u64,
+}
+
+impl<'a, K: DockingKit> PhysicsMission<'a, K> {
+    /// The mission of `agents` (one per aPad, in the fleet's order) on `sim`, whose aMussel
+    /// `i` has id `i + 1` and starts as `start` says.
+    pub fn new(
+        s: &'a PlannerScenario,
+        sim: Simulation,
+        kit: K,
+        (start, part): (&StartState, Partition),
+        agents: Vec<ZoneAgent<'a>>,
+    ) -> Self {
+        let steps_per_tick = (TICK_S / f64::from(sim.world.dt_s())).round().max(1.0) as u64;
+        let knowledge = start
+            .homes
+            .iter()
+            .zip(&start.batteries)
+            .map(|(&home, &battery)| {
+                let mut activity = Activity::default();
+                activity.open(0.0, f64::INFINITY);
+                Knowledge {
+                    home,
+                    battery,
+                    last_known: home,
+                    activity,
+                    sensing: true,
+                }
+            })
+            .collect();
+        let apads = agents
+            .into_iter()
+            .zip(sim.fleet.apads())
+            .map(|(agent, a)| ApadRun {
+                id: a.id(),
+                agent,
+                task: None,
+                outcome: Some(Outcome::Start),
+                movement: Movement::default(),
+                last_estimate: a.estimate().position_m,
+                last_moving_s: a.moving_s(),
+            })
+            .collect();
+        Self {
+            s,
+            sim,
+            kit,
+            apads,
+            knowledge,
+            events: Vec::new(),
+            homes: start.homes.clone(),
+            part,
+            attempts: 0,
+            captures: 0,
+            steps_per_tick,
+        }
+    }
+
+    /// Mission time, s.
+    pub fn time_s(&self) -> f64 {
+        self.sim.world.time_s()
+    }
+
+    /// The simulation (for logs and plots).
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Runs one camera tick: every aPad's order a step further, then the world. `false`
+    /// once the mission time is up.
+    pub fn tick(&mut self) -> Result<bool, MissionError> {
+        let t = self.time_s();
+        if t >= self.s.mission_s {
+            return Ok(false);
+        }
+        self.hear();
+        for p in 0..self.apads.len() {
+            self.log_movement(p);
+            // Orders that end at once follow each other within the tick, a bounded number.
+            for _ in 0..MAX_ORDERS_PER_TICK {
+                if let Some(outcome) = self.apads[p].outcome.take() {
+                    let order = {
+                        let run = &mut self.apads[p];
+                        let view = View {
+                            t,
+                            knowledge: &self.knowledge,
+                            apad_position: point(run.last_estimate),
+                            movement: run.movement,
+                        };
+                        run.agent.next(outcome, &view)?
+                    };
+                    self.begin(p, order)?;
+                }
+                match self.advance(p)? {
+                    Some(outcome) => self.apads[p].outcome = Some(outcome),
+                    None => break,
+                }
+            }
+        }
+        for _ in 0..self.steps_per_tick {
+            self.sim.step().map_err(LoopError::from)?;
+        }
+        Ok(true)
+    }
+
+    /// Runs to the end of the mission.
+    pub fn run(&mut self) -> Result<(), MissionError> {
+        while self.tick()? {}
+        Ok(())
+    }
+
+    /// The mission's result (indices, cycles, events), as [`mission_result`] makes it at
+    /// every fidelity.
+    pub fn finish(self, method: Method, seed: u64) -> MissionResult {
+        let movement = self
+            .apads
+            .iter()
+            .fold(Movement::default(), |m, a| Movement {
+                thruster_s: m.thruster_s + a.movement.thruster_s,
+                distance_m: m.distance_m + a.movement.distance_m,
+            });
+        let activities: Vec<&Activity> = self.knowledge.iter().map(|k| &k.activity).collect();
+        let cycles = self
+            .apads
+            .into_iter()
+            .flat_map(|a| a.agent.into_cycles())
+            .collect();
+        mission_result(
+            self.s,
+            (method, seed),
+            self.part,
+            (&self.homes, &activities),
+            movement,
+            cycles,
+            self.events,
+        )
+    }
+
+    /// Takes in the reports the aPads received and every aMussel's own sensing state.
+    fn hear(&mut self) {
+        let t = self.time_s();
+        for r in self.sim.fleet.take_reports() {
+            if let Some(k) = self.knowledge.get_mut(r.amussel as usize - 1) {
+                k.battery = f64::from(r.primary);
+                if let Some([x, y]) = r.position_m {
+                    k.last_known = Point::new(f64::from(x), f64::from(y));
+                }
+            }
+        }
+        for (k, m) in self.knowledge.iter_mut().zip(self.sim.fleet.amussels()) {
+            let sensing = m.active();
+            if sensing != k.sensing {
+                if sensing {
+                    k.activity.open(t, f64::INFINITY);
+                } else {
+                    k.activity.close(t);
+                }
+                k.sensing = sensing;
+            }
+        }
+    }
+
+    /// The aPad's own log: thruster time and the distance its estimate moved meanwhile.
+    fn log_movement(&mut self, p: usize) {
+        let a = &self.sim.fleet.apads()[p];
+        let run = &mut self.apads[p];
+        let (now, moving) = (a.estimate().position_m, a.moving_s());
+        if moving > run.last_moving_s {
+            run.movement.thruster_s += moving - run.last_moving_s;
+            run.movement.distance_m +=
+                f64::from((now[0] - run.last_estimate[0]).hypot(now[1] - run.last_estimate[1]));
+        }
+        run.last_estimate = now;
+        run.last_moving_s = moving;
+    }
+
+    fn event(&mut self, p: usize, kind: &'static str, amussel: u32) {
+        let battery = self
+            .sim
+            .fleet
+            .amussel(amussel)
+            .map_or(f64::NAN, |m| f64::from(m.batteries().primary));
+        self.events.push(Event {
+            t_s: self.time_s(),
+            apad: self.apads[p].id,
+            kind,
+            amussel,
+            battery,
+        });
+    }
+
+    /// Starts `order` on aPad `p`.
+    fn begin(&mut self, p: usize, order: Order) -> Result<(), MissionError> {
+        let id = self.apads[p].id;
+        let task = match order {
+            Order::Rest => {
+                self.sim.fleet.command(id, Primitive::Idle)?;
+                Task::Rest
+            }
+            Order::AwaitPool { need, threshold } => {
+                self.sim.fleet.command(id, Primitive::Idle)?;
+                Task::Await {
+                    need,
+                    threshold,
+                    members: self.apads[p].agent.members().collect(),
+                }
+            }
+            Order::Collect {
+                amussel,
+                last_known,
+            } => {
+                self.sim
+                    .fleet
+                    .set_amussel_mode(amussel, BuoyancyMode::Surface)?;
+                self.event(p, "surfaced", amussel);
+                let target = [last_known.x as f32, last_known.y as f32];
+                self.sim.fleet.command(
+                    id,
+                    Primitive::GoTo {
+                        target_m: target,
+                        speed_m_s: self.s.apad_speed_m_s as f32,
+                        victory_radius_m: DOCKING_RANGE_M,
+                    },
+                )?;
+                Task::Approach {
+                    amussel,
+                    target: last_known,
+                }
+            }
+            Order::Charge {
+                amussels,
+                threshold,
+            } => {
+                self.sim.fleet.command(id, Primitive::Idle)?;
+                Task::Charge {
+                    amussels,
+                    threshold,
+                }
+            }
+            Order::Release { amussel, home } => {
+                self.sim.fleet.command(
+                    id,
+                    Primitive::GoTo {
+                        target_m: [home.x as f32, home.y as f32],
+                        speed_m_s: self.s.apad_speed_m_s as f32,
+                        victory_radius_m: ARRIVED_M,
+                    },
+                )?;
+                Task::Release {
+                    amussel,
+                    home,
+                    opened_s: None,
+                    free_s: None,
+                }
+            }
+        };
+        self.apads[p].task = Some(task);
+        Ok(())
+    }
+
+    /// Carries aPad `p`'s order one tick further; its outcome once it has ended.
+    fn advance(&mut self, p: usize) -> Result<Option<Outcome>, MissionError> {
+        let t = self.time_s();
+        let id = self.apads[p].id;
+        let Some(task) = self.apads[p].task.take() else {
+            return Ok(None);
+        };
+        let (task, outcome) = match task {
+            Task::Rest => (Some(Task::Rest), None),
+            Task::Await {
+                need,
+                threshold,
+                members,
+            } => {
+                let low = members
+                    .iter()
+                    .filter(|&&m| self.knowledge[m as usize - 1].battery <= threshold + 1e-9)
+                    .count();
+                let task = Task::Await {
+                    need,
+                    threshold,
+                    members,
+                };
+                if low >= need {
+                    (None, Some(Outcome::Done))
+                } else {
+                    (Some(task), None)
+                }
+            }
+            Task::Approach { amussel, target } => {
+                let status = self.sim.fleet.apads()[p].status();
+                if matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding) {
+                    match self.free_dock(p) {
+                        Some(dock) => {
+                            let reported = [target.x as f32, target.y as f32];
+                            let params = self.kit.params(id, dock, reported);
+                            let eyes = self.kit.eyes(&self.sim, &params)?;
+                            let max_s = f64::from(params.docking.timeout_s) + 1.0;
+                            let run = DockingLoop::with_eyes(&mut self.sim, eyes, &params, max_s)?;
+                            self.attempts += 1;
+                            (
+                                Some(Task::Dock {
+                                    amussel,
+                                    run: Box::new(run),
+                                }),
+                                None,
+                            )
+                        }
+                        None => (None, Some(Outcome::Failed)),
+                    }
+                } else {
+                    (Some(Task::Approach { amussel, target }), None)
+                }
+            }
+            Task::Dock { amussel, mut run } => {
+                let live = run.control(&mut self.sim)?.is_some();
+                let captured = self
+                    .sim
+                    .fleet
+                    .amussel(amussel)
+                    .and_then(|m| m.docked())
+                    .is_some_and(|(a, _)| a == p);
+                if live && !run.done() {
+                    (Some(Task::Dock { amussel, run }), None)
+                } else {
+                    let phase = run.finish().final_phase;
+                    if phase == Phase::Docked && captured {
+                        self.captures += 1;
+                        self.event(p, "docked", amussel);
+                        (None, Some(Outcome::Done))
+                    } else {
+                        // Not ours: it goes back down, to be collected another cycle.
+                        self.sim
+                            .fleet
+                            .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+                        self.sim.fleet.command(id, Primitive::Idle)?;
+                        (None, Some(Outcome::Failed))
+                    }
+                }
+            }
+            Task::Charge {
+                amussels,
+                threshold,
+            } => {
+                let full = amussels
+                    .iter()
+                    .all(|&m| self.knowledge[m as usize - 1].battery > threshold);
+                if full {
+                    (None, Some(Outcome::Done))
+                } else {
+                    (
+                        Some(Task::Charge {
+                            amussels,
+                            threshold,
+                        }),
+                        None,
+                    )
+                }
+            }
+            Task::Release {
+                amussel,
+                home,
+                mut opened_s,
+                mut free_s,
+            } => {
+                let status = self.sim.fleet.apads()[p].status();
+                let docked = self.sim.fleet.amussel(amussel).and_then(|m| m.docked());
+                let arrived = matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding);
+                if opened_s.is_none() && arrived {
+                    if let Some((_, dock)) = docked {
+                        self.sim.fleet.set_shutter(id, dock, ShutterCommand::Open)?;
+                    }
+                    opened_s = Some(t);
+                }
+                if opened_s.is_some() && free_s.is_none() && docked.is_none() {
+                    self.sim
+                        .fleet
+                        .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+                    self.knowledge[amussel as usize - 1].last_known = home;
+                    self.event(p, "undocked", amussel);
+                    free_s = Some(t);
+                }
+                let done = free_s.is_some_and(|f| t - f >= RELEASE_SETTLE_S)
+                    || opened_s.is_some_and(|o| t - o >= RELEASE_TIMEOUT_S);
+                if done {
+                    self.sim.fleet.command(id, Primitive::Idle)?;
+                    let outcome = if free_s.is_some() {
+                        Outcome::Done
+                    } else {
+                        Outcome::Failed
+                    };
+                    (None, Some(outcome))
+                } else {
+                    (
+                        Some(Task::Release {
+                            amussel,
+                            home,
+                            opened_s,
+                            free_s,
+                        }),
+                        None,
+                    )
+                }
+            }
+        };
+        self.apads[p].task = task;
+        Ok(outcome)
+    }
+
+    /// The first dock of aPad `p` with nothing in it.
+    fn free_dock(&self, p: usize) -> Option<usize> {
+        self.sim.fleet.apads()[p]
+            .docks()
+            .iter()
+            .position(|d| d.captured.is_none() && d.slot.is_none())
+    }
+}
+
+/// One aPad's view of its zone when an order ends.
+struct View<'k> {
+    t: f64,
+    knowledge: &'k [Knowledge],
+    apad_position: Point,
+    movement: Movement,
+}
+
+impl View<'_> {
+    fn get(&self, amussel: u32) -> Option<&Knowledge> {
+        self.knowledge.get((amussel as usize).wrapping_sub(1))
+    }
+}
+
+impl ZoneView for View<'_> {
+    fn time_s(&self) -> f64 {
+        self.t
+    }
+    fn battery(&self, amussel: u32) -> f64 {
+        self.get(amussel).map_or(0.0, |k| k.battery)
+    }
+    fn last_known(&self, amussel: u32) -> Point {
+        self.get(amussel)
+            .map_or(self.apad_position, |k| k.last_known)
+    }
+    fn activity(&self, amussel: u32) -> &Activity {
+        static NONE: Activity = Activity::EMPTY;
+        self.get(amussel).map_or(&NONE, |k| &k.activity)
+    }
+    fn apad_position(&self) -> Point {
+        self.apad_position
+    }
+    fn movement(&self) -> Movement {
+        self.movement
+    }
+}
+
+fn point([x, y]: [f32; 2]) -> Point {
+    Point::new(f64::from(x), f64::from(y))
+}
