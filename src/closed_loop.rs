@@ -657,13 +657,18 @@ impl<E: Eyes> DockingLoop<E> {
 
     /// The outcome of the attempt (at any tick; complete once [`Self::done`]).
     pub fn finish(self) -> DockOutcome {
+        self.finish_with_eyes().0
+    }
+
+    /// The outcome, and the eyes back (their renderer and detector for the next attempt).
+    pub fn finish_with_eyes(self) -> (DockOutcome, E) {
         let docked_at = self
             .controller
             .timeline()
             .iter()
             .find(|c| c.phase == Phase::Docked)
             .map(|c| c.time_s - self.start_s);
-        DockOutcome {
+        let outcome = DockOutcome {
             success: docked_at.is_some(),
             time_to_dock_s: docked_at,
             final_phase: self.controller.phase(),
@@ -675,7 +680,8 @@ impl<E: Eyes> DockingLoop<E> {
                 .then(|| self.charging_ticks as f64 / self.docked_ticks as f64),
             frames: self.frames,
             samples: self.samples,
-        }
+        };
+        (outcome, self.eyes)
     }
 }
 

@@ -5,6 +5,7 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
+pub mod json_mcap;
 pub mod mission;
 pub mod objects;
 pub mod output;

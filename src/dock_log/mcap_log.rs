@@ -4,8 +4,7 @@
 //! camera tick, logged at the simulated time: Foxglove's well-known `CompressedImage` and
 //! `PoseInFrame` where they fit, plain JSON for the rest.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use base64::Engine;
 use base64::engine::general_purpose::STANDARD as BASE64;
@@ -13,8 +12,6 @@ use image::RgbImage;
 use image::codecs::jpeg::JpegEncoder;
 use lagoon_camera::render::Sensor;
 use lagoon_camera::render::kinect::Intrinsics;
-use mcap::write::{NoSeek, WriteOptions, Writer};
-use mcap::{Compression, records::MessageHeader};
 use plotters::style::RGBColor;
 use serde_json::{Value, json};
 
@@ -23,7 +20,7 @@ use super::{
     phase_name, raw_to_thumbnail, threshold_colour,
 };
 use crate::closed_loop::LoopSample;
-use crate::output::AtomicFile;
+use crate::json_mcap::{Channel, JsonMcap, stamp};
 
 /// Topics, one channel each.
 pub mod topics {
@@ -67,38 +64,26 @@ const LINE_LOOP: u8 = 2;
 
 /// An MCAP log being written.
 pub struct McapLog {
-    path: PathBuf,
-    writer: Writer<NoSeek<AtomicFile>>,
-    /// Channel ids, in [`topics::ALL`] order.
-    channels: [u16; 8],
-    sequence: u32,
+    log: JsonMcap,
 }
 
 impl McapLog {
     /// Starts the log at `path` (its directory must exist); nothing appears under `path`
     /// until [`McapLog::finish`].
     pub fn create(path: &Path) -> Result<Self, DockLogError> {
-        let file = AtomicFile::create(path).map_err(DockLogError::io(path))?;
-        let options = WriteOptions::new()
-            .compression(Some(Compression::Lz4))
-            .disable_seeking(true)
-            .profile("");
-        let mut writer = options.create(NoSeek::new(file))?;
-        let mut ids = [0; 8];
-        for (id, topic) in ids.iter_mut().zip(topics::ALL) {
-            let (name, schema) = schema(topic);
-            let schema_id = writer.add_schema(
-                name,
-                "jsonschema",
-                serde_json::to_string(&schema)?.as_bytes(),
-            )?;
-            *id = writer.add_channel(schema_id, topic, "json", &BTreeMap::new())?;
-        }
+        let channels: Vec<Channel> = topics::ALL
+            .iter()
+            .map(|&topic| {
+                let (schema_name, schema) = schema(topic);
+                Channel {
+                    topic,
+                    schema_name,
+                    schema,
+                }
+            })
+            .collect();
         Ok(Self {
-            path: path.to_path_buf(),
-            writer,
-            channels: ids,
-            sequence: 0,
+            log: JsonMcap::create(path, &channels)?,
         })
     }
 
@@ -109,11 +94,7 @@ impl McapLog {
         sample: &LoopSample,
         view: Option<(&Intrinsics, &RgbImage)>,
     ) -> Result<(), DockLogError> {
-        let time_ns = (sample.time_s.max(0.0) * 1e9).round() as u64;
-        let stamp = json!({
-            "sec": time_ns / 1_000_000_000,
-            "nsec": time_ns % 1_000_000_000,
-        });
+        let stamp = stamp(sample.time_s);
         let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>| {
             b.zip(e).map(|(b, e)| json!({ "box_raw_px": b, "e": e }))
         };
@@ -167,30 +148,12 @@ impl McapLog {
             }),
         ];
         messages.extend(rest.into_iter().enumerate().map(|(i, m)| (i + 2, m)));
-        for (channel, message) in messages {
-            let channel_id = self.channels[channel];
-            self.writer.write_to_known_channel(
-                &MessageHeader {
-                    channel_id,
-                    sequence: self.sequence,
-                    log_time: time_ns,
-                    publish_time: time_ns,
-                },
-                serde_json::to_string(&message)?.as_bytes(),
-            )?;
-        }
-        self.sequence += 1;
-        Ok(())
+        Ok(self.log.write(sample.time_s, messages)?)
     }
 
     /// Writes the summary and renames the file into place.
-    pub fn finish(mut self) -> Result<(), DockLogError> {
-        self.writer.finish()?;
-        self.writer
-            .into_inner()
-            .into_inner()
-            .commit()
-            .map_err(DockLogError::io(&self.path))
+    pub fn finish(self) -> Result<(), DockLogError> {
+        Ok(self.log.finish()?)
     }
 }
 

@@ -35,8 +35,8 @@ use progress::Progress;
 pub enum DockLogError {
     #[error("{}", path.display())]
     Io { path: PathBuf, source: io::Error },
-    #[error("MCAP log: {0}")]
-    Mcap(#[from] mcap::McapError),
+    #[error(transparent)]
+    Mcap(#[from] crate::json_mcap::JsonMcapError),
     #[error("plot: {0}")]
     Plot(String),
     #[error(transparent)]

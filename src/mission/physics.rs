@@ -115,6 +115,8 @@ pub trait DockingKit {
     type Eyes: Eyes;
     fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams;
     fn eyes(&mut self, sim: &Simulation, params: &LoopParams) -> Result<Self::Eyes, LoopError>;
+    /// Takes back the eyes of a finished attempt (e.g. their renderer, for the next one).
+    fn recycle(&mut self, _eyes: Self::Eyes) {}
 }
 
 /// A mission on the physical testbed.
@@ -455,7 +457,9 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 if live && !run.done() {
                     (Some(Task::Dock { amussel, run }), None)
                 } else {
-                    let phase = run.finish().final_phase;
+                    let (outcome, eyes) = run.finish_with_eyes();
+                    self.kit.recycle(eyes);
+                    let phase = outcome.final_phase;
                     if phase == Phase::Docked && captured {
                         self.captures += 1;
                         self.event(p, "docked", amussel);
