@@ -31,6 +31,8 @@ enum Command {
     Camera(cli::camera::CameraCommand),
     /// Runs every vision source (IR, hue, detector, tracker) against a dataset's ground truth.
     EvalVision(cli::vision::EvalVisionArgs),
+    /// Fits the docking vision's measurement model on rendered approaches (JSON file).
+    CalibrateVision(cli::calibrate_vision::CalibrateVisionArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -58,6 +60,7 @@ fn main() -> std::process::ExitCode {
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),
         Command::EvalVision(args) => cli::vision::run(&args),
+        Command::CalibrateVision(args) => cli::calibrate_vision::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,6 +1,7 @@
 //! Command implementations; each module holds one command family.
 
 pub mod bench;
+pub mod calibrate_vision;
 pub mod camera;
 pub mod dock;
 pub mod dock_campaign;

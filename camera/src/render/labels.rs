@@ -132,7 +132,6 @@ pub fn label_frame(snapshot: &WorldSnapshot, frame: &Frame) -> Option<FrameLabel
             let c = k
                 .project(frame.camera.optical_from_world(centre))
                 .unwrap_or([k.cx, k.cy]);
-            let [ux, uy] = raw_to_upright(c, k);
             let fraction = if t.unoccluded > 0 {
                 t.visible as f32 / t.unoccluded as f32
             } else {
@@ -153,7 +152,7 @@ pub fn label_frame(snapshot: &WorldSnapshot, frame: &Frame) -> Option<FrameLabel
                     || projected[3] > h as f32,
                 distance_m: rel.length(),
                 bearing_rad: bearing,
-                upright_centre: [2.0 * ux / h as f32 - 1.0, 2.0 * uy / w as f32 - 1.0],
+                upright_centre: upright_normalised(c, k),
                 glare: t.bbox.is_some_and(|b| {
                     in_glare(frame, gt.scene.as_slice(), b, object_id::CAP + i as u32)
                 }),
@@ -166,6 +165,16 @@ pub fn label_frame(snapshot: &WorldSnapshot, frame: &Frame) -> Option<FrameLabel
         camera: frame.camera,
         caps,
     })
+}
+
+/// A raw-frame pixel position (px) in the upright view, scaled to [−1, 1] (x right, y down):
+/// the coordinates of [`CapLabel::upright_centre`] and of the tracker.
+pub fn upright_normalised(raw_px: [f32; 2], k: &Intrinsics) -> [f32; 2] {
+    let [ux, uy] = raw_to_upright(raw_px, k);
+    [
+        2.0 * ux / k.height as f32 - 1.0,
+        2.0 * uy / k.width as f32 - 1.0,
+    ]
 }
 
 /// Box of the pinhole projections of world points; `None` if any is behind the camera.

@@ -42,6 +42,14 @@ pub fn raw_to_normalised([u, v]: [f32; 2]) -> [f64; 2] {
     [2.0 * x / h - 1.0, 2.0 * y / w - 1.0]
 }
 
+/// The inverse of [`raw_to_normalised`]: normalised upright `[e_x, e_y]` to a raw-frame pixel
+/// position `(u, v)`.
+pub fn normalised_to_raw([ex, ey]: [f64; 2]) -> [f32; 2] {
+    let (w, h) = (f64::from(WIDTH), f64::from(HEIGHT));
+    let (x, y) = ((ex + 1.0) * h / 2.0, (ey + 1.0) * w / 2.0);
+    [(w - y) as f32, x as f32]
+}
+
 /// Intersection over union of two boxes (0 when either is empty).
 pub fn iou(a: &BoxPx, b: &BoxPx) -> f32 {
     let iw = (a[2].min(b[2]) - a[0].max(b[0])).max(0.0);

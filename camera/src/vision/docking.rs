@@ -67,10 +67,7 @@ pub struct DockingVision<'a> {
     hue: HueThresholder,
     ir: IrThresholder,
     detector: Option<&'a mut DetectorWorker>,
-    /// Simulated compute time of the detector per frame (s).
-    latency_s: f64,
-    /// When the frame the detector works on is done (s, simulated).
-    ready_s: Option<f64>,
+    schedule: DetectorSchedule,
     own: Option<OwnMask>,
     tracker: Tracker,
 }
@@ -91,8 +88,7 @@ impl<'a> DockingVision<'a> {
             hue: HueThresholder::new(params.hue)?,
             ir: IrThresholder { params: params.ir },
             detector,
-            latency_s: params.detector_latency_s,
-            ready_s: None,
+            schedule: DetectorSchedule::new(params.detector_latency_s),
             own: None,
             tracker: Tracker::new(params.tracker),
         })
@@ -130,35 +126,130 @@ impl<'a> DockingVision<'a> {
             Sensor::Rgb => 3,
             Sensor::Ir => 1,
         };
-        let mut detector = None;
-        if let Some(worker) = self.detector.as_deref_mut() {
-            let due = |ready_s: Option<f64>| ready_s.is_some_and(|r| r <= time_s + TIME_EPS_S);
-            // The frame in flight is done by now: its find arrives, the detector is free.
-            if due(self.ready_s) {
-                self.ready_s = None;
-                detector = worker.wait()?.into_iter().find(|d| !on_hull(d));
-            }
-            // Free: it starts on this frame (with no latency, it is done at once).
-            if self.ready_s.is_none() {
-                worker.submit(frame.pixels.clone(), channels)?;
-                self.ready_s = Some(time_s + self.latency_s);
-                if due(self.ready_s) {
-                    self.ready_s = None;
-                    detector = worker.wait()?.into_iter().find(|d| !on_hull(d));
-                }
-            }
-        }
-        let tracked = self.tracker.step(&TrackerInput {
+        let detector = match self.detector.as_deref_mut() {
+            Some(worker) => self.schedule.tick(
+                time_s,
+                &mut WorkerJob {
+                    worker,
+                    pixels: &frame.pixels,
+                    channels,
+                    own,
+                },
+            )?,
+            None => None,
+        };
+        Ok(track(
+            &mut self.tracker,
             time_s,
             pan_moving,
-            hue: threshold.map(|d| hue_measurement(d.centre())),
-            detector: detector.map(|d| detector_measurement(d.centre())),
-        });
-        Ok(Seen {
             threshold,
             detector,
-            tracked,
-        })
+        ))
+    }
+}
+
+/// The detector's timing in simulated time, for every vision that has one ([`DockingVision`],
+/// the measurement model's `ModelVision`): when free it starts on the current frame; its
+/// find is handed on at the first tick at or after `start + latency`, when it is free again.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DetectorSchedule {
+    /// Simulated compute time of the detector per frame (s).
+    latency_s: f64,
+    /// When the frame the detector works on is done (s, simulated); `None` when free.
+    ready_s: Option<f64>,
+}
+
+/// A detector as [`DetectorSchedule`] drives it.
+pub trait DetectorJob {
+    /// What can go wrong.
+    type Error;
+    /// Starts on the current frame.
+    fn start(&mut self) -> Result<(), Self::Error>;
+    /// Waits for the frame started last and gives its best find.
+    fn finish(&mut self) -> Result<Option<Detection>, Self::Error>;
+}
+
+impl DetectorSchedule {
+    /// A free detector taking `latency_s` of simulated time per frame.
+    pub fn new(latency_s: f64) -> Self {
+        Self {
+            latency_s,
+            ready_s: None,
+        }
+    }
+
+    /// One camera tick at `time_s`: the find of the frame in flight when it is done by now,
+    /// and `job` started on this frame when the detector is free (with no latency its find
+    /// is handed on at once).
+    pub fn tick<J: DetectorJob>(
+        &mut self,
+        time_s: f64,
+        job: &mut J,
+    ) -> Result<Option<Detection>, J::Error> {
+        let due = |ready_s: Option<f64>| ready_s.is_some_and(|r| r <= time_s + TIME_EPS_S);
+        let mut find = None;
+        // The frame in flight is done by now: its find arrives, the detector is free.
+        if due(self.ready_s) {
+            self.ready_s = None;
+            find = job.finish()?;
+        }
+        // Free: it starts on this frame.
+        if self.ready_s.is_none() {
+            job.start()?;
+            self.ready_s = Some(time_s + self.latency_s);
+            if due(self.ready_s) {
+                self.ready_s = None;
+                find = job.finish()?;
+            }
+        }
+        Ok(find)
+    }
+}
+
+/// The detector worker on one frame, its finds on the own vessel dropped.
+struct WorkerJob<'w, 'f> {
+    worker: &'w mut DetectorWorker,
+    pixels: &'f [u8],
+    channels: usize,
+    own: &'f Option<OwnMask>,
+}
+
+impl DetectorJob for WorkerJob<'_, '_> {
+    type Error = VisionError;
+
+    fn start(&mut self) -> Result<(), VisionError> {
+        self.worker.submit(self.pixels.to_vec(), self.channels)
+    }
+
+    fn finish(&mut self) -> Result<Option<Detection>, VisionError> {
+        let own = self.own;
+        Ok(self
+            .worker
+            .wait()?
+            .into_iter()
+            .find(|d| !own.as_ref().is_some_and(|m| m.covers(d))))
+    }
+}
+
+/// Steps `tracker` with the two sources' finds of one frame (at `time_s`), as every docking
+/// vision does, and gives what was seen.
+pub fn track(
+    tracker: &mut Tracker,
+    time_s: f64,
+    pan_moving: bool,
+    threshold: Option<Detection>,
+    detector: Option<Detection>,
+) -> Seen {
+    let tracked = tracker.step(&TrackerInput {
+        time_s,
+        pan_moving,
+        hue: threshold.map(|d| hue_measurement(d.centre())),
+        detector: detector.map(|d| detector_measurement(d.centre())),
+    });
+    Seen {
+        threshold,
+        detector,
+        tracked,
     }
 }
 

@@ -15,6 +15,9 @@
 //!   drop wider candidates.
 //! - [`truth`]: the ground truth inside the region of interest that sources are scored on.
 //! - [`eval`]: scoring every source over a `lagoon dataset` directory.
+//! - [`measurement`]: a measurement model of what the docking vision reports, fitted on
+//!   rendered approaches, and [`measurement::ModelVision`], its drop-in for the docking loop
+//!   without rendering.
 //! - [`error`]: the error type, [`VisionError`].
 
 pub mod blobs;
@@ -27,6 +30,7 @@ pub mod eval;
 pub mod fusion;
 pub mod hue;
 pub mod ir;
+pub mod measurement;
 pub mod own_mask;
 pub mod runtime;
 pub mod size_prior;

@@ -37,6 +37,8 @@ pub struct ApproachParams {
     pub yaw_gain: f32,
     /// Significant wave height (m). Default 0.2.
     pub hs_m: f32,
+    /// The sun. Default azimuth 130°, elevation 35°.
+    pub sun: SunSpec,
 }
 
 impl Default for ApproachParams {
@@ -49,12 +51,16 @@ impl Default for ApproachParams {
             speed_m_s: 0.5,
             yaw_gain: 0.8,
             hs_m: 0.2,
+            sun: SunSpec {
+                azimuth_deg: 130.0,
+                elevation_deg: 35.0,
+            },
         }
     }
 }
 
-/// The snapshots of the approach, one per step (the aPad carries the camera on dock 0).
-pub fn approach_snapshots(p: &ApproachParams) -> Vec<WorldSnapshot> {
+/// The sea of the approach: JONSWAP, Tp 2.5 s, from 40°, drawn from the seed.
+pub fn approach_wavefield(p: &ApproachParams) -> Wavefield {
     let spec = WaveSpec::Irregular {
         hs_m: p.hs_m,
         tp_s: 2.5,
@@ -64,7 +70,12 @@ pub fn approach_snapshots(p: &ApproachParams) -> Vec<WorldSnapshot> {
         spectrum: Spectrum::Jonswap { gamma: 3.3 },
     };
     let streams = RngStreams::new(p.seed);
-    let field = Wavefield::from_spec(&spec, SCENE_DEPTH_M, &mut streams.stream("approach.waves"));
+    Wavefield::from_spec(&spec, SCENE_DEPTH_M, &mut streams.stream("approach.waves"))
+}
+
+/// The snapshots of the approach, one per step (the aPad carries the camera on dock 0).
+pub fn approach_snapshots(p: &ApproachParams) -> Vec<WorldSnapshot> {
+    let field = approach_wavefield(p);
     let cap = p.start_m;
     let (mut xy, mut yaw) = ([0.0f32, 0.0], 0.0f32);
     (0..p.steps)
@@ -97,10 +108,7 @@ pub fn approach_snapshots(p: &ApproachParams) -> Vec<WorldSnapshot> {
                 apads: vec![apad],
                 mussels: vec![mussel],
                 waves: WaveState::of(&field, t),
-                sun: SunSpec {
-                    azimuth_deg: 130.0,
-                    elevation_deg: 35.0,
-                },
+                sun: p.sun,
                 environment: Environment {
                     droplets: 0.2,
                     tube_seed: p.seed,
