@@ -20,12 +20,16 @@ use thiserror::Error;
 
 use crate::scenario::Scenario;
 use crate::simulation::Simulation;
+use lagoon_camera::render::KinectModel;
+use lagoon_camera::render::capture::cap_views;
 use lagoon_camera::render::capture::world_snapshot;
 use lagoon_camera::vision::docking::{DockingVision, DockingVisionParams, Seen};
+use lagoon_camera::vision::measurement::{MeasurementConditions, MeasurementModel, ModelVision};
 use lagoon_vessels::docking::transit::TransitPlan;
 use lagoon_vessels::docking::{
     DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
+use std::sync::Arc;
 
 /// Why the loop could not run.
 #[derive(Debug, Error)]
@@ -40,6 +44,8 @@ pub enum LoopError {
     NoApad(u32),
     #[error("observer: {0}")]
     Observer(#[from] ObserverError),
+    #[error("no renderer free: more aPads dock at once than renderers were lent")]
+    NoRenderer,
 }
 
 /// Loop settings.
@@ -352,6 +358,13 @@ impl<'a> CameraEyes<'a> {
     }
 }
 
+impl<'a> CameraEyes<'a> {
+    /// Ends the attempt, giving back the renderer and the (idle) detector.
+    pub fn into_parts(self) -> (&'a mut Renderer, Option<&'a mut DetectorWorker>) {
+        (self.renderer, self.vision.into_detector())
+    }
+}
+
 impl Eyes for CameraEyes<'_> {
     fn sensor(&self) -> Sensor {
         self.sensor
@@ -388,6 +401,61 @@ impl Eyes for CameraEyes<'_> {
             seen,
             view: Some((snapshot, frame)),
             cap,
+        })
+    }
+}
+
+/// The eyes of the physics fidelity: no rendering; what the Kinect would see of every cap
+/// ([`cap_views`], from the poses) goes through the vision's measurement model
+/// ([`ModelVision`]: detection probability, noise and false finds fitted from the real
+/// vision on rendered frames) into the same tracker.
+pub struct ModelEyes {
+    vision: ModelVision,
+    kinect: KinectModel,
+    sensor: Sensor,
+    hs_m: f32,
+}
+
+impl ModelEyes {
+    /// Model eyes for the world's sun (IR at night) and sea, with `params`' tracker,
+    /// detector latency and noise seed.
+    pub fn new(sim: &Simulation, params: &LoopParams, model: Arc<MeasurementModel>) -> Self {
+        let sensor = sensor_for(sim);
+        Self {
+            vision: ModelVision::new(sensor, &params.vision, model, params.noise_seed),
+            kinect: KinectModel::default(),
+            sensor,
+            hs_m: sim.world.config().waves.significant_height_m(),
+        }
+    }
+}
+
+impl Eyes for ModelEyes {
+    fn sensor(&self) -> Sensor {
+        self.sensor
+    }
+
+    fn look(
+        &mut self,
+        sim: &Simulation,
+        apad_index: usize,
+        t: f64,
+        pan_moving: bool,
+    ) -> Result<Look, LoopError> {
+        let caps = cap_views(
+            &sim.world,
+            &sim.fleet,
+            apad_index,
+            &self.kinect,
+            self.sensor,
+        );
+        let conditions = MeasurementConditions {
+            hs_m: self.hs_m,
+            sun_elevation_deg: sim.world.config().sun.elevation_deg,
+        };
+        Ok(Look {
+            seen: self.vision.see(&caps, &conditions, t, pan_moving),
+            ..Look::default()
         })
     }
 }

@@ -4,11 +4,18 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
 
-use anyhow::{bail, ensure};
+use std::sync::Arc;
+
+use anyhow::{Context, bail, ensure};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use lagoon::closed_loop::load_detector;
+use lagoon::mission::kits::{CameraKit, MeasuredKit};
 use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
 use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::vision::measurement::MeasurementModel;
+use lagoon_camera::vision::runtime;
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::mission::Method;
 use lagoon_planner::scenario::PlannerScenario;
@@ -61,6 +68,11 @@ pub fn parse_method(name: &str) -> anyhow::Result<Method> {
             valid.join(", ")
         )
     })
+}
+
+/// The committed calibration of the vision's measurement model.
+fn measurement_model_path() -> PathBuf {
+    runtime::repo_root().join("assets/calibration/vision-measurement.json")
 }
 
 /// Whether the RON text's top level is `Scenario(...)` (else `PlannerScenario(...)`).
@@ -130,8 +142,40 @@ fn run_world(
     let how = (method, args.seed, args.fidelity);
     let run = match args.fidelity {
         Fidelity::Des => mission::run_des(planner, method, args.seed),
-        Fidelity::Physics => bail!("--fidelity physics: not yet wired"),
-        Fidelity::Pixels => bail!("--fidelity pixels: not yet wired"),
+        Fidelity::Physics => {
+            let model = Arc::new(MeasurementModel::load(&measurement_model_path())?);
+            mission::run_physical(
+                scenario,
+                at,
+                how,
+                MeasuredKit::new(scenario, model),
+                progress,
+            )
+        }
+        Fidelity::Pixels => {
+            // One renderer (and detector) per aPad: every aPad may dock at once.
+            let n = planner.apads.len();
+            let mut renderers = (0..n)
+                .map(|_| Renderer::new(KinectModel::default()))
+                .collect::<Result<Vec<_>, _>>()
+                .context("starting the off-screen renderers")?;
+            let mut detectors = if scenario.docking.detector {
+                (0..n)
+                    .map(|_| load_detector())
+                    .collect::<Result<Vec<_>, _>>()?
+                    .into_iter()
+                    .map(Some)
+                    .collect()
+            } else {
+                (0..n).map(|_| None).collect::<Vec<_>>()
+            };
+            let lent = renderers
+                .iter_mut()
+                .zip(detectors.iter_mut())
+                .map(|(r, d)| (r, d.as_mut()))
+                .collect();
+            mission::run_physical(scenario, at, how, CameraKit::new(scenario, lent), progress)
+        }
     };
     bar.finish_and_clear();
     match run {

@@ -4,7 +4,8 @@
 
 use std::sync::Arc;
 
-use lagoon_camera::render::{Environment, Renderer};
+use lagoon_camera::render::Renderer;
+use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::vision::DetectorWorker;
 use lagoon_camera::vision::measurement::MeasurementModel;
 use lagoon_vessels::docking::ParameterSet;

@@ -10,6 +10,7 @@
 //! the world, faults and docking settings come from the scenario, the fleet from the
 //! mission ([`mission_scenario`]).
 
+pub mod kits;
 pub mod physics;
 
 use std::time::Instant;
@@ -114,8 +115,11 @@ pub fn mission_scenario(
         .zip(&start.batteries)
         .enumerate()
         .map(|(i, (h, &u))| {
-            let mut spec =
-                AmusselSpec::new(i as u32 + 1, (h.x as f32, h.y as f32), BuoyancyMode::Sink);
+            let mut spec = AmusselSpec::new(
+                i as u32 + 1,
+                (h.x as f32, h.y as f32),
+                BuoyancyMode::Hover { depth_m: 1.0 },
+            );
             spec.batteries.primary = u as f32;
             spec.batteries.time_scale = mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;

@@ -15,10 +15,12 @@
 //! - `Release`: `GoTo` its home, open the shutter; once the dock has let it go it is told
 //!   to sink, and the aPad leaves after [`RELEASE_SETTLE_S`].
 //!
-//! What the agents see is what the aPads were told ([`Knowledge`]): each aMussel's last
-//! report (battery, GPS fix) over the acoustic and Wi-Fi links, its sensing record (which it
-//! keeps itself: it knows when it is surfaced or charging), and each aPad's own navigation
-//! estimate and thruster log. The truth is read only for the event log's batteries.
+//! What the agents see is what the aPads were told ([`Knowledge`]): each aMussel's battery
+//! from its last report over the acoustic and Wi-Fi links, where it was released (its home
+//! at the start; the reports' GPS fixes are too coarse to improve on that: > 20 m on
+//! surfacing, stale under water), its sensing record (which it keeps itself: it knows when
+//! it is surfaced or charging), and each aPad's own navigation estimate and thruster log.
+//! The truth is read only for the event log's batteries.
 
 use lagoon_planner::geometry::Point;
 use lagoon_planner::indices::Activity;
@@ -58,7 +60,7 @@ pub struct Knowledge {
     pub home: Point,
     /// Last reported primary battery, 0..1.
     pub battery: f64,
-    /// Last reported GPS fix, or the home once redeployed, m.
+    /// Where it was released (its home at the start), m.
     pub last_known: Point,
     /// When it sensed, as it keeps it.
     pub activity: Activity,
@@ -274,11 +276,10 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn hear(&mut self) {
         let t = self.time_s();
         for r in self.sim.fleet.take_reports() {
+            // The report's GPS fix is not taken: its error is > 20 m on surfacing and its
+            // last fix goes stale under water; where the aPad released it is better.
             if let Some(k) = self.knowledge.get_mut(r.amussel as usize - 1) {
                 k.battery = f64::from(r.primary);
-                if let Some([x, y]) = r.position_m {
-                    k.last_known = Point::new(f64::from(x), f64::from(y));
-                }
             }
         }
         for (k, m) in self.knowledge.iter_mut().zip(self.sim.fleet.amussels()) {

@@ -201,6 +201,7 @@ impl Dock {
                     .contacts_enabled(false);
                 let handle = physics.impulse_joints.insert(hull, body, joint, true);
                 self.lock = Some((k, handle));
+                refilter_contacts(physics, body);
             }
             (None, None) => {}
         }
@@ -312,6 +313,27 @@ impl Dock {
             slot: self.slot,
             captured: if self.latched { self.slot } else { None },
             coils_aligned: self.coils_aligned,
+        }
+    }
+}
+
+/// Makes rapier re-filter every contact pair of `body`'s colliders at the next step.
+/// rapier 0.36 recycles a pair whose relative pose has not changed without re-running the
+/// contact filter of a joint inserted meanwhile: the hull–aMussel contact of the capture
+/// would live on beside the lock, its lever arms frozen in world space, and hold the aPad's
+/// yaw (measured: 17 N·m did not turn a hull carrying a locked aMussel). A change of the
+/// solver groups and back forces the full update that drops the pair.
+fn refilter_contacts(physics: &mut PhysicsWorld, body: RigidBodyHandle) {
+    let colliders = physics
+        .bodies
+        .get(body)
+        .map(|b| b.colliders().to_vec())
+        .unwrap_or_default();
+    for c in colliders {
+        if let Some(co) = physics.colliders.get_mut(c) {
+            let groups = co.solver_groups();
+            co.set_solver_groups(InteractionGroups::none());
+            co.set_solver_groups(groups);
         }
     }
 }

@@ -253,6 +253,17 @@ pub fn track(
     }
 }
 
+impl<'a> DockingVision<'a> {
+    /// Ends the attempt, giving the detector back idle for the next one.
+    pub fn into_detector(mut self) -> Option<&'a mut DetectorWorker> {
+        let mut detector = self.detector.take();
+        if let Some(worker) = detector.as_deref_mut() {
+            let _ = worker.discard();
+        }
+        detector
+    }
+}
+
 impl Drop for DockingVision<'_> {
     /// An attempt that ends while the detector works leaves it idle for the next one.
     fn drop(&mut self) {
