@@ -27,7 +27,8 @@ use crate::vision::{Detection, DetectorWorker, VisionError};
 /// What to render.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CalibrationPlan {
-    /// Frames in all (rounded up to whole approaches). Default 2400.
+    /// Frames in all (rounded up to whole approaches). Default 6000 (≈ 7 min on 2 cores
+    /// with lavapipe).
     pub frames: usize,
     /// Frames per approach. Default 30.
     pub frames_per_approach: usize,
@@ -40,7 +41,7 @@ pub struct CalibrationPlan {
 impl Default for CalibrationPlan {
     fn default() -> Self {
         Self {
-            frames: 2400,
+            frames: 6000,
             frames_per_approach: 30,
             seed: 1,
             command: String::new(),

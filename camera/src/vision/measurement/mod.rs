@@ -197,12 +197,7 @@ impl MeasurementModel {
     /// Parses and validates `text`; errors name `path` and the field.
     pub fn from_json(text: &str, path: &Path) -> Result<Self, MeasurementError> {
         let model: Self = serde_json::from_str(text).map_err(|e| {
-            let message = e.to_string();
-            let mut field = json_path_at(text, byte_offset(text, e.line(), e.column()));
-            // serde reports a missing field at the end of the object that lacks it.
-            if message.starts_with("missing field") {
-                field = parent(&field);
-            }
+            let (message, field) = (e.to_string(), error_field(text, &e));
             MeasurementError::Parse {
                 path: path.to_path_buf(),
                 field: if field.is_empty() {
@@ -400,6 +395,19 @@ impl MeasurementModel {
     }
 }
 
+/// The path of the field a serde_json error on `text` is about.
+fn error_field(text: &str, e: &serde_json::Error) -> String {
+    let offset = byte_offset(text, e.line(), e.column());
+    let field = json_path_at(text, offset);
+    // serde reports a missing field at the end of the object that lacks it: before its `}`
+    // the path still ends at the object's last key.
+    if e.to_string().starts_with("missing field") && !text[..offset].trim_end().ends_with('}') {
+        parent(&field)
+    } else {
+        field
+    }
+}
+
 /// The 0-based byte offset of serde_json's 1-based `line` and `column`.
 fn byte_offset(text: &str, line: usize, column: usize) -> usize {
     let start: usize = text
@@ -465,12 +473,10 @@ fn json_path_at(text: &str, offset: usize) -> String {
     path
 }
 
-/// `a.b[2].c` → `a.b[2]`.
+/// `a.b[2].c` → `a.b[2]`, `a` → ``.
 fn parent(path: &str) -> String {
-    match path.rfind(['.', '[']) {
-        Some(i) if path[i..].starts_with('.') => path[..i].to_string(),
-        _ => String::new(),
-    }
+    path.rfind(['.', '['])
+        .map_or_else(String::new, |i| path[..i].to_string())
 }
 
 #[cfg(test)]
@@ -485,5 +491,50 @@ mod tests {
         assert_eq!(at("[1, 2"), "t[0].b[1]");
         assert_eq!(at("\"c\": \"x\""), "t[1].c");
         assert_eq!(parent("t[1].c"), "t[1]");
+        assert_eq!(parent("a"), "");
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Inner {
+        x: f64,
+        y: f64,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[allow(dead_code)]
+    struct Outer {
+        items: Vec<Inner>,
+    }
+
+    fn field_of(text: &str) -> String {
+        error_field(text, &serde_json::from_str::<Outer>(text).unwrap_err())
+    }
+
+    #[test]
+    fn serde_errors_are_placed_on_their_field() {
+        let pretty = |s: &str| {
+            serde_json::to_string_pretty(&serde_json::from_str::<serde_json::Value>(s).unwrap())
+                .unwrap()
+        };
+        assert_eq!(
+            field_of(&pretty(
+                r#"{"items": [{"x": 1, "y": 2}, {"x": "a", "y": 2}]}"#
+            )),
+            "items[1].x"
+        );
+        assert_eq!(
+            field_of(&pretty(r#"{"items": [{"x": 1, "y": 2}, {"x": 1}]}"#)),
+            "items[1]"
+        );
+        assert_eq!(
+            field_of(&pretty(r#"{"items": [{"x": 1, "y": 2, "z": 3}]}"#)),
+            "items[0].z"
+        );
+        assert_eq!(
+            field_of(&pretty(r#"{"items": [{"y": 2, "x": 1}, {"y": 1}]}"#)),
+            "items[1]"
+        );
     }
 }

@@ -59,9 +59,10 @@ impl ModelVision {
         }
     }
 
-    /// One camera tick at `time_s`: draws the thresholder's find on `caps` now, starts the
-    /// detector on them when it is free (its find arrives `detector_latency_s` later), and
-    /// steps the tracker.
+    /// One camera tick at `time_s`: draws the thresholder's find on `caps` (the frame's
+    /// [`CapView`]s, e.g. from `render::capture::cap_views`) now, starts the detector on them
+    /// when it is free (its find arrives `detector_latency_s` later), and steps the tracker.
+    /// The table is chosen by the sensor, `conditions` and the views' sun offset.
     pub fn see(
         &mut self,
         caps: &[CapView],
@@ -94,7 +95,11 @@ impl Draws {
     ) -> Option<Detection> {
         let model = Arc::clone(&self.model);
         let hs = model.hs_class(conditions.hs_m);
-        let sun_offset = caps.first().map_or(0.0, |c| c.sun_offset_rad);
+        // Every view of a frame carries the same offset; with no cap at all, the sun is
+        // taken as behind the camera.
+        let sun_offset = caps
+            .first()
+            .map_or(std::f32::consts::PI, |c| c.sun_offset_rad);
         let sun = model.sun_class(self.sensor, conditions.sun_elevation_deg, sun_offset);
         let table = model.table(self.sensor, source, sun, hs)?;
         let mut best: Option<(f32, Detection)> = None;
