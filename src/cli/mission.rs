@@ -42,6 +42,9 @@ pub struct MissionArgs {
     /// rendered Kinect and the real vision).
     #[arg(long, default_value = "des", value_parser = clap::value_parser!(Fidelity))]
     fidelity: Fidelity,
+    /// Mission length (s), in place of the scenario's `mission_s`.
+    #[arg(long)]
+    mission_s: Option<f64>,
     /// Output directory.
     #[arg(long, default_value = "out/mission")]
     out: PathBuf,
@@ -70,6 +73,15 @@ pub fn parse_method(name: &str) -> anyhow::Result<Method> {
     })
 }
 
+/// A `--mission-s` value, checked.
+fn mission_length(s: f64) -> anyhow::Result<f64> {
+    ensure!(
+        s.is_finite() && s > 0.0 && s <= 1.0e7,
+        "--mission-s: expected a length in (0, 1e7] s, got {s}"
+    );
+    Ok(s)
+}
+
 /// The committed calibration of the vision's measurement model.
 fn measurement_model_path() -> PathBuf {
     runtime::repo_root().join("assets/calibration/vision-measurement.json")
@@ -89,7 +101,10 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     let text = std::fs::read_to_string(&args.scenario)
         .map_err(|e| anyhow::anyhow!("{origin}: cannot read scenario: {e}"))?;
     let run = if is_world_scenario(&text) {
-        let scenario = Scenario::from_ron_str(&text, &origin)?;
+        let mut scenario = Scenario::from_ron_str(&text, &origin)?;
+        if let (Some(m), Some(s)) = (scenario.mission.as_mut(), args.mission_s) {
+            m.mission_s = mission_length(s)?;
+        }
         let Some(planner) = &scenario.mission else {
             bail!("{origin}: the scenario has no `mission: PlannerScenario(...)` section");
         };
@@ -109,7 +124,10 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
              assets/scenarios/vil-pool.ron)",
             args.fidelity.name()
         );
-        let s = PlannerScenario::from_ron_str(&text, &origin)?;
+        let mut s = PlannerScenario::from_ron_str(&text, &origin)?;
+        if let Some(m) = args.mission_s {
+            s.mission_s = mission_length(m)?;
+        }
         create_out(&args.out)?;
         mission::run_des(&s, method, args.seed)?
     };
@@ -216,6 +234,7 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "charged": charged,
         "docking_attempts": run.attempts,
         "captures": run.captures,
+        "mission_s": run.mission_s,
         "sim_s": run.sim_s,
         "wall_s": run.wall_s,
         "indices": r.indices,

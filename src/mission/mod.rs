@@ -82,6 +82,8 @@ pub enum MissionError {
 pub struct MissionRun {
     pub fidelity: Fidelity,
     pub result: MissionResult,
+    /// The mission's length, s.
+    pub mission_s: f64,
     /// Simulated and wall-clock time, s.
     pub sim_s: f64,
     pub wall_s: f64,
@@ -161,6 +163,7 @@ pub fn run_physical<K: DockingKit>(
     Ok(MissionRun {
         fidelity,
         result: m.finish(method, seed),
+        mission_s: mission.mission_s,
         sim_s,
         wall_s: wall.elapsed().as_secs_f64(),
         attempts,
@@ -179,6 +182,7 @@ pub fn run_des(
     Ok(MissionRun {
         fidelity: Fidelity::Des,
         result,
+        mission_s: mission.mission_s,
         sim_s: mission.mission_s,
         wall_s: wall.elapsed().as_secs_f64(),
         attempts: 0,
