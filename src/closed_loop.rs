@@ -575,6 +575,11 @@ impl<E: Eyes> DockingLoop<E> {
         })
     }
 
+    /// The dock this attempt docks with (0..3).
+    pub fn dock(&self) -> usize {
+        self.params.dock
+    }
+
     /// Physics steps per camera tick.
     pub fn steps_per_tick(&self) -> u64 {
         self.steps_per_frame

@@ -19,6 +19,8 @@ use lagoon_engine::rng::RngStreams;
 
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
+use lagoon_planner::geometry::Point;
+use lagoon_planner::mission::StartState;
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::docking::ParameterSet;
 
@@ -269,7 +271,32 @@ impl Scenario {
         self.world
             .validate()
             .map_err(|e| (format!("world.{}", e.path), e.expected))?;
-        validate_fleet(&self.apads, &self.amussels, &self.faults)?;
+        match &self.mission {
+            None => validate_fleet(&self.apads, &self.amussels, &self.faults)?,
+            Some(mission) => {
+                mission
+                    .validate()
+                    .map_err(|inv| (format!("mission.{}", inv.field), inv.expected))?;
+                for (field, n) in [
+                    ("apads", self.apads.len()),
+                    ("amussels", self.amussels.len()),
+                ] {
+                    if n > 0 {
+                        return Err((
+                            field.into(),
+                            "none with a `mission` (its fleet comes from the mission)".into(),
+                        ));
+                    }
+                }
+                // The faults name the mission's vessels: aPads 1..=n, aMussels 1..=m.
+                let start = StartState {
+                    homes: vec![Point::default(); mission.amussels],
+                    batteries: vec![1.0; mission.amussels],
+                };
+                let (apads, amussels) = crate::mission::fleet_specs(mission, &start);
+                validate_fleet(&apads, &amussels, &self.faults)?;
+            }
+        }
         for (i, object) in self.objects.iter().enumerate() {
             object
                 .validate()
@@ -300,22 +327,6 @@ impl Scenario {
                 "docking.settle_s".into(),
                 format!("a time in [0, 3600] s, got {}", d.settle_s),
             ));
-        }
-        if let Some(mission) = &self.mission {
-            mission
-                .validate()
-                .map_err(|inv| (format!("mission.{}", inv.field), inv.expected))?;
-            for (field, n) in [
-                ("apads", self.apads.len()),
-                ("amussels", self.amussels.len()),
-            ] {
-                if n > 0 {
-                    return Err((
-                        field.into(),
-                        "none with a `mission` (its fleet comes from the mission)".into(),
-                    ));
-                }
-            }
         }
         let latency = self.camera.detector_latency_s;
         if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {

@@ -22,7 +22,9 @@ use lagoon_planner::scenario::PlannerScenario;
 use serde_json::json;
 
 use super::exit;
-use super::planner::{create_out, write_atomic, write_mission_csvs};
+use super::planner::{create_out, write_atomic, write_csv, write_mission_csvs};
+use lagoon::dock_log::phase_name;
+use lagoon::mission::physics::DockingAttempt;
 
 #[derive(Args)]
 pub struct MissionArgs {
@@ -215,6 +217,40 @@ fn scenario_name(text: &str, origin: &str) -> String {
         .unwrap_or_else(|| origin.to_string())
 }
 
+/// `dockings.csv`: one row per docking attempt (empty at `des`).
+fn write_dockings(attempts: &[DockingAttempt], path: &Path) -> anyhow::Result<()> {
+    let header = [
+        "apad",
+        "amussel",
+        "dock",
+        "start_s",
+        "end_s",
+        "captured",
+        "final_phase",
+        "phases",
+    ]
+    .map(String::from)
+    .to_vec();
+    let rows = attempts.iter().map(|a| {
+        let phases: Vec<String> = a
+            .timeline
+            .iter()
+            .map(|c| format!("{:.1} {}", c.time_s, phase_name(c.phase)))
+            .collect();
+        vec![
+            a.apad.to_string(),
+            a.amussel.to_string(),
+            a.dock.to_string(),
+            a.start_s.to_string(),
+            a.end_s.to_string(),
+            a.captured.to_string(),
+            phase_name(a.final_phase).to_string(),
+            phases.join("; "),
+        ]
+    });
+    write_csv(path, header, rows)
+}
+
 /// Writes the logs and the summary and prints the report.
 fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()> {
     let r = &run.result;
@@ -232,8 +268,8 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "active_mean": r.active_mean,
         "cycles": r.cycles.len(),
         "charged": charged,
-        "docking_attempts": run.attempts,
-        "captures": run.captures,
+        "docking_attempts": run.attempts.len(),
+        "captures": run.attempts.iter().filter(|a| a.captured).count(),
         "mission_s": run.mission_s,
         "sim_s": run.sim_s,
         "wall_s": run.wall_s,
@@ -241,6 +277,7 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "zone_of_apad": r.partition.zone_of_apad,
     });
     write_mission_csvs(r, &args.out)?;
+    write_dockings(&run.attempts, &args.out.join("dockings.csv"))?;
     write_atomic(
         &args.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
@@ -257,7 +294,7 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         r.indices.movement_m,
         r.active_mean,
         r.cycles.len(),
-        run.attempts,
+        run.attempts.len(),
         run.sim_s,
         run.wall_s,
         args.out.display()

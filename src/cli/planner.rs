@@ -78,7 +78,7 @@ pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 }
 
 /// Writes `rows` under `header` as the CSV file `path`, atomically, naming the path on error.
-fn write_csv(
+pub(super) fn write_csv(
     path: &Path,
     header: Vec<String>,
     rows: impl IntoIterator<Item = Vec<String>>,

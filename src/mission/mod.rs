@@ -15,7 +15,9 @@ pub mod physics;
 
 use std::time::Instant;
 
-use lagoon_planner::mission::{Method, MissionResult, run_mission, start_state, zone_agents};
+use lagoon_planner::mission::{
+    Method, MissionResult, StartState, run_mission, start_state, zone_agents,
+};
 use lagoon_planner::partition::partition;
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::battery::ChargeProfile;
@@ -87,48 +89,53 @@ pub struct MissionRun {
     /// Simulated and wall-clock time, s.
     pub sim_s: f64,
     pub wall_s: f64,
-    /// Docking attempts and captures (physical fidelities; 0 at `des`).
-    pub attempts: u64,
-    pub captures: u64,
+    /// Every docking attempt (physical fidelities; none at `des`).
+    pub attempts: Vec<physics::DockingAttempt>,
 }
 
-/// The physical scenario of `scenario`'s mission with start state `seed`: one aPad per
-/// mission aPad position (ids from 1), one aMussel per home (id `i + 1`) resting on the bed
-/// with its drawn battery, charged per eq. 2.5 and discharged per eq. 2.4 at the mission's
-/// θ; the world's streams seeded with `seed`.
+/// The physical scenario of `scenario`'s mission with start state `seed`: the fleet of
+/// [`fleet_specs`], the world's streams seeded with `seed`.
 pub fn mission_scenario(
     scenario: &Scenario,
     mission: &PlannerScenario,
     seed: u64,
-) -> (Scenario, lagoon_planner::mission::StartState) {
+) -> (Scenario, StartState) {
     let start = start_state(mission, seed);
     let mut physical = scenario.clone();
     physical.seed = seed;
     physical.mission = None;
-    physical.apads = mission
+    (physical.apads, physical.amussels) = fleet_specs(mission, &start);
+    (physical, start)
+}
+
+/// The fleet of `mission` from `start`: one aPad per mission aPad position (ids from 1),
+/// one aMussel per home (id `i + 1`) resting on the bed with its drawn battery, charged per
+/// eq. 2.5 and discharged per eq. 2.4 at the mission's θ.
+pub fn fleet_specs(
+    mission: &PlannerScenario,
+    start: &StartState,
+) -> (Vec<ApadSpec>, Vec<AmusselSpec>) {
+    let apads = mission
         .apads
         .iter()
         .enumerate()
         .map(|(i, p)| ApadSpec::new(i as u32 + 1, (p.x as f32, p.y as f32)))
         .collect();
-    physical.amussels = start
+    let amussels = start
         .homes
         .iter()
         .zip(&start.batteries)
         .enumerate()
         .map(|(i, (h, &u))| {
-            let mut spec = AmusselSpec::new(
-                i as u32 + 1,
-                (h.x as f32, h.y as f32),
-                BuoyancyMode::Hover { depth_m: 1.0 },
-            );
+            let mut spec =
+                AmusselSpec::new(i as u32 + 1, (h.x as f32, h.y as f32), BuoyancyMode::Sink);
             spec.batteries.primary = u as f32;
             spec.batteries.time_scale = mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;
             spec
         })
         .collect();
-    (physical, start)
+    (apads, amussels)
 }
 
 /// Runs `scenario`'s mission with `method` from start state `seed` on the physical testbed
@@ -159,7 +166,7 @@ pub fn run_physical<K: DockingKit>(
         }
     }
     let sim_s = m.time_s();
-    let (attempts, captures) = (m.attempts, m.captures);
+    let attempts = std::mem::take(&mut m.attempts);
     Ok(MissionRun {
         fidelity,
         result: m.finish(method, seed),
@@ -167,7 +174,6 @@ pub fn run_physical<K: DockingKit>(
         sim_s,
         wall_s: wall.elapsed().as_secs_f64(),
         attempts,
-        captures,
     })
 }
 
@@ -185,7 +191,6 @@ pub fn run_des(
         mission_s: mission.mission_s,
         sim_s: mission.mission_s,
         wall_s: wall.elapsed().as_secs_f64(),
-        attempts: 0,
-        captures: 0,
+        attempts: Vec::new(),
     })
 }

@@ -29,9 +29,10 @@ use lagoon_planner::mission::{Event, Method, MissionResult, StartState, mission_
 use lagoon_planner::partition::Partition;
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
-use lagoon_vessels::docking::Phase;
+use lagoon_vessels::docking::{Phase, PhaseChange};
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
+use serde::Serialize;
 
 use super::MissionError;
 use crate::closed_loop::{DockingLoop, Eyes, LoopError, LoopParams};
@@ -65,6 +66,22 @@ pub struct Knowledge {
     /// When it sensed, as it keeps it.
     pub activity: Activity,
     sensing: bool,
+}
+
+/// One docking attempt of a mission.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DockingAttempt {
+    pub apad: u32,
+    pub amussel: u32,
+    pub dock: usize,
+    /// When the docking loop started and ended (s).
+    pub start_s: f64,
+    pub end_s: f64,
+    /// The dock captured the aMussel.
+    pub captured: bool,
+    pub final_phase: Phase,
+    /// The docking controller's phases.
+    pub timeline: Vec<PhaseChange>,
 }
 
 /// The order an aPad is carrying out.
@@ -131,9 +148,8 @@ pub struct PhysicsMission<'a, K: DockingKit> {
     events: Vec<Event>,
     homes: Vec<Point>,
     part: Partition,
-    /// Docking attempts, and those that captured.
-    pub attempts: u64,
-    pub captures: u64,
+    /// Every docking attempt, in the order they ended.
+    pub attempts: Vec<DockingAttempt>,
     steps_per_tick: u64,
 }
 
@@ -186,8 +202,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             events: Vec::new(),
             homes: start.homes.clone(),
             part,
-            attempts: 0,
-            captures: 0,
+            attempts: Vec::new(),
             steps_per_tick,
         }
     }
@@ -432,7 +447,6 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                             let eyes = self.kit.eyes(&self.sim, &params)?;
                             let max_s = f64::from(params.docking.timeout_s) + 1.0;
                             let run = DockingLoop::with_eyes(&mut self.sim, eyes, &params, max_s)?;
-                            self.attempts += 1;
                             (
                                 Some(Task::Dock {
                                     amussel,
@@ -448,6 +462,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 }
             }
             Task::Dock { amussel, mut run } => {
+                let run_dock = run.dock();
                 let live = run.control(&mut self.sim)?.is_some();
                 let captured = self
                     .sim
@@ -461,8 +476,18 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     let (outcome, eyes) = run.finish_with_eyes();
                     self.kit.recycle(eyes);
                     let phase = outcome.final_phase;
-                    if phase == Phase::Docked && captured {
-                        self.captures += 1;
+                    let docked = phase == Phase::Docked && captured;
+                    self.attempts.push(DockingAttempt {
+                        apad: id,
+                        amussel,
+                        dock: run_dock,
+                        start_s: outcome.timeline.first().map_or(t, |c| c.time_s),
+                        end_s: t,
+                        captured: docked,
+                        final_phase: phase,
+                        timeline: outcome.timeline,
+                    });
+                    if docked {
                         self.event(p, "docked", amussel);
                         (None, Some(Outcome::Done))
                     } else {

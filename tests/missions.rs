@@ -1,0 +1,226 @@
+//! Missions on the physical testbed: the planner's agents drive rapier aPads that dock,
+//! charge and redeploy aMussels through the docking loop seeing through the vision's
+//! measurement model (`physics` fidelity), against the discrete-event model (`des`).
+
+use std::path::Path;
+use std::sync::Arc;
+
+use lagoon::mission::kits::MeasuredKit;
+use lagoon::mission::{Fidelity, MissionRun, run_des, run_physical};
+use lagoon::scenario::Scenario;
+use lagoon_camera::vision::measurement::MeasurementModel;
+use lagoon_planner::battery::{CHARGE_HIGH_PER_MIN, charged};
+use lagoon_planner::mission::{Event, Method};
+use lagoon_vessels::{FaultKind, FaultSpec};
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/missions")
+            .join(name),
+    )
+    .expect("test mission loads")
+}
+
+fn model() -> Arc<MeasurementModel> {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/calibration/vision-measurement.json");
+    Arc::new(MeasurementModel::load(&path).expect("the committed calibration loads"))
+}
+
+fn physics(s: &Scenario, method: Method, seed: u64) -> MissionRun {
+    let kit = MeasuredKit::new(s, model());
+    run_physical(
+        s,
+        ("test", Path::new(".")),
+        (method, seed, Fidelity::Physics),
+        kit,
+        |_| true,
+    )
+    .expect("the mission runs")
+}
+
+fn events_of<'a>(r: &'a MissionRun, kind: &str) -> Vec<&'a Event> {
+    r.result.events.iter().filter(|e| e.kind == kind).collect()
+}
+
+#[test]
+fn two_apads_dock_charge_and_redeploy_every_amussel() {
+    let s = scenario("two-apads.ron");
+    let mission = s.mission.as_ref().expect("a mission section");
+    let run = physics(
+        &s,
+        Method::Single(lagoon_planner::heuristics::Heuristic::Greedy),
+        0,
+    );
+    let r = &run.result;
+    // Every aMussel was docked by contact (the dock's slot sensor latched it) at least once.
+    for id in 1..=mission.amussels as u32 {
+        assert!(
+            events_of(&run, "docked").iter().any(|e| e.amussel == id),
+            "aMussel {id} was never docked: {:?}",
+            r.events
+        );
+    }
+    let captures = run.attempts.iter().filter(|a| a.captured).count();
+    assert_eq!(captures, events_of(&run, "docked").len());
+    assert!(
+        r.cycles.len() >= 2,
+        "each aPad finishes a cycle: {:?}",
+        r.cycles
+    );
+    // Its battery rose through the coils per eq. 2.5 at θ between docking and release: never
+    // faster than eq. 2.5 allows (the rate of its top segment bounds every step), and up to
+    // the full threshold the planner waits for.
+    let min_per_s = mission.time_scale / 60.0;
+    for undocked in events_of(&run, "undocked") {
+        let docked = events_of(&run, "docked")
+            .into_iter()
+            .rev()
+            .find(|d| d.amussel == undocked.amussel && d.t_s < undocked.t_s)
+            .expect("released after a docking");
+        let dt_min = (undocked.t_s - docked.t_s) * min_per_s;
+        let rise = undocked.battery - docked.battery;
+        assert!(
+            undocked.battery > mission.full_threshold,
+            "aMussel {} released at {:.3}",
+            undocked.amussel,
+            undocked.battery
+        );
+        assert!(
+            rise <= CHARGE_HIGH_PER_MIN * dt_min + 1e-3
+                && undocked.battery <= charged(docked.battery, dt_min) + 0.02,
+            "aMussel {}: {:.3} → {:.3} in {dt_min:.1} simulated min is faster than eq. 2.5",
+            undocked.amussel,
+            docked.battery,
+            undocked.battery
+        );
+    }
+    // Charging keeps them sensing longer than leaving them alone.
+    let none = physics(&s, Method::None, 0);
+    assert!(events_of(&none, "docked").is_empty());
+    assert!(
+        r.indices.uptime_pct > none.result.indices.uptime_pct + 5.0,
+        "uptime {:.2} % vs {:.2} % without charging",
+        r.indices.uptime_pct,
+        none.result.indices.uptime_pct
+    );
+}
+
+#[test]
+fn one_amussel_mission_makes_the_same_planner_events_at_des_and_physics() {
+    let s = scenario("one-amussel.ron");
+    let mission = s.mission.as_ref().expect("a mission section");
+    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let des = run_des(mission, method, 0).expect("des runs");
+    let phys = physics(&s, method, 0);
+    let seq = |r: &MissionRun| -> Vec<(&'static str, u32)> {
+        r.result
+            .events
+            .iter()
+            .map(|e| (e.kind, e.amussel))
+            .collect()
+    };
+    let (a, b) = (seq(&des), seq(&phys));
+    // Docking takes time on the testbed, so fewer cycles fit: compare the common prefix,
+    // at least two whole cycles (surfaced, docked, undocked).
+    let n = a.len().min(b.len());
+    assert!(n >= 6, "des {a:?}, physics {b:?}");
+    assert_eq!(a[..n], b[..n]);
+}
+
+#[test]
+fn a_thruster_loss_slows_the_apad_and_the_mission_goes_on() {
+    let mut s = scenario("one-amussel.ron");
+    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let healthy = physics(&s, method, 0);
+    // One thruster of four the allocation makes up for at the planner's 0.3 m/s (measured:
+    // 0.155 m/s over ground against 0.156); losing both front thrusters slows it.
+    for thruster in [0, 1] {
+        s.faults.push(FaultSpec {
+            at_s: 100.0,
+            kind: FaultKind::ThrusterLoss {
+                apad: 1,
+                thruster,
+                effectiveness: 0.0,
+            },
+        });
+    }
+    let failed = physics(&s, method, 0);
+    // Mean ground speed over the cycles after the failure (m per thruster second).
+    let speed = |r: &MissionRun| {
+        let after: Vec<_> = r
+            .result
+            .cycles
+            .iter()
+            .filter(|c| c.start_s >= 100.0)
+            .collect();
+        let m: f64 = after.iter().map(|c| c.indices.movement_m).sum();
+        let s: f64 = after.iter().map(|c| c.indices.movement_s).sum();
+        m / s
+    };
+    assert!(
+        failed
+            .attempts
+            .iter()
+            .any(|a| a.captured && a.start_s > 100.0),
+        "the aPad still docks after the failure: {:?}",
+        failed.attempts
+    );
+    assert!(failed.result.cycles.iter().any(|c| c.start_s >= 100.0));
+    assert!(
+        speed(&failed) < 0.9 * speed(&healthy),
+        "{:.3} m/s with a dead thruster vs {:.3} m/s",
+        speed(&failed),
+        speed(&healthy)
+    );
+}
+
+#[test]
+fn one_seed_reproduces_a_physics_mission_bit_for_bit() {
+    let s = scenario("one-amussel.ron");
+    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Cautious);
+    let (a, b) = (physics(&s, method, 3), physics(&s, method, 3));
+    let bits = |r: &MissionRun| {
+        (
+            r.result
+                .events
+                .iter()
+                .map(|e| (e.t_s.to_bits(), e.kind, e.battery.to_bits()))
+                .collect::<Vec<_>>(),
+            r.result.indices.to_array().map(f64::to_bits),
+            r.result
+                .uptime_pct
+                .iter()
+                .map(|u| u.to_bits())
+                .collect::<Vec<_>>(),
+        )
+    };
+    assert_eq!(bits(&a), bits(&b));
+    assert_ne!(
+        bits(&a),
+        bits(&physics(&s, method, 4)),
+        "another seed, another mission"
+    );
+}
+
+#[test]
+fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron"),
+    )
+    .expect("readable");
+    let bad = text.replace(
+        "    mission: PlannerScenario(",
+        "    faults: [(at_s: 10.0, kind: ThrusterLoss(apad: 2, thruster: 0, effectiveness: 0.5))],\n    mission: PlannerScenario(",
+    );
+    let e = Scenario::from_ron_str(&bad, "bad.ron").expect_err("aPad 2 does not exist");
+    assert!(e.to_string().starts_with("bad.ron:"), "{e}");
+    assert!(e.to_string().contains("faults[0]"), "{e}");
+    let listed = text.replace(
+        "    mission: PlannerScenario(",
+        "    apads: [(id: 1, position_m: (0.0, 0.0))],\n    mission: PlannerScenario(",
+    );
+    let e = Scenario::from_ron_str(&listed, "listed.ron").expect_err("fleet from the mission");
+    assert!(e.to_string().contains("`apads`"), "{e}");
+}
