@@ -45,7 +45,7 @@ pub fn run(args: &CalibrateVisionArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let terminal = std::io::stderr().is_terminal();
     let mut progress = |done: usize, total: usize| {
-        if done % 100 == 0 || done == total || (terminal && done % 10 == 0) {
+        if done.is_multiple_of(100) || done == total || (terminal && done.is_multiple_of(10)) {
             let s = start.elapsed().as_secs_f64();
             eprintln!("calibrate-vision: {done}/{total} frames, {s:.0} s");
         }

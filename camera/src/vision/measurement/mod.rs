@@ -377,7 +377,8 @@ impl MeasurementModel {
     /// `None` at or beyond the last edge.
     pub fn range_bin(&self, range_m: f32) -> Option<usize> {
         let last = *self.range_edges_m.last()?;
-        if !(range_m < last) {
+        // A NaN range is beyond every edge too.
+        if range_m.partial_cmp(&last) != Some(std::cmp::Ordering::Less) {
             return None;
         }
         Some(
