@@ -427,3 +427,38 @@ fn a_malformed_file_names_the_file_and_field() {
             .contains("/nonexistent/vision.json")
     );
 }
+
+#[test]
+fn model_vision_tracks_a_cap_of_a_live_world_without_rendering() {
+    let mut world = world(WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(0, (0.0, 0.0))],
+        &[AmusselSpec::new(0, (2.5, 0.2), BuoyancyMode::Surface)],
+        &[],
+    )
+    .expect("fleet");
+    let kinect = KinectModel::default();
+    let mut vision = ModelVision::new(Sensor::Rgb, &params(0.2), Arc::new(committed()), 11);
+    let conditions = MeasurementConditions {
+        hs_m: 0.0,
+        sun_elevation_deg: world.config().sun.elevation_deg,
+    };
+    let mut last = None;
+    for _ in 0..30 {
+        for _ in 0..10 {
+            fleet.update(&mut world).expect("update");
+            world.step();
+        }
+        let caps = cap_views(&world, &fleet, 0, &kinect, Sensor::Rgb);
+        assert!(MeasurementModel::findable(&caps[0]), "{:?}", caps[0]);
+        let seen = vision.see(&caps, &conditions, world.time_s(), false);
+        last = seen.tracked.map(|o| (o.position, caps[0].centre.unwrap()));
+    }
+    let (tracked, truth) = last.expect("the tracker outputs the cap 2.5 m ahead");
+    assert!(
+        (tracked[0] - f64::from(truth[0])).abs() < 0.03
+            && (tracked[1] - f64::from(truth[1])).abs() < 0.03,
+        "tracked {tracked:?}, cap at {truth:?}"
+    );
+}
