@@ -35,7 +35,7 @@ fn physics(s: &Scenario, method: Method, seed: u64) -> MissionRun {
         ("test", Path::new(".")),
         (method, seed, Fidelity::Physics),
         kit,
-        |_| true,
+        |_: &lagoon::mission::physics::MissionView| true,
     )
     .expect("the mission runs")
 }
@@ -223,4 +223,91 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
     );
     let e = Scenario::from_ron_str(&listed, "listed.ron").expect_err("fleet from the mission");
     assert!(e.to_string().contains("`apads`"), "{e}");
+}
+
+#[test]
+fn lagoon_mission_writes_its_logs_and_a_json_report() {
+    let out = std::env::temp_dir().join(format!("lagoon-mission-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron");
+    let output = std::process::Command::new(env!("CARGO_BIN_EXE_lagoon"))
+        .args([
+            "mission",
+            "--method",
+            "greedy",
+            "--seed",
+            "0",
+            "--fidelity",
+            "physics",
+        ])
+        .arg("--scenario")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .args(["--mission-s", "300", "--json"])
+        .output()
+        .expect("lagoon runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let report: serde_json::Value =
+        serde_json::from_str(stdout.lines().last().expect("a JSON line")).expect("JSON");
+    for key in [
+        "fidelity",
+        "uptime_mean_pct",
+        "movement_s",
+        "cycles",
+        "charged",
+        "sim_s",
+        "wall_s",
+    ] {
+        assert!(!report[key].is_null(), "{key} in {report}");
+    }
+    assert_eq!(report["fidelity"], "physics");
+    assert!(
+        (report["sim_s"].as_f64().unwrap() - 300.0).abs() < 0.2,
+        "{report}"
+    );
+    // The MCAP log: the vessels once per simulated second, every planner event.
+    let bytes = std::fs::read(out.join("mission.mcap")).expect("mission.mcap");
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    let mut last_ns = 0;
+    for message in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let message = message.expect("a message");
+        assert!(message.log_time >= last_ns, "log times in order");
+        last_ns = message.log_time;
+        serde_json::from_slice::<serde_json::Value>(&message.data).expect("JSON messages");
+        *counts.entry(message.channel.topic.clone()).or_default() += 1;
+    }
+    assert!(
+        (300..=302).contains(&counts["/mission/apads"]),
+        "{counts:?}"
+    );
+    let events = std::fs::read_to_string(out.join("events.csv")).expect("events.csv");
+    assert_eq!(
+        counts["/planner/events"],
+        events.lines().count() - 1,
+        "{counts:?}"
+    );
+    assert_eq!(
+        report["charged"].as_u64().unwrap() as usize,
+        events.lines().filter(|l| l.contains(",docked,")).count()
+    );
+    for png in [
+        "mission_top.png",
+        "mission_batteries.png",
+        "mission_weights.png",
+    ] {
+        let image = image::open(out.join(png)).expect("a PNG");
+        assert!(image.width() >= 600, "{png}");
+    }
+    let dockings = std::fs::read_to_string(out.join("dockings.csv")).expect("dockings.csv");
+    assert_eq!(
+        dockings.lines().count() - 1,
+        report["docking_attempts"].as_u64().unwrap() as usize
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }

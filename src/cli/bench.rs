@@ -30,6 +30,9 @@ enum Target {
     Planner,
     /// One closed-loop docking trial: the default docking scenario, rendered, detector on.
     Dock,
+    /// Missions on the testbed: physics fidelity in the bay (24 aMussels), pixel fidelity in
+    /// the pool, and the memory of a long physics mission against a short one.
+    Mission,
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
@@ -39,6 +42,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Target::Render => super::camera::bench(args.json),
         Target::Planner => super::planner::bench(args.json),
         Target::Dock => dock(args.json),
+        Target::Mission => mission(args.json),
     }
 }
 
@@ -98,6 +102,135 @@ fn dock(json: bool) -> anyhow::Result<()> {
                 "frames": outcome.frames,
                 "detector_latency_s": params.vision.detector_latency_s,
                 "peak_resident_mb": peak_mb,
+            })
+        );
+    }
+    Ok(())
+}
+
+/// One `lagoon mission ... --json` in a child process (so that its peak memory is its own);
+/// its report.
+fn mission_child(args: &[&str]) -> anyhow::Result<serde_json::Value> {
+    let exe = std::env::current_exe().context("finding the lagoon binary")?;
+    let out = std::env::temp_dir().join(format!("lagoon-bench-mission-{}", std::process::id()));
+    let output = std::process::Command::new(exe)
+        .arg("mission")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .arg("--json")
+        .output()
+        .context("running lagoon mission")?;
+    let _ = std::fs::remove_dir_all(&out);
+    anyhow::ensure!(
+        output.status.success(),
+        "lagoon mission {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&output.stderr).trim()
+    );
+    let text = String::from_utf8_lossy(&output.stdout);
+    let last = text
+        .lines()
+        .last()
+        .context("lagoon mission printed nothing")?;
+    Ok(serde_json::from_str(last)?)
+}
+
+/// `rtf_mission_physics`: the bay mission (1 aPad, 24 aMussels, θ = 30, 2400 s, Greedy) at
+/// physics fidelity, simulated seconds per CPU second of its process (it runs on one
+/// thread); `rtf_mission_pixels`: the pool mission's first 600 s at pixel fidelity,
+/// simulated per wall second on this machine; `mission_memory_ratio`: peak resident memory
+/// of a 7000 s pool mission at physics fidelity ÷ that of a 700 s one.
+fn mission(json: bool) -> anyhow::Result<()> {
+    let root = lagoon_camera::vision::runtime::repo_root();
+    let (bay, pool) = (
+        root.join("assets/scenarios/vil-bay.ron"),
+        root.join("assets/scenarios/vil-pool.ron"),
+    );
+    let (bay, pool) = (bay.to_string_lossy(), pool.to_string_lossy());
+    let common = ["--seed", "0", "--fidelity"];
+    let physics = mission_child(
+        &[
+            &["--scenario", &bay, "--method", "greedy"][..],
+            &common,
+            &["physics"],
+        ]
+        .concat(),
+    )?;
+    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    let rtf_physics = num(&physics, "sim_s") / num(&physics, "cpu_s");
+    let short = mission_child(
+        &[
+            &[
+                "--scenario",
+                &pool,
+                "--method",
+                "cautious",
+                "--mission-s",
+                "700",
+            ][..],
+            &common,
+            &["physics"],
+        ]
+        .concat(),
+    )?;
+    let long = mission_child(
+        &[
+            &[
+                "--scenario",
+                &pool,
+                "--method",
+                "cautious",
+                "--mission-s",
+                "7000",
+            ][..],
+            &common,
+            &["physics"],
+        ]
+        .concat(),
+    )?;
+    let ratio = num(&long, "peak_resident_mb") / num(&short, "peak_resident_mb");
+    let pixels = mission_child(
+        &[
+            &[
+                "--scenario",
+                &pool,
+                "--method",
+                "cautious",
+                "--mission-s",
+                "600",
+            ][..],
+            &common,
+            &["pixels"],
+        ]
+        .concat(),
+    )?;
+    let rtf_pixels = num(&pixels, "sim_s") / num(&pixels, "wall_s");
+    println!(
+        "physics, bay (24 aMussels, 2400 s): {:.0} s simulated in {:.1} s CPU ({rtf_physics:.0}× real time), {} dockings; \
+         pixels, pool (600 s): {:.1} s wall ({rtf_pixels:.2}×), {} dockings; \
+         peak resident {:.1} MB at 7000 s vs {:.1} MB at 700 s ({ratio:.2}×)",
+        num(&physics, "sim_s"),
+        num(&physics, "cpu_s"),
+        physics["captures"],
+        num(&pixels, "wall_s"),
+        pixels["captures"],
+        num(&long, "peak_resident_mb"),
+        num(&short, "peak_resident_mb"),
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "rtf_mission_physics": rtf_physics,
+                "rtf_mission_physics_wall": num(&physics, "sim_s") / num(&physics, "wall_s"),
+                "rtf_mission_pixels": rtf_pixels,
+                "mission_memory_ratio": ratio,
+                "peak_resident_mb_700_s": num(&short, "peak_resident_mb"),
+                "peak_resident_mb_7000_s": num(&long, "peak_resident_mb"),
+                "peak_resident_mb_pixels": num(&pixels, "peak_resident_mb"),
+                "physics": physics,
+                "pixels": pixels,
             })
         );
     }

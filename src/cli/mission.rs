@@ -11,6 +11,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lagoon::closed_loop::load_detector;
 use lagoon::mission::kits::{CameraKit, MeasuredKit};
+use lagoon::mission::log::MissionLog;
+use lagoon::mission::physics::MissionView;
 use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_camera::render::{KinectModel, Renderer};
@@ -155,9 +157,18 @@ fn run_world(
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
-    let progress = |t: f64| {
-        bar.set_position(t as u64);
-        !flag.load(Ordering::Relaxed)
+    let mut log = (args.fidelity != Fidelity::Des)
+        .then(|| MissionLog::create(&args.out))
+        .transpose()?;
+    let mut log_error = None;
+    let progress = |v: &MissionView| {
+        bar.set_position(v.time_s as u64);
+        if let Some(log) = log.as_mut()
+            && let Err(e) = log.observe(v)
+        {
+            log_error.get_or_insert(e);
+        }
+        log_error.is_none() && !flag.load(Ordering::Relaxed)
     };
     let how = (method, args.seed, args.fidelity);
     let run = match args.fidelity {
@@ -198,13 +209,22 @@ fn run_world(
         }
     };
     bar.finish_and_clear();
-    match run {
-        Err(MissionError::Interrupted(t)) => Err(exit::interrupted(format_args!(
-            "mission stopped at {t:.1} s simulated; nothing written to {}",
-            args.out.display()
-        ))),
-        other => Ok(other?),
+    if let Some(e) = log_error {
+        return Err(anyhow::Error::new(e).context("writing the mission log"));
     }
+    let run = match run {
+        Err(MissionError::Interrupted(t)) => {
+            return Err(exit::interrupted(format_args!(
+                "mission stopped at {t:.1} s simulated; nothing written to {}",
+                args.out.display()
+            )));
+        }
+        other => other?,
+    };
+    if let Some(log) = log {
+        log.finish(&run.result, &args.out)?;
+    }
+    Ok(run)
 }
 
 fn scenario_name(text: &str, origin: &str) -> String {
@@ -273,6 +293,8 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "mission_s": run.mission_s,
         "sim_s": run.sim_s,
         "wall_s": run.wall_s,
+        "cpu_s": lagoon_vessels::cpu_time::process_cpu_s(),
+        "peak_resident_mb": super::bench::peak_resident_mb(),
         "indices": r.indices,
         "zone_of_apad": r.partition.zone_of_apad,
     });

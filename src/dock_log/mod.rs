@@ -48,11 +48,11 @@ pub enum DockLogError {
 }
 
 impl DockLogError {
-    fn plot(error: impl std::fmt::Display) -> Self {
+    pub(crate) fn plot(error: impl std::fmt::Display) -> Self {
         Self::Plot(error.to_string())
     }
 
-    fn io(path: &Path) -> impl FnOnce(io::Error) -> Self + '_ {
+    pub(crate) fn io(path: &Path) -> impl FnOnce(io::Error) -> Self + '_ {
         move |source| Self::Io {
             path: path.to_path_buf(),
             source,

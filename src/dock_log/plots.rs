@@ -24,9 +24,9 @@ pub const OFFSETS_PX: (u32, u32) = (1200, 1000);
 pub const AMUSSEL_COLOUR: RGBColor = RGBColor(110, 110, 110);
 
 /// A chart's mapping from data coordinates to pixels.
-type Coords = Cartesian2d<RangedCoordf64, RangedCoordf64>;
+pub(crate) type Coords = Cartesian2d<RangedCoordf64, RangedCoordf64>;
 
-type Chart<'a, DB> = ChartContext<'a, DB, Coords>;
+pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Coords>;
 
 /// A drawn plot and, for each of its panels, where its data lands in the image.
 pub struct Plot {
@@ -196,7 +196,7 @@ pub fn offsets(samples: &[LoopSample]) -> Result<Plot, DockLogError> {
 }
 
 /// Draws into a white image of `size`; `plot` returns its panels' coordinates.
-fn draw(
+pub(crate) fn draw(
     size: (u32, u32),
     plot: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> Result<Vec<Coords>, DockLogError>,
 ) -> Result<Plot, DockLogError> {
@@ -212,7 +212,7 @@ fn draw(
 
 /// A chart over `x` × `y`: with a caption, a grid and axis labels when text is available,
 /// else a plain frame.
-fn chart<'a, DB: DrawingBackend>(
+pub(crate) fn chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     caption: &str,
     x: Range<f64>,
@@ -260,7 +260,7 @@ fn tick_label(v: &f64) -> String {
 }
 
 /// The legend of the labelled series, when text is available.
-fn legend<'a, DB: DrawingBackend + 'a>(
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     position: SeriesLabelPosition,
 ) -> Result<(), DockLogError> {
@@ -313,7 +313,7 @@ fn bands<'a, DB: DrawingBackend + 'a>(
 }
 
 /// Draws `points` as dots in one colour under one legend entry; nothing when there are none.
-fn dots<'a, DB: DrawingBackend + 'a>(
+pub(crate) fn dots<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     points: Vec<(f64, f64)>,
     colour: RGBColor,
@@ -335,7 +335,7 @@ fn dots<'a, DB: DrawingBackend + 'a>(
 }
 
 /// Draws line `segments` in one colour under one legend entry.
-fn lines<'a, DB: DrawingBackend + 'a>(
+pub(crate) fn lines<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     segments: Vec<Vec<(f64, f64)>>,
     colour: RGBColor,
@@ -387,7 +387,7 @@ fn segments(
 }
 
 /// Square bounds (m) around `points` with `pad_m` on every side.
-fn square_bounds<'a>(
+pub(crate) fn square_bounds<'a>(
     points: impl Iterator<Item = &'a (f64, f64)>,
     pad_m: f64,
 ) -> (Range<f64>, Range<f64>) {

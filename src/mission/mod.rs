@@ -11,6 +11,7 @@
 //! mission ([`mission_scenario`]).
 
 pub mod kits;
+pub mod log;
 pub mod physics;
 
 use std::time::Instant;
@@ -141,14 +142,13 @@ pub fn fleet_specs(
 /// Runs `scenario`'s mission with `method` from start state `seed` on the physical testbed
 /// (`fidelity` `physics` or `pixels`, which only names the run), docking with `kit`.
 /// `origin` names the scenario in errors and `base_dir` resolves its relative files.
-/// `progress` sees the mission time after every tick and stops the mission by returning
-/// `false`.
+/// `progress` sees the mission after every tick and stops it by returning `false`.
 pub fn run_physical<K: DockingKit>(
     scenario: &Scenario,
     (origin, base_dir): (&str, &std::path::Path),
     (method, seed, fidelity): (Method, u64, Fidelity),
     kit: K,
-    mut progress: impl FnMut(f64) -> bool,
+    mut progress: impl FnMut(&physics::MissionView) -> bool,
 ) -> Result<MissionRun, MissionError> {
     let mission = scenario
         .mission
@@ -161,7 +161,7 @@ pub fn run_physical<K: DockingKit>(
     let agents = zone_agents(mission, &part, &start.homes, method, seed, 0);
     let mut m = PhysicsMission::new(mission, sim, kit, (&start, part), agents);
     while m.tick()? {
-        if !progress(m.time_s()) {
+        if !progress(&m.view()) {
             return Err(MissionError::Interrupted(m.time_s()));
         }
     }

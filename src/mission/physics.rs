@@ -25,7 +25,9 @@
 use lagoon_planner::geometry::Point;
 use lagoon_planner::indices::Activity;
 use lagoon_planner::mission::agent::{Movement, Order, Outcome, ZoneAgent, ZoneView};
-use lagoon_planner::mission::{Event, Method, MissionResult, StartState, mission_result};
+use lagoon_planner::mission::{
+    CycleRecord, Event, Method, MissionResult, StartState, mission_result,
+};
 use lagoon_planner::partition::Partition;
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
@@ -114,6 +116,35 @@ enum Task<E: Eyes> {
         opened_s: Option<f64>,
         free_s: Option<f64>,
     },
+}
+
+impl<E: Eyes> Task<E> {
+    /// The order's name in logs.
+    fn name(&self) -> &'static str {
+        match self {
+            Task::Rest => "rest",
+            Task::Await { .. } => "await pool",
+            Task::Approach { .. } => "transit",
+            Task::Dock { .. } => "docking",
+            Task::Charge { .. } => "charging",
+            Task::Release { .. } => "redeploy",
+        }
+    }
+}
+
+/// A mission after one tick, for observers (logs, plots, progress).
+pub struct MissionView<'m> {
+    /// Mission time, s.
+    pub time_s: f64,
+    /// The world, for logging (truth included).
+    pub sim: &'m Simulation,
+    /// Each aPad's current order, in fleet order.
+    pub tasks: Vec<&'static str>,
+    /// The planner's events and every aPad's finished cycles so far.
+    pub events: &'m [Event],
+    pub cycles: Vec<&'m [CycleRecord]>,
+    /// What the aPads know of every aMussel.
+    pub knowledge: &'m [Knowledge],
 }
 
 /// One aPad: its planner, its current order and its logs.
@@ -215,6 +246,23 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     /// The simulation (for logs and plots).
     pub fn sim(&self) -> &Simulation {
         &self.sim
+    }
+
+    /// What an observer sees after a tick: the world, every aPad's order, the planner's
+    /// events and finished cycles so far.
+    pub fn view(&self) -> MissionView<'_> {
+        MissionView {
+            time_s: self.time_s(),
+            sim: &self.sim,
+            tasks: self
+                .apads
+                .iter()
+                .map(|a| a.task.as_ref().map_or("idle", Task::name))
+                .collect(),
+            events: &self.events,
+            cycles: self.apads.iter().map(|a| a.agent.cycles()).collect(),
+            knowledge: &self.knowledge,
+        }
     }
 
     /// Runs one camera tick: every aPad's order a step further, then the world. `false`

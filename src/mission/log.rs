@@ -1,0 +1,291 @@
+//! A physical mission's log and plots, fed by the mission's observer every tick:
+//! `mission.mcap` (JSON channels, once per simulated second: every vessel's pose, dock
+//! states and batteries, what each aPad is doing; the planner's events and cycles — route,
+//! heuristic, indices and selector weights — as they happen), and after the mission the
+//! top view (aPad tracks coloured by cycle, aMussels at home coloured by their uptime), the
+//! batteries over time, and the selector's weights over cycles.
+
+use std::path::Path;
+
+use lagoon_planner::mission::MissionResult;
+use lagoon_planner::plots::colour;
+use lagoon_vessels::fleet::heading_rad;
+use plotters::prelude::*;
+use serde_json::{Value, json};
+
+use super::physics::MissionView;
+use crate::dock_log::DockLogError;
+use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
+use crate::json_mcap::{Channel, JsonMcap, stamp};
+
+/// Topics of `mission.mcap`, one channel each, in channel order.
+pub mod topics {
+    /// Every aPad: true pose, navigation estimate, current order, docks, battery.
+    pub const APADS: &str = "/mission/apads";
+    /// Every aMussel: true position and depth, battery, surfaced, charging, docked.
+    pub const AMUSSELS: &str = "/mission/amussels";
+    /// The planner's events (surfaced, docked, undocked), as they happen.
+    pub const EVENTS: &str = "/planner/events";
+    /// Each finished charging cycle: route, heuristic, indices, selector fitness.
+    pub const CYCLES: &str = "/planner/cycles";
+    pub const ALL: [&str; 4] = [APADS, AMUSSELS, EVENTS, CYCLES];
+}
+
+/// Simulated seconds between two logged states.
+pub const LOG_PERIOD_S: f64 = 1.0;
+
+/// Plot sizes (px).
+const TOP_PX: (u32, u32) = (1000, 1000);
+const SERIES_PX: (u32, u32) = (1200, 600);
+
+/// One aPad track point: time (s), true position (m), the cycle it belongs to.
+type TrackPoint = (f64, [f64; 2], usize);
+
+/// The log being written and what the plots need.
+pub struct MissionLog {
+    mcap: JsonMcap,
+    next_log_s: f64,
+    events_logged: usize,
+    cycles_logged: Vec<usize>,
+    tracks: Vec<Vec<TrackPoint>>,
+    batteries: Vec<Vec<(f64, f64)>>,
+    homes: Vec<[f64; 2]>,
+}
+
+impl MissionLog {
+    /// Starts `mission.mcap` in `dir` (which must exist).
+    pub fn create(dir: &Path) -> Result<Self, DockLogError> {
+        let object = json!({ "type": "object" });
+        let channels: Vec<Channel> = topics::ALL
+            .iter()
+            .map(|&topic| Channel {
+                topic,
+                schema_name: topic.trim_start_matches('/'),
+                schema: object.clone(),
+            })
+            .collect();
+        Ok(Self {
+            mcap: JsonMcap::create(&dir.join("mission.mcap"), &channels)?,
+            next_log_s: 0.0,
+            events_logged: 0,
+            cycles_logged: Vec::new(),
+            tracks: Vec::new(),
+            batteries: Vec::new(),
+            homes: Vec::new(),
+        })
+    }
+
+    /// Logs what happened since the last tick; the vessels' state once per [`LOG_PERIOD_S`].
+    pub fn observe(&mut self, v: &MissionView) -> Result<(), DockLogError> {
+        let t = v.time_s;
+        let mut messages: Vec<(usize, Value)> = Vec::new();
+        for e in &v.events[self.events_logged..] {
+            messages.push((2, json!({ "timestamp": stamp(e.t_s), "event": e })));
+        }
+        self.events_logged = v.events.len();
+        self.cycles_logged.resize(v.cycles.len(), 0);
+        for (logged, cycles) in self.cycles_logged.iter_mut().zip(&v.cycles) {
+            for c in &cycles[*logged..] {
+                messages.push((3, json!({ "timestamp": stamp(c.end_s), "cycle": c })));
+            }
+            *logged = cycles.len();
+        }
+        if t + 1e-9 >= self.next_log_s {
+            self.next_log_s += LOG_PERIOD_S;
+            messages.extend(self.state(v));
+        }
+        Ok(self.mcap.write(t, messages)?)
+    }
+
+    /// The vessels' state now, and the plots' samples.
+    fn state(&mut self, v: &MissionView) -> [(usize, Value); 2] {
+        let (world, fleet) = (&v.sim.world, &v.sim.fleet);
+        self.tracks.resize(fleet.apads().len(), Vec::new());
+        let apads: Vec<Value> = fleet
+            .apads()
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let pose = a.pose(world);
+                let xy = pose.map(|p| [f64::from(p.translation.x), f64::from(p.translation.y)]);
+                if let Some(xy) = xy {
+                    self.tracks[i].push((v.time_s, xy, v.cycles.get(i).map_or(0, |c| c.len())));
+                }
+                let docks: Vec<Value> = a
+                    .docks()
+                    .iter()
+                    .map(|d| {
+                        json!({
+                            "captured": d.captured.map(|k| fleet.amussels()[k].id()),
+                            "latched": d.latched,
+                            "coils_aligned": d.coils_aligned,
+                        })
+                    })
+                    .collect();
+                json!({
+                    "id": a.id(),
+                    "truth_m": xy,
+                    "heading_rad": pose.map(|p| heading_rad(p.rotation)),
+                    "estimate_m": a.estimate().position_m,
+                    "order": v.tasks.get(i),
+                    "docks": docks,
+                    "battery": a.battery().charge(),
+                    "thruster_s": a.moving_s(),
+                })
+            })
+            .collect();
+        self.batteries.resize(fleet.amussels().len(), Vec::new());
+        self.homes = fleet
+            .amussels()
+            .iter()
+            .map(|m| m.home_m().map(f64::from))
+            .collect();
+        let amussels: Vec<Value> = fleet
+            .amussels()
+            .iter()
+            .enumerate()
+            .map(|(i, m)| {
+                let battery = f64::from(m.batteries().primary);
+                self.batteries[i].push((v.time_s, battery));
+                let p = m.pose(world).map(|p| p.translation);
+                json!({
+                    "id": m.id(),
+                    "truth_m": p.map(|p| [p.x, p.y]),
+                    "depth_m": m.depth_m(),
+                    "battery": battery,
+                    "surfaced": m.surfaced(),
+                    "charging": m.charging(),
+                    "docked": m.docked().map(|(a, d)| json!({ "apad": fleet.apads()[a].id(), "dock": d })),
+                    "sensing": m.active(),
+                })
+            })
+            .collect();
+        let now = stamp(v.time_s);
+        [
+            (0, json!({ "timestamp": now, "apads": apads })),
+            (1, json!({ "timestamp": now, "amussels": amussels })),
+        ]
+    }
+
+    /// Closes the log and writes the plots beside it (`mission_top.png`,
+    /// `mission_batteries.png`, `mission_weights.png`).
+    pub fn finish(self, result: &MissionResult, dir: &Path) -> Result<(), DockLogError> {
+        self.mcap.finish()?;
+        let plots = [
+            (
+                "mission_top.png",
+                top_view(&self.tracks, &self.homes, &result.uptime_pct)?,
+            ),
+            ("mission_batteries.png", batteries(&self.batteries)?),
+            ("mission_weights.png", weights(result)?),
+        ];
+        for (name, plot) in plots {
+            let path = dir.join(name);
+            let mut png = Vec::new();
+            image::DynamicImage::ImageRgb8(plot.image)
+                .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
+            crate::output::write_atomic(&path, &png).map_err(DockLogError::io(&path))?;
+        }
+        Ok(())
+    }
+}
+
+/// Top view (m, east/north): each aPad's track in the colour of its cycle, aMussel homes
+/// as dots shaded from red (0 % uptime) to green (100 %).
+pub fn top_view(
+    tracks: &[Vec<TrackPoint>],
+    homes: &[[f64; 2]],
+    uptime_pct: &[f64],
+) -> Result<Plot, DockLogError> {
+    draw(TOP_PX, |root| {
+        let points: Vec<(f64, f64)> = tracks
+            .iter()
+            .flatten()
+            .map(|(_, [x, y], _)| (*x, *y))
+            .chain(homes.iter().map(|[x, y]| (*x, *y)))
+            .collect();
+        let (x, y) = square_bounds(points.iter(), 2.0);
+        let mut chart = chart(
+            root,
+            "Mission: aPad tracks by cycle, aMussels by uptime",
+            x,
+            y,
+            ("x (m, east)", "y (m, north)"),
+        )?;
+        for track in tracks {
+            let mut cycle_runs: Vec<(usize, Vec<(f64, f64)>)> = Vec::new();
+            for &(_, [x, y], c) in track {
+                match cycle_runs.last_mut() {
+                    Some((rc, run)) if *rc == c => run.push((x, y)),
+                    _ => cycle_runs.push((c, vec![(x, y)])),
+                }
+            }
+            for (c, run) in cycle_runs {
+                lines(&mut chart, vec![run], colour(c), &format!("cycle {c}"))?;
+            }
+        }
+        for (i, [x, y]) in homes.iter().enumerate() {
+            let u = uptime_pct.get(i).copied().unwrap_or(0.0).clamp(0.0, 100.0) / 100.0;
+            let shade = RGBColor((255.0 * (1.0 - u)) as u8, (180.0 * u) as u8, 40);
+            chart
+                .draw_series([Circle::new((*x, *y), 6, shade.filled())])
+                .map_err(DockLogError::plot)?;
+        }
+        Ok(vec![chart.as_coord_spec().clone()])
+    })
+}
+
+/// Every aMussel's primary battery over mission time (one colour each).
+pub fn batteries(series: &[Vec<(f64, f64)>]) -> Result<Plot, DockLogError> {
+    draw(SERIES_PX, |root| {
+        let t_end = series.iter().flatten().map(|p| p.0).fold(1.0, f64::max);
+        let mut chart = chart(
+            root,
+            "aMussel batteries",
+            0.0..t_end,
+            0.0..1.05,
+            ("mission time (s)", "primary battery"),
+        )?;
+        for (i, s) in series.iter().enumerate() {
+            lines(
+                &mut chart,
+                vec![s.clone()],
+                colour(i),
+                &format!("aMussel {}", i + 1),
+            )?;
+        }
+        legend(&mut chart, SeriesLabelPosition::LowerLeft)?;
+        Ok(vec![chart.as_coord_spec().clone()])
+    })
+}
+
+/// The selector's fitness of every heuristic after each cycle, per aPad in turn.
+pub fn weights(result: &MissionResult) -> Result<Plot, DockLogError> {
+    draw(SERIES_PX, |root| {
+        let n = result.cycles.len().max(1) as f64;
+        let top = result
+            .cycles
+            .iter()
+            .flat_map(|c| c.fitness.iter().copied())
+            .filter(|f| f.is_finite())
+            .fold(1.0, f64::max);
+        let mut chart = chart(
+            root,
+            "Selector fitness per heuristic after each cycle",
+            0.0..n,
+            0.0..top * 1.05,
+            ("cycle (all aPads, in order)", "fitness"),
+        )?;
+        for (h, arm) in result.arms.iter().enumerate() {
+            let points: Vec<(f64, f64)> = result
+                .cycles
+                .iter()
+                .enumerate()
+                .filter_map(|(i, c)| c.fitness.get(h).map(|&f| (i as f64 + 1.0, f)))
+                .collect();
+            lines(&mut chart, vec![points], colour(h), arm.name())?;
+        }
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        Ok(vec![chart.as_coord_spec().clone()])
+    })
+}
