@@ -311,3 +311,34 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn an_amussel_carried_off_is_reported_lost() {
+    let mut s = scenario("one-amussel.ron");
+    s.faults.push(FaultSpec {
+        at_s: 0.0,
+        kind: FaultKind::AmusselDrift {
+            amussel: 1,
+            velocity_m_s: (0.1, 0.0),
+        },
+    });
+    let run = physics(
+        &s,
+        Method::Single(lagoon_planner::heuristics::Heuristic::Greedy),
+        0,
+    );
+    assert!(
+        events_of(&run, "docked").is_empty(),
+        "{:?}",
+        run.result.events
+    );
+    let lost = events_of(&run, "lost");
+    assert_eq!(lost.len(), 1, "{:?}", run.result.events);
+    assert_eq!(lost[0].amussel, 1);
+    let failed = run
+        .attempts
+        .iter()
+        .filter(|a| !a.captured && a.amussel == 1)
+        .count();
+    assert!(failed >= 3, "{:?}", run.attempts);
+}

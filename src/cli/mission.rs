@@ -288,6 +288,7 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "active_mean": r.active_mean,
         "cycles": r.cycles.len(),
         "charged": charged,
+        "lost": r.events.iter().filter(|e| e.kind == "lost").map(|e| e.amussel).collect::<Vec<_>>(),
         "docking_attempts": run.attempts.len(),
         "captures": run.attempts.iter().filter(|a| a.captured).count(),
         "mission_s": run.mission_s,

@@ -54,6 +54,9 @@ pub const RELEASE_TIMEOUT_S: f64 = 60.0;
 /// Most orders one aPad may begin in one tick (orders that end at once, e.g. a pool that is
 /// already full, follow each other within the tick).
 const MAX_ORDERS_PER_TICK: usize = 16;
+/// Failed docking attempts in a row after which the mission reports an aMussel lost (an
+/// event `lost`; the planner goes on asking for it, as it would for a silent one).
+pub const LOST_AFTER_FAILURES: u32 = 3;
 /// Victory radius of the mission's transits (m).
 const ARRIVED_M: f32 = 0.5;
 
@@ -68,6 +71,8 @@ pub struct Knowledge {
     /// When it sensed, as it keeps it.
     pub activity: Activity,
     sensing: bool,
+    /// Docking attempts on it that failed since its last capture.
+    failed_attempts: u32,
 }
 
 /// One docking attempt of a mission.
@@ -208,6 +213,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     last_known: home,
                     activity,
                     sensing: true,
+                    failed_attempts: 0,
                 }
             })
             .collect();
@@ -535,6 +541,11 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                         final_phase: phase,
                         timeline: outcome.timeline,
                     });
+                    let k = &mut self.knowledge[amussel as usize - 1];
+                    k.failed_attempts = if docked { 0 } else { k.failed_attempts + 1 };
+                    if k.failed_attempts == LOST_AFTER_FAILURES {
+                        self.event(p, "lost", amussel);
+                    }
                     if docked {
                         self.event(p, "docked", amussel);
                         (None, Some(Outcome::Done))

@@ -148,7 +148,8 @@ pub struct Event {
     pub apad: u32,
     /// `surfaced` (the aPad departs for it, only with `surface_on_departure`), `docked`
     /// (docking finished; charging starts) or `undocked` (released at home; it senses again
-    /// `undock_s` later).
+    /// `undock_s` later); on the physical testbed also `lost` (docking failed three times in
+    /// a row).
     pub kind: &'static str,
     /// aMussel id.
     pub amussel: u32,
