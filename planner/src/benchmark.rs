@@ -127,12 +127,25 @@ pub fn benchmark(
     seeds: &[u64],
     threads: usize,
 ) -> Result<Benchmark, PlannerError> {
+    benchmark_with(s, methods, seeds, threads, |m, seed| {
+        run_mission(s, m, seed)
+    })
+}
+
+/// [`benchmark`] with each mission run by `run` (method, seed): any executor of the
+/// planner's orders, e.g. the physical testbed; the same summary at every fidelity.
+pub fn benchmark_with<E: Send>(
+    s: &PlannerScenario,
+    methods: &[Method],
+    seeds: &[u64],
+    threads: usize,
+    run: impl Fn(Method, u64) -> Result<MissionResult, E> + Sync,
+) -> Result<Benchmark, E> {
     let jobs: Vec<(Method, u64)> = methods
         .iter()
         .flat_map(|&m| seeds.iter().map(move |&seed| (m, seed)))
         .collect();
-    let mut results =
-        parallel_map(&jobs, threads, |&(m, seed)| run_mission(s, m, seed)).into_iter();
+    let mut results = parallel_map(&jobs, threads, |&(m, seed)| run(m, seed)).into_iter();
     let runs = per_method(&mut results, methods.len(), seeds.len())?;
     Ok(summarise(s.name.clone(), seeds.to_vec(), methods, runs))
 }

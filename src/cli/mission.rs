@@ -92,7 +92,7 @@ fn measurement_model_path() -> PathBuf {
 }
 
 /// Whether the RON text's top level is `Scenario(...)` (else `PlannerScenario(...)`).
-fn is_world_scenario(text: &str) -> bool {
+pub(super) fn is_world_scenario(text: &str) -> bool {
     text.lines()
         .map(str::trim_start)
         .find(|l| !l.is_empty() && !l.starts_with("//"))
@@ -138,6 +138,53 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     report(&run, &scenario_name(&text, &origin), args)
 }
 
+/// Runs `scenario`'s mission at `how`'s fidelity: the discrete-event model, or the
+/// testbed docking through the committed measurement model (`physics`) or with one renderer
+/// and detector per aPad (`pixels`: every aPad may dock at once); `progress` as
+/// [`mission::run_physical`] takes it.
+pub fn execute(
+    scenario: &Scenario,
+    at: (&str, &Path),
+    how: (Method, u64, Fidelity),
+    progress: impl FnMut(&MissionView) -> bool,
+) -> anyhow::Result<MissionRun> {
+    let (method, seed, fidelity) = how;
+    let Some(planner) = &scenario.mission else {
+        bail!(
+            "{}: the scenario has no `mission: PlannerScenario(...)` section",
+            at.0
+        );
+    };
+    Ok(match fidelity {
+        Fidelity::Des => mission::run_des(planner, method, seed)?,
+        Fidelity::Physics => {
+            let model = Arc::new(MeasurementModel::load(&measurement_model_path())?);
+            let kit = MeasuredKit::new(scenario, model);
+            mission::run_physical(scenario, at, how, kit, progress)?
+        }
+        Fidelity::Pixels => {
+            let n = planner.apads.len();
+            let mut renderers = (0..n)
+                .map(|_| Renderer::new(KinectModel::default()))
+                .collect::<Result<Vec<_>, _>>()
+                .context("starting the off-screen renderers")?;
+            let mut detectors = if scenario.docking.detector {
+                (0..n)
+                    .map(|_| load_detector().map(Some))
+                    .collect::<Result<Vec<_>, _>>()?
+            } else {
+                (0..n).map(|_| None).collect()
+            };
+            let lent = renderers
+                .iter_mut()
+                .zip(detectors.iter_mut())
+                .map(|(r, d)| (r, d.as_mut()))
+                .collect();
+            mission::run_physical(scenario, at, how, CameraKit::new(scenario, lent), progress)?
+        }
+    })
+}
+
 /// Runs a world scenario's mission with a progress bar; SIGINT/SIGTERM stop it before any
 /// output is written.
 fn run_world(
@@ -170,57 +217,18 @@ fn run_world(
         }
         log_error.is_none() && !flag.load(Ordering::Relaxed)
     };
-    let how = (method, args.seed, args.fidelity);
-    let run = match args.fidelity {
-        Fidelity::Des => mission::run_des(planner, method, args.seed),
-        Fidelity::Physics => {
-            let model = Arc::new(MeasurementModel::load(&measurement_model_path())?);
-            mission::run_physical(
-                scenario,
-                at,
-                how,
-                MeasuredKit::new(scenario, model),
-                progress,
-            )
-        }
-        Fidelity::Pixels => {
-            // One renderer (and detector) per aPad: every aPad may dock at once.
-            let n = planner.apads.len();
-            let mut renderers = (0..n)
-                .map(|_| Renderer::new(KinectModel::default()))
-                .collect::<Result<Vec<_>, _>>()
-                .context("starting the off-screen renderers")?;
-            let mut detectors = if scenario.docking.detector {
-                (0..n)
-                    .map(|_| load_detector())
-                    .collect::<Result<Vec<_>, _>>()?
-                    .into_iter()
-                    .map(Some)
-                    .collect()
-            } else {
-                (0..n).map(|_| None).collect::<Vec<_>>()
-            };
-            let lent = renderers
-                .iter_mut()
-                .zip(detectors.iter_mut())
-                .map(|(r, d)| (r, d.as_mut()))
-                .collect();
-            mission::run_physical(scenario, at, how, CameraKit::new(scenario, lent), progress)
-        }
-    };
+    let run = execute(scenario, at, (method, args.seed, args.fidelity), progress);
     bar.finish_and_clear();
     if let Some(e) = log_error {
         return Err(anyhow::Error::new(e).context("writing the mission log"));
     }
-    let run = match run {
-        Err(MissionError::Interrupted(t)) => {
-            return Err(exit::interrupted(format_args!(
-                "mission stopped at {t:.1} s simulated; nothing written to {}",
-                args.out.display()
-            )));
-        }
-        other => other?,
-    };
+    let run = run.map_err(|e| match e.downcast_ref() {
+        Some(MissionError::Interrupted(t)) => exit::interrupted(format_args!(
+            "mission stopped at {t:.1} s simulated; nothing written to {}",
+            args.out.display()
+        )),
+        _ => e,
+    })?;
     if let Some(log) = log {
         log.finish(&run.result, &args.out)?;
     }

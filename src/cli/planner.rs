@@ -6,8 +6,11 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
+use lagoon::mission::Fidelity;
+use lagoon::mission::physics::MissionView;
 use lagoon::output::{self, CsvFile};
-use lagoon_planner::benchmark::{Benchmark, benchmark_all};
+use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_planner::benchmark::{Benchmark, benchmark_all, benchmark_with};
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
 use lagoon_planner::kmeans::{KMeansParams, kmeans};
@@ -19,6 +22,7 @@ use lagoon_planner::scenario::PlannerScenario;
 use lagoon_planner::stats::{PairedDiff, Verdict};
 use lagoon_planner::sweep::{Sweep, markdown as sweep_markdown, run_sweep};
 use serde_json::{Value, json};
+use std::sync::atomic::Ordering;
 
 #[derive(Subcommand)]
 pub enum PlannerCommand {
@@ -32,9 +36,14 @@ pub enum PlannerCommand {
 
 #[derive(Args)]
 pub struct BenchmarkArgs {
-    /// Planner scenario file (`PlannerScenario(...)`).
+    /// Planner scenario file (`PlannerScenario(...)`), or a `Scenario(...)` with a `mission`
+    /// section (any fidelity).
     #[arg(long)]
     scenario: PathBuf,
+    /// What executes the missions: des, physics or pixels (physical fidelities need a
+    /// `Scenario(...)` file and run the `lagoon` protocol).
+    #[arg(long, default_value = "des", value_parser = clap::value_parser!(Fidelity))]
+    fidelity: Fidelity,
     /// `lagoon`: every method on `--seeds` start states, ranked per seed on mission totals,
     /// paired intervals against roulette. `thesis`: the start state of `--first-seed` only,
     /// indices as per-cycle means, best of `--runs` for the stochastic methods (roulette,
@@ -172,7 +181,33 @@ fn threads(requested: Option<usize>) -> usize {
 }
 
 fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
-    let s = load(&args.scenario)?;
+    let origin = args.scenario.display().to_string();
+    let text = std::fs::read_to_string(&args.scenario)
+        .with_context(|| format!("{origin}: cannot read scenario"))?;
+    let world = super::mission::is_world_scenario(&text)
+        .then(|| Scenario::from_ron_str(&text, &origin))
+        .transpose()?;
+    let s = match &world {
+        Some(w) => w
+            .mission
+            .clone()
+            .with_context(|| format!("{origin}: the scenario has no `mission` section"))?,
+        None => PlannerScenario::from_ron_str(&text, &origin)?,
+    };
+    if args.fidelity != Fidelity::Des {
+        if world.is_none() {
+            bail!(
+                "{origin}: a PlannerScenario file has no world; --fidelity {} needs a Scenario(...) with a `mission` section",
+                args.fidelity.name()
+            );
+        }
+        if args.protocol != "lagoon" || args.sweep.is_some() {
+            bail!(
+                "--fidelity {} runs the lagoon protocol only (no --sweep)",
+                args.fidelity.name()
+            );
+        }
+    }
     if args.seeds == 0 {
         bail!("--seeds must be at least 1");
     }
@@ -205,11 +240,28 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
         return thesis_planners(&s, args);
     }
     let started = Instant::now();
-    let b = benchmark_all(std::slice::from_ref(&s), &seeds, threads(args.threads))?
-        .pop()
-        .context("benchmark returned no scenario")?;
+    let b = match (&world, args.fidelity) {
+        (Some(world), fidelity) if fidelity != Fidelity::Des => {
+            let flag = super::interrupt::flag()?;
+            let at = (origin.as_str(), base_dir_of(&args.scenario));
+            benchmark_with(
+                &s,
+                &Method::all(&s),
+                &seeds,
+                threads(args.threads),
+                |m, seed| {
+                    let progress = |_: &MissionView| !flag.load(Ordering::Relaxed);
+                    super::mission::execute(world, (at.0, &at.1), (m, seed, fidelity), progress)
+                        .map(|r| r.result)
+                },
+            )?
+        }
+        _ => benchmark_all(std::slice::from_ref(&s), &seeds, threads(args.threads))?
+            .pop()
+            .context("benchmark returned no scenario")?,
+    };
     let elapsed = started.elapsed().as_secs_f64();
-    write_reports(&s, &b, &args.out)?;
+    write_reports(&s, &b, &args.out, args.fidelity)?;
     print!("{}", markdown_table(&b));
     println!(
         "{} missions in {elapsed:.2} s; reports in {}",
@@ -217,7 +269,7 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
         args.out.display()
     );
     if args.json {
-        println!("{}", summary_json(&b));
+        println!("{}", summary_json(&b, args.fidelity));
     }
     Ok(())
 }
@@ -360,7 +412,7 @@ fn paired_json(d: Option<PairedDiff>) -> Value {
     })
 }
 
-fn summary_json(b: &Benchmark) -> Value {
+fn summary_json(b: &Benchmark, fidelity: Fidelity) -> Value {
     let methods: serde_json::Map<String, Value> = b
         .summary
         .iter()
@@ -390,7 +442,7 @@ fn summary_json(b: &Benchmark) -> Value {
             (m.method.to_string(), value)
         })
         .collect();
-    json!({"scenario": b.scenario, "seeds": b.seeds.len(), "methods": methods})
+    json!({"scenario": b.scenario, "fidelity": fidelity, "seeds": b.seeds.len(), "methods": methods})
 }
 
 fn markdown_table(b: &Benchmark) -> String {
@@ -517,7 +569,12 @@ fn moving_average(times: &[f64], values: &[f64], window: usize) -> Vec<(f64, f64
         .collect()
 }
 
-fn write_reports(s: &PlannerScenario, b: &Benchmark, out: &Path) -> anyhow::Result<()> {
+fn write_reports(
+    s: &PlannerScenario,
+    b: &Benchmark,
+    out: &Path,
+    fidelity: Fidelity,
+) -> anyhow::Result<()> {
     let name = &b.scenario;
     // Plots show the first seed's missions.
     let first: Vec<&MissionResult> = b.runs.iter().filter_map(|r| r.first()).collect();
@@ -631,7 +688,7 @@ fn write_reports(s: &PlannerScenario, b: &Benchmark, out: &Path) -> anyhow::Resu
     write_csv_table(b, &out.join(format!("{name}.csv")))?;
     write_atomic(
         &out.join(format!("{name}.json")),
-        serde_json::to_string_pretty(&summary_json(b))?.as_bytes(),
+        serde_json::to_string_pretty(&summary_json(b, fidelity))?.as_bytes(),
     )?;
     Ok(())
 }
