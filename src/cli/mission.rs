@@ -205,7 +205,7 @@ fn run_world(
             .progress_chars("=> "),
     );
     let mut log = (args.fidelity != Fidelity::Des)
-        .then(|| MissionLog::create(&args.out))
+        .then(|| MissionLog::create(&args.out, planner.mission_s, planner.pool_threshold))
         .transpose()?;
     let mut log_error = None;
     let progress = |v: &MissionView| {

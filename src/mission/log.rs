@@ -41,6 +41,33 @@ const SERIES_PX: (u32, u32) = (1200, 600);
 /// One aPad track point: time (s), true position (m), the cycle it belongs to.
 type TrackPoint = (f64, [f64; 2], usize);
 
+/// Panels of the replay view (Fig. 4.35 of the original), evenly spread over the mission.
+pub const REPLAY_PANELS: usize = 12;
+/// How much of each aPad's track a replay panel shows (s).
+const REPLAY_TRACK_S: f64 = 120.0;
+const REPLAY_PX: (u32, u32) = (1600, 1200);
+
+/// An aMussel's state in the replay view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplayState {
+    /// Above the pool threshold, by its last report.
+    Charged,
+    /// At or below the pool threshold: waiting to be collected.
+    InPool,
+    /// Docked on an aPad.
+    Charging,
+}
+
+/// One panel of the replay view.
+#[derive(Clone, Debug)]
+pub struct ReplayFrame {
+    pub time_s: f64,
+    /// Each aPad: its recent track (m), its order, its cumulative thruster time (s).
+    pub apads: Vec<(Vec<[f64; 2]>, &'static str, f64)>,
+    /// Each aMussel: true position (m) and state.
+    pub amussels: Vec<([f64; 2], ReplayState)>,
+}
+
 /// The log being written and what the plots need.
 pub struct MissionLog {
     mcap: JsonMcap,
@@ -50,11 +77,15 @@ pub struct MissionLog {
     tracks: Vec<Vec<TrackPoint>>,
     batteries: Vec<Vec<(f64, f64)>>,
     homes: Vec<[f64; 2]>,
+    pool_threshold: f64,
+    replay_every_s: f64,
+    replay: Vec<ReplayFrame>,
 }
 
 impl MissionLog {
-    /// Starts `mission.mcap` in `dir` (which must exist).
-    pub fn create(dir: &Path) -> Result<Self, DockLogError> {
+    /// Starts `mission.mcap` in `dir` (which must exist) for a mission of `mission_s` whose
+    /// charging pool takes aMussels at or below `pool_threshold`.
+    pub fn create(dir: &Path, mission_s: f64, pool_threshold: f64) -> Result<Self, DockLogError> {
         let object = json!({ "type": "object" });
         let channels: Vec<Channel> = topics::ALL
             .iter()
@@ -72,6 +103,9 @@ impl MissionLog {
             tracks: Vec::new(),
             batteries: Vec::new(),
             homes: Vec::new(),
+            pool_threshold,
+            replay_every_s: mission_s / REPLAY_PANELS as f64,
+            replay: Vec::new(),
         })
     }
 
@@ -160,6 +194,10 @@ impl MissionLog {
                 })
             })
             .collect();
+        let due = (self.replay.len() + 1) as f64 * self.replay_every_s;
+        if v.time_s + LOG_PERIOD_S >= due && self.replay.len() < REPLAY_PANELS {
+            self.replay.push(self.replay_frame(v));
+        }
         let now = stamp(v.time_s);
         [
             (0, json!({ "timestamp": now, "apads": apads })),
@@ -167,8 +205,52 @@ impl MissionLog {
         ]
     }
 
+    /// The replay panel of this moment.
+    fn replay_frame(&self, v: &MissionView) -> ReplayFrame {
+        let fleet = &v.sim.fleet;
+        let apads = self
+            .tracks
+            .iter()
+            .zip(fleet.apads())
+            .enumerate()
+            .map(|(i, (track, a))| {
+                let recent = track
+                    .iter()
+                    .filter(|p| p.0 >= v.time_s - REPLAY_TRACK_S)
+                    .map(|p| p.1)
+                    .collect();
+                (
+                    recent,
+                    v.tasks.get(i).copied().unwrap_or("idle"),
+                    a.moving_s(),
+                )
+            })
+            .collect();
+        let amussels = fleet
+            .amussels()
+            .iter()
+            .zip(v.knowledge)
+            .filter_map(|(m, k)| {
+                let p = m.pose(&v.sim.world)?.translation;
+                let state = if m.docked().is_some() {
+                    ReplayState::Charging
+                } else if k.battery <= self.pool_threshold {
+                    ReplayState::InPool
+                } else {
+                    ReplayState::Charged
+                };
+                Some(([f64::from(p.x), f64::from(p.y)], state))
+            })
+            .collect();
+        ReplayFrame {
+            time_s: v.time_s,
+            apads,
+            amussels,
+        }
+    }
+
     /// Closes the log and writes the plots beside it (`mission_top.png`,
-    /// `mission_batteries.png`, `mission_weights.png`).
+    /// `mission_batteries.png`, `mission_weights.png`, `mission_replay.png`).
     pub fn finish(self, result: &MissionResult, dir: &Path) -> Result<(), DockLogError> {
         self.mcap.finish()?;
         let plots = [
@@ -178,6 +260,7 @@ impl MissionLog {
             ),
             ("mission_batteries.png", batteries(&self.batteries)?),
             ("mission_weights.png", weights(result)?),
+            ("mission_replay.png", replay(&self.replay)?),
         ];
         for (name, plot) in plots {
             let path = dir.join(name);
@@ -287,5 +370,72 @@ pub fn weights(result: &MissionResult) -> Result<Plot, DockLogError> {
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         Ok(vec![chart.as_coord_spec().clone()])
+    })
+}
+
+/// Colours of the replay states: charged (green), in the charging pool (orange), charging
+/// (blue).
+pub fn replay_colour(state: ReplayState) -> RGBColor {
+    match state {
+        ReplayState::Charged => RGBColor(77, 175, 74),
+        ReplayState::InPool => RGBColor(255, 127, 0),
+        ReplayState::Charging => RGBColor(55, 126, 184),
+    }
+}
+
+/// The replay view, as the original's Fig. 4.35: panels at evenly spread times, each with
+/// the aMussels as dots by state ([`replay_colour`]), every aPad's last two minutes of track
+/// (black, a triangle where it is), and in the caption the time, each aPad's order and its
+/// cumulative movement cost (thruster seconds). Panels in reading order.
+pub fn replay(frames: &[ReplayFrame]) -> Result<Plot, DockLogError> {
+    draw(REPLAY_PX, |root| {
+        let points: Vec<(f64, f64)> = frames
+            .iter()
+            .flat_map(|f| {
+                f.amussels.iter().map(|(p, _)| (p[0], p[1])).chain(
+                    f.apads
+                        .iter()
+                        .flat_map(|a| a.0.iter().map(|p| (p[0], p[1]))),
+                )
+            })
+            .collect();
+        let (x, y) = square_bounds(points.iter(), 2.0);
+        let mut panels = Vec::new();
+        for (area, f) in root.split_evenly((3, 4)).iter().zip(frames) {
+            let orders: Vec<String> = f
+                .apads
+                .iter()
+                .enumerate()
+                .map(|(i, (_, order, cost))| format!("aPad {}: {order}, {cost:.0} s", i + 1))
+                .collect();
+            let caption = format!("t = {:.0} s; {}", f.time_s, orders.join("; "));
+            let mut chart = chart(area, &caption, x.clone(), y.clone(), ("x (m)", "y (m)"))?;
+            for state in [
+                ReplayState::Charged,
+                ReplayState::InPool,
+                ReplayState::Charging,
+            ] {
+                let c = replay_colour(state);
+                chart
+                    .draw_series(
+                        f.amussels
+                            .iter()
+                            .filter(|m| m.1 == state)
+                            .map(|(p, _)| Circle::new((p[0], p[1]), 5, c.filled())),
+                    )
+                    .map_err(DockLogError::plot)?;
+            }
+            for (track, _, _) in &f.apads {
+                let line: Vec<(f64, f64)> = track.iter().map(|p| (p[0], p[1])).collect();
+                if let Some(&last) = line.last() {
+                    lines(&mut chart, vec![line], BLACK, "aPad")?;
+                    chart
+                        .draw_series([TriangleMarker::new(last, 7, BLACK.filled())])
+                        .map_err(DockLogError::plot)?;
+                }
+            }
+            panels.push(chart.as_coord_spec().clone());
+        }
+        Ok(panels)
     })
 }
