@@ -3,7 +3,8 @@
 # system packages (Vulkan/lavapipe, OpenCV, clang for bindgen) and a Python
 # virtual environment at .venv holding the pinned ONNX Runtime whose
 # libonnxruntime.so Lagoon loads at run time, and the pinned pycocotools and
-# PyYAML that the dataset tests check the COCO and YOLO files with
+# PyYAML that the dataset tests check the COCO and YOLO files with, and the
+# official mcap reader the mission test reads mission.mcap with
 # (scripts/interop/*.py). Safe to run any number of times.
 set -euo pipefail
 
@@ -14,6 +15,7 @@ python_packages=(
   "numpy==2.4.6"
   "pycocotools==2.0.11"
   "PyYAML==6.0.3"
+  "mcap==1.6.0"
 )
 apt_packages=(
   build-essential pkg-config clang libclang-dev

@@ -3,9 +3,13 @@
 //! `data.yaml` and label paths (`scripts/interop/yolo_check.py`), run in the repository's
 //! venv (`scripts/setup.sh` installs the pinned pycocotools and PyYAML there).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::AtomicBool;
+
+use common::python;
 
 use lagoon_camera::render::dataset::manifest::Manifest;
 use lagoon_camera::render::dataset::scene::{SceneBase, sample_frame_on};
@@ -23,32 +27,6 @@ fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lagoon-interop-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-/// Runs `scripts/interop/<script>` with the venv's Python from `/` (so nothing resolves
-/// against the working directory) and returns the JSON object it prints last; panics with
-/// its stderr when it fails.
-fn python(script: &str, args: &[&Path]) -> Value {
-    let root = repo_root();
-    let python = root.join(".venv/bin/python");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/setup.sh first",
-        python.display()
-    );
-    let output = Command::new(&python)
-        .arg(root.join("scripts/interop").join(script))
-        .args(args)
-        .current_dir("/")
-        .output()
-        .expect("run python");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "{script} failed:\n{}{stdout}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("JSON last line")
 }
 
 fn dataset(out: &Path, frames: u64, seed: u64, base: Option<&SceneBase>) {

@@ -2,6 +2,8 @@
 //! charge and redeploy aMussels through the docking loop seeing through the vision's
 //! measurement model (`physics` fidelity), against the discrete-event model (`des`).
 
+mod common;
+
 use std::path::Path;
 use std::sync::Arc;
 
@@ -304,6 +306,13 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         let image = image::open(out.join(png)).expect("a PNG");
         assert!(image.width() >= 600, "{png}");
     }
+    // The field's reader agrees: the official `mcap` package reads every message.
+    let checked = common::python("mission_mcap_check.py", &[&out]);
+    assert_eq!(
+        checked["events"].as_u64().unwrap() as usize,
+        events.lines().count() - 1,
+        "{checked}"
+    );
     let dockings = std::fs::read_to_string(out.join("dockings.csv")).expect("dockings.csv");
     assert_eq!(
         dockings.lines().count() - 1,

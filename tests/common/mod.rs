@@ -1,0 +1,34 @@
+//! Helpers shared by the integration tests that check Lagoon's files with the field's own
+//! tools in the repository's venv (`scripts/setup.sh` installs them).
+
+use std::path::Path;
+use std::process::Command;
+
+use lagoon_camera::vision::runtime::repo_root;
+use serde_json::Value;
+
+/// Runs `scripts/interop/<script>` with the venv's Python from `/` (so nothing resolves
+/// against the working directory) and returns the JSON object it prints last; panics with
+/// its stderr when it fails.
+pub fn python(script: &str, args: &[&Path]) -> Value {
+    let root = repo_root();
+    let python = root.join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/setup.sh first",
+        python.display()
+    );
+    let output = Command::new(&python)
+        .arg(root.join("scripts/interop").join(script))
+        .args(args)
+        .current_dir("/")
+        .output()
+        .expect("run python");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{script} failed:\n{}{stdout}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("JSON last line")
+}
