@@ -351,3 +351,51 @@ fn an_amussel_carried_off_is_reported_lost() {
         .count();
     assert!(failed >= 3, "{:?}", run.attempts);
 }
+
+#[test]
+fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
+    let mut s = scenario("one-amussel.ron");
+    s.faults.push(FaultSpec {
+        at_s: 50.0,
+        kind: FaultKind::SensorDropout {
+            apad: 1,
+            sensor: lagoon_vessels::faults::Sensor::Gps,
+            duration_s: 300.0,
+        },
+    });
+    // The navigation error (estimate − truth, m) in the dropout and after it, seen by the
+    // mission's observer.
+    let (mut during, mut after) = (0.0_f32, 0.0_f32);
+    let observe = |v: &lagoon::mission::physics::MissionView| {
+        let a = &v.sim.fleet.apads()[0];
+        if let Some(p) = a.pose(&v.sim.world) {
+            let [x, y] = a.estimate().position_m;
+            let e = (x - p.translation.x).hypot(y - p.translation.y);
+            if (60.0..350.0).contains(&v.time_s) {
+                during = during.max(e);
+            } else if v.time_s > 400.0 {
+                after = after.max(e);
+            }
+        }
+        true
+    };
+    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let run = run_physical(
+        &s,
+        ("test", Path::new(".")),
+        (method, 0, Fidelity::Physics),
+        MeasuredKit::new(&s, model()),
+        observe,
+    )
+    .expect("the mission runs");
+    assert!(
+        during > 2.0,
+        "dead reckoning drifts without GPS: {during:.2} m"
+    );
+    assert!(after < 0.5, "GPS back: {after:.2} m");
+    assert!(
+        run.attempts.iter().any(|a| a.captured && a.start_s > 50.0),
+        "{:?}",
+        run.attempts
+    );
+}
