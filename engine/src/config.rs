@@ -56,6 +56,11 @@ pub struct WorldConfig {
     pub sun: SunSpec,
 }
 
+/// Shallowest seabed accepted, flat or any bathymetry node (m below still water).
+pub const MIN_DEPTH_M: f32 = 0.2;
+/// Deepest seabed accepted (m below still water).
+pub const MAX_DEPTH_M: f32 = 200.0;
+
 fn default_water_density() -> f32 {
     1025.0
 }
@@ -101,11 +106,11 @@ impl WorldConfig {
             ));
         }
         if let SeabedSpec::Flat { depth_m } = self.seabed
-            && !(depth_m.is_finite() && (0.2..=200.0).contains(&depth_m))
+            && !(depth_m.is_finite() && (MIN_DEPTH_M..=MAX_DEPTH_M).contains(&depth_m))
         {
             return Err(invalid(
                 "seabed.depth_m",
-                format!("a depth in [0.2, 200] m, got {depth_m}"),
+                format!("a depth in [{MIN_DEPTH_M}, {MAX_DEPTH_M}] m, got {depth_m}"),
             ));
         }
         self.waves.validate().map_err(|e| nested("waves", e))?;
@@ -122,6 +127,20 @@ impl WorldConfig {
             ));
         }
         Ok(())
+    }
+
+    /// Whether `(x, y)` (m) lies inside the area polygon (even-odd rule; points on an edge
+    /// may fall either way).
+    pub fn contains(&self, x: f32, y: f32) -> bool {
+        let n = self.area.len();
+        let mut inside = false;
+        for i in 0..n {
+            let ((xi, yi), (xj, yj)) = (self.area[i], self.area[(i + n - 1) % n]);
+            if (yi > y) != (yj > y) && x < (xj - xi) * (y - yi) / (yj - yi) + xi {
+                inside = !inside;
+            }
+        }
+        inside
     }
 
     /// Bounding box of the area, `(min, max)` corners (m).
@@ -144,4 +163,26 @@ fn polygon_area(points: &[(f32, f32)]) -> f32 {
         })
         .sum::<f32>()
         / 2.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn contains_follows_the_polygon_not_its_bounding_box() {
+        let config = WorldConfig {
+            area: vec![(0.0, 0.0), (10.0, 0.0), (0.0, 10.0)],
+            water_density_kg_m3: 1025.0,
+            seabed: SeabedSpec::Flat { depth_m: 3.0 },
+            waves: WaveSpec::Calm,
+            current: CurrentSpec::default(),
+            wind: WindSpec::default(),
+            sun: SunSpec::default(),
+        };
+        assert!(config.contains(1.0, 1.0));
+        assert!(!config.contains(8.0, 8.0), "inside the box, outside the triangle");
+        assert!(!config.contains(1000.0, 1000.0));
+        assert!(!config.contains(-1.0, 1.0));
+    }
 }

@@ -107,6 +107,22 @@ pub mod limits {
     pub const MAX_PERIOD_S: f32 = 30.0;
     /// Most components accepted.
     pub const MAX_COMPONENTS: usize = 512;
+    /// Steepest accepted sea, `Hs / L_p` (or `H / L` for a regular wave), with `L` the
+    /// deep-water wavelength `g T² / 2π` of the peak (or only) period: the Stokes breaking
+    /// limit. Steeper linear seas throw bodies out of the water (issue 17 measured an aPad
+    /// at z = 2682 m under Hs 2 m, Tp 0.3 s).
+    pub const MAX_STEEPNESS: f32 = 1.0 / 7.0;
+    /// Fewest physics steps accepted per period of the shortest wave component:
+    /// `dt ≤ T_min / 20`.
+    pub const STEPS_PER_SHORTEST_PERIOD: f32 = 20.0;
+    /// The band irregular components are drawn on, as multiples of the peak frequency
+    /// `ωp = 2π / Tp`: every component's period lies in `(Tp / 3, 2 Tp]`.
+    pub const IRREGULAR_BAND: (f64, f64) = (0.5, 3.0);
+}
+
+/// Deep-water wavelength `L = g T² / 2π` (m) of period `period_s` (s).
+pub fn deep_water_wavelength_m(period_s: f32) -> f32 {
+    GRAVITY_M_S2 * period_s * period_s / std::f32::consts::TAU
 }
 
 impl WaveSpec {
@@ -120,7 +136,43 @@ impl WaveSpec {
         }
     }
 
-    /// Checks ranges; returns the offending field and what was expected.
+    /// Shortest period of the components the spec builds (s), `None` in calm water: the
+    /// period of a regular wave, `Tp / 3` for an irregular sea (its components are drawn
+    /// below `3 ωp`, [`limits::IRREGULAR_BAND`]).
+    pub fn shortest_period_s(&self) -> Option<f32> {
+        match *self {
+            Self::Calm => None,
+            Self::Regular { period_s, .. } => Some(period_s),
+            Self::Irregular { tp_s, .. } => Some(tp_s / limits::IRREGULAR_BAND.1 as f32),
+        }
+    }
+
+    /// Longest physics step that resolves this sea (s): `T_min / 20` with `T_min` from
+    /// [`Self::shortest_period_s`]; `None` (no limit) in calm water.
+    pub fn max_time_step_s(&self) -> Option<f32> {
+        self.shortest_period_s()
+            .map(|t| t / limits::STEPS_PER_SHORTEST_PERIOD)
+    }
+
+    /// Checks a physics step `dt_s` (s) against [`Self::max_time_step_s`]; the error says
+    /// what is allowed.
+    pub fn check_time_step(&self, dt_s: f32) -> Result<(), String> {
+        match (self.shortest_period_s(), self.max_time_step_s()) {
+            (Some(t_min), Some(max)) if dt_s > max => Err(format!(
+                "a time step ≤ T_min / {} = {max} s, where T_min = {t_min} s is the shortest \
+                 wave period of `world.waves` ({}), got {dt_s}",
+                limits::STEPS_PER_SHORTEST_PERIOD,
+                match self {
+                    Self::Irregular { .. } => "Tp / 3: the irregular components reach 3 ωp",
+                    _ => "the regular wave's period",
+                }
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// Checks ranges and the steepness limit [`limits::MAX_STEEPNESS`]; returns the
+    /// offending field and what was expected.
     pub fn validate(&self) -> Result<(), (&'static str, String)> {
         let check_height = |field: &'static str, h: f32| {
             if !(h.is_finite() && (0.0..=limits::MAX_HEIGHT_M).contains(&h)) {
@@ -144,6 +196,21 @@ impl WaveSpec {
             }
             Ok(())
         };
+        let check_steepness = |field: &'static str, ratio: &str, h: f32, t: f32| {
+            let wavelength = deep_water_wavelength_m(t);
+            if h / wavelength > limits::MAX_STEEPNESS {
+                return Err((
+                    field,
+                    format!(
+                        "a steepness {ratio} ≤ 1/7 (L = g T² / 2π = {wavelength} m at T = {t} s, \
+                         so a height ≤ {} m), got {ratio} = {}",
+                        wavelength * limits::MAX_STEEPNESS,
+                        h / wavelength
+                    ),
+                ));
+            }
+            Ok(())
+        };
         let check_finite = |field: &'static str, v: f32| {
             if !v.is_finite() {
                 return Err((field, format!("a finite number, got {v}")));
@@ -159,6 +226,7 @@ impl WaveSpec {
             } => {
                 check_height("height_m", height_m)?;
                 check_period("period_s", period_s)?;
+                check_steepness("height_m", "H / L", height_m, period_s)?;
                 check_finite("direction_deg", direction_deg)
             }
             WaveSpec::Irregular {
@@ -171,6 +239,7 @@ impl WaveSpec {
             } => {
                 check_height("hs_m", hs_m)?;
                 check_period("tp_s", tp_s)?;
+                check_steepness("hs_m", "Hs / L_p", hs_m, tp_s)?;
                 check_finite("direction_deg", direction_deg)?;
                 if !(spreading_s.is_finite() && (0.0..=100.0).contains(&spreading_s)) {
                     return Err((
@@ -496,7 +565,7 @@ fn spectral_density(omega: f64, hs: f64, wp: f64, spectrum: Spectrum) -> f64 {
     }
 }
 
-/// Samples `n` components of an irregular sea on `[0.5 ωp, 3 ωp]`, one random frequency
+/// Samples `n` components of an irregular sea on `[0.5 ωp, 3 ωp]` ([`limits::IRREGULAR_BAND`]), one random frequency
 /// per equal-width bin, one random direction per component from the spreading function,
 /// uniform random phases; amplitudes are then scaled so that `4 √m0` equals `hs` exactly.
 #[allow(clippy::too_many_arguments)]
@@ -511,7 +580,7 @@ fn irregular_components(
     rng: &mut StreamRng,
 ) -> Vec<WaveComponent> {
     let wp = TAU / f64::from(tp);
-    let (lo, hi) = (0.5 * wp, 3.0 * wp);
+    let (lo, hi) = (limits::IRREGULAR_BAND.0 * wp, limits::IRREGULAR_BAND.1 * wp);
     let bin = (hi - lo) / n as f64;
     let mean_dir = f64::from(direction_deg).to_radians();
     let mut comps: Vec<WaveComponent> = (0..n)
@@ -703,5 +772,72 @@ mod tests {
             direction_deg: 0.0,
         };
         assert_eq!(nan.validate().unwrap_err().0, "height_m");
+    }
+
+    fn irregular(hs_m: f32, tp_s: f32) -> WaveSpec {
+        WaveSpec::Irregular {
+            hs_m,
+            tp_s,
+            direction_deg: 0.0,
+            spreading_s: 10.0,
+            components: 32,
+            spectrum: Spectrum::Jonswap { gamma: 3.3 },
+        }
+    }
+
+    /// Issue 17's seas that blew the simulation up are refused on their height, and the
+    /// limit sits at Hs / L_p = 1/7 of the deep-water peak wavelength.
+    #[test]
+    fn seas_steeper_than_one_seventh_are_refused() {
+        for (hs, tp) in [(2.0, 0.3), (0.5, 0.3), (15.0, 2.2)] {
+            let (field, expected) = irregular(hs, tp).validate().unwrap_err();
+            assert_eq!(field, "hs_m", "Hs {hs} Tp {tp}");
+            assert!(expected.contains("Hs / L_p ≤ 1/7"), "{expected}");
+        }
+        let lp = deep_water_wavelength_m(2.2);
+        assert!((lp - 7.5567).abs() < 1e-3, "{lp}");
+        irregular(lp / 7.0 * 0.999, 2.2).validate().unwrap();
+        assert!(irregular(lp / 7.0 * 1.001, 2.2).validate().is_err());
+        let regular = |height_m| WaveSpec::Regular {
+            height_m,
+            period_s: 1.0,
+            direction_deg: 0.0,
+        };
+        regular(0.2).validate().unwrap();
+        let (field, expected) = regular(0.3).validate().unwrap_err();
+        assert_eq!(field, "height_m");
+        assert!(expected.contains("H / L ≤ 1/7"), "{expected}");
+    }
+
+    /// The step limit is T_min / 20 of the components actually built: every irregular
+    /// component's period is at least Tp / 3.
+    #[test]
+    fn the_time_step_must_resolve_the_shortest_wave_period() {
+        let spec = irregular(0.15, 2.2);
+        assert_eq!(spec.shortest_period_s(), Some(2.2 / 3.0));
+        let max = spec.max_time_step_s().unwrap();
+        assert!((max - 2.2 / 60.0).abs() < 1e-7, "{max}");
+        for seed in 0..5 {
+            let field = Wavefield::from_spec(&spec, 3.0, &mut RngStreams::new(seed).stream("waves"));
+            let shortest = field
+                .components()
+                .iter()
+                .map(|c| TAU as f32 / c.omega_rad_s)
+                .fold(f32::INFINITY, f32::min);
+            assert!(shortest >= spec.shortest_period_s().unwrap() * 0.9999, "{shortest}");
+        }
+        spec.check_time_step(0.01).unwrap();
+        spec.check_time_step(max).unwrap();
+        let refused = spec.check_time_step(0.1).unwrap_err();
+        assert!(refused.contains("T_min / 20") && refused.contains("got 0.1"), "{refused}");
+        let regular = WaveSpec::Regular {
+            height_m: 0.1,
+            period_s: 1.0,
+            direction_deg: 0.0,
+        };
+        assert_eq!(regular.max_time_step_s(), Some(0.05));
+        assert!(regular.check_time_step(0.06).is_err());
+        assert_eq!(WaveSpec::Calm.max_time_step_s(), None);
+        WaveSpec::Calm.check_time_step(0.1).unwrap();
     }
 }

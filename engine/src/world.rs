@@ -27,7 +27,7 @@ use rapier3d::math::{Rotation, Vector};
 use rapier3d::parry::utils::Array2;
 use rapier3d::prelude::*;
 
-use crate::config::{SeabedSpec, WorldConfig};
+use crate::config::{MAX_DEPTH_M, MIN_DEPTH_M, SeabedSpec, WorldConfig};
 use crate::current::Current;
 use crate::error::EngineError;
 use crate::grid::Grid2;
@@ -135,6 +135,31 @@ impl Seabed {
     }
 }
 
+/// Refuses a bathymetry grid with any node outside [`MIN_DEPTH_M`, `MAX_DEPTH_M`] (m) below still
+/// water: the engine models no shoreline (no wetting and drying; the waves see one depth,
+/// the grid's mean), so a node at or above the surface would leave bodies resting in air.
+fn check_bathymetry(grid: &Grid2, file: &str) -> Result<(), EngineError> {
+    let [nx, ny] = grid.size;
+    for iy in 0..ny {
+        for ix in 0..nx {
+            let depth = grid.node(ix, iy)[0];
+            if !(depth.is_finite() && (MIN_DEPTH_M..=MAX_DEPTH_M).contains(&depth)) {
+                let x = grid.origin_m[0] + ix as f32 * grid.spacing_m[0];
+                let y = grid.origin_m[1] + iy as f32 * grid.spacing_m[1];
+                return Err(EngineError::Invalid {
+                    path: "seabed.file".into(),
+                    expected: format!(
+                        "a bathymetry grid every node of which is {MIN_DEPTH_M}..{MAX_DEPTH_M} m \
+                         below still water (no shoreline is modelled), got depth_m {depth} at \
+                         ({x}, {y}) in {file}"
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The simulated water world.
 pub struct World {
     physics: PhysicsWorld,
@@ -171,6 +196,13 @@ impl World {
                 expected: format!("a time step in (0, 0.1] s, got {}", params.dt_s),
             });
         }
+        config
+            .waves
+            .check_time_step(params.dt_s)
+            .map_err(|expected| EngineError::Invalid {
+                path: "dt_s".into(),
+                expected,
+            })?;
         let streams = RngStreams::new(params.seed);
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2);
@@ -198,6 +230,7 @@ impl World {
             }
             SeabedSpec::Bathymetry { file } => {
                 let grid = Grid2::from_csv(&base_dir.join(file), &["depth_m"])?;
+                check_bathymetry(&grid, file)?;
                 let collider = bathymetry_collider(&grid);
                 (Seabed::Grid(grid), collider)
             }

@@ -648,3 +648,59 @@ fn wind_drives_a_float_to_the_drag_balance_speed() {
         "drift {u} m/s, analytic {expected} m/s"
     );
 }
+
+/// A bathymetry grid with a node at or above still water is refused when the world is
+/// built, naming the field, the node and the file (issue 17: an aMussel sat in the air).
+#[test]
+fn a_bathymetry_grid_above_the_water_is_refused() {
+    let dir = std::env::temp_dir().join(format!("lagoon-dry-bed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let grid = |shallow: f32| {
+        let mut csv = String::from("x_m,y_m,depth_m\n");
+        for iy in 0..=2 {
+            for ix in 0..=2 {
+                let depth = if (ix, iy) == (2, 1) { shallow } else { 3.0 };
+                csv += &format!("{},{},{depth}\n", 10.0 * ix as f32, 10.0 * iy as f32);
+            }
+        }
+        csv
+    };
+    let mut cfg = config(WaveSpec::Calm, CurrentSpec::default());
+    cfg.seabed = SeabedSpec::Bathymetry {
+        file: "bed.csv".into(),
+    };
+    let params = WorldParams {
+        dt_s: 0.01,
+        seed: 0,
+    };
+    std::fs::write(dir.join("bed.csv"), grid(0.5)).unwrap();
+    World::new(&cfg, params, &dir).unwrap();
+    for shallow in [-3.37, 0.0] {
+        std::fs::write(dir.join("bed.csv"), grid(shallow)).unwrap();
+        let err = World::new(&cfg, params, &dir).err().unwrap().to_string();
+        assert!(
+            err.contains("seabed.file") && err.contains(&format!("depth_m {shallow} at (20, 10)")),
+            "{err}"
+        );
+        assert!(err.contains("bed.csv"), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A time step too long for the sea's shortest component is refused by the engine too.
+#[test]
+fn a_time_step_longer_than_the_shortest_wave_period_allows_is_refused() {
+    let sea = WaveSpec::Regular {
+        height_m: 0.1,
+        period_s: 1.0,
+        direction_deg: 0.0,
+    };
+    let params = |dt_s| WorldParams { dt_s, seed: 0 };
+    let cfg = config(sea, CurrentSpec::default());
+    World::new(&cfg, params(0.05), Path::new(".")).unwrap();
+    let err = World::new(&cfg, params(0.06), Path::new("."))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("dt_s") && err.contains("T_min / 20"), "{err}");
+}
