@@ -7,8 +7,10 @@
 //! relative to the scenario file.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use lagoon_engine::{EngineError, World, WorldConfig, WorldParams};
+use lagoon_engine::{EngineError, SeabedSpec, World, WorldConfig, WorldParams};
+use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::scenario::validate_fleet;
 use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::{Deserialize, Serialize};
@@ -80,7 +82,32 @@ pub struct Scenario {
     /// fleet, so `apads` and `amussels` stay empty; `lagoon mission` runs it at any fidelity.
     #[serde(default)]
     pub mission: Option<PlannerScenario>,
+    /// The text the scenario was parsed from, so that checks at [`Scenario::build`] point at
+    /// file:line:column too; not part of the scenario's value.
+    #[serde(skip)]
+    source: SourceText,
 }
+
+/// The RON text a scenario was read from. Equal to every other (a scenario's value is its
+/// fields, not how it was written) and printed as its length.
+#[derive(Clone, Default)]
+struct SourceText(Option<Arc<str>>);
+
+impl PartialEq for SourceText {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for SourceText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let len = self.0.as_ref().map_or(0, |t| t.len());
+        write!(f, "SourceText({len} bytes)")
+    }
+}
+
+/// Highest start accepted for an object's centre (m above still water).
+pub const MAX_OBJECT_HEIGHT_M: f32 = 10.0;
 
 /// How the first aPad docks with the scenario's aMussel (`docking: (...)`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -219,7 +246,7 @@ impl Scenario {
 
     /// Parses and validates scenario text; `origin` names it in errors.
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let scenario: Scenario = ron::Options::default()
+        let mut scenario: Scenario = ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .from_str(text)
             .map_err(|e| ScenarioError::Syntax {
@@ -228,17 +255,24 @@ impl Scenario {
                 column: e.span.start.col,
                 message: e.code.to_string(),
             })?;
-        scenario.validate().map_err(|(field, expected)| {
-            let (line, column) = locate(text, &field);
-            ScenarioError::Invalid {
-                file: origin.into(),
-                line,
-                column,
-                field,
-                expected,
-            }
-        })?;
+        scenario.source = SourceText(Some(Arc::from(text)));
+        scenario
+            .validate()
+            .map_err(|(field, expected)| scenario.invalid(origin, field, expected))?;
         Ok(scenario)
+    }
+
+    /// The error for `field` (a path as [`Scenario::validate`] gives it), located in the
+    /// text the scenario was read from (line 1, column 1 when it was made in code).
+    fn invalid(&self, origin: &str, field: String, expected: String) -> ScenarioError {
+        let (line, column) = locate(self.source.0.as_deref().unwrap_or(""), &field);
+        ScenarioError::Invalid {
+            file: origin.into(),
+            line,
+            column,
+            field,
+            expected,
+        }
     }
 
     /// Checks every range and consistency rule; returns the field path and what was expected.
@@ -271,6 +305,10 @@ impl Scenario {
         self.world
             .validate()
             .map_err(|e| (format!("world.{}", e.path), e.expected))?;
+        self.world
+            .waves
+            .check_time_step(self.dt_s)
+            .map_err(|expected| ("dt_s".to_string(), expected))?;
         match &self.mission {
             None => validate_fleet(&self.apads, &self.amussels, &self.faults)?,
             Some(mission) => {
@@ -302,6 +340,13 @@ impl Scenario {
                 .validate()
                 .map_err(|(field, expected)| (format!("objects[{i}].{field}"), expected))?;
         }
+        self.check_names()?;
+        let flat = match self.world.seabed {
+            SeabedSpec::Flat { depth_m } => Some(depth_m),
+            // The grid is read by `build`, which checks the depths against it.
+            SeabedSpec::Bathymetry { .. } => None,
+        };
+        self.check_placement(|_, _| flat)?;
         if let Some(environment) = &self.camera.environment {
             environment
                 .validate()
@@ -338,6 +383,103 @@ impl Scenario {
         Ok(())
     }
 
+    /// Every object's name is its own: no other object's, and no vessel's (`apad<id>`,
+    /// `amussel<id>`), since the trajectory log names bodies by them.
+    fn check_names(&self) -> Result<(), (String, String)> {
+        let vessels: Vec<String> = (self.apads.iter().map(|a| format!("apad{}", a.id)))
+            .chain(self.amussels.iter().map(|m| format!("amussel{}", m.id)))
+            .collect();
+        for (i, object) in self.objects.iter().enumerate() {
+            let name = &object.name;
+            if let Some(j) = self.objects[..i].iter().position(|o| &o.name == name) {
+                return Err((
+                    format!("objects[{i}].name"),
+                    format!("a name no other object uses, got \"{name}\", already objects[{j}]'s"),
+                ));
+            }
+            if vessels.contains(name) {
+                return Err((
+                    format!("objects[{i}].name"),
+                    format!("a name no vessel's log uses (apad<id>, amussel<id>), got \"{name}\""),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every body starts where a body can be: aPads, aMussels and objects inside the
+    /// world's area polygon; aMussel start and hover depths not below the seabed; objects'
+    /// centres not below the seabed nor more than [`MAX_OBJECT_HEIGHT_M`] above still water.
+    /// `bed_depth_m(x, y)` is the seabed's depth there (m, positive down), `None` when not
+    /// known yet.
+    fn check_placement(
+        &self,
+        bed_depth_m: impl Fn(f32, f32) -> Option<f32>,
+    ) -> Result<(), (String, String)> {
+        let ([x0, y0], [x1, y1]) = self.world.area_bounds();
+        let inside = |field: String, (x, y): (f32, f32)| {
+            if self.world.contains(x, y) {
+                Ok(())
+            } else {
+                Err((
+                    field,
+                    format!(
+                        "a position inside the world's area polygon (`world.area`, within \
+                         x {x0}..{x1} m, y {y0}..{y1} m), got ({x}, {y})"
+                    ),
+                ))
+            }
+        };
+        let above_bed =
+            |field: String, (x, y): (f32, f32), depth: f32, what: &str| match bed_depth_m(x, y) {
+                Some(bed) if depth > bed => Err((
+                    field,
+                    format!(
+                        "{what} at most the seabed's depth there, {bed} m below still water, got \
+                     {depth} m below"
+                    ),
+                )),
+                _ => Ok(()),
+            };
+        for (i, apad) in self.apads.iter().enumerate() {
+            inside(format!("apads[{i}].position_m"), apad.position_m)?;
+        }
+        for (i, mussel) in self.amussels.iter().enumerate() {
+            inside(format!("amussels[{i}].position_m"), mussel.position_m)?;
+            if let Some(depth) = mussel.depth_m {
+                above_bed(
+                    format!("amussels[{i}].depth_m"),
+                    mussel.position_m,
+                    depth,
+                    "a start depth",
+                )?;
+            }
+            if let BuoyancyMode::Hover { depth_m } = mussel.mode {
+                above_bed(
+                    format!("amussels[{i}].mode"),
+                    mussel.position_m,
+                    depth_m,
+                    "a hover depth",
+                )?;
+            }
+        }
+        for (i, object) in self.objects.iter().enumerate() {
+            let field = format!("objects[{i}].position_m");
+            let (x, y, z) = object.position_m;
+            inside(field.clone(), (x, y))?;
+            if z > MAX_OBJECT_HEIGHT_M {
+                return Err((
+                    field,
+                    format!(
+                        "a centre at most {MAX_OBJECT_HEIGHT_M} m above still water, got z = {z} m"
+                    ),
+                ));
+            }
+            above_bed(field, (x, y), -z, "a centre depth")?;
+        }
+        Ok(())
+    }
+
     /// The docking camera's conditions: the scenario's, or drawn from its seed as the
     /// detector's training frames draw them (with an exposure time, so a turning hull
     /// blurs the frame).
@@ -358,7 +500,21 @@ impl Scenario {
             file: origin.into(),
             source,
         };
-        let mut world = World::new(&self.world, params, base_dir).map_err(world_error)?;
+        let mut world = World::new(&self.world, params, base_dir).map_err(|e| match e {
+            // A field of the world section (or `dt_s`): located like `validate`'s errors.
+            EngineError::Invalid { path, expected } => {
+                let field = if path == "dt_s" {
+                    path
+                } else {
+                    format!("world.{path}")
+                };
+                self.invalid(origin, field, expected)
+            }
+            other => world_error(other),
+        })?;
+        // Against the seabed as built (a bathymetry grid's depth at each body), before any step.
+        self.check_placement(|x, y| Some(world.seabed_depth_m(x, y)))
+            .map_err(|(field, expected)| self.invalid(origin, field, expected))?;
         let fleet = Fleet::spawn(&mut world, &self.apads, &self.amussels, &self.faults).map_err(
             |source| ScenarioError::Vessels {
                 file: origin.into(),

@@ -181,7 +181,10 @@ mod tests {
             sun: SunSpec::default(),
         };
         assert!(config.contains(1.0, 1.0));
-        assert!(!config.contains(8.0, 8.0), "inside the box, outside the triangle");
+        assert!(
+            !config.contains(8.0, 8.0),
+            "inside the box, outside the triangle"
+        );
         assert!(!config.contains(1000.0, 1000.0));
         assert!(!config.contains(-1.0, 1.0));
     }

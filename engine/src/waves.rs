@@ -818,18 +818,25 @@ mod tests {
         let max = spec.max_time_step_s().unwrap();
         assert!((max - 2.2 / 60.0).abs() < 1e-7, "{max}");
         for seed in 0..5 {
-            let field = Wavefield::from_spec(&spec, 3.0, &mut RngStreams::new(seed).stream("waves"));
+            let field =
+                Wavefield::from_spec(&spec, 3.0, &mut RngStreams::new(seed).stream("waves"));
             let shortest = field
                 .components()
                 .iter()
                 .map(|c| TAU as f32 / c.omega_rad_s)
                 .fold(f32::INFINITY, f32::min);
-            assert!(shortest >= spec.shortest_period_s().unwrap() * 0.9999, "{shortest}");
+            assert!(
+                shortest >= spec.shortest_period_s().unwrap() * 0.9999,
+                "{shortest}"
+            );
         }
         spec.check_time_step(0.01).unwrap();
         spec.check_time_step(max).unwrap();
         let refused = spec.check_time_step(0.1).unwrap_err();
-        assert!(refused.contains("T_min / 20") && refused.contains("got 0.1"), "{refused}");
+        assert!(
+            refused.contains("T_min / 20") && refused.contains("got 0.1"),
+            "{refused}"
+        );
         let regular = WaveSpec::Regular {
             height_m: 0.1,
             period_s: 1.0,
