@@ -18,7 +18,6 @@ use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::measurement::MeasurementModel;
 use lagoon_camera::vision::runtime;
-use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::mission::Method;
 use lagoon_planner::scenario::PlannerScenario;
 use serde_json::json;
@@ -60,16 +59,7 @@ pub struct MissionArgs {
 /// The method called `name`, or a clear error listing them all.
 pub fn parse_method(name: &str) -> anyhow::Result<Method> {
     Method::parse(name).ok_or_else(|| {
-        let valid: Vec<&str> = [
-            Method::Roulette,
-            Method::RandomSelection,
-            Method::Bandit,
-            Method::None,
-        ]
-        .into_iter()
-        .chain(Heuristic::ALL.map(Method::Single))
-        .map(Method::name)
-        .collect();
+        let valid: Vec<&str> = Method::every().map(Method::name).collect();
         anyhow::anyhow!(
             "unknown --method {name:?}; expected one of {}",
             valid.join(", ")

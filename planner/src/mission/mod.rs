@@ -75,8 +75,8 @@ impl Method {
         !matches!(self, Method::Single(h) if h != Heuristic::Random) && self != Method::None
     }
 
-    /// The method called `name`: a selector, any heuristic's name, or `none`.
-    pub fn parse(name: &str) -> Option<Method> {
+    /// Every method by name: the selectors, no charging, then each heuristic alone.
+    pub fn every() -> impl Iterator<Item = Method> {
         [
             Method::Roulette,
             Method::RandomSelection,
@@ -85,7 +85,11 @@ impl Method {
         ]
         .into_iter()
         .chain(Heuristic::ALL.map(Method::Single))
-        .find(|m| m.name() == name)
+    }
+
+    /// The method called `name`: a selector, any heuristic's name, or `none`.
+    pub fn parse(name: &str) -> Option<Method> {
+        Self::every().find(|m| m.name() == name)
     }
 
     /// The heuristics this method selects among (none for [`Method::None`]).
