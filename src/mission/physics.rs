@@ -114,6 +114,13 @@ enum Task<E: Eyes> {
         amussels: Vec<u32>,
         threshold: f64,
     },
+    /// Letting go of `amussel`, caught in `dock` instead of the one the aPad went for
+    /// (shutter opened at `opened_s`); the collection then failed.
+    Shed {
+        amussel: u32,
+        dock: usize,
+        opened_s: f64,
+    },
     /// Going home with it; then releasing from `opened_s` on.
     Release {
         amussel: u32,
@@ -132,6 +139,7 @@ impl<E: Eyes> Task<E> {
             Task::Approach { .. } => "transit",
             Task::Dock { .. } => "docking",
             Task::Charge { .. } => "charging",
+            Task::Shed { .. } => "letting go",
             Task::Release { .. } => "redeploy",
         }
     }
@@ -555,8 +563,51 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                             .fleet
                             .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
                         self.sim.fleet.command(id, Primitive::Idle)?;
-                        (None, Some(Outcome::Failed))
+                        // Another aMussel in the dock (a neighbour caught instead) is let go
+                        // where it was caught, before the aPad goes on.
+                        let dock = self.sim.fleet.apads()[p].docks()[run_dock];
+                        match dock.captured.map(|k| self.sim.fleet.amussels()[k].id()) {
+                            Some(other) => {
+                                self.sim
+                                    .fleet
+                                    .set_shutter(id, run_dock, ShutterCommand::Open)?;
+                                self.event(p, "shed", other);
+                                (
+                                    Some(Task::Shed {
+                                        amussel: other,
+                                        dock: run_dock,
+                                        opened_s: t,
+                                    }),
+                                    None,
+                                )
+                            }
+                            None => (None, Some(Outcome::Failed)),
+                        }
                     }
+                }
+            }
+            Task::Shed {
+                amussel,
+                dock,
+                opened_s,
+            } => {
+                let free = self.sim.fleet.apads()[p].docks()[dock].captured.is_none();
+                if free {
+                    self.sim
+                        .fleet
+                        .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+                }
+                if (free && t - opened_s >= RELEASE_SETTLE_S) || t - opened_s >= RELEASE_TIMEOUT_S {
+                    (None, Some(Outcome::Failed))
+                } else {
+                    (
+                        Some(Task::Shed {
+                            amussel,
+                            dock,
+                            opened_s,
+                        }),
+                        None,
+                    )
                 }
             }
             Task::Charge {

@@ -153,7 +153,8 @@ pub struct Event {
     /// `surfaced` (the aPad departs for it, only with `surface_on_departure`), `docked`
     /// (docking finished; charging starts) or `undocked` (released at home; it senses again
     /// `undock_s` later); on the physical testbed also `lost` (docking failed three times in
-    /// a row).
+    /// a row) and `shed` (a neighbour caught instead of the aMussel the aPad went for, let go
+    /// where it was caught).
     pub kind: &'static str,
     /// aMussel id.
     pub amussel: u32,
