@@ -42,6 +42,13 @@ fn physics(s: &Scenario, method: Method, seed: u64) -> MissionRun {
     .expect("the mission runs")
 }
 
+const GREEDY: Method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+
+/// `s` with `kind` striking at `at_s`.
+fn add_fault(s: &mut Scenario, at_s: f64, kind: FaultKind) {
+    s.faults.push(FaultSpec { at_s, kind });
+}
+
 fn events_of<'a>(r: &'a MissionRun, kind: &str) -> Vec<&'a Event> {
     r.result.events.iter().filter(|e| e.kind == kind).collect()
 }
@@ -50,11 +57,7 @@ fn events_of<'a>(r: &'a MissionRun, kind: &str) -> Vec<&'a Event> {
 fn two_apads_dock_charge_and_redeploy_every_amussel() {
     let s = scenario("two-apads.ron");
     let mission = s.mission.as_ref().expect("a mission section");
-    let run = physics(
-        &s,
-        Method::Single(lagoon_planner::heuristics::Heuristic::Greedy),
-        0,
-    );
+    let run = physics(&s, GREEDY, 0);
     let r = &run.result;
     // Every aMussel was docked by contact (the dock's slot sensor latched it) at least once.
     for id in 1..=mission.amussels as u32 {
@@ -113,7 +116,7 @@ fn two_apads_dock_charge_and_redeploy_every_amussel() {
 fn one_amussel_mission_makes_the_same_planner_events_at_des_and_physics() {
     let s = scenario("one-amussel.ron");
     let mission = s.mission.as_ref().expect("a mission section");
-    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let method = GREEDY;
     let des = run_des(mission, method, 0).expect("des runs");
     let phys = physics(&s, method, 0);
     let seq = |r: &MissionRun| -> Vec<(&'static str, u32)> {
@@ -134,19 +137,20 @@ fn one_amussel_mission_makes_the_same_planner_events_at_des_and_physics() {
 #[test]
 fn a_thruster_loss_slows_the_apad_and_the_mission_goes_on() {
     let mut s = scenario("one-amussel.ron");
-    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let method = GREEDY;
     let healthy = physics(&s, method, 0);
     // One thruster of four the allocation makes up for at the planner's 0.3 m/s (measured:
     // 0.155 m/s over ground against 0.156); losing both front thrusters slows it.
     for thruster in [0, 1] {
-        s.faults.push(FaultSpec {
-            at_s: 100.0,
-            kind: FaultKind::ThrusterLoss {
+        add_fault(
+            &mut s,
+            100.0,
+            FaultKind::ThrusterLoss {
                 apad: 1,
                 thruster,
                 effectiveness: 0.0,
             },
-        });
+        );
     }
     let failed = physics(&s, method, 0);
     // Mean ground speed over the cycles after the failure (m per thruster second).
@@ -324,18 +328,15 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
 #[test]
 fn an_amussel_carried_off_is_reported_lost() {
     let mut s = scenario("one-amussel.ron");
-    s.faults.push(FaultSpec {
-        at_s: 0.0,
-        kind: FaultKind::AmusselDrift {
+    add_fault(
+        &mut s,
+        0.0,
+        FaultKind::AmusselDrift {
             amussel: 1,
             velocity_m_s: (0.1, 0.0),
         },
-    });
-    let run = physics(
-        &s,
-        Method::Single(lagoon_planner::heuristics::Heuristic::Greedy),
-        0,
     );
+    let run = physics(&s, GREEDY, 0);
     assert!(
         events_of(&run, "docked").is_empty(),
         "{:?}",
@@ -355,14 +356,15 @@ fn an_amussel_carried_off_is_reported_lost() {
 #[test]
 fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
     let mut s = scenario("one-amussel.ron");
-    s.faults.push(FaultSpec {
-        at_s: 50.0,
-        kind: FaultKind::SensorDropout {
+    add_fault(
+        &mut s,
+        50.0,
+        FaultKind::SensorDropout {
             apad: 1,
             sensor: lagoon_vessels::faults::Sensor::Gps,
             duration_s: 300.0,
         },
-    });
+    );
     // The navigation error (estimate − truth, m) in the dropout and after it, seen by the
     // mission's observer.
     let (mut during, mut after) = (0.0_f32, 0.0_f32);
@@ -379,7 +381,7 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
         }
         true
     };
-    let method = Method::Single(lagoon_planner::heuristics::Heuristic::Greedy);
+    let method = GREEDY;
     let run = run_physical(
         &s,
         ("test", Path::new(".")),
