@@ -451,7 +451,7 @@ impl Eyes for ModelEyes {
         );
         let conditions = MeasurementConditions {
             hs_m: self.hs_m,
-            sun_elevation_deg: sim.world.config().sun.elevation_deg,
+            sun_elevation_deg: sim.world.sun().elevation_deg,
         };
         Ok(Look {
             seen: self.vision.see(&caps, &conditions, t, pan_moving),
@@ -462,7 +462,7 @@ impl Eyes for ModelEyes {
 
 /// The camera the world's sun calls for: RGB by day, IR when the sun is below the horizon.
 pub fn sensor_for(sim: &Simulation) -> Sensor {
-    if sim.world.config().sun.elevation_deg < 0.0 {
+    if sim.world.sun().elevation_deg < 0.0 {
         Sensor::Ir
     } else {
         Sensor::Rgb
@@ -535,7 +535,7 @@ impl<E: Eyes> DockingLoop<E> {
             .iter()
             .position(|a| a.id() == params.apad_id)
             .ok_or(LoopError::NoApad(params.apad_id))?;
-        let sun = sim.world.config().sun;
+        let sun = sim.world.sun();
         let mut controller = DockingController::new(params.docking, params.dock);
         let start_s = sim.world.time_s();
         sim.fleet.pan_to_dock(params.apad_id, params.dock)?;

@@ -442,7 +442,7 @@ fn model_vision_tracks_a_cap_of_a_live_world_without_rendering() {
     let mut vision = ModelVision::new(Sensor::Rgb, &params(0.2), Arc::new(committed()), 11);
     let conditions = MeasurementConditions {
         hs_m: 0.0,
-        sun_elevation_deg: world.config().sun.elevation_deg,
+        sun_elevation_deg: world.sun().elevation_deg,
     };
     let mut last = None;
     for _ in 0..30 {

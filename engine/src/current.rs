@@ -111,6 +111,8 @@ enum Shape {
     Uniform([f32; 2]),
     Profile([f32; 2], Vec<(f32, f32)>),
     Grid(Grid2),
+    /// `(1 − α)` of one current plus `α` of another (a change frozen part way).
+    Blend(Box<Current>, Box<Current>, f32),
 }
 
 impl Current {
@@ -143,10 +145,25 @@ impl Current {
         }
     }
 
+    /// `(1 − alpha)` of `from` plus `alpha` of `to`, at every point and time.
+    pub fn blend(from: Current, to: Current, alpha: f32) -> Self {
+        Self {
+            shape: Shape::Blend(Box::new(from), Box::new(to), alpha),
+            tide: None,
+        }
+    }
+
     /// Horizontal water velocity (m/s, world frame) at `(x, y)`, depth `z` (m, ≤ 0) and time `t_s`.
     pub fn velocity_m_s(&self, x: f32, y: f32, z: f32, t_s: f64) -> [f32; 2] {
         let [u, v] = match &self.shape {
             Shape::None => return [0.0, 0.0],
+            Shape::Blend(from, to, alpha) => {
+                let (a, b) = (
+                    from.velocity_m_s(x, y, z, t_s),
+                    to.velocity_m_s(x, y, z, t_s),
+                );
+                [a[0] + (b[0] - a[0]) * alpha, a[1] + (b[1] - a[1]) * alpha]
+            }
             Shape::Uniform(v) => *v,
             Shape::Profile(v, profile) => {
                 let f = profile_factor(profile, -z.min(0.0));

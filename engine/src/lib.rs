@@ -5,6 +5,7 @@
 //! Entry point: [`World`], built from a [`WorldConfig`] and [`WorldParams`].
 
 pub mod angles;
+pub mod conditions;
 pub mod config;
 pub mod current;
 mod error;
@@ -16,6 +17,7 @@ pub mod waves;
 pub mod wind;
 mod world;
 
+pub use conditions::WorldChange;
 pub use config::{SeabedSpec, SunSpec, WorldConfig};
 pub use error::EngineError;
 pub use rapier3d;

@@ -102,7 +102,7 @@ impl Wind {
 
     /// Advances the gusts by `dt_s` (exact OU discretisation, stationary std `gust_std_m_s`).
     pub fn advance(&mut self, dt_s: f32) {
-        if self.spec.gust_std_m_s == 0.0 {
+        if self.spec.gust_std_m_s == 0.0 && self.gust_m_s == [0.0; 2] {
             return;
         }
         let decay = (-dt_s / self.spec.gust_time_s).exp();
@@ -111,6 +111,16 @@ impl Wind {
             let n: f32 = StandardNormal.sample(&mut self.rng);
             *g = *g * decay + noise * n;
         }
+    }
+
+    /// The wind's parameters now.
+    pub fn spec(&self) -> WindSpec {
+        self.spec
+    }
+
+    /// New parameters from now on; the gusts keep their state and relax to the new level.
+    pub fn set_spec(&mut self, spec: WindSpec) {
+        self.spec = spec;
     }
 
     /// Air velocity over the water now (m/s, world east/north).

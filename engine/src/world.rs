@@ -27,7 +27,10 @@ use rapier3d::math::{Rotation, Vector};
 use rapier3d::parry::utils::Array2;
 use rapier3d::prelude::*;
 
-use crate::config::{MAX_DEPTH_M, MIN_DEPTH_M, SeabedSpec, WorldConfig};
+use crate::conditions::{
+    CurrentFade, Ramp, SeaFade, SunFade, Transitions, WindFade, WorldChange, validate_change,
+};
+use crate::config::{MAX_DEPTH_M, MIN_DEPTH_M, SeabedSpec, SunSpec, WorldConfig};
 use crate::current::Current;
 use crate::error::EngineError;
 use crate::grid::Grid2;
@@ -167,6 +170,11 @@ pub struct World {
     wavefield: Wavefield,
     current: Current,
     wind: Wind,
+    sun: SunSpec,
+    /// Changes of the conditions in progress, and how many were started (each new sea
+    /// draws its components from its own stream).
+    transitions: Transitions,
+    changes: u32,
     seabed: Seabed,
     seabed_collider: ColliderHandle,
     streams: RngStreams,
@@ -250,6 +258,9 @@ impl World {
             wavefield,
             current,
             wind,
+            sun: config.sun,
+            transitions: Transitions::default(),
+            changes: 0,
             seabed,
             seabed_collider,
             streams,
@@ -353,6 +364,104 @@ impl World {
         Ok(())
     }
 
+    /// Starts changing the conditions now (see [`crate::conditions`]): to `change` over
+    /// `ramp_s` (0: at once). A change of a kind already in progress starts from where that
+    /// one has got to. Grid files of a current are resolved against `base_dir`.
+    pub fn change(
+        &mut self,
+        change: &WorldChange,
+        ramp_s: f64,
+        base_dir: &Path,
+    ) -> Result<(), EngineError> {
+        let invalid = |path: String, expected: String| EngineError::Invalid { path, expected };
+        validate_change(change).map_err(|(path, expected)| invalid(path, expected))?;
+        if !(ramp_s.is_finite() && ramp_s >= 0.0) {
+            return Err(invalid(
+                "ramp_s".into(),
+                format!("a ramp of ≥ 0 s, got {ramp_s}"),
+            ));
+        }
+        let ramp = Ramp {
+            start_s: self.time_s,
+            duration_s: ramp_s,
+        };
+        self.changes += 1;
+        match change {
+            WorldChange::Sea(spec) => {
+                spec.check_time_step(self.dt_s)
+                    .map_err(|expected| invalid("Sea".into(), expected))?;
+                let mut rng = self
+                    .streams
+                    .stream(&format!("waves.change{}", self.changes));
+                let to = Wavefield::from_spec(spec, self.wavefield.water_depth_m(), &mut rng);
+                self.transitions.sea = Some(SeaFade {
+                    from: self.wavefield.components().to_vec(),
+                    to: to.components().to_vec(),
+                    ramp,
+                });
+            }
+            WorldChange::Wind(spec) => {
+                let from = self.wind.spec();
+                self.transitions.wind = Some(WindFade {
+                    from,
+                    to: *spec,
+                    ramp,
+                });
+            }
+            WorldChange::Current(spec) => {
+                let to = Current::from_spec(spec, base_dir)?;
+                let from = std::mem::replace(&mut self.current, to);
+                let from = match self.transitions.current.take() {
+                    // Mid-ramp: start from the blend as it stands, frozen into the old field
+                    // weighted by how far it had got.
+                    Some(fade) => Current::blend(fade.from, from, fade.ramp.fraction(self.time_s)),
+                    None => from,
+                };
+                self.transitions.current = Some(CurrentFade { from, ramp });
+            }
+            WorldChange::Sun(sun) => {
+                self.transitions.sun = Some(SunFade {
+                    from: self.sun,
+                    to: *sun,
+                    ramp,
+                });
+            }
+        }
+        self.advance_transitions();
+        Ok(())
+    }
+
+    /// Moves every change in progress to the present time; ended ones are dropped.
+    fn advance_transitions(&mut self) {
+        let t = self.time_s;
+        let transitions = &mut self.transitions;
+        if let Some(fade) = &transitions.sea {
+            self.wavefield = fade.field(fade.ramp.fraction(t), self.wavefield.water_depth_m());
+            if fade.ramp.ended(t) {
+                transitions.sea = None;
+            }
+        }
+        if let Some(fade) = &transitions.wind {
+            self.wind.set_spec(fade.spec(fade.ramp.fraction(t)));
+            if fade.ramp.ended(t) {
+                transitions.wind = None;
+            }
+        }
+        if let Some(fade) = &transitions.sun {
+            self.sun = fade.spec(fade.ramp.fraction(t));
+            if fade.ramp.ended(t) {
+                transitions.sun = None;
+            }
+        }
+        if transitions
+            .current
+            .as_ref()
+            .is_some_and(|f| f.ramp.ended(t))
+        {
+            transitions.current = None;
+        }
+    }
+
     /// Advances the world by one fixed step.
     pub fn step(&mut self) {
         self.wind.advance(self.dt_s);
@@ -396,7 +505,12 @@ impl World {
                 sub.volume_m3 = total.max(0.0);
             }
             let cob = pose.transform_point(sub.centre_body);
-            let [cu, cv] = self.current.velocity_m_s(com.x, com.y, com.z, self.time_s);
+            let [cu, cv] = current_velocity(
+                &self.current,
+                &self.transitions,
+                [com.x, com.y, com.z],
+                self.time_s,
+            );
             let [ou, ov, ow] = sample.orbital_velocity_m_s;
             let water = Vector::new(cu + ou, cv + ov, ow);
 
@@ -456,6 +570,8 @@ impl World {
         self.physics.step();
         self.steps += 1;
         self.time_s = self.steps as f64 * f64::from(self.dt_s);
+        // Between steps the conditions are those of the world's time.
+        self.advance_transitions();
     }
 
     /// Simulated time since the start (s).
@@ -483,7 +599,9 @@ impl World {
         &mut self.physics
     }
 
-    /// The world configuration this world was built from.
+    /// The world configuration this world was built from. The conditions now, changes
+    /// included, are [`World::wavefield`], [`World::wind_velocity_m_s`],
+    /// [`World::current_velocity_m_s`] and [`World::sun`].
     pub fn config(&self) -> &WorldConfig {
         &self.config
     }
@@ -493,9 +611,16 @@ impl World {
         &self.wavefield
     }
 
-    /// The current field.
-    pub fn current(&self) -> &Current {
-        &self.current
+    /// Horizontal water velocity of the current now (m/s, world east/north) at `(x, y)` and
+    /// depth `z` (m, ≤ 0), a change in progress included.
+    pub fn current_velocity_m_s(&self, x: f32, y: f32, z: f32) -> [f32; 2] {
+        current_velocity(&self.current, &self.transitions, [x, y, z], self.time_s)
+    }
+
+    /// Where the sun is now, a change in progress included (the configuration's sun at the
+    /// start).
+    pub fn sun(&self) -> SunSpec {
+        self.sun
     }
 
     /// Air velocity now (m/s, world east/north).
@@ -531,6 +656,27 @@ impl World {
     /// Handles of all hydro bodies, in registration order.
     pub fn hydro_handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
         self.hydro.iter().map(|e| e.handle)
+    }
+}
+
+/// The current's velocity at `p` and `t_s`, blended with the one it is changing from.
+fn current_velocity(
+    current: &Current,
+    transitions: &Transitions,
+    [x, y, z]: [f32; 3],
+    t_s: f64,
+) -> [f32; 2] {
+    let to = current.velocity_m_s(x, y, z, t_s);
+    match &transitions.current {
+        Some(fade) => {
+            let alpha = fade.ramp.fraction(t_s);
+            let from = fade.from.velocity_m_s(x, y, z, t_s);
+            [
+                from[0] + (to[0] - from[0]) * alpha,
+                from[1] + (to[1] - from[1]) * alpha,
+            ]
+        }
+        None => to,
     }
 }
 

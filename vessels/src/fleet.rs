@@ -92,6 +92,10 @@ impl Apad {
     pub fn thrust_n(&self) -> [f32; THRUSTER_COUNT] {
         self.thrusters.thrust_n()
     }
+    /// The last allocation had to scale the wrench down: the thrusters were saturated.
+    pub fn saturated(&self) -> bool {
+        self.saturated
+    }
     /// Wrench the thrusters produced in the last update (body frame).
     pub fn thruster_wrench(&self) -> [f32; 3] {
         self.thrusters.wrench()
@@ -635,9 +639,7 @@ fn sense(apad: &mut Apad, world: &World, rb: &RigidBody, t: f64, dt: f32) -> Nav
         yaw_rate_rad_s: w_body.z,
     };
     let est = apad.nav.update(&truth, &apad.sensors, t, dt);
-    let [cx, cy] = world
-        .current()
-        .velocity_m_s(truth.position_m[0], truth.position_m[1], 0.0, t);
+    let [cx, cy] = world.current_velocity_m_s(truth.position_m[0], truth.position_m[1], 0.0);
     let (s, c) = truth.heading_rad.sin_cos();
     let (wx, wy) = (v.x - cx, v.y - cy);
     let through_water = [c * wx + s * wy, -s * wx + c * wy];

@@ -62,7 +62,7 @@ pub fn world_snapshot(
             })
             .collect(),
         waves: WaveState::of(world.wavefield(), world.time_s()),
-        sun: world.config().sun,
+        sun: world.sun(),
         environment,
         distractors,
     };
