@@ -5,7 +5,7 @@
 //! the dock's prong, shutter and slot sensor contacts in the physics. Ground truth is only
 //! logged, never fed back.
 
-use lagoon_camera::render::snapshot::{Environment, WorldSnapshot};
+use lagoon_camera::render::snapshot::WorldSnapshot;
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::BoxPx;
 use lagoon_camera::vision::runtime;
@@ -18,8 +18,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::invariants::Violation;
 use crate::scenario::Scenario;
-use crate::simulation::Simulation;
+use crate::simulation::{Simulation, StepError};
 use lagoon_camera::render::KinectModel;
 use lagoon_camera::render::capture::cap_views;
 use lagoon_camera::render::capture::world_snapshot;
@@ -46,6 +47,18 @@ pub enum LoopError {
     Observer(#[from] ObserverError),
     #[error("no renderer free: more aPads dock at once than renderers were lent")]
     NoRenderer,
+    /// A watched invariant broke ([`Simulation::watch`]).
+    #[error("{0}")]
+    Violation(Box<Violation>),
+}
+
+impl From<StepError> for LoopError {
+    fn from(e: StepError) -> Self {
+        match e {
+            StepError::Vessel(e) => LoopError::Vessels(e),
+            StepError::Violation(v) => LoopError::Violation(v),
+        }
+    }
 }
 
 /// Loop settings.
@@ -73,8 +86,6 @@ pub struct LoopParams {
     /// After a capture, how long the loop goes on holding the aMussel (s), to see whether
     /// the coils stay aligned and it charges. Default 30 s; 0 stops at the capture.
     pub settle_s: f64,
-    /// The camera's conditions (a scenario's [`crate::scenario::Scenario::camera_environment`]).
-    pub environment: Environment,
 }
 
 impl LoopParams {
@@ -85,7 +96,6 @@ impl LoopParams {
         let d = &scenario.docking;
         Some(
             Self {
-                environment: scenario.camera_environment(),
                 reported_m: d.reported_position_m.map(|(x, y)| [x, y]),
                 sun_side: d.sun_side,
                 settle_s: d.settle_s,
@@ -96,9 +106,8 @@ impl LoopParams {
     }
 
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
-    /// 10 Hz, default thresholders, sensor noise from `noise_seed`, the default camera
-    /// conditions ([`Environment::default`]: no droplets, splash or blur) and a detector
-    /// without latency.
+    /// 10 Hz, default thresholders, sensor noise from `noise_seed` and a detector without
+    /// latency. The camera's conditions are the simulation's ([`Simulation::camera`]).
     pub fn new(apad_id: u32, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
         Self {
             apad_id,
@@ -111,7 +120,6 @@ impl LoopParams {
             reported_m: None,
             sun_side: false,
             settle_s: 30.0,
-            environment: Environment::default(),
         }
     }
 
@@ -329,15 +337,14 @@ pub struct Look {
 pub struct CameraEyes<'a> {
     renderer: &'a mut Renderer,
     vision: DockingVision<'a>,
-    sensor: Sensor,
-    environment: Environment,
     noise_seed: u64,
     label_frames: bool,
     frames: u64,
 }
 
 impl<'a> CameraEyes<'a> {
-    /// Renders with `renderer` for the world's sun (IR at night) and sees with the docking
+    /// Renders with `renderer` for the world's sun (IR at night, switching as the sun
+    /// crosses the horizon) in the simulation's camera conditions, and sees with the docking
     /// vision under `params` (and the detector, if any).
     pub fn new(
         sim: &Simulation,
@@ -345,12 +352,9 @@ impl<'a> CameraEyes<'a> {
         detector: Option<&'a mut DetectorWorker>,
         params: &LoopParams,
     ) -> Result<Self, LoopError> {
-        let sensor = sensor_for(sim);
         Ok(Self {
-            vision: DockingVision::new(sensor, &params.vision, detector)?,
+            vision: DockingVision::new(sensor_for(sim), &params.vision, detector)?,
             renderer,
-            sensor,
-            environment: params.environment,
             noise_seed: params.noise_seed,
             label_frames: params.label_frames,
             frames: 0,
@@ -367,7 +371,7 @@ impl<'a> CameraEyes<'a> {
 
 impl Eyes for CameraEyes<'_> {
     fn sensor(&self) -> Sensor {
-        self.sensor
+        self.vision.sensor()
     }
 
     fn look(
@@ -377,17 +381,19 @@ impl Eyes for CameraEyes<'_> {
         t: f64,
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
+        self.vision.set_sensor(sensor_for(sim));
+        let sensor = self.vision.sensor();
         let snapshot = world_snapshot(
             &sim.world,
             &sim.fleet,
             apad_index,
-            (self.renderer.kinect(), self.sensor),
-            self.environment,
+            (self.renderer.kinect(), sensor),
+            sim.camera,
             Vec::new(),
         );
         let frame = self.renderer.render(
             &snapshot,
-            self.sensor,
+            sensor,
             self.noise_seed ^ self.frames,
             self.label_frames || self.vision.wants_id_passes(pan_moving),
         )?;
@@ -412,27 +418,22 @@ impl Eyes for CameraEyes<'_> {
 pub struct ModelEyes {
     vision: ModelVision,
     kinect: KinectModel,
-    sensor: Sensor,
-    hs_m: f32,
 }
 
 impl ModelEyes {
-    /// Model eyes for the world's sun (IR at night) and sea, with `params`' tracker,
-    /// detector latency and noise seed.
+    /// Model eyes for the world's sun (IR at night, switching as the sun crosses the
+    /// horizon) and sea state now, with `params`' tracker, detector latency and noise seed.
     pub fn new(sim: &Simulation, params: &LoopParams, model: Arc<MeasurementModel>) -> Self {
-        let sensor = sensor_for(sim);
         Self {
-            vision: ModelVision::new(sensor, &params.vision, model, params.noise_seed),
+            vision: ModelVision::new(sensor_for(sim), &params.vision, model, params.noise_seed),
             kinect: KinectModel::default(),
-            sensor,
-            hs_m: sim.world.config().waves.significant_height_m(),
         }
     }
 }
 
 impl Eyes for ModelEyes {
     fn sensor(&self) -> Sensor {
-        self.sensor
+        self.vision.sensor()
     }
 
     fn look(
@@ -442,15 +443,16 @@ impl Eyes for ModelEyes {
         t: f64,
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
+        self.vision.set_sensor(sensor_for(sim));
         let caps = cap_views(
             &sim.world,
             &sim.fleet,
             apad_index,
             &self.kinect,
-            self.sensor,
+            self.vision.sensor(),
         );
         let conditions = MeasurementConditions {
-            hs_m: self.hs_m,
+            hs_m: sim.world.wavefield().significant_height_m(),
             sun_elevation_deg: sim.world.sun().elevation_deg,
         };
         Ok(Look {

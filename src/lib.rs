@@ -5,6 +5,7 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
+pub mod invariants;
 pub mod json_mcap;
 pub mod mission;
 pub mod objects;
@@ -13,3 +14,4 @@ pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
 pub mod simulation;
+pub mod timeline;

@@ -64,7 +64,7 @@ pub enum RunError {
     #[error("writing the trajectory: {0}")]
     Io(#[from] std::io::Error),
     #[error(transparent)]
-    Vessels(#[from] lagoon_vessels::VesselError),
+    Step(#[from] crate::simulation::StepError),
 }
 
 /// Steps the simulation for `duration_s`, writing the trajectory at `log_rate_hz` to

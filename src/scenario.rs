@@ -21,6 +21,7 @@ use lagoon_engine::rng::RngStreams;
 
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
+use crate::timeline::{self, Timeline, TimelineEntry};
 use lagoon_planner::geometry::Point;
 use lagoon_planner::mission::StartState;
 use lagoon_planner::scenario::PlannerScenario;
@@ -82,6 +83,10 @@ pub struct Scenario {
     /// fleet, so `apads` and `amussels` stay empty; `lagoon mission` runs it at any fidelity.
     #[serde(default)]
     pub mission: Option<PlannerScenario>,
+    /// What changes during the run, and when (see [`crate::timeline`]): sea state, wind,
+    /// current, sun, camera conditions, faults, debris.
+    #[serde(default)]
+    pub timeline: Vec<TimelineEntry>,
     /// The text the scenario was parsed from, so that checks at [`Scenario::build`] point at
     /// file:line:column too; not part of the scenario's value.
     #[serde(skip)]
@@ -310,7 +315,7 @@ impl Scenario {
             .check_time_step(self.dt_s)
             .map_err(|expected| ("dt_s".to_string(), expected))?;
         match &self.mission {
-            None => validate_fleet(&self.apads, &self.amussels, &self.faults)?,
+            None => self.validate_fleet_and_faults(&self.apads, &self.amussels)?,
             Some(mission) => {
                 mission
                     .validate()
@@ -332,13 +337,13 @@ impl Scenario {
                     batteries: vec![1.0; mission.amussels],
                 };
                 let (apads, amussels) = crate::mission::fleet_specs(mission, &start);
-                validate_fleet(&apads, &amussels, &self.faults)?;
+                self.validate_fleet_and_faults(&apads, &amussels)?;
             }
         }
-        for (i, object) in self.objects.iter().enumerate() {
+        for (entry, object) in self.object_entries() {
             object
                 .validate()
-                .map_err(|(field, expected)| (format!("objects[{i}].{field}"), expected))?;
+                .map_err(|(field, expected)| (format!("{entry}.{field}"), expected))?;
         }
         self.check_names()?;
         let flat = match self.world.seabed {
@@ -352,6 +357,12 @@ impl Scenario {
                 .validate()
                 .map_err(|(field, expected)| (format!("camera.environment.{field}"), expected))?;
         }
+        timeline::validate(
+            &self.timeline,
+            self.dt_s,
+            &self.world.waves,
+            &self.camera_environment(),
+        )?;
         let d = &self.docking;
         if d.dock > 3 {
             return Err((
@@ -383,23 +394,63 @@ impl Scenario {
         Ok(())
     }
 
+    /// The fleet, the scripted faults and the timeline's faults, each naming a vessel of
+    /// `apads` and `amussels`.
+    fn validate_fleet_and_faults(
+        &self,
+        apads: &[ApadSpec],
+        amussels: &[AmusselSpec],
+    ) -> Result<(), (String, String)> {
+        validate_fleet(apads, amussels, &self.faults)?;
+        for (i, fault) in timeline::faults(&self.timeline) {
+            // Located at the entry's `set: Fault(...)` rather than a `faults:` list.
+            validate_fleet(apads, amussels, std::slice::from_ref(&fault)).map_err(
+                |(field, expected)| {
+                    let rest = field.strip_prefix("faults[0].kind").unwrap_or("");
+                    (format!("timeline[{i}].set{rest}"), expected)
+                },
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Every scripted fault: the `faults` list and the timeline's.
+    pub fn all_faults(&self) -> Vec<FaultSpec> {
+        let scripted = timeline::faults(&self.timeline).map(|(_, f)| f);
+        self.faults.iter().cloned().chain(scripted).collect()
+    }
+
+    /// Every passive object with the path of its entry: `objects[i]`, then the timeline's
+    /// debris (`timeline[i].set`).
+    fn object_entries(&self) -> Vec<(String, &ObjectSpec)> {
+        let listed = self
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (format!("objects[{i}]"), o));
+        let debris =
+            timeline::debris(&self.timeline).map(|(i, o)| (format!("timeline[{i}].set"), o));
+        listed.chain(debris).collect()
+    }
+
     /// Every object's name is its own: no other object's, and no vessel's (`apad<id>`,
     /// `amussel<id>`), since the trajectory log names bodies by them.
     fn check_names(&self) -> Result<(), (String, String)> {
         let vessels: Vec<String> = (self.apads.iter().map(|a| format!("apad{}", a.id)))
             .chain(self.amussels.iter().map(|m| format!("amussel{}", m.id)))
             .collect();
-        for (i, object) in self.objects.iter().enumerate() {
+        let objects = self.object_entries();
+        for (i, (entry, object)) in objects.iter().enumerate() {
             let name = &object.name;
-            if let Some(j) = self.objects[..i].iter().position(|o| &o.name == name) {
+            if let Some((other, _)) = objects[..i].iter().find(|(_, o)| &o.name == name) {
                 return Err((
-                    format!("objects[{i}].name"),
-                    format!("a name no other object uses, got \"{name}\", already objects[{j}]'s"),
+                    format!("{entry}.name"),
+                    format!("a name no other object uses, got \"{name}\", already {other}'s"),
                 ));
             }
             if vessels.contains(name) {
                 return Err((
-                    format!("objects[{i}].name"),
+                    format!("{entry}.name"),
                     format!("a name no vessel's log uses (apad<id>, amussel<id>), got \"{name}\""),
                 ));
             }
@@ -463,8 +514,8 @@ impl Scenario {
                 )?;
             }
         }
-        for (i, object) in self.objects.iter().enumerate() {
-            let field = format!("objects[{i}].position_m");
+        for (entry, object) in self.object_entries() {
+            let field = format!("{entry}.position_m");
             let (x, y, z) = object.position_m;
             inside(field.clone(), (x, y))?;
             if z > MAX_OBJECT_HEIGHT_M {
@@ -515,12 +566,11 @@ impl Scenario {
         // Against the seabed as built (a bathymetry grid's depth at each body), before any step.
         self.check_placement(|x, y| Some(world.seabed_depth_m(x, y)))
             .map_err(|(field, expected)| self.invalid(origin, field, expected))?;
-        let fleet = Fleet::spawn(&mut world, &self.apads, &self.amussels, &self.faults).map_err(
-            |source| ScenarioError::Vessels {
+        let fleet = Fleet::spawn(&mut world, &self.apads, &self.amussels, &self.all_faults())
+            .map_err(|source| ScenarioError::Vessels {
                 file: origin.into(),
                 source,
-            },
-        )?;
+            })?;
         let mut tracked: Vec<Tracked> = fleet
             .apads()
             .iter()
@@ -540,11 +590,13 @@ impl Scenario {
                 handle,
             });
         }
-        Ok(Simulation {
+        Ok(Simulation::new(
             world,
             fleet,
             tracked,
-        })
+            self.camera_environment(),
+            Timeline::new(&self.timeline, base_dir),
+        ))
     }
 }
 

@@ -1,10 +1,24 @@
 //! A running scenario: the water world, the fleet of vessels acting in it, and the bodies
 //! that are logged.
 
+use lagoon_camera::render::snapshot::Environment;
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
 use lagoon_vessels::primitives::Primitive;
 use lagoon_vessels::{Fleet, VesselError};
+
+use crate::invariants::{Bounds, Invariants, Violation};
+use crate::timeline::Timeline;
+
+/// Why a step could not be taken.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    #[error(transparent)]
+    Vessel(#[from] VesselError),
+    /// A watched invariant broke ([`Simulation::watch`]).
+    #[error("{0}")]
+    Violation(Box<Violation>),
+}
 
 /// A logged body: its name in logs and its rapier handle.
 #[derive(Clone, Debug)]
@@ -17,16 +31,68 @@ pub struct Tracked {
 pub struct Simulation {
     pub world: World,
     pub fleet: Fleet,
-    /// aPads (`apad<id>`), aMussels (`amussel<id>`) and objects (by name), in that order.
+    /// aPads (`apad<id>`), aMussels (`amussel<id>`) and objects (by name), in that order;
+    /// debris from the timeline joins as it appears.
     pub tracked: Vec<Tracked>,
+    /// The docking camera's conditions now: the scenario's, as its timeline changes them.
+    pub camera: Environment,
+    timeline: Timeline,
+    invariants: Option<Invariants>,
 }
 
 impl Simulation {
-    /// One fixed step: vessels (sensors, controllers, thrusters, buoyancy engines,
-    /// batteries, faults) act, then the world integrates.
-    pub fn step(&mut self) -> Result<(), VesselError> {
+    /// A simulation of `world` and `fleet`, logging `tracked`, its camera in `camera`, with
+    /// `timeline` to play.
+    pub fn new(
+        world: World,
+        fleet: Fleet,
+        tracked: Vec<Tracked>,
+        camera: Environment,
+        timeline: Timeline,
+    ) -> Self {
+        Self {
+            world,
+            fleet,
+            tracked,
+            camera,
+            timeline,
+            invariants: None,
+        }
+    }
+
+    /// Checks the invariants ([`crate::invariants`]) within `bounds` after every step from
+    /// now on; the first one broken makes [`Simulation::step`] fail.
+    pub fn watch(&mut self, bounds: Bounds) {
+        self.invariants = Some(Invariants::new(bounds));
+    }
+
+    /// The invariant checker, once watched.
+    pub fn invariants(&self) -> Option<&Invariants> {
+        self.invariants.as_ref()
+    }
+
+    /// The invariant checker, to report an aMussel lost.
+    pub fn invariants_mut(&mut self) -> Option<&mut Invariants> {
+        self.invariants.as_mut()
+    }
+
+    /// The scenario's timeline and how far it has got.
+    pub fn timeline(&self) -> &Timeline {
+        &self.timeline
+    }
+
+    /// One fixed step: the timeline's due changes, then vessels (sensors, controllers,
+    /// thrusters, buoyancy engines, batteries, faults) act, then the world integrates.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.timeline
+            .apply_due(&mut self.world, &mut self.camera, &mut self.tracked)?;
         self.fleet.update(&mut self.world)?;
         self.world.step();
+        if let Some(invariants) = &mut self.invariants
+            && let Some(v) = invariants.check(&self.world, &self.fleet, &self.tracked)
+        {
+            return Err(StepError::Violation(Box::new(v)));
+        }
         Ok(())
     }
 

@@ -17,6 +17,7 @@ use lagoon::dock_log::report::DockReport;
 use lagoon::dock_log::samples::{SAMPLE_COLUMNS, write_samples};
 use lagoon::dock_log::{DockLog, DockLogPaths, phase_name};
 use lagoon::scenario::Scenario;
+use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{Frame, KinectModel, Renderer};
 use lagoon_vessels::docking::ParameterSet;
 
@@ -34,6 +35,7 @@ fn run(observer: &mut dyn LoopObserver, max_time_s: f64) -> Result<DockOutcome, 
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/scenarios/dock-calm.ron");
     let scenario = Scenario::load(&path).unwrap();
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
+    sim.camera = Environment::default();
     let mut renderer = Renderer::new(KinectModel::default()).unwrap();
     let io = LoopIo {
         renderer: &mut renderer,

@@ -4,6 +4,7 @@
 use lagoon::closed_loop::{DockOutcome, LoopIo, LoopParams, LoopSample, dock, load_detector};
 use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
+use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor};
 use lagoon_vessels::docking::{ParameterSet, Phase};
 
@@ -17,10 +18,6 @@ fn calm_params() -> LoopParams {
 fn as_dock_runs(scenario: &Scenario) -> LoopParams {
     let params = LoopParams::for_scenario(scenario).unwrap();
     assert_eq!(params.vision.detector_latency_s, 0.2);
-    assert!(
-        params.environment.exposure_s > 0.0,
-        "the camera blurs when the hull turns"
-    );
     params
 }
 
@@ -57,6 +54,10 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
     let (scenario, path) = dock_calm();
     let run = || {
         let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
+        assert!(
+            sim.camera.exposure_s > 0.0,
+            "the camera blurs when the hull turns"
+        );
         let outcome = run_dock(&mut sim, &as_dock_runs(&scenario), 60.0, true);
         let dock0 = sim.fleet.apads()[0].docks()[0];
         (outcome, dock0.captured, dock0.coils_aligned)
@@ -131,6 +132,7 @@ fn with_no_amussel_the_controller_never_grasps() {
     let (mut scenario, path) = dock_calm();
     scenario.amussels.clear();
     let mut sim = scenario.build(path.parent().unwrap(), "dock-calm").unwrap();
+    sim.camera = Environment::default();
     let outcome = run_dock(&mut sim, &calm_params(), 8.0, false);
     assert!(!outcome.success);
     assert!(

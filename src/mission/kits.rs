@@ -5,7 +5,6 @@
 use std::sync::Arc;
 
 use lagoon_camera::render::Renderer;
-use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::vision::DetectorWorker;
 use lagoon_camera::vision::measurement::MeasurementModel;
 use lagoon_vessels::docking::ParameterSet;
@@ -23,7 +22,6 @@ pub const MISSION_SETTLE_S: f64 = 2.0;
 #[derive(Clone, Copy, Debug)]
 struct Settings {
     set: ParameterSet,
-    environment: Environment,
     latency_s: f64,
     sun_side: bool,
     seed: u64,
@@ -34,7 +32,6 @@ impl Settings {
     fn of(scenario: &Scenario) -> Self {
         Self {
             set: scenario.docking_parameters,
-            environment: scenario.camera_environment(),
             latency_s: scenario.camera.detector_latency_s,
             sun_side: scenario.docking.sun_side,
             seed: scenario.seed,
@@ -49,7 +46,6 @@ impl Settings {
             reported_m: Some(reported_m),
             sun_side: self.sun_side,
             settle_s: MISSION_SETTLE_S,
-            environment: self.environment,
             ..LoopParams::new(
                 apad_id,
                 dock,

@@ -94,6 +94,21 @@ impl<'a> DockingVision<'a> {
         })
     }
 
+    /// The sensor whose frames it sees.
+    pub fn sensor(&self) -> Sensor {
+        self.sensor
+    }
+
+    /// Sees frames of `sensor` from now on (the camera switched, e.g. RGB to IR at dusk):
+    /// the thresholder follows it and the own-vessel mask is taken again from the next
+    /// still frame; the tracker keeps its estimate.
+    pub fn set_sensor(&mut self, sensor: Sensor) {
+        if sensor != self.sensor {
+            self.sensor = sensor;
+            self.own = None;
+        }
+    }
+
     /// Whether the next frame must carry its id passes: the own-vessel mask is taken from
     /// the first frame after the pan has stopped.
     pub fn wants_id_passes(&self, pan_moving: bool) -> bool {

@@ -59,6 +59,17 @@ impl ModelVision {
         }
     }
 
+    /// The sensor its draws are for.
+    pub fn sensor(&self) -> Sensor {
+        self.draws.sensor
+    }
+
+    /// Draws for `sensor` from now on (the camera switched, e.g. RGB to IR at dusk); the
+    /// tracker keeps its estimate.
+    pub fn set_sensor(&mut self, sensor: Sensor) {
+        self.draws.sensor = sensor;
+    }
+
     /// One camera tick at `time_s`: draws the thresholder's find on `caps` (the frame's
     /// [`CapView`]s, e.g. from `render::capture::cap_views`) now, starts the detector on them
     /// when it is free (its find arrives `detector_latency_s` later), and steps the tracker.
