@@ -7,7 +7,7 @@
 
 use lagoon_camera::render::snapshot::WorldSnapshot;
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
-use lagoon_camera::vision::detection::BoxPx;
+use lagoon_camera::vision::detection::{BoxPx, area};
 use lagoon_camera::vision::runtime;
 use lagoon_camera::vision::{Detector, DetectorWorker, VisionError};
 use lagoon_vessels::VesselError;
@@ -176,7 +176,8 @@ pub struct SampleTruth {
     /// The captured aMussel charges: its receiver coils sit over the dock's coils.
     pub charging: bool,
     /// Only when [`LoopParams::label_frames`]: the label of the cap covering most of the
-    /// frame, if any cap's projection touches it.
+    /// frame, if any cap's projection touches it (from the renderer's ID passes; with
+    /// [`ModelEyes`], from the poses).
     pub cap: Option<CapTruth>,
 }
 
@@ -418,6 +419,7 @@ impl Eyes for CameraEyes<'_> {
 pub struct ModelEyes {
     vision: ModelVision,
     kinect: KinectModel,
+    label_frames: bool,
 }
 
 impl ModelEyes {
@@ -427,6 +429,7 @@ impl ModelEyes {
         Self {
             vision: ModelVision::new(sensor_for(sim), &params.vision, model, params.noise_seed),
             kinect: KinectModel::default(),
+            label_frames: params.label_frames,
         }
     }
 }
@@ -455,8 +458,25 @@ impl Eyes for ModelEyes {
             hs_m: sim.world.wavefield().significant_height_m(),
             sun_elevation_deg: sim.world.sun().elevation_deg,
         };
+        // With labels: the cap covering most of the frame by its projection from the poses
+        // (all of it visible when its tape is above the water), as the ID passes give it.
+        let cap = self
+            .label_frames
+            .then(|| {
+                caps.iter()
+                    .filter(|c| c.in_frame)
+                    .filter_map(|c| Some((c, c.centre?, area(&c.projected_bbox_px?))))
+                    .max_by(|a, b| a.2.total_cmp(&b.2))
+                    .map(|(c, centre, pixels)| CapTruth {
+                        centre,
+                        unoccluded_pixels: pixels.round() as u32,
+                        visible_fraction: if c.above_water { 1.0 } else { 0.0 },
+                    })
+            })
+            .flatten();
         Ok(Look {
             seen: self.vision.see(&caps, &conditions, t, pan_moving),
+            cap,
             ..Look::default()
         })
     }

@@ -14,4 +14,5 @@ pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
 pub mod simulation;
+pub mod stress;
 pub mod timeline;

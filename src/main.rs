@@ -31,6 +31,8 @@ enum Command {
     Camera(cli::camera::CameraCommand),
     /// Runs every vision source (IR, hue, detector, tracker) against a dataset's ground truth.
     EvalVision(cli::vision::EvalVisionArgs),
+    /// Scripted stress run: the scenario's timeline, invariants every step, metrics per window.
+    Stress(cli::stress::StressArgs),
     /// Fits the docking vision's measurement model on rendered approaches (JSON file).
     CalibrateVision(cli::calibrate_vision::CalibrateVisionArgs),
 }
@@ -61,6 +63,7 @@ fn main() -> std::process::ExitCode {
         Command::Camera(command) => cli::camera::run(command),
         Command::EvalVision(args) => cli::vision::run(&args),
         Command::CalibrateVision(args) => cli::calibrate_vision::run(&args),
+        Command::Stress(args) => cli::stress::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

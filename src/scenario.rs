@@ -19,6 +19,7 @@ use thiserror::Error;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_engine::rng::RngStreams;
 
+use crate::invariants::Bounds;
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
 use crate::timeline::{self, Timeline, TimelineEntry};
@@ -87,6 +88,10 @@ pub struct Scenario {
     /// current, sun, camera conditions, faults, debris.
     #[serde(default)]
     pub timeline: Vec<TimelineEntry>,
+    /// Check the invariants ([`crate::invariants`]) within these bounds every step of the
+    /// simulation [`Scenario::build`] makes (the stress runs set it); not part of the file.
+    #[serde(skip)]
+    pub watch: Option<Bounds>,
     /// The text the scenario was parsed from, so that checks at [`Scenario::build`] point at
     /// file:line:column too; not part of the scenario's value.
     #[serde(skip)]
@@ -590,13 +595,17 @@ impl Scenario {
                 handle,
             });
         }
-        Ok(Simulation::new(
+        let mut sim = Simulation::new(
             world,
             fleet,
             tracked,
             self.camera_environment(),
             Timeline::new(&self.timeline, base_dir),
-        ))
+        );
+        if let Some(bounds) = self.watch {
+            sim.watch(bounds);
+        }
+        Ok(sim)
     }
 }
 

@@ -396,14 +396,12 @@ impl Wavefield {
         self.water_depth_m
     }
 
-    /// Significant wave height of the components, `4 √(Σ a²/2)` (m).
+    /// Significant wave height of the components, `4 √(Σ a²/2)` (m); +0 in calm water.
     pub fn significant_height_m(&self) -> f32 {
-        4.0 * (self
-            .components
-            .iter()
+        let m0 = (self.components.iter())
             .map(|c| c.amplitude_m * c.amplitude_m / 2.0)
-            .sum::<f32>())
-        .sqrt()
+            .fold(0.0, |a, b| a + b);
+        4.0 * m0.sqrt()
     }
 
     /// The temporal phases at time `t_s`, evaluated once per step and shared by all queries.

@@ -3,6 +3,8 @@
 
 /// `lagoon dock` ran to the end but did not dock (its outputs are written).
 pub const NOT_DOCKED: u8 = 3;
+/// `lagoon stress` stopped at a broken invariant (its outputs are written).
+pub const VIOLATED: u8 = 4;
 /// Stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
 pub const INTERRUPTED: u8 = 130;
 
@@ -35,6 +37,18 @@ pub fn not_docked(why: impl std::fmt::Display) -> anyhow::Error {
     Exit {
         status: NOT_DOCKED,
         message: format!("not docked: {why}"),
+    }
+    .into()
+}
+
+/// A stress run stopped at broken invariant `v`; its outputs are in `out`.
+pub fn violated(v: &impl std::fmt::Display, out: &std::path::Path) -> anyhow::Error {
+    Exit {
+        status: VIOLATED,
+        message: format!(
+            "stopped: {v} (report.json, stress.mcap and last-30s.mcap in {})",
+            out.display()
+        ),
     }
     .into()
 }

@@ -17,7 +17,7 @@ use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::measurement::MeasurementModel;
-use lagoon_camera::vision::runtime;
+use lagoon_camera::vision::{DetectorWorker, runtime};
 use lagoon_planner::mission::Method;
 use lagoon_planner::scenario::PlannerScenario;
 use serde_json::json;
@@ -76,9 +76,25 @@ fn mission_length(s: f64) -> anyhow::Result<f64> {
     Ok(s)
 }
 
-/// The committed calibration of the vision's measurement model.
-fn measurement_model_path() -> PathBuf {
-    runtime::repo_root().join("assets/calibration/vision-measurement.json")
+/// The committed calibration of the vision's measurement model, loaded.
+pub(super) fn measurement_model() -> anyhow::Result<Arc<MeasurementModel>> {
+    let path = runtime::repo_root().join("assets/calibration/vision-measurement.json");
+    Ok(Arc::new(MeasurementModel::load(&path)?))
+}
+
+/// `n` off-screen renderers, and as many detectors when `detector` (else none).
+pub(super) fn renderers_and_detectors(
+    n: usize,
+    detector: bool,
+) -> anyhow::Result<(Vec<Renderer>, Vec<Option<DetectorWorker>>)> {
+    let renderers = (0..n)
+        .map(|_| Renderer::new(KinectModel::default()))
+        .collect::<Result<Vec<_>, _>>()
+        .context("starting the off-screen renderers")?;
+    let detectors = (0..n)
+        .map(|_| detector.then(load_detector).transpose())
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((renderers, detectors))
 }
 
 /// Whether the RON text's top level is `Scenario(...)` (else `PlannerScenario(...)`).
@@ -148,23 +164,12 @@ pub fn execute(
     Ok(match fidelity {
         Fidelity::Des => mission::run_des(planner, method, seed)?,
         Fidelity::Physics => {
-            let model = Arc::new(MeasurementModel::load(&measurement_model_path())?);
-            let kit = MeasuredKit::new(scenario, model);
+            let kit = MeasuredKit::new(scenario, measurement_model()?);
             mission::run_physical(scenario, at, how, kit, progress)?
         }
         Fidelity::Pixels => {
-            let n = planner.apads.len();
-            let mut renderers = (0..n)
-                .map(|_| Renderer::new(KinectModel::default()))
-                .collect::<Result<Vec<_>, _>>()
-                .context("starting the off-screen renderers")?;
-            let mut detectors = if scenario.docking.detector {
-                (0..n)
-                    .map(|_| load_detector().map(Some))
-                    .collect::<Result<Vec<_>, _>>()?
-            } else {
-                (0..n).map(|_| None).collect()
-            };
+            let (mut renderers, mut detectors) =
+                renderers_and_detectors(planner.apads.len(), scenario.docking.detector)?;
             let lent = renderers
                 .iter_mut()
                 .zip(detectors.iter_mut())

@@ -10,5 +10,6 @@ pub mod interrupt;
 pub mod mission;
 pub mod planner;
 pub mod run;
+pub mod stress;
 pub mod vessels;
 pub mod vision;

@@ -150,7 +150,7 @@ pub fn normalised_to_thumbnail(e: [f64; 2], intrinsics: &Intrinsics) -> (i32, i3
 }
 
 /// Writes `img` as a PNG at `path`, atomically.
-fn write_png(path: &Path, img: RgbImage) -> Result<(), DockLogError> {
+pub(crate) fn write_png(path: &Path, img: RgbImage) -> Result<(), DockLogError> {
     let bytes = encode_png(&image::DynamicImage::ImageRgb8(img), path)?;
     write_atomic(path, &bytes).map_err(DockLogError::io(path))
 }

@@ -26,6 +26,8 @@ struct Settings {
     sun_side: bool,
     seed: u64,
     attempts: u64,
+    /// Log the cap's ground-truth label every tick (for scoring the vision).
+    label_frames: bool,
 }
 
 impl Settings {
@@ -36,6 +38,7 @@ impl Settings {
             sun_side: scenario.docking.sun_side,
             seed: scenario.seed,
             attempts: 0,
+            label_frames: false,
         }
     }
 
@@ -46,6 +49,7 @@ impl Settings {
             reported_m: Some(reported_m),
             sun_side: self.sun_side,
             settle_s: MISSION_SETTLE_S,
+            label_frames: self.label_frames,
             ..LoopParams::new(
                 apad_id,
                 dock,
@@ -70,6 +74,14 @@ impl MeasuredKit {
             model,
             settings: Settings::of(scenario),
         }
+    }
+}
+
+impl MeasuredKit {
+    /// Every attempt logs the cap's ground truth each tick (from the poses), for scoring.
+    pub fn labelled(mut self) -> Self {
+        self.settings.label_frames = true;
+        self
     }
 }
 
@@ -103,6 +115,14 @@ impl<'r> CameraKit<'r> {
             free: lent,
             settings: Settings::of(scenario),
         }
+    }
+}
+
+impl CameraKit<'_> {
+    /// Every attempt renders the ID passes and logs the cap's label each tick, for scoring.
+    pub fn labelled(mut self) -> Self {
+        self.settings.label_frames = true;
+        self
     }
 }
 

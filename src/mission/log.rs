@@ -14,8 +14,8 @@ use plotters::prelude::*;
 use serde_json::{Value, json};
 
 use super::physics::MissionView;
-use crate::dock_log::DockLogError;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
+use crate::dock_log::{DockLogError, write_png};
 use crate::json_mcap::{Channel, JsonMcap, stamp};
 
 /// Topics of `mission.mcap`, one channel each, in channel order.
@@ -263,11 +263,7 @@ impl MissionLog {
             ("mission_replay.png", replay(&self.replay)?),
         ];
         for (name, plot) in plots {
-            let path = dir.join(name);
-            let mut png = Vec::new();
-            image::DynamicImage::ImageRgb8(plot.image)
-                .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)?;
-            crate::output::write_atomic(&path, &png).map_err(DockLogError::io(&path))?;
+            write_png(&dir.join(name), plot.image)?;
         }
         Ok(())
     }

@@ -553,6 +553,9 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     k.failed_attempts = if docked { 0 } else { k.failed_attempts + 1 };
                     if k.failed_attempts == LOST_AFTER_FAILURES {
                         self.event(p, "lost", amussel);
+                        if let Some(invariants) = self.sim.invariants_mut() {
+                            invariants.report_lost(amussel);
+                        }
                     }
                     if docked {
                         self.event(p, "docked", amussel);
