@@ -13,7 +13,7 @@ use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::{ColliderHandle, RigidBodyHandle};
 use lagoon_engine::waves::GRAVITY_M_S2;
 use lagoon_vessels::Fleet;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::simulation::Tracked;
 
@@ -81,13 +81,16 @@ impl std::fmt::Display for Violation {
     }
 }
 
-/// The bounds the invariants hold bodies to.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+/// The bounds the invariants hold bodies to (a scenario's `invariants: (...)`; fields left
+/// out keep their defaults).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct Bounds {
     /// Height allowed above the higher of a body's start and still water, beyond the
     /// highest crest the wavefield can make (`Σ aᵢ`) (m).
     pub height_margin_m: f32,
-    /// How far a body's centre may be below the seabed (m).
+    /// How far a body's centre may be below the seabed (m); negative: how far above it the
+    /// centre must stay.
     pub seabed_tolerance_m: f32,
     /// Deepest overlap of two colliders (m).
     pub penetration_m: f32,
@@ -115,6 +118,33 @@ impl Default for Bounds {
     }
 }
 
+impl Bounds {
+    /// Checks every bound is finite and in range; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let positive = [
+            ("height_margin_m", self.height_margin_m),
+            ("penetration_m", self.penetration_m),
+            ("speed_m_s", self.speed_m_s),
+            ("angular_rad_s", self.angular_rad_s),
+            ("acceleration_m_s2", self.acceleration_m_s2),
+            ("area_margin_m", self.area_margin_m),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err((field.into(), format!("a positive bound, got {v}")));
+            }
+        }
+        let t = self.seabed_tolerance_m;
+        if !(t.is_finite() && (-1.0..=10.0).contains(&t)) {
+            return Err((
+                "seabed_tolerance_m".into(),
+                format!("a tolerance in [−1, 10] m, got {t}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The largest values seen of what the bounds limit, to show how close a run came.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Extremes {
@@ -137,11 +167,17 @@ pub struct Invariants {
 }
 
 impl Invariants {
-    /// A checker with `bounds`, for bodies as they are now.
-    pub fn new(bounds: Bounds) -> Self {
+    /// A checker with `bounds`, for the `tracked` bodies of `world` as they are now (bodies
+    /// that appear later start where they are first seen).
+    pub fn new(bounds: Bounds, world: &World, tracked: &[Tracked]) -> Self {
+        let bodies = &world.physics().bodies;
+        let start_z = tracked
+            .iter()
+            .filter_map(|t| Some((t.handle, bodies.get(t.handle)?.translation().z)))
+            .collect();
         Self {
             bounds,
-            start_z: HashMap::new(),
+            start_z,
             last_velocity: HashMap::new(),
             lost: BTreeSet::new(),
             extremes: Extremes::default(),
@@ -183,12 +219,8 @@ impl Invariants {
             })
         };
         let b = self.bounds;
-        let crest: f32 = world
-            .wavefield()
-            .components()
-            .iter()
-            .map(|c| c.amplitude_m.abs())
-            .sum();
+        let crest =
+            (world.wavefield().components().iter()).fold(0.0, |sum, c| sum + c.amplitude_m.abs());
         let bodies = &world.physics().bodies;
         for body in tracked {
             let Some(rb) = bodies.get(body.handle) else {
@@ -353,9 +385,10 @@ impl Invariants {
             body: owner(c1),
             invariant: Invariant::Penetration,
             detail: format!(
-                "{depth:.3} m into {}, tolerance {} m",
+                "{:.3} mm into {}, tolerance {} mm",
+                1e3 * depth,
                 owner(c2),
-                self.bounds.penetration_m
+                1e3 * self.bounds.penetration_m
             ),
         })
     }

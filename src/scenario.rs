@@ -88,10 +88,14 @@ pub struct Scenario {
     /// current, sun, camera conditions, faults, debris.
     #[serde(default)]
     pub timeline: Vec<TimelineEntry>,
-    /// Check the invariants ([`crate::invariants`]) within these bounds every step of the
-    /// simulation [`Scenario::build`] makes (the stress runs set it); not part of the file.
+    /// The bounds of the invariants a stress run checks every step (see
+    /// [`crate::invariants::Bounds`]).
+    #[serde(default)]
+    pub invariants: Bounds,
+    /// Check the invariants within [`Scenario::invariants`] every step of the simulation
+    /// [`Scenario::build`] makes (the stress runs set it); not part of the file.
     #[serde(skip)]
-    pub watch: Option<Bounds>,
+    pub watch: bool,
     /// The text the scenario was parsed from, so that checks at [`Scenario::build`] point at
     /// file:line:column too; not part of the scenario's value.
     #[serde(skip)]
@@ -362,6 +366,9 @@ impl Scenario {
                 .validate()
                 .map_err(|(field, expected)| (format!("camera.environment.{field}"), expected))?;
         }
+        self.invariants
+            .validate()
+            .map_err(|(field, expected)| (format!("invariants.{field}"), expected))?;
         timeline::validate(
             &self.timeline,
             self.dt_s,
@@ -602,8 +609,8 @@ impl Scenario {
             self.camera_environment(),
             Timeline::new(&self.timeline, base_dir),
         );
-        if let Some(bounds) = self.watch {
-            sim.watch(bounds);
+        if self.watch {
+            sim.watch(self.invariants);
         }
         Ok(sim)
     }

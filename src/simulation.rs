@@ -63,7 +63,7 @@ impl Simulation {
     /// Checks the invariants ([`crate::invariants`]) within `bounds` after every step from
     /// now on; the first one broken makes [`Simulation::step`] fail.
     pub fn watch(&mut self, bounds: Bounds) {
-        self.invariants = Some(Invariants::new(bounds));
+        self.invariants = Some(Invariants::new(bounds, &self.world, &self.tracked));
     }
 
     /// The invariant checker, once watched.

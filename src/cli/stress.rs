@@ -10,7 +10,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use lagoon::closed_loop::LoopError;
 use lagoon::dock_log::DockLogError;
-use lagoon::invariants::{Bounds, Extremes, Violation};
+use lagoon::invariants::{Extremes, Violation};
 use lagoon::mission::kits::{CameraKit, MeasuredKit};
 use lagoon::mission::physics::{DockingKit, MissionView, TICK_S};
 use lagoon::mission::{Fidelity, MissionError};
@@ -101,8 +101,8 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
         m.mission_s = duration_s;
     }
     let method = parse_method(&args.method)?;
-    let bounds = Bounds::default();
-    scenario.watch = Some(bounds);
+    let bounds = scenario.invariants;
+    scenario.watch = true;
     create_out(&args.out)?;
     let activity = if scenario.mission.is_some() {
         Activity::Mission
@@ -217,11 +217,16 @@ impl Sink<'_> {
     /// failed).
     fn tick(&mut self, sim: &Simulation, doing: &str) -> bool {
         self.windows.tick(sim, TICK_S);
+        self.observe(sim, doing);
+        self.bar.set_position(sim.world.time_s() as u64);
+        self.error.is_none() && !self.flag.load(Ordering::Relaxed)
+    }
+
+    /// Logs `sim` (doing `doing`) without counting a tick.
+    fn observe(&mut self, sim: &Simulation, doing: &str) {
         if let Err(e) = self.log.observe(sim, doing) {
             self.error.get_or_insert(e);
         }
-        self.bar.set_position(sim.world.time_s() as u64);
-        self.error.is_none() && !self.flag.load(Ordering::Relaxed)
     }
 }
 
@@ -273,11 +278,14 @@ fn drive<K: DockingKit>(
         );
     };
     let mut outcome = Outcome::default();
+    sink.observe(rounds.sim(), "start");
     while rounds.sim().world.time_s() < duration_s {
         match rounds.tick() {
             Ok(()) => {}
             Err(LoopError::Violation(v)) => {
                 outcome.violation = Some(*v);
+                // The state that broke it closes the replay.
+                sink.observe(rounds.sim(), "violation");
                 break;
             }
             Err(e) => return Err(e.into()),
