@@ -199,13 +199,22 @@ const CONDITIONS: [Condition; 9] = [
     ("distance_6_8m", |t| t.distance_m >= 6.0),
     ("calm", |t| t.hs_m < 0.1),
     ("rough", |t| t.hs_m >= 0.1),
-    ("into_sun", |t| t.sun_relative_deg.abs() < 45.0),
-    ("sun_abeam", |t| {
-        45.0 <= t.sun_relative_deg.abs() && t.sun_relative_deg.abs() < 135.0
-    }),
-    ("sun_behind", |t| t.sun_relative_deg.abs() >= 135.0),
+    ("into_sun", |t| sun_relation(t.sun_relative_deg) == "into_sun"),
+    ("sun_abeam", |t| sun_relation(t.sun_relative_deg) == "sun_abeam"),
+    ("sun_behind", |t| sun_relation(t.sun_relative_deg) == "sun_behind"),
     ("night", |t| t.sun_elevation_deg < 0.0),
 ];
+
+/// Where the sun is relative to an approach, from its azimuth relative to the approach
+/// (degrees, 0 = into the sun): `into_sun` within 45°, `sun_behind` beyond 135°, else
+/// `sun_abeam`.
+pub fn sun_relation(relative_deg: f32) -> &'static str {
+    match relative_deg.abs() {
+        a if a < 45.0 => "into_sun",
+        a if a < 135.0 => "sun_abeam",
+        _ => "sun_behind",
+    }
+}
 
 /// A campaign: the base scenario (its first aPad docks with its first aMussel), the
 /// settings every trial shares and the ranges trials are drawn from.

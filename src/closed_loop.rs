@@ -392,12 +392,16 @@ impl Eyes for CameraEyes<'_> {
             sim.camera,
             Vec::new(),
         );
-        let frame = self.renderer.render(
+        let mut frame = self.renderer.render(
             &snapshot,
             sensor,
             self.noise_seed ^ self.frames,
             self.label_frames || self.vision.wants_id_passes(pan_moving),
         )?;
+        // A camera dropout: the Kinect delivers black frames.
+        if sim.fleet.apads()[apad_index].camera_dark(t) {
+            frame.pixels.fill(0);
+        }
         self.frames += 1;
         let cap = self
             .label_frames
@@ -447,7 +451,7 @@ impl Eyes for ModelEyes {
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
         self.vision.set_sensor(sensor_for(sim));
-        let caps = cap_views(
+        let mut caps = cap_views(
             &sim.world,
             &sim.fleet,
             apad_index,
@@ -474,6 +478,10 @@ impl Eyes for ModelEyes {
                     })
             })
             .flatten();
+        // A camera dropout: black frames show no cap.
+        if sim.fleet.apads()[apad_index].camera_dark(t) {
+            caps.clear();
+        }
         Ok(Look {
             seen: self.vision.see(&caps, &conditions, t, pan_moving),
             cap,

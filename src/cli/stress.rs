@@ -173,6 +173,7 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
         extremes: outcome.extremes,
         timeline: outcome.timeline,
         windows: window_reports,
+        by_sun: lagoon::stress::by_sun(&outcome.attempts),
         attempts: outcome.attempts,
         mission: outcome.mission,
     };
@@ -381,6 +382,16 @@ fn print_summary(report: &StressReport, wall_s: f64, out: &Path) {
             pct(w.thrust_saturation),
             w.uptime_pct
                 .map_or(String::new(), |u| format!(", uptime {u:.1} %"))
+        );
+    }
+    for s in &report.by_sun {
+        println!(
+            "  {:<10} docked {}/{}, median {}",
+            s.sun,
+            s.docked,
+            s.attempts,
+            s.median_time_to_dock_s
+                .map_or("-".into(), |t| format!("{t:.1} s"))
         );
     }
     match &report.first_violation {

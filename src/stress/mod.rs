@@ -10,6 +10,7 @@ pub mod windows;
 
 use serde::Serialize;
 
+use crate::campaign::sun_relation;
 use crate::invariants::{Bounds, Extremes, Violation};
 use crate::mission::Fidelity;
 use crate::timeline::Applied;
@@ -37,6 +38,40 @@ pub struct MissionOutcome {
     pub lost: Vec<u32>,
 }
 
+/// Docking attempts in one sun relation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SunTally {
+    pub sun: &'static str,
+    pub attempts: usize,
+    pub docked: usize,
+    pub median_time_to_dock_s: Option<f64>,
+}
+
+/// The attempts tallied by the sun's relation to their approach (by day) or night.
+pub fn by_sun(attempts: &[RoundAttempt]) -> Vec<SunTally> {
+    let class = |a: &RoundAttempt| {
+        if a.sun_elevation_deg < 0.0 {
+            "night"
+        } else {
+            sun_relation(a.sun_relative_deg)
+        }
+    };
+    ["into_sun", "sun_abeam", "sun_behind", "night"]
+        .into_iter()
+        .filter_map(|sun| {
+            let of: Vec<&RoundAttempt> = attempts.iter().filter(|a| class(a) == sun).collect();
+            let mut times: Vec<f64> = of.iter().filter_map(|a| a.time_to_dock_s).collect();
+            times.sort_by(f64::total_cmp);
+            (!of.is_empty()).then(|| SunTally {
+                sun,
+                attempts: of.len(),
+                docked: of.iter().filter(|a| a.captured).count(),
+                median_time_to_dock_s: windows::median(&times),
+            })
+        })
+        .collect()
+}
+
 /// `report.json` of a stress run. Everything in it follows from the scenario and the seed:
 /// the same seed gives the same report (the wall time is printed, not reported).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -59,7 +94,10 @@ pub struct StressReport {
     pub timeline: Vec<Applied>,
     /// One object per timeline window.
     pub windows: Vec<WindowReport>,
-    /// Every docking attempt of the docking activity.
+    /// Every docking attempt of the docking activity, and their tallies by the sun's place
+    /// relative to the approach (`into_sun`, `sun_abeam`, `sun_behind`; `night` below the
+    /// horizon).
     pub attempts: Vec<RoundAttempt>,
+    pub by_sun: Vec<SunTally>,
     pub mission: Option<MissionOutcome>,
 }

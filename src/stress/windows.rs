@@ -239,7 +239,7 @@ fn index(starts: &[f64], t: f64) -> usize {
 }
 
 /// Median of sorted `values`.
-fn median(values: &[f64]) -> Option<f64> {
+pub fn median(values: &[f64]) -> Option<f64> {
     let n = values.len();
     match n {
         0 => None,

@@ -14,6 +14,9 @@ pub enum Sensor {
     Imu,
     /// The water-speed log (Doppler velocity log) the current estimate comes from.
     SpeedLog,
+    /// The docking Kinect: a dropout blacks its frames out (its noise is the scenario's
+    /// camera conditions, not a fault).
+    Camera,
 }
 
 /// What goes wrong.
@@ -45,6 +48,12 @@ pub enum FaultKind {
         amussel: u32,
         velocity_m_s: (f32, f32),
     },
+    /// aMussel `amussel` floods: its buoyancy engine sinks it to the bed and obeys no
+    /// further command.
+    AmusselSink { amussel: u32 },
+    /// Every acoustic and Wi-Fi link is down for `duration_s`: no report reaches an aPad and
+    /// no command reaches an aMussel (the sender cannot tell).
+    CommLoss { duration_s: f32 },
 }
 
 /// A fault and when it strikes.
@@ -82,13 +91,24 @@ impl FaultSpec {
                     ));
                 }
             }
-            FaultKind::SensorDropout { duration_s, .. } => {
+            FaultKind::SensorDropout { duration_s, .. } | FaultKind::CommLoss { duration_s } => {
                 if !(duration_s.is_finite() && *duration_s > 0.0) {
                     return Err((
                         "kind.duration_s".into(),
                         format!("a positive duration (s), got {duration_s}"),
                     ));
                 }
+            }
+            FaultKind::SensorNoise {
+                sensor: Sensor::Camera,
+                ..
+            } => {
+                return Err((
+                    "kind.sensor".into(),
+                    "Gps, Imu or SpeedLog (the camera's noise is the scenario's `camera` \
+                     conditions)"
+                        .into(),
+                ));
             }
             FaultKind::SensorNoise { scale, .. } => {
                 if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
@@ -109,6 +129,7 @@ impl FaultSpec {
                     ));
                 }
             }
+            FaultKind::AmusselSink { .. } => {}
         }
         Ok(())
     }

@@ -84,6 +84,10 @@ impl Apad {
     pub fn status(&self) -> PrimitiveStatus {
         self.guidance.status()
     }
+    /// Whether the docking camera's frames are black at `t_s` (a camera dropout).
+    pub fn camera_dark(&self, t_s: f64) -> bool {
+        t_s < self.sensors.camera_dropout_until_s
+    }
     /// Thruster health matrix (effectiveness 0..1 per thruster).
     pub fn health(&self) -> [f32; THRUSTER_COUNT] {
         self.thrusters.health()
@@ -157,6 +161,8 @@ pub struct Amussel {
     batteries: AmusselBatteries,
     gps: SurfaceGps,
     drift_m_s: Option<[f32; 2]>,
+    /// Flooded ([`FaultKind::AmusselSink`]): sunk, deaf to commands.
+    flooded: bool,
     depth_m: f32,
     surfaced: bool,
     charging: bool,
@@ -226,6 +232,10 @@ pub struct Fleet {
     comms: CommsParams,
     reports: VecDeque<Report>,
     coils: Vec<Option<Vector>>,
+    /// Every link is down until this time (s; [`FaultKind::CommLoss`]).
+    comm_loss_until_s: f64,
+    /// The time of the last update (s).
+    time_s: f64,
 }
 
 fn invalid((path, expected): (String, String)) -> VesselError {
@@ -329,6 +339,7 @@ impl Fleet {
                 batteries: AmusselBatteries::new(spec.batteries),
                 gps: SurfaceGps::new(spec.gps, streams.stream(&format!("gps.{}", spec.id))),
                 drift_m_s: None,
+                flooded: false,
                 depth_m: -z,
                 surfaced: false,
                 charging: false,
@@ -346,6 +357,8 @@ impl Fleet {
             comms,
             reports: VecDeque::new(),
             coils,
+            comm_loss_until_s: f64::NEG_INFINITY,
+            time_s: 0.0,
         })
     }
 
@@ -429,8 +442,10 @@ impl Fleet {
         Ok(())
     }
 
-    /// Tells aMussel `id` to sink, surface or hover.
+    /// Tells aMussel `id` to sink, surface or hover. Lost without a word while the links are
+    /// down ([`FaultKind::CommLoss`]) and ignored by a flooded aMussel.
     pub fn set_amussel_mode(&mut self, id: u32, mode: BuoyancyMode) -> Result<(), VesselError> {
+        let links_up = !self.comm_lost();
         let m = self
             .amussels
             .iter_mut()
@@ -439,8 +454,15 @@ impl Fleet {
                 kind: "aMussel",
                 id,
             })?;
-        m.engine.set_mode(mode);
+        if links_up && !m.flooded {
+            m.engine.set_mode(mode);
+        }
         Ok(())
+    }
+
+    /// Whether every link is down now ([`FaultKind::CommLoss`]).
+    pub fn comm_lost(&self) -> bool {
+        self.time_s < self.comm_loss_until_s
     }
 
     /// Reports received since the last call, in arrival order (at most
@@ -453,7 +475,9 @@ impl Fleet {
     pub fn update(&mut self, world: &mut World) -> Result<(), VesselError> {
         let t = world.time_s();
         let dt = world.dt_s();
+        self.time_s = t;
         self.apply_faults(t);
+        let links_up = !self.comm_lost();
         for apad in &mut self.apads {
             update_apad(apad, world, t, dt)?;
         }
@@ -470,7 +494,9 @@ impl Fleet {
         let n = self.amussels.len();
         for (k, m) in self.amussels.iter_mut().enumerate() {
             let at = update_amussel(m, world, t, dt)?;
-            if let Some(report) = report_of(m, at, (k, n), &receivers, &self.comms, t, dt) {
+            if let Some(report) = report_of(m, at, (k, n), &receivers, &self.comms, t, dt)
+                && links_up
+            {
                 if self.reports.len() == MAX_PENDING_REPORTS {
                     self.reports.pop_front();
                 }
@@ -503,6 +529,7 @@ impl Fleet {
                             Sensor::Gps => a.sensors.gps_dropout_until_s = until,
                             Sensor::Imu => a.sensors.imu_dropout_until_s = until,
                             Sensor::SpeedLog => a.sensors.speed_log_dropout_until_s = until,
+                            Sensor::Camera => a.sensors.camera_dropout_until_s = until,
                         }
                     }
                 }
@@ -516,6 +543,8 @@ impl Fleet {
                             Sensor::Gps => a.sensors.gps_noise_scale = scale,
                             Sensor::Imu => a.sensors.imu_noise_scale = scale,
                             Sensor::SpeedLog => a.sensors.speed_log_noise_scale = scale,
+                            // Refused by validation: the camera's noise is its conditions.
+                            Sensor::Camera => {}
                         }
                     }
                 }
@@ -526,6 +555,15 @@ impl Fleet {
                     if let Some(m) = self.amussels.iter_mut().find(|m| m.id == amussel) {
                         m.drift_m_s = Some([u, v]);
                     }
+                }
+                FaultKind::AmusselSink { amussel } => {
+                    if let Some(m) = self.amussels.iter_mut().find(|m| m.id == amussel) {
+                        m.engine.set_mode(BuoyancyMode::Sink);
+                        m.flooded = true;
+                    }
+                }
+                FaultKind::CommLoss { duration_s } => {
+                    self.comm_loss_until_s = t + f64::from(duration_s);
                 }
             }
         }

@@ -115,6 +115,8 @@ pub struct SensorHealth {
     pub speed_log_dropout_until_s: f64,
     /// Multiplier on the water-speed log's noise.
     pub speed_log_noise_scale: f32,
+    /// The docking camera's frames are black until this time (s).
+    pub camera_dropout_until_s: f64,
 }
 
 impl Default for SensorHealth {
@@ -126,6 +128,7 @@ impl Default for SensorHealth {
             imu_noise_scale: 1.0,
             speed_log_dropout_until_s: f64::NEG_INFINITY,
             speed_log_noise_scale: 1.0,
+            camera_dropout_until_s: f64::NEG_INFINITY,
         }
     }
 }

@@ -267,11 +267,12 @@ pub fn validate_fleet(
             | FaultKind::SensorNoise { apad, .. } => {
                 ("apad", *apad, apads.iter().any(|a| a.id == *apad))
             }
-            FaultKind::AmusselDrift { amussel, .. } => (
+            FaultKind::AmusselDrift { amussel, .. } | FaultKind::AmusselSink { amussel } => (
                 "amussel",
                 *amussel,
                 amussels.iter().any(|m| m.id == *amussel),
             ),
+            FaultKind::CommLoss { .. } => continue,
         };
         if !known {
             return Err((
