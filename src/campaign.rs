@@ -199,9 +199,15 @@ const CONDITIONS: [Condition; 9] = [
     ("distance_6_8m", |t| t.distance_m >= 6.0),
     ("calm", |t| t.hs_m < 0.1),
     ("rough", |t| t.hs_m >= 0.1),
-    ("into_sun", |t| sun_relation(t.sun_relative_deg) == "into_sun"),
-    ("sun_abeam", |t| sun_relation(t.sun_relative_deg) == "sun_abeam"),
-    ("sun_behind", |t| sun_relation(t.sun_relative_deg) == "sun_behind"),
+    ("into_sun", |t| {
+        sun_relation(t.sun_relative_deg) == "into_sun"
+    }),
+    ("sun_abeam", |t| {
+        sun_relation(t.sun_relative_deg) == "sun_abeam"
+    }),
+    ("sun_behind", |t| {
+        sun_relation(t.sun_relative_deg) == "sun_behind"
+    }),
     ("night", |t| t.sun_elevation_deg < 0.0),
 ];
 

@@ -37,8 +37,12 @@ fn every_scenario_file_parses_and_validates() {
         let text = std::fs::read_to_string(&file).unwrap();
         match top_level_name(&text).as_str() {
             "Scenario" => {
-                let scenario = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
+                let mut scenario = Scenario::load(&file).unwrap_or_else(|e| panic!("{e}"));
                 let base = lagoon::scenario::base_dir_of(&file);
+                // A mission's fleet (which its faults name) comes from the mission.
+                if let Some(mission) = scenario.mission.clone() {
+                    scenario = lagoon::mission::mission_scenario(&scenario, &mission, 0).0;
+                }
                 scenario
                     .build(&base, &file.display().to_string())
                     .unwrap_or_else(|e| panic!("{e}"));

@@ -294,7 +294,8 @@ fn drive<K: DockingKit>(
         if let Some((attempt, samples)) = rounds.take_ended() {
             sink.windows
                 .attempt(attempt.start_s, attempt.time_to_dock_s, &samples);
-            if let Err(e) = sink.log.attempt(attempt.end_s, &attempt) {
+            let span = (attempt.start_s, attempt.end_s);
+            if let Err(e) = sink.log.attempt(span, attempt.captured, &attempt) {
                 sink.error.get_or_insert(e);
             }
             outcome.attempts.push(attempt);
@@ -326,7 +327,7 @@ fn mission(
             for a in &run.attempts {
                 let docked = a.captured.then_some(a.end_s - a.start_s);
                 sink.windows.attempt(a.start_s, docked, &[]);
-                if let Err(e) = sink.log.attempt(a.end_s, a) {
+                if let Err(e) = sink.log.attempt((a.start_s, a.end_s), a.captured, a) {
                     sink.error.get_or_insert(e);
                 }
             }

@@ -50,6 +50,8 @@ pub struct StressLog {
     recent: VecDeque<(f64, Value, Value)>,
     conditions: Vec<ConditionPoint>,
     entries: Vec<Applied>,
+    /// Every docking attempt: when it started, whether it docked.
+    attempts: Vec<(f64, bool)>,
 }
 
 fn channels() -> Vec<Channel<'static>> {
@@ -73,6 +75,7 @@ impl StressLog {
             recent: VecDeque::new(),
             conditions: Vec::new(),
             entries: Vec::new(),
+            attempts: Vec::new(),
         })
     }
 
@@ -114,14 +117,16 @@ impl StressLog {
         Ok(self.mcap.write(t, messages)?)
     }
 
-    /// Logs a docking attempt that ended at `time_s`.
+    /// Logs a docking attempt from `start_s` to `end_s` that docked or not.
     pub fn attempt(
         &mut self,
-        time_s: f64,
+        (start_s, end_s): (f64, f64),
+        docked: bool,
         attempt: &impl serde::Serialize,
     ) -> Result<(), DockLogError> {
-        let message = json!({ "timestamp": stamp(time_s), "attempt": attempt });
-        Ok(self.mcap.write(time_s, [(3, message)])?)
+        self.attempts.push((start_s, docked));
+        let message = json!({ "timestamp": stamp(end_s), "attempt": attempt });
+        Ok(self.mcap.write(end_s, [(3, message)])?)
     }
 
     /// Closes the logs in `dir`: the violation into both MCAP files, the last 30 s after a
@@ -143,7 +148,7 @@ impl StressLog {
             replay.finish()?;
         }
         self.mcap.finish()?;
-        let plot = timeline_plot(&self.conditions, &self.entries, windows)?;
+        let plot = timeline_plot(&self.conditions, &self.entries, windows, &self.attempts)?;
         write_png(&dir.join("timeline.png"), plot.image)
     }
 }
@@ -191,11 +196,13 @@ fn conditions(sim: &Simulation, activity: &str) -> Value {
 
 /// Conditions over time (top: Hs and wind; middle: sun elevation) and the windows' metrics
 /// (bottom: docking success, the thresholder's and detector's recall, uptime, thrust
-/// saturation), with a grey line where each timeline entry starts.
+/// saturation; each docking attempt a dot at its start, green docked, red not), with a grey
+/// line where each timeline entry starts.
 pub fn timeline_plot(
     conditions: &[ConditionPoint],
     entries: &[Applied],
     windows: &[WindowReport],
+    attempts: &[(f64, bool)],
 ) -> Result<Plot, DockLogError> {
     draw(PLOT_PX, |root| {
         let t_end = windows
@@ -305,7 +312,13 @@ pub fn timeline_plot(
             RED,
             "thrust saturation",
         )?;
-        legend(&mut metrics, SeriesLabelPosition::LowerLeft)?;
+        metrics
+            .draw_series(attempts.iter().map(|&(t, docked)| {
+                let (y, colour) = if docked { (1.0, GREEN) } else { (0.0, RED) };
+                Circle::new((t, y), 5, colour.filled())
+            }))
+            .map_err(DockLogError::plot)?;
+        legend(&mut metrics, SeriesLabelPosition::UpperRight)?;
         Ok(vec![
             sea.as_coord_spec().clone(),
             sun.as_coord_spec().clone(),
