@@ -302,7 +302,7 @@ impl Invariants {
                 }
             }
         }
-        if let Some(v) = self.penetration(world, tracked) {
+        if let Some(v) = self.penetration(world, fleet, tracked) {
             return Some(v);
         }
         for a in fleet.apads() {
@@ -353,19 +353,30 @@ impl Invariants {
     }
 
     /// The deepest overlap of any two colliders, if beyond the tolerance.
-    fn penetration(&mut self, world: &World, tracked: &[Tracked]) -> Option<Violation> {
+    fn penetration(
+        &mut self,
+        world: &World,
+        fleet: &Fleet,
+        tracked: &[Tracked],
+    ) -> Option<Violation> {
         let physics = world.physics();
         let owner = |c: ColliderHandle| -> String {
             if c == world.seabed_collider() {
                 return "seabed".into();
             }
-            let parent = physics.colliders.get(c).and_then(|c| c.parent());
-            parent
-                .and_then(|h| tracked.iter().find(|t| t.handle == h))
-                .map_or_else(
-                    || format!("an unlogged body (collider {:?})", c.0),
-                    |t| t.name.clone(),
-                )
+            let Some(body) = physics.colliders.get(c).and_then(|c| c.parent()) else {
+                return format!("collider {:?}", c.0);
+            };
+            if let Some(t) = tracked.iter().find(|t| t.handle == body) {
+                return t.name.clone();
+            }
+            // The docks' shutter arms are bodies of their own.
+            for a in fleet.apads() {
+                if let Some(dock) = a.shutter_arms().iter().position(|&h| h == body) {
+                    return format!("apad{} dock {dock} shutter", a.id());
+                }
+            }
+            format!("an unlogged body (collider {:?})", c.0)
         };
         let mut deepest: Option<(f32, ColliderHandle, ColliderHandle)> = None;
         for pair in physics.narrow_phase.contact_pairs() {
