@@ -390,7 +390,7 @@ impl Eyes for CameraEyes<'_> {
             apad_index,
             (self.renderer.kinect(), sensor),
             sim.camera,
-            Vec::new(),
+            sim.distractors(),
         );
         let mut frame = self.renderer.render(
             &snapshot,

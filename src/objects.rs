@@ -1,6 +1,7 @@
 //! Passive objects of a scenario: floats, buoys, debris, sunken blocks — rigid bodies that
 //! only the water and contacts move.
 
+use lagoon_camera::render::snapshot::DistractorKind;
 use lagoon_engine::hydrodynamics::{HydroCoefficients, WindExposure};
 use lagoon_engine::hydrostatics::{HullMesh, HullPart};
 use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
@@ -49,6 +50,24 @@ fn cylinder_segments(radius_m: f32) -> u16 {
 const WIND_DRAG_COEFFICIENT: f32 = 1.0;
 
 impl ObjectSpec {
+    /// How the renderer draws it: a box over 1 m as a pontoon, a smaller one as debris, a
+    /// cylinder as a red buoy, each scaled from the mesh's nominal size.
+    pub fn look(&self) -> (DistractorKind, f32) {
+        match self.shape {
+            Shape::Cuboid {
+                half_extents_m: (x, y, z),
+            } => {
+                let half = x.max(y).max(z);
+                if half > 1.0 {
+                    (DistractorKind::Pontoon, half / 2.0)
+                } else {
+                    (DistractorKind::Debris, half / 0.2)
+                }
+            }
+            Shape::Cylinder { radius_m, .. } => (DistractorKind::RedBuoy, radius_m / 0.15),
+        }
+    }
+
     /// Half extents of the shape's bounding box (m).
     pub fn half_extents_m(&self) -> [f32; 3] {
         match self.shape {

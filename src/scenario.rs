@@ -595,12 +595,15 @@ impl Scenario {
                 handle: m.handle(),
             }))
             .collect();
+        let mut drawn = Vec::new();
         for object in &self.objects {
             let handle = object.spawn(&mut world).map_err(world_error)?;
             tracked.push(Tracked {
                 name: object.name.clone(),
                 handle,
             });
+            let (kind, scale) = object.look();
+            drawn.push((handle, kind, scale));
         }
         let mut sim = Simulation::new(
             world,
@@ -609,6 +612,7 @@ impl Scenario {
             self.camera_environment(),
             Timeline::new(&self.timeline, base_dir),
         );
+        sim.drawn = drawn;
         if self.watch {
             sim.watch(self.invariants);
         }

@@ -1,7 +1,8 @@
 //! A running scenario: the water world, the fleet of vessels acting in it, and the bodies
 //! that are logged.
 
-use lagoon_camera::render::snapshot::Environment;
+use lagoon_camera::render::capture::floating_distractor;
+use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Environment};
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
 use lagoon_vessels::primitives::Primitive;
@@ -36,6 +37,9 @@ pub struct Simulation {
     pub tracked: Vec<Tracked>,
     /// The docking camera's conditions now: the scenario's, as its timeline changes them.
     pub camera: Environment,
+    /// The passive objects the camera draws (objects and the timeline's debris): body,
+    /// look and scale.
+    pub drawn: Vec<(RigidBodyHandle, DistractorKind, f32)>,
     timeline: Timeline,
     invariants: Option<Invariants>,
 }
@@ -55,9 +59,20 @@ impl Simulation {
             fleet,
             tracked,
             camera,
+            drawn: Vec::new(),
             timeline,
             invariants: None,
         }
+    }
+
+    /// The passive objects as the renderer draws them now: those afloat or near the surface,
+    /// on the water there ([`floating_distractor`]).
+    pub fn distractors(&self) -> Vec<Distractor> {
+        (self.drawn.iter())
+            .filter_map(|&(handle, kind, scale)| {
+                floating_distractor(&self.world, handle, kind, scale)
+            })
+            .collect()
     }
 
     /// Checks the invariants ([`crate::invariants`]) within `bounds` after every step from
@@ -84,8 +99,11 @@ impl Simulation {
     /// One fixed step: the timeline's due changes, then vessels (sensors, controllers,
     /// thrusters, buoyancy engines, batteries, faults) act, then the world integrates.
     pub fn step(&mut self) -> Result<(), StepError> {
-        self.timeline
-            .apply_due(&mut self.world, &mut self.camera, &mut self.tracked)?;
+        self.timeline.apply_due(
+            &mut self.world,
+            &mut self.camera,
+            (&mut self.tracked, &mut self.drawn),
+        )?;
         self.fleet.update(&mut self.world)?;
         self.world.step();
         if let Some(invariants) = &mut self.invariants

@@ -13,9 +13,10 @@
 
 use std::path::{Path, PathBuf};
 
-use lagoon_camera::render::snapshot::{Environment, MAX_WAVE_COMPONENTS};
+use lagoon_camera::render::snapshot::{DistractorKind, Environment, MAX_WAVE_COMPONENTS};
 use lagoon_engine::conditions::{Ramp, validate_change};
 use lagoon_engine::current::CurrentSpec;
+use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
 use lagoon_engine::waves::WaveSpec;
 use lagoon_engine::wind::WindSpec;
 use lagoon_engine::{SunSpec, World, WorldChange};
@@ -55,7 +56,8 @@ pub enum Change {
     Camera(CameraChange),
     /// A fault strikes (a `faults:` entry's `kind`).
     Fault(FaultKind),
-    /// A passive object appears (an `objects:` entry), e.g. floating debris.
+    /// A passive object appears (an `objects:` entry), e.g. floating debris: a body in the
+    /// physics, drawn by the docking camera ([`crate::objects::ObjectSpec::look`]).
     Debris(ObjectSpec),
 }
 
@@ -300,7 +302,10 @@ impl Timeline {
         &mut self,
         world: &mut World,
         camera: &mut Environment,
-        tracked: &mut Vec<Tracked>,
+        (tracked, drawn): (
+            &mut Vec<Tracked>,
+            &mut Vec<(RigidBodyHandle, DistractorKind, f32)>,
+        ),
     ) -> Result<(), VesselError> {
         let t = world.time_s();
         while let Some((_, e)) = self.entries.get(self.next).filter(|(_, e)| e.at_s <= t) {
@@ -321,6 +326,8 @@ impl Timeline {
                         name: object.name.clone(),
                         handle,
                     });
+                    let (kind, scale) = object.look();
+                    drawn.push((handle, kind, scale));
                 }
                 _ => {}
             }

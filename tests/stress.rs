@@ -377,3 +377,41 @@ fn invariant_bounds_in_a_scenario_are_checked() {
     assert!(err.contains("`invariants.height_margin_m`"), "{err}");
     assert_eq!(Bounds::default().validate(), Ok(()));
 }
+
+#[test]
+fn debris_appears_when_the_timeline_says_and_the_camera_draws_it() {
+    let text = r#"Scenario(
+        name: "debris",
+        world: World(
+            area: [(-20.0, -20.0), (20.0, -20.0), (20.0, 20.0), (-20.0, 20.0)],
+            seabed: Flat(depth_m: 3.0),
+        ),
+        apads: [(id: 1, position_m: (0.0, 0.0))],
+        objects: [(name: "buoy", shape: Cylinder(radius_m: 0.15, height_m: 0.6), mass_kg: 5.0,
+            position_m: (-5.0, 3.0, 0.0))],
+        timeline: [(at_s: 1.0, set: Debris((name: "plank", shape: Cuboid(half_extents_m:
+            (0.4, 0.1, 0.03)), mass_kg: 0.8, position_m: (3.0, 0.5, 0.0))))],
+    )"#;
+    let scenario = Scenario::from_ron_str(text, "debris.ron").unwrap();
+    let mut sim = scenario.build(Path::new("."), "debris.ron").unwrap();
+    let kinds = |sim: &lagoon::simulation::Simulation| {
+        sim.distractors().iter().map(|d| d.kind).collect::<Vec<_>>()
+    };
+    use lagoon_camera::render::snapshot::DistractorKind;
+    assert_eq!(kinds(&sim), [DistractorKind::RedBuoy]);
+    while sim.world.time_s() < 2.0 {
+        sim.step().unwrap();
+    }
+    assert_eq!(
+        kinds(&sim),
+        [DistractorKind::RedBuoy, DistractorKind::Debris]
+    );
+    assert!(sim.tracked.iter().any(|t| t.name == "plank"), "logged too");
+    let plank = sim.distractors()[1];
+    let [x, y, z] = plank.world_from_body.position_m;
+    assert!(
+        (x - 3.0).abs() < 0.2 && (y - 0.5).abs() < 0.2,
+        "where it appeared: {x}, {y}"
+    );
+    assert!(z.abs() < 0.05, "on the water: z = {z}");
+}

@@ -7,13 +7,12 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
-use lagoon::objects::Shape;
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::dataset::scene::{self as dataset_scene, SceneBase};
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
 use lagoon_camera::render::pool::DEFAULT_RENDERERS;
 use lagoon_camera::render::scenes::FixedScene;
-use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
+use lagoon_camera::render::snapshot::{Distractor, Pose};
 use lagoon_camera::render::{KinectModel, RenderJob, RenderPool, Sensor, WorldSnapshot};
 use lagoon_engine::SeabedSpec;
 use lagoon_vessels::cpu_time::process_cpu_s;
@@ -82,19 +81,7 @@ fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
         .objects
         .iter()
         .map(|o| {
-            let (kind, scale) = match o.shape {
-                Shape::Cuboid {
-                    half_extents_m: (x, y, z),
-                } => {
-                    let half = x.max(y).max(z);
-                    if half > 1.0 {
-                        (DistractorKind::Pontoon, half / 2.0)
-                    } else {
-                        (DistractorKind::Debris, half / 0.2)
-                    }
-                }
-                Shape::Cylinder { radius_m, .. } => (DistractorKind::RedBuoy, radius_m / 0.15),
-            };
+            let (kind, scale) = o.look();
             let (x, y, _) = o.position_m;
             Distractor {
                 kind,

@@ -20,7 +20,8 @@ use crate::render::renderer::VISIBLE_DEPTH_M;
 use crate::vision::detection::ROI_RAW;
 
 use crate::render::snapshot::{
-    ApadState, CameraState, Distractor, Environment, MusselState, Pose, WaveState, WorldSnapshot,
+    ApadState, CameraState, Distractor, DistractorKind, Environment, MusselState, Pose, WaveState,
+    WorldSnapshot,
 };
 use crate::render::{KinectModel, Sensor};
 
@@ -72,6 +73,35 @@ pub fn world_snapshot(
         snapshot.camera.angular_velocity_rad_s = optical.to_array();
     }
     snapshot
+}
+
+/// Deepest a body's centre may be under the local surface and still be drawn as a floating
+/// distractor (m).
+const DISTRACTOR_MAX_DEPTH_M: f32 = 1.0;
+
+/// Body `handle` of `world` drawn as a `kind` distractor at `scale`: at its horizontal
+/// position on the water surface there (a distractor's origin is its waterline centre), with
+/// the body's rotation; `None` once it is more than 1 m under the surface, or gone.
+pub fn floating_distractor(
+    world: &World,
+    handle: RigidBodyHandle,
+    kind: DistractorKind,
+    scale: f32,
+) -> Option<Distractor> {
+    let body = world.physics().bodies.get(handle)?;
+    let p = body.translation();
+    let surface = world
+        .wavefield()
+        .at_time(world.time_s())
+        .elevation_m(p.x, p.y);
+    (p.z >= surface - DISTRACTOR_MAX_DEPTH_M).then(|| Distractor {
+        kind,
+        world_from_body: Pose {
+            position_m: [p.x, p.y, surface],
+            rotation_xyzw: body.rotation().to_array(),
+        },
+        scale,
+    })
 }
 
 fn pose_of(world: &World, handle: RigidBodyHandle) -> Pose {
