@@ -43,9 +43,13 @@ use crate::wind::Wind;
 /// Friction coefficient of the seabed (silt and sand).
 const SEABED_FRICTION: f32 = 0.8;
 /// How far the flat seabed extends beyond the scenario's area (m).
-const SEABED_MARGIN_M: f32 = 500.0;
+const SEABED_MARGIN_M: f32 = 100.0;
 /// Half thickness of the flat seabed slab (m).
 const SEABED_SLAB_HALF_M: f32 = 5.0;
+/// Largest side of one tile of the flat seabed (m). One cuboid hundreds of metres wide
+/// against an aMussel's 0.1 m cylinders loses the contact: a 6-hour stress run measured a
+/// manifold point 497 m off and a 459 m "overlap" (parry's GJK across a 1 : 5000 size ratio).
+const SEABED_TILE_M: f32 = 20.0;
 
 /// A sleeping body wakes when the non-contact force on it exceeds this fraction of its weight.
 const WAKE_FORCE_FRACTION: f32 = 1e-3;
@@ -216,26 +220,10 @@ impl World {
         physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2);
         physics.integration_parameters.dt = params.dt_s;
         let (seabed, collider) = match &config.seabed {
-            SeabedSpec::Flat { depth_m } => {
-                // A slab rather than a half-space: a half-space's infinite bounding box would
-                // put every floating body into the narrow phase against the bed each step.
-                let (lo, hi) = config.area_bounds();
-                let half = [
-                    (hi[0] - lo[0]) / 2.0 + SEABED_MARGIN_M,
-                    (hi[1] - lo[1]) / 2.0 + SEABED_MARGIN_M,
-                ];
-                let centre = Vector::new(
-                    (lo[0] + hi[0]) / 2.0,
-                    (lo[1] + hi[1]) / 2.0,
-                    -depth_m - SEABED_SLAB_HALF_M,
-                );
-                let slab = ColliderBuilder::cuboid(half[0], half[1], SEABED_SLAB_HALF_M)
-                    .translation(centre);
-                (
-                    Seabed::Flat(*depth_m),
-                    slab.friction(SEABED_FRICTION).build(),
-                )
-            }
+            SeabedSpec::Flat { depth_m } => (
+                Seabed::Flat(*depth_m),
+                flat_seabed_collider(config, *depth_m),
+            ),
             SeabedSpec::Bathymetry { file } => {
                 let grid = Grid2::from_csv(&base_dir.join(file), &["depth_m"])?;
                 check_bathymetry(&grid, file)?;
@@ -714,6 +702,37 @@ fn scale_by_added_mass(
 /// A heightfield collider of the seabed grid. Rapier's heightfield is y-up on a unit
 /// square centred at its origin (rows along local z, columns along local x); it is
 /// rotated +90° about x so that local y is world z and local z is world −y.
+/// The flat bed `depth_m` below still water under the area and [`SEABED_MARGIN_M`] around
+/// it: a slab [`SEABED_SLAB_HALF_M`] × 2 thick of square tiles at most [`SEABED_TILE_M`]
+/// wide, one compound collider (one contact pair per body). Not a half-space: its infinite
+/// bounding box would put every floating body into the narrow phase against the bed each
+/// step.
+fn flat_seabed_collider(config: &WorldConfig, depth_m: f32) -> Collider {
+    let (lo, hi) = config.area_bounds();
+    let (x0, y0) = (lo[0] - SEABED_MARGIN_M, lo[1] - SEABED_MARGIN_M);
+    let size = [
+        hi[0] - lo[0] + 2.0 * SEABED_MARGIN_M,
+        hi[1] - lo[1] + 2.0 * SEABED_MARGIN_M,
+    ];
+    let n = size.map(|s| (s / SEABED_TILE_M).ceil().max(1.0) as usize);
+    let tile = [size[0] / n[0] as f32, size[1] / n[1] as f32];
+    let shape = SharedShape::cuboid(tile[0] / 2.0, tile[1] / 2.0, SEABED_SLAB_HALF_M);
+    let tiles = (0..n[0])
+        .flat_map(|i| (0..n[1]).map(move |j| (i, j)))
+        .map(|(i, j)| {
+            let centre = Vector::new(
+                x0 + (i as f32 + 0.5) * tile[0],
+                y0 + (j as f32 + 0.5) * tile[1],
+                -depth_m - SEABED_SLAB_HALF_M,
+            );
+            (Pose::from_translation(centre), shape.clone())
+        })
+        .collect();
+    ColliderBuilder::compound(tiles)
+        .friction(SEABED_FRICTION)
+        .build()
+}
+
 fn bathymetry_collider(grid: &Grid2) -> Collider {
     let [nx, ny] = grid.size;
     let mut heights = Vec::with_capacity(nx * ny);

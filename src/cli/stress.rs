@@ -317,20 +317,23 @@ fn mission(
     sink: &mut Sink,
 ) -> anyhow::Result<Outcome> {
     let mut outcome = Outcome::default();
+    let mut seen = 0;
     let progress = |v: &MissionView| {
         outcome.observe(v.sim);
+        // Attempts as they end, so a run a violation stops keeps them.
+        for a in &v.attempts[seen..] {
+            let docked = a.captured.then_some(a.end_s - a.start_s);
+            sink.windows.attempt(a.start_s, docked, &[]);
+            if let Err(e) = sink.log.attempt((a.start_s, a.end_s), a.captured, a) {
+                sink.error.get_or_insert(e);
+            }
+        }
+        seen = v.attempts.len();
         sink.tick(v.sim, v.tasks.first().copied().unwrap_or("idle"))
     };
     let run = super::mission::execute(scenario, at, (method, scenario.seed, fidelity), progress);
     match run {
         Ok(run) => {
-            for a in &run.attempts {
-                let docked = a.captured.then_some(a.end_s - a.start_s);
-                sink.windows.attempt(a.start_s, docked, &[]);
-                if let Err(e) = sink.log.attempt((a.start_s, a.end_s), a.captured, a) {
-                    sink.error.get_or_insert(e);
-                }
-            }
             let r = &run.result;
             outcome.sim_s = run.sim_s;
             outcome.mission = Some(MissionOutcome {

@@ -158,6 +158,8 @@ pub struct MissionView<'m> {
     pub cycles: Vec<&'m [CycleRecord]>,
     /// What the aPads know of every aMussel.
     pub knowledge: &'m [Knowledge],
+    /// Every docking attempt that has ended, in the order they ended.
+    pub attempts: &'m [DockingAttempt],
 }
 
 /// One aPad: its planner, its current order and its logs.
@@ -276,6 +278,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             events: &self.events,
             cycles: self.apads.iter().map(|a| a.agent.cycles()).collect(),
             knowledge: &self.knowledge,
+            attempts: &self.attempts,
         }
     }
 
