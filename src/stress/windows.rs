@@ -71,6 +71,7 @@ struct Tally {
     hs_m: Option<[f32; 2]>,
     wind_m_s: f32,
     sun_elevation_deg: Option<[f32; 2]>,
+    apad_charge: Option<f32>,
 }
 
 /// One window of the report.
@@ -104,6 +105,8 @@ pub struct WindowReport {
     pub hs_m: Option<[f32; 2]>,
     pub sun_elevation_deg: Option<[f32; 2]>,
     pub max_wind_m_s: f32,
+    /// The lowest state of charge of any aPad's pack in the window (0..1).
+    pub min_apad_charge: Option<f32>,
 }
 
 /// The windows of one run and their tallies.
@@ -169,6 +172,10 @@ impl Windows {
         widen(&mut tally.hs_m, hs);
         widen(&mut tally.sun_elevation_deg, sun);
         tally.wind_m_s = tally.wind_m_s.max(wx.hypot(wy));
+        for a in sim.fleet.apads() {
+            let c = a.battery().charge();
+            tally.apad_charge = Some(tally.apad_charge.map_or(c, |m| m.min(c)));
+        }
     }
 
     /// A docking attempt that started at `start_s`, docked `time_to_dock_s` later (or not),
@@ -227,6 +234,7 @@ impl Windows {
                     hs_m: t.hs_m,
                     sun_elevation_deg: t.sun_elevation_deg,
                     max_wind_m_s: t.wind_m_s,
+                    min_apad_charge: t.apad_charge,
                 }
             })
             .collect()
