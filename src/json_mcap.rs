@@ -35,6 +35,19 @@ pub struct Channel<'a> {
     pub schema: Value,
 }
 
+/// One channel per topic, each named for its topic (without the leading `/`) with the
+/// schema of any JSON object.
+pub fn object_channels<'a>(topics: &[&'a str]) -> Vec<Channel<'a>> {
+    topics
+        .iter()
+        .map(|&topic| Channel {
+            topic,
+            schema_name: topic.trim_start_matches('/'),
+            schema: serde_json::json!({ "type": "object" }),
+        })
+        .collect()
+}
+
 /// An MCAP log being written.
 pub struct JsonMcap {
     path: PathBuf,

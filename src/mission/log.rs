@@ -16,7 +16,7 @@ use serde_json::{Value, json};
 use super::physics::MissionView;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
 use crate::dock_log::{DockLogError, write_png};
-use crate::json_mcap::{Channel, JsonMcap, stamp};
+use crate::json_mcap::{JsonMcap, object_channels, stamp};
 
 /// Topics of `mission.mcap`, one channel each, in channel order.
 pub mod topics {
@@ -86,17 +86,8 @@ impl MissionLog {
     /// Starts `mission.mcap` in `dir` (which must exist) for a mission of `mission_s` whose
     /// charging pool takes aMussels at or below `pool_threshold`.
     pub fn create(dir: &Path, mission_s: f64, pool_threshold: f64) -> Result<Self, DockLogError> {
-        let object = json!({ "type": "object" });
-        let channels: Vec<Channel> = topics::ALL
-            .iter()
-            .map(|&topic| Channel {
-                topic,
-                schema_name: topic.trim_start_matches('/'),
-                schema: object.clone(),
-            })
-            .collect();
         Ok(Self {
-            mcap: JsonMcap::create(&dir.join("mission.mcap"), &channels)?,
+            mcap: JsonMcap::create(&dir.join("mission.mcap"), &object_channels(&topics::ALL))?,
             next_log_s: 0.0,
             events_logged: 0,
             cycles_logged: Vec::new(),

@@ -14,7 +14,7 @@ use super::windows::WindowReport;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines};
 use crate::dock_log::{DockLogError, write_png};
 use crate::invariants::Violation;
-use crate::json_mcap::{Channel, JsonMcap, stamp};
+use crate::json_mcap::{JsonMcap, object_channels, stamp};
 use crate::simulation::Simulation;
 use crate::timeline::Applied;
 
@@ -54,22 +54,11 @@ pub struct StressLog {
     attempts: Vec<(f64, bool)>,
 }
 
-fn channels() -> Vec<Channel<'static>> {
-    topics::ALL
-        .iter()
-        .map(|&topic| Channel {
-            topic,
-            schema_name: topic.trim_start_matches('/'),
-            schema: json!({ "type": "object" }),
-        })
-        .collect()
-}
-
 impl StressLog {
     /// Starts `stress.mcap` in `dir` (which must exist).
     pub fn create(dir: &Path) -> Result<Self, DockLogError> {
         Ok(Self {
-            mcap: JsonMcap::create(&dir.join("stress.mcap"), &channels())?,
+            mcap: JsonMcap::create(&dir.join("stress.mcap"), &object_channels(&topics::ALL))?,
             next_log_s: 0.0,
             applied: 0,
             recent: VecDeque::new(),
@@ -140,7 +129,8 @@ impl StressLog {
         if let Some(v) = violation {
             let message = json!({ "timestamp": stamp(v.time_s), "violation": v });
             self.mcap.write(v.time_s, [(4, message.clone())])?;
-            let mut replay = JsonMcap::create(&dir.join("last-30s.mcap"), &channels())?;
+            let mut replay =
+                JsonMcap::create(&dir.join("last-30s.mcap"), &object_channels(&topics::ALL))?;
             for (t, bodies, conditions) in &self.recent {
                 replay.write(*t, [(0, bodies.clone()), (1, conditions.clone())])?;
             }
