@@ -27,7 +27,7 @@ use lagoon_camera::vision::docking::{DockingVision, DockingVisionParams, Seen};
 use lagoon_camera::vision::measurement::{MeasurementConditions, MeasurementModel, ModelVision};
 use lagoon_vessels::docking::transit::TransitPlan;
 use lagoon_vessels::docking::{
-    DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
+    Command, DockingController, DockingParams, Observation, ParameterSet, Phase, PhaseChange,
 };
 use std::sync::Arc;
 
@@ -505,6 +505,33 @@ pub struct TickOutput<'s> {
     pub snapshot: Option<WorldSnapshot>,
 }
 
+/// What [`DockingLoop::sense`] found at one camera tick: what the aPad sensed (never the
+/// truth) and the command its docking controller would give.
+pub struct Sensed {
+    /// Simulated time of the tick (s).
+    pub time_s: f64,
+    /// The vision's finds and the tracker's estimate (empty after the capture).
+    pub seen: Seen,
+    /// The pan servo is turning the Kinect.
+    pub pan_moving: bool,
+    /// The chosen dock's slot sensor sees an aMussel, and it is latched behind the shutter.
+    pub in_slot: bool,
+    pub captured: bool,
+    /// The docking controller's command.
+    pub command: Command,
+    view: Option<(WorldSnapshot, Frame)>,
+    cap: Option<CapTruth>,
+    nav: lagoon_vessels::navigation::NavEstimate,
+    docked: bool,
+}
+
+impl Sensed {
+    /// The frame rendered this tick, when the eyes render (none after the capture).
+    pub fn frame(&self) -> Option<&Frame> {
+        self.view.as_ref().map(|(_, frame)| frame)
+    }
+}
+
 impl<'a> DockingLoop<CameraEyes<'a>> {
     /// Starts an attempt from the simulation's current state with the rendered Kinect and
     /// the docking vision, ending at capture plus `params.settle_s`, failure or
@@ -593,40 +620,29 @@ impl<E: Eyes> DockingLoop<E> {
     /// One camera tick: sense (look, until the capture), decide, command, log, then step
     /// the physics to the next tick. `None` once the attempt has ended.
     pub fn tick(&mut self, sim: &mut Simulation) -> Result<Option<TickOutput<'_>>, LoopError> {
-        let Some(view) = self.sense_and_command(sim)? else {
+        let Some(sensed) = self.sense(sim)? else {
             return Ok(None);
         };
-        if !self.done {
-            for _ in 0..self.steps_per_frame {
-                sim.step()?;
-            }
-        }
-        Ok(Some(self.output(view)))
+        let command = sensed.command;
+        self.act(sim, sensed, command).map(Some)
     }
 
     /// The tick of [`Self::tick`] without the physics step: the caller steps the world
     /// [`Self::steps_per_tick`] times before the next call. `None` once the attempt has
     /// ended.
     pub fn control(&mut self, sim: &mut Simulation) -> Result<Option<TickOutput<'_>>, LoopError> {
-        Ok(self.sense_and_command(sim)?.map(|view| self.output(view)))
+        let Some(sensed) = self.sense(sim)? else {
+            return Ok(None);
+        };
+        let command = sensed.command;
+        let view = self.apply(sim, sensed, command)?;
+        Ok(Some(self.output(view)))
     }
 
-    fn output(&self, view: Option<(WorldSnapshot, Frame)>) -> TickOutput<'_> {
-        let (snapshot, frame) = view.unzip();
-        TickOutput {
-            sample: self.samples.last().expect("a tick logs a sample"),
-            frame,
-            snapshot,
-        }
-    }
-
-    /// Senses, decides, commands and logs one tick; `None` once the attempt has ended,
-    /// else the frame rendered, if any.
-    #[allow(clippy::type_complexity)]
-    fn sense_and_command(
-        &mut self,
-        sim: &mut Simulation,
-    ) -> Result<Option<Option<(WorldSnapshot, Frame)>>, LoopError> {
+    /// The first half of [`Self::tick`], for a policy of its own (a learning agent): looks
+    /// (until the capture) and lets the docking controller decide; `None` once the attempt
+    /// has ended. [`Self::act`] then carries out the policy's command in its place.
+    pub fn sense(&mut self, sim: &mut Simulation) -> Result<Option<Sensed>, LoopError> {
         if self.done || self.ticks >= self.max_ticks + self.docked_ticks {
             self.done = true;
             return Ok(None);
@@ -646,9 +662,7 @@ impl<E: Eyes> DockingLoop<E> {
             self.eyes.look(sim, self.apad_index, t, pan_moving)?
         };
         let Look { seen, view, cap } = look;
-        self.frames += u64::from(view.is_some());
         let tracked = seen.tracked.map(|o| o.position);
-        self.last_tracked = tracked.or(self.last_tracked);
         let command = self.controller.update(&Observation {
             time_s: t,
             target: tracked.map(|[x, y]| [x as f32, y as f32]),
@@ -660,6 +674,68 @@ impl<E: Eyes> DockingLoop<E> {
                 .as_mut()
                 .map(|plan| plan.goal(nav.position_m, nav.heading_rad)),
         });
+        Ok(Some(Sensed {
+            time_s: t,
+            seen,
+            pan_moving,
+            in_slot,
+            captured,
+            command,
+            view,
+            cap,
+            nav,
+            docked,
+        }))
+    }
+
+    /// The second half of [`Self::tick`]: logs the tick with `command` (the controller's,
+    /// [`Sensed::command`], or a policy's), commands the aPad and steps the physics to the
+    /// next tick (not after the attempt's last tick).
+    pub fn act(
+        &mut self,
+        sim: &mut Simulation,
+        sensed: Sensed,
+        command: Command,
+    ) -> Result<TickOutput<'_>, LoopError> {
+        let view = self.apply(sim, sensed, command)?;
+        if !self.done {
+            for _ in 0..self.steps_per_frame {
+                sim.step()?;
+            }
+        }
+        Ok(self.output(view))
+    }
+
+    fn output(&self, view: Option<(WorldSnapshot, Frame)>) -> TickOutput<'_> {
+        let (snapshot, frame) = view.unzip();
+        TickOutput {
+            sample: self.samples.last().expect("a tick logs a sample"),
+            frame,
+            snapshot,
+        }
+    }
+
+    /// Logs the tick sensed with `command` and commands the aPad; the frame rendered, if
+    /// any.
+    fn apply(
+        &mut self,
+        sim: &mut Simulation,
+        sensed: Sensed,
+        command: Command,
+    ) -> Result<Option<(WorldSnapshot, Frame)>, LoopError> {
+        let params = self.params;
+        let Sensed {
+            time_s: t,
+            seen,
+            view,
+            cap,
+            nav,
+            docked,
+            ..
+        } = sensed;
+        self.frames += u64::from(view.is_some());
+        let tracked = seen.tracked.map(|o| o.position);
+        self.last_tracked = tracked.or(self.last_tracked);
         let truth = self.truth(sim, cap)?;
         self.ticks += 1;
         if docked {
@@ -703,7 +779,12 @@ impl<E: Eyes> DockingLoop<E> {
             Phase::Docked => self.docked_ticks >= self.settle_ticks,
             _ => false,
         };
-        Ok(Some(view))
+        Ok(view)
+    }
+
+    /// The controller's phase now.
+    pub fn phase(&self) -> Phase {
+        self.controller.phase()
     }
 
     /// Ground truth of this tick, for the log.
@@ -779,7 +860,7 @@ pub fn dock(
 }
 
 /// The nearest aMussel's position (m, world) and horizontal distance from `apad_m` (m).
-fn nearest_amussel(sim: &Simulation, apad_m: [f32; 2]) -> ([f32; 2], f32) {
+pub fn nearest_amussel(sim: &Simulation, apad_m: [f32; 2]) -> ([f32; 2], f32) {
     sim.fleet
         .amussels()
         .iter()

@@ -12,4 +12,5 @@ pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
+pub mod scene_base;
 pub mod simulation;

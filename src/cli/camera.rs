@@ -67,61 +67,10 @@ pub fn run(command: CameraCommand) -> anyhow::Result<()> {
 /// [`DatasetArgs::scenario`] for what is kept).
 fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
     let scenario = Scenario::load(path)?;
-    let world = &scenario.world;
-    let apad = scenario.apads.first().ok_or_else(|| {
-        anyhow!(
-            "{}: a dataset's camera rides the scenario's first aPad, and it has none",
-            path.display()
-        )
-    })?;
-    let depth_m = match world.seabed {
-        SeabedSpec::Flat { depth_m } => depth_m,
-        SeabedSpec::Bathymetry { .. } => dataset_scene::DEPTH_M,
-    };
-    let distractors = scenario
-        .objects
-        .iter()
-        .map(|o| {
-            let (kind, scale) = match o.shape {
-                Shape::Cuboid {
-                    half_extents_m: (x, y, z),
-                } => {
-                    let half = x.max(y).max(z);
-                    if half > 1.0 {
-                        (DistractorKind::Pontoon, half / 2.0)
-                    } else {
-                        (DistractorKind::Debris, half / 0.2)
-                    }
-                }
-                Shape::Cylinder { radius_m, .. } => (DistractorKind::RedBuoy, radius_m / 0.15),
-            };
-            let (x, y, _) = o.position_m;
-            Distractor {
-                kind,
-                world_from_body: Pose::from_position_rpy(
-                    [x, y, 0.0],
-                    0.0,
-                    0.0,
-                    o.rpy_deg.2.to_radians(),
-                ),
-                scale,
-            }
-        })
-        .collect();
-    Ok(SceneBase {
-        name: format!("{} ({})", scenario.name, path.display()),
-        waves: world.waves.clone(),
-        depth_m,
-        sun: world.sun,
-        apad_xy_m: [apad.position_m.0, apad.position_m.1],
-        apad_yaw_rad: apad.heading_deg.to_radians(),
-        mussels_xy_m: scenario
-            .amussels
-            .iter()
-            .map(|m| [m.position_m.0, m.position_m.1])
-            .collect(),
-        distractors,
-    })
+    Ok(lagoon::scene_base::scene_base(
+        &scenario,
+        &path.display().to_string(),
+    )?)
 }
 
 /// Most renderers a dataset may run at once.

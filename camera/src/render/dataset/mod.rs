@@ -40,7 +40,7 @@ use std::sync::mpsc;
 use serde::{Deserialize, Serialize};
 
 use self::manifest::{FrameRecord, MANIFEST_FILE, Manifest};
-use self::scene::{SceneBase, Split, sample_frame_on};
+use self::scene::{SceneBase, SceneParams, Split, sample_frame_on};
 use super::error::RenderError;
 use super::image_io::{encode_png, frame_image, write_atomic};
 use super::kinect::{KinectModel, Sensor};
@@ -284,33 +284,10 @@ pub fn generate_from(
         let jobs = todo
             .iter()
             .take_while(|_| !cancel.load(Ordering::SeqCst))
-            .map(|&index| {
-                let scene = sample_frame_on(base, config.seed, index, &kinect);
-                let job = RenderJob {
-                    snapshot: scene.snapshot,
-                    sensor: scene.sensor,
-                    noise_seed: scene.noise_seed,
-                    ground_truth: true,
-                };
-                ((index, scene.split, scene.params), job)
-            });
-        let rendered = pool.render_all(jobs, |(index, split, params), job, frame| {
-            let labels = label_frame(&job.snapshot, &frame).ok_or_else(|| {
-                RenderError::Readback("the frame came back without its id passes".into())
-            })?;
-            let record = FrameRecord {
-                index,
-                image: format!(
-                    "images/{}/{}.png",
-                    split.name(),
-                    image_name(index, job.sensor)
-                ),
-                split,
-                sensor: job.sensor,
-                noise_seed: job.noise_seed,
-                params,
-                labels,
-            };
+            .map(|&index| frame_job(base, config.seed, index, &kinect));
+        let rendered = pool.render_all(jobs, |tag, job, frame| {
+            let index = tag.index;
+            let record = frame_record(tag, &job, &frame)?;
             tx.send(Pending {
                 index,
                 frame,
@@ -339,6 +316,62 @@ pub fn generate_from(
         written,
         skipped,
         finalised,
+    })
+}
+
+/// What a frame's record needs besides its render job and the frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameTag {
+    pub index: u64,
+    pub split: Split,
+    pub params: SceneParams,
+}
+
+/// Frame `index` of the dataset of `seed` (around `base`; `None`: the embedded scene): what
+/// to render (with the id passes) and the tag its record needs. Depends only on the
+/// arguments, so a dataset can be rendered in any order or split between processes.
+pub fn frame_job(
+    base: Option<&SceneBase>,
+    seed: u64,
+    index: u64,
+    kinect: &KinectModel,
+) -> (FrameTag, RenderJob) {
+    let scene = sample_frame_on(base, seed, index, kinect);
+    let job = RenderJob {
+        snapshot: scene.snapshot,
+        sensor: scene.sensor,
+        noise_seed: scene.noise_seed,
+        ground_truth: true,
+    };
+    let tag = FrameTag {
+        index,
+        split: scene.split,
+        params: scene.params,
+    };
+    (tag, job)
+}
+
+/// The record (`records/NNNNNN.json`) of the frame `job` rendered: its labels from the id
+/// passes, and the image path the dataset writes it to.
+pub fn frame_record(
+    tag: FrameTag,
+    job: &RenderJob,
+    frame: &Frame,
+) -> Result<FrameRecord, RenderError> {
+    let labels = label_frame(&job.snapshot, frame)
+        .ok_or_else(|| RenderError::Readback("the frame came back without its id passes".into()))?;
+    Ok(FrameRecord {
+        index: tag.index,
+        image: format!(
+            "images/{}/{}.png",
+            tag.split.name(),
+            image_name(tag.index, job.sensor)
+        ),
+        split: tag.split,
+        sensor: job.sensor,
+        noise_seed: job.noise_seed,
+        params: tag.params,
+        labels,
     })
 }
 

@@ -1,0 +1,75 @@
+//! `lagoon._lagoon`: the Rust half of the `lagoon` Python package (built with maturin).
+//! Everything here is a thin layer over the workspace's library crates; the Python half
+//! (`python/lagoon/`) turns what it returns into NumPy arrays and Gymnasium spaces.
+//! Stepping, rendering and the vision run with the GIL released.
+
+mod dataset;
+mod env;
+mod sim;
+mod vision;
+
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _lagoon,
+    LagoonError,
+    pyo3::exceptions::PyRuntimeError,
+    "An error of the Lagoon library; its message is the one the `lagoon` command prints."
+);
+
+/// `error` as a [`LagoonError`] whose message is the error and its sources joined by ": ",
+/// as the `lagoon` command prints it (`error: {error:#}`).
+pub(crate) fn to_py(error: &(dyn std::error::Error + 'static)) -> PyErr {
+    let mut message = error.to_string();
+    let mut source = error.source();
+    while let Some(s) = source {
+        message.push_str(": ");
+        message.push_str(&s.to_string());
+        source = s.source();
+    }
+    LagoonError::new_err(message)
+}
+
+/// `Result` into `PyResult` through [`to_py`].
+pub(crate) trait OrPy<T> {
+    fn or_py(self) -> PyResult<T>;
+}
+
+impl<T, E: std::error::Error + 'static> OrPy<T> for Result<T, E> {
+    fn or_py(self) -> PyResult<T> {
+        self.map_err(|e| to_py(&e))
+    }
+}
+
+/// A frame's pixels as `(bytearray, height, width, channels)`.
+pub(crate) type PyFrame<'py> = (Bound<'py, pyo3::types::PyByteArray>, u32, u32, u32);
+
+/// `frame` for Python: its row-major pixels (RGB8 or L8) and shape.
+pub(crate) fn frame_to_py<'py>(
+    py: Python<'py>,
+    frame: &lagoon_camera::render::Frame,
+) -> PyFrame<'py> {
+    let channels = match frame.sensor {
+        lagoon_camera::render::Sensor::Rgb => 3,
+        lagoon_camera::render::Sensor::Ir => 1,
+    };
+    (
+        pyo3::types::PyByteArray::new(py, &frame.pixels),
+        frame.intrinsics.height,
+        frame.intrinsics.width,
+        channels,
+    )
+}
+
+#[pymodule]
+fn _lagoon(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("LagoonError", m.py().get_type::<LagoonError>())?;
+    m.add_class::<sim::PyScenario>()?;
+    m.add_class::<sim::PySimulation>()?;
+    m.add_class::<dataset::DatasetStream>()?;
+    m.add_class::<vision::PyDetector>()?;
+    m.add_class::<vision::PyHueThresholder>()?;
+    m.add_class::<vision::PyTracker>()?;
+    m.add_class::<env::DockingCore>()?;
+    Ok(())
+}
