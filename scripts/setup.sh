@@ -5,7 +5,10 @@
 # libonnxruntime.so Lagoon loads at run time, and the pinned pycocotools and
 # PyYAML that the dataset tests check the COCO and YOLO files with, and the
 # official mcap reader the mission test reads mission.mcap with
-# (scripts/interop/*.py). Safe to run any number of times.
+# (scripts/interop/*.py); then the `lagoon` Python package (python/, built
+# with the pinned maturin from this checkout, with the pinned gymnasium,
+# pytest and torch its tests use: torch from PyPI brings its CUDA libraries,
+# about 3 GB, unused on a CPU). Safe to run any number of times.
 set -euo pipefail
 
 repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,6 +19,10 @@ python_packages=(
   "pycocotools==2.0.11"
   "PyYAML==6.0.3"
   "mcap==1.6.0"
+  "maturin==1.16.0"
+  "gymnasium==1.4.0"
+  "pytest==9.2.0"
+  "torch==2.15.0"
 )
 apt_packages=(
   build-essential pkg-config clang libclang-dev
@@ -61,4 +68,13 @@ if ! have_pinned; then
   "$venv/bin/pip" install --quiet --disable-pip-version-check "${python_packages[@]}"
   have_pinned || { echo "setup: $venv does not hold ${python_packages[*]}" >&2; exit 1; }
 fi
-echo "setup: ok (${python_packages[*]} in $venv)"
+# The lagoon package, rebuilt from this checkout every time (an incremental release build
+# in cargo's target directory, CARGO_TARGET_DIR or target/, which `cargo test --release`
+# shares) and installed into the venv; `import lagoon` then runs this tree's code.
+wheels=$(mktemp -d)
+trap 'rm -rf "$wheels"' EXIT
+"$venv/bin/maturin" build --quiet --release --auditwheel skip \
+  --interpreter "$venv/bin/python" -m "$repo_root/python/Cargo.toml" -o "$wheels"
+"$venv/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps \
+  "$wheels"/lagoon-*.whl
+echo "setup: ok (${python_packages[*]} and the lagoon package in $venv)"

@@ -28,6 +28,7 @@ __all__ = [
     "Simulation",
     "DetectorDataset",
     "frame_array",
+    "read_png",
     "vision",
     "gym",
 ]
@@ -49,6 +50,12 @@ def frame_array(frame: tuple[bytearray, int, int, int]) -> np.ndarray:
     pixels, height, width, channels = frame
     array = np.frombuffer(pixels, dtype=np.uint8)
     return array.reshape(height, width) if channels == 1 else array.reshape(height, width, channels)
+
+
+def read_png(path: str) -> np.ndarray:
+    """An 8-bit RGB or grey PNG (as ``lagoon dataset`` writes its frames) as an array shaped
+    like :func:`frame_array`'s."""
+    return frame_array(_lagoon.read_png(path))
 
 
 class Simulation:

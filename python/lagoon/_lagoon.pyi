@@ -8,6 +8,9 @@ Frame = tuple[bytearray, int, int, int]
 class LagoonError(RuntimeError):
     """An error of the Lagoon library, with the message the ``lagoon`` command prints."""
 
+def read_png(path: str) -> Frame:
+    """An 8-bit RGB or grey PNG as a frame."""
+
 class Scenario:
     """A validated scenario file (``Scenario(...)`` in RON)."""
 

@@ -61,9 +61,30 @@ pub(crate) fn frame_to_py<'py>(
     )
 }
 
+/// Reads an 8-bit RGB or grey PNG (as `lagoon dataset` writes them) as `(pixels, height,
+/// width, channels)`.
+#[pyfunction]
+fn read_png(py: Python<'_>, path: std::path::PathBuf) -> PyResult<PyFrame<'_>> {
+    let image = py
+        .detach(|| lagoon_camera::render::image_io::read_png(&path))
+        .or_py()?;
+    let (width, height) = (image.width(), image.height());
+    let (pixels, channels) = match image {
+        image::DynamicImage::ImageLuma8(i) => (i.into_raw(), 1),
+        other => (other.into_rgb8().into_raw(), 3),
+    };
+    Ok((
+        pyo3::types::PyByteArray::new(py, &pixels),
+        height,
+        width,
+        channels,
+    ))
+}
+
 #[pymodule]
 fn _lagoon(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LagoonError", m.py().get_type::<LagoonError>())?;
+    m.add_function(wrap_pyfunction!(read_png, m)?)?;
     m.add_class::<sim::PyScenario>()?;
     m.add_class::<sim::PySimulation>()?;
     m.add_class::<dataset::DatasetStream>()?;

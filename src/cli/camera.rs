@@ -7,15 +7,12 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
-use lagoon::objects::Shape;
 use lagoon::scenario::Scenario;
-use lagoon_camera::render::dataset::scene::{self as dataset_scene, SceneBase};
+use lagoon_camera::render::dataset::scene::SceneBase;
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
 use lagoon_camera::render::pool::DEFAULT_RENDERERS;
 use lagoon_camera::render::scenes::FixedScene;
-use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Pose};
 use lagoon_camera::render::{KinectModel, RenderJob, RenderPool, Sensor, WorldSnapshot};
-use lagoon_engine::SeabedSpec;
 use lagoon_vessels::cpu_time::process_cpu_s;
 
 #[derive(Subcommand)]

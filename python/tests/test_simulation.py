@@ -1,0 +1,68 @@
+"""`lagoon.Scenario`, `lagoon.Simulation`: stepping, poses, batteries, commands, frames, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lagoon
+from conftest import REPO
+
+
+def test_stepping_poses_and_batteries():
+    sim = lagoon.Simulation(lagoon.Scenario.default())
+    assert sim.body_names == ["apad1", "amussel1"]
+    sim.hold_station()
+    sim.step(50)
+    assert sim.time_s == pytest.approx(0.5, abs=1e-6)
+    poses = sim.poses()
+    assert poses.shape == (2, 7) and poses.dtype == np.float32
+    np.testing.assert_allclose(np.linalg.norm(poses[:, 3:], axis=1), 1.0, atol=1e-5)
+    # The default scenario's aMussel floats 4.5 m north of the aPad.
+    assert poses[1, 1] == pytest.approx(4.5, abs=0.1)
+    assert sim.velocities().shape == (2, 6)
+    batteries = sim.batteries()
+    assert batteries["apad"].shape == (1,) and batteries["amussel"].shape == (1, 2)
+    assert 0.9 < batteries["apad"][0] <= 1.0
+
+
+def test_a_velocity_command_moves_the_apad_forward():
+    sim = lagoon.Simulation(lagoon.Scenario.default())
+    sim.command(1, "velocity_through_water", nu=[0.3, 0.0, 0.0])
+    sim.set_shutter(1, 0, True)
+    sim.pan_to_dock(1, 1)
+    sim.step(500)
+    x, y = sim.poses()[0, :2]
+    assert x > 0.5 and abs(y) < 0.3, (x, y)
+
+
+def test_same_seed_same_run_and_frames():
+    scenario = lagoon.Scenario.default()
+    a, b = lagoon.Simulation(scenario, seed=5), lagoon.Simulation(scenario, seed=5)
+    for sim in (a, b):
+        sim.hold_station()
+        sim.step(100)
+    np.testing.assert_array_equal(a.poses(), b.poses())
+    image_a, labels_a = a.render("rgb", ground_truth=True)
+    image_b, labels_b = b.render("rgb", ground_truth=True)
+    assert image_a.shape == (480, 640, 3) and image_a.dtype == np.uint8
+    np.testing.assert_array_equal(image_a, image_b)
+    assert labels_a == labels_b
+    # The default scenario's aMussel is out of view at the start: no cap in the labels.
+    assert labels_a is not None and labels_a["caps"] == []
+    ir = a.render("ir")
+    assert ir.shape == (480, 640) and ir.dtype == np.uint8
+
+
+def test_errors_carry_the_cli_message(tmp_path, lagoon_cli):
+    broken = tmp_path / "broken.ron"
+    broken.write_text((REPO / "assets/scenarios/dock-calm.ron").read_text().replace("dt_s", "dt_ss", 1))
+    with pytest.raises(lagoon.LagoonError) as raised:
+        lagoon.Scenario.load(str(broken))
+    cli = lagoon_cli("run", "--scenario", str(broken), "--seconds", "1", check=False)
+    assert cli.returncode == 1
+    assert cli.stderr.strip() == f"error: {raised.value}"
+    with pytest.raises(ValueError, match="primitive must be one of"):
+        lagoon.Simulation(lagoon.Scenario.default()).command(1, "fly")
+    with pytest.raises(ValueError, match='sensor must be "rgb" or "ir"'):
+        lagoon.Simulation(lagoon.Scenario.default()).render("uv")
