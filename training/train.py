@@ -10,6 +10,7 @@ rebuilds them from the same config, which is copied next to the model.
 
 Usage (see README.md):
     python training/train.py --data DIR [--data DIR ...] --out assets/models
+    python training/train.py --stream SEED:FRAMES [--stream ...] --out DIR  (lagoon.DetectorDataset)
 """
 
 import argparse
@@ -182,8 +183,13 @@ def load_record(rec_path, root, roi, min_box):
     hidden (by water or the hull) over their projected box: a cap just under the surface still
     shows through the water, and is no negative."""
     rec = json.loads(rec_path.read_text())
+    return frame_of(rec, np.asarray(Image.open(root / rec["image"])), roi, min_box)
+
+
+def frame_of(rec, img, roi, min_box):
+    """`load_record` of a frame's record and image (raw frame, H x W x 3 or H x W uint8), from
+    a file or streamed by `lagoon.DetectorDataset`."""
     x0, y0, w, h = roi
-    img = np.asarray(Image.open(root / rec["image"]))
     if img.ndim == 2:
         img = np.repeat(img[..., None], 3, 2)
     img = np.array(img[y0:y0 + h, x0:x0 + w, :3], copy=True)
@@ -212,6 +218,14 @@ def load_dataset(root, roi, min_box, workers=2):
     paths = sorted((root / "records").glob("*.json"))
     with ThreadPoolExecutor(workers) as pool:
         return list(pool.map(lambda p: load_record(p, root, roi, min_box), paths))
+
+
+def stream_dataset(seed, frames, roi, min_box):
+    """The frames `lagoon dataset --seed SEED --frames FRAMES` would write (see `load_record`),
+    rendered on the fly by the `lagoon` Python package instead of read from a directory."""
+    import lagoon
+
+    return [frame_of(rec, img, roi, min_box) for img, _, rec in lagoon.DetectorDataset(seed, frames)]
 
 
 def cap_bank(frames):
@@ -452,7 +466,9 @@ def dataset_info(root):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--data", action="append", required=True, help="dataset directory written by `lagoon dataset`")
+    ap.add_argument("--data", action="append", default=[], help="dataset directory written by `lagoon dataset`")
+    ap.add_argument("--stream", action="append", default=[], metavar="SEED:FRAMES",
+                    help="a dataset rendered on the fly by the lagoon package (lagoon.DetectorDataset) instead of read")
     ap.add_argument("--config", default=str(HERE / "config.json"))
     ap.add_argument("--out", default=str(HERE.parent / "assets" / "models"))
     ap.add_argument("--name", default="amussel_ssdlite")
@@ -474,7 +490,12 @@ def main():
     epochs = args.epochs or t["epochs"]
 
     start = time.time()
+    if not args.data and not args.stream:
+        ap.error("give --data or --stream")
     frames = [f for d in args.data for f in load_dataset(d, cfg["roi_raw"], cfg["min_box_px"])]
+    for spec in args.stream:
+        seed, count = (int(v) for v in spec.split(":"))
+        frames += stream_dataset(seed, count, cfg["roi_raw"], cfg["min_box_px"])
     train = [f for f in frames if f["split"] != "test"]
     val = [f for f in frames if f["split"] == "test"]
     bank = cap_bank(train)
@@ -557,7 +578,9 @@ def main():
                       opset_version=17, dynamo=False)
     (out / f"{args.name}.json").write_text(json.dumps(cfg, indent=2) + "\n")
     torch.save(model.state_dict(), out / f"{args.name}.pt")
-    summary = dict(data=[dataset_info(d) for d in args.data], frames_train=len(train),
+    streamed = [dict(stream="lagoon.DetectorDataset", seed=int(v.split(":")[0]), frames=int(v.split(":")[1]))
+                for v in args.stream]
+    summary = dict(data=[dataset_info(d) for d in args.data] + streamed, frames_train=len(train),
                    caps_train=int(sum(len(f["boxes"]) for f in train)), frames_heldout=len(val),
                    caps_heldout=int(sum(len(f["boxes"]) for f in val)), cutouts=len(bank), seed=t["seed"],
                    epochs_run=done_epochs, exported_epoch=best_epoch, samples_seen=step * t["batch_size"],
