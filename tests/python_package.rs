@@ -5,16 +5,13 @@ use std::process::Command;
 
 use lagoon_camera::vision::runtime::repo_root;
 
+#[allow(dead_code)] // the interop helpers this suite does not use
+mod common;
+
 #[test]
 fn the_python_package_passes_its_pytest_suite() {
     let root = repo_root();
-    let python = root.join(".venv/bin/python");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/setup.sh first",
-        python.display()
-    );
-    let output = Command::new(&python)
+    let output = Command::new(common::venv_python())
         .args([
             "-m",
             "pytest",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Iterator
 from typing import Any
 
@@ -40,18 +41,23 @@ class DetectorDataset(_Base):  # type: ignore[misc, valid-type]
     world as ``lagoon dataset --scenario`` does. Frames are rendered as they are read, in
     index order, ``renderers`` at once (default 2, one per worker under a ``DataLoader``).
     In a PyTorch ``DataLoader`` with several workers, worker ``k`` of ``N`` renders the
-    frames ``i`` with ``i mod N = k``, so every frame comes once.
+    frames ``i`` with ``i mod N = k``, so every frame comes once. Nothing is rendered before
+    iteration, so forked workers start clean; a process that has rendered already (or
+    docked, or run the detector) should start them with ``multiprocessing_context=
+    "forkserver"`` (the dataset pickles; a scenario given by path is loaded again there).
     """
 
     def __init__(
         self,
         seed: int,
         frames: int,
-        scenario: Scenario | str | None = None,
+        scenario: Scenario | str | os.PathLike | None = None,
         renderers: int | None = None,
     ) -> None:
-        if isinstance(scenario, str):
-            scenario = Scenario.load(scenario)
+        self.scenario_path = None
+        if isinstance(scenario, (str, os.PathLike)):
+            self.scenario_path = os.fspath(scenario)
+            scenario = Scenario.load(self.scenario_path)
         if not 1 <= frames <= 10_000_000:
             raise ValueError(f"frames must be in 1..=10000000, got {frames}")
         self.seed = seed
@@ -61,6 +67,17 @@ class DetectorDataset(_Base):  # type: ignore[misc, valid-type]
 
     def __len__(self) -> int:
         return self.frames
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        if self.scenario_path is not None:
+            state["scenario"] = None  # loaded again from the path where it is unpickled
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self.scenario_path is not None:
+            self.scenario = Scenario.load(self.scenario_path)
 
     def __iter__(self) -> Iterator[tuple[np.ndarray, np.ndarray, dict[str, Any]]]:
         info = get_worker_info()

@@ -86,7 +86,7 @@ impl DatasetStream {
     /// The next frame and its record, GIL released while it renders.
     fn __next__<'py>(&self, py: Python<'py>) -> PyResult<Option<(PyFrame<'py>, String)>> {
         let next = py.detach(|| {
-            let guard = self.frames.lock().unwrap_or_else(|p| p.into_inner());
+            let guard = crate::lock(&self.frames);
             guard.as_ref().and_then(|rx| rx.recv().ok())
         });
         match next {
@@ -104,29 +104,22 @@ impl DatasetStream {
 
     /// Stops rendering and joins the render thread.
     fn close(&self, py: Python<'_>) {
-        py.detach(|| {
-            // Dropping the receiver ends the pool's loop at its next frame.
-            self.frames.lock().unwrap_or_else(|p| p.into_inner()).take();
-            if let Some(t) = self.thread.lock().unwrap_or_else(|p| p.into_inner()).take() {
-                let _ = t.join();
-            }
-        });
+        py.detach(|| self.stop());
+    }
+}
+
+impl DatasetStream {
+    fn stop(&self) {
+        // Dropping the receiver ends the pool's loop at its next frame.
+        crate::lock(&self.frames).take();
+        if let Some(t) = crate::lock(&self.thread).take() {
+            let _ = t.join();
+        }
     }
 }
 
 impl Drop for DatasetStream {
     fn drop(&mut self) {
-        self.frames
-            .get_mut()
-            .unwrap_or_else(|p| p.into_inner())
-            .take();
-        if let Some(t) = self
-            .thread
-            .get_mut()
-            .unwrap_or_else(|p| p.into_inner())
-            .take()
-        {
-            let _ = t.join();
-        }
+        self.stop();
     }
 }

@@ -138,7 +138,17 @@ impl Attempt {
 
 impl DockingCore {
     fn lock(&self) -> std::sync::MutexGuard<'_, Core> {
-        self.core.lock().unwrap_or_else(|p| p.into_inner())
+        crate::lock(&self.core)
+    }
+
+    /// The tick the attempt has sensed (after `reset` or `step`).
+    fn current<'py>(&self, py: Python<'py>, with_frame: bool) -> PyResult<Tick<'py>> {
+        let core = self.lock();
+        let attempt = core
+            .attempt
+            .as_ref()
+            .ok_or_else(|| PyRuntimeError::new_err("call reset() before step()"))?;
+        Ok(attempt.tick(py, with_frame))
     }
 }
 
@@ -184,7 +194,7 @@ impl DockingCore {
         let core = &self.core;
         let scenario = &self.scenario;
         py.detach(|| -> PyResult<()> {
-            let mut core = core.lock().unwrap_or_else(|p| p.into_inner());
+            let mut core = crate::lock(core);
             core.attempt = None; // gives the renderer and detector back
             let (scenario_s, mut sim) = scenario.build(Some(seed))?;
             let params = LoopParams {
@@ -223,12 +233,7 @@ impl DockingCore {
             });
             Ok(())
         })?;
-        let core = self.lock();
-        Ok(core
-            .attempt
-            .as_ref()
-            .expect("started above")
-            .tick(py, with_frame))
+        self.current(py, with_frame)
     }
 
     /// Carries out the command (ν* = `[u, v, r]`, or `None` to hold at the navigation
@@ -254,11 +259,7 @@ impl DockingCore {
                 .ok_or_else(|| PyRuntimeError::new_err("the episode has ended: call reset()"))?;
             let command = Command {
                 nu_ref: nu,
-                shutter: if close {
-                    ShutterCommand::Close
-                } else {
-                    ShutterCommand::Open
-                },
+                shutter: crate::sim::shutter(close),
             };
             attempt
                 .run
@@ -267,11 +268,6 @@ impl DockingCore {
             attempt.sensed = attempt.run.sense(&mut attempt.sim).or_py()?;
             Ok(())
         })?;
-        let core = self.lock();
-        Ok(core
-            .attempt
-            .as_ref()
-            .expect("stepped above")
-            .tick(py, with_frame))
+        self.current(py, with_frame)
     }
 }

@@ -30,6 +30,11 @@ pub(crate) fn to_py(error: &(dyn std::error::Error + 'static)) -> PyErr {
     LagoonError::new_err(message)
 }
 
+/// Locks `m`, also after a panic elsewhere (the data is whole: every change is one call).
+pub(crate) fn lock<T>(m: &std::sync::Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 /// `Result` into `PyResult` through [`to_py`].
 pub(crate) trait OrPy<T> {
     fn or_py(self) -> PyResult<T>;

@@ -9,6 +9,7 @@ use lagoon::simulation::Simulation;
 use lagoon_camera::render::capture::world_snapshot;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor, label_frame};
+use lagoon_engine::rapier3d::prelude::RigidBody;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::Primitive;
 use pyo3::exceptions::PyValueError;
@@ -131,7 +132,7 @@ pub fn parse_sensor(name: &str) -> PyResult<Sensor> {
     }
 }
 
-fn shutter(closed: bool) -> ShutterCommand {
+pub(crate) fn shutter(closed: bool) -> ShutterCommand {
     if closed {
         ShutterCommand::Close
     } else {
@@ -141,7 +142,14 @@ fn shutter(closed: bool) -> ShutterCommand {
 
 impl PySimulation {
     fn lock(&self) -> std::sync::MutexGuard<'_, SimInner> {
-        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+        crate::lock(&self.inner)
+    }
+
+    /// `f` of every logged body, in the order of `body_names`.
+    fn per_body<const N: usize>(&self, f: impl Fn(&RigidBody) -> [f32; N]) -> Vec<[f32; N]> {
+        let g = self.lock();
+        let bodies = &g.sim.world.physics().bodies;
+        g.sim.tracked.iter().map(|t| f(&bodies[t.handle])).collect()
     }
 }
 
@@ -193,32 +201,18 @@ impl PySimulation {
 
     /// Every logged body's pose `[x, y, z, qx, qy, qz, qw]` (m, world ENU; unit quaternion).
     fn poses(&self) -> Vec<[f32; 7]> {
-        let g = self.lock();
-        let bodies = &g.sim.world.physics().bodies;
-        g.sim
-            .tracked
-            .iter()
-            .map(|t| {
-                let b = &bodies[t.handle];
-                let (p, q) = (b.translation(), b.rotation());
-                [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
-            })
-            .collect()
+        self.per_body(|b| {
+            let (p, q) = (b.translation(), b.rotation());
+            [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+        })
     }
 
     /// Every logged body's velocity `[vx, vy, vz, wx, wy, wz]` (m/s, rad/s, world).
     fn velocities(&self) -> Vec<[f32; 6]> {
-        let g = self.lock();
-        let bodies = &g.sim.world.physics().bodies;
-        g.sim
-            .tracked
-            .iter()
-            .map(|t| {
-                let b = &bodies[t.handle];
-                let (v, w) = (b.linvel(), b.angvel());
-                [v.x, v.y, v.z, w.x, w.y, w.z]
-            })
-            .collect()
+        self.per_body(|b| {
+            let (v, w) = (b.linvel(), b.angvel());
+            [v.x, v.y, v.z, w.x, w.y, w.z]
+        })
     }
 
     /// aPad ids, aMussel ids.

@@ -12,7 +12,7 @@ use lagoon_vessels::docking::ParameterSet;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::OrPy;
+use crate::{OrPy, lock};
 
 /// A box `(x0, y0, x1, y1)` in raw-frame pixels, its score and its centre `(e_x, e_y)` in
 /// normalised upright coordinates.
@@ -20,10 +20,6 @@ type PyDetection = ([f32; 4], f32, [f64; 2]);
 
 fn detection(d: &Detection) -> PyDetection {
     (d.bbox_px, d.score, d.centre())
-}
-
-fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 /// Parses a Table 2.2 parameter set name.

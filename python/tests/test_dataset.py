@@ -48,7 +48,10 @@ def digest(image) -> str:
 def test_a_dataloader_with_two_workers_yields_every_frame_once():
     dataset = lagoon.DetectorDataset(seed=4, frames=20)
     alone = {m["index"]: digest(image) for image, _, m in dataset}
-    loader = torch.utils.data.DataLoader(dataset, batch_size=None, num_workers=2)
+    # This process has rendered already (above): its workers start from a fork server.
+    loader = torch.utils.data.DataLoader(
+        dataset, batch_size=None, num_workers=2, multiprocessing_context="forkserver"
+    )
     indices, digests = [], {}
     for image, boxes, metadata in loader:
         assert isinstance(image, torch.Tensor) and image.dtype == torch.uint8

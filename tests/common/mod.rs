@@ -1,24 +1,29 @@
 //! Helpers shared by the integration tests that check Lagoon's files with the field's own
 //! tools in the repository's venv (`scripts/setup.sh` installs them).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use lagoon_camera::vision::runtime::repo_root;
 use serde_json::Value;
+
+/// The venv's Python; panics when `scripts/setup.sh` has not made it.
+pub fn venv_python() -> PathBuf {
+    let python = repo_root().join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/setup.sh first",
+        python.display()
+    );
+    python
+}
 
 /// Runs `scripts/interop/<script>` with the venv's Python from `/` (so nothing resolves
 /// against the working directory) and returns the JSON object it prints last; panics with
 /// its stderr when it fails.
 pub fn python(script: &str, args: &[&Path]) -> Value {
     let root = repo_root();
-    let python = root.join(".venv/bin/python");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/setup.sh first",
-        python.display()
-    );
-    let output = Command::new(&python)
+    let output = Command::new(venv_python())
         .arg(root.join("scripts/interop").join(script))
         .args(args)
         .current_dir("/")
