@@ -66,3 +66,31 @@ def test_errors_carry_the_cli_message(tmp_path, lagoon_cli):
         lagoon.Simulation(lagoon.Scenario.default()).command(1, "fly")
     with pytest.raises(ValueError, match='sensor must be "rgb" or "ir"'):
         lagoon.Simulation(lagoon.Scenario.default()).render("uv")
+
+
+def test_stepping_releases_the_gil():
+    import threading
+    import time
+
+    sim = lagoon.Simulation(lagoon.Scenario.default())
+    sim.hold_station()
+    started, span = threading.Event(), {}
+
+    def run():
+        started.set()
+        t0 = time.perf_counter()
+        sim.step(3000)
+        span["step"] = (t0, time.perf_counter())
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    started.wait()
+    ticks = []
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+        time.sleep(0.001)
+    worker.join()
+    t0, t1 = span["step"]
+    during = [t for t in ticks if t0 < t < t1]
+    # Held, the GIL would stop this thread for the whole step; released, it ticks along.
+    assert t1 - t0 > 0.05 and len(during) >= 10, (t1 - t0, len(during))
