@@ -91,8 +91,8 @@ def controller_action(tick: dict[str, Any]) -> np.ndarray:
 class DockingEnv(gymnasium.Env):
     """One docking attempt of ``scenario`` (a :class:`lagoon.Scenario`, a path, or
     ``None`` for the default calm scenario, ``assets/scenarios/dock-calm.ron``) per
-    episode; see the module documentation. ``detector=False`` docks on the thresholder
-    alone."""
+    episode; see the module documentation. ``detector`` (default: the scenario's
+    ``docking.detector``, as ``lagoon dock``) runs the SSD detector beside the thresholder."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
     capture_reward = 10.0
@@ -101,7 +101,7 @@ class DockingEnv(gymnasium.Env):
         self,
         scenario: Scenario | str | None = None,
         observation: str = "tracker",
-        detector: bool = True,
+        detector: bool | None = None,
         render_mode: str | None = None,
     ) -> None:
         if scenario is None:

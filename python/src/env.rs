@@ -154,11 +154,12 @@ impl DockingCore {
 
 #[pymethods]
 impl DockingCore {
-    /// Starts the renderer and (with `detector`) the SSD detector for `scenario`'s
-    /// attempts.
+    /// Starts the renderer and (with `detector`; default: the scenario's
+    /// `docking.detector`, as `lagoon dock`) the SSD detector for `scenario`'s attempts.
     #[new]
-    #[pyo3(signature = (scenario, detector = true))]
-    fn new(py: Python<'_>, scenario: &PyScenario, detector: bool) -> PyResult<Self> {
+    #[pyo3(signature = (scenario, detector = None))]
+    fn new(py: Python<'_>, scenario: &PyScenario, detector: Option<bool>) -> PyResult<Self> {
+        let detector = detector.unwrap_or(scenario.inner.docking.detector);
         let (renderer, detector, sensor) = py.detach(|| -> PyResult<_> {
             let (_, sim) = scenario.build(None)?;
             let renderer = Renderer::new(KinectModel::default()).or_py()?;
