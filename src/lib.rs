@@ -13,6 +13,7 @@ pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod scenario;
+pub mod scene_base;
 pub mod simulation;
 pub mod stress;
 pub mod timeline;

@@ -8,13 +8,11 @@ use std::time::Instant;
 use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
 use lagoon::scenario::Scenario;
-use lagoon_camera::render::dataset::scene::{self as dataset_scene, SceneBase};
+use lagoon_camera::render::dataset::scene::SceneBase;
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
 use lagoon_camera::render::pool::DEFAULT_RENDERERS;
 use lagoon_camera::render::scenes::FixedScene;
-use lagoon_camera::render::snapshot::{Distractor, Pose};
 use lagoon_camera::render::{KinectModel, RenderJob, RenderPool, Sensor, WorldSnapshot};
-use lagoon_engine::SeabedSpec;
 use lagoon_vessels::cpu_time::process_cpu_s;
 
 #[derive(Subcommand)]
@@ -66,49 +64,10 @@ pub fn run(command: CameraCommand) -> anyhow::Result<()> {
 /// [`DatasetArgs::scenario`] for what is kept).
 fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
     let scenario = Scenario::load(path)?;
-    let world = &scenario.world;
-    let apad = scenario.apads.first().ok_or_else(|| {
-        anyhow!(
-            "{}: a dataset's camera rides the scenario's first aPad, and it has none",
-            path.display()
-        )
-    })?;
-    let depth_m = match world.seabed {
-        SeabedSpec::Flat { depth_m } => depth_m,
-        SeabedSpec::Bathymetry { .. } => dataset_scene::DEPTH_M,
-    };
-    let distractors = scenario
-        .objects
-        .iter()
-        .map(|o| {
-            let (kind, scale) = o.look();
-            let (x, y, _) = o.position_m;
-            Distractor {
-                kind,
-                world_from_body: Pose::from_position_rpy(
-                    [x, y, 0.0],
-                    0.0,
-                    0.0,
-                    o.rpy_deg.2.to_radians(),
-                ),
-                scale,
-            }
-        })
-        .collect();
-    Ok(SceneBase {
-        name: format!("{} ({})", scenario.name, path.display()),
-        waves: world.waves.clone(),
-        depth_m,
-        sun: world.sun,
-        apad_xy_m: [apad.position_m.0, apad.position_m.1],
-        apad_yaw_rad: apad.heading_deg.to_radians(),
-        mussels_xy_m: scenario
-            .amussels
-            .iter()
-            .map(|m| [m.position_m.0, m.position_m.1])
-            .collect(),
-        distractors,
-    })
+    Ok(lagoon::scene_base::scene_base(
+        &scenario,
+        &path.display().to_string(),
+    )?)
 }
 
 /// Most renderers a dataset may run at once.
