@@ -134,13 +134,22 @@ fn one_amussel_mission_makes_the_same_planner_events_at_des_and_physics() {
     assert_eq!(a[..n], b[..n]);
 }
 
-#[test]
-fn a_thruster_loss_slows_the_apad_and_the_mission_goes_on() {
+/// Mean ground speed over the cycles that start after `t_s` (m per thruster second).
+fn speed_after(r: &MissionRun, t_s: f64) -> f64 {
+    let after: Vec<_> = r
+        .result
+        .cycles
+        .iter()
+        .filter(|c| c.start_s >= t_s)
+        .collect();
+    let m: f64 = after.iter().map(|c| c.indices.movement_m).sum();
+    let s: f64 = after.iter().map(|c| c.indices.movement_s).sum();
+    m / s
+}
+
+/// The scenario with both front thrusters of aPad 1 at `effectiveness` from 100 s.
+fn front_thrusters_at(effectiveness: f32) -> Scenario {
     let mut s = scenario("one-amussel.ron");
-    let method = GREEDY;
-    let healthy = physics(&s, method, 0);
-    // One thruster of four the allocation makes up for at the planner's 0.3 m/s (measured:
-    // 0.155 m/s over ground against 0.156); losing both front thrusters slows it.
     for thruster in [0, 1] {
         add_fault(
             &mut s,
@@ -148,38 +157,54 @@ fn a_thruster_loss_slows_the_apad_and_the_mission_goes_on() {
             FaultKind::ThrusterLoss {
                 apad: 1,
                 thruster,
-                effectiveness: 0.0,
+                effectiveness,
             },
         );
     }
-    let failed = physics(&s, method, 0);
-    // Mean ground speed over the cycles after the failure (m per thruster second).
-    let speed = |r: &MissionRun| {
-        let after: Vec<_> = r
+    s
+}
+
+#[test]
+fn two_dead_front_thrusters_slow_the_apad_and_the_mission_goes_on() {
+    let method = GREEDY;
+    let healthy = physics(&scenario("one-amussel.ron"), method, 0);
+    // Two thrusters of four left: the aPad can no longer make surge, sway and yaw at once
+    // (measured on seeds 0-3: 0.33-0.67 of the healthy ground speed, and it captures in
+    // 1 of 13 attempts), but the planner goes on planning and sending it out.
+    let failed = physics(&front_thrusters_at(0.0), method, 0);
+    assert!(
+        failed
             .result
             .cycles
             .iter()
             .filter(|c| c.start_s >= 100.0)
-            .collect();
-        let m: f64 = after.iter().map(|c| c.indices.movement_m).sum();
-        let s: f64 = after.iter().map(|c| c.indices.movement_s).sum();
-        m / s
-    };
-    assert!(
-        failed
-            .attempts
-            .iter()
-            .any(|a| a.captured && a.start_s > 100.0),
-        "the aPad still docks after the failure: {:?}",
-        failed.attempts
+            .count()
+            >= 2,
+        "the mission goes on after the failure: {:?}",
+        failed.result.cycles.len()
     );
-    assert!(failed.result.cycles.iter().any(|c| c.start_s >= 100.0));
     assert!(
-        speed(&failed) < 0.9 * speed(&healthy),
-        "{:.3} m/s with a dead thruster vs {:.3} m/s",
-        speed(&failed),
-        speed(&healthy)
+        speed_after(&failed, 100.0) < 0.9 * speed_after(&healthy, 100.0),
+        "{:.3} m/s with dead thrusters vs {:.3} m/s",
+        speed_after(&failed, 100.0),
+        speed_after(&healthy, 100.0)
     );
+}
+
+#[test]
+fn weakened_thrusters_are_made_up_for_and_the_apad_docks_on() {
+    let method = GREEDY;
+    let healthy = physics(&scenario("one-amussel.ron"), method, 0);
+    // Both front thrusters at a quarter of their thrust: the allocation still reaches the
+    // planner's 0.3 m/s reference and every docking after the fault captures (seeds 0-3).
+    let weak = physics(&front_thrusters_at(0.25), method, 0);
+    let after: Vec<_> = weak.attempts.iter().filter(|a| a.start_s > 100.0).collect();
+    assert!(
+        !after.is_empty() && after.iter().all(|a| a.captured),
+        "every docking after the fault captures: {after:?}"
+    );
+    let ratio = speed_after(&weak, 100.0) / speed_after(&healthy, 100.0);
+    assert!((0.95..1.05).contains(&ratio), "speed ratio {ratio:.3}");
 }
 
 #[test]
