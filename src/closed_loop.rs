@@ -451,7 +451,7 @@ impl Eyes for ModelEyes {
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
         self.vision.set_sensor(sensor_for(sim));
-        let mut caps = cap_views(
+        let caps = cap_views(
             &sim.world,
             &sim.fleet,
             apad_index,
@@ -461,6 +461,8 @@ impl Eyes for ModelEyes {
         let conditions = MeasurementConditions {
             hs_m: sim.world.wavefield().significant_height_m(),
             sun_elevation_deg: sim.world.sun().elevation_deg,
+            // A camera dropout: black frames show nothing.
+            dark: sim.fleet.apads()[apad_index].camera_dark(t),
         };
         // With labels: the cap covering most of the frame by its projection from the poses
         // (all of it visible when its tape is above the water), as the ID passes give it.
@@ -478,10 +480,6 @@ impl Eyes for ModelEyes {
                     })
             })
             .flatten();
-        // A camera dropout: black frames show no cap.
-        if sim.fleet.apads()[apad_index].camera_dark(t) {
-            caps.clear();
-        }
         Ok(Look {
             seen: self.vision.see(&caps, &conditions, t, pan_moving),
             cap,
@@ -509,6 +507,8 @@ pub struct DockingLoop<E: Eyes> {
     eyes: E,
     controller: DockingController,
     transit: Option<TransitPlan>,
+    /// The controller's re-approaches the transit plan has been replaced for.
+    reapproaches_planned: u32,
     params: LoopParams,
     apad_index: usize,
     start_s: f64,
@@ -615,6 +615,7 @@ impl<E: Eyes> DockingLoop<E> {
             eyes,
             controller,
             transit,
+            reapproaches_planned: 0,
             params: *params,
             apad_index,
             start_s,
@@ -704,6 +705,21 @@ impl<E: Eyes> DockingLoop<E> {
                 .as_mut()
                 .map(|plan| plan.goal(nav.position_m, nav.heading_rad)),
         });
+        if self.controller.reapproaches() > self.reapproaches_planned {
+            // A whole search turn found nothing: approach the reported position again,
+            // round it if the camera looked into a low sun (the aPad knows the sun's place
+            // from its clock and position), closer otherwise.
+            self.reapproaches_planned = self.controller.reapproaches();
+            if let (Some(plan), Some(target_m)) = (self.transit.as_mut(), params.reported_m) {
+                let sun = sim.world.sun();
+                *plan = TransitPlan::reapproach(
+                    nav.position_m,
+                    target_m,
+                    params.docking.transit_stop_m,
+                    (sun.azimuth_deg, sun.elevation_deg),
+                );
+            }
+        }
         Ok(Some(Sensed {
             time_s: t,
             seen,

@@ -185,6 +185,7 @@ fn selecting(sun: SunClass, hs_class: usize, range_m: f32) -> (MeasurementCondit
     let conditions = MeasurementConditions {
         hs_m: [0.0, 0.2, 0.4][hs_class],
         sun_elevation_deg: elevation,
+        dark: false,
     };
     (conditions, cap(range_m, offset))
 }
@@ -293,6 +294,7 @@ fn run(vision: &mut ModelVision, caps: impl Fn(usize) -> Vec<CapView>, ticks: us
     let conditions = MeasurementConditions {
         hs_m: 0.2,
         sun_elevation_deg: 45.0,
+        dark: false,
     };
     (0..ticks)
         .map(|k| vision.see(&caps(k), &conditions, k as f64 * 0.1, false))
@@ -338,6 +340,33 @@ fn detector_finds_arrive_after_the_latency_and_frames_between_are_not_detected()
             .iter()
             .all(|s| s.detector.is_some())
     );
+}
+
+#[test]
+fn a_dark_camera_finds_nothing_not_even_false_finds() {
+    // Every draw a false find when the camera works, none while it is dark.
+    let mut model = committed();
+    for t in &mut model.tables {
+        t.false_finds.p_false = 1.0;
+    }
+    let model = Arc::new(model);
+    for dark in [false, true] {
+        let conditions = MeasurementConditions {
+            hs_m: 0.2,
+            sun_elevation_deg: 45.0,
+            dark,
+        };
+        let mut vision = ModelVision::new(Sensor::Rgb, &params(0.0), Arc::clone(&model), 3);
+        let finds = (0..50)
+            .map(|k| vision.see(&[cap(2.5, 3.0)], &conditions, k as f64 * 0.1, false))
+            .filter(|s| s.threshold.is_some() || s.detector.is_some())
+            .count();
+        assert_eq!(
+            finds == 0,
+            dark,
+            "dark {dark}: {finds} of 50 frames with a find"
+        );
+    }
 }
 
 #[test]
@@ -443,6 +472,7 @@ fn model_vision_tracks_a_cap_of_a_live_world_without_rendering() {
     let conditions = MeasurementConditions {
         hs_m: 0.0,
         sun_elevation_deg: world.sun().elevation_deg,
+        dark: false,
     };
     let mut last = None;
     for _ in 0..30 {

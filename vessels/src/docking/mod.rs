@@ -68,6 +68,10 @@ const GRASP_BOTTOM_Y: f32 = 0.85;
 /// How long a final approach goes on blind after the cap left the view that way (s).
 const GRASP_BLIND_S: f64 = 3.0;
 
+/// A search turn lasts this many times a turn at the reference rate (the hull's yaw
+/// lags its reference).
+const SEARCH_TURN_MARGIN: f32 = 1.2;
+
 /// Transit ends once the dock axis points within this of the target's bearing (rad).
 const TRANSIT_ALIGNED_RAD: f32 = 0.15;
 /// Transit ends within this of its last goal (m).
@@ -113,6 +117,16 @@ pub struct DockingParams {
     /// the ROI's ≈ 6 m.
     pub transit_speed_m_s: f32,
     pub transit_stop_m: f32,
+    /// How many times a docking that began with a transit goes back to transit (a new
+    /// plan from the reported position, [`transit::TransitPlan::reapproach`]) after a
+    /// whole search turn without a find. *Lagoon*: the original's glare failure is a
+    /// search that never sees the cap; approaching again from another side ends it.
+    #[serde(default = "default_reapproaches")]
+    pub reapproaches: u32,
+}
+
+fn default_reapproaches() -> u32 {
+    1
 }
 
 impl DockingParams {
@@ -134,6 +148,7 @@ impl DockingParams {
             timeout_s: 180.0,
             transit_speed_m_s: 0.4,
             transit_stop_m: 4.0,
+            reapproaches: default_reapproaches(),
         }
     }
 
@@ -193,6 +208,12 @@ impl DockingParams {
     /// Surge reference `u_ref(ê_x)` (m/s), eq. 2.6.
     pub fn surge_m_s(&self, e_x: f32) -> f32 {
         self.k1_m_s * (-e_x * e_x / (2.0 * self.sigma * self.sigma)).exp()
+    }
+
+    /// One whole search turn at `search_yaw_rate_rad_s`, with [`SEARCH_TURN_MARGIN`] for
+    /// the hull to spin up (s).
+    pub fn search_turn_s(&self) -> f32 {
+        std::f32::consts::TAU / self.search_yaw_rate_rad_s * SEARCH_TURN_MARGIN
     }
 
     /// Yaw-rate reference `r_ref(ê_x)` (rad/s, z up), eq. 2.7 with Lagoon's sign.
@@ -293,6 +314,9 @@ pub struct DockingController {
     closing: bool,
     /// When and where (image y) the target was last tracked.
     last_seen: Option<(f64, f32)>,
+    /// Transits begun again after a fruitless search turn, and how many more may be.
+    reapproaches: u32,
+    reapproaches_left: u32,
     timeline: Vec<PhaseChange>,
 }
 
@@ -307,6 +331,8 @@ impl DockingController {
             phase_since_s: 0.0,
             closing: false,
             last_seen: None,
+            reapproaches: 0,
+            reapproaches_left: 0,
             timeline: Vec::new(),
         }
     }
@@ -326,10 +352,18 @@ impl DockingController {
         &self.timeline
     }
 
+    /// Transits begun again after a fruitless search turn so far: each time this grows
+    /// the caller replaces its transit plan ([`transit::TransitPlan::reapproach`]).
+    pub fn reapproaches(&self) -> u32 {
+        self.reapproaches
+    }
+
     /// Starts docking at `time_s`: with a transit to make, that first; then pan to the
-    /// dock and search.
+    /// dock and search (and with a transit, after a whole turn without a find, transit
+    /// again, up to `reapproaches` times).
     pub fn start(&mut self, time_s: f64, transit: bool) {
         self.started_s = Some(time_s);
+        self.reapproaches_left = if transit { self.params.reapproaches } else { 0 };
         self.enter(if transit { Phase::Transit } else { Phase::Pan }, time_s);
     }
 
@@ -377,6 +411,13 @@ impl DockingController {
             Phase::Pan if !obs.pan_moving => self.enter(Phase::Search, t),
             Phase::Search if obs.target.is_some() && !obs.pan_moving => {
                 self.enter(Phase::Approach, t)
+            }
+            Phase::Search
+                if self.reapproaches_left > 0 && in_phase_s > self.params.search_turn_s() =>
+            {
+                self.reapproaches_left -= 1;
+                self.reapproaches += 1;
+                self.enter(Phase::Transit, t)
             }
             Phase::Approach => match obs.target {
                 None => self.enter(Phase::Search, t),
@@ -687,6 +728,35 @@ mod tests {
         assert_eq!(c.phase(), Phase::Transit, "still turning the dock to it");
         c.update(&goal(0.4, 0.3, std::f32::consts::FRAC_PI_2 + 0.05, true));
         assert_eq!(c.phase(), Phase::Pan);
+    }
+
+    #[test]
+    fn a_fruitless_search_turn_after_a_transit_transits_again_once() {
+        let params = DockingParams::calm();
+        let turn = f64::from(params.search_turn_s());
+        let mut c = DockingController::new(params, 0);
+        c.start(0.0, true);
+        c.update(&obs(0.1, None)); // no goal left: transit ends
+        assert_eq!(c.phase(), Phase::Pan);
+        c.update(&obs(0.2, None));
+        assert_eq!(c.phase(), Phase::Search);
+        c.update(&obs(0.2 + turn - 0.1, None));
+        assert_eq!(c.phase(), Phase::Search, "the turn is not over");
+        c.update(&obs(0.2 + turn + 0.1, None));
+        assert_eq!(c.phase(), Phase::Transit);
+        assert_eq!(c.reapproaches(), 1);
+        c.update(&obs(30.0, None));
+        c.update(&obs(30.1, None));
+        assert_eq!(c.phase(), Phase::Search);
+        c.update(&obs(30.1 + 2.0 * turn, None));
+        assert_eq!(c.phase(), Phase::Search, "one re-approach only");
+        // Without a transit (nothing reported) the search goes on.
+        let mut c = DockingController::new(params, 0);
+        c.start(0.0, false);
+        c.update(&obs(0.1, None));
+        c.update(&obs(0.1 + 2.0 * turn, None));
+        assert_eq!(c.phase(), Phase::Search);
+        assert_eq!(c.reapproaches(), 0);
     }
 
     #[test]

@@ -12,6 +12,8 @@ use crate::docking::TransitGoal;
 const INTO_SUN_RAD: f32 = std::f32::consts::FRAC_PI_3;
 /// …and the sun stands lower than this (deg): higher sun glints below the view.
 const GLARE_ELEVATION_DEG: f32 = 60.0;
+/// A second approach with the sun not ahead stops this fraction of the first's range.
+const REAPPROACH_STOP_FRACTION: f32 = 0.6;
 /// An intermediate waypoint counts as reached within this (m).
 const WAYPOINT_REACHED_M: f32 = 0.8;
 
@@ -33,28 +35,29 @@ impl TransitPlan {
         stop_m: f32,
         sun_side: Option<(f32, f32)>,
     ) -> Self {
-        let towards = unit(sub(target_m, from_m));
-        let mut goals_m = vec![add(target_m, scale(towards, -stop_m))];
-        if let Some((azimuth_deg, elevation_deg)) = sun_side {
-            let sun = [
-                azimuth_deg.to_radians().cos(),
-                azimuth_deg.to_radians().sin(),
-            ];
-            let into_sun = dot(towards, sun) > INTO_SUN_RAD.cos();
-            if into_sun && (0.0..GLARE_ELEVATION_DEG).contains(&elevation_deg) {
-                // Round the target on the side the aPad is already a little towards.
-                let left = [-sun[1], sun[0]];
-                let side = if dot(sub(from_m, target_m), left) >= 0.0 {
-                    left
-                } else {
-                    scale(left, -1.0)
-                };
-                goals_m = vec![
-                    add(target_m, scale(side, stop_m)),
-                    add(target_m, scale(sun, stop_m)),
-                ];
-            }
-        }
+        let goals_m = sun_side
+            .and_then(|sun| sun_side_detour(from_m, target_m, stop_m, sun))
+            .unwrap_or_else(|| vec![straight_in(from_m, target_m, stop_m)]);
+        Self::through(target_m, goals_m)
+    }
+
+    /// The plan of a second approach after a search from `from_m` found nothing: with the
+    /// sun (degrees, as in [`Self::new`]) low ahead — the camera was looking into it — the
+    /// sun-side detour at `stop_m`; otherwise straight in to [`REAPPROACH_STOP_FRACTION`] ×
+    /// `stop_m` from the target, where the cap looks larger and a fix's error subtends
+    /// more of the search turn.
+    pub fn reapproach(from_m: [f32; 2], target_m: [f32; 2], stop_m: f32, sun: (f32, f32)) -> Self {
+        let goals_m = sun_side_detour(from_m, target_m, stop_m, sun).unwrap_or_else(|| {
+            vec![straight_in(
+                from_m,
+                target_m,
+                REAPPROACH_STOP_FRACTION * stop_m,
+            )]
+        });
+        Self::through(target_m, goals_m)
+    }
+
+    fn through(target_m: [f32; 2], goals_m: Vec<[f32; 2]>) -> Self {
         Self {
             target_m,
             goals_m,
@@ -85,6 +88,41 @@ impl TransitPlan {
             last: self.next == last,
         }
     }
+}
+
+/// The point `stop_m` short of `target_m` on the way from `from_m`.
+fn straight_in(from_m: [f32; 2], target_m: [f32; 2], stop_m: f32) -> [f32; 2] {
+    add(target_m, scale(unit(sub(target_m, from_m)), -stop_m))
+}
+
+/// With the sun low within [`INTO_SUN_RAD`] of the way from `from_m` to `target_m`: the
+/// goals abeam of the target and then `stop_m` on its sun side; `None` otherwise.
+fn sun_side_detour(
+    from_m: [f32; 2],
+    target_m: [f32; 2],
+    stop_m: f32,
+    (azimuth_deg, elevation_deg): (f32, f32),
+) -> Option<Vec<[f32; 2]>> {
+    let towards = unit(sub(target_m, from_m));
+    let sun = [
+        azimuth_deg.to_radians().cos(),
+        azimuth_deg.to_radians().sin(),
+    ];
+    let into_sun = dot(towards, sun) > INTO_SUN_RAD.cos();
+    if !(into_sun && (0.0..GLARE_ELEVATION_DEG).contains(&elevation_deg)) {
+        return None;
+    }
+    // Round the target on the side the aPad is already a little towards.
+    let left = [-sun[1], sun[0]];
+    let side = if dot(sub(from_m, target_m), left) >= 0.0 {
+        left
+    } else {
+        scale(left, -1.0)
+    };
+    Some(vec![
+        add(target_m, scale(side, stop_m)),
+        add(target_m, scale(sun, stop_m)),
+    ])
 }
 
 fn add(a: [f32; 2], b: [f32; 2]) -> [f32; 2] {
@@ -140,5 +178,20 @@ mod tests {
         // A high sun does not glare into the view: straight in.
         let plan = TransitPlan::new([0.0, 0.0], [8.0, 0.0], 4.0, Some((0.0, 75.0)));
         assert_eq!(plan.goals_m().len(), 1);
+    }
+
+    #[test]
+    fn a_second_approach_rounds_a_glaring_sun_or_closes_in() {
+        // Stopped 4 m west of the fix looking east into a low sun: round it.
+        let plan = TransitPlan::reapproach([4.0, 0.0], [8.0, 0.0], 4.0, (0.0, 20.0));
+        assert_eq!(plan.goals_m().len(), 2, "{:?}", plan.goals_m());
+        assert!(close(plan.goals_m()[1], [12.0, 0.0]));
+        // The sun behind: straight in to 0.6 × 4 m of the fix.
+        let plan = TransitPlan::reapproach([4.0, 0.0], [8.0, 0.0], 4.0, (180.0, 20.0));
+        assert_eq!(plan.goals_m().len(), 1);
+        assert!(close(plan.goals_m()[0], [5.6, 0.0]), "{:?}", plan.goals_m());
+        // A high sun ahead does not glare: straight in too.
+        let plan = TransitPlan::reapproach([4.0, 0.0], [8.0, 0.0], 4.0, (0.0, 75.0));
+        assert!(close(plan.goals_m()[0], [5.6, 0.0]));
     }
 }

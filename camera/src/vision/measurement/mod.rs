@@ -84,6 +84,9 @@ pub struct MeasurementConditions {
     pub hs_m: f32,
     /// Sun elevation above the horizon (degrees; negative at night).
     pub sun_elevation_deg: f32,
+    /// The camera delivers black frames (a dropout): nothing is found, not even a false
+    /// find, as the real vision finds nothing in a black frame.
+    pub dark: bool,
 }
 
 /// One range bin of a table: the evidence and what was fitted from it.

@@ -104,6 +104,9 @@ impl Draws {
         caps: &[CapView],
         conditions: &MeasurementConditions,
     ) -> Option<Detection> {
+        if conditions.dark {
+            return None;
+        }
         let model = Arc::clone(&self.model);
         let hs = model.hs_class(conditions.hs_m);
         // Every view of a frame carries the same offset; with no cap at all, the sun is
