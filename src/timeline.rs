@@ -104,6 +104,8 @@ pub struct CameraChange {
     pub droplets: Option<f32>,
     /// Splash blobs on the tube, 0–1.
     pub splash: Option<f32>,
+    /// Fog in the air: extinction coefficient (1/m), 0–1 (visibility ≈ 3.9 / σ).
+    pub fog_per_m: Option<f32>,
 }
 
 impl CameraChange {
@@ -120,6 +122,7 @@ impl CameraChange {
             glare_strength: lerp(from.glare_strength, self.glare_strength),
             droplets: lerp(from.droplets, self.droplets),
             splash: lerp(from.splash, self.splash),
+            fog_per_m: lerp(from.fog_per_m, self.fog_per_m),
             ..*from
         }
     }

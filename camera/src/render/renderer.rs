@@ -17,7 +17,7 @@ use wgpu::util::DeviceExt;
 
 use super::context::GpuContext;
 use super::error::RenderError;
-use super::kinect::{CameraPose, HEIGHT, Intrinsics, KinectModel, Sensor, WIDTH};
+use super::kinect::{CameraPose, HEIGHT, Intrinsics, KinectModel, NEAR_M, Sensor, WIDTH};
 use super::lighting::{Lighting, LightingUniform};
 use super::meshes::{MATERIALS, Material, MeshBuilder, Vertex};
 use super::snapshot::WorldSnapshot;
@@ -220,7 +220,9 @@ impl Renderer {
             output,
             id_view: id.create_view(&Default::default()),
             id,
-            depth: target(device, "depth", DEPTH_FORMAT, attach).create_view(&Default::default()),
+            // Sampled by the post pass: each pixel's distance, for fog.
+            depth: target(device, "depth", DEPTH_FORMAT, attach | sampled)
+                .create_view(&Default::default()),
             cap_id_view: cap_id.create_view(&Default::default()),
             cap_id,
             cap_depth: target(device, "cap-depth", DEPTH_FORMAT, attach)
@@ -462,6 +464,16 @@ impl Renderer {
                 },
                 uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
                 uniform_entry(2, wgpu::ShaderStages::FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
             ],
         });
         let post_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -471,6 +483,7 @@ impl Renderer {
         });
         let sensor_pipelines = |ir: bool| {
             let constants = [("IR_SENSOR", f64::from(u8::from(ir)))];
+            let post_constants = [constants[0], ("NEAR_M", f64::from(NEAR_M))];
             SensorPipelines {
                 object: pipeline(
                     "objects",
@@ -536,7 +549,7 @@ impl Renderer {
                         module: &post_module,
                         entry_point: Some("fs_post"),
                         compilation_options: wgpu::PipelineCompilationOptions {
-                            constants: &constants,
+                            constants: &post_constants,
                             ..Default::default()
                         },
                         targets: &[Some(wgpu::ColorTargetState {
@@ -567,6 +580,10 @@ impl Renderer {
                 wgpu::BindGroupEntry {
                     binding: 2,
                     resource: post_buf.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&targets.depth),
                 },
             ],
         });
@@ -781,12 +798,13 @@ impl Renderer {
                 },
             })
         };
-        let depth = |view| {
+        // The scene's depth is kept for the post pass (fog); the caps' is not needed.
+        let depth = |view, store| {
             Some(wgpu::RenderPassDepthStencilAttachment {
                 view,
                 depth_ops: Some(wgpu::Operations {
                     load: wgpu::LoadOp::Clear(0.0),
-                    store: wgpu::StoreOp::Discard,
+                    store,
                 }),
                 stencil_ops: None,
             })
@@ -798,7 +816,7 @@ impl Renderer {
                     color(&self.targets.hdr, clear),
                     color(&self.targets.id_view, wgpu::Color::TRANSPARENT),
                 ],
-                depth_stencil_attachment: depth(&self.targets.depth),
+                depth_stencil_attachment: depth(&self.targets.depth, wgpu::StoreOp::Store),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
@@ -825,7 +843,7 @@ impl Renderer {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("caps"),
                 color_attachments: &[color(&self.targets.cap_id_view, wgpu::Color::TRANSPARENT)],
-                depth_stencil_attachment: depth(&self.targets.cap_depth),
+                depth_stencil_attachment: depth(&self.targets.cap_depth, wgpu::StoreOp::Discard),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
@@ -953,7 +971,7 @@ impl Renderer {
             ],
             sensor: [lighting.exposure, full_well, read_noise, 0.0],
             glare: [g * sun_level, 0.35 * g * sun_level, g, env.vignetting],
-            blur: [blur[0], blur[1], taps, 0.0],
+            blur: [blur[0], blur[1], taps, env.fog_per_m],
             sun_cam: sun_cam.extend(lighting.sun_visibility).to_array(),
             droplets,
             drop_cells,

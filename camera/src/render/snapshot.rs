@@ -144,6 +144,12 @@ pub struct Environment {
     pub vignetting: f32,
     /// Exposure time (s), for motion blur; 0 disables it.
     pub exposure_s: f32,
+    /// Extinction coefficient of fog or haze in the air (1/m): each pixel's radiance is
+    /// attenuated by exp(−σ·d) over its distance d and the horizon sky's light scattered in
+    /// (Koschmieder: visibility ≈ 3.9 / σ, so 0.1 is 39 m). 0 (clear air, the default and
+    /// every training frame) leaves the image unchanged.
+    #[serde(default)]
+    pub fog_per_m: f32,
 }
 
 impl Default for Environment {
@@ -158,6 +164,7 @@ impl Default for Environment {
             tube_seed: 0,
             vignetting: 0.3,
             exposure_s: 0.0,
+            fog_per_m: 0.0,
         }
     }
 }
@@ -176,6 +183,7 @@ impl Environment {
             ("splash", self.splash, 0.0, 1.0),
             ("vignetting", self.vignetting, 0.0, 1.0),
             ("exposure_s", self.exposure_s, 0.0, 0.1),
+            ("fog_per_m", self.fog_per_m, 0.0, 1.0),
         ];
         for (field, v, lo, hi) in ranges {
             if !(lo..=hi).contains(&v) {
@@ -218,6 +226,8 @@ impl Environment {
             } else {
                 0.0
             },
+            // No fog in the training draw: fog is a stress condition (the timeline's).
+            fog_per_m: 0.0,
         }
     }
 }

@@ -11,7 +11,7 @@ struct Post {
     sensor: vec4<f32>,
     // veil strength, tube-haze strength, bloom strength, vignetting.
     glare: vec4<f32>,
-    // motion blur vector (px), blur taps, unused.
+    // motion blur vector (px), blur taps, fog extinction coefficient (1/m).
     blur: vec4<f32>,
     // sun direction in the optical frame (xyz); w: sun visibility (0 at night / overcast).
     sun_cam: vec4<f32>,
@@ -25,10 +25,20 @@ struct Post {
 @group(0) @binding(0) var hdr: texture_2d<f32>;
 @group(0) @binding(1) var<uniform> light: Lighting;
 @group(0) @binding(2) var<uniform> post: Post;
+// The scene's reversed, infinite-far depth: NEAR_M / optical z (0 for the sky).
+@group(0) @binding(3) var depth: texture_depth_2d;
+
+// The near plane of that depth (m; kinect.rs `NEAR_M`, set by the renderer).
+override NEAR_M: f32;
+
+// The ray through pixel position p (px) in the optical frame, with optical z = 1.
+fn optical_ray_unnormalised(p: vec2<f32>) -> vec3<f32> {
+    let k = post.intrinsics;
+    return vec3<f32>((p.x - k.z) / k.x, (p.y - k.w) / k.y, 1.0);
+}
 
 fn optical_ray(p: vec2<f32>) -> vec3<f32> {
-    let k = post.intrinsics;
-    return normalize(vec3<f32>((p.x - k.z) / k.x, (p.y - k.w) / k.y, 1.0));
+    return normalize(optical_ray_unnormalised(p));
 }
 
 fn clamp_px(p: vec2<f32>) -> vec2<i32> {
@@ -36,9 +46,17 @@ fn clamp_px(p: vec2<f32>) -> vec2<i32> {
     return clamp(vec2<i32>(floor(p)), vec2<i32>(0), max_p);
 }
 
-// Scene radiance at pixel position p (px).
+// Scene radiance at pixel position p (px), seen through the fog in the air: attenuated by
+// exp(−σ·d) over the distance d to what the pixel shows, plus the horizon sky's light (IR:
+// the IR sky) scattered in. σ = 0 gives the radiance exactly (the sky's d is finite there).
 fn radiance(p: vec2<f32>) -> vec3<f32> {
-    return textureLoad(hdr, clamp_px(p), 0).rgb;
+    let px = clamp_px(p);
+    let rad = textureLoad(hdr, px, 0).rgb;
+    let z = NEAR_M / max(textureLoad(depth, px, 0), 1e-9);
+    let d = z * length(optical_ray_unnormalised(vec2<f32>(px) + 0.5));
+    let t = exp(-post.blur.w * d);
+    let airlight = select(light.sky_horizon.rgb, vec3<f32>(light.sky_zenith.w), IR_SENSOR);
+    return rad * t + airlight * (1.0 - t);
 }
 
 // Approximately standard normal: the Irwin–Hall sum of the four bytes of one hash
