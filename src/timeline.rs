@@ -345,3 +345,35 @@ impl Timeline {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_change_ramps_the_fields_it_gives_and_keeps_the_rest() {
+        let from = Environment::default();
+        let change = CameraChange {
+            fog_per_m: Some(0.2),
+            droplets: Some(0.5),
+            ..CameraChange::default()
+        };
+        let half = change.blend(&from, 0.5);
+        assert!((half.fog_per_m - 0.1).abs() < 1e-6, "{}", half.fog_per_m);
+        assert!((half.droplets - 0.25).abs() < 1e-6);
+        assert_eq!(half.turbidity_per_m, from.turbidity_per_m);
+        assert_eq!(change.blend(&from, 1.0).fog_per_m, 0.2);
+        // Out of range: named where it is written.
+        let entries = [TimelineEntry {
+            at_s: 1.0,
+            ramp_s: 0.0,
+            set: Change::Camera(CameraChange {
+                fog_per_m: Some(2.0),
+                ..CameraChange::default()
+            }),
+        }];
+        let (field, expected) = validate(&entries, 0.01, &WaveSpec::Calm, &from).unwrap_err();
+        assert_eq!(field, "timeline[0].set.fog_per_m");
+        assert!(expected.contains("[0, 1]"), "{expected}");
+    }
+}
