@@ -167,27 +167,33 @@ fn front_thrusters_at(effectiveness: f32) -> Scenario {
 #[test]
 fn two_dead_front_thrusters_slow_the_apad_and_the_mission_goes_on() {
     let method = GREEDY;
-    let healthy = physics(&scenario("one-amussel.ron"), method, 0);
-    // Two thrusters of four left: the aPad can no longer make surge, sway and yaw at once
-    // (measured on seeds 0-3: 0.33-0.67 of the healthy ground speed, and it captures in
-    // 1 of 13 attempts), but the planner goes on planning and sending it out.
-    let failed = physics(&front_thrusters_at(0.0), method, 0);
+    // Two thrusters of four left: the aPad can no longer make surge, sway and yaw at once,
+    // and it captures in few attempts, but the planner goes on planning and sending it
+    // out. One seed's ground speed is chaotic (0.47-0.92 of the healthy one over seeds
+    // 0-3): their mean ratio is compared.
+    let seeds = 0..4u64;
+    let mut ratios = Vec::new();
+    for seed in seeds {
+        let healthy = physics(&scenario("one-amussel.ron"), method, seed);
+        let failed = physics(&front_thrusters_at(0.0), method, seed);
+        assert!(
+            failed
+                .result
+                .cycles
+                .iter()
+                .filter(|c| c.start_s >= 100.0)
+                .count()
+                >= 2,
+            "seed {seed}: the mission goes on after the failure: {:?}",
+            failed.result.cycles.len()
+        );
+        ratios.push(speed_after(&failed, 100.0) / speed_after(&healthy, 100.0));
+    }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    eprintln!("ground speed with dead thrusters / healthy: {ratios:.3?}");
     assert!(
-        failed
-            .result
-            .cycles
-            .iter()
-            .filter(|c| c.start_s >= 100.0)
-            .count()
-            >= 2,
-        "the mission goes on after the failure: {:?}",
-        failed.result.cycles.len()
-    );
-    assert!(
-        speed_after(&failed, 100.0) < 0.9 * speed_after(&healthy, 100.0),
-        "{:.3} m/s with dead thrusters vs {:.3} m/s",
-        speed_after(&failed, 100.0),
-        speed_after(&healthy, 100.0)
+        mean < 0.8,
+        "ground speed with dead thrusters / healthy: {ratios:.3?}"
     );
 }
 
@@ -205,6 +211,48 @@ fn weakened_thrusters_are_made_up_for_and_the_apad_docks_on() {
     );
     let ratio = speed_after(&weak, 100.0) / speed_after(&healthy, 100.0);
     assert!((0.95..1.05).contains(&ratio), "speed ratio {ratio:.3}");
+}
+
+#[test]
+fn a_capture_counts_only_once_the_amussel_reports_it_is_charging() {
+    // Which aMussel a dock caught is learnt from the aMussels' own reports (it senses the
+    // coils' current), never from the world: with every link down around the first
+    // capture, the aPad cannot tell, lets it go and collects it again later.
+    let method = GREEDY;
+    let healthy = physics(&scenario("one-amussel.ron"), method, 0);
+    let first = healthy
+        .attempts
+        .iter()
+        .find(|a| a.captured)
+        .expect("the healthy mission docks");
+    let mut s = scenario("one-amussel.ron");
+    add_fault(
+        &mut s,
+        first.end_s - 5.0,
+        FaultKind::CommLoss { duration_s: 30.0 },
+    );
+    let deaf = physics(&s, method, 0);
+    let unheard = deaf
+        .attempts
+        .iter()
+        .find(|a| a.final_phase == lagoon_vessels::docking::Phase::Docked)
+        .expect("the slot still latches");
+    assert!(
+        !unheard.captured,
+        "a latch nobody reported is not a docking: {unheard:?}"
+    );
+    assert!(
+        !events_of(&deaf, "shed").is_empty(),
+        "{:?}",
+        deaf.result.events
+    );
+    assert!(
+        deaf.attempts
+            .iter()
+            .any(|a| a.captured && a.start_s > first.end_s + 25.0),
+        "collected again once the links are back: {:?}",
+        deaf.attempts
+    );
 }
 
 #[test]

@@ -9,7 +9,10 @@
 //!   (`GoTo` at the planner's speed through the water) until it is within
 //!   [`DOCKING_RANGE_M`] of it, then docks it with the docking loop on a free dock (its
 //!   transit, pan, search, visual servo and grasp; the loop's [`Eyes`] are the vision's
-//!   measurement model or the rendered Kinect); done once the dock has captured it.
+//!   measurement model or the rendered Kinect); once the dock's slot sensor latches, the aPad
+//!   waits up to [`IDENTIFY_S`] for the aMussels' reports: done when the one it went for
+//!   reports that it senses the coils' current; another one reporting so, or none, is let
+//!   go where it was caught (`shed`) and the collection fails.
 //! - `Charge`: thrusters off until every docked aMussel reports a battery above the
 //!   threshold; it charges through the coils per eq. 2.5 at the aMussels' θ.
 //! - `Release`: `GoTo` its home, open the shutter; once the dock has let it go it is told
@@ -20,7 +23,8 @@
 //! at the start; the reports' GPS fixes are too coarse to improve on that: > 20 m on
 //! surfacing, stale under water), its sensing record (which it keeps itself: it knows when
 //! it is surfaced or charging), and each aPad's own navigation estimate and thruster log.
-//! The truth is read only for the event log's batteries.
+//! The aPad keeps its own record of which dock holds which aMussel. The truth is read
+//! only for the event log (batteries, a shed aMussel nobody named) and the uptime score.
 
 use lagoon_planner::geometry::Point;
 use lagoon_planner::indices::Activity;
@@ -48,6 +52,9 @@ pub const TICK_S: f64 = 0.1;
 pub const DOCKING_RANGE_M: f32 = 6.0;
 /// How long the aPad stays after a release, for the aMussel to sink clear (s).
 pub const RELEASE_SETTLE_S: f64 = 5.0;
+/// How long an aPad waits after a capture for the caught aMussel to report that it is
+/// charging (s): five of its Wi-Fi report periods.
+pub const IDENTIFY_S: f64 = 5.0;
 /// Longest a release may take once at the home before the aPad gives up waiting for the
 /// dock to let go (s).
 pub const RELEASE_TIMEOUT_S: f64 = 60.0;
@@ -73,6 +80,8 @@ pub struct Knowledge {
     sensing: bool,
     /// Docking attempts on it that failed since its last capture.
     failed_attempts: u32,
+    /// When its reports last said it senses a charging current (s).
+    charging_heard_s: Option<f64>,
 }
 
 /// One docking attempt of a mission.
@@ -114,10 +123,19 @@ enum Task<E: Eyes> {
         amussels: Vec<u32>,
         threshold: f64,
     },
-    /// Letting go of `amussel`, caught in `dock` instead of the one the aPad went for
-    /// (shutter opened at `opened_s`); the collection then failed.
-    Shed {
+    /// A dock's slot sensor latched a capture at `since_s`: waiting up to [`IDENTIFY_S`]
+    /// for a report of an aMussel that senses its charging current, to learn whether it is
+    /// `amussel`, the one the aPad went for (a neighbour may be caught instead).
+    Identify {
         amussel: u32,
+        dock: usize,
+        since_s: f64,
+        attempt: Box<DockingAttempt>,
+    },
+    /// Letting go of what `dock` caught instead of the one the aPad went for (`amussel`
+    /// when its report named it; shutter opened at `opened_s`); the collection then failed.
+    Shed {
+        amussel: Option<u32>,
         dock: usize,
         opened_s: f64,
     },
@@ -138,6 +156,7 @@ impl<E: Eyes> Task<E> {
             Task::Await { .. } => "await pool",
             Task::Approach { .. } => "transit",
             Task::Dock { .. } => "docking",
+            Task::Identify { .. } => "docking",
             Task::Charge { .. } => "charging",
             Task::Shed { .. } => "letting go",
             Task::Release { .. } => "redeploy",
@@ -172,6 +191,9 @@ struct ApadRun<'a, E: Eyes> {
     movement: Movement,
     last_estimate: [f32; 2],
     last_moving_s: f64,
+    /// The aMussels this aPad knows it holds, and in which dock: its own record, from
+    /// the slot sensors and the aMussels' reports ([`Task::Identify`]).
+    held: Vec<(u32, usize)>,
 }
 
 /// How docking is set up for one attempt: the loop's parameters for aPad `apad_id` and
@@ -223,6 +245,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     last_known: home,
                     activity,
                     sensing: true,
+                    charging_heard_s: None,
                     failed_attempts: 0,
                 }
             })
@@ -238,6 +261,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 movement: Movement::default(),
                 last_estimate: a.estimate().position_m,
                 last_moving_s: a.moving_s(),
+                held: Vec::new(),
             })
             .collect();
         Self {
@@ -360,6 +384,9 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             // last fix goes stale under water; where the aPad released it is better.
             if let Some(k) = self.knowledge.get_mut(r.amussel as usize - 1) {
                 k.battery = f64::from(r.primary);
+                if r.charging {
+                    k.charging_heard_s = Some(r.time_s);
+                }
             }
         }
         for (k, m) in self.knowledge.iter_mut().zip(self.sim.fleet.amussels()) {
@@ -529,67 +556,87 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             Task::Dock { amussel, mut run } => {
                 let run_dock = run.dock();
                 let live = run.control(&mut self.sim)?.is_some();
-                let captured = self
-                    .sim
-                    .fleet
-                    .amussel(amussel)
-                    .and_then(|m| m.docked())
-                    .is_some_and(|(a, _)| a == p);
                 if live && !run.done() {
                     (Some(Task::Dock { amussel, run }), None)
                 } else {
                     let (outcome, eyes) = run.finish_with_eyes();
                     self.kit.recycle(eyes);
-                    let phase = outcome.final_phase;
-                    let docked = phase == Phase::Docked && captured;
-                    self.attempts.push(DockingAttempt {
+                    let attempt = Box::new(DockingAttempt {
                         apad: id,
                         amussel,
                         dock: run_dock,
                         start_s: outcome.timeline.first().map_or(t, |c| c.time_s),
                         end_s: t,
-                        captured: docked,
-                        final_phase: phase,
+                        captured: false,
+                        final_phase: outcome.final_phase,
                         timeline: outcome.timeline,
                     });
-                    let k = &mut self.knowledge[amussel as usize - 1];
-                    k.failed_attempts = if docked { 0 } else { k.failed_attempts + 1 };
-                    if k.failed_attempts == LOST_AFTER_FAILURES {
-                        self.event(p, "lost", amussel);
-                        if let Some(invariants) = self.sim.invariants_mut() {
-                            invariants.report_lost(amussel);
-                        }
-                    }
-                    if docked {
-                        self.event(p, "docked", amussel);
-                        (None, Some(Outcome::Done))
+                    // The slot sensor latched something: learn what from the reports.
+                    let latched = self.sim.fleet.apads()[p].docks()[run_dock]
+                        .captured
+                        .is_some();
+                    if latched {
+                        (
+                            Some(Task::Identify {
+                                amussel,
+                                dock: run_dock,
+                                since_s: t,
+                                attempt,
+                            }),
+                            None,
+                        )
                     } else {
-                        // Not ours: it goes back down, to be collected another cycle.
-                        self.sim
-                            .fleet
-                            .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
-                        self.sim.fleet.command(id, Primitive::Idle)?;
-                        // Another aMussel in the dock (a neighbour caught instead) is let go
-                        // where it was caught, before the aPad goes on.
-                        let dock = self.sim.fleet.apads()[p].docks()[run_dock];
-                        match dock.captured.map(|k| self.sim.fleet.amussels()[k].id()) {
-                            Some(other) => {
-                                self.sim
-                                    .fleet
-                                    .set_shutter(id, run_dock, ShutterCommand::Open)?;
-                                self.event(p, "shed", other);
-                                (
-                                    Some(Task::Shed {
-                                        amussel: other,
-                                        dock: run_dock,
-                                        opened_s: t,
-                                    }),
-                                    None,
-                                )
-                            }
-                            None => (None, Some(Outcome::Failed)),
-                        }
+                        self.failed_attempt(p, *attempt)?;
+                        (None, Some(Outcome::Failed))
                     }
+                }
+            }
+            Task::Identify {
+                amussel,
+                dock,
+                since_s,
+                mut attempt,
+            } => {
+                let heard = |k: &Knowledge| k.charging_heard_s.is_some_and(|h| h >= since_s);
+                let ours = heard(&self.knowledge[amussel as usize - 1]);
+                // Another aMussel that reports charging since, and that no dock of this aPad
+                // is known to hold, was caught instead.
+                let other = (1..=self.knowledge.len() as u32).find(|&m| {
+                    m != amussel
+                        && heard(&self.knowledge[m as usize - 1])
+                        && !self.apads[p].held.iter().any(|&(h, _)| h == m)
+                });
+                if ours {
+                    attempt.captured = true;
+                    self.attempts.push(*attempt);
+                    self.knowledge[amussel as usize - 1].failed_attempts = 0;
+                    self.apads[p].held.push((amussel, dock));
+                    self.event(p, "docked", amussel);
+                    (None, Some(Outcome::Done))
+                } else if other.is_some() || t - since_s >= IDENTIFY_S {
+                    self.failed_attempt(p, *attempt)?;
+                    // Let it go where it was caught before the aPad goes on; told to sink
+                    // when it is known (by its report), else left on the surface.
+                    self.sim.fleet.set_shutter(id, dock, ShutterCommand::Open)?;
+                    self.event_shed(p, dock, other);
+                    (
+                        Some(Task::Shed {
+                            amussel: other,
+                            dock,
+                            opened_s: t,
+                        }),
+                        None,
+                    )
+                } else {
+                    (
+                        Some(Task::Identify {
+                            amussel,
+                            dock,
+                            since_s,
+                            attempt,
+                        }),
+                        None,
+                    )
                 }
             }
             Task::Shed {
@@ -597,8 +644,8 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 dock,
                 opened_s,
             } => {
-                let free = self.sim.fleet.apads()[p].docks()[dock].captured.is_none();
-                if free {
+                let free = self.dock_empty(p, dock);
+                if free && let Some(amussel) = amussel {
                     self.sim
                         .fleet
                         .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
@@ -642,15 +689,22 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 mut free_s,
             } => {
                 let status = self.sim.fleet.apads()[p].status();
-                let docked = self.sim.fleet.amussel(amussel).and_then(|m| m.docked());
+                // Which dock holds it, by the aPad's own record; let go by its slot sensor.
+                let dock = self.apads[p]
+                    .held
+                    .iter()
+                    .find(|&&(m, _)| m == amussel)
+                    .map(|&(_, d)| d);
                 let arrived = matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding);
                 if opened_s.is_none() && arrived {
-                    if let Some((_, dock)) = docked {
+                    if let Some(dock) = dock {
                         self.sim.fleet.set_shutter(id, dock, ShutterCommand::Open)?;
                     }
                     opened_s = Some(t);
                 }
-                if opened_s.is_some() && free_s.is_none() && docked.is_none() {
+                let gone = dock.is_none_or(|d| self.dock_empty(p, d));
+                if opened_s.is_some() && free_s.is_none() && gone {
+                    self.apads[p].held.retain(|&(m, _)| m != amussel);
                     self.sim
                         .fleet
                         .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
@@ -683,6 +737,44 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         };
         self.apads[p].task = task;
         Ok(outcome)
+    }
+
+    /// Dock `dock` of aPad `p` holds nothing latched, by its slot sensor (what it caught is
+    /// on its way out once the shutter is open).
+    fn dock_empty(&self, p: usize, dock: usize) -> bool {
+        self.sim.fleet.apads()[p].docks()[dock].captured.is_none()
+    }
+
+    /// Books a docking attempt that caught nothing it wanted: counts the failure (the
+    /// aMussel reported lost after [`LOST_AFTER_FAILURES`] in a row), tells it to go back
+    /// down, to be collected another cycle, and stops the aPad.
+    fn failed_attempt(&mut self, p: usize, attempt: DockingAttempt) -> Result<(), MissionError> {
+        let amussel = attempt.amussel;
+        self.attempts.push(attempt);
+        let k = &mut self.knowledge[amussel as usize - 1];
+        k.failed_attempts += 1;
+        if k.failed_attempts == LOST_AFTER_FAILURES {
+            self.event(p, "lost", amussel);
+            if let Some(invariants) = self.sim.invariants_mut() {
+                invariants.report_lost(amussel);
+            }
+        }
+        self.sim
+            .fleet
+            .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+        self.sim.fleet.command(self.apads[p].id, Primitive::Idle)?;
+        Ok(())
+    }
+
+    /// Logs the shedding of what dock `dock` of aPad `p` holds: `named` by its report, or
+    /// (for the log only, never for a decision) the one the world says it is.
+    fn event_shed(&mut self, p: usize, dock: usize, named: Option<u32>) {
+        let truth = self.sim.fleet.apads()[p].docks()[dock]
+            .captured
+            .map(|k| self.sim.fleet.amussels()[k].id());
+        if let Some(m) = named.or(truth) {
+            self.event(p, "shed", m);
+        }
     }
 
     /// The first dock of aPad `p` with nothing in it.

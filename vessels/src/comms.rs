@@ -96,6 +96,9 @@ pub struct Report {
     pub surfaced: bool,
     /// Whether it asks to be charged.
     pub charging_request: bool,
+    /// Whether it senses the inductive charging current (held in a dock, coils aligned):
+    /// how an aPad learns which aMussel its dock has caught.
+    pub charging: bool,
 }
 
 /// The nearest receiver to `from` within `range_m`, among `(id, position)` pairs.

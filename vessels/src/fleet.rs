@@ -812,6 +812,7 @@ fn report_of(
         secondary: m.batteries.secondary,
         surfaced: m.surfaced,
         charging_request: m.batteries.primary < comms.charge_request_below,
+        charging: m.charging,
     })
 }
 
