@@ -8,7 +8,8 @@
 # (scripts/interop/*.py); then the `lagoon` Python package (python/, built
 # with the pinned maturin from this checkout, with the pinned gymnasium,
 # pytest and torch its tests use: torch from PyPI brings its CUDA libraries,
-# about 3 GB, unused on a CPU). Safe to run any number of times.
+# about 3 GB, unused on a CPU), and the pinned Ray that scripts/ray_sweep.py runs
+# shards on. Safe to run any number of times.
 set -euo pipefail
 
 repo_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -23,6 +24,7 @@ python_packages=(
   "gymnasium==1.4.0"
   "pytest==9.2.0"
   "torch==2.15.0"
+  "ray==2.60.0"
 )
 apt_packages=(
   build-essential pkg-config clang libclang-dev

@@ -7,6 +7,7 @@ pub mod closed_loop;
 pub mod dock_log;
 pub mod invariants;
 pub mod json_mcap;
+pub mod merge;
 pub mod mission;
 pub mod objects;
 pub mod output;

@@ -22,7 +22,7 @@ enum Command {
     DockCampaign(cli::dock_campaign::DockCampaignArgs),
     /// Joins the output directories of a long job's shards.
     #[command(subcommand)]
-    Merge(cli::dock_campaign::MergeCommand),
+    Merge(cli::merge::MergeCommand),
     /// Benchmarks; with --json the last line printed is a JSON object.
     Bench(cli::bench::BenchArgs),
     #[command(flatten)]
@@ -57,7 +57,7 @@ fn main() -> std::process::ExitCode {
         Command::Run(args) => cli::run::run(&args),
         Command::Dock(args) => cli::dock::run(&args),
         Command::DockCampaign(args) => cli::dock_campaign::run(&args),
-        Command::Merge(command) => cli::dock_campaign::merge(command),
+        Command::Merge(command) => cli::merge::run(command),
         Command::Bench(args) => cli::bench::run(&args),
         Command::Planner(command) => cli::planner::run(command),
         Command::Camera(command) => cli::camera::run(command),

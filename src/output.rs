@@ -3,4 +3,6 @@
 //! its destination, synced and renamed into place only when complete, so an interrupted run
 //! never leaves a half-written file under the final name.
 
-pub use lagoon_output::{AtomicFile, CsvFile, is_temporary, prepare_dir, write_atomic};
+pub use lagoon_output::{
+    AtomicFile, CsvFile, fingerprint, is_temporary, prepare_dir, write_atomic,
+};

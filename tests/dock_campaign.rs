@@ -120,7 +120,7 @@ fn the_report_is_the_same_for_any_jobs_shards_and_interruption() {
             dir
         })
         .collect();
-    let (manifest, trials) = journal::merge(&shard_dirs).unwrap();
+    let (manifest, trials, _) = journal::merge(&shard_dirs).unwrap();
     assert_eq!(manifest.shard, Shard::ALL);
     assert_eq!(CampaignReport::of(trials), reference, "two shards merged");
     assert!(

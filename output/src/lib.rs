@@ -172,8 +172,26 @@ pub fn prepare_dir(dir: &Path) -> io::Result<()> {
         })
 }
 
+/// A stable fingerprint of `bytes` (64-bit FNV-1a, 16 hex digits): recorded in shard
+/// manifests so that `lagoon merge` can tell shards of other contents apart. Not
+/// cryptographic.
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let hash = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    format!("{hash:016x}")
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn fingerprint_is_fnv1a() {
+        // The published FNV-1a 64 test vectors.
+        assert_eq!(super::fingerprint(b""), "cbf29ce484222325");
+        assert_eq!(super::fingerprint(b"a"), "af63dc4c8601ec8c");
+        assert_ne!(super::fingerprint(b"ab"), super::fingerprint(b"ba"));
+    }
+
     use super::*;
 
     /// A fresh empty directory for one test.

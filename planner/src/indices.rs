@@ -2,7 +2,7 @@
 //! (eq. 3.6), outlier preservation (eq. 3.7), uptime imbalance and active count, computed
 //! from exact activity intervals of the discrete-event model.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::geometry::Point;
 
@@ -15,7 +15,7 @@ pub const INDEX_NAMES: [&str; INDEX_COUNT] =
 pub const HIGHER_IS_BETTER: [bool; INDEX_COUNT] = [true, false, true, false];
 
 /// The four scored indices over an interval (a charging cycle or a mission).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Indices {
     /// Mean aMussel uptime (eq. 3.4), %.
     pub uptime_pct: f64,

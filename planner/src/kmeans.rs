@@ -27,7 +27,7 @@ impl Default for KMeansParams {
 }
 
 /// A partition of points into clusters.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Clustering {
     /// Cluster centroids, m.
     pub centroids: Vec<Point>,

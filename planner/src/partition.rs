@@ -4,7 +4,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::PlannerError;
 use crate::consensus::{Proposal, agree, decode_payload, encode_payload};
@@ -41,7 +41,7 @@ pub mod streams {
 }
 
 /// Patrol zones and how they were agreed.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Partition {
     /// k-means result over the aMussels' home positions.
     pub clustering: Clustering,

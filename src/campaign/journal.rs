@@ -44,6 +44,12 @@ impl Shard {
     }
 }
 
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
 impl std::str::FromStr for Shard {
     type Err = String;
 
@@ -189,17 +195,29 @@ fn read_manifest(path: &Path) -> Result<Option<Manifest>, JournalError> {
     }
 }
 
-fn check_same(dir: &Path, existing: &Manifest, wanted: &Manifest) -> Result<(), JournalError> {
-    let what = if existing.layout != wanted.layout {
-        "the file layout"
-    } else if existing.campaign.base != wanted.campaign.base {
-        "the base scenario"
-    } else if existing.campaign != wanted.campaign {
-        "a setting, range, trial count or seed"
-    } else if existing.shard != wanted.shard {
-        "the shard"
+/// What differs between the campaigns of `a` and `b` (not their shards), first found.
+fn difference(a: &Manifest, b: &Manifest) -> Option<&'static str> {
+    let (x, y) = (&a.campaign, &b.campaign);
+    if a.layout != b.layout {
+        Some("the file layout")
+    } else if x.base != y.base {
+        Some("the base scenario's contents")
+    } else if x.seed != y.seed {
+        Some("the seed")
+    } else if x.trials != y.trials {
+        Some("the trial count")
+    } else if x != y {
+        Some("a setting or range")
     } else {
-        return Ok(());
+        None
+    }
+}
+
+fn check_same(dir: &Path, existing: &Manifest, wanted: &Manifest) -> Result<(), JournalError> {
+    let what = match difference(existing, wanted) {
+        Some(what) => what,
+        None if existing.shard != wanted.shard => "the shard",
+        None => return Ok(()),
     };
     Err(JournalError::Mismatch {
         dir: dir.to_path_buf(),
@@ -259,9 +277,11 @@ fn read_trials(path: &Path, drop_torn: bool) -> Result<BTreeMap<u32, Trial>, Jou
 }
 
 /// The whole campaign from the directories of its shards: their manifests must agree on
-/// the campaign, name distinct shards of one split that together cover it, and hold every
-/// trial of their shard.
-pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<Trial>), JournalError> {
+/// the campaign and the `lagoon` version, name distinct shards of one split that together
+/// cover it, and hold every trial of their shard. Also returns each directory's shard and
+/// trial count, in the order given.
+#[allow(clippy::type_complexity)]
+pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<Trial>, Vec<(Shard, u64)>), JournalError> {
     let mut manifests = Vec::with_capacity(dirs.len());
     for dir in dirs {
         let path = dir.join(MANIFEST);
@@ -277,12 +297,20 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<Trial>), JournalError> {
     let count = first.shard.count;
     let mut seen = vec![false; count as usize];
     let mut trials = Vec::new();
+    let mut taken = Vec::with_capacity(dirs.len());
     for (dir, manifest) in dirs.iter().zip(&manifests) {
-        if manifest.layout != first.layout || manifest.campaign != first.campaign {
+        let what = difference(manifest, &first)
+            .or((manifest.version != first.version).then_some("the lagoon version"));
+        if let Some(what) = what {
             return Err(JournalError::Merge(format!(
-                "{} holds another campaign than {}",
+                "{} holds another campaign than {} ({what} differs: seed {} against {}, \
+                 lagoon {} against {})",
                 dir.display(),
-                dirs[0].display()
+                dirs[0].display(),
+                manifest.campaign.seed,
+                first.campaign.seed,
+                manifest.version,
+                first.version
             )));
         }
         let shard = manifest.shard;
@@ -304,10 +332,12 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<Trial>), JournalError> {
                 dir.display()
             )));
         }
+        let before = trials.len();
         trials.extend(finished.into_values().filter(|t| shard.owns(t.index)));
+        taken.push((shard, (trials.len() - before) as u64));
     }
     if let Some(i) = seen.iter().position(|s| !s) {
         return Err(JournalError::Merge(format!("shard {i}/{count} is missing")));
     }
-    Ok((Manifest::new(first.campaign, Shard::ALL), trials))
+    Ok((Manifest::new(first.campaign, Shard::ALL), trials, taken))
 }

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
+use lagoon::merge::{MergeManifest, MergedShard};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::dataset::scene::SceneBase;
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
@@ -136,6 +137,35 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
             "; other shards still missing"
         }
     );
+    Ok(())
+}
+
+/// `lagoon merge dataset`: the shards' directories `dirs` joined into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> anyhow::Result<()> {
+    let (id, merged) = dataset::merge::merge(dirs, out, &KinectModel::default())?;
+    let shards = merged
+        .into_iter()
+        .map(|m| MergedShard {
+            dir: m.dir,
+            shard: None,
+            items: m.frames,
+        })
+        .collect();
+    let job = serde_json::to_value(&id)?;
+    MergeManifest::new("dataset", job, shards).write(out)?;
+    println!(
+        "merged {} directories: {} frames of seed {} into {}",
+        dirs.len(),
+        id.frames,
+        id.seed,
+        out.display()
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({"frames": id.frames, "seed": id.seed, "shards": dirs.len()})
+        );
+    }
     Ok(())
 }
 

@@ -5,11 +5,12 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
-use clap::{Args, Subcommand};
+use clap::Args;
 use lagoon::campaign::journal::{self, Journal, Manifest, Shard};
 use lagoon::campaign::{
     Campaign, CampaignError, CampaignRanges, CampaignReport, Tally, run_trials,
 };
+use lagoon::merge::{MergeManifest, MergedShard};
 use lagoon::output::{prepare_dir, write_atomic};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_vessels::docking::ParameterSet;
@@ -72,22 +73,6 @@ pub struct DockCampaignArgs {
     /// Print the summary as one JSON object on the last line.
     #[arg(long)]
     json: bool,
-}
-
-#[derive(Subcommand)]
-pub enum MergeCommand {
-    /// Joins the directories of a docking campaign's shards into one campaign.json (the
-    /// same as one run of the whole campaign).
-    Campaign {
-        /// The shards' output directories.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        #[arg(long)]
-        json: bool,
-    },
 }
 
 /// A `[min, max]` pair from the command line, checked against `[lo, hi]`.
@@ -257,10 +242,10 @@ pub fn run(args: &DockCampaignArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-pub fn merge(command: MergeCommand) -> anyhow::Result<()> {
-    let MergeCommand::Campaign { dirs, out, json } = command;
-    let (manifest, trials) = journal::merge(&dirs)?;
-    prepare_dir(&out)?;
+/// `lagoon merge campaign`: the shards' directories `dirs` joined into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> anyhow::Result<()> {
+    let (manifest, trials, taken) = journal::merge(dirs)?;
+    prepare_dir(out)?;
     let report = CampaignReport::of(trials);
     write_atomic(
         &out.join(journal::MANIFEST),
@@ -276,9 +261,27 @@ pub fn merge(command: MergeCommand) -> anyhow::Result<()> {
         &out.join(journal::REPORT),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
-    for dir in &dirs {
-        copy_failed_trials(dir, &out)?;
+    for dir in dirs {
+        copy_failed_trials(dir, out)?;
     }
+    let c = &manifest.campaign;
+    let job = serde_json::json!({
+        "version": manifest.version,
+        "seed": c.seed,
+        "trials": c.trials,
+        "base_scenario": c.base.name,
+        "base_scenario_hash": lagoon::output::fingerprint(&serde_json::to_vec(&c.base)?),
+    });
+    let shards = dirs
+        .iter()
+        .zip(taken)
+        .map(|(dir, (shard, items))| MergedShard {
+            dir: dir.clone(),
+            shard: Some(shard.to_string()),
+            items,
+        })
+        .collect();
+    MergeManifest::new("campaign", job, shards).write(out)?;
     eprintln!(
         "merged {} shards: {} trials into {}",
         dirs.len(),

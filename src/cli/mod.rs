@@ -7,6 +7,7 @@ pub mod dock;
 pub mod dock_campaign;
 pub mod exit;
 pub mod interrupt;
+pub mod merge;
 pub mod mission;
 pub mod planner;
 pub mod run;

@@ -6,11 +6,13 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
+use lagoon::campaign::journal::Shard;
+use lagoon::merge::{MergeManifest, MergedShard};
 use lagoon::mission::Fidelity;
 use lagoon::mission::physics::MissionView;
 use lagoon::output::{self, CsvFile};
 use lagoon::scenario::{Scenario, base_dir_of};
-use lagoon_planner::benchmark::{Benchmark, benchmark_all, benchmark_with};
+use lagoon_planner::benchmark::{Benchmark, benchmark_all, benchmark_with, summarise};
 use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::indices::{INDEX_COUNT, INDEX_NAMES};
 use lagoon_planner::kmeans::{KMeansParams, kmeans};
@@ -21,6 +23,7 @@ use lagoon_planner::protocol::{Protocol, THESIS_RUNS, ThesisBenchmark, thesis_be
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_planner::stats::{PairedDiff, Verdict};
 use lagoon_planner::sweep::{Sweep, markdown as sweep_markdown, run_sweep};
+use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 use std::sync::atomic::Ordering;
 
@@ -63,6 +66,11 @@ pub struct BenchmarkArgs {
     /// dock_s, undock_s): one table row per value, under `--protocol`.
     #[arg(long)]
     sweep: Option<String>,
+    /// Run only shard i of N of the seeds (the k-th seed, from 0, when k mod N = i; `lagoon`
+    /// protocol without --sweep): writes the missions to benchmark-shard.json in --out; join
+    /// the shards' directories with `lagoon merge benchmark`.
+    #[arg(long)]
+    shard: Option<Shard>,
     /// Worker threads; default: all cores.
     #[arg(long)]
     threads: Option<usize>,
@@ -231,8 +239,25 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
             u64::MAX
         );
     };
+    if let Some(shard) = args.shard {
+        if protocol != Protocol::Lagoon || args.sweep.is_some() {
+            bail!("--shard splits the lagoon protocol's seeds (no --sweep, not thesis)");
+        }
+        if u64::from(shard.count) > args.seeds {
+            bail!(
+                "--shard {shard}: more shards than the {} seeds (every shard needs one)",
+                args.seeds
+            );
+        }
+    }
     create_out(&args.out)?;
-    let seeds: Vec<u64> = (args.first_seed..end).collect();
+    let seeds: Vec<u64> = (args.first_seed..end)
+        .filter(|seed| {
+            args.shard.is_none_or(|sh| {
+                (seed - args.first_seed) % u64::from(sh.count) == u64::from(sh.index)
+            })
+        })
+        .collect();
     if let Some(text) = &args.sweep {
         return sweep_planners(&s, text, protocol, &seeds, args);
     }
@@ -261,6 +286,27 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
             .context("benchmark returned no scenario")?,
     };
     let elapsed = started.elapsed().as_secs_f64();
+    if let Some(shard) = args.shard {
+        let job = BenchmarkJob::new(&s, world.as_ref(), args, &b)?;
+        let file = BenchmarkShard {
+            layout: SHARD_LAYOUT,
+            version: env!("CARGO_PKG_VERSION").into(),
+            job,
+            shard,
+            seeds,
+            runs: b.runs,
+        };
+        write_atomic(
+            &args.out.join(SHARD_FILE),
+            serde_json::to_string(&file)?.as_bytes(),
+        )?;
+        println!(
+            "shard {shard}: {} missions in {elapsed:.2} s into {}; join the shards with `lagoon merge benchmark`",
+            file.runs.iter().map(Vec::len).sum::<usize>(),
+            args.out.join(SHARD_FILE).display()
+        );
+        return Ok(());
+    }
     write_reports(&s, &b, &args.out, args.fidelity)?;
     print!("{}", markdown_table(&b));
     println!(
@@ -270,6 +316,187 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
     );
     if args.json {
         println!("{}", summary_json(&b, args.fidelity));
+    }
+    Ok(())
+}
+
+/// A benchmark shard's file in its `--out`.
+const SHARD_FILE: &str = "benchmark-shard.json";
+/// Version of [`BenchmarkShard`]'s layout; another is refused.
+const SHARD_LAYOUT: u32 = 1;
+
+/// What every shard of one `benchmark-planners` run shares.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct BenchmarkJob {
+    /// The planner scenario (its mission section for a `Scenario(...)` file).
+    planner: PlannerScenario,
+    /// [`lagoon::output::fingerprint`] of the scenario's contents (world and mission) as JSON.
+    scenario_hash: String,
+    fidelity: Fidelity,
+    first_seed: u64,
+    /// Seeds of the whole run.
+    seeds: u64,
+    /// Methods, in table order.
+    methods: Vec<String>,
+}
+
+impl BenchmarkJob {
+    fn new(
+        s: &PlannerScenario,
+        world: Option<&Scenario>,
+        args: &BenchmarkArgs,
+        b: &Benchmark,
+    ) -> anyhow::Result<Self> {
+        Ok(Self {
+            planner: s.clone(),
+            scenario_hash: output::fingerprint(&serde_json::to_vec(&(world, s))?),
+            fidelity: args.fidelity,
+            first_seed: args.first_seed,
+            seeds: args.seeds,
+            methods: b.methods.iter().map(|m| m.to_string()).collect(),
+        })
+    }
+
+    /// What differs from `other`, first found.
+    fn difference(&self, other: &Self) -> Option<&'static str> {
+        if self.scenario_hash != other.scenario_hash || self.planner != other.planner {
+            Some("scenario contents")
+        } else if (self.first_seed, self.seeds) != (other.first_seed, other.seeds) {
+            Some("seeds")
+        } else if self.fidelity != other.fidelity {
+            Some("fidelity")
+        } else if self.methods != other.methods {
+            Some("methods")
+        } else {
+            None
+        }
+    }
+}
+
+/// `benchmark-shard.json`: one shard's missions.
+#[derive(Debug, Serialize, Deserialize)]
+struct BenchmarkShard {
+    layout: u32,
+    /// The `lagoon` version that ran it.
+    version: String,
+    job: BenchmarkJob,
+    shard: Shard,
+    /// This shard's seeds, in order.
+    seeds: Vec<u64>,
+    /// `runs[method][k]`: the missions on `seeds[k]`.
+    runs: Vec<Vec<MissionResult>>,
+}
+
+/// `lagoon merge benchmark`: the shards' directories `dirs` joined into `out`, the reports
+/// one run over every seed writes.
+pub fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> anyhow::Result<()> {
+    let mut shards = Vec::with_capacity(dirs.len());
+    for dir in dirs {
+        let path = dir.join(SHARD_FILE);
+        let text = std::fs::read(&path)
+            .with_context(|| format!("cannot merge: {} holds no benchmark shard", dir.display()))?;
+        let shard: BenchmarkShard = serde_json::from_slice(&text)
+            .with_context(|| format!("cannot merge: {}", path.display()))?;
+        shards.push(shard);
+    }
+    let first = shards
+        .first()
+        .context("cannot merge: no directories given")?;
+    let count = first.shard.count;
+    let mut slot: Vec<Option<usize>> = vec![None; count as usize];
+    for (d, (dir, sh)) in dirs.iter().zip(&shards).enumerate() {
+        let what = if sh.layout != first.layout {
+            Some("file layout")
+        } else if sh.version != first.version {
+            Some("lagoon version")
+        } else {
+            sh.job.difference(&first.job)
+        };
+        if let Some(what) = what {
+            bail!(
+                "cannot merge: {} is a shard of another benchmark than {} (its {what} differs: \
+                 scenario {} {} seeds {}..{} lagoon {}, against {} {} seeds {}..{} lagoon {})",
+                dir.display(),
+                dirs[0].display(),
+                sh.job.planner.name,
+                sh.job.scenario_hash,
+                sh.job.first_seed,
+                sh.job.first_seed + sh.job.seeds,
+                sh.version,
+                first.job.planner.name,
+                first.job.scenario_hash,
+                first.job.first_seed,
+                first.job.first_seed + first.job.seeds,
+                first.version
+            );
+        }
+        if sh.shard.count != count || slot[sh.shard.index as usize].replace(d).is_some() {
+            bail!(
+                "cannot merge: {} is shard {}: the shards must be distinct parts of one split into {count}",
+                dir.display(),
+                sh.shard
+            );
+        }
+    }
+    if let Some(i) = slot.iter().position(Option::is_none) {
+        bail!("cannot merge: shard {i}/{count} is missing");
+    }
+    let job = &first.job;
+    let seeds: Vec<u64> = (job.first_seed..job.first_seed + job.seeds).collect();
+    let methods: Vec<Method> = job
+        .methods
+        .iter()
+        .map(|n| Method::parse(n).with_context(|| format!("cannot merge: unknown method {n}")))
+        .collect::<anyhow::Result<_>>()?;
+    let mut runs: Vec<Vec<MissionResult>> = vec![Vec::with_capacity(seeds.len()); methods.len()];
+    for (k, &seed) in seeds.iter().enumerate() {
+        let c = count as usize;
+        let sh = &shards[slot[k % c].unwrap_or_default()];
+        let at = k / c;
+        if sh.seeds.get(at) != Some(&seed) || sh.runs.len() != methods.len() {
+            bail!("cannot merge: shard {} does not hold seed {seed}", sh.shard);
+        }
+        for (m, r) in runs.iter_mut().enumerate() {
+            r.push(
+                sh.runs[m]
+                    .get(at)
+                    .cloned()
+                    .with_context(|| format!("cannot merge: shard {} lacks a mission", sh.shard))?,
+            );
+        }
+    }
+    let s = &job.planner;
+    let b = summarise(s.name.clone(), seeds, &methods, runs);
+    create_out(out)?;
+    write_reports(s, &b, out, job.fidelity)?;
+    let merged = dirs
+        .iter()
+        .zip(&shards)
+        .map(|(dir, sh)| MergedShard {
+            dir: dir.clone(),
+            shard: Some(sh.shard.to_string()),
+            items: sh.runs.iter().map(|r| r.len() as u64).sum(),
+        })
+        .collect();
+    let manifest_job = json!({
+        "version": first.version,
+        "scenario": s.name,
+        "scenario_hash": job.scenario_hash,
+        "fidelity": job.fidelity,
+        "first_seed": job.first_seed,
+        "seeds": job.seeds,
+        "methods": job.methods,
+    });
+    MergeManifest::new("benchmark", manifest_job, merged).write(out)?;
+    print!("{}", markdown_table(&b));
+    println!(
+        "merged {} shards: {} missions; reports in {}",
+        dirs.len(),
+        b.methods.len() * b.seeds.len(),
+        out.display()
+    );
+    if json {
+        println!("{}", summary_json(&b, job.fidelity));
     }
     Ok(())
 }

@@ -24,14 +24,14 @@ use lagoon_planner::scenario::PlannerScenario;
 use lagoon_vessels::battery::ChargeProfile;
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::{AmusselSpec, ApadSpec};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::LoopError;
 use crate::scenario::{Scenario, ScenarioError};
 use physics::{DockingKit, PhysicsMission};
 
 /// What executes the planner's orders.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Fidelity {
     Des,

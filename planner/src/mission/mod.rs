@@ -13,7 +13,7 @@ pub mod agent;
 mod des;
 
 use rand::Rng;
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::PlannerError;
 use crate::geometry::Point;
@@ -144,7 +144,7 @@ pub fn start_state(s: &PlannerScenario, seed: u64) -> StartState {
 }
 
 /// One logged event.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Event {
     /// Mission time, s.
     pub t_s: f64,
@@ -155,15 +155,41 @@ pub struct Event {
     /// `undock_s` later); on the physical testbed also `lost` (docking failed three times in
     /// a row) and `shed` (a neighbour caught instead of the aMussel the aPad went for, let go
     /// where it was caught).
-    pub kind: &'static str,
+    #[serde(deserialize_with = "event_kind")]
+    pub kind: StaticName,
     /// aMussel id.
     pub amussel: u32,
     /// Its battery at that moment.
     pub battery: f64,
 }
 
+/// A name fixed in the code (a method's, an event's). An alias, so that serde's derive
+/// reads it through `deserialize_with` instead of borrowing it from the input.
+pub type StaticName = &'static str;
+
+/// Every [`Event::kind`] a mission logs.
+pub const EVENT_KINDS: [&str; 5] = ["surfaced", "docked", "undocked", "lost", "shed"];
+
+/// A name read back as the `&'static str` of `known` it equals.
+fn static_name<'de, D: Deserializer<'de>>(
+    d: D,
+    what: &str,
+    known: impl Fn(&str) -> Option<&'static str>,
+) -> Result<&'static str, D::Error> {
+    let name = String::deserialize(d)?;
+    known(&name).ok_or_else(|| serde::de::Error::custom(format!("unknown {what} `{name}`")))
+}
+
+fn event_kind<'de, D: Deserializer<'de>>(d: D) -> Result<&'static str, D::Error> {
+    static_name(d, "event", |n| EVENT_KINDS.into_iter().find(|k| *k == n))
+}
+
+fn method_name<'de, D: Deserializer<'de>>(d: D) -> Result<&'static str, D::Error> {
+    static_name(d, "method", |n| Method::parse(n).map(Method::name))
+}
+
 /// One charging cycle of one aPad: a step of the hyper-heuristic.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CycleRecord {
     /// aPad id.
     pub apad: u32,
@@ -191,10 +217,11 @@ pub struct CycleRecord {
 }
 
 /// Outcome of one mission.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MissionResult {
     /// Method name.
-    pub method: &'static str,
+    #[serde(deserialize_with = "method_name")]
+    pub method: StaticName,
     /// Seed.
     pub seed: u64,
     /// Mission indices: mean uptime, total thruster time, outlier score (time average, mean

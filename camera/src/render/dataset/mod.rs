@@ -7,7 +7,8 @@
 //! Layout under the output directory (`{split}` is `train`, `val` or `test`):
 //!
 //! ```text
-//! dataset.json                         layout, seed, frame count, scene: fixed at the first run
+//! dataset.json                         layout, version, seed, frame count, scene and its
+//!                                      contents' fingerprint: fixed at the first run
 //! images/{split}/NNNNNN_{rgb,ir}.png   raw sideways Kinect frames
 //! labels/{split}/NNNNNN_{rgb,ir}.txt   YOLO, class 0 = amussel
 //! voc/NNNNNN_{rgb,ir}.xml              Pascal VOC, LabelImg layout
@@ -24,10 +25,12 @@
 //! Frame `i` depends only on `(seed, i)`: shard `k/N` renders the frames with `i mod N = k`,
 //! and the shards' outputs together are byte-identical to a single run's (`data.yaml` names
 //! the directory it is in). Every file is written atomically; a rerun skips complete frames;
-//! the aggregate files are (re)written by whichever run finds all frames complete.
+//! the aggregate files are (re)written by whichever run finds all frames complete. Shards
+//! run into separate directories are joined by [`merge::merge`] (`lagoon merge dataset`).
 
 pub mod coco;
 pub mod manifest;
+pub mod merge;
 pub mod scene;
 pub mod voc;
 pub mod yolo;
@@ -122,14 +125,91 @@ pub struct DatasetConfig {
 
 /// `dataset.json`: what the directory holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-struct DatasetId {
+pub struct DatasetId {
     /// [`LAYOUT`]; directories written before the field existed are layout 1.
     #[serde(default = "first_layout")]
-    layout: u32,
-    scene: String,
-    seed: u64,
-    frames: u64,
+    pub layout: u32,
+    /// The generator's version (`lagoon-camera`'s); empty before it was recorded.
+    #[serde(default)]
+    pub version: String,
+    pub scene: String,
+    /// [`lagoon_output::fingerprint`] of the scene's contents (the [`SceneBase`] as JSON,
+    /// or the embedded scene's name); empty before it was recorded.
+    #[serde(default)]
+    pub scene_hash: String,
+    pub seed: u64,
+    pub frames: u64,
 }
+
+impl DatasetId {
+    fn new(config: &DatasetConfig, base: Option<&SceneBase>) -> Self {
+        let contents = base.map_or_else(
+            || SCENE.as_bytes().to_vec(),
+            |b| serde_json::to_vec(b).unwrap_or_default(),
+        );
+        Self {
+            layout: LAYOUT,
+            version: env!("CARGO_PKG_VERSION").into(),
+            scene: scene_name(base),
+            scene_hash: lagoon_output::fingerprint(&contents),
+            seed: config.seed,
+            frames: config.frames,
+        }
+    }
+
+    /// Reads `dir/dataset.json`; `None` when there is none.
+    pub fn load(dir: &Path) -> Result<Option<Self>, RenderError> {
+        let path = dir.join(ID_FILE);
+        match fs::read(&path) {
+            Ok(bytes) => serde_json::from_slice(&bytes)
+                .map(Some)
+                .map_err(json_err(&path)),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(RenderError::io(&path, e)),
+        }
+    }
+
+    /// One line naming what the directory holds, for refusals.
+    fn describe(&self) -> String {
+        format!(
+            "layout {}, lagoon {}, the {} (contents {}), seed {}, {} frames",
+            self.layout,
+            if self.version.is_empty() {
+                "?"
+            } else {
+                &self.version
+            },
+            self.scene,
+            if self.scene_hash.is_empty() {
+                "?"
+            } else {
+                &self.scene_hash
+            },
+            self.seed,
+            self.frames
+        )
+    }
+
+    /// What differs from `other`, first found; `None` when they are the same dataset.
+    fn difference(&self, other: &Self) -> Option<&'static str> {
+        if self.layout != other.layout {
+            Some("layout")
+        } else if self.version != other.version {
+            Some("version")
+        } else if self.seed != other.seed {
+            Some("seed")
+        } else if self.frames != other.frames {
+            Some("frame count")
+        } else if self.scene != other.scene || self.scene_hash != other.scene_hash {
+            Some("scene contents")
+        } else {
+            None
+        }
+    }
+}
+
+/// The dataset's identity file in its directory.
+pub const ID_FILE: &str = "dataset.json";
 
 fn first_layout() -> u32 {
     1
@@ -185,6 +265,25 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         )));
     }
     let out = &config.out;
+    create_layout(out)?;
+    let id = DatasetId::new(config, base);
+    match DatasetId::load(out)? {
+        Some(found) if found != id => {
+            return Err(RenderError::InvalidArgument(format!(
+                "{} holds a dataset ({}), not ({}); choose another --out",
+                out.display(),
+                found.describe(),
+                id.describe()
+            )));
+        }
+        Some(_) => {}
+        None => write_id(out, &id)?,
+    }
+    Ok(())
+}
+
+/// Creates the dataset's directories under `out`, removing an interrupted write's leftovers.
+fn create_layout(out: &Path) -> Result<(), RenderError> {
     for sub in SUBDIRS {
         let dir = out.join(sub);
         fs::create_dir_all(&dir).map_err(|e| RenderError::io(&dir, e))?;
@@ -197,42 +296,13 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
             }
         }
     }
-    let id = DatasetId {
-        layout: LAYOUT,
-        scene: scene_name(base),
-        seed: config.seed,
-        frames: config.frames,
-    };
-    let id_path = out.join("dataset.json");
-    if id_path.exists() {
-        let text = fs::read(&id_path).map_err(|e| RenderError::io(&id_path, e))?;
-        let found: DatasetId =
-            serde_json::from_slice(&text).map_err(|error| RenderError::Json {
-                path: id_path.clone(),
-                error,
-            })?;
-        if found != id {
-            return Err(RenderError::InvalidArgument(format!(
-                "{} holds a dataset (layout {}) of the {} with seed {} and {} frames, not (layout {}) of the {} with seed {} and {} frames; choose another --out",
-                out.display(),
-                found.layout,
-                found.scene,
-                found.seed,
-                found.frames,
-                id.layout,
-                id.scene,
-                config.seed,
-                config.frames
-            )));
-        }
-    } else {
-        let bytes = serde_json::to_vec_pretty(&id).map_err(|error| RenderError::Json {
-            path: id_path.clone(),
-            error,
-        })?;
-        write_atomic(&id_path, &bytes)?;
-    }
     Ok(())
+}
+
+fn write_id(out: &Path, id: &DatasetId) -> Result<(), RenderError> {
+    let path = out.join(ID_FILE);
+    let bytes = serde_json::to_vec_pretty(id).map_err(json_err(&path))?;
+    write_atomic(&path, &bytes)
 }
 
 /// The scene name recorded in `dataset.json` and the manifest.
@@ -415,6 +485,15 @@ pub fn finalise(
     base: Option<&SceneBase>,
     kinect: &KinectModel,
 ) -> Result<bool, RenderError> {
+    finalise_scene(config, &scene_name(base), kinect)
+}
+
+/// [`finalise`] for the scene named `scene`.
+fn finalise_scene(
+    config: &DatasetConfig,
+    scene: &str,
+    kinect: &KinectModel,
+) -> Result<bool, RenderError> {
     let out = &config.out;
     if !(0..config.frames).all(|i| record_path(out, i).exists()) {
         return Ok(false);
@@ -428,10 +507,8 @@ pub fn finalise(
     let generator = format!("lagoon-camera {}", env!("CARGO_PKG_VERSION"));
     let info = coco::Info {
         description: format!(
-            "Lagoon synthetic Kinect frames of the {}, seed {}, {} frames",
-            scene_name(base),
-            config.seed,
-            config.frames
+            "Lagoon synthetic Kinect frames of the {scene}, seed {}, {} frames",
+            config.seed, config.frames
         ),
         version: generator.clone(),
         contributor: "Lagoon".into(),
@@ -466,7 +543,7 @@ pub fn finalise(
     )?;
     let manifest = Manifest {
         generator,
-        scene: scene_name(base),
+        scene: scene.into(),
         seed: config.seed,
         frames: config.frames,
         classes: vec![CLASS.into()],
