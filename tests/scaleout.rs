@@ -5,6 +5,7 @@
 //! benchmark` joins seed shards into the single run's reports, and every `merge` refuses
 //! shards of another seed or scenario contents.
 
+#[allow(dead_code)] // the interop helpers this suite does not use
 mod common;
 
 use std::collections::BTreeMap;
@@ -202,7 +203,7 @@ fn ray_dataset_in_three_shards_is_the_single_run() {
 }
 
 /// The calm docking scenario cut to 3 s, written to `path`: its trials time out quickly.
-fn short_scenario(path: &Path, duration_s: f64) {
+fn short_scenario(path: &Path, duration_s: f32) {
     let calm = repo_root().join("assets/scenarios/dock-calm.ron");
     let text = std::fs::read_to_string(calm).unwrap();
     let mut scenario = lagoon::scenario::Scenario::from_ron_str(&text, "dock-calm").unwrap();
@@ -266,7 +267,7 @@ fn ray_campaign_survives_a_killed_worker_and_is_the_single_run() {
     );
     let merged = dir.join("merged");
     let shard_1 = dir.join("merged.shards/shard-1");
-    let mut driver = sweep("campaign", 2, &merged, &args)
+    let driver = sweep("campaign", 2, &merged, &args)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -280,10 +281,10 @@ fn ray_campaign_survives_a_killed_worker_and_is_the_single_run() {
             started.elapsed() < Duration::from_secs(120),
             "shard 1 never finished a trial"
         );
-        if lines(&shard_1.join("trials.jsonl")) >= 1 {
-            if let Some(pid) = process_with(&needle) {
-                break pid;
-            }
+        if lines(&shard_1.join("trials.jsonl")) >= 1
+            && let Some(pid) = process_with(&needle)
+        {
+            break pid;
         }
         std::thread::sleep(Duration::from_millis(20));
     };

@@ -60,14 +60,15 @@ pub fn merge(
     let mut owner: Vec<Option<usize>> = vec![None; id.frames as usize];
     for (d, dir) in dirs.iter().enumerate() {
         for i in 0..id.frames {
-            if record_path(dir, i).exists() {
-                if let Some(o) = owner[i as usize].replace(d) {
-                    return Err(refuse(format!(
-                        "frame {i} is in both {} and {}: give each shard's directory once",
-                        dirs[o].display(),
-                        dir.display()
-                    )));
-                }
+            if !record_path(dir, i).exists() {
+                continue;
+            }
+            if let Some(o) = owner[i as usize].replace(d) {
+                return Err(refuse(format!(
+                    "frame {i} is in both {} and {}: give each shard's directory once",
+                    dirs[o].display(),
+                    dir.display()
+                )));
             }
         }
     }
