@@ -207,6 +207,7 @@ def main(argv: list[str]) -> int:
             last = done
             print(f"ray_sweep: {done} {'frames' if args.kind == 'dataset' else 'trials'} written, "
                   f"{time.time() - started:.0f} s", flush=True)
+    print(f"ray_sweep: shards finished {time.time() - started:.1f} s after submission", flush=True)
     ray.shutdown()
     if failed:
         print(f"ray_sweep: shards {failed} failed; rerun the same command to resume", file=sys.stderr)

@@ -46,7 +46,8 @@ pub struct DatasetArgs {
     /// Output directory (created if missing; a rerun resumes).
     #[arg(long)]
     out: PathBuf,
-    /// Render only shard i of N (frames with index mod N = i), e.g. 0/4.
+    /// Render only shard i of N (frames with index mod N = i), e.g. 0/4; shards share one
+    /// --out, or run into their own and are joined by `lagoon merge dataset`.
     #[arg(long, default_value = "0/1")]
     shard: String,
     /// Renderers working at once, each with its own device (the output does not depend on
