@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import ctypes
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -98,6 +99,9 @@ def parse(argv: list[str]) -> argparse.Namespace:
     if args.lagoon is None:
         built = REPO / "target/release/lagoon"
         args.lagoon = built if built.exists() else Path("lagoon")
+    if shutil.which(str(args.lagoon)) is None:
+        p.error(f"--lagoon: {args.lagoon} is not an executable (build it: cargo build --release)")
+    args.lagoon = Path(shutil.which(str(args.lagoon))).resolve()
     args.out = args.out.resolve()
     args.shard_dir = (args.shard_dir or args.out.with_name(args.out.name + ".shards")).resolve()
     return args
