@@ -101,6 +101,17 @@ fn assert_same_outputs(single: &Path, merged: &Path) {
     }
 }
 
+/// `lagoon merge KIND DIRS... --out OUT`, run.
+fn merge<P: AsRef<std::ffi::OsStr>>(kind: &str, dirs: &[P], out: &Path) -> Output {
+    lagoon()
+        .args(["merge", kind])
+        .args(dirs)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn ray_dataset_in_three_shards_is_the_single_run() {
     let dir = temp_dir("dataset");
@@ -153,15 +164,11 @@ fn ray_dataset_in_three_shards_is_the_single_run() {
         "other seed shard",
     );
     let err = refused(
-        lagoon()
-            .args(["merge", "dataset"])
-            .arg(shards.join("shard-0"))
-            .arg(shards.join("shard-1"))
-            .arg(&other)
-            .arg("--out")
-            .arg(dir.join("bad"))
-            .output()
-            .unwrap(),
+        merge(
+            "dataset",
+            &[shards.join("shard-0"), shards.join("shard-1"), other],
+            &dir.join("bad"),
+        ),
         "merge of another seed",
     );
     assert!(err.contains("its seed differs"), "{err}");
@@ -188,14 +195,11 @@ fn ray_dataset_in_three_shards_is_the_single_run() {
     assert_ne!(std::fs::read_to_string(&scenario).unwrap(), text, "edited");
     shard(1, &dir.join("s1"));
     let err = refused(
-        lagoon()
-            .args(["merge", "dataset"])
-            .arg(dir.join("s0"))
-            .arg(dir.join("s1"))
-            .arg("--out")
-            .arg(dir.join("bad"))
-            .output()
-            .unwrap(),
+        merge(
+            "dataset",
+            &[dir.join("s0"), dir.join("s1")],
+            &dir.join("bad"),
+        ),
         "merge of other scenario contents",
     );
     assert!(err.contains("its scene contents differs"), "{err}");
@@ -315,14 +319,11 @@ fn ray_campaign_survives_a_killed_worker_and_is_the_single_run() {
         "other seed shard",
     );
     let err = refused(
-        lagoon()
-            .args(["merge", "campaign"])
-            .arg(dir.join("merged.shards/shard-0"))
-            .arg(&other)
-            .arg("--out")
-            .arg(dir.join("bad"))
-            .output()
-            .unwrap(),
+        merge(
+            "campaign",
+            &[dir.join("merged.shards/shard-0"), other],
+            &dir.join("bad"),
+        ),
         "merge of another seed",
     );
     assert!(err.contains("the seed differs"), "{err}");
@@ -361,16 +362,7 @@ fn benchmark_seed_shards_merge_into_the_single_run() {
         run(d, Some(&format!("{i}/2")));
     }
     let merged = dir.join("merged");
-    ok(
-        lagoon()
-            .args(["merge", "benchmark"])
-            .args(&shards)
-            .arg("--out")
-            .arg(&merged)
-            .output()
-            .unwrap(),
-        "merge benchmark",
-    );
+    ok(merge("benchmark", &shards, &merged), "merge benchmark");
     assert_same_outputs(&single, &merged);
 
     // Shard 1 again from other scenario contents: refused.
@@ -378,14 +370,7 @@ fn benchmark_seed_shards_merge_into_the_single_run() {
     std::fs::write(&scenario, text.replace("amussels: 12", "amussels: 13")).unwrap();
     run(&edited, Some("1/2"));
     let err = refused(
-        lagoon()
-            .args(["merge", "benchmark"])
-            .arg(&shards[0])
-            .arg(&edited)
-            .arg("--out")
-            .arg(dir.join("bad"))
-            .output()
-            .unwrap(),
+        merge("benchmark", &[&shards[0], &edited], &dir.join("bad")),
         "merge of other scenario contents",
     );
     assert!(err.contains("its scenario contents differs"), "{err}");
