@@ -112,6 +112,36 @@ fn merge<P: AsRef<std::ffi::OsStr>>(kind: &str, dirs: &[P], out: &Path) -> Outpu
         .unwrap()
 }
 
+/// Runs `lagoon COMMAND ARGS --shard SHARD` (`args` of another seed) into `dir/other-seed`,
+/// then merges it with the shards `good`: refused; its error message.
+fn refuses_other_seed(
+    kind: &str,
+    command: &str,
+    args: &[&str],
+    shard: &str,
+    good: &[PathBuf],
+    dir: &Path,
+) -> String {
+    let other = dir.join("other-seed");
+    let run = lagoon()
+        .arg(command)
+        .args(args)
+        .args(["--shard", shard, "--out"])
+        .arg(&other)
+        .output()
+        .unwrap();
+    ok(run, "a shard of another seed");
+    let dirs: Vec<&Path> = good
+        .iter()
+        .map(PathBuf::as_path)
+        .chain([other.as_path()])
+        .collect();
+    refused(
+        merge(kind, &dirs, &dir.join("bad")),
+        "merge of another seed",
+    )
+}
+
 #[test]
 fn ray_dataset_in_three_shards_is_the_single_run() {
     let dir = temp_dir("dataset");
@@ -145,32 +175,10 @@ fn ray_dataset_in_three_shards_is_the_single_run() {
     // A shard of another seed is refused, and so is one of other scenario contents
     // (the same file, edited between the shards).
     let shards = merged.with_file_name("merged.shards");
-    let other = dir.join("other-seed");
-    ok(
-        lagoon()
-            .args([
-                "dataset",
-                "--frames",
-                "24",
-                "--seed",
-                "12",
-                "--renderers",
-                "1",
-            ])
-            .args(["--shard", "2/3", "--out"])
-            .arg(&other)
-            .output()
-            .unwrap(),
-        "other seed shard",
-    );
-    let err = refused(
-        merge(
-            "dataset",
-            &[shards.join("shard-0"), shards.join("shard-1"), other],
-            &dir.join("bad"),
-        ),
-        "merge of another seed",
-    );
+    let mut other_args = args.to_vec();
+    other_args[3] = "12";
+    let good = [shards.join("shard-0"), shards.join("shard-1")];
+    let err = refuses_other_seed("dataset", "dataset", &other_args, "2/3", &good, &dir);
     assert!(err.contains("its seed differs"), "{err}");
     let scenario = dir.join("world.ron");
     let calm = repo_root().join("assets/scenarios/dock-calm.ron");
@@ -305,27 +313,10 @@ fn ray_campaign_survives_a_killed_worker_and_is_the_single_run() {
     assert_same_outputs(&single, &merged);
 
     // A shard of another seed is refused.
-    let other = dir.join("other-seed");
     let mut other_args = args.to_vec();
     other_args[5] = "4";
-    ok(
-        lagoon()
-            .arg("dock-campaign")
-            .args(&other_args)
-            .args(["--shard", "1/2", "--out"])
-            .arg(&other)
-            .output()
-            .unwrap(),
-        "other seed shard",
-    );
-    let err = refused(
-        merge(
-            "campaign",
-            &[dir.join("merged.shards/shard-0"), other],
-            &dir.join("bad"),
-        ),
-        "merge of another seed",
-    );
+    let good = [dir.join("merged.shards/shard-0")];
+    let err = refuses_other_seed("campaign", "dock-campaign", &other_args, "1/2", &good, &dir);
     assert!(err.contains("the seed differs"), "{err}");
     std::fs::remove_dir_all(dir).unwrap();
 }
