@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, anyhow};
 use clap::{Args, Subcommand};
+use lagoon::merge::{MergeManifest, MergedShard};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::dataset::scene::SceneBase;
 use lagoon_camera::render::dataset::{self, DatasetConfig, Progress, Shard};
@@ -45,7 +46,8 @@ pub struct DatasetArgs {
     /// Output directory (created if missing; a rerun resumes).
     #[arg(long)]
     out: PathBuf,
-    /// Render only shard i of N (frames with index mod N = i), e.g. 0/4.
+    /// Render only shard i of N (frames with index mod N = i), e.g. 0/4; shards share one
+    /// --out, or run into their own and are joined by `lagoon merge dataset`.
     #[arg(long, default_value = "0/1")]
     shard: String,
     /// Renderers working at once, each with its own device (the output does not depend on
@@ -136,6 +138,35 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
             "; other shards still missing"
         }
     );
+    Ok(())
+}
+
+/// `lagoon merge dataset`: the shards' directories `dirs` joined into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> anyhow::Result<()> {
+    let (id, merged) = dataset::merge::merge(dirs, out, &KinectModel::default())?;
+    let shards = merged
+        .into_iter()
+        .map(|m| MergedShard {
+            dir: m.dir,
+            shard: None,
+            items: m.frames,
+        })
+        .collect();
+    let job = serde_json::to_value(&id)?;
+    MergeManifest::new("dataset", job, shards).write(out)?;
+    println!(
+        "merged {} directories: {} frames of seed {} into {}",
+        dirs.len(),
+        id.frames,
+        id.seed,
+        out.display()
+    );
+    if json {
+        println!(
+            "{}",
+            serde_json::json!({"frames": id.frames, "seed": id.seed, "shards": dirs.len()})
+        );
+    }
     Ok(())
 }
 
