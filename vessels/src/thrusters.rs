@@ -5,6 +5,7 @@
 //! Wrench `τ = [X Y N]ᵀ` (N, N, N·m) is body frame, horizontal plane. Thrust `f_i` (N) is
 //! along thruster `i`'s forward direction; `τ = B f`.
 
+use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
 use crate::geometry::{APAD_THRUSTERS, ThrusterMount};
@@ -80,21 +81,20 @@ impl ThrusterParams {
 /// The configuration matrix `B` (3 × 4): column `i` is the wrench of 1 N on thruster `i`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConfigurationMatrix {
-    /// Rows X, Y, N; columns thrusters.
-    pub b: [[f32; THRUSTER_COUNT]; 3],
+    /// Rows X (N), Y (N), N (N·m) per N of thrust; columns thrusters.
+    pub b: Matrix3x4<f32>,
 }
 
 impl ConfigurationMatrix {
     /// `B` of thrusters mounted at `mounts` (body frame).
     pub fn new(mounts: &[ThrusterMount; THRUSTER_COUNT]) -> Self {
-        let mut b = [[0.0; THRUSTER_COUNT]; 3];
-        for (i, m) in mounts.iter().enumerate() {
+        let columns = mounts.map(|m| {
             let (s, c) = m.direction_rad.sin_cos();
-            b[0][i] = c;
-            b[1][i] = s;
-            b[2][i] = m.position.x * s - m.position.y * c;
+            Vector3::new(c, s, m.position.x * s - m.position.y * c)
+        });
+        Self {
+            b: Matrix3x4::from_columns(&columns),
         }
-        Self { b }
     }
 
     /// `B` of the aPad's X configuration.
@@ -104,7 +104,7 @@ impl ConfigurationMatrix {
 
     /// The wrench `B f` (body frame) of thrusts `f` (N).
     pub fn wrench(&self, f: &[f32; THRUSTER_COUNT]) -> [f32; 3] {
-        std::array::from_fn(|r| (0..THRUSTER_COUNT).map(|i| self.b[r][i] * f[i]).sum())
+        (self.b * Vector4::from(*f)).into()
     }
 }
 
@@ -118,6 +118,10 @@ pub struct Allocation {
     pub scale: f32,
 }
 
+/// Singular values of `B·diag(health)` below this count as zero (N per N of thrust): the
+/// directions a dead thruster leaves without authority get no thrust.
+const SINGULAR_EPS: f64 = 1e-9;
+
 /// Allocates `tau` (body frame) to the thrusters by the minimum-norm pseudo-inverse of
 /// `B·diag(health)`, so a weak thruster is asked for less and a dead one for nothing; if any
 /// thruster would exceed its forward or reverse limit the whole wrench is scaled down.
@@ -127,23 +131,14 @@ pub fn allocate(
     health: &[f32; THRUSTER_COUNT],
     tau: [f32; 3],
 ) -> Allocation {
-    // Effective matrix Be = B diag(e); x = Beᵀ (Be Beᵀ)⁻¹ τ gives the per-thruster command
-    // thrust, and thruster i then produces e_i x_i.
-    let be: [[f32; THRUSTER_COUNT]; 3] =
-        std::array::from_fn(|r| std::array::from_fn(|i| matrix.b[r][i] * health[i]));
-    let mut gram = [[0.0f32; 3]; 3];
-    for (r, row) in gram.iter_mut().enumerate() {
-        for (c, g) in row.iter_mut().enumerate() {
-            *g = (0..THRUSTER_COUNT).map(|i| be[r][i] * be[c][i]).sum();
-        }
-    }
-    // A tiny ridge keeps the inverse finite when faults leave fewer than three useful thrusters.
-    for (d, row) in gram.iter_mut().enumerate() {
-        row[d] += 1e-6;
-    }
-    let y = solve3(&gram, tau);
-    let mut thrust_n: [f32; THRUSTER_COUNT] =
-        std::array::from_fn(|i| (0..3).map(|r| be[r][i] * y[r]).sum());
+    // Effective matrix Be = B diag(e); x = Be⁺ τ (SVD, f64) gives the per-thruster command
+    // thrust, and thruster i then produces e_i x_i. With fewer than three useful thrusters
+    // Be⁺ τ is the least-squares wrench of least thrust.
+    let be = matrix.b.cast::<f64>() * Matrix4::from_diagonal(&Vector4::from(*health).cast());
+    let x = be
+        .pseudo_inverse(SINGULAR_EPS)
+        .map_or(Vector4::zeros(), |pinv| pinv * Vector3::from(tau).cast());
+    let mut thrust_n: [f32; THRUSTER_COUNT] = x.cast::<f32>().into();
     let mut scale = 1.0f32;
     for &x in &thrust_n {
         let limit = if x >= 0.0 {
@@ -159,23 +154,6 @@ pub fn allocate(
         thrust_n.iter_mut().for_each(|x| *x *= scale);
     }
     Allocation { thrust_n, scale }
-}
-
-/// Solves the symmetric 3 × 3 system `a x = b` by Cramer's rule.
-fn solve3(a: &[[f32; 3]; 3], b: [f32; 3]) -> [f32; 3] {
-    let det = |m: &[[f32; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(a);
-    std::array::from_fn(|c| {
-        let mut m = *a;
-        for r in 0..3 {
-            m[r][c] = b[r];
-        }
-        det(&m) / d
-    })
 }
 
 /// The four thrusters' state: lagged commands and the health matrix.
@@ -299,6 +277,80 @@ mod tests {
         for k in 0..3 {
             assert!((w[k] - tau[k]).abs() < 1e-2, "{w:?}");
         }
+    }
+
+    /// `B n = 0` for `n = (1, 1, −1, −1)` (the X configuration's one null direction), so
+    /// the minimum-norm allocation has no component along `n`.
+    #[test]
+    fn healthy_allocation_is_the_minimum_norm_one() {
+        let bank = ThrusterBank::new(ThrusterParams::default());
+        let n = [1.0, 1.0, -1.0, -1.0];
+        let w = bank.matrix.wrench(&n);
+        assert!(w.iter().all(|c| c.abs() < 1e-6), "B n = {w:?}");
+        for tau in [[12.0, -7.0, 3.0], [0.0, 5.0, 0.0], [-3.0, 0.0, -2.5]] {
+            let a = bank.allocate(tau);
+            let along: f32 = a.thrust_n.iter().zip(n).map(|(x, n)| x * n).sum();
+            assert!(
+                along.abs() < 1e-4,
+                "{tau:?}: {:?} has {along} along n",
+                a.thrust_n
+            );
+        }
+    }
+
+    /// With both front thrusters dead `B·diag(e)` has rank 2: a wrench the rear pair can make
+    /// is made exactly, and of any other the rear pair makes the least-squares part.
+    #[test]
+    fn two_dead_thrusters_leave_the_least_squares_wrench() {
+        let mut bank = ThrusterBank::new(ThrusterParams::default());
+        bank.set_health(0, 0.0);
+        bank.set_health(1, 0.0);
+        let reachable = bank.matrix.wrench(&[0.0, 0.0, 3.0, -2.0]);
+        let a = bank.allocate(reachable);
+        assert_eq!(a.scale, 1.0);
+        for (got, want) in a.thrust_n.iter().zip([0.0, 0.0, 3.0, -2.0]) {
+            assert!((got - want).abs() < 1e-4, "{:?}", a.thrust_n);
+        }
+        let tau = [10.0, 2.0, 1.0];
+        let a = bank.allocate(tau);
+        assert_eq!(a.scale, 1.0);
+        assert!(
+            a.thrust_n[..2].iter().all(|f| f.abs() < 1e-6),
+            "{:?}",
+            a.thrust_n
+        );
+        let w = bank.matrix.wrench(&a.thrust_n);
+        let residual: [f32; 3] = std::array::from_fn(|k| tau[k] - w[k]);
+        assert!(residual.iter().any(|r| r.abs() > 0.1), "{residual:?}");
+        for i in [2, 3] {
+            let column = bank.matrix.b.column(i);
+            let dot: f32 = (0..3).map(|k| column[k] * residual[k]).sum();
+            assert!(
+                dot.abs() < 1e-4,
+                "residual {residual:?} not orthogonal to thruster {i}"
+            );
+        }
+    }
+
+    /// Half-effective thruster 0: the produced wrench is still `τ`, and the weighting asks the
+    /// weak thruster for more command thrust only as far as the minimum norm of `e·x` needs.
+    #[test]
+    fn a_weak_thruster_is_weighted_by_its_health() {
+        let mut bank = ThrusterBank::new(ThrusterParams::default());
+        bank.set_health(0, 0.5);
+        let tau = [8.0, -3.0, 1.5];
+        let a = bank.allocate(tau);
+        let produced: [f32; 4] = std::array::from_fn(|i| a.thrust_n[i] * bank.health()[i]);
+        let w = bank.matrix.wrench(&produced);
+        for k in 0..3 {
+            assert!((w[k] - tau[k]).abs() < 1e-3, "{w:?}");
+        }
+        let healthy = ThrusterBank::new(ThrusterParams::default()).allocate(tau);
+        assert!(
+            produced[0].abs() < healthy.thrust_n[0].abs(),
+            "{produced:?} vs {:?}",
+            healthy.thrust_n
+        );
     }
 
     #[test]
