@@ -36,12 +36,12 @@ fn predict_matches_hand_computation() {
     ekf.predict(0.1);
     let p = ekf.covariance();
     assert_eq!(ekf.state(), [0.2, -0.4, 0.0, 0.0]);
-    assert_close(p[0][0], 0.102_666_666_666_666_67, "P_xx");
-    assert_close(p[0][2], 0.0275, "P_xv");
-    assert_close(p[2][0], 0.0275, "P_vx");
-    assert_close(p[2][2], 0.3, "P_vv");
-    assert_close(p[1][1], p[0][0], "axes alike");
-    assert_close(p[0][1], 0.0, "axes independent");
+    assert_close(p[(0, 0)], 0.102_666_666_666_666_67, "P_xx");
+    assert_close(p[(0, 2)], 0.0275, "P_xv");
+    assert_close(p[(2, 0)], 0.0275, "P_vx");
+    assert_close(p[(2, 2)], 0.3, "P_vv");
+    assert_close(p[(1, 1)], p[(0, 0)], "axes alike");
+    assert_close(p[(0, 1)], 0.0, "axes independent");
 }
 
 /// Then a detector measurement (0.3, −0.4), ζ = 0.075: S = P_xx + ζ, K = (P_xx, P_xv) / S.
@@ -62,9 +62,40 @@ fn update_matches_hand_computation() {
     assert_close(x[2], 0.015_478_424_015_009_382, "v_x");
     assert_close(x[1], -0.4, "ê_y unchanged by a zero innovation");
     assert_close(x[3], 0.0, "v_y");
-    assert_close(p[0][0], 0.043_339_587_242_026_27, "P_xx");
-    assert_close(p[0][2], 0.011_608_818_011_257_037, "P_xv");
-    assert_close(p[2][2], 0.295_743_433_395_872_4, "P_vv");
+    assert_close(p[(0, 0)], 0.043_339_587_242_026_27, "P_xx");
+    assert_close(p[(0, 2)], 0.011_608_818_011_257_037, "P_xv");
+    assert_close(p[(2, 2)], 0.295_743_433_395_872_4, "P_vv");
+}
+
+/// Precise measurements (ζ = 1e-14, 10⁻¹³ of the predicted variance) at the dock's 10 Hz:
+/// the Joseph-form update keeps `P` symmetric and its position variance at ζ, where
+/// `(I − K H) P` loses both to round-off (asymmetry ≈ 2e-15, `P_xx` 0.6 % low).
+#[test]
+fn joseph_update_keeps_the_covariance_symmetric_with_precise_measurements() {
+    let zeta = 1e-14;
+    let precise = |e: [f64; 2]| Measurement {
+        e,
+        variance: [zeta, zeta],
+    };
+    let mut ekf = Ekf::new(EkfParams::default(), &precise([0.0, 0.0]));
+    for k in 1..=200 {
+        ekf.predict(0.1);
+        ekf.update(&precise([0.001 * k as f64, -0.002 * k as f64]));
+        let p = ekf.covariance();
+        let asymmetry = (p - p.transpose()).abs().max();
+        assert!(
+            asymmetry <= 1e-9 * p[(0, 0)],
+            "step {k}: asymmetry {asymmetry:e}"
+        );
+        for axis in 0..2 {
+            let v = p[(axis, axis)];
+            assert!(
+                (v / zeta - 1.0).abs() < 1e-6,
+                "step {k}: P_{axis}{axis} = {v:e}"
+            );
+        }
+        assert!(p.cholesky().is_some(), "step {k}: P not positive definite");
+    }
 }
 
 #[test]

@@ -4,19 +4,21 @@
 //! `r ~ N(0, diag(ζ_x, ζ_y))`.
 //!
 //! The model is linear, so the EKF's Jacobians are the constant matrices `F` and `H` below
-//! and its equations are the Kalman filter's:
+//! and its equations are the Kalman filter's, with the covariance corrected in Joseph form
+//! (symmetric and positive semi-definite for any gain, unlike `(I − K H) P`):
 //!
 //! ```text
 //! F = [1 0 Δt 0; 0 1 0 Δt; 0 0 1 0; 0 0 0 1]      H = [1 0 0 0; 0 1 0 0]
 //! predict:  x ← F x,   P ← F P Fᵀ + Q(Δt)
-//! update:   S = H P Hᵀ + R,  K = P Hᵀ S⁻¹,  x ← x + K (y − H x),  P ← (I − K H) P
+//! update:   S = H P Hᵀ + R,  K = P Hᵀ S⁻¹,  x ← x + K (y − H x),
+//!           P ← (I − K H) P (I − K H)ᵀ + K R Kᵀ
 //! ```
 //!
 //! `Q(Δt)` is the white-acceleration noise of spectral density `q` per axis:
-//! `[Δt³/3 Δt²/2; Δt²/2 Δt] · q` on each (position, speed) pair.
+//! `[Δt³/3 Δt²/2; Δt²/2 Δt] · q` on each (position, speed) pair. The algebra is nalgebra's
+//! static matrices; `S⁻¹` is applied through its Cholesky factor.
 
-/// A 4 × 4 matrix, row-major.
-pub type Mat4 = [[f64; 4]; 4];
+use nalgebra::{Matrix2, Matrix2x4, Matrix4, Vector2, Vector4};
 
 /// One measurement of the cap's position with its per-axis variance.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,36 +56,32 @@ impl Default for EkfParams {
 pub struct Ekf {
     params: EkfParams,
     /// State `[ê_x, ê_y, v_x, v_y]` (units, units/s).
-    x: [f64; 4],
-    /// State covariance.
-    p: Mat4,
+    x: Vector4<f64>,
+    /// State covariance (units², units² s⁻¹, units² s⁻²), in the state's order.
+    p: Matrix4<f64>,
 }
+
+/// The measurement matrix `H`: the state's position.
+const H: Matrix2x4<f64> = Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
 
 impl Ekf {
     /// Starts at the measurement with zero speed: `P = diag(ζ_x, ζ_y, σ_v², σ_v²)`.
     pub fn new(params: EkfParams, first: &Measurement) -> Self {
         let sv = params.initial_speed_variance;
-        let mut p = [[0.0; 4]; 4];
-        for (i, d) in [first.variance[0], first.variance[1], sv, sv]
-            .into_iter()
-            .enumerate()
-        {
-            p[i][i] = d;
-        }
         Self {
             params,
-            x: [first.e[0], first.e[1], 0.0, 0.0],
-            p,
+            x: Vector4::new(first.e[0], first.e[1], 0.0, 0.0),
+            p: Matrix4::from_diagonal(&Vector4::new(first.variance[0], first.variance[1], sv, sv)),
         }
     }
 
     /// The state `[ê_x, ê_y, v_x, v_y]`.
     pub fn state(&self) -> [f64; 4] {
-        self.x
+        self.x.into()
     }
 
-    /// The state covariance.
-    pub fn covariance(&self) -> &Mat4 {
+    /// The state covariance, indexed `(row, column)` in the state's order.
+    pub fn covariance(&self) -> &Matrix4<f64> {
         &self.p
     }
 
@@ -95,93 +93,41 @@ impl Ekf {
     /// Propagates the state by `dt_s` seconds (≥ 0) with the constant-velocity model.
     pub fn predict(&mut self, dt_s: f64) {
         let f = transition(dt_s);
-        self.x = mul_vec(&f, &self.x);
-        let mut p = mul(&mul(&f, &self.p), &transpose(&f));
-        let q = self.params.acceleration_psd;
-        let (qpp, qpv, qvv) = (q * dt_s.powi(3) / 3.0, q * dt_s.powi(2) / 2.0, q * dt_s);
-        for axis in 0..2 {
-            let (i, j) = (axis, axis + 2);
-            p[i][i] += qpp;
-            p[i][j] += qpv;
-            p[j][i] += qpv;
-            p[j][j] += qvv;
-        }
-        self.p = p;
+        self.x = f * self.x;
+        self.p = f * self.p * f.transpose() + process_noise(self.params.acceleration_psd, dt_s);
     }
 
-    /// Corrects the state with a measurement of `[e_x, e_y]`.
+    /// Corrects the state with a measurement of `[e_x, e_y]`. A measurement whose
+    /// innovation covariance `S` is not positive definite (a variance ≤ 0) is ignored.
     pub fn update(&mut self, z: &Measurement) {
-        // S = H P Hᵀ + R: the top-left 2 × 2 block of P plus R.
-        let s = [
-            [self.p[0][0] + z.variance[0], self.p[0][1]],
-            [self.p[1][0], self.p[1][1] + z.variance[1]],
-        ];
-        let det = s[0][0] * s[1][1] - s[0][1] * s[1][0];
-        let s_inv = [
-            [s[1][1] / det, -s[0][1] / det],
-            [-s[1][0] / det, s[0][0] / det],
-        ];
-        // K = P Hᵀ S⁻¹: P's first two columns times S⁻¹ (4 × 2).
-        let mut k = [[0.0; 2]; 4];
-        for (row, k_row) in k.iter_mut().enumerate() {
-            for (col, k_rc) in k_row.iter_mut().enumerate() {
-                *k_rc = self.p[row][0] * s_inv[0][col] + self.p[row][1] * s_inv[1][col];
-            }
-        }
-        let innovation = [z.e[0] - self.x[0], z.e[1] - self.x[1]];
-        for (row, k_row) in k.iter().enumerate() {
-            self.x[row] += k_row[0] * innovation[0] + k_row[1] * innovation[1];
-        }
-        // P ← (I − K H) P; K H has K's two columns in its first two columns.
-        let mut ikh = identity();
-        for (row, k_row) in k.iter().enumerate() {
-            ikh[row][0] -= k_row[0];
-            ikh[row][1] -= k_row[1];
-        }
-        self.p = mul(&ikh, &self.p);
+        let r = Matrix2::from_diagonal(&Vector2::from(z.variance));
+        let ph = self.p * H.transpose();
+        let Some(s) = (H * ph + r).cholesky() else {
+            return;
+        };
+        // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ, S and P symmetric.
+        let k = s.solve(&ph.transpose()).transpose();
+        self.x += k * (Vector2::from(z.e) - H * self.x);
+        let ikh = Matrix4::identity() - k * H;
+        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
     }
 }
 
 /// The transition matrix `F(Δt)` of the constant-velocity model.
-pub fn transition(dt_s: f64) -> Mat4 {
-    let mut f = identity();
-    f[0][2] = dt_s;
-    f[1][3] = dt_s;
+pub fn transition(dt_s: f64) -> Matrix4<f64> {
+    let mut f = Matrix4::identity();
+    f[(0, 2)] = dt_s;
+    f[(1, 3)] = dt_s;
     f
 }
 
-fn identity() -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
-    for (i, row) in m.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    m
-}
-
-fn mul(a: &Mat4, b: &Mat4) -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = (0..4).map(|k| a[i][k] * b[k][j]).sum();
-        }
-    }
-    m
-}
-
-fn mul_vec(a: &Mat4, x: &[f64; 4]) -> [f64; 4] {
-    let mut y = [0.0; 4];
-    for (yi, row) in y.iter_mut().zip(a) {
-        *yi = row.iter().zip(x).map(|(a, b)| a * b).sum();
-    }
-    y
-}
-
-fn transpose(a: &Mat4) -> Mat4 {
-    let mut m = [[0.0; 4]; 4];
-    for (i, row) in m.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = a[j][i];
-        }
-    }
-    m
+/// The process noise `Q(Δt)` of white acceleration with spectral density `q` per axis.
+fn process_noise(q: f64, dt_s: f64) -> Matrix4<f64> {
+    let (pp, pv, vv) = (q * dt_s.powi(3) / 3.0, q * dt_s.powi(2) / 2.0, q * dt_s);
+    Matrix4::new(
+        pp, 0.0, pv, 0.0, //
+        0.0, pp, 0.0, pv, //
+        pv, 0.0, vv, 0.0, //
+        0.0, pv, 0.0, vv,
+    )
 }

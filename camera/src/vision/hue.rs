@@ -79,8 +79,9 @@ impl Default for HueParams {
 const BINS: usize = 256;
 
 /// CLAHE of an 8-bit square image, as OpenCV's `createCLAHE(clip, (tiles, tiles))` computes
-/// it, with its lookup tables built once per frame and values looked up per pixel.
-struct Clahe {
+/// it, with its lookup tables built once per frame and values looked up per pixel
+/// (`camera/tests/vision_parts.rs` checks it against OpenCV's on rendered frames).
+pub struct Clahe {
     clip_limit: f64,
     tiles: usize,
     /// Tile side (px).
@@ -92,7 +93,9 @@ struct Clahe {
 }
 
 impl Clahe {
-    fn new(clip_limit: f64, tiles: usize, side: usize) -> Result<Self, VisionError> {
+    /// CLAHE with OpenCV's `clipLimit` (≤ 0: no clipping) and `tiles × tiles` tiles over a
+    /// `side × side` image; `tiles` must divide `side`.
+    pub fn new(clip_limit: f64, tiles: usize, side: usize) -> Result<Self, VisionError> {
         if tiles == 0 || !side.is_multiple_of(tiles) {
             return Err(VisionError::InvalidParams(format!(
                 "clahe_tiles {tiles} must divide the {side}-px region of interest"
@@ -121,7 +124,7 @@ impl Clahe {
 
     /// Builds the lookup tables from the value channel: byte `2` of every 3-byte pixel of
     /// `hsv` (row-major, `side × side`).
-    fn prepare(&mut self, hsv: &[u8]) {
+    pub fn prepare(&mut self, hsv: &[u8]) {
         let (tiles, tile) = (self.tiles, self.tile);
         let side = tiles * tile;
         let mut hist = vec![0u32; tiles * tiles * BINS];
@@ -172,8 +175,9 @@ impl Clahe {
         }
     }
 
-    /// The equalised value of pixel `(x, y)` whose value is `v`.
-    fn at(&self, x: usize, y: usize, v: u8) -> u8 {
+    /// The equalised value of pixel `(x, y)` (px, column and row) whose value is `v`, after
+    /// [`Self::prepare`].
+    pub fn at(&self, x: usize, y: usize, v: u8) -> u8 {
         let (t1, t2, wy) = Self::weights(y, self.tile, self.tiles);
         let (c1, c2, wx) = self.columns[x];
         let lut = |ty: usize, tx: usize| {

@@ -42,7 +42,7 @@ pub use detector::Detector;
 pub use detector::worker::DetectorWorker;
 pub use ekf::{Ekf, EkfParams, Measurement};
 pub use error::VisionError;
-pub use hue::{HueParams, HueThresholder};
+pub use hue::{Clahe, HueParams, HueThresholder};
 pub use ir::{IrParams, IrThresholder};
 pub use size_prior::CapSizePrior;
 pub use tracker::{Tracker, TrackerInput, TrackerOutput, TrackerParams};

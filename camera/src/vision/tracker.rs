@@ -206,7 +206,7 @@ impl Tracker {
         in_roi.then_some(TrackerOutput {
             position: [x[0], x[1]],
             velocity: [x[2], x[3]],
-            variance: [p[0][0], p[1][1]],
+            variance: [p[(0, 0)], p[(1, 1)]],
         })
     }
 }
