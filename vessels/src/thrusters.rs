@@ -353,6 +353,34 @@ mod tests {
         );
     }
 
+    /// Pure surge beyond the thrusters saturates at the forward limit (20 N), pure reverse
+    /// at the reverse one (15 N).
+    #[test]
+    fn saturation_uses_the_forward_and_reverse_limits() {
+        let bank = ThrusterBank::new(ThrusterParams::default());
+        let ahead = bank.allocate([500.0, 0.0, 0.0]);
+        let astern = bank.allocate([-500.0, 0.0, 0.0]);
+        for (a, limit) in [(ahead, 20.0), (astern, -15.0)] {
+            assert!(a.scale < 1.0);
+            for f in a.thrust_n {
+                assert!((f - limit).abs() < 1e-3, "{:?}", a.thrust_n);
+            }
+        }
+    }
+
+    #[test]
+    fn validate_wants_positive_finite_numbers() {
+        assert_eq!(ThrusterParams::default().validate(), Ok(()));
+        for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+            let p = ThrusterParams {
+                time_constant_s: bad,
+                ..ThrusterParams::default()
+            };
+            let (field, _) = p.validate().expect_err("refused");
+            assert_eq!(field, "time_constant_s", "{bad}");
+        }
+    }
+
     #[test]
     fn thrust_curve_is_asymmetric_and_invertible() {
         let p = ThrusterParams::default();
