@@ -25,6 +25,7 @@ python_packages=(
   "pytest==9.2.0"
   "torch==2.15.0"
   "ray==2.60.0"
+  "rosbags==0.11.9"
 )
 apt_packages=(
   build-essential pkg-config clang libclang-dev
@@ -32,6 +33,11 @@ apt_packages=(
   libopencv-dev
   python3 python3-venv python3-pip
   fonts-dejavu-core
+  # roslibrust's HTTP client (the ROS 1 bridge) links OpenSSL.
+  libssl-dev
+  # The ROS 1 bridge's tests: a real roscore and rospy nodes with the standard messages.
+  ros-core python3-rospy python3-std-msgs python3-geometry-msgs python3-sensor-msgs
+  python3-nav-msgs python3-tf2-msgs python3-rosgraph-msgs
 )
 
 as_root() {

@@ -50,6 +50,9 @@ pub enum LoopError {
     /// A watched invariant broke ([`Simulation::watch`]).
     #[error("{0}")]
     Violation(Box<Violation>),
+    /// The live ROS bridge failed (`lagoon dock --ros`).
+    #[error("{0}")]
+    Bridge(String),
 }
 
 impl From<StepError> for LoopError {

@@ -13,6 +13,7 @@ pub mod objects;
 pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
+pub mod ros_dock;
 pub mod scenario;
 pub mod scene_base;
 pub mod simulation;

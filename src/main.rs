@@ -35,6 +35,8 @@ enum Command {
     Stress(cli::stress::StressArgs),
     /// Fits the docking vision's measurement model on rendered approaches (JSON file).
     CalibrateVision(cli::calibrate_vision::CalibrateVisionArgs),
+    /// The original's simulated aMussels as UDP/JSON packets, for real aPads to dock and charge.
+    AmusselFeed(cli::feed::FeedArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -64,6 +66,7 @@ fn main() -> std::process::ExitCode {
         Command::EvalVision(args) => cli::vision::run(&args),
         Command::CalibrateVision(args) => cli::calibrate_vision::run(&args),
         Command::Stress(args) => cli::stress::run(&args),
+        Command::AmusselFeed(args) => cli::feed::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

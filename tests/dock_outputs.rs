@@ -7,6 +7,8 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+mod common;
+
 use base64::Engine;
 use lagoon::closed_loop::{
     DockOutcome, LoopError, LoopIo, LoopObserver, LoopParams, LoopSample, ObserverError, dock,
@@ -165,7 +167,10 @@ impl LoopObserver for FailingAt {
 fn a_failing_or_aborted_run_leaves_no_file() {
     let dir = out_dir("abort");
     let mut failing = FailingAt {
-        log: DockLog::create(&dir, 3.0).unwrap(),
+        log: DockLog::create(&dir, 3.0)
+            .unwrap()
+            .with_ros2_bag(&dir)
+            .unwrap(),
         ticks: 0,
         fail_at: 5,
     };
@@ -185,6 +190,78 @@ fn a_failing_or_aborted_run_leaves_no_file() {
         .expect("no directory to write in");
     assert!(error.to_string().contains("missing"), "{error}");
     assert_eq!(names(&dir), Vec::<String>::new());
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `lagoon dock --ros2-bag`: the bag opens with `rosbags` (every message deserialises with the
+/// definitions stored in it, header stamps equal log times), one message per topic per tick
+/// (the camera's on the 30 camera ticks), and the poses are the samples'.
+#[test]
+fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
+    use lagoon_bridge::bag2::dock::TOPICS;
+    use lagoon_bridge::tick::topics as ros;
+    let dir = out_dir("ros2");
+    let mut log = DockLog::create(&dir, 2.0)
+        .unwrap()
+        .with_ros2_bag(&dir)
+        .unwrap();
+    let outcome = run(&mut log, 2.0).unwrap();
+    let paths = log.finish(&outcome.samples).unwrap();
+    let bag = paths.ros2_bag.expect("a bag was asked for");
+    assert_eq!(bag, dir.join("dock_ros2"));
+    assert_eq!(names(&bag), ["dock_ros2_0.mcap", "metadata.yaml"]);
+    let summary = common::python("ros2_bag_check.py", &[&bag]);
+    let topics = &summary["topics"];
+    let ticks = outcome.samples.len() as u64;
+    let camera_ticks = outcome.frames;
+    for (topic, msgtype) in TOPICS {
+        let count = match topic {
+            ros::IMAGE_COMPRESSED | ros::CAMERA_INFO => camera_ticks,
+            ros::SPEED_REFERENCE => outcome
+                .samples
+                .iter()
+                .filter(|s| s.nu_ref.is_some())
+                .count() as u64,
+            _ => ticks,
+        };
+        if count == 0 {
+            assert!(topics.get(topic).is_none(), "{topic}");
+            continue;
+        }
+        assert_eq!(topics[topic]["type"], msgtype, "{topic}");
+        assert_eq!(topics[topic]["count"], count, "{topic}");
+    }
+    assert_eq!(
+        topics[ros::TF]["frames"],
+        serde_json::json!(["world->apad/base_link", "world->apad/kinect_optical"])
+    );
+    assert_eq!(
+        topics[ros::IMAGE_COMPRESSED]["frames"],
+        serde_json::json!(["apad/kinect_optical"])
+    );
+    let info = &topics[ros::CAMERA_INFO]["first"];
+    assert_eq!(
+        (info["width"].as_u64(), info["height"].as_u64()),
+        (Some(640), Some(480))
+    );
+    let last = outcome.samples.last().unwrap();
+    let pose = &topics[ros::APAD_TRUTH]["last"]["pose"];
+    let x = pose["position"]["x"].as_f64().unwrap();
+    let qz = pose["orientation"]["z"].as_f64().unwrap();
+    assert!((x - f64::from(last.truth.apad_m[0])).abs() < 1e-6, "{x}");
+    assert!(
+        (qz - (f64::from(last.truth.heading_rad) / 2.0).sin()).abs() < 1e-6,
+        "{qz}"
+    );
+    assert_eq!(
+        topics[ros::PHASE]["last"]["data"],
+        phase_name(last.phase),
+        "the last phase"
+    );
+    assert_eq!(
+        topics[ros::APAD_TRUTH]["last_time_ns"],
+        (last.time_s * 1e9).round() as u64
+    );
     fs::remove_dir_all(&dir).unwrap();
 }
 

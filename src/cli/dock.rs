@@ -11,7 +11,9 @@ use lagoon::dock_log::DockLog;
 use lagoon::dock_log::report::DockReport;
 use lagoon::dock_log::samples::write_samples;
 use lagoon::output::prepare_dir;
+use lagoon::ros_dock::dock_over_ros;
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
+use lagoon_bridge::ros1::{BridgeParams, Control, Ros1Bridge};
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_vessels::docking::ParameterSet;
 
@@ -33,6 +35,31 @@ pub struct DockArgs {
     /// scenario's `docking.detector`).
     #[arg(long)]
     no_detector: bool,
+    /// Publish the run live on a ROS 1 master: this URI, or ROS_MASTER_URI, or
+    /// http://127.0.0.1:11311 when given bare (see README "ROS").
+    #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "MASTER_URI")]
+    ros: Option<String>,
+    /// With --ros: who drives the aPad, `lagoon` (its docking controller) or `external` (a
+    /// geometry_msgs/Twist on /apad/cmd_vel in the aPad's body frame).
+    #[arg(long, default_value = "lagoon", value_parser = ["lagoon", "external"])]
+    ros_control: String,
+    /// With --ros-control external: wait for the controller's answer to every tick
+    /// (deterministic for a seed when the controller is).
+    #[arg(long)]
+    lock_step: bool,
+    /// With --ros, free running: simulated seconds per wall-clock second (default 1).
+    #[arg(long)]
+    realtime_factor: Option<f64>,
+    /// With --ros: longest wait for the external controller (wall-clock s).
+    #[arg(long, default_value_t = 10.0)]
+    ros_timeout_s: f64,
+    /// Override the scenario's length (simulated s).
+    #[arg(long)]
+    duration_s: Option<f32>,
+    /// Also write the run as a ROS 2 bag (`dock_ros2/`: MCAP storage, CDR standard
+    /// messages) for `ros2 bag`, `rosbags` and Foxglove.
+    #[arg(long)]
+    ros2_bag: bool,
     /// Output directory.
     #[arg(long, default_value = "out/dock")]
     out: PathBuf,
@@ -55,6 +82,14 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         scenario.docking_parameters = set;
     }
     scenario.docking.detector &= !args.no_detector;
+    if let Some(d) = args.duration_s {
+        anyhow::ensure!(
+            d.is_finite() && d > 0.0,
+            "--duration-s: expected a positive length, got {d}"
+        );
+        scenario.duration_s = d;
+    }
+    let ros = ros_params(args)?;
     let params = LoopParams::for_scenario(&scenario)
         .with_context(|| format!("{origin}: the scenario has no aPad"))?;
     let set = scenario.docking_parameters;
@@ -75,6 +110,9 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let max_time_s = f64::from(scenario.duration_s);
     let interrupt = super::interrupt::flag()?;
     let mut log = DockLog::create(&args.out, max_time_s)?;
+    if args.ros2_bag {
+        log = log.with_ros2_bag(&args.out)?;
+    }
     let wall = Instant::now();
     let io = LoopIo {
         renderer: &mut renderer,
@@ -84,7 +122,17 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
             flag: &interrupt,
         },
     };
-    let outcome = closed_loop::dock(&mut sim, io, &params, max_time_s);
+    let outcome = match &ros {
+        Some((bridge_params, pace)) => {
+            let mut bridge = Ros1Bridge::connect(bridge_params)?;
+            println!(
+                "ROS 1: node {} on {} ({:?})",
+                bridge_params.node_name, bridge_params.master_uri, bridge_params.control
+            );
+            dock_over_ros(&mut sim, io, &params, max_time_s, &mut bridge, *pace)
+        }
+        None => closed_loop::dock(&mut sim, io, &params, max_time_s),
+    };
     if interrupt.load(Ordering::Relaxed) {
         return Err(super::exit::interrupted("nothing was written"));
     }
@@ -132,7 +180,10 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         &outputs.offsets,
         &outputs.contact_sheet,
         &outputs.mcap,
-    ] {
+    ]
+    .into_iter()
+    .chain(&outputs.ros2_bag)
+    {
         println!("  {}", path.display());
     }
     if outcome.success {
@@ -143,4 +194,57 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
             outcome.final_phase
         )))
     }
+}
+
+/// The bridge's settings and the free-running pace, when `--ros` was given; the ROS flags
+/// checked.
+fn ros_params(args: &DockArgs) -> anyhow::Result<Option<(BridgeParams, Option<f64>)>> {
+    let external = args.ros_control == "external";
+    let Some(uri) = &args.ros else {
+        anyhow::ensure!(
+            !external && !args.lock_step && args.realtime_factor.is_none(),
+            "--ros-control, --lock-step and --realtime-factor need --ros"
+        );
+        return Ok(None);
+    };
+    anyhow::ensure!(
+        external || !args.lock_step,
+        "--lock-step needs --ros-control external"
+    );
+    anyhow::ensure!(
+        args.ros_timeout_s.is_finite() && args.ros_timeout_s > 0.0,
+        "--ros-timeout-s: expected a positive number of seconds, got {}",
+        args.ros_timeout_s
+    );
+    let pace = match (args.lock_step, args.realtime_factor) {
+        (true, Some(_)) => anyhow::bail!("--realtime-factor: a lock-step run has no pace"),
+        (true, None) => None,
+        (false, factor) => Some(factor.unwrap_or(1.0)),
+    };
+    if let Some(f) = pace {
+        anyhow::ensure!(
+            f.is_finite() && f > 0.0,
+            "--realtime-factor: expected a positive number, got {f}"
+        );
+    }
+    let master_uri = match uri.as_str() {
+        "" => std::env::var("ROS_MASTER_URI").unwrap_or_else(|_| "http://127.0.0.1:11311".into()),
+        uri => uri.to_owned(),
+    };
+    let control = if external {
+        Control::External {
+            lock_step: args.lock_step,
+        }
+    } else {
+        Control::Lagoon
+    };
+    Ok(Some((
+        BridgeParams {
+            master_uri,
+            node_name: "lagoon".into(),
+            control,
+            timeout_s: args.ros_timeout_s,
+        },
+        pace,
+    )))
 }

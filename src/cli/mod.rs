@@ -6,6 +6,7 @@ pub mod camera;
 pub mod dock;
 pub mod dock_campaign;
 pub mod exit;
+pub mod feed;
 pub mod interrupt;
 pub mod merge;
 pub mod mission;

@@ -11,6 +11,7 @@ pub mod mcap_log;
 pub mod plots;
 pub mod progress;
 pub mod report;
+pub mod ros_tick;
 pub mod samples;
 
 use std::io;
@@ -26,6 +27,7 @@ use thiserror::Error;
 use crate::closed_loop::{LoopObserver, LoopSample, ObserverError};
 use crate::output::write_atomic;
 use contact_sheet::ContactSheet;
+use lagoon_bridge::bag2::dock::DockBag;
 use lagoon_vessels::docking::Phase;
 use mcap_log::McapLog;
 use progress::Progress;
@@ -45,6 +47,8 @@ pub enum DockLogError {
     Image(#[from] image::ImageError),
     #[error("encoding a log message: {0}")]
     Json(#[from] serde_json::Error),
+    #[error(transparent)]
+    Ros2Bag(#[from] lagoon_bridge::bag2::BagError),
 }
 
 impl DockLogError {
@@ -162,6 +166,8 @@ pub struct DockLogPaths {
     pub offsets: PathBuf,
     pub contact_sheet: PathBuf,
     pub mcap: PathBuf,
+    /// The ROS 2 bag directory, when one was asked for ([`DockLog::with_ros2_bag`]).
+    pub ros2_bag: Option<PathBuf>,
 }
 
 impl DockLogPaths {
@@ -172,6 +178,7 @@ impl DockLogPaths {
             offsets: dir.join("offsets.png"),
             contact_sheet: dir.join("contact_sheet.png"),
             mcap: dir.join("dock.mcap"),
+            ros2_bag: None,
         }
     }
 }
@@ -183,6 +190,7 @@ pub struct DockLog {
     mcap: McapLog,
     sheet: ContactSheet,
     progress: Progress,
+    ros2_bag: Option<DockBag>,
 }
 
 impl DockLog {
@@ -194,8 +202,18 @@ impl DockLog {
             mcap: McapLog::create(&paths.mcap)?,
             sheet: ContactSheet::new(contact_sheet::COLUMNS, contact_sheet::ROWS),
             progress: Progress::new(max_time_s),
+            ros2_bag: None,
             paths,
         })
+    }
+
+    /// Also writes the run as a ROS 2 bag, the directory `dock_ros2` beside the other
+    /// outputs (see [`lagoon_bridge::bag2::dock`]).
+    pub fn with_ros2_bag(mut self, dir: &Path) -> Result<Self, DockLogError> {
+        let path = dir.join("dock_ros2");
+        self.ros2_bag = Some(DockBag::create(&path)?);
+        self.paths.ros2_bag = Some(path);
+        Ok(self)
     }
 
     /// Completes the MCAP log and writes the contact sheet and, from the run's `samples`,
@@ -203,6 +221,9 @@ impl DockLog {
     pub fn finish(self, samples: &[LoopSample]) -> Result<DockLogPaths, DockLogError> {
         self.progress.finish();
         self.mcap.finish()?;
+        if let Some(bag) = self.ros2_bag {
+            bag.finish()?;
+        }
         write_png(&self.paths.contact_sheet, self.sheet.image()?)?;
         write_png(&self.paths.trajectory, plots::trajectory(samples)?.image)?;
         write_png(&self.paths.offsets, plots::offsets(samples)?.image)?;
@@ -214,6 +235,10 @@ impl LoopObserver for DockLog {
     fn tick(&mut self, sample: &LoopSample, frame: Option<&Frame>) -> Result<(), ObserverError> {
         self.progress.tick(sample);
         let failed = |e: DockLogError| ObserverError::Other(e.to_string());
+        if let Some(bag) = &mut self.ros2_bag {
+            bag.tick(&ros_tick::tick_state(sample, frame))
+                .map_err(|e| failed(e.into()))?;
+        }
         match frame {
             Some(frame) => {
                 let thumbnail = upright_thumbnail(frame).map_err(failed)?;

@@ -1,0 +1,9 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>nav_msgs</name>
+  <version>0.0.0</version>
+  <description>The nav_msgs messages Lagoon's ROS 1 bridge uses, copied unchanged from Debian 12's ros-nav-msgs package.</description>
+  <maintainer email="lagoon@localhost">Lagoon</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+</package>

@@ -1,0 +1,52 @@
+//! A loop tick as Lagoon's ROS outputs take it ([`lagoon_bridge::tick::TickState`]): the
+//! ROS 2 bag of `lagoon dock --ros2-bag` and the live ROS 1 bridge of `lagoon dock --ros`.
+
+use lagoon_bridge::tick::{CameraView, PlanarPose, TickState};
+use lagoon_camera::render::{Frame, Sensor};
+use serde_json::json;
+
+use super::phase_name;
+use crate::closed_loop::LoopSample;
+use crate::json_mcap::time_ns;
+
+/// `sample` (and `frame`, on camera ticks) as the ROS outputs publish it.
+pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickState<'a> {
+    let planar = |[x, y]: [f32; 2], heading_rad: f32| PlanarPose {
+        x_m: f64::from(x),
+        y_m: f64::from(y),
+        heading_rad: f64::from(heading_rad),
+    };
+    let camera = frame.map(|f| {
+        let i = &f.intrinsics;
+        CameraView {
+            pixels: &f.pixels,
+            mono: f.sensor == Sensor::Ir,
+            width: i.width,
+            height: i.height,
+            fx: f64::from(i.fx),
+            fy: f64::from(i.fy),
+            cx: f64::from(i.cx),
+            cy: f64::from(i.cy),
+            position_m: f.camera.position_m.map(f64::from),
+            world_from_optical: f.camera.world_from_optical.map(|c| c.map(f64::from)),
+        }
+    });
+    let vision = json!({
+        "sensor": match sample.sensor { Sensor::Rgb => "rgb", Sensor::Ir => "ir" },
+        "threshold_box_raw_px": sample.threshold_box,
+        "detector_box_raw_px": sample.detector_box,
+        "tracked": sample.tracked,
+        "tracked_velocity": sample.tracked_velocity,
+        "tracked_variance": sample.tracked_variance,
+    });
+    TickState {
+        time_ns: time_ns(sample.time_s),
+        apad_truth: planar(sample.truth.apad_m, sample.truth.heading_rad),
+        estimate: planar(sample.estimate_m, sample.estimate_heading_rad),
+        amussel_truth_m: sample.truth.nearest_amussel_m.map(f64::from),
+        camera,
+        speed_reference: sample.nu_ref.map(|nu| nu.map(f64::from)),
+        phase: phase_name(sample.phase),
+        vision_json: vision.to_string(),
+    }
+}

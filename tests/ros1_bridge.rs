@@ -1,0 +1,259 @@
+//! `lagoon dock --ros` against a real ROS 1 master: Debian's `roscore` on 127.0.0.1 and a
+//! rospy node (`scripts/interop/ros1_controller.py`, system python3). The node receives the
+//! camera and pose topics with the documented frame ids and simulated-time stamps; as the
+//! external controller its `Twist` drives the aPad forward; lock step gives the same log twice.
+
+use std::net::{TcpListener, TcpStream};
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use nix::sys::signal::{Signal, killpg};
+use nix::unistd::Pid;
+use serde_json::Value;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// A fresh directory for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lagoon-ros1-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A `roscore` on a free port of 127.0.0.1, stopped (with its rosmaster and rosout) on drop.
+struct Roscore {
+    child: Child,
+    uri: String,
+    home: PathBuf,
+}
+
+impl Roscore {
+    fn start(name: &str) -> Self {
+        let port = TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port();
+        let home = temp_dir(name);
+        let uri = format!("http://127.0.0.1:{port}");
+        let child = Command::new("roscore")
+            .args(["-p", &port.to_string()])
+            .env("ROS_HOME", &home)
+            .env("ROS_MASTER_URI", &uri)
+            .env("ROS_IP", "127.0.0.1")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect("roscore (Debian's ros-core; run scripts/setup.sh)");
+        let start = Instant::now();
+        while TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(
+                start.elapsed() < Duration::from_secs(30),
+                "roscore did not start"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        // rosout registers once the master is up.
+        std::thread::sleep(Duration::from_secs(1));
+        Self { child, uri, home }
+    }
+
+    fn env(&self, c: &mut Command) {
+        c.env("ROS_MASTER_URI", &self.uri)
+            .env("ROS_IP", "127.0.0.1")
+            .env("ROS_HOME", &self.home);
+    }
+}
+
+impl Drop for Roscore {
+    fn drop(&mut self) {
+        let _ = killpg(Pid::from_raw(self.child.id() as i32), Signal::SIGINT);
+        let start = Instant::now();
+        while start.elapsed() < Duration::from_secs(10) {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let _ = killpg(Pid::from_raw(self.child.id() as i32), Signal::SIGKILL);
+        let _ = self.child.wait();
+        let _ = std::fs::remove_dir_all(&self.home);
+    }
+}
+
+/// Starts the rospy node: `count` odometry messages, answering each with surge `drive`.
+fn node(core: &Roscore, count: u32, drive: Option<f64>) -> Child {
+    let mut c = Command::new("/usr/bin/python3");
+    c.arg(Path::new(ROOT).join("scripts/interop/ros1_controller.py"))
+        .args(["--count", &count.to_string(), "--timeout", "120"]);
+    if let Some(u) = drive {
+        c.args(["--drive", &u.to_string()]);
+    }
+    core.env(&mut c);
+    c.stdout(Stdio::piped())
+        .spawn()
+        .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)")
+}
+
+/// What the node printed last.
+fn summary(node: Child) -> Value {
+    let out = node.wait_with_output().unwrap();
+    assert!(out.status.success(), "the rospy node failed");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("its JSON summary")
+}
+
+/// `lagoon dock` on the calm scenario for 3 s, thresholder only, on `core` with `ros_args`.
+fn dock(core: &Roscore, out: &Path, ros_args: &[&str]) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_lagoon"));
+    c.args(["dock", "--scenario"])
+        .arg(Path::new(ROOT).join("assets/scenarios/dock-calm.ron"))
+        .args(["--no-detector", "--duration-s", "3", "--out"])
+        .arg(out)
+        .args(["--ros", &core.uri])
+        .args(ros_args);
+    core.env(&mut c);
+    let output = c.output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success() || output.status.code() == Some(3),
+        "lagoon dock failed (not only 'not docked'):\n{stderr}"
+    );
+    output
+}
+
+fn rows(out: &Path) -> Vec<csv::StringRecord> {
+    csv::Reader::from_path(out.join("samples.csv"))
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .collect()
+}
+
+#[test]
+fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
+    let core = Roscore::start("core-lock");
+    let out = temp_dir("lock");
+    let mut logs = Vec::new();
+    let mut seen = Vec::new();
+    for run in 0..2 {
+        let dir = out.join(format!("run{run}"));
+        let listener = node(&core, 30, Some(0.3));
+        dock(
+            &core,
+            &dir,
+            &[
+                "--ros-control",
+                "external",
+                "--lock-step",
+                "--ros-timeout-s",
+                "30",
+            ],
+        );
+        seen.push(summary(listener));
+        logs.push(std::fs::read(dir.join("samples.csv")).unwrap());
+    }
+    assert_eq!(logs[0], logs[1], "lock step: the same samples.csv twice");
+
+    let s = &seen[0];
+    let odom = s["odom"].as_array().unwrap();
+    assert_eq!(odom.len(), 30, "every tick's odometry");
+    // Stamps are the simulated clock (f32 steps: within 1 µs of k × 100 ms).
+    let stamps: Vec<u64> = odom.iter().map(|o| o["t"].as_u64().unwrap()).collect();
+    for (k, o) in odom.iter().enumerate() {
+        let t = stamps[k] as i64;
+        assert!(
+            (t - k as i64 * 100_000_000).abs() < 1_000,
+            "tick {k} stamped {t} ns"
+        );
+        assert_eq!(
+            (o["frame"].as_str(), o["child"].as_str()),
+            (Some("world"), Some("apad/base_link"))
+        );
+    }
+    let clock: Vec<u64> = s["clock"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_u64().unwrap())
+        .collect();
+    // (The node may subscribe to /clock after the first tick; /apad/odom is latched.)
+    assert!(
+        clock.ends_with(&stamps[1..]),
+        "/clock each tick: {clock:?} vs {stamps:?}"
+    );
+    let images = s["image"].as_array().unwrap();
+    let image_stamps: Vec<u64> = images.iter().map(|i| i["t"].as_u64().unwrap()).collect();
+    assert!(
+        image_stamps.ends_with(&stamps[1..]),
+        "a frame each tick: {image_stamps:?}"
+    );
+    for image in images {
+        assert_eq!(image["frame"], "apad/kinect_optical");
+        assert_eq!(image["encoding"], "rgb8");
+        assert_eq!(image["size"], serde_json::json!([640, 480]));
+        assert_eq!(
+            (image["step"].as_u64(), image["bytes"].as_u64()),
+            (Some(1920), Some(921_600))
+        );
+    }
+    let info = &s["camera_info"][0];
+    assert_eq!(info["frame"], "apad/kinect_optical");
+    assert_eq!(info["K"][8], 1.0);
+
+    // The controller's 0.3 m/s surge is what the aPad was given from the second tick on, and
+    // it moved: the log's true track runs ≈ forward.
+    let rows = rows(&out.join("run0"));
+    assert_eq!(rows.len(), 30);
+    for row in &rows[1..] {
+        assert_eq!(
+            (&row[12], &row[13], &row[14]),
+            ("0.3000", "0.0000", "0.0000")
+        );
+    }
+    let at = |r: &csv::StringRecord| [r[1].parse::<f64>().unwrap(), r[2].parse::<f64>().unwrap()];
+    let (first, last) = (at(&rows[0]), at(&rows[29]));
+    let heading: f64 = rows[0][3].parse().unwrap();
+    let moved = [last[0] - first[0], last[1] - first[1]];
+    let forward = moved[0] * heading.cos() + moved[1] * heading.sin();
+    assert!(forward > 0.3, "moved {moved:?}, {forward} m forward");
+    assert!(
+        forward > 0.9 * moved[0].hypot(moved[1]),
+        "moved {moved:?} off the heading"
+    );
+    let truth = s["truth"].as_array().unwrap();
+    let last_truth = &truth.last().unwrap()["xy"];
+    assert!(
+        (last_truth[0].as_f64().unwrap() - last[0]).abs() < 1e-3,
+        "{last_truth} vs {last:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
+    let core = Roscore::start("core-free");
+    let out = temp_dir("free");
+    let listener = node(&core, 10, None);
+    std::thread::sleep(Duration::from_secs(2));
+    let wall = Instant::now();
+    dock(&core, &out, &["--realtime-factor", "4"]);
+    let wall_s = wall.elapsed().as_secs_f64();
+    let s = summary(listener);
+    assert!(wall_s >= 3.0 / 4.0, "paced at 4x real time: {wall_s} s");
+    let odom = s["odom"].as_array().unwrap();
+    assert_eq!(odom.len(), 10);
+    let rows = rows(&out);
+    // Lagoon's own controller drove: its speed references are in the log.
+    assert!(rows.iter().any(|r| !r[12].is_empty()));
+    for o in odom {
+        let t = o["t"].as_u64().unwrap() as i64;
+        let k = (t as f64 / 1e8).round() as i64;
+        assert!((t - k * 100_000_000).abs() < 1_000, "a tick's time: {t} ns");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
