@@ -581,6 +581,20 @@ impl<'a> DockingLoop<CameraEyes<'a>> {
     }
 }
 
+impl<'a> DockingLoop<CameraEyes<'a>> {
+    /// [`DockingLoop::new`] with `io`'s renderer and detector; `io`'s observer comes back for
+    /// the caller to show the ticks to.
+    pub fn with_io(
+        sim: &mut Simulation,
+        io: LoopIo<'a>,
+        params: &LoopParams,
+        max_time_s: f64,
+    ) -> Result<(Self, &'a mut dyn LoopObserver), LoopError> {
+        let run = Self::new(sim, io.renderer, io.detector, params, max_time_s)?;
+        Ok((run, io.observer))
+    }
+}
+
 impl<E: Eyes> DockingLoop<E> {
     /// Starts an attempt that sees with `eyes` (see [`DockingLoop::new`]).
     pub fn with_eyes(
@@ -896,12 +910,7 @@ pub fn dock(
     params: &LoopParams,
     max_time_s: f64,
 ) -> Result<DockOutcome, LoopError> {
-    let LoopIo {
-        renderer,
-        detector,
-        observer,
-    } = io;
-    let mut run = DockingLoop::new(sim, renderer, detector, params, max_time_s)?;
+    let (mut run, observer) = DockingLoop::with_io(sim, io, params, max_time_s)?;
     while let Some(out) = run.tick(sim)? {
         observer.tick(out.sample, out.frame.as_ref())?;
     }

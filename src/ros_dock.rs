@@ -7,7 +7,9 @@
 use std::time::{Duration, Instant};
 
 use lagoon_bridge::ros1::{Ros1Bridge, Ros1Error};
+use lagoon_bridge::tick::{Battery, DockSensors};
 use lagoon_vessels::docking::Command;
+use lagoon_vessels::docks::ShutterCommand;
 
 use crate::closed_loop::{DockOutcome, DockingLoop, LoopError, LoopIo, LoopParams};
 use crate::dock_log::ros_tick::tick_state;
@@ -30,12 +32,7 @@ pub fn dock_over_ros(
     bridge: &mut Ros1Bridge,
     realtime_factor: Option<f64>,
 ) -> Result<DockOutcome, LoopError> {
-    let LoopIo {
-        renderer,
-        detector,
-        observer,
-    } = io;
-    let mut run = DockingLoop::new(sim, renderer, detector, params, max_time_s)?;
+    let (mut run, observer) = DockingLoop::with_io(sim, io, params, max_time_s)?;
     let start = (Instant::now(), sim.world.time_s());
     while let Some(sensed) = run.sense(sim)? {
         let command = match bridge.command()? {
@@ -50,7 +47,26 @@ pub fn dock_over_ros(
             None => sensed.command,
         };
         let out = run.act(sim, sensed, command)?;
-        bridge.publish(&tick_state(out.sample, out.frame.as_ref()))?;
+        let mut tick = tick_state(out.sample, out.frame.as_ref());
+        if let Some(apad) = sim.fleet.apads().iter().find(|a| a.id() == params.apad_id) {
+            // The aPad's own gauges: its pack and its docks' sensors.
+            let pack = apad.battery();
+            tick.battery = Some(Battery {
+                charge: f64::from(pack.charge()),
+                voltage_v: f64::from(pack.voltage_v()),
+            });
+            tick.docks = apad
+                .docks()
+                .map(|d| DockSensors {
+                    index: d.index,
+                    slot_occupied: d.slot.is_some(),
+                    latched: d.latched,
+                    shutter_closed: d.command == ShutterCommand::Close,
+                    shutter_moving: d.shutter_moving,
+                })
+                .to_vec();
+        }
+        bridge.publish(&tick)?;
         observer.tick(out.sample, out.frame.as_ref())?;
         if let Some(factor) = realtime_factor {
             let due = (sim.world.time_s() - start.1) / factor;

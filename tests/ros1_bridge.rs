@@ -201,6 +201,37 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
             (Some(1920), Some(921_600))
         );
     }
+    // The aPad's own gauges: its pack draining, its four docks open and empty.
+    let battery = s["battery"].as_array().unwrap();
+    assert!(battery.len() >= 29, "{} battery messages", battery.len());
+    let charge: Vec<f64> = battery
+        .iter()
+        .map(|b| b["percentage"].as_f64().unwrap())
+        .collect();
+    assert!(charge.iter().all(|c| *c > 0.0 && *c <= 1.0), "{charge:?}");
+    assert!(
+        charge.windows(2).all(|w| w[1] <= w[0]),
+        "the pack drains: {charge:?}"
+    );
+    assert!(charge.last() < charge.first(), "{charge:?}");
+    let volts = battery[0]["voltage"].as_f64().unwrap();
+    assert!((10.5..=16.8).contains(&volts), "{volts} V");
+    assert_eq!(battery[0]["frame"], "apad/base_link");
+    let docks = s["docks"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .as_array()
+        .unwrap();
+    assert_eq!(docks.len(), 4);
+    for (i, d) in docks.iter().enumerate() {
+        assert_eq!(d["index"], i);
+        assert_eq!(
+            (d["slot_occupied"].as_bool(), d["latched"].as_bool()),
+            (Some(false), Some(false))
+        );
+    }
     let info = &s["camera_info"][0];
     assert_eq!(info["frame"], "apad/kinect_optical");
     assert_eq!(info["K"][8], 1.0);

@@ -42,6 +42,10 @@ pub mod topics {
     pub const PHASE: &str = "/docking/phase";
     /// `std_msgs/String`: the thresholder's and detector's finds and the tracker, as JSON.
     pub const VISION: &str = "/vision/state";
+    /// `sensor_msgs/BatteryState` (ROS 1): the aPad's pack, as its own gauge reads it.
+    pub const BATTERY: &str = "/apad/battery";
+    /// `std_msgs/String` (ROS 1): the four docks' sensors and shutters, as JSON.
+    pub const DOCKS: &str = "/apad/docks";
     /// `geometry_msgs/Twist` subscribed (ROS 1): an external controller's speed reference in
     /// the aPad's body frame (linear.x surge m/s, linear.y sway m/s, angular.z yaw rate rad/s).
     pub const CMD_VEL: &str = "/apad/cmd_vel";
@@ -93,6 +97,34 @@ pub struct TickState<'a> {
     pub phase: String,
     /// The vision's finds and the tracker, as a JSON object.
     pub vision_json: String,
+    /// The aPad's pack, where the publisher knows it (the live bridge).
+    pub battery: Option<Battery>,
+    /// The docks' sensors, where the publisher knows them (the live bridge).
+    pub docks: Vec<DockSensors>,
+}
+
+/// The aPad's pack as its gauge reads it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Battery {
+    /// State of charge, 0..1.
+    pub charge: f64,
+    /// Pack voltage (V).
+    pub voltage_v: f64,
+}
+
+/// One dock's sensors and shutter, as the aPad reads them.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct DockSensors {
+    /// Dock 0..3.
+    pub index: usize,
+    /// The slot sensor sees an aMussel.
+    pub slot_occupied: bool,
+    /// The latch is engaged.
+    pub latched: bool,
+    /// The shutter is commanded closed.
+    pub shutter_closed: bool,
+    /// The shutter arm is still moving.
+    pub shutter_moving: bool,
 }
 
 impl CameraView<'_> {

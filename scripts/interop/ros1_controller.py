@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A small rospy node for `lagoon dock --ros` (Debian's ROS 1, /usr/bin/python3): it
-subscribes to the camera, the clock, the aPad's odometry and true pose, and with `--drive U`
+subscribes to the camera, the clock, the aPad's odometry, battery, docks and true pose, and with `--drive U`
 acts as the external controller, answering every `/apad/odom` with one
 `geometry_msgs/Twist` (surge U m/s). It exits after `--count` odometry messages (or
 `--timeout` wall seconds) and prints a JSON summary last: what it received, with frame ids,
@@ -19,7 +19,8 @@ import rospy
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import CameraInfo, Image
+from sensor_msgs.msg import BatteryState, CameraInfo, Image
+from std_msgs.msg import String
 
 
 def stamp_ns(header):
@@ -35,7 +36,7 @@ def main():
 
     rospy.init_node("lagoon_test_controller", disable_signals=True)
     lock = threading.Lock()
-    seen = {"odom": [], "image": [], "camera_info": [], "truth": [], "clock": []}
+    seen = {"odom": [], "image": [], "camera_info": [], "truth": [], "clock": [], "battery": [], "docks": []}
     done = threading.Event()
     command = None
     if args.drive is not None:
@@ -65,6 +66,15 @@ def main():
             seen["truth"].append({"t": stamp_ns(msg.header), "frame": msg.header.frame_id,
                                   "xy": [p.x, p.y]})
 
+    def on_battery(msg):
+        with lock:
+            seen["battery"].append({"t": stamp_ns(msg.header), "frame": msg.header.frame_id,
+                                    "percentage": msg.percentage, "voltage": msg.voltage})
+
+    def on_docks(msg):
+        with lock:
+            seen["docks"].append(json.loads(msg.data))
+
     def on_clock(msg):
         with lock:
             seen["clock"].append(msg.clock.secs * 1_000_000_000 + msg.clock.nsecs)
@@ -87,6 +97,8 @@ def main():
     rospy.Subscriber("/camera/camera_info", CameraInfo, on_info, queue_size=100)
     rospy.Subscriber("/ground_truth/apad/pose", PoseStamped, on_truth, queue_size=100)
     rospy.Subscriber("/clock", Clock, on_clock, queue_size=100)
+    rospy.Subscriber("/apad/battery", BatteryState, on_battery, queue_size=100)
+    rospy.Subscriber("/apad/docks", String, on_docks, queue_size=100)
     time.sleep(0.5)
     rospy.Subscriber("/apad/odom", Odometry, on_odom, queue_size=100)
     done.wait(args.timeout)

@@ -4,7 +4,7 @@ use roslibrust::codegen::integral_types::Time;
 
 use super::msgs::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs};
 use crate::tick::{
-    CameraView, IDENTITY_R, PlanarPose, TickState, frames, quaternion, yaw_quaternion,
+    Battery, CameraView, IDENTITY_R, PlanarPose, TickState, frames, quaternion, yaw_quaternion,
 };
 
 /// One tick's messages.
@@ -19,6 +19,8 @@ pub(super) struct Messages {
     pub speed_reference: Option<geometry_msgs::TwistStamped>,
     pub phase: std_msgs::String,
     pub vision: std_msgs::String,
+    pub battery: Option<sensor_msgs::BatteryState>,
+    pub docks: Option<std_msgs::String>,
 }
 
 impl Messages {
@@ -97,6 +99,10 @@ impl Messages {
             vision: std_msgs::String {
                 data: tick.vision_json.clone(),
             },
+            battery: tick.battery.map(|b| battery(&b, header(frames::BASE))),
+            docks: (!tick.docks.is_empty()).then(|| std_msgs::String {
+                data: serde_json::to_string(&tick.docks).unwrap_or_default(),
+            }),
         }
     }
 }
@@ -164,6 +170,26 @@ fn camera_info(camera: &CameraView, header: std_msgs::Header) -> sensor_msgs::Ca
         K: camera.k(),
         R: IDENTITY_R,
         P: camera.p(),
+        ..Default::default()
+    }
+}
+
+/// The pack as a `BatteryState`: charge and voltage measured, the rest unknown (NaN).
+fn battery(b: &Battery, header: std_msgs::Header) -> sensor_msgs::BatteryState {
+    use sensor_msgs::BatteryState as B;
+    sensor_msgs::BatteryState {
+        header,
+        voltage: b.voltage_v as f32,
+        temperature: f32::NAN,
+        current: f32::NAN,
+        charge: f32::NAN,
+        capacity: f32::NAN,
+        design_capacity: f32::NAN,
+        percentage: b.charge as f32,
+        power_supply_status: B::POWER_SUPPLY_STATUS_DISCHARGING,
+        power_supply_health: B::POWER_SUPPLY_HEALTH_UNKNOWN,
+        power_supply_technology: B::POWER_SUPPLY_TECHNOLOGY_LIPO,
+        present: true,
         ..Default::default()
     }
 }

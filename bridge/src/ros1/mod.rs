@@ -97,6 +97,8 @@ struct Publishers {
     speed_reference: Publisher<geometry_msgs::TwistStamped>,
     phase: Publisher<std_msgs::String>,
     vision: Publisher<std_msgs::String>,
+    battery: Publisher<sensor_msgs::BatteryState>,
+    docks: Publisher<std_msgs::String>,
 }
 
 /// A connected bridge.
@@ -154,6 +156,8 @@ impl Ros1Bridge {
                 speed_reference: advertise!(topics::SPEED_REFERENCE),
                 phase: advertise!(topics::PHASE),
                 vision: advertise!(topics::VISION),
+                battery: advertise!(topics::BATTERY),
+                docks: advertise!(topics::DOCKS),
             })
         })?;
         let commands = match params.control {
@@ -221,6 +225,12 @@ impl Ros1Bridge {
             }
             publish!(p.phase, &m.phase, topics::PHASE);
             publish!(p.vision, &m.vision, topics::VISION);
+            if let Some(battery) = &m.battery {
+                publish!(p.battery, battery, topics::BATTERY);
+            }
+            if let Some(docks) = &m.docks {
+                publish!(p.docks, docks, topics::DOCKS);
+            }
             // Last: a lock-step controller answers the odometry, so it must find the rest
             // of the tick already sent.
             publish!(p.odom, &m.odom, topics::ODOM);
