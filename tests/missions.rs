@@ -323,7 +323,7 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         .arg(&scenario)
         .arg("--out")
         .arg(&out)
-        .args(["--mission-s", "300", "--json"])
+        .args(["--mission-s", "300", "--json", "--ros2-bag"])
         .output()
         .expect("lagoon runs");
     assert!(
@@ -389,6 +389,33 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         checked["events"].as_u64().unwrap() as usize,
         events.lines().count() - 1,
         "{checked}"
+    );
+    // The ROS 2 bag (`--ros2-bag`) reads with `rosbags`: every vessel's topics once per
+    // logged second, every planner event.
+    let bag = common::python("ros2_bag_check.py", &[&out.join("mission_ros2")]);
+    let topics = &bag["topics"];
+    let apads = counts["/mission/apads"] as u64;
+    for (topic, msgtype) in [
+        ("/tf", "tf2_msgs/msg/TFMessage"),
+        ("/ground_truth/apad_1/pose", "geometry_msgs/msg/PoseStamped"),
+        ("/apad_1/pose_estimate", "geometry_msgs/msg/PoseStamped"),
+        ("/apad_1/battery", "sensor_msgs/msg/BatteryState"),
+        (
+            "/ground_truth/amussel_1/pose",
+            "geometry_msgs/msg/PoseStamped",
+        ),
+        ("/amussel_1/battery", "sensor_msgs/msg/BatteryState"),
+    ] {
+        assert_eq!(topics[topic]["type"], msgtype, "{topic}");
+        assert_eq!(topics[topic]["count"], apads, "{topic}");
+    }
+    assert_eq!(
+        topics["/planner/events"]["count"].as_u64().unwrap() as usize,
+        events.lines().count() - 1
+    );
+    assert_eq!(
+        topics["/tf"]["frames"],
+        serde_json::json!(["world->amussel_1", "world->apad_1"])
     );
     let dockings = std::fs::read_to_string(out.join("dockings.csv")).expect("dockings.csv");
     assert_eq!(

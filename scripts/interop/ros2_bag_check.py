@@ -9,6 +9,7 @@ type, count, frame ids, and the first and last message as plain values.
 """
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -17,15 +18,18 @@ from rosbags.highlevel import AnyReader
 
 
 def plain(value):
-    """A deserialised message as JSON-able values (arrays as lists, bytes as their length)."""
+    """A deserialised message as JSON-able values (arrays as lists, bytes as their length,
+    NaN, "not measured", as null)."""
     if isinstance(value, np.ndarray):
-        return {"len": int(value.size)} if value.dtype == np.uint8 else value.tolist()
+        return {"len": int(value.size)} if value.dtype == np.uint8 else plain(value.tolist())
     if isinstance(value, (list, tuple)):
         return [plain(v) for v in value]
     if hasattr(value, "__dataclass_fields__"):
         return {k: plain(getattr(value, k)) for k in value.__dataclass_fields__ if k != "__msgtype__"}
     if isinstance(value, (np.integer, np.floating)):
-        return value.item()
+        value = value.item()
+    if isinstance(value, float) and math.isnan(value):
+        return None
     return value
 
 

@@ -48,6 +48,9 @@ pub struct MissionArgs {
     /// Mission length (s), in place of the scenario's `mission_s`.
     #[arg(long)]
     mission_s: Option<f64>,
+    /// Also write the mission (physics or pixels) as a ROS 2 bag, `mission_ros2/` in --out.
+    #[arg(long)]
+    ros2_bag: bool,
     /// Output directory.
     #[arg(long, default_value = "out/mission")]
     out: PathBuf,
@@ -106,6 +109,10 @@ pub(super) fn is_world_scenario(text: &str) -> bool {
 }
 
 pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
+    ensure!(
+        !args.ros2_bag || args.fidelity != Fidelity::Des,
+        "--ros2-bag: a des mission has no vessels to log; use --fidelity physics or pixels"
+    );
     let method = parse_method(&args.method)?;
     let origin = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario)
@@ -200,7 +207,14 @@ fn run_world(
             .progress_chars("=> "),
     );
     let mut log = (args.fidelity != Fidelity::Des)
-        .then(|| MissionLog::create(&args.out, planner.mission_s, planner.pool_threshold))
+        .then(|| {
+            let log = MissionLog::create(&args.out, planner.mission_s, planner.pool_threshold)?;
+            if args.ros2_bag {
+                log.with_ros2_bag(&args.out)
+            } else {
+                Ok(log)
+            }
+        })
         .transpose()?;
     let mut log_error = None;
     let progress = |v: &MissionView| {

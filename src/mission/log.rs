@@ -16,7 +16,9 @@ use serde_json::{Value, json};
 use super::physics::MissionView;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
 use crate::dock_log::{DockLogError, write_png};
-use crate::json_mcap::{JsonMcap, object_channels, stamp};
+use crate::json_mcap::{JsonMcap, object_channels, stamp, time_ns};
+use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
+use lagoon_bridge::tick::PlanarPose;
 
 /// Topics of `mission.mcap`, one channel each, in channel order.
 pub mod topics {
@@ -71,6 +73,8 @@ pub struct ReplayFrame {
 /// The log being written and what the plots need.
 pub struct MissionLog {
     mcap: JsonMcap,
+    /// The ROS 2 bag, when asked for ([`MissionLog::with_ros2_bag`]).
+    ros2_bag: Option<FleetBag>,
     next_log_s: f64,
     events_logged: usize,
     cycles_logged: Vec<usize>,
@@ -88,6 +92,7 @@ impl MissionLog {
     pub fn create(dir: &Path, mission_s: f64, pool_threshold: f64) -> Result<Self, DockLogError> {
         Ok(Self {
             mcap: JsonMcap::create(&dir.join("mission.mcap"), &object_channels(&topics::ALL))?,
+            ros2_bag: None,
             next_log_s: 0.0,
             events_logged: 0,
             cycles_logged: Vec::new(),
@@ -98,6 +103,13 @@ impl MissionLog {
             replay_every_s: mission_s / REPLAY_PANELS as f64,
             replay: Vec::new(),
         })
+    }
+
+    /// Also writes the mission as a ROS 2 bag, the directory `mission_ros2` in `dir` (see
+    /// [`lagoon_bridge::bag2::fleet`]; vessels `apad_<id>` and `amussel_<id>`).
+    pub fn with_ros2_bag(mut self, dir: &Path) -> Result<Self, DockLogError> {
+        self.ros2_bag = Some(FleetBag::create(&dir.join("mission_ros2"))?);
+        Ok(self)
     }
 
     /// Logs what happened since the last tick; the vessels' state once per [`LOG_PERIOD_S`].
@@ -115,9 +127,17 @@ impl MissionLog {
             }
             *logged = cycles.len();
         }
+        if let Some(bag) = &mut self.ros2_bag {
+            for (channel, message) in &messages {
+                bag.record(topics::ALL[*channel], time_ns(t), message.to_string())?;
+            }
+        }
         if t + 1e-9 >= self.next_log_s {
             self.next_log_s += LOG_PERIOD_S;
             messages.extend(self.state(v));
+            if let Some(bag) = &mut self.ros2_bag {
+                bag.state(time_ns(t), &vessel_states(v))?;
+            }
         }
         Ok(self.mcap.write(t, messages)?)
     }
@@ -244,6 +264,9 @@ impl MissionLog {
     /// `mission_batteries.png`, `mission_weights.png`, `mission_replay.png`).
     pub fn finish(self, result: &MissionResult, dir: &Path) -> Result<(), DockLogError> {
         self.mcap.finish()?;
+        if let Some(bag) = self.ros2_bag {
+            bag.finish()?;
+        }
         let plots = [
             (
                 "mission_top.png",
@@ -425,4 +448,38 @@ pub fn replay(frames: &[ReplayFrame]) -> Result<Plot, DockLogError> {
         }
         Ok(panels)
     })
+}
+
+/// Every vessel's state for the ROS 2 bag: true poses, the aPads' estimates, batteries.
+fn vessel_states(v: &MissionView) -> Vec<VesselState> {
+    let (world, fleet) = (&v.sim.world, &v.sim.fleet);
+    let truth = |p: Option<lagoon_engine::rapier3d::math::Pose>| {
+        p.map(|p| {
+            let (t, q) = (p.translation, p.rotation);
+            (
+                [t.x, t.y, t.z].map(f64::from),
+                [q.x, q.y, q.z, q.w].map(f64::from),
+            )
+        })
+    };
+    let apads = fleet.apads().iter().map(|a| {
+        let e = a.estimate();
+        VesselState {
+            name: format!("apad_{}", a.id()),
+            truth: truth(a.pose(world)),
+            estimate: Some(PlanarPose {
+                x_m: f64::from(e.position_m[0]),
+                y_m: f64::from(e.position_m[1]),
+                heading_rad: f64::from(e.heading_rad),
+            }),
+            battery: Some(f64::from(a.battery().charge())),
+        }
+    });
+    let amussels = fleet.amussels().iter().map(|m| VesselState {
+        name: format!("amussel_{}", m.id()),
+        truth: truth(m.pose(world)),
+        estimate: None,
+        battery: Some(f64::from(m.batteries().primary)),
+    });
+    apads.chain(amussels).collect()
 }

@@ -5,6 +5,7 @@
 //! nothing.
 
 pub mod dock;
+pub mod fleet;
 pub mod msgs;
 
 use std::collections::BTreeMap;

@@ -70,6 +70,14 @@ const DEFINITIONS: &[(&str, &str)] = &[
          float64[] d\nfloat64[9] k\nfloat64[9] r\nfloat64[12] p\nuint32 binning_x\n\
          uint32 binning_y\nsensor_msgs/RegionOfInterest roi\n",
     ),
+    (
+        "sensor_msgs/BatteryState",
+        "std_msgs/Header header\nfloat32 voltage\nfloat32 temperature\nfloat32 current\n\
+         float32 charge\nfloat32 capacity\nfloat32 design_capacity\nfloat32 percentage\n\
+         uint8 power_supply_status\nuint8 power_supply_health\nuint8 power_supply_technology\n\
+         bool present\nfloat32[] cell_voltage\nfloat32[] cell_temperature\nstring location\n\
+         string serial_number\n",
+    ),
 ];
 
 /// Separator between a schema's definitions (80 `=`), as ROS 2 writes them.
@@ -294,6 +302,47 @@ message!(
         pub roi: RegionOfInterest,
     }
 );
+message!(
+    "sensor_msgs/msg/BatteryState",
+    /// `percentage` is the state of charge 0..1; unmeasured quantities are NaN.
+    pub struct BatteryState {
+        pub header: Header,
+        pub voltage: f32,
+        pub temperature: f32,
+        pub current: f32,
+        pub charge: f32,
+        pub capacity: f32,
+        pub design_capacity: f32,
+        pub percentage: f32,
+        pub power_supply_status: u8,
+        pub power_supply_health: u8,
+        pub power_supply_technology: u8,
+        pub present: bool,
+        pub cell_voltage: Vec<f32>,
+        pub cell_temperature: Vec<f32>,
+        pub location: String,
+        pub serial_number: String,
+    }
+);
+
+impl BatteryState {
+    /// A battery whose only measurement is its state of charge `charge` (0..1).
+    pub fn charge_only(header: Header, charge: f64) -> Self {
+        Self {
+            header,
+            voltage: f32::NAN,
+            temperature: f32::NAN,
+            current: f32::NAN,
+            charge: f32::NAN,
+            capacity: f32::NAN,
+            design_capacity: f32::NAN,
+            percentage: charge as f32,
+            present: true,
+            ..Self::default()
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
