@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 use lagoon::closed_loop::LoopError;
 use lagoon::invariants::{Bounds, Invariant};
 use lagoon::mission::kits::MeasuredKit;
@@ -120,12 +122,27 @@ fn the_squall_ramps_and_one_seed_gives_one_report() {
     let scenario = root().join("assets/scenarios/stress-squall.ron");
     let run = |name: &str| {
         let out = out_dir(name);
-        let (status, report, stderr) = stress(&scenario, &out, &["--duration-s", "300"]);
+        let (status, report, stderr) =
+            stress(&scenario, &out, &["--duration-s", "300", "--ros2-bag"]);
         assert_eq!(status, Some(0), "{stderr}");
         let text = std::fs::read(out.join("report.json")).unwrap();
         for file in ["stress.mcap", "timeline.png"] {
             assert!(out.join(file).is_file(), "{file}");
         }
+        // The ROS 2 bag reads with `rosbags`: the logged bodies' true poses once per second,
+        // the timeline's entries and the attempts as JSON.
+        let bag = common::python("ros2_bag_check.py", &[&out.join("stress_ros2")]);
+        let topics = &bag["topics"];
+        assert_eq!(topics["/tf"]["count"], 301, "{topics}");
+        let frames = topics["/tf"]["frames"].as_array().unwrap();
+        assert!(frames.len() >= 2, "{frames:?}");
+        for topic in ["/stress/conditions", "/stress/timeline", "/stress/attempts"] {
+            assert_eq!(topics[topic]["type"], "std_msgs/msg/String", "{topic}");
+        }
+        assert_eq!(
+            topics["/stress/attempts"]["count"].as_u64(),
+            report["attempts"].as_array().map(|a| a.len() as u64)
+        );
         assert!(
             !out.join("last-30s.mcap").exists(),
             "no violation, no replay"

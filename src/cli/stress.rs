@@ -47,6 +47,9 @@ pub struct StressArgs {
     /// The mission's planner method (roulette, random, ucb, a heuristic, none).
     #[arg(long, default_value = "roulette")]
     method: String,
+    /// Also write the run as a ROS 2 bag, `stress_ros2/` in --out.
+    #[arg(long)]
+    ros2_bag: bool,
     /// Output directory.
     #[arg(long, default_value = "out/stress")]
     out: PathBuf,
@@ -116,6 +119,9 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
         .collect();
     let mut windows = Windows::new(&entries, duration_s, activity == Activity::Mission);
     let mut log = StressLog::create(&args.out)?;
+    if args.ros2_bag {
+        log = log.with_ros2_bag(&args.out)?;
+    }
     let flag = super::interrupt::flag()?;
     let bar = ProgressBar::with_draw_target(
         Some(duration_s.round() as u64),

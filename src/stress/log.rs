@@ -14,9 +14,10 @@ use super::windows::WindowReport;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines};
 use crate::dock_log::{DockLogError, write_png};
 use crate::invariants::Violation;
-use crate::json_mcap::{JsonMcap, object_channels, stamp};
+use crate::json_mcap::{JsonMcap, object_channels, stamp, time_ns};
 use crate::simulation::Simulation;
 use crate::timeline::Applied;
+use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
 
 /// Topics of the stress logs, one channel each, in channel order.
 pub mod topics {
@@ -45,6 +46,8 @@ type ConditionPoint = (f64, f32, f32, f32);
 /// The log being written.
 pub struct StressLog {
     mcap: JsonMcap,
+    /// The ROS 2 bag, when asked for ([`StressLog::with_ros2_bag`]).
+    ros2_bag: Option<FleetBag>,
     next_log_s: f64,
     applied: usize,
     recent: VecDeque<(f64, Value, Value)>,
@@ -59,6 +62,7 @@ impl StressLog {
     pub fn create(dir: &Path) -> Result<Self, DockLogError> {
         Ok(Self {
             mcap: JsonMcap::create(&dir.join("stress.mcap"), &object_channels(&topics::ALL))?,
+            ros2_bag: None,
             next_log_s: 0.0,
             applied: 0,
             recent: VecDeque::new(),
@@ -66,6 +70,26 @@ impl StressLog {
             entries: Vec::new(),
             attempts: Vec::new(),
         })
+    }
+
+    /// Also writes the run as a ROS 2 bag, the directory `stress_ros2` in `dir`: every logged
+    /// body's true pose (see [`lagoon_bridge::bag2::fleet`]) and this log's other topics as
+    /// JSON `std_msgs/String`s.
+    pub fn with_ros2_bag(mut self, dir: &Path) -> Result<Self, DockLogError> {
+        self.ros2_bag = Some(FleetBag::create(&dir.join("stress_ros2"))?);
+        Ok(self)
+    }
+
+    /// Writes `messages` at `time_s` into `stress.mcap` and, as JSON strings, the bag.
+    fn write(&mut self, time_s: f64, messages: Vec<(usize, Value)>) -> Result<(), DockLogError> {
+        if let Some(bag) = &mut self.ros2_bag {
+            for (channel, message) in &messages {
+                if *channel != 0 {
+                    bag.record(topics::ALL[*channel], time_ns(time_s), message.to_string())?;
+                }
+            }
+        }
+        Ok(self.mcap.write(time_s, messages)?)
     }
 
     /// Logs the simulation after a tick of the activity (doing `activity`).
@@ -102,8 +126,11 @@ impl StressLog {
             ));
             messages.push((0, bodies));
             messages.push((1, conditions));
+            if let Some(bag) = &mut self.ros2_bag {
+                bag.state(time_ns(t), &body_states(sim))?;
+            }
         }
-        Ok(self.mcap.write(t, messages)?)
+        self.write(t, messages)
     }
 
     /// Logs a docking attempt from `start_s` to `end_s` that docked or not.
@@ -115,7 +142,7 @@ impl StressLog {
     ) -> Result<(), DockLogError> {
         self.attempts.push((start_s, docked));
         let message = json!({ "timestamp": stamp(end_s), "attempt": attempt });
-        Ok(self.mcap.write(end_s, [(3, message)])?)
+        self.write(end_s, vec![(3, message)])
     }
 
     /// Closes the logs in `dir`: the violation into both MCAP files, the last 30 s after a
@@ -128,7 +155,7 @@ impl StressLog {
     ) -> Result<(), DockLogError> {
         if let Some(v) = violation {
             let message = json!({ "timestamp": stamp(v.time_s), "violation": v });
-            self.mcap.write(v.time_s, [(4, message.clone())])?;
+            self.write(v.time_s, vec![(4, message.clone())])?;
             let mut replay =
                 JsonMcap::create(&dir.join("last-30s.mcap"), &object_channels(&topics::ALL))?;
             for (t, bodies, conditions) in &self.recent {
@@ -138,9 +165,33 @@ impl StressLog {
             replay.finish()?;
         }
         self.mcap.finish()?;
+        if let Some(bag) = self.ros2_bag {
+            bag.finish()?;
+        }
         let plot = timeline_plot(&self.conditions, &self.entries, windows, &self.attempts)?;
         write_png(&dir.join("timeline.png"), plot.image)
     }
+}
+
+/// Every logged body's true pose now, for the ROS 2 bag.
+fn body_states(sim: &Simulation) -> Vec<VesselState> {
+    let bodies = &sim.world.physics().bodies;
+    sim.tracked
+        .iter()
+        .filter_map(|b| {
+            let rb = bodies.get(b.handle)?;
+            let (p, q) = (rb.translation(), rb.rotation());
+            Some(VesselState {
+                name: b.name.clone(),
+                truth: Some((
+                    [p.x, p.y, p.z].map(f64::from),
+                    [q.x, q.y, q.z, q.w].map(f64::from),
+                )),
+                estimate: None,
+                battery: None,
+            })
+        })
+        .collect()
 }
 
 /// Every logged body's pose and velocity now.

@@ -26,10 +26,12 @@ pub struct VesselState {
     pub battery: Option<f64>,
 }
 
+/// A vessel's topics, each added when its first message comes.
+#[derive(Default)]
 struct VesselTopics {
-    truth: Topic,
-    estimate: Topic,
-    battery: Topic,
+    truth: Option<Topic>,
+    estimate: Option<Topic>,
+    battery: Option<Topic>,
 }
 
 /// A fleet's ROS 2 bag being written.
@@ -58,22 +60,7 @@ impl FleetBag {
         let header = |frame_id: &str| Header::new(time_ns, frame_id);
         let mut transforms = Vec::new();
         for v in vessels {
-            if !self.vessels.contains_key(&v.name) {
-                let topics = VesselTopics {
-                    truth: self
-                        .bag
-                        .topic::<PoseStamped>(&format!("/ground_truth/{}/pose", v.name))?,
-                    estimate: self
-                        .bag
-                        .topic::<PoseStamped>(&format!("/{}/pose_estimate", v.name))?,
-                    battery: self
-                        .bag
-                        .topic::<BatteryState>(&format!("/{}/battery", v.name))?,
-                };
-                self.vessels.insert(v.name.clone(), topics);
-            }
-            let topics = &self.vessels[&v.name];
-            let (truth, estimate, battery) = (topics.truth, topics.estimate, topics.battery);
+            let topics = self.vessels.entry(v.name.clone()).or_default();
             if let Some(([x, y, z], [qx, qy, qz, qw])) = v.truth {
                 let pose = Pose {
                     position: Point { x, y, z },
@@ -91,7 +78,13 @@ impl FleetBag {
                     header: header(frames::WORLD),
                     pose,
                 };
-                self.bag.write(truth, time_ns, &stamped)?;
+                let topic = lazy::<PoseStamped>(
+                    &mut self.bag,
+                    &mut topics.truth,
+                    "/ground_truth/{}/pose",
+                    v,
+                )?;
+                self.bag.write(topic, time_ns, &stamped)?;
             }
             if let Some(e) = &v.estimate {
                 let stamped = PoseStamped {
@@ -105,11 +98,19 @@ impl FleetBag {
                         orientation: yaw_quaternion(e.heading_rad).into(),
                     },
                 };
-                self.bag.write(estimate, time_ns, &stamped)?;
+                let topic = lazy::<PoseStamped>(
+                    &mut self.bag,
+                    &mut topics.estimate,
+                    "/{}/pose_estimate",
+                    v,
+                )?;
+                self.bag.write(topic, time_ns, &stamped)?;
             }
             if let Some(charge) = v.battery {
                 let state = BatteryState::charge_only(header(&v.name), charge);
-                self.bag.write(battery, time_ns, &state)?;
+                let topic =
+                    lazy::<BatteryState>(&mut self.bag, &mut topics.battery, "/{}/battery", v)?;
+                self.bag.write(topic, time_ns, &state)?;
             }
         }
         self.bag.write(self.tf, time_ns, &TfMessage { transforms })
@@ -131,5 +132,23 @@ impl FleetBag {
     /// Completes the bag and renames it into place.
     pub fn finish(self) -> Result<(), BagError> {
         self.bag.finish()
+    }
+}
+
+/// The topic in `slot`, added to `bag` first (named by `pattern` with the vessel's name for
+/// `{}`) if it is not yet.
+fn lazy<M: super::Message>(
+    bag: &mut Ros2Bag,
+    slot: &mut Option<Topic>,
+    pattern: &str,
+    v: &VesselState,
+) -> Result<Topic, BagError> {
+    match slot {
+        Some(topic) => Ok(*topic),
+        None => {
+            let topic = bag.topic::<M>(&pattern.replacen("{}", &v.name, 1))?;
+            *slot = Some(topic);
+            Ok(topic)
+        }
     }
 }
