@@ -35,16 +35,18 @@ pub fn dock_over_ros(
     let (mut run, observer) = DockingLoop::with_io(sim, io, params, max_time_s)?;
     let start = (Instant::now(), sim.world.time_s());
     while let Some(sensed) = run.sense(sim)? {
-        let command = match bridge.command()? {
-            Some(nu) => Command {
-                nu_ref: Some(nu.map(|c| c as f32)),
-                ..sensed.command
-            },
-            None if bridge.external() => Command {
-                nu_ref: None,
-                ..sensed.command
-            },
-            None => sensed.command,
+        let command = if bridge.external() {
+            // No speed reference yet: hold position on the estimate. (In lock step this waits
+            // for the answer; a shutter command sent before it counts for this tick.)
+            let nu_ref = bridge.command()?.map(|nu| nu.map(|c| c as f32));
+            let shutter = match bridge.shutter() {
+                Some(true) => ShutterCommand::Close,
+                Some(false) => ShutterCommand::Open,
+                None => sensed.command.shutter,
+            };
+            Command { nu_ref, shutter }
+        } else {
+            sensed.command
         };
         let out = run.act(sim, sensed, command)?;
         let mut tick = tick_state(out.sample, out.frame.as_ref());

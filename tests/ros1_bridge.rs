@@ -85,14 +85,16 @@ impl Drop for Roscore {
     }
 }
 
-/// Starts the rospy node: `count` odometry messages, answering each with surge `drive`.
-fn node(core: &Roscore, count: u32, drive: Option<f64>) -> Child {
+/// Starts the rospy node: `count` odometry messages, answering each with surge `drive`;
+/// `extra` arguments after.
+fn node(core: &Roscore, count: u32, drive: Option<f64>, extra: &[&str]) -> Child {
     let mut c = Command::new("/usr/bin/python3");
     c.arg(Path::new(ROOT).join("scripts/interop/ros1_controller.py"))
         .args(["--count", &count.to_string(), "--timeout", "120"]);
     if let Some(u) = drive {
         c.args(["--drive", &u.to_string()]);
     }
+    c.args(extra);
     core.env(&mut c);
     c.stdout(Stdio::piped())
         .spawn()
@@ -142,7 +144,7 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
     let mut seen = Vec::new();
     for run in 0..2 {
         let dir = out.join(format!("run{run}"));
-        let listener = node(&core, 30, Some(0.3));
+        let listener = node(&core, 30, Some(0.3), &[]);
         dock(
             &core,
             &dir,
@@ -269,7 +271,7 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
 fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
     let core = Roscore::start("core-free");
     let out = temp_dir("free");
-    let listener = node(&core, 10, None);
+    let listener = node(&core, 10, None, &[]);
     std::thread::sleep(Duration::from_secs(2));
     let wall = Instant::now();
     dock(&core, &out, &["--realtime-factor", "4"]);
@@ -286,5 +288,31 @@ fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
         let k = (t as f64 / 1e8).round() as i64;
         assert!((t - k * 100_000_000).abs() < 1_000, "a tick's time: {t} ns");
     }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn an_external_controller_closes_the_shutter() {
+    let core = Roscore::start("core-shutter");
+    let out = temp_dir("shutter");
+    let listener = node(&core, 20, Some(0.0), &["--shutter-at", "5"]);
+    dock(
+        &core,
+        &out,
+        &["--ros-control", "external", "--realtime-factor", "2"],
+    );
+    let s = summary(listener);
+    assert_eq!(s["odom"].as_array().unwrap().len(), 20);
+    let rows = rows(&out);
+    let closing: Vec<bool> = rows.iter().map(|r| &r[15] == "1").collect();
+    let first = closing
+        .iter()
+        .position(|c| *c)
+        .expect("the shutter was closed");
+    assert!(first >= 5, "closed only after the command: tick {first}");
+    assert!(
+        closing[first..].iter().all(|c| *c),
+        "and stays closed: {closing:?}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -46,6 +46,10 @@ pub mod topics {
     pub const BATTERY: &str = "/apad/battery";
     /// `std_msgs/String` (ROS 1): the four docks' sensors and shutters, as JSON.
     pub const DOCKS: &str = "/apad/docks";
+    /// `std_msgs/Bool` subscribed (ROS 1): an external controller's shutter command for the
+    /// dock being docked with (`true` closes it); until one comes the shutter closes on the
+    /// slot sensor.
+    pub const SHUTTER: &str = "/apad/shutter";
     /// `geometry_msgs/Twist` subscribed (ROS 1): an external controller's speed reference in
     /// the aPad's body frame (linear.x surge m/s, linear.y sway m/s, angular.z yaw rate rad/s).
     pub const CMD_VEL: &str = "/apad/cmd_vel";

@@ -2,7 +2,8 @@
 """A small rospy node for `lagoon dock --ros` (Debian's ROS 1, /usr/bin/python3): it
 subscribes to the camera, the clock, the aPad's odometry, battery, docks and true pose, and with `--drive U`
 acts as the external controller, answering every `/apad/odom` with one
-`geometry_msgs/Twist` (surge U m/s). It exits after `--count` odometry messages (or
+`geometry_msgs/Twist` (surge U m/s), and with `--shutter-at K` closes the shutter
+(`std_msgs/Bool` on `/apad/shutter`) at the K-th. It exits after `--count` odometry messages (or
 `--timeout` wall seconds) and prints a JSON summary last: what it received, with frame ids,
 stamps, image encodings and sizes.
 
@@ -20,7 +21,7 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import BatteryState, CameraInfo, Image
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 
 
 def stamp_ns(header):
@@ -31,6 +32,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--count", type=int, required=True)
     parser.add_argument("--drive", type=float)
+    parser.add_argument("--shutter-at", type=int, help="close the shutter at this odometry message")
     parser.add_argument("--timeout", type=float, default=120.0)
     args = parser.parse_args()
 
@@ -38,15 +40,16 @@ def main():
     lock = threading.Lock()
     seen = {"odom": [], "image": [], "camera_info": [], "truth": [], "clock": [], "battery": [], "docks": []}
     done = threading.Event()
-    command = None
+    command = shutter = None
     if args.drive is not None:
         command = rospy.Publisher("/apad/cmd_vel", Twist, queue_size=100)
-        # Handshake: the bridge subscribes to /apad/cmd_vel before it publishes anything; wait
+        shutter = rospy.Publisher("/apad/shutter", Bool, queue_size=100)
+        # Handshake: the bridge subscribes to its commands before it publishes anything; wait
         # for that so no answer is lost, then subscribe to the rest, /apad/odom last.
         start = time.monotonic()
-        while command.get_num_connections() == 0:
+        while command.get_num_connections() == 0 or shutter.get_num_connections() == 0:
             if time.monotonic() - start > args.timeout:
-                raise SystemExit("no subscriber to /apad/cmd_vel")
+                raise SystemExit("no subscriber to /apad/cmd_vel and /apad/shutter")
             time.sleep(0.01)
 
     def on_image(msg):
@@ -80,6 +83,9 @@ def main():
             seen["clock"].append(msg.clock.secs * 1_000_000_000 + msg.clock.nsecs)
 
     def on_odom(msg):
+        if shutter is not None and args.shutter_at is not None and len(seen["odom"]) + 1 == args.shutter_at:
+            shutter.publish(Bool(data=True))
+            time.sleep(0.05)
         if command is not None:
             twist = Twist()
             twist.linear.x = args.drive

@@ -69,7 +69,8 @@ pub enum Control {
     /// Lagoon's docking controller; the bridge only publishes.
     Lagoon,
     /// An external controller's `Twist` on [`topics::CMD_VEL`] replaces the docking
-    /// controller's speed reference (the shutter still closes on the slot sensor).
+    /// controller's speed reference, and its `Bool` on [`topics::SHUTTER`], once one comes,
+    /// the shutter's closing on the slot sensor.
     External { lock_step: bool },
 }
 
@@ -107,6 +108,8 @@ pub struct Ros1Bridge {
     _node: NodeHandle,
     publishers: Publishers,
     commands: Option<mpsc::Receiver<geometry_msgs::Twist>>,
+    shutter_commands: Option<mpsc::Receiver<std_msgs::Bool>>,
+    shutter: Option<bool>,
     control: Control,
     timeout: Duration,
     latest: Option<[f64; 3]>,
@@ -160,30 +163,20 @@ impl Ros1Bridge {
                 docks: advertise!(topics::DOCKS),
             })
         })?;
-        let commands = match params.control {
-            Control::Lagoon => None,
-            Control::External { .. } => {
-                let mut subscriber = runtime
-                    .block_on(node.subscribe::<geometry_msgs::Twist>(topics::CMD_VEL, 16))
-                    .map_err(ros(format!("subscribing to {}", topics::CMD_VEL)))?;
-                let (tx, rx) = mpsc::channel();
-                runtime.spawn(async move {
-                    while let Some(message) = subscriber.next().await {
-                        if let Ok(twist) = message
-                            && tx.send(twist).is_err()
-                        {
-                            break;
-                        }
-                    }
-                });
-                Some(rx)
-            }
-        };
+        let external = params.control != Control::Lagoon;
+        let commands = external
+            .then(|| subscribe::<geometry_msgs::Twist>(&runtime, &node, topics::CMD_VEL))
+            .transpose()?;
+        let shutter_commands = external
+            .then(|| subscribe::<std_msgs::Bool>(&runtime, &node, topics::SHUTTER))
+            .transpose()?;
         Ok(Self {
             runtime,
             _node: node,
             publishers,
             commands,
+            shutter_commands,
+            shutter: None,
             control: params.control,
             timeout: Duration::from_secs_f64(params.timeout_s),
             latest: None,
@@ -240,6 +233,16 @@ impl Ros1Bridge {
         Ok(())
     }
 
+    /// The external controller's latest shutter command (`true`: close), if it sent any.
+    pub fn shutter(&mut self) -> Option<bool> {
+        if let Some(commands) = &self.shutter_commands {
+            while let Ok(command) = commands.try_recv() {
+                self.shutter = Some(command.data);
+            }
+        }
+        self.shutter
+    }
+
     /// The external controller's speed reference `[u, v, r]` (body; m/s, m/s, rad/s) for the
     /// coming tick: in lock step the latest received since the last [`Self::publish`]
     /// (waiting for it, none before the first publish), else the latest received at all.
@@ -265,4 +268,27 @@ impl Ros1Bridge {
         }
         Ok(self.latest)
     }
+}
+
+/// Subscribes to `topic` and forwards its messages to a channel the loop reads without
+/// waiting.
+fn subscribe<T: roslibrust::RosMessageType>(
+    runtime: &tokio::runtime::Runtime,
+    node: &NodeHandle,
+    topic: &str,
+) -> Result<mpsc::Receiver<T>, Ros1Error> {
+    let mut subscriber = runtime
+        .block_on(node.subscribe::<T>(topic, 16))
+        .map_err(ros(format!("subscribing to {topic}")))?;
+    let (tx, rx) = mpsc::channel();
+    runtime.spawn(async move {
+        while let Some(message) = subscriber.next().await {
+            if let Ok(m) = message
+                && tx.send(m).is_err()
+            {
+                break;
+            }
+        }
+    });
+    Ok(rx)
 }
