@@ -76,5 +76,8 @@ pub fn dock_over_ros(
             std::thread::sleep(wait);
         }
     }
+    // In lock step, wait for the answer to the last state too: the controller has then seen
+    // every tick before the node goes away.
+    bridge.command()?;
     Ok(run.finish())
 }

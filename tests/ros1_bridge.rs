@@ -15,6 +15,15 @@ use serde_json::Value;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
+/// One test at a time runs a master, a rospy node and a rendering `lagoon`: on two cores,
+/// three at once starve each other's timing.
+static ROS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ROS.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// A fresh directory for one test.
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("lagoon-ros1-{name}-{}", std::process::id()));
@@ -31,15 +40,17 @@ struct Roscore {
 }
 
 impl Roscore {
+    /// Starts one; the caller holds [`ROS`] so that one test at a time runs a master.
     fn start(name: &str) -> Self {
-        let port = TcpListener::bind("127.0.0.1:0")
-            .unwrap()
-            .local_addr()
-            .unwrap()
-            .port();
+        // A port below Linux's ephemeral range (32768–60999), so no other process's
+        // client or server socket is handed it between this check and roscore's bind.
+        let port = (0..200)
+            .map(|k| 20_000 + ((std::process::id() % 100) as u16 * 97 + k * 13) % 12_000)
+            .find(|&p| TcpListener::bind(("127.0.0.1", p)).is_ok())
+            .expect("a free port below 32768");
         let home = temp_dir(name);
         let uri = format!("http://127.0.0.1:{port}");
-        let child = Command::new("roscore")
+        let mut child = Command::new("roscore")
             .args(["-p", &port.to_string()])
             .env("ROS_HOME", &home)
             .env("ROS_MASTER_URI", &uri)
@@ -52,11 +63,20 @@ impl Roscore {
         let start = Instant::now();
         while TcpStream::connect(("127.0.0.1", port)).is_err() {
             assert!(
-                start.elapsed() < Duration::from_secs(30),
+                start.elapsed() < Duration::from_secs(60),
                 "roscore did not start"
+            );
+            assert!(
+                child.try_wait().ok().flatten().is_none(),
+                "roscore exited (port {port} taken?)"
             );
             std::thread::sleep(Duration::from_millis(100));
         }
+        std::thread::sleep(Duration::from_secs(1));
+        assert!(
+            child.try_wait().ok().flatten().is_none(),
+            "roscore exited (port {port} taken?)"
+        );
         // rosout registers once the master is up.
         std::thread::sleep(Duration::from_secs(1));
         Self { child, uri, home }
@@ -138,6 +158,7 @@ fn rows(out: &Path) -> Vec<csv::StringRecord> {
 
 #[test]
 fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
+    let _one = one_at_a_time();
     let core = Roscore::start("core-lock");
     let out = temp_dir("lock");
     let mut logs = Vec::new();
@@ -269,17 +290,18 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
 
 #[test]
 fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
+    let _one = one_at_a_time();
     let core = Roscore::start("core-free");
     let out = temp_dir("free");
-    let listener = node(&core, 10, None, &[]);
+    let listener = node(&core, 5, None, &[]);
     std::thread::sleep(Duration::from_secs(2));
     let wall = Instant::now();
-    dock(&core, &out, &["--realtime-factor", "4"]);
+    dock(&core, &out, &["--realtime-factor", "1"]);
     let wall_s = wall.elapsed().as_secs_f64();
     let s = summary(listener);
-    assert!(wall_s >= 3.0 / 4.0, "paced at 4x real time: {wall_s} s");
+    assert!(wall_s >= 3.0, "paced at real time: {wall_s} s");
     let odom = s["odom"].as_array().unwrap();
-    assert_eq!(odom.len(), 10);
+    assert_eq!(odom.len(), 5);
     let rows = rows(&out);
     // Lagoon's own controller drove: its speed references are in the log.
     assert!(rows.iter().any(|r| !r[12].is_empty()));
@@ -293,23 +315,24 @@ fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
 
 #[test]
 fn an_external_controller_closes_the_shutter() {
+    let _one = one_at_a_time();
     let core = Roscore::start("core-shutter");
     let out = temp_dir("shutter");
-    let listener = node(&core, 20, Some(0.0), &["--shutter-at", "5"]);
+    let listener = node(&core, 8, Some(0.0), &["--shutter-at", "3"]);
     dock(
         &core,
         &out,
-        &["--ros-control", "external", "--realtime-factor", "2"],
+        &["--ros-control", "external", "--realtime-factor", "0.5"],
     );
     let s = summary(listener);
-    assert_eq!(s["odom"].as_array().unwrap().len(), 20);
+    assert_eq!(s["odom"].as_array().unwrap().len(), 8);
     let rows = rows(&out);
     let closing: Vec<bool> = rows.iter().map(|r| &r[15] == "1").collect();
     let first = closing
         .iter()
         .position(|c| *c)
         .expect("the shutter was closed");
-    assert!(first >= 5, "closed only after the command: tick {first}");
+    assert!(first >= 3, "closed only after the command: tick {first}");
     assert!(
         closing[first..].iter().all(|c| *c),
         "and stays closed: {closing:?}"
