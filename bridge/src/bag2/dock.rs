@@ -152,7 +152,7 @@ impl DockBag {
 }
 
 /// A surface pose (z = 0).
-fn planar(p: &PlanarPose) -> Pose {
+pub(super) fn planar(p: &PlanarPose) -> Pose {
     Pose {
         position: Point {
             x: p.x_m,
@@ -171,7 +171,8 @@ fn camera_pose(camera: &CameraView) -> Pose {
     }
 }
 
-fn transform(pose: &Pose) -> Transform {
+/// `pose` as the transform from its parent frame.
+pub(super) fn transform(pose: &Pose) -> Transform {
     let p = &pose.position;
     Transform {
         translation: Vector3 {

@@ -6,12 +6,12 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+use super::dock::{planar, transform};
 use super::msgs::{
-    BatteryState, Header, Point, Pose, PoseStamped, StringMsg, TfMessage, Transform,
-    TransformStamped, Vector3,
+    BatteryState, Header, Point, Pose, PoseStamped, StringMsg, TfMessage, TransformStamped,
 };
 use super::{BagError, Ros2Bag, Topic};
-use crate::tick::{PlanarPose, frames, yaw_quaternion};
+use crate::tick::{PlanarPose, frames};
 
 /// One vessel at one moment.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,10 +69,7 @@ impl FleetBag {
                 transforms.push(TransformStamped {
                     header: header(frames::WORLD),
                     child_frame_id: v.name.clone(),
-                    transform: Transform {
-                        translation: Vector3 { x, y, z },
-                        rotation: pose.orientation.clone(),
-                    },
+                    transform: transform(&pose),
                 });
                 let stamped = PoseStamped {
                     header: header(frames::WORLD),
@@ -89,14 +86,7 @@ impl FleetBag {
             if let Some(e) = &v.estimate {
                 let stamped = PoseStamped {
                     header: header(frames::WORLD),
-                    pose: Pose {
-                        position: Point {
-                            x: e.x_m,
-                            y: e.y_m,
-                            z: 0.0,
-                        },
-                        orientation: yaw_quaternion(e.heading_rad).into(),
-                    },
+                    pose: planar(e),
                 };
                 let topic = lazy::<PoseStamped>(
                     &mut self.bag,
