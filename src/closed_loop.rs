@@ -19,7 +19,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::invariants::Violation;
-use crate::scenario::Scenario;
+use crate::scenario::{CameraSpec, Scenario};
 use crate::simulation::{Simulation, StepError};
 use lagoon_camera::render::KinectModel;
 use lagoon_camera::render::capture::cap_views;
@@ -104,12 +104,12 @@ impl LoopParams {
                 settle_s: d.settle_s,
                 ..Self::new(apad.id, d.dock, scenario.docking_parameters, scenario.seed)
             }
-            .with_detector_latency(scenario.camera.detector_latency_s),
+            .with_latencies(&scenario.camera),
         )
     }
 
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
-    /// 10 Hz, default thresholders, sensor noise from `noise_seed` and a detector without
+    /// 10 Hz, default thresholders, sensor noise from `noise_seed` and vision without
     /// latency. The camera's conditions are the simulation's ([`Simulation::camera`]).
     pub fn new(apad_id: u32, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
         Self {
@@ -126,9 +126,11 @@ impl LoopParams {
         }
     }
 
-    /// These settings with the detector taking `latency_s` of simulated time per frame.
-    pub fn with_detector_latency(mut self, latency_s: f64) -> Self {
-        self.vision.detector_latency_s = latency_s;
+    /// These settings with the detector's and the thresholder's latencies of `camera`
+    /// (simulated time per frame).
+    pub fn with_latencies(mut self, camera: &CameraSpec) -> Self {
+        self.vision.detector_latency_s = camera.detector_latency_s;
+        self.vision.thresholder_latency_s = camera.thresholder_latency_s;
         self
     }
 }

@@ -153,7 +153,7 @@ impl Default for DockingSpec {
     }
 }
 
-/// The docking camera's conditions and the detector's compute time (`camera: (...)`).
+/// The docking camera's conditions and the vision's compute times (`camera: (...)`).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraSpec {
@@ -167,6 +167,12 @@ pub struct CameraSpec {
     /// Default 0.2 s, the original's; 0 gives the result in the frame's own tick.
     #[serde(default = "default_detector_latency")]
     pub detector_latency_s: f64,
+    /// Simulated time from a frame to the thresholder's find on it (s): the thresholder
+    /// works on every frame, as a pipeline, and its find arrives this long after the frame.
+    /// Default 0.1 s, the original's 10 processed frames/s; 0 gives the find in the frame's
+    /// own tick.
+    #[serde(default = "default_thresholder_latency")]
+    pub thresholder_latency_s: f64,
 }
 
 impl Default for CameraSpec {
@@ -174,12 +180,17 @@ impl Default for CameraSpec {
         Self {
             environment: None,
             detector_latency_s: default_detector_latency(),
+            thresholder_latency_s: default_thresholder_latency(),
         }
     }
 }
 
 fn default_detector_latency() -> f64 {
     0.2
+}
+
+fn default_thresholder_latency() -> f64 {
+    0.1
 }
 
 fn default_dt() -> f32 {
@@ -396,12 +407,19 @@ impl Scenario {
                 format!("a time in [0, 3600] s, got {}", d.settle_s),
             ));
         }
-        let latency = self.camera.detector_latency_s;
-        if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {
-            return Err((
-                "camera.detector_latency_s".into(),
-                format!("a latency in [0, 5] s, got {latency}"),
-            ));
+        for (field, latency) in [
+            ("camera.detector_latency_s", self.camera.detector_latency_s),
+            (
+                "camera.thresholder_latency_s",
+                self.camera.thresholder_latency_s,
+            ),
+        ] {
+            if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {
+                return Err((
+                    field.into(),
+                    format!("a latency in [0, 5] s, got {latency}"),
+                ));
+            }
         }
         Ok(())
     }

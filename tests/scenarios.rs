@@ -118,6 +118,7 @@ fn the_readme_example_scenario_parses_and_validates() {
     let text = &section[start..start + section[start..].find("```").unwrap()];
     let scenario = Scenario::from_ron_str(text, "README.md").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(scenario.camera.detector_latency_s, 0.2);
+    assert_eq!(scenario.camera.thresholder_latency_s, 0.1);
     assert_eq!(scenario.docking.reported_position_m, Some((0.5, 4.0)));
     assert_eq!(scenario.camera.environment.map(|e| e.droplets), Some(0.3));
 }
@@ -137,6 +138,8 @@ fn camera_and_docking_limits_are_validated() {
     };
     let latency = with("camera: (detector_latency_s: -1.0)").expect("refused");
     assert!(latency.contains("camera.detector_latency_s"), "{latency}");
+    let hue = with("camera: (thresholder_latency_s: 9.0)").expect("refused");
+    assert!(hue.contains("camera.thresholder_latency_s"), "{hue}");
     let dock = with("docking: (dock: 7)").expect("refused");
     assert!(dock.contains("docking.dock"), "{dock}");
     assert!(with("camera: (detector_latency_s: 0.0), docking: (settle_s: 0.0)").is_none());

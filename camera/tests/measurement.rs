@@ -343,6 +343,35 @@ fn detector_finds_arrive_after_the_latency_and_frames_between_are_not_detected()
 }
 
 #[test]
+fn thresholder_finds_arrive_one_latency_after_their_frame() {
+    // The cap is in view only on frames 2 and 5: its finds arrive a camera period later.
+    let caps = |k: usize| {
+        if k == 2 || k == 5 {
+            vec![cap(2.5, 3.0)]
+        } else {
+            Vec::new()
+        }
+    };
+    let ticks = |thresholder_latency_s| {
+        let params = DockingVisionParams {
+            thresholder_latency_s,
+            ..params(0.0)
+        };
+        let mut vision = ModelVision::new(Sensor::Rgb, &params, certain(), 1);
+        run(&mut vision, caps, 8)
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.threshold.is_some())
+            .map(|(k, _)| k)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(ticks(0.0), [2, 5]);
+    assert_eq!(ticks(0.1), [3, 6]);
+    // Frame 2 (0.2 s) is due at 0.45 s, the 0.5 s tick; frame 5 not before the run ends.
+    assert_eq!(ticks(0.25), [5]);
+}
+
+#[test]
 fn a_dark_camera_finds_nothing_not_even_false_finds() {
     // Every draw a false find when the camera works, none while it is dark.
     let mut model = committed();

@@ -78,3 +78,41 @@ fn fused_track_beats_either_source_on_rendered_approaches() {
         r.rms_detector
     );
 }
+
+/// The docking vision's thresholder runs as a pipeline on its own thread: with a latency of
+/// one camera period, each tick gets the find the same-tick vision made of the frame before.
+#[test]
+fn thresholder_finds_arrive_one_camera_period_late() {
+    use lagoon_camera::render::Sensor;
+    use lagoon_camera::vision::docking::{DockingVision, DockingVisionParams};
+    use lagoon_vessels::docking::ParameterSet;
+
+    let p = ApproachParams {
+        steps: 12,
+        ..ApproachParams::default()
+    };
+    let mut renderer = Renderer::new(KinectModel::default()).expect("renderer");
+    let frames: Vec<_> = approach_snapshots(&p)
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let frame = renderer.render(s, Sensor::Rgb, p.seed ^ k as u64, true);
+            (s.time_s, frame.expect("frame"))
+        })
+        .collect();
+    let finds = |thresholder_latency_s| {
+        let params = DockingVisionParams {
+            thresholder_latency_s,
+            ..DockingVisionParams::for_set(ParameterSet::Turbulent)
+        };
+        let mut vision = DockingVision::new(Sensor::Rgb, &params, None).expect("vision");
+        frames
+            .iter()
+            .map(|(t, f)| vision.see(f, *t, false).expect("seen").threshold)
+            .collect::<Vec<_>>()
+    };
+    let (now, late) = (finds(0.0), finds(p.dt_s));
+    assert!(now.iter().filter(|f| f.is_some()).count() >= 8, "{now:?}");
+    assert_eq!(late[0], None, "nothing has arrived at the first tick");
+    assert_eq!(late[1..], now[..now.len() - 1]);
+}

@@ -16,6 +16,9 @@ pub struct BenchArgs {
     /// Print the figures as one JSON object on the last line.
     #[arg(long)]
     json: bool,
+    /// `dock` only: the docking scenario to time (default: the built-in default scenario).
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<std::path::PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -28,7 +31,8 @@ enum Target {
     Render,
     /// The planner stack and the discrete-event missions.
     Planner,
-    /// One closed-loop docking trial: the default docking scenario, rendered, detector on.
+    /// One closed-loop docking trial: the default docking scenario (or `--scenario`),
+    /// rendered, detector on.
     Dock,
     /// Missions on the testbed: physics fidelity in the bay (24 aMussels), pixel fidelity in
     /// the pool, and the memory of a long physics mission against a short one.
@@ -36,24 +40,28 @@ enum Target {
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        args.scenario.is_none() || matches!(args.target, Target::Dock),
+        "--scenario applies to `lagoon bench dock` only"
+    );
     match args.target {
         Target::Physics => physics(args.json),
         Target::Vessels => super::vessels::bench(args.json),
         Target::Render => super::camera::bench(args.json),
         Target::Planner => super::planner::bench(args.json),
-        Target::Dock => dock(args.json),
+        Target::Dock => dock(args.scenario.as_deref(), args.json),
         Target::Mission => mission(args.json),
     }
 }
 
 /// The README's main job without its outputs: render → vision → control → physics, up to
-/// the capture (no settling), with the scenario's camera conditions and detector latency.
+/// the capture (no settling), with the scenario's camera conditions and vision latencies.
 /// Besides the real-time factor, `loop_efficiency`: the wall time to render the loop's
 /// frames alone (re-rendered afterwards, nothing else running) ÷ the loop's wall time (1 =
 /// vision, control and physics entirely hidden behind rendering).
-fn dock(json: bool) -> anyhow::Result<()> {
+fn dock(path: Option<&std::path::Path>, json: bool) -> anyhow::Result<()> {
     let (scenario, origin, base_dir) =
-        Scenario::load_or_embedded(None, DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN)?;
+        Scenario::load_or_embedded(path, DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let mut detector = load_detector()?;
@@ -86,8 +94,11 @@ fn dock(json: bool) -> anyhow::Result<()> {
     let efficiency = render_s / wall_s.max(1e-9);
     let peak_mb = peak_resident_mb();
     println!(
-        "docking trial ({origin}, {adapter}, detector latency {} s): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}; its frames alone render in {render_s:.1} s (loop_efficiency {efficiency:.2}); peak resident {peak_mb:.0} MB",
-        params.vision.detector_latency_s, outcome.frames, outcome.success
+        "docking trial ({origin}, {adapter}, detector latency {} s, thresholder latency {} s): {} frames, {simulated_s:.1} s simulated in {wall_s:.1} s wall: {rtf:.2}× real time, docked: {}; its frames alone render in {render_s:.1} s (loop_efficiency {efficiency:.2}); peak resident {peak_mb:.0} MB",
+        params.vision.detector_latency_s,
+        params.vision.thresholder_latency_s,
+        outcome.frames,
+        outcome.success
     );
     if json {
         println!(
@@ -101,6 +112,7 @@ fn dock(json: bool) -> anyhow::Result<()> {
                 "render_wall_s": render_s,
                 "frames": outcome.frames,
                 "detector_latency_s": params.vision.detector_latency_s,
+                "thresholder_latency_s": params.vision.thresholder_latency_s,
                 "peak_resident_mb": peak_mb,
             })
         );

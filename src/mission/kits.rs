@@ -11,7 +11,7 @@ use lagoon_vessels::docking::ParameterSet;
 
 use super::physics::DockingKit;
 use crate::closed_loop::{CameraEyes, LoopError, LoopParams, ModelEyes};
-use crate::scenario::Scenario;
+use crate::scenario::{CameraSpec, Scenario};
 use crate::simulation::Simulation;
 
 /// After a capture, how long the mission's docking loop holds before the order is done
@@ -22,7 +22,8 @@ pub const MISSION_SETTLE_S: f64 = 2.0;
 #[derive(Clone, Copy, Debug)]
 struct Settings {
     set: ParameterSet,
-    latency_s: f64,
+    /// The camera section: the vision's latencies.
+    camera: CameraSpec,
     sun_side: bool,
     seed: u64,
     attempts: u64,
@@ -34,7 +35,7 @@ impl Settings {
     fn of(scenario: &Scenario) -> Self {
         Self {
             set: scenario.docking_parameters,
-            latency_s: scenario.camera.detector_latency_s,
+            camera: scenario.camera,
             sun_side: scenario.docking.sun_side,
             seed: scenario.seed,
             attempts: 0,
@@ -57,7 +58,7 @@ impl Settings {
                 self.seed ^ self.attempts.wrapping_mul(0x9E37_79B9_7F4A_7C15),
             )
         }
-        .with_detector_latency(self.latency_s)
+        .with_latencies(&self.camera)
     }
 }
 

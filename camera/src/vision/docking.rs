@@ -2,15 +2,20 @@
 //! night) and the SSD detector, with the own-vessel mask keeping the aPad's lit prongs and
 //! hull out of both, then the fusion tracker (EKF) on what they found.
 //!
-//! The detector takes simulated time, as on the robot: when free it starts on the newest
-//! frame, and its find reaches the tracker `detector_latency_s` later (on the first camera
-//! tick at or after that time, when the detector is free again); frames that come while it
-//! works are not detected. The thresholder keeps up with the camera. The detector runs on
-//! its own thread ([`DetectorWorker`]) while the loop renders the next frames; which frames
-//! it sees and when its finds are used depend on simulated time only.
+//! Both sources take simulated time, as on the robot. The thresholder works on every frame
+//! as a pipeline: each frame's find reaches the tracker `thresholder_latency_s` later (the
+//! original's thresholder put out 10 frames/s, one camera period). The detector, when free,
+//! starts on the newest frame, and its find reaches the tracker `detector_latency_s` later
+//! (on the first camera tick at or after that time, when the detector is free again);
+//! frames that come while it works are not detected. Each source runs on its own thread
+//! ([`Worker`], [`DetectorWorker`]) while the loop renders the next frames; which frames
+//! they see and when their finds are used depend on simulated time only.
+
+use std::sync::Arc;
 
 use crate::render::{Frame, Sensor};
 use crate::vision::fusion::{detector_measurement, hue_measurement};
+use crate::vision::worker::{DelayLine, TIME_EPS_S, Worker};
 use crate::vision::{
     Detection, DetectorWorker, HueParams, HueThresholder, IrParams, IrThresholder, Tracker,
     TrackerInput, TrackerOutput, TrackerParams, VisionError,
@@ -39,11 +44,14 @@ pub struct DockingVisionParams {
     pub tracker: TrackerParams,
     /// Simulated compute time of the detector per frame (s).
     pub detector_latency_s: f64,
+    /// Simulated time from a frame to its thresholder find reaching the tracker (s); the
+    /// thresholder works on every frame, as a pipeline.
+    pub thresholder_latency_s: f64,
 }
 
 impl DockingVisionParams {
     /// Table 2.2's `set` for the tracker, the default hue thresholder, the IR thresholder
-    /// as the own-vessel mask allows, and a detector without latency.
+    /// as the own-vessel mask allows, and both sources without latency.
     pub fn for_set(set: ParameterSet) -> Self {
         Self {
             hue: HueParams::default(),
@@ -57,6 +65,7 @@ impl DockingVisionParams {
             },
             tracker: TrackerParams::for_set(set),
             detector_latency_s: 0.0,
+            thresholder_latency_s: 0.0,
         }
     }
 }
@@ -64,16 +73,49 @@ impl DockingVisionParams {
 /// Thresholder, detector, own-vessel mask and tracker of one docking attempt.
 pub struct DockingVision<'a> {
     sensor: Sensor,
-    hue: HueThresholder,
-    ir: IrThresholder,
+    thresholder: Worker<ThresholdJob, Option<Detection>>,
+    /// The frames in the thresholder's pipeline, by when their finds are due.
+    threshold_due: DelayLine<()>,
     detector: Option<&'a mut DetectorWorker>,
     schedule: DetectorSchedule,
-    own: Option<OwnMask>,
+    own: Option<Arc<OwnMask>>,
     tracker: Tracker,
 }
 
-/// Slack on simulated times compared tick against tick (s).
-const TIME_EPS_S: f64 = 1e-9;
+/// The thresholders of both sensors, on the thresholder's thread.
+struct Thresholders {
+    hue: HueThresholder,
+    ir: IrThresholder,
+}
+
+/// One frame for the thresholder: its raw pixels, sensor and the own-vessel mask then.
+struct ThresholdJob {
+    pixels: Vec<u8>,
+    sensor: Sensor,
+    own: Option<Arc<OwnMask>>,
+}
+
+impl Thresholders {
+    /// The thresholder's box on one frame (hue/CLAHE by day, IR at night with the own
+    /// vessel blanked), off the own vessel.
+    fn threshold(&mut self, job: ThresholdJob) -> Result<Option<Detection>, VisionError> {
+        let ThresholdJob {
+            mut pixels,
+            sensor,
+            own,
+        } = job;
+        let find = match sensor {
+            Sensor::Rgb => self.hue.detect(&pixels)?,
+            Sensor::Ir => {
+                if let Some(m) = &own {
+                    m.blank(&mut pixels);
+                }
+                self.ir.detect(&pixels)?
+            }
+        };
+        Ok(find.filter(|d| !own.as_ref().is_some_and(|m| m.covers(d))))
+    }
+}
 
 impl<'a> DockingVision<'a> {
     /// The vision for frames of `sensor`, with `params`' thresholds and tracker settings;
@@ -83,10 +125,18 @@ impl<'a> DockingVision<'a> {
         params: &DockingVisionParams,
         detector: Option<&'a mut DetectorWorker>,
     ) -> Result<Self, VisionError> {
-        Ok(Self {
-            sensor,
+        let mut thresholders = Thresholders {
             hue: HueThresholder::new(params.hue)?,
             ir: IrThresholder { params: params.ir },
+        };
+        Ok(Self {
+            sensor,
+            thresholder: Worker::spawn(
+                "thresholder",
+                move || Ok(()),
+                move |_, job| thresholders.threshold(job),
+            )?,
+            threshold_due: DelayLine::new(params.thresholder_latency_s),
             detector,
             schedule: DetectorSchedule::new(params.detector_latency_s),
             own: None,
@@ -115,7 +165,8 @@ impl<'a> DockingVision<'a> {
         self.own.is_none() && !pan_moving
     }
 
-    /// Runs both sources on `frame` (taken at `time_s`) and steps the tracker.
+    /// Hands `frame` (taken at `time_s`) to both sources and steps the tracker with the
+    /// finds that have arrived by now.
     pub fn see(
         &mut self,
         frame: &Frame,
@@ -123,20 +174,20 @@ impl<'a> DockingVision<'a> {
         pan_moving: bool,
     ) -> Result<Seen, VisionError> {
         if self.wants_id_passes(pan_moving) {
-            self.own = OwnMask::from_frame(frame);
+            self.own = OwnMask::from_frame(frame).map(Arc::new);
+        }
+        self.thresholder.submit(ThresholdJob {
+            pixels: frame.pixels.clone(),
+            sensor: self.sensor,
+            own: self.own.clone(),
+        })?;
+        self.threshold_due.push(time_s, ());
+        // The newest find due by now (one a tick, once the pipeline is full).
+        let mut threshold = None;
+        for () in self.threshold_due.due(time_s) {
+            threshold = self.thresholder.wait()?;
         }
         let own = &self.own;
-        let on_hull = |d: &Detection| own.as_ref().is_some_and(|m| m.covers(d));
-        let threshold = match (self.sensor, own) {
-            (Sensor::Rgb, _) => self.hue.detect(&frame.pixels)?,
-            (Sensor::Ir, Some(m)) => {
-                let mut pixels = frame.pixels.clone();
-                m.blank(&mut pixels);
-                self.ir.detect(&pixels)?
-            }
-            (Sensor::Ir, None) => self.ir.detect(&frame.pixels)?,
-        }
-        .filter(|d| !on_hull(d));
         let channels = match self.sensor {
             Sensor::Rgb => 3,
             Sensor::Ir => 1,
@@ -148,7 +199,7 @@ impl<'a> DockingVision<'a> {
                     worker,
                     pixels: &frame.pixels,
                     channels,
-                    own,
+                    own: own.as_deref(),
                 },
             )?,
             None => None,
@@ -226,7 +277,7 @@ struct WorkerJob<'w, 'f> {
     worker: &'w mut DetectorWorker,
     pixels: &'f [u8],
     channels: usize,
-    own: &'f Option<OwnMask>,
+    own: Option<&'f OwnMask>,
 }
 
 impl DetectorJob for WorkerJob<'_, '_> {
@@ -242,7 +293,7 @@ impl DetectorJob for WorkerJob<'_, '_> {
             .worker
             .wait()?
             .into_iter()
-            .find(|d| !own.as_ref().is_some_and(|m| m.covers(d))))
+            .find(|d| !own.is_some_and(|m| m.covers(d))))
     }
 }
 

@@ -36,6 +36,7 @@ pub mod runtime;
 pub mod size_prior;
 pub mod tracker;
 pub mod truth;
+pub mod worker;
 
 pub use detection::Detection;
 pub use detector::Detector;

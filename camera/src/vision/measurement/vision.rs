@@ -1,7 +1,8 @@
 //! [`ModelVision`]: the docking vision without rendering. It draws what the thresholder and
 //! the detector would report from a [`MeasurementModel`] and the [`CapView`]s of the frame
-//! (`render::capture::cap_views`), schedules the detector's finds as
-//! [`crate::vision::docking::DockingVision`] does ([`DetectorSchedule`]) and steps the same
+//! (`render::capture::cap_views`), delays the thresholder's finds and schedules the
+//! detector's as [`crate::vision::docking::DockingVision`] does ([`DelayLine`],
+//! [`DetectorSchedule`]) and steps the same
 //! [`Tracker`] with the same measurements ([`track`]), so its [`Seen`] means the same.
 
 use std::convert::Infallible;
@@ -20,10 +21,13 @@ use crate::vision::Detection;
 use crate::vision::Tracker;
 use crate::vision::detection::normalised_to_raw;
 use crate::vision::docking::{DetectorJob, DetectorSchedule, DockingVisionParams, Seen, track};
+use crate::vision::worker::DelayLine;
 
 /// The measurement model in place of the camera and vision of one docking attempt.
 pub struct ModelVision {
     draws: Draws,
+    /// The thresholder's finds in its pipeline.
+    threshold_due: DelayLine<Option<Detection>>,
     schedule: DetectorSchedule,
     tracker: Tracker,
 }
@@ -38,7 +42,7 @@ struct Draws {
 }
 
 impl ModelVision {
-    /// The model vision of `sensor` with `params`' tracker and detector latency (its
+    /// The model vision of `sensor` with `params`' tracker and both latencies (its
     /// thresholder settings are what the model was fitted with), drawing from its own
     /// ChaCha8 stream seeded with `seed`.
     pub fn new(
@@ -54,6 +58,7 @@ impl ModelVision {
                 rng: ChaCha8Rng::seed_from_u64(seed),
                 in_flight: None,
             },
+            threshold_due: DelayLine::new(params.thresholder_latency_s),
             schedule: DetectorSchedule::new(params.detector_latency_s),
             tracker: Tracker::new(params.tracker),
         }
@@ -71,7 +76,8 @@ impl ModelVision {
     }
 
     /// One camera tick at `time_s`: draws the thresholder's find on `caps` (the frame's
-    /// [`CapView`]s, e.g. from `render::capture::cap_views`) now, starts the detector on them
+    /// [`CapView`]s, e.g. from `render::capture::cap_views`) now (it arrives
+    /// `thresholder_latency_s` later), starts the detector on them
     /// when it is free (its find arrives `detector_latency_s` later), and steps the tracker.
     /// The table is chosen by the sensor, `conditions` and the views' sun offset.
     pub fn see(
@@ -81,7 +87,9 @@ impl ModelVision {
         time_s: f64,
         pan_moving: bool,
     ) -> Seen {
-        let threshold = self.draws.draw(Source::Threshold, caps, conditions);
+        let find = self.draws.draw(Source::Threshold, caps, conditions);
+        self.threshold_due.push(time_s, find);
+        let threshold = self.threshold_due.due(time_s).last().flatten();
         let Ok(detector) = self.schedule.tick(
             time_s,
             &mut ModelJob {
