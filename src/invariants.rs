@@ -7,6 +7,7 @@
 //! physical bounds. The first violation stops the run and names the time, the body and the
 //! invariant.
 
+use lagoon_fields::FieldError;
 use std::collections::{BTreeSet, HashMap};
 
 use lagoon_engine::World;
@@ -120,7 +121,7 @@ impl Default for Bounds {
 
 impl Bounds {
     /// Checks every bound is finite and in range; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("height_margin_m", self.height_margin_m),
             ("penetration_m", self.penetration_m),
@@ -131,13 +132,13 @@ impl Bounds {
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("a positive bound, got {v}")));
+                return Err(FieldError::new(field, format!("a positive bound, got {v}")));
             }
         }
         let t = self.seabed_tolerance_m;
         if !(t.is_finite() && (-1.0..=10.0).contains(&t)) {
-            return Err((
-                "seabed_tolerance_m".into(),
+            return Err(FieldError::new(
+                "seabed_tolerance_m",
                 format!("a tolerance in [−1, 10] m, got {t}"),
             ));
         }

@@ -7,6 +7,7 @@ use lagoon_engine::hydrostatics::{HullMesh, HullPart};
 use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
 use lagoon_engine::rapier3d::prelude::*;
 use lagoon_engine::{EngineError, HydroBody, World};
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Shape of an object (body frame, centred on the body origin).
@@ -79,8 +80,8 @@ impl ObjectSpec {
     }
 
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let err = |field: &str, expected: String| Err((field.to_string(), expected));
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let err = |field: &str, expected: String| Err(FieldError::new(field.to_string(), expected));
         if self
             .half_extents_m()
             .iter()
@@ -114,7 +115,7 @@ impl ObjectSpec {
             );
         }
         if let Some(h) = &self.hydro {
-            h.validate().map_err(|e| ("hydro".to_string(), e))?;
+            h.validate().map_err(|e| FieldError::new("hydro", e))?;
         }
         Ok(())
     }
@@ -138,13 +139,13 @@ impl ObjectSpec {
                 // The collider is the same prism: polyhedral contacts give the multi-point
                 // manifolds that let a cylinder stand still (and sleep) on the seabed.
                 let collider = ColliderBuilder::convex_hull(part.vertices()).ok_or_else(|| {
-                    EngineError::Invalid {
-                        path: "shape".into(),
-                        expected: format!(
+                    EngineError::Invalid(FieldError::new(
+                        "shape",
+                        format!(
                             "a cylinder with a non-degenerate convex hull, got {:?}",
                             self.shape
                         ),
-                    }
+                    ))
                 })?;
                 (HullMesh::new(vec![part]), collider)
             }

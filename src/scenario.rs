@@ -6,6 +6,7 @@
 //! take the documented defaults. Relative file paths inside the world section are
 //! relative to the scenario file.
 
+use lagoon_fields::{FieldError, locate};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -283,13 +284,17 @@ impl Scenario {
         scenario.source = SourceText(Some(Arc::from(text)));
         scenario
             .validate()
-            .map_err(|(field, expected)| scenario.invalid(origin, field, expected))?;
+            .map_err(|e| scenario.invalid(origin, e))?;
         Ok(scenario)
     }
 
-    /// The error for `field` (a path as [`Scenario::validate`] gives it), located in the
-    /// text the scenario was read from (line 1, column 1 when it was made in code).
-    fn invalid(&self, origin: &str, field: String, expected: String) -> ScenarioError {
+    /// The error `e` (its path as [`Scenario::validate`] gives it), located in the text the
+    /// scenario was read from (line 1, column 1 when it was made in code).
+    fn invalid(&self, origin: &str, e: FieldError) -> ScenarioError {
+        let FieldError {
+            path: field,
+            expected,
+        } = e;
         let (line, column) = locate(self.source.0.as_deref().unwrap_or(""), &field);
         ScenarioError::Invalid {
             file: origin.into(),
@@ -301,16 +306,16 @@ impl Scenario {
     }
 
     /// Checks every range and consistency rule; returns the field path and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.1) {
-            return Err((
-                "dt_s".into(),
+            return Err(FieldError::new(
+                "dt_s",
                 format!("a time step in (0, 0.1] s, got {}", self.dt_s),
             ));
         }
         if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 1.0e7) {
-            return Err((
-                "duration_s".into(),
+            return Err(FieldError::new(
+                "duration_s",
                 format!("a duration in (0, 1e7] s, got {}", self.duration_s),
             ));
         }
@@ -318,8 +323,8 @@ impl Scenario {
             && self.log_rate_hz > 0.0
             && self.log_rate_hz <= 1.0 / self.dt_s)
         {
-            return Err((
-                "log_rate_hz".into(),
+            return Err(FieldError::new(
+                "log_rate_hz",
                 format!(
                     "a log rate in (0, 1/dt_s = {}] Hz, got {}",
                     1.0 / self.dt_s,
@@ -327,27 +332,23 @@ impl Scenario {
                 ),
             ));
         }
-        self.world
-            .validate()
-            .map_err(|e| (format!("world.{}", e.path), e.expected))?;
+        self.world.validate().map_err(|e| e.within("world"))?;
         self.world
             .waves
             .check_time_step(self.dt_s)
-            .map_err(|expected| ("dt_s".to_string(), expected))?;
+            .map_err(|expected| FieldError::new("dt_s", expected))?;
         match &self.mission {
             None => self.validate_fleet_and_faults(&self.apads, &self.amussels)?,
             Some(mission) => {
-                mission
-                    .validate()
-                    .map_err(|inv| (format!("mission.{}", inv.field), inv.expected))?;
+                mission.validate().map_err(|e| e.within("mission"))?;
                 for (field, n) in [
                     ("apads", self.apads.len()),
                     ("amussels", self.amussels.len()),
                 ] {
                     if n > 0 {
-                        return Err((
-                            field.into(),
-                            "none with a `mission` (its fleet comes from the mission)".into(),
+                        return Err(FieldError::new(
+                            field,
+                            "none with a `mission` (its fleet comes from the mission)",
                         ));
                     }
                 }
@@ -361,9 +362,7 @@ impl Scenario {
             }
         }
         for (entry, object) in self.object_entries() {
-            object
-                .validate()
-                .map_err(|(field, expected)| (format!("{entry}.{field}"), expected))?;
+            object.validate().map_err(|e| e.within(&entry))?;
         }
         self.check_names()?;
         let flat = match self.world.seabed {
@@ -375,11 +374,11 @@ impl Scenario {
         if let Some(environment) = &self.camera.environment {
             environment
                 .validate()
-                .map_err(|(field, expected)| (format!("camera.environment.{field}"), expected))?;
+                .map_err(|e| e.within("camera.environment"))?;
         }
         self.invariants
             .validate()
-            .map_err(|(field, expected)| (format!("invariants.{field}"), expected))?;
+            .map_err(|e| e.within("invariants"))?;
         timeline::validate(
             &self.timeline,
             self.dt_s,
@@ -388,22 +387,22 @@ impl Scenario {
         )?;
         let d = &self.docking;
         if d.dock > 3 {
-            return Err((
-                "docking.dock".into(),
+            return Err(FieldError::new(
+                "docking.dock",
                 format!("a dock index 0..3, got {}", d.dock),
             ));
         }
         if let Some((x, y)) = d.reported_position_m
             && !(x.is_finite() && y.is_finite())
         {
-            return Err((
-                "docking.reported_position_m".into(),
+            return Err(FieldError::new(
+                "docking.reported_position_m",
                 format!("a finite position (m), got ({x}, {y})"),
             ));
         }
         if !(d.settle_s.is_finite() && (0.0..=3600.0).contains(&d.settle_s)) {
-            return Err((
-                "docking.settle_s".into(),
+            return Err(FieldError::new(
+                "docking.settle_s",
                 format!("a time in [0, 3600] s, got {}", d.settle_s),
             ));
         }
@@ -415,8 +414,8 @@ impl Scenario {
             ),
         ] {
             if !(latency.is_finite() && (0.0..=5.0).contains(&latency)) {
-                return Err((
-                    field.into(),
+                return Err(FieldError::new(
+                    field,
                     format!("a latency in [0, 5] s, got {latency}"),
                 ));
             }
@@ -430,16 +429,14 @@ impl Scenario {
         &self,
         apads: &[ApadSpec],
         amussels: &[AmusselSpec],
-    ) -> Result<(), (String, String)> {
+    ) -> Result<(), FieldError> {
         validate_fleet(apads, amussels, &self.faults)?;
         for (i, fault) in timeline::faults(&self.timeline) {
             // Located at the entry's `set: Fault(...)` rather than a `faults:` list.
-            validate_fleet(apads, amussels, std::slice::from_ref(&fault)).map_err(
-                |(field, expected)| {
-                    let rest = field.strip_prefix("faults[0].kind").unwrap_or("");
-                    (format!("timeline[{i}].set{rest}"), expected)
-                },
-            )?;
+            validate_fleet(apads, amussels, std::slice::from_ref(&fault)).map_err(|e| {
+                let rest = e.path.strip_prefix("faults[0].kind").unwrap_or("");
+                FieldError::new(format!("timeline[{i}].set{rest}"), e.expected)
+            })?;
         }
         Ok(())
     }
@@ -465,7 +462,7 @@ impl Scenario {
 
     /// Every object's name is its own: no other object's, and no vessel's (`apad<id>`,
     /// `amussel<id>`), since the trajectory log names bodies by them.
-    fn check_names(&self) -> Result<(), (String, String)> {
+    fn check_names(&self) -> Result<(), FieldError> {
         let vessels: Vec<String> = (self.apads.iter().map(|a| format!("apad{}", a.id)))
             .chain(self.amussels.iter().map(|m| format!("amussel{}", m.id)))
             .collect();
@@ -473,13 +470,13 @@ impl Scenario {
         for (i, (entry, object)) in objects.iter().enumerate() {
             let name = &object.name;
             if let Some((other, _)) = objects[..i].iter().find(|(_, o)| &o.name == name) {
-                return Err((
+                return Err(FieldError::new(
                     format!("{entry}.name"),
                     format!("a name no other object uses, got \"{name}\", already {other}'s"),
                 ));
             }
             if vessels.contains(name) {
-                return Err((
+                return Err(FieldError::new(
                     format!("{entry}.name"),
                     format!("a name no vessel's log uses (apad<id>, amussel<id>), got \"{name}\""),
                 ));
@@ -496,13 +493,13 @@ impl Scenario {
     fn check_placement(
         &self,
         bed_depth_m: impl Fn(f32, f32) -> Option<f32>,
-    ) -> Result<(), (String, String)> {
+    ) -> Result<(), FieldError> {
         let ([x0, y0], [x1, y1]) = self.world.area_bounds();
         let inside = |field: String, (x, y): (f32, f32)| {
             if self.world.contains(x, y) {
                 Ok(())
             } else {
-                Err((
+                Err(FieldError::new(
                     field,
                     format!(
                         "a position inside the world's area polygon (`world.area`, within \
@@ -513,7 +510,7 @@ impl Scenario {
         };
         let above_bed =
             |field: String, (x, y): (f32, f32), depth: f32, what: &str| match bed_depth_m(x, y) {
-                Some(bed) if depth > bed => Err((
+                Some(bed) if depth > bed => Err(FieldError::new(
                     field,
                     format!(
                         "{what} at most the seabed's depth there, {bed} m below still water, got \
@@ -549,7 +546,7 @@ impl Scenario {
             let (x, y, z) = object.position_m;
             inside(field.clone(), (x, y))?;
             if z > MAX_OBJECT_HEIGHT_M {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!(
                         "a centre at most {MAX_OBJECT_HEIGHT_M} m above still water, got z = {z} m"
@@ -583,19 +580,19 @@ impl Scenario {
         };
         let mut world = World::new(&self.world, params, base_dir).map_err(|e| match e {
             // A field of the world section (or `dt_s`): located like `validate`'s errors.
-            EngineError::Invalid { path, expected } => {
-                let field = if path == "dt_s" {
-                    path
+            EngineError::Invalid(e) => {
+                let e = if e.path == "dt_s" {
+                    e
                 } else {
-                    format!("world.{path}")
+                    e.within("world")
                 };
-                self.invalid(origin, field, expected)
+                self.invalid(origin, e)
             }
             other => world_error(other),
         })?;
         // Against the seabed as built (a bathymetry grid's depth at each body), before any step.
         self.check_placement(|x, y| Some(world.seabed_depth_m(x, y)))
-            .map_err(|(field, expected)| self.invalid(origin, field, expected))?;
+            .map_err(|e| self.invalid(origin, e))?;
         let fleet = Fleet::spawn(&mut world, &self.apads, &self.amussels, &self.all_faults())
             .map_err(|source| ScenarioError::Vessels {
                 file: origin.into(),
@@ -642,96 +639,4 @@ impl Scenario {
 pub fn base_dir_of(path: &Path) -> PathBuf {
     path.parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
-}
-
-/// 1-based line and column of the field at `path` (dot-separated names, `name[i]` for
-/// list items) in RON `text`: each name is searched as `name:` after the previous one, and
-/// list indices skip to the i-th top-level item. Falls back to the deepest name found.
-fn locate(text: &str, path: &str) -> (usize, usize) {
-    let mut offset = 0;
-    for segment in path.split('.') {
-        let (name, index) = match segment.split_once('[') {
-            Some((name, rest)) => (name, rest.trim_end_matches(']').parse::<usize>().ok()),
-            None => (segment, None),
-        };
-        match find_key(text, offset, name) {
-            Some(at) => offset = at,
-            None => break,
-        }
-        if let Some(i) = index
-            && let Some(at) = nth_list_item(text, offset, i)
-        {
-            offset = at;
-        }
-    }
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-/// Byte offset of `name` followed by optional spaces and `:`, at or after `from`, outside comments.
-fn find_key(text: &str, from: usize, name: &str) -> Option<usize> {
-    let mut start = from;
-    while let Some(rel) = text[start..].find(name) {
-        let at = start + rel;
-        let before_ok = text[..at]
-            .chars()
-            .next_back()
-            .is_none_or(|c| !(c.is_alphanumeric() || c == '_'));
-        let after = text[at + name.len()..].trim_start();
-        let line_start = text[..at].rfind('\n').map_or(0, |i| i + 1);
-        let in_comment = text[line_start..at].contains("//");
-        if before_ok && after.starts_with(':') && !in_comment {
-            return Some(at);
-        }
-        start = at + name.len();
-    }
-    None
-}
-
-/// Byte offset of the start of the `index`-th item of the first `[...]` list after `from`.
-fn nth_list_item(text: &str, from: usize, index: usize) -> Option<usize> {
-    let open = from + text[from..].find('[')?;
-    let (mut depth, mut item, mut item_start) = (0i32, 0usize, None);
-    for (rel, c) in text[open + 1..].char_indices() {
-        let at = open + 1 + rel;
-        match c {
-            '(' | '[' | '{' => {
-                if depth == 0 && item_start.is_none() {
-                    item_start = Some(at);
-                }
-                depth += 1;
-            }
-            ')' | '}' => depth -= 1,
-            ']' if depth == 0 => return if item == index { item_start } else { None },
-            ']' => depth -= 1,
-            ',' if depth == 0 => {
-                if item == index {
-                    return item_start;
-                }
-                item += 1;
-                item_start = None;
-            }
-            c if depth == 0 && !c.is_whitespace() && item_start.is_none() => item_start = Some(at),
-            _ => {}
-        }
-        if item == index && item_start.is_some() && depth > 0 {
-            return item_start;
-        }
-    }
-    None
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn locates_nested_fields_and_list_items() {
-        let text = "Scenario(\n  name: \"x\",\n  world: World(\n    waves: Irregular(\n      hs_m: 50.0,\n    ),\n  ),\n  objects: [\n    Object(name: \"a\"),\n    Object(name: \"b\", mass_kg: -1),\n  ],\n)";
-        assert_eq!(locate(text, "world.waves.hs_m"), (5, 7));
-        assert_eq!(locate(text, "objects[1].mass_kg"), (10, 23));
-        assert_eq!(locate(text, "objects[0]"), (9, 5));
-    }
 }

@@ -11,6 +11,7 @@
 //! the entries into a [`crate::simulation::Simulation`] before each step; the same seed
 //! gives the same run.
 
+use lagoon_fields::FieldError;
 use std::path::{Path, PathBuf};
 
 use lagoon_camera::render::snapshot::{DistractorKind, Environment, MAX_WAVE_COMPONENTS};
@@ -137,18 +138,24 @@ pub fn validate(
     dt_s: f32,
     waves: &WaveSpec,
     camera: &Environment,
-) -> Result<(), (String, String)> {
+) -> Result<(), FieldError> {
     let mut sea = (waves.clone(), f64::NEG_INFINITY);
     for (i, e) in entries.iter().enumerate() {
         let at = |field: &str| format!("timeline[{i}].{field}");
         if !(e.at_s.is_finite() && e.at_s >= 0.0) {
-            return Err((at("at_s"), format!("a time ≥ 0 s, got {}", e.at_s)));
+            return Err(FieldError::new(
+                at("at_s"),
+                format!("a time ≥ 0 s, got {}", e.at_s),
+            ));
         }
         if !(e.ramp_s.is_finite() && e.ramp_s >= 0.0) {
-            return Err((at("ramp_s"), format!("a ramp ≥ 0 s, got {}", e.ramp_s)));
+            return Err(FieldError::new(
+                at("ramp_s"),
+                format!("a ramp ≥ 0 s, got {}", e.ramp_s),
+            ));
         }
         if matches!(e.set, Change::Fault(_) | Change::Debris(_)) && e.ramp_s != 0.0 {
-            return Err((
+            return Err(FieldError::new(
                 at("ramp_s"),
                 format!(
                     "0 for a {} (it happens at once), got {}",
@@ -158,20 +165,20 @@ pub fn validate(
             ));
         }
         if let Some(change) = e.set.world_change() {
-            validate_change(&change).map_err(|(field, expected)| {
+            validate_change(&change).map_err(|e| {
                 // The engine names the variant (`Sea.hs_m`); the file has `set: Sea(hs_m: …)`.
-                let field = field.split_once('.').map_or("", |(_, f)| f);
-                (format!("timeline[{i}].set{}", dotted(field)), expected)
+                let field = e.path.split_once('.').map_or("", |(_, f)| f);
+                FieldError::new(format!("timeline[{i}].set{}", dotted(field)), e.expected)
             })?;
         }
         match &e.set {
             Change::Sea(spec) => spec
                 .check_time_step(dt_s)
-                .map_err(|expected| (at("set"), expected))?,
+                .map_err(|expected| FieldError::new(at("set"), expected))?,
             Change::Camera(c) => c
                 .blend(camera, 1.0)
                 .validate()
-                .map_err(|(field, expected)| (format!("timeline[{i}].set.{field}"), expected))?,
+                .map_err(|e| e.within("set").at("timeline", i))?,
             _ => {}
         }
     }
@@ -181,7 +188,7 @@ pub fn validate(
         let e = &entries[i];
         let Change::Sea(to) = &e.set else { continue };
         if e.at_s < sea.1 {
-            return Err((
+            return Err(FieldError::new(
                 format!("timeline[{i}].at_s"),
                 format!(
                     "a sea change after the previous one has ended (its ramp ends at {} s), \
@@ -192,7 +199,7 @@ pub fn validate(
         }
         let n = component_count(&sea.0) + component_count(to);
         if n > MAX_WAVE_COMPONENTS {
-            return Err((
+            return Err(FieldError::new(
                 format!("timeline[{i}].set"),
                 format!(
                     "at most {MAX_WAVE_COMPONENTS} wave components in the two seas of a ramp \
@@ -372,7 +379,10 @@ mod tests {
                 ..CameraChange::default()
             }),
         }];
-        let (field, expected) = validate(&entries, 0.01, &WaveSpec::Calm, &from).unwrap_err();
+        let FieldError {
+            path: field,
+            expected,
+        } = validate(&entries, 0.01, &WaveSpec::Calm, &from).unwrap_err();
         assert_eq!(field, "timeline[0].set.fog_per_m");
         assert!(expected.contains("[0, 1]"), "{expected}");
     }

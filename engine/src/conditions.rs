@@ -9,6 +9,7 @@
 //! and gust level, the current its velocity at every point, the sun its azimuth and
 //! elevation (as numbers: 0° → 360° circles once).
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::config::SunSpec;
@@ -167,13 +168,11 @@ pub(crate) struct Transitions {
 
 /// Checks a change's own ranges before the world takes it; returns the field (from the
 /// change) and what was expected.
-pub fn validate_change(change: &WorldChange) -> Result<(), (String, String)> {
-    let nested =
-        |section: &str, (field, expected): (&str, String)| (format!("{section}.{field}"), expected);
+pub fn validate_change(change: &WorldChange) -> Result<(), FieldError> {
     match change {
-        WorldChange::Sea(spec) => spec.validate().map_err(|e| nested("Sea", e)),
-        WorldChange::Wind(spec) => spec.validate().map_err(|e| nested("Wind", e)),
-        WorldChange::Current(spec) => spec.validate().map_err(|e| nested("Current", e)),
+        WorldChange::Sea(spec) => spec.validate().map_err(|e| e.within("Sea")),
+        WorldChange::Wind(spec) => spec.validate().map_err(|e| e.within("Wind")),
+        WorldChange::Current(spec) => spec.validate().map_err(|e| e.within("Current")),
         WorldChange::Sun(sun) => {
             if sun.azimuth_deg.is_finite()
                 && sun.elevation_deg.is_finite()
@@ -181,9 +180,9 @@ pub fn validate_change(change: &WorldChange) -> Result<(), (String, String)> {
             {
                 Ok(())
             } else {
-                Err((
-                    "Sun".into(),
-                    "a finite azimuth and an elevation in [−90, 90] degrees".into(),
+                Err(FieldError::new(
+                    "Sun",
+                    "a finite azimuth and an elevation in [−90, 90] degrees",
                 ))
             }
         }

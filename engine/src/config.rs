@@ -1,5 +1,6 @@
 //! The world section of a scenario: area, water, seabed, waves, current, wind, sun.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::current::CurrentSpec;
@@ -65,42 +66,27 @@ fn default_water_density() -> f32 {
     1025.0
 }
 
-/// A configuration value out of range: the field's path (dot-separated, from the world
-/// section) and what was expected.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct InvalidField {
-    pub path: String,
-    pub expected: String,
-}
-
 impl WorldConfig {
     /// Checks every range and consistency rule.
-    pub fn validate(&self) -> Result<(), InvalidField> {
-        let invalid = |path: &str, expected: String| InvalidField {
-            path: path.into(),
-            expected,
-        };
-        let nested = |section: &str, (field, expected): (&str, String)| InvalidField {
-            path: format!("{section}.{field}"),
-            expected,
-        };
+    /// Paths are relative to the world section.
+    pub fn validate(&self) -> Result<(), FieldError> {
         if self.area.len() < 3
             || self
                 .area
                 .iter()
                 .any(|(x, y)| !x.is_finite() || !y.is_finite())
         {
-            return Err(invalid(
+            return Err(FieldError::new(
                 "area",
-                "a polygon of at least 3 finite (x_m, y_m) vertices".into(),
+                "a polygon of at least 3 finite (x_m, y_m) vertices",
             ));
         }
         if polygon_area(&self.area).abs() < 1.0 {
-            return Err(invalid("area", "a polygon enclosing at least 1 m²".into()));
+            return Err(FieldError::new("area", "a polygon enclosing at least 1 m²"));
         }
         let rho = self.water_density_kg_m3;
         if !(rho.is_finite() && (900.0..=1100.0).contains(&rho)) {
-            return Err(invalid(
+            return Err(FieldError::new(
                 "water_density_kg_m3",
                 format!("a water density in [900, 1100] kg/m³, got {rho}"),
             ));
@@ -108,22 +94,22 @@ impl WorldConfig {
         if let SeabedSpec::Flat { depth_m } = self.seabed
             && !(depth_m.is_finite() && (MIN_DEPTH_M..=MAX_DEPTH_M).contains(&depth_m))
         {
-            return Err(invalid(
+            return Err(FieldError::new(
                 "seabed.depth_m",
                 format!("a depth in [{MIN_DEPTH_M}, {MAX_DEPTH_M}] m, got {depth_m}"),
             ));
         }
-        self.waves.validate().map_err(|e| nested("waves", e))?;
-        self.current.validate().map_err(|e| nested("current", e))?;
-        self.wind.validate().map_err(|e| nested("wind", e))?;
+        self.waves.validate().map_err(|e| e.within("waves"))?;
+        self.current.validate().map_err(|e| e.within("current"))?;
+        self.wind.validate().map_err(|e| e.within("wind"))?;
         let sun = self.sun;
         if !(sun.azimuth_deg.is_finite()
             && sun.elevation_deg.is_finite()
             && sun.elevation_deg.abs() <= 90.0)
         {
-            return Err(invalid(
+            return Err(FieldError::new(
                 "sun",
-                "a finite azimuth and an elevation in [−90, 90] degrees".into(),
+                "a finite azimuth and an elevation in [−90, 90] degrees",
             ));
         }
         Ok(())

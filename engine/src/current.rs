@@ -1,6 +1,7 @@
 //! Water currents: uniform, with a depth profile, or a gridded 2-D field, optionally
 //! modulated by a tidal cycle.
 
+use lagoon_fields::FieldError;
 use std::f64::consts::TAU;
 use std::path::Path;
 
@@ -56,10 +57,10 @@ pub const MAX_CURRENT_M_S: f32 = 5.0;
 
 impl CurrentSpec {
     /// Checks ranges; returns the offending field and what was expected.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let check = |field: &'static str, (x, y): (f32, f32)| {
             if !(x.is_finite() && y.is_finite() && x.hypot(y) <= MAX_CURRENT_M_S) {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!("a velocity of at most {MAX_CURRENT_M_S} m/s, got ({x}, {y})"),
                 ));
@@ -79,9 +80,9 @@ impl CurrentSpec {
                     .iter()
                     .all(|(d, f)| d.is_finite() && f.is_finite() && *d >= 0.0 && f.abs() <= 2.0);
                 if profile.is_empty() || !increasing || !finite {
-                    return Err((
+                    return Err(FieldError::new(
                         "profile",
-                        "a non-empty list of (depth_m ≥ 0, factor in [−2, 2]) with increasing depth".into(),
+                        "a non-empty list of (depth_m ≥ 0, factor in [−2, 2]) with increasing depth",
                     ));
                 }
             }
@@ -89,7 +90,7 @@ impl CurrentSpec {
         if let Some(tide) = self.tide
             && !(tide.period_s.is_finite() && tide.period_s > 0.0 && tide.phase_deg.is_finite())
         {
-            return Err((
+            return Err(FieldError::new(
                 "tide",
                 format!("a positive period, got {} s", tide.period_s),
             ));
@@ -221,7 +222,7 @@ mod tests {
             },
             tide: None,
         };
-        assert_eq!(fast.validate().unwrap_err().0, "velocity_m_s");
+        assert_eq!(fast.validate().unwrap_err().path, "velocity_m_s");
         let unordered = CurrentSpec {
             field: CurrentField::Profile {
                 surface_velocity_m_s: (0.1, 0.0),
@@ -229,6 +230,6 @@ mod tests {
             },
             tide: None,
         };
-        assert_eq!(unordered.validate().unwrap_err().0, "profile");
+        assert_eq!(unordered.validate().unwrap_err().path, "profile");
     }
 }

@@ -1,5 +1,6 @@
 //! Errors of the engine crate.
 
+use lagoon_fields::FieldError;
 use thiserror::Error;
 
 use crate::grid::GridError;
@@ -7,9 +8,9 @@ use crate::grid::GridError;
 /// Why the world could not be built or a request was refused.
 #[derive(Debug, Error)]
 pub enum EngineError {
-    /// A configuration value is out of range; `path` names the field.
-    #[error("`{path}`: expected {expected}")]
-    Invalid { path: String, expected: String },
+    /// A configuration value is out of range; its path names the field.
+    #[error(transparent)]
+    Invalid(#[from] FieldError),
     /// A grid file (bathymetry, current) could not be used.
     #[error(transparent)]
     Grid(#[from] GridError),

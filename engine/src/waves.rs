@@ -15,6 +15,7 @@
 //! with `F_h = cosh k(z+h) / sinh kh`, `F_v = sinh k(z+h) / sinh kh` over water depth `h`
 //! (deep-water `e^{kz}` when `kh > 10`) and the dispersion relation `ω² = g k tanh kh`.
 
+use lagoon_fields::FieldError;
 use std::f64::consts::TAU;
 
 use rand::Rng;
@@ -173,10 +174,10 @@ impl WaveSpec {
 
     /// Checks ranges and the steepness limit [`limits::MAX_STEEPNESS`]; returns the
     /// offending field and what was expected.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let check_height = |field: &'static str, h: f32| {
             if !(h.is_finite() && (0.0..=limits::MAX_HEIGHT_M).contains(&h)) {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!("a wave height in [0, {}] m, got {h}", limits::MAX_HEIGHT_M),
                 ));
@@ -185,7 +186,7 @@ impl WaveSpec {
         };
         let check_period = |field: &'static str, t: f32| {
             if !(t.is_finite() && (limits::MIN_PERIOD_S..=limits::MAX_PERIOD_S).contains(&t)) {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!(
                         "a period in [{}, {}] s, got {t}",
@@ -199,7 +200,7 @@ impl WaveSpec {
         let check_steepness = |field: &'static str, ratio: &str, h: f32, t: f32| {
             let wavelength = deep_water_wavelength_m(t);
             if h / wavelength > limits::MAX_STEEPNESS {
-                return Err((
+                return Err(FieldError::new(
                     field,
                     format!(
                         "a steepness {ratio} ≤ 1/7 (L = g T² / 2π = {wavelength} m at T = {t} s, \
@@ -213,7 +214,7 @@ impl WaveSpec {
         };
         let check_finite = |field: &'static str, v: f32| {
             if !v.is_finite() {
-                return Err((field, format!("a finite number, got {v}")));
+                return Err(FieldError::new(field, format!("a finite number, got {v}")));
             }
             Ok(())
         };
@@ -242,13 +243,13 @@ impl WaveSpec {
                 check_steepness("hs_m", "Hs / L_p", hs_m, tp_s)?;
                 check_finite("direction_deg", direction_deg)?;
                 if !(spreading_s.is_finite() && (0.0..=100.0).contains(&spreading_s)) {
-                    return Err((
+                    return Err(FieldError::new(
                         "spreading_s",
                         format!("a spreading exponent in [0, 100], got {spreading_s}"),
                     ));
                 }
                 if !(1..=limits::MAX_COMPONENTS).contains(&components) {
-                    return Err((
+                    return Err(FieldError::new(
                         "components",
                         format!(
                             "between 1 and {} components, got {components}",
@@ -259,7 +260,10 @@ impl WaveSpec {
                 if let Spectrum::Jonswap { gamma } = spectrum
                     && !(gamma.is_finite() && (1.0..=10.0).contains(&gamma))
                 {
-                    return Err(("gamma", format!("a JONSWAP gamma in [1, 10], got {gamma}")));
+                    return Err(FieldError::new(
+                        "gamma",
+                        format!("a JONSWAP gamma in [1, 10], got {gamma}"),
+                    ));
                 }
                 Ok(())
             }
@@ -763,13 +767,13 @@ mod tests {
             components: 32,
             spectrum: Spectrum::PiersonMoskowitz,
         };
-        assert_eq!(bad.validate().unwrap_err().0, "hs_m");
+        assert_eq!(bad.validate().unwrap_err().path, "hs_m");
         let nan = WaveSpec::Regular {
             height_m: f32::NAN,
             period_s: 2.0,
             direction_deg: 0.0,
         };
-        assert_eq!(nan.validate().unwrap_err().0, "height_m");
+        assert_eq!(nan.validate().unwrap_err().path, "height_m");
     }
 
     fn irregular(hs_m: f32, tp_s: f32) -> WaveSpec {
@@ -788,7 +792,10 @@ mod tests {
     #[test]
     fn seas_steeper_than_one_seventh_are_refused() {
         for (hs, tp) in [(2.0, 0.3), (0.5, 0.3), (15.0, 2.2)] {
-            let (field, expected) = irregular(hs, tp).validate().unwrap_err();
+            let FieldError {
+                path: field,
+                expected,
+            } = irregular(hs, tp).validate().unwrap_err();
             assert_eq!(field, "hs_m", "Hs {hs} Tp {tp}");
             assert!(expected.contains("Hs / L_p ≤ 1/7"), "{expected}");
         }
@@ -802,7 +809,10 @@ mod tests {
             direction_deg: 0.0,
         };
         regular(0.2).validate().unwrap();
-        let (field, expected) = regular(0.3).validate().unwrap_err();
+        let FieldError {
+            path: field,
+            expected,
+        } = regular(0.3).validate().unwrap_err();
         assert_eq!(field, "height_m");
         assert!(expected.contains("H / L ≤ 1/7"), "{expected}");
     }

@@ -1,5 +1,6 @@
 //! Wind: a mean velocity plus seeded gusts, and the drag it exerts on emerged areas.
 
+use lagoon_fields::FieldError;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
@@ -38,15 +39,15 @@ pub const MAX_WIND_M_S: f32 = 40.0;
 
 impl WindSpec {
     /// Checks ranges; returns the offending field and what was expected.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.speed_m_s.is_finite() && (0.0..=MAX_WIND_M_S).contains(&self.speed_m_s)) {
-            return Err((
+            return Err(FieldError::new(
                 "speed_m_s",
                 format!("a speed in [0, {MAX_WIND_M_S}] m/s, got {}", self.speed_m_s),
             ));
         }
         if !self.direction_deg.is_finite() {
-            return Err((
+            return Err(FieldError::new(
                 "direction_deg",
                 format!("a finite angle, got {}", self.direction_deg),
             ));
@@ -54,7 +55,7 @@ impl WindSpec {
         if !(self.gust_std_m_s.is_finite()
             && (0.0..=MAX_WIND_M_S / 2.0).contains(&self.gust_std_m_s))
         {
-            return Err((
+            return Err(FieldError::new(
                 "gust_std_m_s",
                 format!(
                     "a gust level in [0, {}] m/s, got {}",
@@ -64,13 +65,13 @@ impl WindSpec {
             ));
         }
         if !(self.gust_time_s.is_finite() && self.gust_time_s > 0.0) {
-            return Err((
+            return Err(FieldError::new(
                 "gust_time_s",
                 format!("a positive time, got {}", self.gust_time_s),
             ));
         }
         if !(self.air_density_kg_m3.is_finite() && (0.5..=2.0).contains(&self.air_density_kg_m3)) {
-            return Err((
+            return Err(FieldError::new(
                 "air_density_kg_m3",
                 format!(
                     "a density in [0.5, 2] kg/m³, got {}",

@@ -19,6 +19,7 @@
 //! on the seabed) is not evaluated at all until a contact, a queued force or a ballast
 //! change wakes it.
 
+use lagoon_fields::FieldError;
 use std::collections::HashMap;
 use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
@@ -153,14 +154,14 @@ fn check_bathymetry(grid: &Grid2, file: &str) -> Result<(), EngineError> {
             if !(depth.is_finite() && (MIN_DEPTH_M..=MAX_DEPTH_M).contains(&depth)) {
                 let x = grid.origin_m[0] + ix as f32 * grid.spacing_m[0];
                 let y = grid.origin_m[1] + iy as f32 * grid.spacing_m[1];
-                return Err(EngineError::Invalid {
-                    path: "seabed.file".into(),
-                    expected: format!(
+                return Err(EngineError::Invalid(FieldError::new(
+                    "seabed.file",
+                    format!(
                         "a bathymetry grid every node of which is {MIN_DEPTH_M}..{MAX_DEPTH_M} m \
                          below still water (no shoreline is modelled), got depth_m {depth} at \
                          ({x}, {y}) in {file}"
                     ),
-                });
+                )));
             }
         }
     }
@@ -198,23 +199,17 @@ impl World {
         params: WorldParams,
         base_dir: &Path,
     ) -> Result<Self, EngineError> {
-        config.validate().map_err(|e| EngineError::Invalid {
-            path: e.path,
-            expected: e.expected,
-        })?;
+        config.validate()?;
         if !(params.dt_s.is_finite() && params.dt_s > 0.0 && params.dt_s <= 0.1) {
-            return Err(EngineError::Invalid {
-                path: "dt_s".into(),
-                expected: format!("a time step in (0, 0.1] s, got {}", params.dt_s),
-            });
+            return Err(EngineError::Invalid(FieldError::new(
+                "dt_s",
+                format!("a time step in (0, 0.1] s, got {}", params.dt_s),
+            )));
         }
         config
             .waves
             .check_time_step(params.dt_s)
-            .map_err(|expected| EngineError::Invalid {
-                path: "dt_s".into(),
-                expected,
-            })?;
+            .map_err(|expected| EngineError::Invalid(FieldError::new("dt_s", expected)))?;
         let streams = RngStreams::new(params.seed);
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -GRAVITY_M_S2);
@@ -272,10 +267,7 @@ impl World {
         if let Some(h) = &hydro {
             h.coefficients
                 .validate()
-                .map_err(|expected| EngineError::Invalid {
-                    path: "hydro".into(),
-                    expected,
-                })?;
+                .map_err(|expected| EngineError::Invalid(FieldError::new("hydro", expected)))?;
         }
         let body = if hydro.is_some() {
             body.gravity_scale(0.0)
@@ -290,12 +282,10 @@ impl World {
         }
         let mass = self.physics.bodies[handle].mass();
         if !(mass.is_finite() && mass > 0.0) && hydro.is_some() {
-            return Err(EngineError::Invalid {
-                path: "body".into(),
-                expected: format!(
-                    "a positive, finite mass from the colliders' densities, got {mass} kg"
-                ),
-            });
+            return Err(EngineError::Invalid(FieldError::new(
+                "body",
+                format!("a positive, finite mass from the colliders' densities, got {mass} kg"),
+            )));
         }
         if let Some(body) = hydro {
             let activation = self.physics.bodies[handle].activation_mut();
@@ -361,13 +351,9 @@ impl World {
         ramp_s: f64,
         base_dir: &Path,
     ) -> Result<(), EngineError> {
-        let invalid = |path: String, expected: String| EngineError::Invalid { path, expected };
-        validate_change(change).map_err(|(path, expected)| invalid(path, expected))?;
+        validate_change(change)?;
         if !(ramp_s.is_finite() && ramp_s >= 0.0) {
-            return Err(invalid(
-                "ramp_s".into(),
-                format!("a ramp of ≥ 0 s, got {ramp_s}"),
-            ));
+            return Err(FieldError::new("ramp_s", format!("a ramp of ≥ 0 s, got {ramp_s}")).into());
         }
         let ramp = Ramp {
             start_s: self.time_s,
@@ -377,7 +363,7 @@ impl World {
         match change {
             WorldChange::Sea(spec) => {
                 spec.check_time_step(self.dt_s)
-                    .map_err(|expected| invalid("Sea".into(), expected))?;
+                    .map_err(|expected| FieldError::new("Sea", expected))?;
                 let mut rng = self
                     .streams
                     .stream(&format!("waves.change{}", self.changes));

@@ -158,7 +158,7 @@ fn a_change_that_would_break_the_world_is_refused() {
     };
     let err = w.change(&WorldChange::Sea(steep), 10.0, dir).unwrap_err();
     assert!(
-        matches!(&err, EngineError::Invalid { expected, .. } if expected.contains("steep")),
+        matches!(&err, EngineError::Invalid(e) if e.expected.contains("steep")),
         "{err:?}"
     );
     // A wave too short for the 0.01 s step.

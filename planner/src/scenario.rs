@@ -1,6 +1,7 @@
 //! Planner scenario files (`assets/scenarios/*.ron` whose top level is `PlannerScenario(...)`):
 //! typed, `deny_unknown_fields`, defaulted, and validated; errors carry file:line:column.
 
+use lagoon_fields::{FieldError, check, locate};
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -49,15 +50,6 @@ pub enum ScenarioError {
         /// What was expected, and what was found.
         expected: String,
     },
-}
-
-/// A range check that failed: the field and what was expected.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Invalid {
-    /// Dotted field path, e.g. `roulette.w_min`.
-    pub field: String,
-    /// What was expected, and what was found.
-    pub expected: String,
 }
 
 /// Rectangular deployment area, m.
@@ -208,18 +200,6 @@ impl Default for PlannerScenario {
 /// lagoon, small enough that distances and areas stay finite.
 pub const MAX_COORDINATE_M: f64 = 1.0e6;
 
-/// `Err(Invalid)` for `field` unless `ok`.
-fn check(ok: bool, field: &str, expected: impl FnOnce() -> String) -> Result<(), Invalid> {
-    if ok {
-        Ok(())
-    } else {
-        Err(Invalid {
-            field: field.into(),
-            expected: expected(),
-        })
-    }
-}
-
 impl PlannerScenario {
     /// Parses and validates RON text; `origin` names it in errors (usually the file path).
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
@@ -239,12 +219,12 @@ impl PlannerScenario {
             }
         })?;
         scenario.validate().map_err(|inv| {
-            let (line, col) = locate(text, &inv.field);
+            let (line, col) = locate(text, &inv.path);
             ScenarioError::Invalid {
                 origin: origin.into(),
                 line,
                 col,
-                field: inv.field,
+                field: inv.path,
                 expected: inv.expected,
             }
         })?;
@@ -262,7 +242,7 @@ impl PlannerScenario {
     }
 
     /// Checks ranges and consistency.
-    pub fn validate(&self) -> Result<(), Invalid> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
         check(positive(self.mission_s), "mission_s", || {
             format!("a positive duration, got {}", self.mission_s)
@@ -444,32 +424,6 @@ impl PlannerScenario {
             format!("a non-negative time, got {}", self.de_generation_s)
         })
     }
-}
-
-/// 1-based line and column of the dotted `field` key in `text` (each segment searched after
-/// the previous one); (1, 1) when absent, i.e. defaulted.
-fn locate(text: &str, field: &str) -> (usize, usize) {
-    let mut from = 0;
-    for key in field.split('.') {
-        match find_key(&text[from..], key) {
-            Some(at) => from += at,
-            None => return (1, 1),
-        }
-    }
-    let before = &text[..from];
-    let line = before.matches('\n').count() + 1;
-    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-    (line, col)
-}
-
-/// Byte offset of `key` used as a field name (`key:`) in `text`.
-fn find_key(text: &str, key: &str) -> Option<usize> {
-    let ident = |c: char| c.is_alphanumeric() || c == '_';
-    text.match_indices(key).map(|(i, _)| i).find(|&i| {
-        let before_ok = text[..i].chars().next_back().is_none_or(|c| !ident(c));
-        let after = text[i + key.len()..].trim_start();
-        before_ok && after.starts_with(':')
-    })
 }
 
 #[cfg(test)]

@@ -122,7 +122,7 @@ impl SweepParam {
         t.validate().map_err(|inv| SweepError::Invalid {
             param: self.name(),
             value,
-            field: inv.field,
+            field: inv.path,
             expected: inv.expected,
         })?;
         Ok(t)

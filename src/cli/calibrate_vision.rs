@@ -54,7 +54,7 @@ pub fn run(args: &CalibrateVisionArgs) -> anyhow::Result<()> {
         .context("fitting the measurement model")?;
     model
         .validate()
-        .map_err(|(f, e)| anyhow::anyhow!("fitted model: field `{f}`: expected {e}"))?;
+        .map_err(|e| anyhow::anyhow!("fitted model: field {e}"))?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

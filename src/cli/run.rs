@@ -40,9 +40,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         );
         scenario.duration_s = seconds;
     }
-    scenario
-        .validate()
-        .map_err(|(field, expected)| anyhow::anyhow!("`{field}`: expected {expected}"))?;
+    scenario.validate()?;
     prepare_dir(&args.out)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     sim.hold_station()?;

@@ -5,6 +5,7 @@
 //! **minutes**: one second of simulation advances a battery by `Δt = θ / 60` min, with the
 //! scenario's time scale `θ`.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Discharge slope of eq. (2.4) (per minute).
@@ -109,22 +110,22 @@ impl Default for AmusselBatterySpec {
 
 impl AmusselBatterySpec {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         for (name, v) in [("primary", self.primary), ("secondary", self.secondary)] {
             if !(0.0..=1.0).contains(&v) {
-                return Err((name.into(), format!("a level in [0, 1], got {v}")));
+                return Err(FieldError::new(name, format!("a level in [0, 1], got {v}")));
             }
         }
         if !(self.time_scale.is_finite() && (0.01..=10_000.0).contains(&self.time_scale)) {
-            return Err((
-                "time_scale".into(),
+            return Err(FieldError::new(
+                "time_scale",
                 format!("a time scale θ in [0.01, 10000], got {}", self.time_scale),
             ));
         }
         if !(self.secondary_capacity_j.is_finite() && self.secondary_capacity_j > 0.0) {
-            return Err((
-                "secondary_capacity_j".into(),
-                "a positive energy (J)".into(),
+            return Err(FieldError::new(
+                "secondary_capacity_j",
+                "a positive energy (J)",
             ));
         }
         Ok(())
@@ -211,10 +212,10 @@ impl Default for ApadBatterySpec {
 
 impl ApadBatterySpec {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(0.0..=1.0).contains(&self.charge) {
-            return Err((
-                "charge".into(),
+            return Err(FieldError::new(
+                "charge",
                 format!("a state of charge in [0, 1], got {}", self.charge),
             ));
         }
@@ -227,14 +228,14 @@ impl ApadBatterySpec {
         ];
         for (name, v) in loads {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((
-                    name.into(),
+                return Err(FieldError::new(
+                    name,
                     format!("a finite, non-negative number, got {v}"),
                 ));
             }
         }
         if self.capacity_wh <= 0.0 {
-            return Err(("capacity_wh".into(), "a positive capacity (Wh)".into()));
+            return Err(FieldError::new("capacity_wh", "a positive capacity (Wh)"));
         }
         Ok(())
     }

@@ -6,6 +6,7 @@
 //! aMussel's own position estimate (its last GPS fix), its battery levels and a charging
 //! request flag.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Communication parameters.
@@ -38,7 +39,7 @@ impl Default for CommsParams {
 
 impl CommsParams {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("acoustic_range_m", self.acoustic_range_m),
             ("slot_s", self.slot_s),
@@ -47,11 +48,14 @@ impl CommsParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((name.into(), format!("a positive, finite number, got {v}")));
+                return Err(FieldError::new(
+                    name,
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
         if !(0.0..=1.0).contains(&self.charge_request_below) {
-            return Err(("charge_request_below".into(), "a level in [0, 1]".into()));
+            return Err(FieldError::new("charge_request_below", "a level in [0, 1]"));
         }
         Ok(())
     }

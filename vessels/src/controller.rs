@@ -7,6 +7,7 @@
 //!
 //! Pure: it knows nothing of the world; time enters only through `dt_s`.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 /// Diagonal damping model `D(ν) = diag(d_l + d_q |ν|)` per axis u, v, r, used for the
@@ -51,15 +52,15 @@ impl Default for PiGains {
 
 impl PiGains {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         for (name, v) in [
             ("kp", self.kp),
             ("ki", self.ki),
             ("integral_limit", self.integral_limit),
         ] {
             if v.iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
-                return Err((
-                    name.into(),
+                return Err(FieldError::new(
+                    name,
                     format!("three finite, non-negative gains, got {v:?}"),
                 ));
             }

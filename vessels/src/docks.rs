@@ -11,6 +11,7 @@
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::error::VesselError;
@@ -48,7 +49,7 @@ impl Default for DockParams {
 
 impl DockParams {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("shutter_rate_rad_s", self.shutter_rate_rad_s),
             ("servo_stiffness_n_m_rad", self.servo_stiffness_n_m_rad),
@@ -58,7 +59,10 @@ impl DockParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((name.into(), format!("a positive, finite number, got {v}")));
+                return Err(FieldError::new(
+                    name,
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
         Ok(())

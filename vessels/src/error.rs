@@ -1,13 +1,14 @@
 //! Errors of the vessels crate.
 
 use lagoon_engine::EngineError;
+use lagoon_fields::FieldError;
 
 /// What can go wrong building or driving the fleet.
 #[derive(Debug, thiserror::Error)]
 pub enum VesselError {
     /// A specification is out of range: the field path and what was expected.
-    #[error("invalid vessel specification at `{path}`: expected {expected}")]
-    Invalid { path: String, expected: String },
+    #[error("invalid vessel specification at {0}")]
+    Invalid(#[from] FieldError),
     /// The engine refused a body or force.
     #[error(transparent)]
     Engine(#[from] EngineError),

@@ -1,6 +1,7 @@
 //! Scripted faults: what goes wrong and when (scenario entries), and the schedule that
 //! hands them to the fleet as simulated time passes.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::thrusters::THRUSTER_COUNT;
@@ -68,9 +69,12 @@ pub struct FaultSpec {
 
 impl FaultSpec {
     /// Checks ranges; returns the field path (from this entry) and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.at_s.is_finite() && self.at_s >= 0.0) {
-            return Err(("at_s".into(), format!("a time ≥ 0 s, got {}", self.at_s)));
+            return Err(FieldError::new(
+                "at_s",
+                format!("a time ≥ 0 s, got {}", self.at_s),
+            ));
         }
         match &self.kind {
             FaultKind::ThrusterLoss {
@@ -79,22 +83,22 @@ impl FaultSpec {
                 ..
             } => {
                 if *thruster >= THRUSTER_COUNT {
-                    return Err((
-                        "kind.thruster".into(),
+                    return Err(FieldError::new(
+                        "kind.thruster",
                         format!("a thruster index 0..{}, got {thruster}", THRUSTER_COUNT - 1),
                     ));
                 }
                 if !(0.0..=1.0).contains(effectiveness) {
-                    return Err((
-                        "kind.effectiveness".into(),
+                    return Err(FieldError::new(
+                        "kind.effectiveness",
                         format!("an effectiveness in [0, 1], got {effectiveness}"),
                     ));
                 }
             }
             FaultKind::SensorDropout { duration_s, .. } | FaultKind::CommLoss { duration_s } => {
                 if !(duration_s.is_finite() && *duration_s > 0.0) {
-                    return Err((
-                        "kind.duration_s".into(),
+                    return Err(FieldError::new(
+                        "kind.duration_s",
                         format!("a positive duration (s), got {duration_s}"),
                     ));
                 }
@@ -103,17 +107,16 @@ impl FaultSpec {
                 sensor: Sensor::Camera,
                 ..
             } => {
-                return Err((
-                    "kind.sensor".into(),
+                return Err(FieldError::new(
+                    "kind.sensor",
                     "Gps, Imu or SpeedLog (the camera's noise is the scenario's `camera` \
-                     conditions)"
-                        .into(),
+                     conditions)",
                 ));
             }
             FaultKind::SensorNoise { scale, .. } => {
                 if !(scale.is_finite() && (0.0..=1000.0).contains(scale)) {
-                    return Err((
-                        "kind.scale".into(),
+                    return Err(FieldError::new(
+                        "kind.scale",
                         format!("a noise multiplier in [0, 1000], got {scale}"),
                     ));
                 }
@@ -123,9 +126,9 @@ impl FaultSpec {
                 ..
             } => {
                 if !(u.is_finite() && v.is_finite() && u.hypot(*v) <= 2.0) {
-                    return Err((
-                        "kind.velocity_m_s".into(),
-                        "a drift velocity of at most 2 m/s".into(),
+                    return Err(FieldError::new(
+                        "kind.velocity_m_s",
+                        "a drift velocity of at most 2 m/s",
                     ));
                 }
             }

@@ -238,10 +238,6 @@ pub struct Fleet {
     time_s: f64,
 }
 
-fn invalid((path, expected): (String, String)) -> VesselError {
-    VesselError::Invalid { path, expected }
-}
-
 impl Fleet {
     /// Validates the specs and adds every vessel to `world`, with default comms.
     pub fn spawn(
@@ -261,10 +257,8 @@ impl Fleet {
         faults: &[FaultSpec],
         comms: CommsParams,
     ) -> Result<Self, VesselError> {
-        validate_fleet(apads, amussels, faults).map_err(invalid)?;
-        comms
-            .validate()
-            .map_err(|(f, e)| invalid((format!("comms.{f}"), e)))?;
+        validate_fleet(apads, amussels, faults)?;
+        comms.validate().map_err(|e| e.within("comms"))?;
         let rho = world.config().water_density_kg_m3;
         let streams = world.streams();
         let mut out = Vec::with_capacity(apads.len());

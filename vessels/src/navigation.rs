@@ -6,6 +6,7 @@
 //! frame follow as `[u v]ᵀ = R(ψ̃)ᵀ v̂`, `r̃` = gyro. Sensor faults scale the noise or drop
 //! a sensor for a while (no GPS: dead reckoning; no IMU: last heading, zero acceleration).
 
+use lagoon_fields::FieldError;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
@@ -49,7 +50,7 @@ impl Default for NavNoise {
 
 impl NavNoise {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let non_negative = [
             ("gps_std_m", self.gps_std_m),
             ("accel_std_m_s2", self.accel_std_m_s2),
@@ -58,15 +59,15 @@ impl NavNoise {
         ];
         for (name, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((
-                    name.into(),
+                return Err(FieldError::new(
+                    name,
                     format!("a finite standard deviation ≥ 0, got {v}"),
                 ));
             }
         }
         if !(self.gps_rate_hz.is_finite() && (0.1..=100.0).contains(&self.gps_rate_hz)) {
-            return Err((
-                "gps_rate_hz".into(),
+            return Err(FieldError::new(
+                "gps_rate_hz",
                 format!("a rate in [0.1, 100] Hz, got {}", self.gps_rate_hz),
             ));
         }

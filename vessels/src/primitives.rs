@@ -5,6 +5,7 @@
 //! heading (yaw control is independent).
 
 use lagoon_engine::angles::wrap_pi;
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::navigation::NavEstimate;
@@ -39,7 +40,7 @@ impl Default for GuidanceParams {
 
 impl GuidanceParams {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("position_gain_1_s", self.position_gain_1_s),
             ("hold_max_speed_m_s", self.hold_max_speed_m_s),
@@ -49,7 +50,10 @@ impl GuidanceParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((name.into(), format!("a positive, finite number, got {v}")));
+                return Err(FieldError::new(
+                    name,
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
         Ok(())

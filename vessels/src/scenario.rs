@@ -3,6 +3,7 @@
 //!
 //! Positions are world ENU (m); angles in degrees where written by people.
 
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::battery::{AmusselBatterySpec, ApadBatterySpec};
@@ -74,37 +75,34 @@ impl ApadSpec {
     }
 
     /// Checks ranges; returns the field path (from this entry) and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let nested = |section: &str, (f, e): (String, String)| (format!("{section}.{f}"), e);
+    pub fn validate(&self) -> Result<(), FieldError> {
         let (x, y) = self.position_m;
         if !(x.is_finite() && y.is_finite()) {
-            return Err(("position_m".into(), "a finite (x_m, y_m)".into()));
+            return Err(FieldError::new("position_m", "a finite (x_m, y_m)"));
         }
         if !self.heading_deg.is_finite() {
-            return Err(("heading_deg".into(), "a finite angle in degrees".into()));
+            return Err(FieldError::new("heading_deg", "a finite angle in degrees"));
         }
-        self.battery.validate().map_err(|e| nested("battery", e))?;
-        self.gains.validate().map_err(|e| nested("gains", e))?;
-        self.guidance
-            .validate()
-            .map_err(|e| nested("guidance", e))?;
+        self.battery.validate().map_err(|e| e.within("battery"))?;
+        self.gains.validate().map_err(|e| e.within("gains"))?;
+        self.guidance.validate().map_err(|e| e.within("guidance"))?;
         self.nav_noise
             .validate()
-            .map_err(|e| nested("nav_noise", e))?;
+            .map_err(|e| e.within("nav_noise"))?;
         self.speed_log
             .validate()
-            .map_err(|e| nested("speed_log", e))?;
+            .map_err(|e| e.within("speed_log"))?;
         self.thrusters
             .validate()
-            .map_err(|e| nested("thrusters", e))?;
-        self.docks.validate().map_err(|e| nested("docks", e))?;
+            .map_err(|e| e.within("thrusters"))?;
+        self.docks.validate().map_err(|e| e.within("docks"))?;
         if !(self.pan.rate_rad_s.is_finite()
             && self.pan.rate_rad_s > 0.0
             && self.pan.tolerance_rad > 0.0)
         {
-            return Err((
-                "pan".into(),
-                "a positive rate (rad/s) and tolerance (rad)".into(),
+            return Err(FieldError::new(
+                "pan",
+                "a positive rate (rad/s) and tolerance (rad)",
             ));
         }
         Ok(())
@@ -156,35 +154,35 @@ impl AmusselSpec {
     }
 
     /// Checks ranges; returns the field path (from this entry) and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let (x, y) = self.position_m;
         if !(x.is_finite() && y.is_finite()) {
-            return Err(("position_m".into(), "a finite (x_m, y_m)".into()));
+            return Err(FieldError::new("position_m", "a finite (x_m, y_m)"));
         }
         if let Some(d) = self.depth_m
             && !(d.is_finite() && (-0.2..=200.0).contains(&d))
         {
-            return Err((
-                "depth_m".into(),
+            return Err(FieldError::new(
+                "depth_m",
                 format!("a depth in [−0.2, 200] m, got {d}"),
             ));
         }
         if let BuoyancyMode::Hover { depth_m } = self.mode
             && !(depth_m.is_finite() && (0.3..=200.0).contains(&depth_m))
         {
-            return Err((
-                "mode.Hover.depth_m".into(),
+            return Err(FieldError::new(
+                "mode.Hover.depth_m",
                 format!("a hover depth in [0.3, 200] m, got {depth_m}"),
             ));
         }
         self.batteries
             .validate()
-            .map_err(|(f, e)| (format!("batteries.{f}"), e))?;
+            .map_err(|e| e.within("batteries"))?;
         let e = &self.engine;
         let positive = [("rate_m3_s", e.rate_m3_s), ("motor_w", e.motor_w)];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((
+                return Err(FieldError::new(
                     format!("engine.{name}"),
                     format!("a positive, finite number, got {v}"),
                 ));
@@ -197,15 +195,15 @@ impl AmusselSpec {
         ];
         for (name, v) in gains {
             if !(v.is_finite() && v >= 0.0) {
-                return Err((
+                return Err(FieldError::new(
                     format!("engine.{name}"),
                     format!("a finite gain ≥ 0, got {v}"),
                 ));
             }
         }
         if e.neutral_m3.is_nan() || e.neutral_m3.abs() > AMUSSEL_PISTON_MAX_M3 {
-            return Err((
-                "engine.neutral_m3".into(),
+            return Err(FieldError::new(
+                "engine.neutral_m3",
                 format!("a volume within ±{AMUSSEL_PISTON_MAX_M3} m³"),
             ));
         }
@@ -217,16 +215,16 @@ impl AmusselSpec {
         ];
         for (name, v) in gps {
             if !(v.is_finite() && v > 0.0) {
-                return Err((
+                return Err(FieldError::new(
                     format!("gps.{name}"),
                     format!("a positive, finite number, got {v}"),
                 ));
             }
         }
         if !(g.jitter_std_m >= 0.0 && g.direction_walk_rad >= 0.0) {
-            return Err((
-                "gps".into(),
-                "non-negative jitter and direction walk".into(),
+            return Err(FieldError::new(
+                "gps",
+                "non-negative jitter and direction walk",
             ));
         }
         Ok(())
@@ -239,28 +237,27 @@ pub fn validate_fleet(
     apads: &[ApadSpec],
     amussels: &[AmusselSpec],
     faults: &[FaultSpec],
-) -> Result<(), (String, String)> {
-    let at = |list: &str, i: usize, (f, e): (String, String)| (format!("{list}[{i}].{f}"), e);
+) -> Result<(), FieldError> {
     for (i, a) in apads.iter().enumerate() {
-        a.validate().map_err(|e| at("apads", i, e))?;
+        a.validate().map_err(|e| e.at("apads", i))?;
         if apads[..i].iter().any(|b| b.id == a.id) {
-            return Err((
+            return Err(FieldError::new(
                 format!("apads[{i}].id"),
                 format!("a unique aPad id, {} is used twice", a.id),
             ));
         }
     }
     for (i, m) in amussels.iter().enumerate() {
-        m.validate().map_err(|e| at("amussels", i, e))?;
+        m.validate().map_err(|e| e.at("amussels", i))?;
         if amussels[..i].iter().any(|b| b.id == m.id) {
-            return Err((
+            return Err(FieldError::new(
                 format!("amussels[{i}].id"),
                 format!("a unique aMussel id, {} is used twice", m.id),
             ));
         }
     }
     for (i, f) in faults.iter().enumerate() {
-        f.validate().map_err(|e| at("faults", i, e))?;
+        f.validate().map_err(|e| e.at("faults", i))?;
         let (field, id, known) = match &f.kind {
             FaultKind::ThrusterLoss { apad, .. }
             | FaultKind::SensorDropout { apad, .. }
@@ -275,7 +272,7 @@ pub fn validate_fleet(
             FaultKind::CommLoss { .. } => continue,
         };
         if !known {
-            return Err((
+            return Err(FieldError::new(
                 format!("faults[{i}].kind.{field}"),
                 format!("the id of a listed {field}, got {id}"),
             ));

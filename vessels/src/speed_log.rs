@@ -9,6 +9,7 @@
 //! would on the robot. Nothing here reads the world; the fleet hands the log the true
 //! through-water velocity it measures.
 
+use lagoon_fields::FieldError;
 use rand::Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
@@ -45,10 +46,10 @@ impl Default for SpeedLogSpec {
 
 impl SpeedLogSpec {
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         if !(self.noise_std_m_s.is_finite() && (0.0..=1.0).contains(&self.noise_std_m_s)) {
-            return Err((
-                "noise_std_m_s".into(),
+            return Err(FieldError::new(
+                "noise_std_m_s",
                 format!(
                     "a standard deviation in [0, 1] m/s, got {}",
                     self.noise_std_m_s
@@ -57,21 +58,21 @@ impl SpeedLogSpec {
         }
         let (bu, bv) = self.bias_m_s;
         if !(bu.is_finite() && bv.is_finite() && bu.abs() <= 0.5 && bv.abs() <= 0.5) {
-            return Err((
-                "bias_m_s".into(),
+            return Err(FieldError::new(
+                "bias_m_s",
                 format!("biases within ±0.5 m/s, got ({bu}, {bv})"),
             ));
         }
         if !(self.rate_hz.is_finite() && (0.1..=100.0).contains(&self.rate_hz)) {
-            return Err((
-                "rate_hz".into(),
+            return Err(FieldError::new(
+                "rate_hz",
                 format!("a rate in [0.1, 100] Hz, got {}", self.rate_hz),
             ));
         }
         let tau = self.current_time_constant_s;
         if !(tau.is_finite() && (0.1..=1000.0).contains(&tau)) {
-            return Err((
-                "current_time_constant_s".into(),
+            return Err(FieldError::new(
+                "current_time_constant_s",
                 format!("a time constant in [0.1, 1000] s, got {tau}"),
             ));
         }

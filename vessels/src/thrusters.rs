@@ -5,6 +5,7 @@
 //! Wrench `τ = [X Y N]ᵀ` (N, N, N·m) is body frame, horizontal plane. Thrust `f_i` (N) is
 //! along thruster `i`'s forward direction; `τ = B f`.
 
+use lagoon_fields::FieldError;
 use nalgebra::{Matrix3x4, Matrix4, Vector3, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -62,7 +63,7 @@ impl ThrusterParams {
     }
 
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("max_forward_n", self.max_forward_n),
             ("max_reverse_n", self.max_reverse_n),
@@ -71,7 +72,10 @@ impl ThrusterParams {
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((name.into(), format!("a positive, finite number, got {v}")));
+                return Err(FieldError::new(
+                    name,
+                    format!("a positive, finite number, got {v}"),
+                ));
             }
         }
         Ok(())
@@ -376,7 +380,7 @@ mod tests {
                 time_constant_s: bad,
                 ..ThrusterParams::default()
             };
-            let (field, _) = p.validate().expect_err("refused");
+            let field = p.validate().expect_err("refused").path;
             assert_eq!(field, "time_constant_s", "{bad}");
         }
     }

@@ -57,15 +57,21 @@ fn invalid_values_name_their_field() {
     lists.faults[0] =
         ron::from_str("(at_s: 1.0, kind: ThrusterLoss(apad: 2, thruster: 4, effectiveness: 0.5))")
             .unwrap();
-    let (path, _) = validate_fleet(&lists.apads, &lists.amussels, &lists.faults).unwrap_err();
+    let path = validate_fleet(&lists.apads, &lists.amussels, &lists.faults)
+        .unwrap_err()
+        .path;
     assert_eq!(path, "faults[0].kind.thruster");
     lists.faults.clear();
     lists.apads[1].gains.kp[0] = -1.0;
-    let (path, _) = validate_fleet(&lists.apads, &lists.amussels, &lists.faults).unwrap_err();
+    let path = validate_fleet(&lists.apads, &lists.amussels, &lists.faults)
+        .unwrap_err()
+        .path;
     assert_eq!(path, "apads[1].gains.kp");
     lists.apads[1].gains.kp[0] = 1.0;
     lists.amussels[2].id = 10;
-    let (path, _) = validate_fleet(&lists.apads, &lists.amussels, &lists.faults).unwrap_err();
+    let path = validate_fleet(&lists.apads, &lists.amussels, &lists.faults)
+        .unwrap_err()
+        .path;
     assert_eq!(path, "amussels[2].id");
     lists.amussels[2].id = 12;
     lists.faults = vec![
@@ -75,7 +81,7 @@ fn invalid_values_name_their_field() {
     let mut world = common::calm(4.0);
     let err = Fleet::spawn(&mut world, &lists.apads, &lists.amussels, &lists.faults).unwrap_err();
     assert!(
-        matches!(err, VesselError::Invalid { ref path, .. } if path == "faults[0].kind.amussel"),
+        matches!(err, VesselError::Invalid(ref e) if e.path == "faults[0].kind.amussel"),
         "{err}"
     );
 }

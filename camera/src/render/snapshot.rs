@@ -6,6 +6,7 @@
 use lagoon_engine::SunSpec;
 use lagoon_engine::rapier3d::glamx::glam::{Quat, Vec3};
 use lagoon_engine::waves::{WaveComponent, Wavefield};
+use lagoon_fields::FieldError;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -170,8 +171,8 @@ impl Default for Environment {
 }
 
 impl Environment {
-    /// Checks every range the renderer relies on; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    /// Checks every range the renderer relies on.
+    pub fn validate(&self) -> Result<(), FieldError> {
         let ranges = [
             ("cloud_cover", self.cloud_cover, 0.0, 1.0),
             ("turbidity_per_m", self.turbidity_per_m, 0.0, 20.0),
@@ -187,7 +188,10 @@ impl Environment {
         ];
         for (field, v, lo, hi) in ranges {
             if !(lo..=hi).contains(&v) {
-                return Err((field.into(), format!("a value in [{lo}, {hi}], got {v}")));
+                return Err(FieldError::new(
+                    field,
+                    format!("a value in [{lo}, {hi}], got {v}"),
+                ));
             }
         }
         Ok(())
@@ -335,6 +339,6 @@ impl WorldSnapshot {
         }
         self.environment
             .validate()
-            .or_else(|(field, expected)| bad("environment", format!("{field}: {expected}")))
+            .or_else(|e| bad("environment", e.to_string()))
     }
 }

@@ -19,6 +19,7 @@
 pub mod transit;
 
 use lagoon_engine::angles::wrap_pi;
+use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
 use crate::docks::ShutterCommand;
@@ -167,7 +168,7 @@ impl DockingParams {
     }
 
     /// Checks ranges; returns the field and what was expected.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub fn validate(&self) -> Result<(), FieldError> {
         let positive = [
             ("k1_m_s", self.k1_m_s),
             ("k2_rad_s", self.k2_rad_s),
@@ -182,7 +183,10 @@ impl DockingParams {
         ];
         for (field, v) in positive {
             if !(v.is_finite() && v > 0.0) {
-                return Err((field.into(), format!("a positive number, got {v}")));
+                return Err(FieldError::new(
+                    field,
+                    format!("a positive number, got {v}"),
+                ));
             }
         }
         for (field, v) in [
@@ -191,7 +195,10 @@ impl DockingParams {
             ("transit_speed_m_s", self.transit_speed_m_s),
         ] {
             if !(v.is_finite() && (0.0..=1.0).contains(&v)) {
-                return Err((field.into(), format!("a speed in [0, 1] m/s, got {v}")));
+                return Err(FieldError::new(
+                    field,
+                    format!("a speed in [0, 1] m/s, got {v}"),
+                ));
             }
         }
         for (field, v) in [
@@ -199,7 +206,10 @@ impl DockingParams {
             ("grasp_abort_y", self.grasp_abort_y),
         ] {
             if !(v.is_finite() && (-1.0..=1.0).contains(&v)) {
-                return Err((field.into(), format!("an image y in [−1, 1], got {v}")));
+                return Err(FieldError::new(
+                    field,
+                    format!("an image y in [−1, 1], got {v}"),
+                ));
             }
         }
         Ok(())
@@ -765,7 +775,7 @@ mod tests {
             sigma: 0.0,
             ..DockingParams::calm()
         };
-        assert_eq!(bad.validate().unwrap_err().0, "sigma");
+        assert_eq!(bad.validate().unwrap_err().path, "sigma");
         DockingParams::turbulent().validate().unwrap();
     }
 }

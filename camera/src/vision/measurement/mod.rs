@@ -15,6 +15,7 @@
 pub mod fit;
 pub mod vision;
 
+use lagoon_fields::FieldError;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -211,19 +212,22 @@ impl MeasurementModel {
                 message,
             }
         })?;
-        model
-            .validate()
-            .map_err(|(field, expected)| MeasurementError::Invalid {
+        model.validate().map_err(
+            |FieldError {
+                 path: field,
+                 expected,
+             }| MeasurementError::Invalid {
                 path: path.to_path_buf(),
                 field,
                 expected,
-            })?;
+            },
+        )?;
         Ok(model)
     }
 
-    /// Checks every value and that every table is there; `Err((field, expected))`.
-    pub fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: String, e: &str| Err((f, e.to_string()));
+    /// Checks every value and that every table is there.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let bad = |f: String, e: &str| Err(FieldError::new(f, e));
         if self.version != MODEL_VERSION {
             return bad("version".into(), &format!("{MODEL_VERSION}"));
         }
