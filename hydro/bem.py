@@ -191,6 +191,8 @@ def apad_boxes(spec, draft):
     cuts = ([0.0, -py, py], [0.0, -py, py], [-draft])
     boxes = [Box((0.0, 0.0, H / 2.0 - draft), (L / 2.0, W / 2.0, H / 2.0), cuts=cuts, tag="hull")]
     t = d["prong_thickness_m"]
+    if not spec.get("include_docks", True):
+        return boxes
     for i in range(d["count"]):
         a = i * math.pi / 2.0
         ca, sa = math.cos(a), math.sin(a)
@@ -208,6 +210,14 @@ def apad_boxes(spec, draft):
                 boxes.append(Box((*centre, zc), (math.hypot(dx, dy) / 2.0, t / 2.0, hz),
                                  yaw=a + math.atan2(dy, dx), tag="prong"))
     return boxes
+
+
+def body_spec(cfg, name):
+    """The config entry of `name`; `"base": other` takes the other's entry and overrides it."""
+    spec = cfg["bodies"][name]
+    if "base" in spec:
+        spec = {**cfg["bodies"][spec["base"]], **{k: v for k, v in spec.items() if k != "base"}}
+    return spec
 
 
 def build_body(name, spec, env, size_factor=1.0):
@@ -284,7 +294,7 @@ def build_body(name, spec, env, size_factor=1.0):
         quads, _ = box_panels(boxes, size)
         mesh = symmetric_mesh(quads, name)
         if spec.get("lid"):
-            z_lid = 0.5 * mesh.lowest_lid_position(omega_max=14.0, g=g)
+            z_lid = spec.get("lid_z_m", 0.0)
             lid_box = Box((0.0, 0.0, z_lid - 1.0), (hx, hy, 1.0), cuts=([0.0], [0.0], []))
             lq = []
             # top face of a box whose top is at z_lid (the lid, normal up; Capytaine turns it)
@@ -364,7 +374,8 @@ def solve(bd, env, omegas, headings_deg, with_inf=True):
     out["t_finite_s"] = time.time() - t0
 
     def mat(da):
-        return np.asarray(da.sel(radiating_dof=DOFS, influenced_dof=DOFS).squeeze().values)
+        v = np.asarray(da.sel(radiating_dof=DOFS, influenced_dof=DOFS).values)
+        return v.reshape(-1, 6, 6)
 
     out["A"] = mat(ds["added_mass"].transpose("omega", "radiating_dof", "influenced_dof"))
     out["B"] = mat(ds["radiation_damping"].transpose("omega", "radiating_dof", "influenced_dof"))
@@ -395,7 +406,7 @@ def solve(bd, env, omegas, headings_deg, with_inf=True):
             _check_wavelength=False, progress_bar=False, hydrostatics=False)
         out["t_inf_s"] = time.time() - t0
         ai = dsi["added_mass"].transpose("omega", "radiating_dof", "influenced_dof")
-        out["A_inf"] = np.swapaxes(mat(ai), -1, -2)
+        out["A_inf"] = np.swapaxes(mat(ai), -1, -2)[0]
     return out
 
 
@@ -540,7 +551,7 @@ def frequency_grid(cfg):
 
 def run_body(name, cfg):
     env = cfg["environment"]
-    spec = cfg["bodies"][name]
+    spec = body_spec(cfg, name)
     bd = build_body(name, spec, env)
     omegas = frequency_grid(cfg)
     heads = cfg["headings_deg"]
@@ -712,15 +723,15 @@ def card_tables(cfg, timings):
     lines.append("\n### Added mass A_inf and A at 2 s and 1.5 s vs the Rust constants\n")
     lines.append("| body | DOF | A_inf | A(T=2 s) | A(T=1.5 s) | Rust effective added mass |")
     lines.append("|---|---|---|---|---|---|")
-    for name in ("apad", "amussel"):
+    for name in ("apad", "apad_hull", "amussel"):
         p = HERE / "coefficients" / f"{name}.json"
         if not p.exists():
             continue
         d = load_coefficients(name)
         w = d["omega_rad_s"]
         i2 = int(np.argmin(np.abs(w - math.pi))); i15 = int(np.argmin(np.abs(w - 2 * math.pi / 1.5)))
-        spec = cfg["bodies"][name]
-        if name == "apad":
+        spec = body_spec(cfg, name)
+        if spec["kind"] == "apad":
             rust = spec["rust_added_mass_effective"]
         else:
             rust = [d["mesh"]["submerged_fraction"] * a for a in spec["rust_added_mass_full"]]
@@ -733,7 +744,9 @@ def card_tables(cfg, timings):
     lines.append("| quantity | " + " | ".join(f"T = {T:g} s" for T in per) + " |")
     lines.append("|---|" + "---|" * len(per))
     rows = [("apad", "Heave", "m/m", 1.0), ("apad", "Pitch", "deg/m", 180 / math.pi),
-            ("apad", "Surge", "m/m", 1.0), ("amussel", "Heave", "m/m", 1.0),
+            ("apad", "Surge", "m/m", 1.0), ("apad_hull", "Heave", "m/m", 1.0),
+            ("apad_hull", "Pitch", "deg/m", 180 / math.pi), ("apad_hull", "Surge", "m/m", 1.0),
+            ("amussel", "Heave", "m/m", 1.0),
             ("amussel", "Pitch", "deg/m", 180 / math.pi), ("box", "Heave", "m/m", 1.0)]
     for name, dof, unit, f in rows:
         b = raos["bodies"].get(name)
@@ -791,22 +804,25 @@ def convergence(cfg, bodies):
     factors = conv["panel_size_factors"]
     result = {}
     for name in bodies:
-        spec = cfg["bodies"][name]
+        spec = body_spec(cfg, name)
         runs = []
         for f in factors:
             bd = build_body(name, spec, env, size_factor=f)
             t0 = time.time()
-            res = solve(bd, env, omegas, [0.0], with_inf=False)
+            res = solve(bd, env, omegas, [0.0, 90.0], with_inf=False)
             dt = time.time() - t0
             print(f"[{name}] factor {f}: {bd['info']['panels_total']} panels, {dt:.0f} s", flush=True)
             runs.append({"factor": f, "panels": bd["info"]["panels_total"],
-                         "A": res["A"], "B": res["B"], "F": res["FK"][:, 0, :] + res["DF"][:, 0, :]})
+                         "A": res["A"], "B": res["B"],
+                         # heading 0 for surge, heave, pitch; 90 deg for roll
+                         "F": np.where(np.arange(6) == 3, res["FK"][:, 1, :] + res["DF"][:, 1, :],
+                                       res["FK"][:, 0, :] + res["DF"][:, 0, :])})
         finest = runs[-1]
         rows = []
         for r in runs[:-1]:
             row = {"factor": r["factor"], "panels": r["panels"]}
             for k in (0, 2, 3, 4):
-                a = np.abs(r["A"][:, k, k] - finest["A"][:, k, k]) / np.abs(finest["A"][:, k, k])
+                a = np.abs(r["A"][:, k, k] - finest["A"][:, k, k]) / np.max(np.abs(finest["A"][:, k, k]))
                 b = np.abs(r["B"][:, k, k] - finest["B"][:, k, k]) / np.max(np.abs(finest["B"][:, k, k]))
                 fe = np.abs(np.abs(r["F"][:, k]) - np.abs(finest["F"][:, k])) / np.max(np.abs(finest["F"][:, k]))
                 row[DOFS[k]] = {"A_rel": a, "B_rel_to_max": b, "F_rel_to_max": fe}
@@ -822,7 +838,7 @@ def convergence(cfg, bodies):
 
 
 def convergence_table(conv):
-    lines = ["| body | panels (factor) vs finest | DOF | max rel. change A | max change B / max B | max change abs(F) / max abs(F) |",
+    lines = ["| body | panels (factor) vs finest | DOF | max change A / max A | max change B / max B | max change abs(F) / max abs(F) |",
              "|---|---|---|---|---|---|"]
     for name, c in conv.items():
         fin = c["runs"][-1]
@@ -833,7 +849,9 @@ def convergence_table(conv):
                              f"{100 * max(v['A_rel']):.2f} % | {100 * max(v['B_rel_to_max']):.2f} % | "
                              f"{100 * max(v['F_rel_to_max']):.2f} % |")
     omegas = next(iter(conv.values()))["omegas_rad_s"]
-    lines.append(f"\nFrequencies: {omegas} rad/s, heading 0; finest mesh = smallest panel-size factor.")
+    lines.append(f"\nFrequencies: {omegas} rad/s; excitation at heading 0 (roll: 90 deg); maxima over "
+                 "those frequencies; finest mesh = smallest panel-size factor. Per-frequency values "
+                 "in coefficients/convergence.json.")
     return "\n".join(lines) + "\n"
 
 
