@@ -461,6 +461,35 @@ def fit_retardation(omega, A, B, A_inf, order, iters=20):
     return ss
 
 
+def refine_fit(omega, A, B, A_inf, ss):
+    """Nonlinear least-squares polish of an SK fit: the companion coefficients minimise the
+    errors in B(w) and A(w), each relative to its largest magnitude."""
+    from scipy.optimize import least_squares
+    ws = float(np.max(omega))
+    n = len(ss["B"])
+    a0 = -np.array(ss["A"])[-1, :] / ws
+    b0 = np.array(ss["C"])[1:]
+    sb = max(np.max(np.abs(B)), 1e-30)
+    sa = max(np.max(np.abs(A)), np.max(np.abs(A - A_inf)), 1e-30)
+    s = 1j * omega / ws
+
+    def residual(x):
+        a, b = x[:n], x[n:]
+        K = s * np.polyval(b[::-1], s) / np.polyval(np.concatenate([[1.0], a[::-1]]), s)
+        return np.concatenate([(K.real - B) / sb, (A_inf + K.imag / omega - A) / sa])
+
+    r = least_squares(residual, np.concatenate([a0, b0]), method="lm", max_nfev=20000)
+    a, b = r.x[:n], r.x[n:]
+    Ac = np.zeros((n, n))
+    Ac[:-1, 1:] = np.eye(n - 1)
+    Ac[-1, :] = -a
+    Bc = np.zeros(n)
+    Bc[-1] = 1.0
+    Cc = np.zeros(n)
+    Cc[1:] = b
+    return {"A": Ac * ws, "B": Bc * ws, "C": Cc, "D": 0.0}
+
+
 def eval_ss(ss, omega):
     A, B, C = np.array(ss["A"]), np.array(ss["B"]), np.array(ss["C"])
     n = len(B)
@@ -492,6 +521,11 @@ def fit_all(omega, A, B, A_inf, orders=FIT_ORDERS, tol=0.03):
             ss = fit_retardation(omega, a_ij, b_ij, ainf, order)
             err = fit_errors(ss, omega, a_ij, b_ij, ainf)
             score = max(err["B_max_rel_err"], err["A_max_rel_err"])
+            ss2 = refine_fit(omega, a_ij, b_ij, ainf, ss)
+            err2 = fit_errors(ss2, omega, a_ij, b_ij, ainf)
+            score2 = max(err2["B_max_rel_err"], err2["A_max_rel_err"])
+            if err2["poles_max_real"] < 0 and score2 < score:
+                ss, err, score = ss2, err2, score2
             if err["poles_max_real"] >= 0:
                 continue
             if best is None or score < best[0] - 1e-3:
