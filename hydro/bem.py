@@ -358,11 +358,23 @@ def solver_instance():
     return _SOLVER[0]
 
 
+def make_deterministic(seed=0):
+    """Capytaine's finite-depth Green function fits a Prony decomposition on randomly
+    jittered points (unseeded numpy RNG, `capytaine.tools.prony_decomposition.RNG`) and
+    caches it per kh: results then differ by ~1e-4 from run to run. Seed it and clear the
+    cache so that every solve is reproducible and independent of what ran before."""
+    import capytaine.tools.prony_decomposition as prony
+    from capytaine.green_functions.delhommeau import Delhommeau
+    prony.RNG = np.random.default_rng(seed)
+    Delhommeau.find_best_exponential_decomposition.cache_clear()
+
+
 def solve(bd, env, omegas, headings_deg, with_inf=True):
     import capytaine as cpt
     import xarray as xr
     body = bd["body"]
     solver = solver_instance()
+    make_deterministic()
     common = {"water_depth": [env["water_depth_m"]], "rho": [env["rho_kg_m3"]],
               "g": [env["g_m_s2"]]}
     out = {}
@@ -400,6 +412,7 @@ def solve(bd, env, omegas, headings_deg, with_inf=True):
                 fkh[i, j] = [f[d] for d in DOFS]
         out["FK_hull"] = fkh
     if with_inf:
+        make_deterministic(1)
         t0 = time.time()
         dsi = solver.fill_dataset(xr.Dataset(coords={
             "omega": [np.inf], "radiating_dof": DOFS, **common}), body,
