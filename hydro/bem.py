@@ -503,6 +503,53 @@ def refine_fit(omega, A, B, A_inf, ss):
     return {"A": Ac * ws, "B": Bc * ws, "C": Cc, "D": 0.0}
 
 
+def modal_form(ss):
+    """The same transfer function in real modal (block-diagonal) form: a 2x2 block
+    [[sigma, w], [-w, sigma]] per complex pole pair, 1x1 per real pole, poles sorted by
+    imaginary part then real part. Far better conditioned than the companion form for single
+    precision and for rounding to 7 digits."""
+    A, B, C = np.array(ss["A"]), np.array(ss["B"]), np.array(ss["C"])
+    lam, V = np.linalg.eig(A)
+    order = np.lexsort((lam.real, -np.abs(lam.imag)))
+    cols, blocks = [], []
+    done = np.zeros(len(lam), bool)
+    for k in order:
+        if done[k]:
+            continue
+        if abs(lam[k].imag) > 1e-9 * max(1.0, abs(lam[k])):
+            k2 = int(np.argmin(np.abs(lam - np.conj(lam[k])) + done * 1e30 + (np.arange(len(lam)) == k) * 1e30))
+            if lam[k].imag < 0:
+                k, k2 = k2, k
+            v = V[:, k]
+            cols += [v.real, v.imag]
+            blocks.append(np.array([[lam[k].real, lam[k].imag], [-lam[k].imag, lam[k].real]]))
+            done[k] = done[k2] = True
+        else:
+            cols.append(V[:, k].real)
+            blocks.append(np.array([[lam[k].real]]))
+            done[k] = True
+    T = np.array(cols).T
+    Am = np.zeros_like(A)
+    i = 0
+    for b in blocks:
+        n = len(b)
+        Am[i:i + n, i:i + n] = b
+        i += n
+    Bm = np.linalg.solve(T, B)
+    Cm = C @ T
+    # scale each state so that B and C have equal magnitude per block (balancing)
+    i = 0
+    for b in blocks:
+        n = len(b)
+        nb, nc = np.linalg.norm(Bm[i:i + n]), np.linalg.norm(Cm[i:i + n])
+        if nb > 0 and nc > 0:
+            f = math.sqrt(nc / nb)
+            Bm[i:i + n] *= f
+            Cm[i:i + n] /= f
+        i += n
+    return {"A": Am, "B": Bm, "C": Cm, "D": 0.0}
+
+
 def eval_ss(ss, omega):
     A, B, C = np.array(ss["A"]), np.array(ss["B"]), np.array(ss["C"])
     n = len(B)
@@ -517,7 +564,8 @@ def fit_errors(ss, omega, A, B, A_inf):
     na = max(np.max(np.abs(A)), np.max(np.abs(A - A_inf)), 1e-30)
     return {"B_max_rel_err": float(np.max(np.abs(B_fit - B)) / nb),
             "A_max_rel_err": float(np.max(np.abs(A_fit - A)) / na),
-            "poles_max_real": float(np.max(np.linalg.eigvals(np.array(ss["A"])).real))}
+            "poles_max_real": float(np.max(np.linalg.eigvals(np.array(ss["A"])).real)),
+            "poles_max_abs": float(np.max(np.abs(np.linalg.eigvals(np.array(ss["A"])))))}
 
 
 def fit_all(omega, A, B, A_inf, orders=FIT_ORDERS, tol=0.03):
@@ -537,16 +585,20 @@ def fit_all(omega, A, B, A_inf, orders=FIT_ORDERS, tol=0.03):
             ss2 = refine_fit(omega, a_ij, b_ij, ainf, ss)
             err2 = fit_errors(ss2, omega, a_ij, b_ij, ainf)
             score2 = max(err2["B_max_rel_err"], err2["A_max_rel_err"])
-            if err2["poles_max_real"] < 0 and score2 < score:
+            fast = 10.0 * float(np.max(omega))  # no stiff poles beyond the data's reach
+            if err2["poles_max_real"] < 0 and err2["poles_max_abs"] < fast and score2 < score:
                 ss, err, score = ss2, err2, score2
-            if err["poles_max_real"] >= 0:
+            if err["poles_max_real"] >= 0 or err["poles_max_abs"] >= fast:
                 continue
             if best is None or score < best[0] - 1e-3:
                 best = (score, order, ss, err)
             if score <= tol:
                 break
         score, order, ss, err = best
-        fits[f"{DOFS[i]}-{DOFS[j]}"] = {"dof_pair": [i, j], "order": order,
+        # as written: modal form, rounded; the stated errors are those of the written matrices
+        ss = {k: np.array(v) if k != "D" else 0.0 for k, v in rnd(modal_form(ss)).items()}
+        err = fit_errors(ss, omega, a_ij, b_ij, ainf)
+        fits[f"{DOFS[i]}-{DOFS[j]}"] = {"dof_pair": [i, j], "order": order, "form": "real modal",
                                          "A": ss["A"], "B": ss["B"], "C": ss["C"],
                                          "D": 0.0, **err}
     return fits

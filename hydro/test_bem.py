@@ -139,7 +139,8 @@ def eval_ss(f, w):
 
 
 def test_state_space_fits_reproduce_the_bem_within_the_stated_error(body):
-    """The radiation memory state spaces are stable and reproduce B(w) and A(w) within the
+    """The radiation memory state spaces are stable, have no pole faster than 10 w_max (no
+    stiffness for the engine's integrator), and reproduce B(w) and A(w) within the
     errors written beside them (and shown in CARD.md), which are at most 3 % in the
     committed run; 5 % is the bound here."""
     w = body["omega_rad_s"]
@@ -147,7 +148,9 @@ def test_state_space_fits_reproduce_the_bem_within_the_stated_error(body):
         if f.get("negligible"):
             continue
         i, j = f["dof_pair"]
-        assert np.all(np.linalg.eigvals(np.array(f["A"])).real < 0), (body["body"], pair)
+        poles = np.linalg.eigvals(np.array(f["A"]))
+        assert np.all(poles.real < 0), (body["body"], pair)
+        assert np.abs(poles).max() < 10 * w[-1], (body["body"], pair, np.abs(poles).max())
         K = eval_ss(f, w)
         B = body["radiation_damping"][:, i, j]
         A = body["added_mass"][:, i, j]
