@@ -26,6 +26,11 @@ python_packages=(
   "torch==2.15.0"
   "ray==2.60.0"
   "rosbags==0.11.9"
+  # hydro/bem.py: the BEM coefficients (hydro/CARD.md); the tables' tests need numpy only.
+  "capytaine==3.0.0"
+  "scipy==1.17.1"
+  "pandas==2.3.3"
+  "xarray==2026.9.0"
 )
 apt_packages=(
   build-essential pkg-config clang libclang-dev
