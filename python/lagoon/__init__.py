@@ -14,11 +14,16 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 from typing import Any
 
 import numpy as np
 
-from . import _lagoon
+# Mesa's device-select Vulkan layer prints "error: XDG_RUNTIME_DIR is invalid" on headless
+# machines; the renderer picks its adapter itself, as the `lagoon` command does.
+os.environ.setdefault("NODEVICE_SELECT", "1")
+
+from . import _lagoon  # noqa: E402
 from ._lagoon import LagoonError, Scenario
 from . import vision
 

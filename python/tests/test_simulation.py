@@ -94,3 +94,20 @@ def test_stepping_releases_the_gil():
     during = [t for t in ticks if t0 < t < t1]
     # Held, the GIL would stop this thread for the whole step; released, it ticks along.
     assert t1 - t0 > 0.05 and len(during) >= 10, (t1 - t0, len(during))
+
+
+def test_rendering_prints_no_error_line_on_a_headless_machine():
+    """Mesa's device-select layer complains about XDG_RUNTIME_DIR unless the package turns
+    it off, as the ``lagoon`` command does."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("XDG_RUNTIME_DIR", "NODEVICE_SELECT")}
+    code = "import lagoon; lagoon.Simulation(lagoon.Scenario.default(), seed=1).render('rgb')"
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    errors = [l for l in done.stderr.splitlines() if l.lower().startswith("error")]
+    assert errors == [], done.stderr
