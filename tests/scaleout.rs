@@ -5,7 +5,6 @@
 //! benchmark` joins seed shards into the single run's reports, and every `merge` refuses
 //! shards of another seed or scenario contents.
 
-#[allow(dead_code)] // the interop helpers this suite does not use
 mod common;
 
 use std::collections::BTreeMap;

@@ -1,6 +1,9 @@
 //! Helpers shared by the integration tests that check Lagoon's files with the field's own
 //! tools in the repository's venv (`scripts/setup.sh` installs them).
 
+// Each test binary that includes this module uses some of its helpers, not all.
+#![allow(dead_code)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -36,4 +39,32 @@ pub fn python(script: &str, args: &[&Path]) -> Value {
         String::from_utf8_lossy(&output.stderr)
     );
     serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("JSON last line")
+}
+
+/// Runs pytest on `target` (a file or folder) with the venv's Python from `/`, with `envs`
+/// set; panics with its output when a test fails.
+pub fn pytest(target: &Path, envs: &[(&str, &Path)]) {
+    let output = Command::new(venv_python())
+        .args([
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "-p",
+            "no:warnings",
+        ])
+        .arg(target)
+        .envs(envs.iter().copied())
+        .current_dir("/")
+        .output()
+        .expect("run pytest");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    println!("{stdout}");
+    assert!(
+        output.status.success(),
+        "pytest {} failed:\n{stdout}{}",
+        target.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
 }
