@@ -125,7 +125,7 @@ impl<'a> DockingVision<'a> {
         params: &DockingVisionParams,
         detector: Option<&'a mut DetectorWorker>,
     ) -> Result<Self, VisionError> {
-        let mut thresholders = Thresholders {
+        let thresholders = Thresholders {
             hue: HueThresholder::new(params.hue)?,
             ir: IrThresholder { params: params.ir },
         };
@@ -133,8 +133,8 @@ impl<'a> DockingVision<'a> {
             sensor,
             thresholder: Worker::spawn(
                 "thresholder",
-                move || Ok(()),
-                move |_, job| thresholders.threshold(job),
+                move || Ok(thresholders),
+                Thresholders::threshold,
             )?,
             threshold_due: DelayLine::new(params.thresholder_latency_s),
             detector,

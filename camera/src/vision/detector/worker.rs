@@ -18,12 +18,12 @@ pub struct DetectorWorker {
 
 impl DetectorWorker {
     /// Moves `detector` onto a new thread.
-    pub fn spawn(mut detector: Detector) -> Result<Self, VisionError> {
+    pub fn spawn(detector: Detector) -> Result<Self, VisionError> {
         let score_threshold = detector.score_threshold();
         let worker = Worker::spawn(
             "detector",
-            || Ok(()),
-            move |_, (pixels, channels): Job| detector.detect(&pixels, channels),
+            move || Ok(detector),
+            |detector: &mut Detector, (pixels, channels): Job| detector.detect(&pixels, channels),
         )?;
         Ok(Self {
             worker,
