@@ -790,6 +790,14 @@ def raos_and_periods(cfg):
     return out
 
 
+def written(names):
+    """(name, coefficients JSON as read) for each of `names` whose file has been written."""
+    for name in names:
+        p = HERE / "coefficients" / f"{name}.json"
+        if p.exists():
+            yield name, json.loads(p.read_text())
+
+
 def card_tables(cfg, timings):
     """Markdown for the generated part of CARD.md."""
     lines = []
@@ -797,11 +805,7 @@ def card_tables(cfg, timings):
     lines.append("### Meshes and hydrostatics (as run)\n")
     lines.append("| body | panels (hull mesh) | by part | panel size (m) | draft (m) | C33 (N/m) | C44 (N m/rad) | C55 (N m/rad) |")
     lines.append("|---|---|---|---|---|---|---|---|")
-    for name in cfg["bodies"]:
-        p = HERE / "coefficients" / f"{name}.json"
-        if not p.exists():
-            continue
-        d = json.loads(p.read_text())
+    for name, d in written(cfg["bodies"]):
         mi, C = d["mesh"], d["hydrostatic_stiffness"]
         parts = ", ".join(f"{k} {v}" for k, v in sorted(mi["panels"].items()))
         if "lid_panels" in mi:
@@ -873,11 +877,7 @@ def card_tables(cfg, timings):
     lines.append("\n### Radiation memory fits (state space per DOF pair)\n")
     lines.append("| body | pair | order | max err B / max|B| | max err A / max|A| |")
     lines.append("|---|---|---|---|---|")
-    for name in cfg["bodies"]:
-        p = HERE / "coefficients" / f"{name}.json"
-        if not p.exists():
-            continue
-        d = json.loads(p.read_text())
+    for name, d in written(cfg["bodies"]):
         for pair, f in sorted(d["state_space"].items(), key=lambda kv: kv[1]["dof_pair"]):
             if f.get("negligible"):
                 lines.append(f"| {name} | {pair} | - | (no radiation: not fitted) | |")
