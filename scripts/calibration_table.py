@@ -43,3 +43,17 @@ for sensor in ["Rgb", "Ir"]:
             var = [sum(t["bins"][j]["hits"] * t["bins"][j]["sigma"][i] ** 2 for t in ts) / n for i in range(2)]
             cells.append(f"{math.sqrt(var[0]):.4f} / {math.sqrt(var[1]):.4f}")
         print(f"| {sensor} | {source} | " + " | ".join(cells) + " |")
+
+print("\nMemory of a cap's hits and misses per table: pairs of consecutive frames with the cap "
+      "findable in both (mean spacing), the correlation of their outcomes less the bins' "
+      "`p_detect`, and the correlation time `memory_s` (0: taken as independent), with the "
+      "correlation it gives draws 0.1 s apart:\n")
+print("| sensor | source | sun | Hs (m) | pairs (mean dt s) | correlation | memory_s | ρ at 0.1 s |")
+print("|---|---|---|---|---|---|---|---|")
+for t in model["tables"]:
+    m = t["memory"]
+    rho = math.exp(-0.1 / m["memory_s"]) if m["memory_s"] > 0 else 0.0
+    print(
+        f"| {t['sensor']} | {t['source']} | {t['sun']} | {hs_names[t['hs_class']]} | "
+        f"{m['pairs']} ({m['mean_dt_s']:.2f}) | {m['correlation']:.3f} | {m['memory_s']:.2f} | {rho:.2f} |"
+    )

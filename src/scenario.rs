@@ -288,6 +288,24 @@ impl Scenario {
         Ok(scenario)
     }
 
+    /// Refuses what a physical fidelity (`physics`, `pixels`) cannot honour, located in the
+    /// scenario's text: the mission's `thruster_failure`, the discrete-event model's speed
+    /// factor, which the testbed would silently ignore (its thrusters fail through `faults`).
+    pub fn check_physical(&self, origin: &str) -> Result<(), ScenarioError> {
+        match &self.mission {
+            Some(m) if m.thruster_failure.is_some() => Err(self.invalid(
+                origin,
+                FieldError::new(
+                    "mission.thruster_failure",
+                    "none at physics or pixels fidelity (it is the discrete-event model's speed \
+                     factor); the testbed's thrusters fail through `faults: [(at_s: .., kind: \
+                     ThrusterLoss(apad: .., thruster: .., effectiveness: ..))]`",
+                ),
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The error `e` (its path as [`Scenario::validate`] gives it), located in the text the
     /// scenario was read from (line 1, column 1 when it was made in code).
     fn invalid(&self, origin: &str, e: FieldError) -> ScenarioError {

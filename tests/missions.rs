@@ -69,6 +69,22 @@ fn two_apads_dock_charge_and_redeploy_every_amussel() {
     }
     let captures = run.attempts.iter().filter(|a| a.captured).count();
     assert_eq!(captures, events_of(&run, "docked").len());
+    // No aPad lets go of a catch because an aMussel charging in the other aPad's dock
+    // reported that it charges: every shed aMussel was aboard no other aPad then.
+    for shed in events_of(&run, "shed") {
+        let aboard_other = |e: &&Event| e.amussel == shed.amussel && e.apad != shed.apad;
+        let docked = events_of(&run, "docked")
+            .into_iter()
+            .filter(aboard_other)
+            .filter(|e| e.t_s <= shed.t_s)
+            .count();
+        let undocked = events_of(&run, "undocked")
+            .into_iter()
+            .filter(aboard_other)
+            .filter(|e| e.t_s <= shed.t_s)
+            .count();
+        assert_eq!(docked, undocked, "{shed:?} was aboard the other aPad");
+    }
     assert!(
         r.cycles.len() >= 2,
         "each aPad finishes a cycle: {:?}",
@@ -302,6 +318,65 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
     );
     let e = Scenario::from_ron_str(&listed, "listed.ron").expect_err("fleet from the mission");
     assert!(e.to_string().contains("`apads`"), "{e}");
+}
+
+#[test]
+fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron"),
+    )
+    .expect("readable");
+    let failing = text.replace(
+        "        surface_on_departure: true,\n",
+        "        surface_on_departure: true,\n        thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),\n",
+    );
+    assert_ne!(failing, text);
+    let dir = std::env::temp_dir().join(format!("lagoon-speed-factor-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("failing.ron");
+    std::fs::write(&file, &failing).unwrap();
+    let out = dir.join("out");
+    let run = |fidelity: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_lagoon"))
+            .args([
+                "mission",
+                "--method",
+                "greedy",
+                "--seed",
+                "0",
+                "--fidelity",
+                fidelity,
+            ])
+            .arg("--scenario")
+            .arg(&file)
+            .arg("--out")
+            .arg(&out)
+            .args(["--mission-s", "60", "--json"])
+            .output()
+            .expect("lagoon runs")
+    };
+    for fidelity in ["physics", "pixels"] {
+        let refused = run(fidelity);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert!(!refused.status.success(), "{fidelity} ran: {stderr}");
+        // Located at the field, line 30 of the edited file.
+        let at = format!("{}:30:9: `mission.thruster_failure`", file.display());
+        assert!(stderr.contains(&at), "{fidelity}: {stderr}");
+        assert!(stderr.contains("faults"), "{fidelity}: {stderr}");
+        assert!(
+            !out.exists(),
+            "{fidelity}: --out was created before the refusal"
+        );
+    }
+    // The discrete-event model applies it.
+    let des = run("des");
+    assert!(
+        des.status.success(),
+        "{}",
+        String::from_utf8_lossy(&des.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

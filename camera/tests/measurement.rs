@@ -171,6 +171,18 @@ fn the_committed_calibration_loads_and_has_evidence() {
             assert!(frames > 100, "{sensor:?} {source:?}: {frames} frames");
         }
     }
+    // Glare misses come in runs: the thresholder with a low sun ahead remembers for over a
+    // second in calm water, as its rendered approaches showed.
+    let glare = model
+        .tables
+        .iter()
+        .find(|t| {
+            (t.sensor, t.source, t.sun, t.hs_class)
+                == (Sensor::Rgb, Source::Threshold, SunClass::LowFacing, 0)
+        })
+        .expect("the table");
+    assert!(glare.memory.pairs >= 200, "{:?}", glare.memory);
+    assert!(glare.memory.memory_s > 1.0, "{:?}", glare.memory);
 }
 
 /// The conditions and a cap view that select `table` of the model, at `range_m`.
@@ -244,11 +256,15 @@ fn model_vision_reproduces_the_files_detection_probability_and_noise() {
                     }
                 }
             }
-            // False finds may land on the cap: at most p_false of the misses.
+            // False finds may land on the cap: at most p_false of the misses. Draws 0.1 s
+            // apart are correlated by the table's memory, which widens the mean's spread by
+            // (1 + ρ) / (1 − ρ) in variance.
             let p = bin.p_detect;
             let observed = errors.len() as f64 / DRAWS as f64;
             let slack = table.false_finds.p_false * (1.0 - p);
-            let tol = 4.5 * (p * (1.0 - p) / DRAWS as f64).sqrt() + 1e-9;
+            let rho = table.memory.rho(0.1);
+            let tol =
+                4.5 * (p * (1.0 - p) * (1.0 + rho) / (1.0 - rho) / DRAWS as f64).sqrt() + 1e-9;
             assert!(
                 observed >= p - tol && observed <= p + tol + slack,
                 "table {t} bin {b}: p_detect {p}, observed {observed} (±{tol})"
@@ -275,6 +291,70 @@ fn model_vision_reproduces_the_files_detection_probability_and_noise() {
         }
     }
     assert!(checked >= 40, "only {checked} bins with evidence");
+}
+
+/// The committed model with every bin at `p_detect` `p`, no false finds and every table's
+/// memory `memory_s`.
+fn with_memory(p: f64, memory_s: f64) -> Arc<MeasurementModel> {
+    let mut model = committed();
+    for t in &mut model.tables {
+        for b in &mut t.bins {
+            b.p_detect = p;
+        }
+        t.false_finds.p_false = 0.0;
+        t.memory.memory_s = memory_s;
+    }
+    model.validate().expect("still valid");
+    Arc::new(model)
+}
+
+/// The thresholder's hits on one cap 2.5 m away, one frame every 0.1 s.
+fn threshold_hits(model: Arc<MeasurementModel>, frames: usize) -> Vec<bool> {
+    let mut vision = ModelVision::new(Sensor::Rgb, &params(0.0), model, 3);
+    run(&mut vision, |_| vec![cap(2.5, 3.0)], frames)
+        .iter()
+        .map(|s| s.threshold.is_some())
+        .collect()
+}
+
+/// Mean, lag-1 correlation and mean length of a run of misses.
+fn runs(hits: &[bool]) -> (f64, f64, f64) {
+    let x: Vec<f64> = hits.iter().map(|&h| f64::from(u8::from(h))).collect();
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+    let cov = x
+        .windows(2)
+        .map(|w| (w[0] - mean) * (w[1] - mean))
+        .sum::<f64>()
+        / (n - 1.0);
+    let misses = hits.iter().filter(|h| !**h).count() as f64;
+    let starts =
+        hits.windows(2).filter(|w| w[0] && !w[1]).count() as f64 + f64::from(u8::from(!hits[0]));
+    (mean, cov / var, misses / starts)
+}
+
+#[test]
+fn misses_come_in_runs_as_long_as_the_memory_says_and_the_rate_is_kept() {
+    const FRAMES: usize = 20_000;
+    // No memory: independent draws, misses last 1 / p frames on average.
+    let (mean, r, run) = runs(&threshold_hits(with_memory(0.5, 0.0), FRAMES));
+    println!("memory 0: mean {mean:.3}, lag-1 correlation {r:.3}, mean miss run {run:.2}");
+    assert!((mean - 0.5).abs() < 0.02, "mean {mean}");
+    assert!(r.abs() < 0.03, "correlation {r}");
+    assert!((run - 2.0).abs() < 0.15, "miss run {run}");
+    // A memory of 1 s: draws 0.1 s apart correlate by exp(−0.1) ≈ 0.905, so a miss is
+    // followed by another with 1 − 0.5 (1 − 0.905) and runs last ≈ 21 frames.
+    let rho = (-0.1f64).exp();
+    let (mean, r, run) = runs(&threshold_hits(with_memory(0.5, 1.0), FRAMES));
+    println!("memory 1 s: mean {mean:.3}, lag-1 correlation {r:.3}, mean miss run {run:.2}");
+    assert!((mean - 0.5).abs() < 0.06, "mean {mean}");
+    assert!((r - rho).abs() < 0.03, "correlation {r}, expected {rho:.3}");
+    let expected_run = 1.0 / (0.5 * (1.0 - rho));
+    assert!(
+        (run - expected_run).abs() < 0.2 * expected_run,
+        "miss run {run}, expected {expected_run:.1}"
+    );
 }
 
 /// The committed model with every cap found (`p_detect` 1) and no false finds.

@@ -45,6 +45,7 @@ PRIMITIVES = (
     "velocity_through_water",
     "goto",
     "hold",
+    "loiter",
     "line_follow",
 )
 
@@ -120,6 +121,8 @@ class Simulation:
           m/s, m/s, rad/s; over ground or through the water as the speed log estimates it);
         - ``"goto"`` (``target_m=[x, y]``, ``speed_m_s``, ``victory_radius_m``);
         - ``"hold"`` (``target_m``, ``heading_rad``);
+        - ``"loiter"`` (``target_m``, ``radius_m``, ``speed_m_s``: thrusters off inside the
+          watch circle, back to a quarter of its radius once outside);
         - ``"line_follow"`` (``from_m``, ``target_m``, ``speed_m_s``, ``victory_radius_m``).
         """
         self._sim.command(apad_id, primitive, **params)

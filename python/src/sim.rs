@@ -242,7 +242,8 @@ impl PySimulation {
 
     /// Gives aPad `apad_id` a motion primitive (see `lagoon.Simulation.command`).
     #[pyo3(signature = (apad_id, primitive, *, nu = None, tau = None, target_m = None,
-        heading_rad = 0.0, speed_m_s = 0.3, victory_radius_m = 0.5, from_m = None))]
+        heading_rad = 0.0, speed_m_s = 0.3, victory_radius_m = 0.5, from_m = None,
+        radius_m = 3.0))]
     #[allow(clippy::too_many_arguments)]
     fn command(
         &self,
@@ -255,6 +256,7 @@ impl PySimulation {
         speed_m_s: f32,
         victory_radius_m: f32,
         from_m: Option<[f32; 2]>,
+        radius_m: f32,
     ) -> PyResult<()> {
         let need = |v: Option<[f32; 3]>, name: &str| {
             v.ok_or_else(|| PyValueError::new_err(format!("{primitive} needs {name}")))
@@ -281,6 +283,11 @@ impl PySimulation {
                 target_m: target()?,
                 heading_rad,
             },
+            "loiter" => Primitive::Loiter {
+                target_m: target()?,
+                radius_m,
+                speed_m_s,
+            },
             "line_follow" => Primitive::LineFollow {
                 from_m: from_m.ok_or_else(|| PyValueError::new_err("line_follow needs from_m"))?,
                 to_m: target()?,
@@ -289,7 +296,7 @@ impl PySimulation {
             },
             other => {
                 return Err(PyValueError::new_err(format!(
-                    "primitive must be one of idle, wrench, velocity, velocity_through_water, goto, hold, line_follow; got {other:?}"
+                    "primitive must be one of idle, wrench, velocity, velocity_through_water, goto, hold, loiter, line_follow; got {other:?}"
                 )));
             }
         };

@@ -125,6 +125,9 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         let Some(planner) = &scenario.mission else {
             bail!("{origin}: the scenario has no `mission: PlannerScenario(...)` section");
         };
+        if args.fidelity != Fidelity::Des {
+            scenario.check_physical(&origin)?;
+        }
         create_out(&args.out)?;
         run_world(
             &scenario,

@@ -203,12 +203,13 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
         None => PlannerScenario::from_ron_str(&text, &origin)?,
     };
     if args.fidelity != Fidelity::Des {
-        if world.is_none() {
+        let Some(world) = &world else {
             bail!(
                 "{origin}: a PlannerScenario file has no world; --fidelity {} needs a Scenario(...) with a `mission` section",
                 args.fidelity.name()
             );
-        }
+        };
+        world.check_physical(&origin)?;
         if args.protocol != "lagoon" || args.sweep.is_some() {
             bail!(
                 "--fidelity {} runs the lagoon protocol only (no --sweep)",

@@ -154,6 +154,7 @@ pub fn run_physical<K: DockingKit>(
         .mission
         .as_ref()
         .ok_or_else(|| MissionError::NoMission(origin.into()))?;
+    scenario.check_physical(origin)?;
     let wall = Instant::now();
     let (physical, start) = mission_scenario(scenario, mission, seed);
     let sim = physical.build(base_dir, origin)?;

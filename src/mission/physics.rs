@@ -3,8 +3,10 @@
 //!
 //! Every camera tick (0.1 s) each aPad carries its current order one step further, then the
 //! world steps to the next tick:
-//! - `AwaitPool`: thrusters off (drifting, no movement), until `need` zone aMussels have
-//!   reported a battery at or below the threshold.
+//! - `AwaitPool`: loitering where it is ([`Primitive::Loiter`]: thrusters off inside a
+//!   watch circle of [`WATCH_RADIUS_M`], back to its centre when the wind or current has
+//!   carried the aPad out of it), until `need` zone aMussels have reported a battery at or
+//!   below the threshold.
 //! - `Collect`: the aMussel is told to surface; the aPad goes to where it was last known
 //!   (`GoTo` at the planner's speed through the water) until it is within
 //!   [`DOCKING_RANGE_M`] of it, then docks it with the docking loop on a free dock (its
@@ -13,8 +15,8 @@
 //!   waits up to [`IDENTIFY_S`] for the aMussels' reports: done when the one it went for
 //!   reports that it senses the coils' current; another one reporting so, or none, is let
 //!   go where it was caught (`shed`) and the collection fails.
-//! - `Charge`: thrusters off until every docked aMussel reports a battery above the
-//!   threshold; it charges through the coils per eq. 2.5 at the aMussels' θ.
+//! - `Charge`: loitering where it is until every docked aMussel reports a battery above
+//!   the threshold; it charges through the coils per eq. 2.5 at the aMussels' θ.
 //! - `Release`: `GoTo` its home, open the shutter; once the dock has let it go it is told
 //!   to sink, and the aPad leaves after [`RELEASE_SETTLE_S`].
 //!
@@ -66,6 +68,11 @@ const MAX_ORDERS_PER_TICK: usize = 16;
 pub const LOST_AFTER_FAILURES: u32 = 3;
 /// Victory radius of the mission's transits (m).
 const ARRIVED_M: f32 = 0.5;
+/// Radius of the watch circle an aPad keeps while it waits, charges or rests (m), around
+/// where its navigation put it when the order began. *assumed*: the thesis does not say
+/// how the aPad keeps station; 3 m keeps it well inside its zone at a few seconds of
+/// thrust per return.
+pub const WATCH_RADIUS_M: f32 = 3.0;
 
 /// What the aPads know of every aMussel (index `i` is aMussel id `i + 1`).
 #[derive(Clone, Debug)]
@@ -436,11 +443,11 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let id = self.apads[p].id;
         let task = match order {
             Order::Rest => {
-                self.sim.fleet.command(id, Primitive::Idle)?;
+                self.loiter(p)?;
                 Task::Rest
             }
             Order::AwaitPool { need, threshold } => {
-                self.sim.fleet.command(id, Primitive::Idle)?;
+                self.loiter(p)?;
                 Task::Await {
                     need,
                     threshold,
@@ -473,7 +480,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 amussels,
                 threshold,
             } => {
-                self.sim.fleet.command(id, Primitive::Idle)?;
+                self.loiter(p)?;
                 Task::Charge {
                     amussels,
                     threshold,
@@ -599,12 +606,16 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             } => {
                 let heard = |k: &Knowledge| k.charging_heard_s.is_some_and(|h| h >= since_s);
                 let ours = heard(&self.knowledge[amussel as usize - 1]);
-                // Another aMussel that reports charging since, and that no dock of this aPad
-                // is known to hold, was caught instead.
+                // Another aMussel that reports charging since, and that no aPad's record
+                // holds (the aPads share what they hold over Wi-Fi, as they share the
+                // reports), was caught instead.
                 let other = (1..=self.knowledge.len() as u32).find(|&m| {
                     m != amussel
                         && heard(&self.knowledge[m as usize - 1])
-                        && !self.apads[p].held.iter().any(|&(h, _)| h == m)
+                        && !self
+                            .apads
+                            .iter()
+                            .any(|a| a.held.iter().any(|&(h, _)| h == m))
                 });
                 if ours {
                     attempt.captured = true;
@@ -737,6 +748,19 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         };
         self.apads[p].task = task;
         Ok(outcome)
+    }
+
+    /// Keeps aPad `p` within [`WATCH_RADIUS_M`] of where its navigation puts it now.
+    fn loiter(&mut self, p: usize) -> Result<(), MissionError> {
+        let a = &self.sim.fleet.apads()[p];
+        let primitive = Primitive::Loiter {
+            target_m: a.estimate().position_m,
+            radius_m: WATCH_RADIUS_M,
+            speed_m_s: self.s.apad_speed_m_s as f32,
+        };
+        let id = a.id();
+        self.sim.fleet.command(id, primitive)?;
+        Ok(())
     }
 
     /// Dock `dock` of aPad `p` holds nothing latched, by its slot sensor (what it caught is

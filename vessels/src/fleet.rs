@@ -693,7 +693,12 @@ fn control(apad: &mut Apad, est: &NavEstimate, dt: f32) -> [f32; 3] {
         return [0.0; 3];
     }
     match apad.guidance.output(est) {
-        GuidanceOutput::Off => [0.0; 3],
+        // Thrusters off: the speed controller starts afresh when the guidance next asks
+        // for a speed (a loiter's next return).
+        GuidanceOutput::Off => {
+            apad.controller.reset();
+            [0.0; 3]
+        }
         GuidanceOutput::Wrench(tau) => tau,
         GuidanceOutput::Speed(nu) => apad.controller.update(nu, est.nu, dt, apad.saturated),
         GuidanceOutput::SpeedThroughWater(nu) => {

@@ -84,6 +84,16 @@ pub enum Primitive {
         target_m: [f32; 2],
         heading_rad: f32,
     },
+    /// Keep within a watch circle of `radius_m` around `target_m`, as a waiting or
+    /// charging aPad does: thrusters off while the estimate is inside it; once outside,
+    /// back towards the target at `speed_m_s` until within [`LOITER_RETURN_FRACTION`] of
+    /// the radius, then off again. Status `Holding` while drifting inside, `Running` while
+    /// returning. The heading is left to drift; a return keeps the heading it starts with.
+    Loiter {
+        target_m: [f32; 2],
+        radius_m: f32,
+        speed_m_s: f32,
+    },
     /// Follow the segment `from_m → to_m` at `speed_m_s`; arrived within `victory_radius_m`
     /// of `to_m`, then hold there.
     LineFollow {
@@ -93,6 +103,10 @@ pub enum Primitive {
         victory_radius_m: f32,
     },
 }
+
+/// Where a [`Primitive::Loiter`] return ends: this fraction of the watch radius from its
+/// target.
+pub const LOITER_RETURN_FRACTION: f32 = 0.25;
 
 /// Body-frame speed reference for approaching over dock `dock` (eqs. 2.8, 2.9):
 /// `[u v]* = R(α) [u_ref 0]ᵀ` with `α = dock·π/2`, and yaw rate `r_ref`.
@@ -156,7 +170,7 @@ impl Guidance {
         };
         self.status = match primitive {
             Primitive::GoTo { .. } | Primitive::LineFollow { .. } => PrimitiveStatus::Running,
-            Primitive::Hold { .. } => PrimitiveStatus::Holding,
+            Primitive::Hold { .. } | Primitive::Loiter { .. } => PrimitiveStatus::Holding,
             _ => PrimitiveStatus::Open,
         };
         self.primitive = primitive;
@@ -182,6 +196,15 @@ impl Guidance {
             -s * v_world[0] + c * v_world[1],
             r,
         ]
+    }
+
+    /// Towards `target` at `speed_m_s`, slowing in with the position gain.
+    fn towards(&self, target: [f32; 2], speed_m_s: f32, est: &NavEstimate) -> [f32; 3] {
+        let d = [target[0] - est.position_m[0], target[1] - est.position_m[1]];
+        let dist = d[0].hypot(d[1]);
+        let speed = speed_m_s.min(self.params.position_gain_1_s * dist);
+        let v = [d[0] / dist.max(1e-6) * speed, d[1] / dist.max(1e-6) * speed];
+        self.body_speed(v, est)
     }
 
     fn hold(&self, target: [f32; 2], est: &NavEstimate) -> [f32; 3] {
@@ -223,9 +246,29 @@ impl Guidance {
                 if self.status == PrimitiveStatus::Arrived {
                     return GuidanceOutput::Speed(self.hold(target_m, est));
                 }
-                let speed = speed_m_s.min(p.position_gain_1_s * dist);
-                let v = [d[0] / dist.max(1e-6) * speed, d[1] / dist.max(1e-6) * speed];
-                GuidanceOutput::Speed(self.body_speed(v, est))
+                GuidanceOutput::Speed(self.towards(target_m, speed_m_s, est))
+            }
+            Primitive::Loiter {
+                target_m,
+                radius_m,
+                speed_m_s,
+            } => {
+                let dist = (target_m[0] - est.position_m[0]).hypot(target_m[1] - est.position_m[1]);
+                match self.status {
+                    PrimitiveStatus::Holding if dist > radius_m => {
+                        self.status = PrimitiveStatus::Running;
+                        self.heading_ref_rad = est.heading_rad;
+                    }
+                    PrimitiveStatus::Running if dist <= LOITER_RETURN_FRACTION * radius_m => {
+                        self.status = PrimitiveStatus::Holding;
+                    }
+                    _ => {}
+                }
+                if self.status == PrimitiveStatus::Running {
+                    GuidanceOutput::Speed(self.towards(target_m, speed_m_s, est))
+                } else {
+                    GuidanceOutput::Off
+                }
             }
             Primitive::LineFollow {
                 from_m,
@@ -269,5 +312,39 @@ mod tests {
         assert!(u.abs() < 1e-6 && (v - 0.25).abs() < 1e-6 && r == 0.1);
         let [u, v, _] = dock_speed_reference(2, 0.25, 0.0);
         assert!((u + 0.25).abs() < 1e-6 && v.abs() < 1e-6);
+    }
+
+    #[test]
+    fn loiter_is_off_inside_its_circle_and_returns_to_a_quarter_of_it() {
+        let mut g = Guidance::new(GuidanceParams::default(), 0.0);
+        let loiter = Primitive::Loiter {
+            target_m: [10.0, 0.0],
+            radius_m: 2.0,
+            speed_m_s: 0.3,
+        };
+        g.set(loiter, 0.0);
+        let at = |x: f32| NavEstimate {
+            position_m: [x, 0.0],
+            ..NavEstimate::default()
+        };
+        // Inside: off, however close to the edge.
+        for x in [10.0, 11.0, 11.99] {
+            assert_eq!(g.output(&at(x)), GuidanceOutput::Off, "at x = {x}");
+            assert_eq!(g.status(), PrimitiveStatus::Holding);
+        }
+        // Out: back towards the target at the loiter's speed, until within 0.5 m of it.
+        for x in [12.5, 11.0, 10.6] {
+            let GuidanceOutput::Speed([u, v, _]) = g.output(&at(x)) else {
+                panic!("not returning at x = {x}");
+            };
+            assert!(
+                (u + 0.3).abs() < 1e-6 && v.abs() < 1e-6,
+                "u {u} v {v} at x = {x}"
+            );
+            assert_eq!(g.status(), PrimitiveStatus::Running);
+        }
+        assert_eq!(g.output(&at(10.4)), GuidanceOutput::Off);
+        assert_eq!(g.status(), PrimitiveStatus::Holding);
+        assert_eq!(g.output(&at(11.5)), GuidanceOutput::Off);
     }
 }

@@ -120,3 +120,46 @@ fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
     assert!(arrived, "never arrived");
     assert!(worst < 0.3, "cross-track error {worst} m");
 }
+
+/// Loiters (or idles) 300 s at the spawn point in current and wind; the worst distance from
+/// it (m), the thrusters' time (s) and how many returns the loiter made.
+fn keep_station(primitive: Primitive) -> (f32, f64, usize) {
+    let mut world = common::world(5.0, (0.05, 0.0), (0.0, 4.0), WaveSpec::Calm);
+    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (3.0, -2.0))], &[], &[]).unwrap();
+    fleet.command(0, primitive).unwrap();
+    let (mut worst, mut returns, mut was) = (0.0f32, 0, PrimitiveStatus::Holding);
+    common::run(&mut world, &mut fleet, 300.0, |w, f| {
+        let [x, y] = common::apad_xy(w, f, 0);
+        worst = worst.max((x - 3.0).hypot(y + 2.0));
+        let now = f.apad(0).unwrap().status();
+        returns += usize::from(was == PrimitiveStatus::Holding && now == PrimitiveStatus::Running);
+        was = now;
+    });
+    (worst, fleet.apad(0).unwrap().moving_s(), returns)
+}
+
+#[test]
+fn loiter_keeps_a_watch_circle_in_current_and_wind_at_a_fraction_of_the_thrust() {
+    let radius_m = 2.0;
+    let (idle_worst, idle_moving, _) = keep_station(Primitive::Idle);
+    let (worst, moving, returns) = keep_station(Primitive::Loiter {
+        target_m: [3.0, -2.0],
+        radius_m,
+        speed_m_s: 0.3,
+    });
+    println!(
+        "idle: drifted {idle_worst} m; loiter: worst {worst} m, {returns} returns, thrusters {moving} s of 300"
+    );
+    assert!(
+        idle_worst > 5.0 * radius_m,
+        "idle drifted only {idle_worst} m"
+    );
+    assert_eq!(idle_moving, 0.0);
+    // The drift outruns the estimate's lag only a little: within half a metre of the circle.
+    assert!(worst < radius_m + 0.5, "strayed {worst} m");
+    assert!(returns >= 3, "{returns} returns");
+    assert!(
+        moving > 0.0 && moving < 0.6 * 300.0,
+        "thrusters {moving} s of 300"
+    );
+}

@@ -15,8 +15,8 @@ use lagoon_engine::SunSpec;
 use lagoon_vessels::docking::ParameterSet;
 
 use super::{
-    FALSE_GRID_X, FALSE_GRID_Y, FalseFinds, HIT_MARGIN_MIN_PX, MODEL_VERSION, MeasurementModel,
-    ROI_TOP_E_Y, RangeBin, Source, SunClass, Table,
+    FALSE_GRID_X, FALSE_GRID_Y, FalseFinds, HIT_MARGIN_MIN_PX, MIN_MEMORY_PAIRS, MODEL_VERSION,
+    MeasurementModel, Memory, ROI_TOP_E_Y, RangeBin, Source, SunClass, Table,
 };
 use crate::render::capture::{CapView, cap_views_in};
 use crate::render::{Renderer, Sensor};
@@ -152,6 +152,7 @@ pub fn empty_model(command: &str) -> MeasurementModel {
                             box_px: [0.0; 2],
                         },
                         score: 1.0,
+                        memory: Memory::NONE,
                     });
                 }
             }
@@ -196,30 +197,53 @@ struct Evidence {
     no_hit_frames: u32,
     false_centres: Vec<[f64; 2]>,
     false_sizes: Vec<[f32; 2]>,
+    /// The same cap on consecutive frames of an approach: its outcomes then and now.
+    pairs: Vec<Pair>,
 }
 
-/// Tallies one source's find on one frame.
+/// One cap's outcome on two consecutive frames of an approach.
+#[derive(Clone, Copy, Debug)]
+struct Pair {
+    dt_s: f64,
+    then: Outcome,
+    now: Outcome,
+}
+
+/// Whether a source hit one findable cap on one frame, and the cap's range bin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Outcome {
+    mussel_id: u32,
+    bin: usize,
+    hit: bool,
+}
+
+/// Tallies one source's find on one frame; the outcome on every findable cap.
 fn tally(
     model: &MeasurementModel,
     evidence: &mut Evidence,
     views: &[CapView],
     find: Option<Detection>,
-) {
-    let mut hit = false;
+) -> Vec<Outcome> {
+    let mut outcomes = Vec::new();
     for view in views.iter().filter(|v| MeasurementModel::findable(v)) {
         let (Some(bin), Some(centre)) = (model.range_bin(view.range_m), view.centre) else {
             continue;
         };
         evidence.frames[bin] += 1;
-        if let Some(d) = find.filter(|d| hits(d, view)) {
+        let on_cap = find.filter(|d| hits(d, view));
+        if let Some(d) = on_cap {
             let e = d.centre();
             evidence.errors[bin].push([e[0] - f64::from(centre[0]), e[1] - f64::from(centre[1])]);
             evidence.scores.push(d.score);
-            hit = true;
         }
+        outcomes.push(Outcome {
+            mussel_id: view.mussel_id,
+            bin,
+            hit: on_cap.is_some(),
+        });
     }
-    if hit {
-        return;
+    if outcomes.iter().any(|o| o.hit) {
+        return outcomes;
     }
     evidence.no_hit_frames += 1;
     if let Some(d) = find.filter(|d| !views.iter().any(|v| hits(d, v))) {
@@ -227,6 +251,45 @@ fn tally(
         evidence
             .false_sizes
             .push([d.bbox_px[2] - d.bbox_px[0], d.bbox_px[3] - d.bbox_px[1]]);
+    }
+    outcomes
+}
+
+/// The memory of `pairs` given each bin's `p_detect`: the correlation of the outcomes less
+/// their bins' rates, and the correlation time it means at the pairs' mean spacing.
+fn memory(bins: &[RangeBin], pairs: &[Pair]) -> Memory {
+    let n = pairs.len() as u32;
+    if n == 0 {
+        return Memory::NONE;
+    }
+    let mean_dt_s = pairs.iter().map(|p| p.dt_s).sum::<f64>() / f64::from(n);
+    let residual = |o: &Outcome| f64::from(u8::from(o.hit)) - bins[o.bin].p_detect;
+    let (mut ab, mut aa, mut bb) = (0.0, 0.0, 0.0);
+    for p in pairs {
+        let (a, b) = (residual(&p.then), residual(&p.now));
+        ab += a * b;
+        aa += a * a;
+        bb += b * b;
+    }
+    let correlation = if aa > 0.0 && bb > 0.0 {
+        (ab / (aa * bb).sqrt()).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    // Only a correlation beyond twice its standard error (≈ 1/√n when there is none) is
+    // taken as memory: the exponential would carry noise at the pairs' spacing to a large
+    // correlation at the loop's shorter one.
+    let significant = correlation > 2.0 / f64::from(n).sqrt();
+    let memory_s = if n >= MIN_MEMORY_PAIRS && significant && mean_dt_s > 0.0 {
+        -mean_dt_s / correlation.min(0.99).ln()
+    } else {
+        0.0
+    };
+    Memory {
+        pairs: n,
+        mean_dt_s,
+        correlation,
+        memory_s,
     }
 }
 
@@ -301,6 +364,7 @@ fn fill(table: &mut Table, evidence: &Evidence) {
     if !evidence.scores.is_empty() {
         table.score = evidence.scores.iter().sum::<f32>() / evidence.scores.len() as f32;
     }
+    table.memory = memory(&table.bins, &evidence.pairs);
 }
 
 /// Renders `plan`'s approaches with `renderer`, runs the docking vision (with `detector`) on
@@ -331,6 +395,8 @@ pub fn calibrate(
         let sensor = condition.sensor;
         let field = approach_wavefield(&approach_params);
         let mut vision = DockingVision::new(sensor, &params, Some(&mut *detector))?;
+        // Per source: the previous frame's time, table and outcomes.
+        let mut previous: [Option<(f64, usize, Vec<Outcome>)>; 2] = [None, None];
         for (k, snapshot) in approach_snapshots(&approach_params).iter().enumerate() {
             let frame = renderer
                 .render(snapshot, sensor, approach_params.seed ^ k as u64, true)
@@ -343,16 +409,35 @@ pub fn calibrate(
             let offset = views.first().map_or(0.0, |v| v.sun_offset_rad);
             let sun = model.sun_class(sensor, snapshot.sun.elevation_deg, offset);
             let hs = model.hs_class(condition.hs_m);
-            for (source, find) in [
+            for (s, (source, find)) in [
                 (Source::Threshold, seen.threshold),
                 (Source::Detector, seen.detector),
-            ] {
+            ]
+            .into_iter()
+            .enumerate()
+            {
                 let Some(t) = model.tables.iter().position(|t| {
                     (t.sensor, t.source, t.sun, t.hs_class) == (sensor, source, sun, hs)
                 }) else {
+                    previous[s] = None;
                     continue;
                 };
-                tally(&model, &mut evidence[t], &views, find);
+                let now = tally(&model, &mut evidence[t], &views, find);
+                // A pair when the previous frame was in the same table and saw the same cap.
+                if let Some((then_s, then_t, then)) = &previous[s]
+                    && *then_t == t
+                {
+                    for o in &now {
+                        if let Some(p) = then.iter().find(|p| p.mussel_id == o.mussel_id) {
+                            evidence[t].pairs.push(Pair {
+                                dt_s: snapshot.time_s - then_s,
+                                then: *p,
+                                now: *o,
+                            });
+                        }
+                    }
+                }
+                previous[s] = Some((snapshot.time_s, t, now));
             }
             done += 1;
             progress(done, total);
@@ -363,4 +448,69 @@ pub fn calibrate(
     }
     model.frames_rendered = done as u32;
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` pairs of one cap's outcomes `dt_s` apart from a two-state chain with hit rate `p`
+    /// and correlation `rho` per pair.
+    fn chain_pairs(p: f64, rho: f64, dt_s: f64, n: usize) -> Vec<Pair> {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let outcome = |hit| Outcome {
+            mussel_id: 1,
+            bin: 0,
+            hit,
+        };
+        let mut hit = rng.random::<f64>() < p;
+        (0..n)
+            .map(|_| {
+                let then = hit;
+                let p_next = p + rho * (f64::from(u8::from(then)) - p);
+                hit = rng.random::<f64>() < p_next;
+                Pair {
+                    dt_s,
+                    then: outcome(then),
+                    now: outcome(hit),
+                }
+            })
+            .collect()
+    }
+
+    fn bins(p: f64) -> Vec<RangeBin> {
+        vec![RangeBin {
+            frames: 1,
+            hits: 1,
+            p_detect: p,
+            bias: [0.0; 2],
+            sigma: [0.0; 2],
+        }]
+    }
+
+    #[test]
+    fn the_memory_of_a_markov_chain_is_its_correlation_time() {
+        // ρ = 0.6 per 0.45 s: τ = −0.45 / ln 0.6 ≈ 0.881 s.
+        let m = memory(&bins(0.7), &chain_pairs(0.7, 0.6, 0.45, 20_000));
+        let tau = -0.45 / 0.6f64.ln();
+        assert!((m.correlation - 0.6).abs() < 0.02, "{m:?}");
+        assert!(
+            (m.memory_s - tau).abs() < 0.05 * tau,
+            "{m:?}, expected τ {tau:.3}"
+        );
+        assert!((m.mean_dt_s - 0.45).abs() < 1e-12);
+        // Independent outcomes: no memory.
+        let m = memory(&bins(0.7), &chain_pairs(0.7, 0.0, 0.45, 20_000));
+        assert!(m.correlation.abs() < 0.03, "{m:?}");
+        assert!(m.memory_s < 0.15, "{m:?}");
+        // Too few pairs, or none: none.
+        let few = chain_pairs(0.7, 0.9, 0.45, (MIN_MEMORY_PAIRS - 1) as usize);
+        assert_eq!(memory(&bins(0.7), &few).memory_s, 0.0);
+        assert_eq!(memory(&bins(0.7), &[]), Memory::NONE);
+        // A bin every draw hits carries no evidence of memory.
+        assert_eq!(
+            memory(&bins(1.0), &chain_pairs(1.0, 0.5, 0.45, 100)).memory_s,
+            0.0
+        );
+    }
 }

@@ -7,6 +7,11 @@
 //! vision ([`crate::vision::docking::DockingVision`]) on rendered approaches, stored as JSON
 //! (`assets/calibration/vision-measurement.json`), drawn from by [`ModelVision`].
 //!
+//! Misses come in runs (a cap behind a crest or in the glare stays there for a while): per
+//! table, `memory_s` is the correlation time of one cap's hit/miss sequence, so a draw
+//! `dt` after the last draw on the same cap leans towards that outcome by `exp(−dt/τ)`
+//! (a two-state Markov chain whose stationary rate is still the bin's `p_detect`).
+//!
 //! A find **hits** a cap when its box centre lies inside the cap's projected box grown by
 //! half its size on each side (at least [`HIT_MARGIN_MIN_PX`]); a find that hits no cap is
 //! **false**. The false-find rate is conditional: `p_false` is the chance of a false find in
@@ -27,7 +32,7 @@ use crate::render::capture::CapView;
 pub use vision::ModelVision;
 
 /// Layout version of the calibration file.
-pub const MODEL_VERSION: u32 = 1;
+pub const MODEL_VERSION: u32 = 2;
 /// Smallest margin (px) by which a cap's projected box is grown to decide a hit.
 pub const HIT_MARGIN_MIN_PX: f32 = 8.0;
 /// Columns (along `e_x`) of the grid that locates false finds.
@@ -138,6 +143,55 @@ pub struct Table {
     pub false_finds: FalseFinds,
     /// Mean score of a hit (1 for the thresholders).
     pub score: f32,
+    /// The hit/miss sequence of one cap: its memory and the evidence.
+    pub memory: Memory,
+}
+
+/// How long a cap's hit or miss is remembered: the correlation between the outcomes of
+/// draws on the same cap `dt` apart is `exp(−dt / memory_s)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Memory {
+    /// Pairs of consecutive frames with the same cap findable in both.
+    pub pairs: u32,
+    /// Mean time between the frames of a pair (s).
+    pub mean_dt_s: f64,
+    /// Correlation of the pairs' outcomes, each less its bin's `p_detect`.
+    pub correlation: f64,
+    /// Correlation time (s); 0 when the outcomes are taken as independent (a correlation
+    /// within twice its standard error of none, or fewer than [`MIN_MEMORY_PAIRS`] pairs).
+    pub memory_s: f64,
+}
+
+/// Fewest pairs from which a table's [`Memory`] is fitted.
+pub const MIN_MEMORY_PAIRS: u32 = 30;
+
+impl Memory {
+    /// No memory: every draw independent.
+    pub const NONE: Memory = Memory {
+        pairs: 0,
+        mean_dt_s: 0.0,
+        correlation: 0.0,
+        memory_s: 0.0,
+    };
+
+    /// Correlation of two draws on the same cap `dt_s` apart.
+    pub fn rho(&self, dt_s: f64) -> f64 {
+        if self.memory_s > 0.0 {
+            (-dt_s.max(0.0) / self.memory_s).exp()
+        } else {
+            0.0
+        }
+    }
+
+    /// The chance of a hit on a cap whose bin gives `p`, `dt_s` after a draw on it that
+    /// hit or missed (`last: (dt_s, hit)`; `None`: never drawn on).
+    pub fn p_hit(&self, p: f64, last: Option<(f64, bool)>) -> f64 {
+        match last {
+            Some((dt_s, hit)) => p + self.rho(dt_s) * (f64::from(u8::from(hit)) - p),
+            None => p,
+        }
+    }
 }
 
 /// The whole calibration file.
@@ -313,6 +367,16 @@ impl MeasurementModel {
             }
             if !(0.0..=1.0).contains(&t.score) {
                 return bad(f("score"), "a score in [0, 1]");
+            }
+            let m = &t.memory;
+            if !(m.mean_dt_s.is_finite() && m.mean_dt_s >= 0.0) {
+                return bad(f("memory.mean_dt_s"), "a time ≥ 0 s");
+            }
+            if !(-1.0..=1.0).contains(&m.correlation) {
+                return bad(f("memory.correlation"), "a correlation in [−1, 1]");
+            }
+            if !(m.memory_s.is_finite() && m.memory_s >= 0.0) {
+                return bad(f("memory.memory_s"), "a time ≥ 0 s");
             }
             let dup = self.tables[..i].iter().any(|o| {
                 (o.sensor, o.source, o.sun, o.hs_class) == (t.sensor, t.source, t.sun, t.hs_class)

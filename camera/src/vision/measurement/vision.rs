@@ -39,6 +39,8 @@ struct Draws {
     rng: ChaCha8Rng,
     /// The detector's find on the frame it works on.
     in_flight: Option<Detection>,
+    /// Per source and cap (aMussel id): when it was last drawn on and whether it was hit.
+    last: Vec<(Source, u32, f64, bool)>,
 }
 
 impl ModelVision {
@@ -57,6 +59,7 @@ impl ModelVision {
                 model,
                 rng: ChaCha8Rng::seed_from_u64(seed),
                 in_flight: None,
+                last: Vec::new(),
             },
             threshold_due: DelayLine::new(params.thresholder_latency_s),
             schedule: DetectorSchedule::new(params.detector_latency_s),
@@ -87,7 +90,7 @@ impl ModelVision {
         time_s: f64,
         pan_moving: bool,
     ) -> Seen {
-        let find = self.draws.draw(Source::Threshold, caps, conditions);
+        let find = self.draws.draw(Source::Threshold, caps, conditions, time_s);
         self.threshold_due.push(time_s, find);
         let threshold = self.threshold_due.due(time_s).last().flatten();
         let Ok(detector) = self.schedule.tick(
@@ -96,6 +99,7 @@ impl ModelVision {
                 draws: &mut self.draws,
                 caps,
                 conditions,
+                time_s,
             },
         );
         track(&mut self.tracker, time_s, pan_moving, threshold, detector)
@@ -103,14 +107,16 @@ impl ModelVision {
 }
 
 impl Draws {
-    /// What `source` reports on one frame: the largest cap it finds (each findable cap with
-    /// its bin's `p_detect`), its centre displaced by the bin's bias and σ; else a false find
-    /// with `p_false`.
+    /// What `source` reports on the frame of `time_s`: the largest cap it finds (each
+    /// findable cap with its bin's `p_detect`, leaning towards the outcome of the last draw
+    /// on that cap by the table's [`super::Memory`]), its centre displaced by the bin's bias
+    /// and σ; else a false find with `p_false`.
     fn draw(
         &mut self,
         source: Source,
         caps: &[CapView],
         conditions: &MeasurementConditions,
+        time_s: f64,
     ) -> Option<Detection> {
         if conditions.dark {
             return None;
@@ -134,7 +140,21 @@ impl Draws {
             let Some(bin) = model.range_bin(cap.range_m).map(|b| &table.bins[b]) else {
                 continue;
             };
-            if !MeasurementModel::findable(cap) || u >= bin.p_detect {
+            if !MeasurementModel::findable(cap) {
+                continue;
+            }
+            let last = self
+                .last
+                .iter()
+                .position(|&(s, id, ..)| s == source && id == cap.mussel_id);
+            let before = last.map(|i| (time_s - self.last[i].2, self.last[i].3));
+            let hit = u < table.memory.p_hit(bin.p_detect, before);
+            let record = (source, cap.mussel_id, time_s, hit);
+            match last {
+                Some(i) => self.last[i] = record,
+                None => self.last.push(record),
+            }
+            if !hit {
                 continue;
             }
             let e = [0, 1].map(|i| {
@@ -206,15 +226,17 @@ struct ModelJob<'v, 'c> {
     draws: &'v mut Draws,
     caps: &'c [CapView],
     conditions: &'c MeasurementConditions,
+    /// The frame's time (s).
+    time_s: f64,
 }
 
 impl DetectorJob for ModelJob<'_, '_> {
     type Error = Infallible;
 
     fn start(&mut self) -> Result<(), Infallible> {
-        self.draws.in_flight = self
-            .draws
-            .draw(Source::Detector, self.caps, self.conditions);
+        self.draws.in_flight =
+            self.draws
+                .draw(Source::Detector, self.caps, self.conditions, self.time_s);
         Ok(())
     }
 
