@@ -49,6 +49,35 @@ fn add_fault(s: &mut Scenario, at_s: f64, kind: FaultKind) {
     s.faults.push(FaultSpec { at_s, kind });
 }
 
+/// The text of the one-aMussel test mission, for edited copies.
+fn one_amussel_text() -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron"),
+    )
+    .expect("readable")
+}
+
+/// `lagoon mission --method greedy --seed 0 --json` of `scenario` at `fidelity` into `out`,
+/// with `extra` arguments.
+fn lagoon_mission(
+    scenario: &Path,
+    fidelity: &str,
+    out: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    let command = [
+        "mission",
+        "--method",
+        "greedy",
+        "--seed",
+        "0",
+        "--json",
+        "--fidelity",
+        fidelity,
+    ];
+    common::lagoon(&command, scenario, out, extra)
+}
+
 fn events_of<'a>(r: &'a MissionRun, kind: &str) -> Vec<&'a Event> {
     r.result.events.iter().filter(|e| e.kind == kind).collect()
 }
@@ -301,10 +330,7 @@ fn one_seed_reproduces_a_physics_mission_bit_for_bit() {
 
 #[test]
 fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron"),
-    )
-    .expect("readable");
+    let text = one_amussel_text();
     let bad = text.replace(
         "    mission: PlannerScenario(",
         "    faults: [(at_s: 10.0, kind: ThrusterLoss(apad: 2, thruster: 0, effectiveness: 0.5))],\n    mission: PlannerScenario(",
@@ -322,10 +348,7 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
 
 #[test]
 fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron"),
-    )
-    .expect("readable");
+    let text = one_amussel_text();
     let failing = text.replace(
         "        surface_on_departure: true,\n",
         "        surface_on_departure: true,\n        thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),\n",
@@ -337,25 +360,7 @@ fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
     let file = dir.join("failing.ron");
     std::fs::write(&file, &failing).unwrap();
     let out = dir.join("out");
-    let run = |fidelity: &str| {
-        std::process::Command::new(env!("CARGO_BIN_EXE_lagoon"))
-            .args([
-                "mission",
-                "--method",
-                "greedy",
-                "--seed",
-                "0",
-                "--fidelity",
-                fidelity,
-            ])
-            .arg("--scenario")
-            .arg(&file)
-            .arg("--out")
-            .arg(&out)
-            .args(["--mission-s", "60", "--json"])
-            .output()
-            .expect("lagoon runs")
-    };
+    let run = |fidelity: &str| lagoon_mission(&file, fidelity, &out, &["--mission-s", "60"]);
     for fidelity in ["physics", "pixels"] {
         let refused = run(fidelity);
         let stderr = String::from_utf8_lossy(&refused.stderr);
@@ -384,23 +389,12 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
     let out = std::env::temp_dir().join(format!("lagoon-mission-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron");
-    let output = std::process::Command::new(env!("CARGO_BIN_EXE_lagoon"))
-        .args([
-            "mission",
-            "--method",
-            "greedy",
-            "--seed",
-            "0",
-            "--fidelity",
-            "physics",
-        ])
-        .arg("--scenario")
-        .arg(&scenario)
-        .arg("--out")
-        .arg(&out)
-        .args(["--mission-s", "300", "--json", "--ros2-bag"])
-        .output()
-        .expect("lagoon runs");
+    let output = lagoon_mission(
+        &scenario,
+        "physics",
+        &out,
+        &["--mission-s", "300", "--ros2-bag"],
+    );
     assert!(
         output.status.success(),
         "{}",

@@ -3,7 +3,6 @@
 //! seed gives one report; bad timelines are refused before anything runs.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 mod common;
 
@@ -32,15 +31,12 @@ fn out_dir(name: &str) -> PathBuf {
 
 /// Runs `lagoon stress` on `scenario` at physics fidelity; exit status and `report.json`.
 fn stress(scenario: &Path, out: &Path, extra: &[&str]) -> (Option<i32>, Value, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_lagoon"))
-        .args(["stress", "--fidelity", "physics", "--json"])
-        .arg("--scenario")
-        .arg(scenario)
-        .arg("--out")
-        .arg(out)
-        .args(extra)
-        .output()
-        .expect("lagoon runs");
+    let output = common::lagoon(
+        &["stress", "--fidelity", "physics", "--json"],
+        scenario,
+        out,
+        extra,
+    );
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
     let report = std::fs::read_to_string(out.join("report.json"))
         .unwrap_or_else(|e| panic!("report.json: {e}\n{stderr}"));

@@ -36,6 +36,21 @@ def test_a_velocity_command_moves_the_apad_forward():
     assert x > 0.5 and abs(y) < 0.3, (x, y)
 
 
+def test_a_loiter_brings_the_apad_back_into_its_watch_circle():
+    sim = lagoon.Simulation(lagoon.Scenario.default())
+    start = sim.poses()[0, :2].copy()
+    sim.command(1, "velocity_through_water", nu=[0.3, 0.0, 0.0])
+    sim.step(1000)
+    away = float(np.linalg.norm(sim.poses()[0, :2] - start))
+    assert away > 1.5, away
+    assert "loiter" in lagoon.PRIMITIVES
+    sim.command(1, "loiter", target_m=[float(start[0]), float(start[1])], radius_m=1.0, speed_m_s=0.3)
+    sim.step(3000)
+    back = float(np.linalg.norm(sim.poses()[0, :2] - start))
+    # Returned to within a quarter of the radius, then drifting inside the circle.
+    assert back < 1.0, (away, back)
+
+
 def test_same_seed_same_run_and_frames():
     scenario = lagoon.Scenario.default()
     a, b = lagoon.Simulation(scenario, seed=5), lagoon.Simulation(scenario, seed=5)

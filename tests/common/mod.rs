@@ -1,5 +1,6 @@
-//! Helpers shared by the integration tests that check Lagoon's files with the field's own
-//! tools in the repository's venv (`scripts/setup.sh` installs them).
+//! Helpers shared by the integration tests: the `lagoon` binary on a scenario, and the
+//! field's own tools in the repository's venv (`scripts/setup.sh` installs them) that check
+//! Lagoon's files.
 
 // Each test binary that includes this module uses some of its helpers, not all.
 #![allow(dead_code)]
@@ -9,6 +10,24 @@ use std::process::Command;
 
 use lagoon_camera::vision::runtime::repo_root;
 use serde_json::Value;
+
+/// `lagoon <command…> --scenario <scenario> --out <out> <extra…>`, run to its end.
+pub fn lagoon(
+    command: &[&str],
+    scenario: &Path,
+    out: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lagoon"))
+        .args(command)
+        .arg("--scenario")
+        .arg(scenario)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .expect("lagoon runs")
+}
 
 /// The venv's Python; panics when `scripts/setup.sh` has not made it.
 pub fn venv_python() -> PathBuf {
