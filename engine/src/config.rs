@@ -61,6 +61,9 @@ pub struct WorldConfig {
 pub const MIN_DEPTH_M: f32 = 0.2;
 /// Deepest seabed accepted (m below still water).
 pub const MAX_DEPTH_M: f32 = 200.0;
+/// Largest |x| or |y| of an area vertex (m): a 10 km square around the origin, whose flat
+/// seabed is ≈ 260 × 260 tiles.
+pub const MAX_AREA_COORD_M: f32 = 5000.0;
 
 fn default_water_density() -> f32 {
     1025.0
@@ -70,15 +73,14 @@ impl WorldConfig {
     /// Checks every range and consistency rule.
     /// Paths are relative to the world section.
     pub fn validate(&self) -> Result<(), FieldError> {
-        if self.area.len() < 3
-            || self
-                .area
-                .iter()
-                .any(|(x, y)| !x.is_finite() || !y.is_finite())
-        {
+        let within = |v: f32| v.is_finite() && v.abs() <= MAX_AREA_COORD_M;
+        if self.area.len() < 3 || self.area.iter().any(|&(x, y)| !within(x) || !within(y)) {
             return Err(FieldError::new(
                 "area",
-                "a polygon of at least 3 finite (x_m, y_m) vertices",
+                format!(
+                    "a polygon of at least 3 (x_m, y_m) vertices within ±{MAX_AREA_COORD_M} m \
+                     of the origin"
+                ),
             ));
         }
         if polygon_area(&self.area).abs() < 1.0 {
@@ -173,5 +175,24 @@ mod tests {
         );
         assert!(!config.contains(1000.0, 1000.0));
         assert!(!config.contains(-1.0, 1.0));
+    }
+
+    #[test]
+    fn an_area_beyond_ten_kilometres_is_refused_before_its_seabed_is_tiled() {
+        let config = |far: f32| WorldConfig {
+            area: vec![(0.0, 0.0), (far, 0.0), (0.0, 10.0)],
+            water_density_kg_m3: 1025.0,
+            seabed: SeabedSpec::Flat { depth_m: 3.0 },
+            waves: WaveSpec::Calm,
+            current: CurrentSpec::default(),
+            wind: WindSpec::default(),
+            sun: SunSpec::default(),
+        };
+        assert_eq!(config(MAX_AREA_COORD_M).validate(), Ok(()));
+        for far in [MAX_AREA_COORD_M + 1.0, 1.8e19, f32::INFINITY, f32::NAN] {
+            let e = config(far).validate().expect_err("refused");
+            assert_eq!(e.path, "area", "{far}");
+            assert!(e.expected.contains("±5000 m"), "{far}: {e:?}");
+        }
     }
 }
