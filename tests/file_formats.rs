@@ -3,7 +3,8 @@
 //! swapped), give an error or run: never a panic. Every committed physics scenario (read,
 //! validated and, when valid, built and stepped), every planner scenario (read, validated
 //! and, when valid, its start state drawn and partitioned) and the vision calibration file
-//! (read and validated).
+//! (read and validated). `LAGOON_MUTANT_SEED=N` draws another set of mutants;
+//! `LAGOON_MUTANT_TRACE=1` prints each before it is tried (to find one that aborts).
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -18,7 +19,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 /// Mutants per file.
-const MUTANTS: usize = 300;
+const MUTANTS: usize = 1000;
 /// Most valid mutants of one file that are built and stepped (a build takes tens of
 /// milliseconds to seconds: the larger areas' seabeds, the bathymetry grids).
 const MAX_BUILDS: usize = 3;
@@ -116,10 +117,17 @@ fn mutate(text: &str, rng: &mut StdRng) -> (String, String) {
 /// `check` returns whether the mutant was valid.
 fn survive(path: &Path, seed: u64, mut check: impl FnMut(&str) -> bool) -> (Vec<String>, usize) {
     let text = std::fs::read_to_string(path).expect("readable");
-    let mut rng = StdRng::seed_from_u64(seed);
+    let offset: u64 = std::env::var("LAGOON_MUTANT_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    let mut rng = StdRng::seed_from_u64(seed ^ offset.wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let (mut panics, mut valid) = (Vec::new(), 0);
     for k in 0..MUTANTS {
         let (mutant, what) = mutate(&text, &mut rng);
+        if std::env::var_os("LAGOON_MUTANT_TRACE").is_some() {
+            eprintln!("{} mutant {k}: {what}", path.display());
+        }
         match catch_unwind(AssertUnwindSafe(|| check(&mutant))) {
             Ok(ok) => valid += usize::from(ok),
             Err(e) => {

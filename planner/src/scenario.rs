@@ -200,6 +200,18 @@ impl Default for PlannerScenario {
 /// lagoon, small enough that distances and areas stay finite.
 pub const MAX_COORDINATE_M: f64 = 1.0e6;
 
+/// Upper limits of the scenario's counts, `(field, most)`: beyond them a run would exhaust
+/// memory before it starts (every aMussel, dock and window slot is allocated) or not end.
+pub const COUNT_LIMITS: [(&str, usize); 7] = [
+    ("amussels", 1000),
+    ("docks", 64),
+    ("cma_window", 100_000),
+    ("kmeans.restarts", 1000),
+    ("kmeans.max_iterations", 100_000),
+    ("de.population", 10_000),
+    ("de.generations", 1_000_000),
+];
+
 impl PlannerScenario {
     /// Parses and validates RON text; `origin` names it in errors (usually the file path).
     pub fn from_ron_str(text: &str, origin: &str) -> Result<Self, ScenarioError> {
@@ -352,6 +364,18 @@ impl PlannerScenario {
             format!("at most 1, got {}", self.full_threshold)
         })?;
         check(self.docks >= 1, "docks", || "at least 1 dock".into())?;
+        let counts = [
+            self.amussels,
+            self.docks,
+            self.cma_window,
+            self.kmeans.restarts,
+            self.kmeans.max_iterations,
+            self.de.population,
+            self.de.generations,
+        ];
+        for ((field, most), n) in COUNT_LIMITS.into_iter().zip(counts) {
+            check(n <= most, field, || format!("at most {most}, got {n}"))?;
+        }
         for (field, v) in [("dock_s", self.dock_s), ("undock_s", self.undock_s)] {
             check(v >= 0.0 && v.is_finite(), field, || {
                 format!("a non-negative duration, got {v}")
@@ -474,5 +498,29 @@ mod tests {
             PlannerScenario::from_ron_str("PlannerScenario()", "t").unwrap(),
             PlannerScenario::default()
         );
+    }
+
+    #[test]
+    fn counts_beyond_their_limits_are_refused_before_anything_is_allocated() {
+        for (field, most) in COUNT_LIMITS {
+            let value = |n: usize| {
+                let (section, name) = field.split_once('.').unwrap_or(("", field));
+                let entry = format!("{name}: {n}");
+                let body = if section.is_empty() {
+                    entry
+                } else {
+                    format!("{section}: ({entry})")
+                };
+                PlannerScenario::from_ron_str(&format!("PlannerScenario({body})"), "t.ron")
+            };
+            assert!(value(most).is_ok(), "{field} at {most}");
+            let err = value(most + 1).expect_err(field).to_string();
+            assert!(
+                err.contains(&format!("`{field}`")) && err.contains(&format!("at most {most}")),
+                "{field}: {err}"
+            );
+            // The count that made a 64 GiB allocation abort the process.
+            assert!(value(4_294_967_296).is_err(), "{field}");
+        }
     }
 }
