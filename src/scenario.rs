@@ -17,7 +17,7 @@ use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use lagoon_camera::render::snapshot::Environment;
+use lagoon_camera::render::snapshot::{Environment, MAX_MUSSELS, MAX_WAVE_COMPONENTS};
 use lagoon_engine::rng::RngStreams;
 
 use crate::invariants::Bounds;
@@ -304,6 +304,40 @@ impl Scenario {
             )),
             _ => Ok(()),
         }
+    }
+
+    /// Refuses what the renderer cannot draw, for the commands that render (`dock`,
+    /// `dock-campaign`, `dataset --scenario`, `bench dock`, pixel fidelity), located in the
+    /// scenario's text: more than [`MAX_MUSSELS`] aMussels (listed, or a mission's) or a
+    /// sea of more than [`MAX_WAVE_COMPONENTS`] components.
+    pub fn check_renderable(&self, origin: &str) -> Result<(), ScenarioError> {
+        let (field, mussels) = match &self.mission {
+            Some(m) => ("mission.amussels", m.amussels),
+            None => ("amussels", self.amussels.len()),
+        };
+        if mussels > MAX_MUSSELS {
+            return Err(self.invalid(
+                origin,
+                FieldError::new(
+                    field,
+                    format!("at most {MAX_MUSSELS} aMussels for the renderer, got {mussels}"),
+                ),
+            ));
+        }
+        let components = self.world.waves.component_count();
+        if components > MAX_WAVE_COMPONENTS {
+            return Err(self.invalid(
+                origin,
+                FieldError::new(
+                    "world.waves.components",
+                    format!(
+                        "at most {MAX_WAVE_COMPONENTS} wave components for the renderer, got \
+                         {components}"
+                    ),
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The error `e` (its path as [`Scenario::validate`] gives it), located in the text the

@@ -197,7 +197,7 @@ pub fn validate(
                 ),
             ));
         }
-        let n = component_count(&sea.0) + component_count(to);
+        let n = sea.0.component_count() + to.component_count();
         if n > MAX_WAVE_COMPONENTS {
             return Err(FieldError::new(
                 format!("timeline[{i}].set"),
@@ -217,14 +217,6 @@ fn dotted(field: &str) -> String {
         String::new()
     } else {
         format!(".{field}")
-    }
-}
-
-fn component_count(spec: &WaveSpec) -> usize {
-    match spec {
-        WaveSpec::Calm => 0,
-        WaveSpec::Regular { .. } => 1,
-        WaveSpec::Irregular { components, .. } => *components,
     }
 }
 

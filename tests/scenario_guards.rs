@@ -272,3 +272,73 @@ fn bodies_below_a_bathymetry_bed_are_refused_at_build() {
         0,
     );
 }
+
+#[test]
+fn what_the_renderer_cannot_draw_is_refused_before_a_rendering_command_writes_anything() {
+    let base = default_text();
+    let many: String = (3..=40)
+        .map(|i| {
+            format!(
+                "        (id: {i}, position_m: ({:.1}, {:.1}), mode: Sink),\n",
+                (i % 8) as f32 - 4.0,
+                -5.0 - (i / 8) as f32
+            )
+        })
+        .collect();
+    let crowded = edit(
+        &base,
+        "        (id: 2, position_m: (-3.0, 2.0), mode: Sink),\n",
+        &format!("        (id: 2, position_m: (-3.0, 2.0), mode: Sink),\n{many}"),
+    );
+    let rough = edit(&base, "components: 32", "components: 65");
+    let dir = std::env::temp_dir().join(format!("lagoon-renderable-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text, field, needle, expected) in [
+        (
+            "crowded",
+            &crowded,
+            "amussels",
+            "amussels:",
+            "at most 32 aMussels for the renderer, got 40",
+        ),
+        (
+            "rough",
+            &rough,
+            "world.waves.components",
+            "components:",
+            "at most 64 wave components",
+        ),
+    ] {
+        // Valid as a scenario: a mission or `lagoon run` may simulate it.
+        Scenario::from_ron_str(text, "ok.ron").expect("valid without rendering");
+        let file = dir.join(format!("{name}.ron"));
+        std::fs::write(&file, text).unwrap();
+        for command in [&["dock"][..], &["dataset", "--frames", "2"][..]] {
+            let out = dir.join(format!("{name}-out"));
+            let output = std::process::Command::new(env!("CARGO_BIN_EXE_lagoon"))
+                .args(command)
+                .arg("--scenario")
+                .arg(&file)
+                .arg("--out")
+                .arg(&out)
+                .output()
+                .expect("lagoon runs");
+            let stderr = String::from_utf8_lossy(&output.stderr);
+            assert_eq!(
+                output.status.code(),
+                Some(1),
+                "{command:?} {name}: {stderr}"
+            );
+            let (line, column) = at(text, needle, 0);
+            let head = format!("{}:{line}:{column}: `{field}`: expected ", file.display());
+            assert!(
+                stderr.contains(&head),
+                "{command:?} {name}: want {head}\n got {stderr}"
+            );
+            assert!(stderr.contains(expected), "{command:?} {name}: {stderr}");
+            assert!(!out.exists(), "{command:?} {name}: --out was created");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

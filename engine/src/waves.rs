@@ -88,6 +88,18 @@ pub enum WaveSpec {
     },
 }
 
+impl WaveSpec {
+    /// How many components the wavefield of this spec has (the renderer draws at most
+    /// 64).
+    pub fn component_count(&self) -> usize {
+        match self {
+            WaveSpec::Calm => 0,
+            WaveSpec::Regular { .. } => 1,
+            WaveSpec::Irregular { components, .. } => *components,
+        }
+    }
+}
+
 fn default_spreading() -> f32 {
     10.0
 }

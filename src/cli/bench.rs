@@ -62,6 +62,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
 fn dock(path: Option<&std::path::Path>, json: bool) -> anyhow::Result<()> {
     let (scenario, origin, base_dir) =
         Scenario::load_or_embedded(path, DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN)?;
+    scenario.check_renderable(&origin)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer = Renderer::new(KinectModel::default())?;
     let mut detector = load_detector()?;

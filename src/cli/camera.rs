@@ -66,6 +66,7 @@ pub fn run(command: CameraCommand) -> anyhow::Result<()> {
 /// [`DatasetArgs::scenario`] for what is kept).
 fn scene_base(path: &Path) -> anyhow::Result<SceneBase> {
     let scenario = Scenario::load(path)?;
+    scenario.check_renderable(&path.display().to_string())?;
     Ok(lagoon::scene_base::scene_base(
         &scenario,
         &path.display().to_string(),

@@ -71,6 +71,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         DEFAULT_DOCK_SCENARIO,
         DEFAULT_DOCK_SCENARIO_ORIGIN,
     )?;
+    scenario.check_renderable(&origin)?;
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }

@@ -119,6 +119,7 @@ fn campaign(args: &DockCampaignArgs) -> anyhow::Result<Campaign> {
         args.night_fraction
     );
     let base = Scenario::load(&args.scenario)?;
+    base.check_renderable(&args.scenario.display().to_string())?;
     let campaign = Campaign {
         set: args.parameters.unwrap_or(base.docking_parameters),
         detector: !args.no_detector,

@@ -128,6 +128,9 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         if args.fidelity != Fidelity::Des {
             scenario.check_physical(&origin)?;
         }
+        if args.fidelity == Fidelity::Pixels {
+            scenario.check_renderable(&origin)?;
+        }
         create_out(&args.out)?;
         run_world(
             &scenario,

@@ -210,6 +210,9 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
             );
         };
         world.check_physical(&origin)?;
+        if args.fidelity == Fidelity::Pixels {
+            world.check_renderable(&origin)?;
+        }
         if args.protocol != "lagoon" || args.sweep.is_some() {
             bail!(
                 "--fidelity {} runs the lagoon protocol only (no --sweep)",

@@ -85,6 +85,9 @@ impl Outcome {
 pub fn run(args: &StressArgs) -> anyhow::Result<()> {
     let origin = args.scenario.display().to_string();
     let mut scenario = Scenario::load(&args.scenario)?;
+    if args.fidelity == Fidelity::Pixels {
+        scenario.check_renderable(&origin)?;
+    }
     ensure!(
         args.fidelity != Fidelity::Des,
         "--fidelity des has no physical world to check; a stress run is physics or pixels"
