@@ -157,17 +157,22 @@ fn polygon_area(points: &[(f32, f32)]) -> f32 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn contains_follows_the_polygon_not_its_bounding_box() {
-        let config = WorldConfig {
-            area: vec![(0.0, 0.0), (10.0, 0.0), (0.0, 10.0)],
+    /// Calm water 3 m deep over the triangle (0, 0), (`far`, 0), (0, 10).
+    fn triangle(far: f32) -> WorldConfig {
+        WorldConfig {
+            area: vec![(0.0, 0.0), (far, 0.0), (0.0, 10.0)],
             water_density_kg_m3: 1025.0,
             seabed: SeabedSpec::Flat { depth_m: 3.0 },
             waves: WaveSpec::Calm,
             current: CurrentSpec::default(),
             wind: WindSpec::default(),
             sun: SunSpec::default(),
-        };
+        }
+    }
+
+    #[test]
+    fn contains_follows_the_polygon_not_its_bounding_box() {
+        let config = triangle(10.0);
         assert!(config.contains(1.0, 1.0));
         assert!(
             !config.contains(8.0, 8.0),
@@ -179,18 +184,9 @@ mod tests {
 
     #[test]
     fn an_area_beyond_ten_kilometres_is_refused_before_its_seabed_is_tiled() {
-        let config = |far: f32| WorldConfig {
-            area: vec![(0.0, 0.0), (far, 0.0), (0.0, 10.0)],
-            water_density_kg_m3: 1025.0,
-            seabed: SeabedSpec::Flat { depth_m: 3.0 },
-            waves: WaveSpec::Calm,
-            current: CurrentSpec::default(),
-            wind: WindSpec::default(),
-            sun: SunSpec::default(),
-        };
-        assert_eq!(config(MAX_AREA_COORD_M).validate(), Ok(()));
+        assert_eq!(triangle(MAX_AREA_COORD_M).validate(), Ok(()));
         for far in [MAX_AREA_COORD_M + 1.0, 1.8e19, f32::INFINITY, f32::NAN] {
-            let e = config(far).validate().expect_err("refused");
+            let e = triangle(far).validate().expect_err("refused");
             assert_eq!(e.path, "area", "{far}");
             assert!(e.expected.contains("±5000 m"), "{far}: {e:?}");
         }
