@@ -108,6 +108,11 @@ pub enum Primitive {
 /// target.
 pub const LOITER_RETURN_FRACTION: f32 = 0.25;
 
+/// From the estimated position to `target` (m, world).
+fn offset(target: [f32; 2], est: &NavEstimate) -> [f32; 2] {
+    [target[0] - est.position_m[0], target[1] - est.position_m[1]]
+}
+
 /// Body-frame speed reference for approaching over dock `dock` (eqs. 2.8, 2.9):
 /// `[u v]* = R(α) [u_ref 0]ᵀ` with `α = dock·π/2`, and yaw rate `r_ref`.
 pub fn dock_speed_reference(dock: usize, u_ref_m_s: f32, r_ref_rad_s: f32) -> [f32; 3] {
@@ -200,7 +205,7 @@ impl Guidance {
 
     /// Towards `target` at `speed_m_s`, slowing in with the position gain.
     fn towards(&self, target: [f32; 2], speed_m_s: f32, est: &NavEstimate) -> [f32; 3] {
-        let d = [target[0] - est.position_m[0], target[1] - est.position_m[1]];
+        let d = offset(target, est);
         let dist = d[0].hypot(d[1]);
         let speed = speed_m_s.min(self.params.position_gain_1_s * dist);
         let v = [d[0] / dist.max(1e-6) * speed, d[1] / dist.max(1e-6) * speed];
@@ -209,7 +214,7 @@ impl Guidance {
 
     fn hold(&self, target: [f32; 2], est: &NavEstimate) -> [f32; 3] {
         let p = &self.params;
-        let d = [target[0] - est.position_m[0], target[1] - est.position_m[1]];
+        let d = offset(target, est);
         let mut v = [p.position_gain_1_s * d[0], p.position_gain_1_s * d[1]];
         let n = v[0].hypot(v[1]);
         if n > p.hold_max_speed_m_s {
@@ -235,11 +240,8 @@ impl Guidance {
                 speed_m_s,
                 victory_radius_m,
             } => {
-                let d = [
-                    target_m[0] - est.position_m[0],
-                    target_m[1] - est.position_m[1],
-                ];
-                let dist = d[0].hypot(d[1]);
+                let [dx, dy] = offset(target_m, est);
+                let dist = dx.hypot(dy);
                 if self.status == PrimitiveStatus::Running && dist <= victory_radius_m {
                     self.status = PrimitiveStatus::Arrived;
                 }
@@ -253,7 +255,8 @@ impl Guidance {
                 radius_m,
                 speed_m_s,
             } => {
-                let dist = (target_m[0] - est.position_m[0]).hypot(target_m[1] - est.position_m[1]);
+                let [dx, dy] = offset(target_m, est);
+                let dist = dx.hypot(dy);
                 match self.status {
                     PrimitiveStatus::Holding if dist > radius_m => {
                         self.status = PrimitiveStatus::Running;
@@ -283,7 +286,8 @@ impl Guidance {
                 let rel = [est.position_m[0] - from_m[0], est.position_m[1] - from_m[1]];
                 let along = rel[0] * t[0] + rel[1] * t[1];
                 let cross = rel[0] * n[0] + rel[1] * n[1];
-                let to_go = (to_m[0] - est.position_m[0]).hypot(to_m[1] - est.position_m[1]);
+                let [dx, dy] = offset(to_m, est);
+                let to_go = dx.hypot(dy);
                 if self.status == PrimitiveStatus::Running && to_go <= victory_radius_m {
                     self.status = PrimitiveStatus::Arrived;
                 }
