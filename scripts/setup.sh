@@ -4,8 +4,8 @@
 # virtual environment at .venv holding the pinned ONNX Runtime whose
 # libonnxruntime.so Lagoon loads at run time, and the pinned pycocotools and
 # PyYAML that the dataset tests check the COCO and YOLO files with, and the
-# official mcap reader the mission test reads mission.mcap with
-# (scripts/interop/*.py); then the `lagoon` Python package (python/, built
+# official mcap reader the mission test reads mission.mcap with, Foxglove's
+# official protobuf schemas and a WebSocket client (scripts/interop/*.py); then the `lagoon` Python package (python/, built
 # with the pinned maturin from this checkout, with the pinned gymnasium,
 # pytest and torch its tests use: torch from PyPI brings its CUDA libraries,
 # about 3 GB, unused on a CPU), and the pinned Ray that scripts/ray_sweep.py runs
@@ -20,6 +20,12 @@ python_packages=(
   "pycocotools==2.0.11"
   "PyYAML==6.0.3"
   "mcap==1.6.0"
+  # scripts/interop/foxglove_*.py: the Foxglove logs against the official schemas, and a
+  # client of the live WebSocket server.
+  "mcap-protobuf-support==0.6.0"
+  "foxglove-schemas-protobuf==0.4.0"
+  "jsonschema==4.26.0"
+  "websocket-client==1.9.2"
   "maturin==1.16.0"
   "gymnasium==1.4.0"
   "pytest==9.2.0"

@@ -5,8 +5,8 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
+pub mod foxglove_log;
 pub mod invariants;
-pub mod json_mcap;
 pub mod merge;
 pub mod mission;
 pub mod objects;

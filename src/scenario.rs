@@ -20,6 +20,7 @@ use thiserror::Error;
 use lagoon_camera::render::snapshot::{Environment, MAX_MUSSELS, MAX_WAVE_COMPONENTS};
 use lagoon_engine::rng::RngStreams;
 
+use crate::foxglove_log::{LogClock, StartUtc};
 use crate::invariants::Bounds;
 use crate::objects::ObjectSpec;
 use crate::simulation::{Simulation, Tracked};
@@ -53,6 +54,10 @@ pub struct Scenario {
     /// Simulated duration of a run (s).
     #[serde(default = "default_duration")]
     pub duration_s: f32,
+    /// The UTC instant the run starts at (RFC 3339, e.g. `"2018-10-11T12:43:07.349Z"`, the
+    /// default): the epoch of the logs' times (see [`crate::foxglove_log::clock`]).
+    #[serde(default)]
+    pub start_utc: StartUtc,
     /// Trajectory log rate (Hz).
     #[serde(default = "default_log_rate")]
     pub log_rate_hz: f32,
@@ -618,6 +623,11 @@ impl Scenario {
             let mut rng = RngStreams::new(self.seed).stream("camera.environment");
             Environment::random(&mut rng, self.world.waves.significant_height_m(), true)
         })
+    }
+
+    /// The clock of this scenario's logs: UTC from [`Scenario::start_utc`].
+    pub fn log_clock(&self) -> LogClock {
+        LogClock::new(self.start_utc)
     }
 
     /// Builds the world, its vessels and objects; `base_dir` resolves relative files.

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use base64::Engine;
+use foxglove::Decode;
+use foxglove::messages::{CompressedImage, PoseInFrame};
 use lagoon::closed_loop::{
     DockOutcome, LoopError, LoopIo, LoopObserver, LoopParams, LoopSample, ObserverError, dock,
 };
@@ -18,6 +19,7 @@ use lagoon::dock_log::plots::{OFFSETS_PX, TRAJECTORY_PX};
 use lagoon::dock_log::report::DockReport;
 use lagoon::dock_log::samples::{SAMPLE_COLUMNS, write_samples};
 use lagoon::dock_log::{DockLog, DockLogPaths, phase_name};
+use lagoon::foxglove_log::{LogClock, StartUtc};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{Frame, KinectModel, Renderer};
@@ -52,6 +54,11 @@ fn run(observer: &mut dyn LoopObserver, max_time_s: f64) -> Result<DockOutcome, 
     )
 }
 
+/// The logs' clock of these runs: the scenario's default start.
+fn clock() -> LogClock {
+    LogClock::new(StartUtc::default())
+}
+
 fn names(dir: &Path) -> Vec<String> {
     let mut names: Vec<String> = fs::read_dir(dir)
         .unwrap()
@@ -77,7 +84,7 @@ fn check_png(path: &Path, size: (u32, u32)) {
 #[test]
 fn a_short_docking_writes_a_readable_mcap_plots_and_a_contact_sheet() {
     let dir = out_dir("run");
-    let mut log = DockLog::create(&dir, 3.0).unwrap();
+    let mut log = DockLog::create(&dir, 3.0, clock(), None).unwrap();
     let outcome = run(&mut log, 3.0).unwrap();
     assert_eq!(outcome.frames, 30);
     let paths = log.finish(&outcome.samples).unwrap();
@@ -105,20 +112,38 @@ fn a_short_docking_writes_a_readable_mcap_plots_and_a_contact_sheet() {
     assert_eq!(found, topics::ALL.into_iter().collect());
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut image = None;
+    // 2018-10-11T12:43:07.349Z, the default start, in UTC nanoseconds.
+    let start_ns = 1_539_261_787_349_000_000u64;
     for message in mcap::MessageStream::new(&bytes).unwrap() {
         let message = message.unwrap();
         let topic = message.channel.topic.clone();
         let tick = counts.entry(topic.clone()).or_default();
         let sample: &LoopSample = &outcome.samples[*tick];
         *tick += 1;
-        assert_eq!(message.log_time, (sample.time_s * 1e9).round() as u64);
-        let json: serde_json::Value = serde_json::from_slice(&message.data).unwrap();
+        let log_time = start_ns + (sample.time_s * 1e9).round() as u64;
+        assert_eq!(
+            message.log_time, log_time,
+            "UTC: the start plus the simulated time"
+        );
         match topic.as_str() {
-            topics::IMAGE if image.is_none() => image = Some(json),
-            topics::PHASE => assert_eq!(json["phase"], phase_name(sample.phase)),
-            topics::APAD_POSE => {
-                let x = json["pose"]["position"]["x"].as_f64().unwrap();
-                assert!((x - f64::from(sample.truth.apad_m[0])).abs() < 1e-6);
+            topics::IMAGE if image.is_none() => {
+                image = Some(CompressedImage::decode(&message.data[..]).unwrap());
+            }
+            topics::APAD_POSE | topics::APAD_ESTIMATE => {
+                let pose = PoseInFrame::decode(&message.data[..]).unwrap();
+                let stamp = pose.timestamp.expect("a timestamp");
+                assert_eq!(stamp.total_nanos(), log_time);
+                assert_eq!(pose.frame_id, "world");
+                let x = pose.pose.unwrap().position.unwrap().x;
+                let want = if topic == topics::APAD_POSE {
+                    sample.truth.apad_m[0]
+                } else {
+                    sample.estimate_m[0]
+                };
+                assert!(
+                    (x - f64::from(want)).abs() < 1e-6,
+                    "{topic}: {x} against {want}"
+                );
             }
             _ => {}
         }
@@ -127,16 +152,25 @@ fn a_short_docking_writes_a_readable_mcap_plots_and_a_contact_sheet() {
         assert_eq!(counts.get(topic), Some(&30), "one {topic} message per tick");
     }
     let image = image.expect("a frame message");
-    assert_eq!(image["format"], "jpeg");
-    let jpeg = base64::engine::general_purpose::STANDARD
-        .decode(image["data"].as_str().unwrap())
-        .unwrap();
-    let frame = image::load_from_memory(&jpeg).unwrap();
+    assert_eq!(image.format, "jpeg");
+    let frame = image::load_from_memory(&image.data).unwrap();
     assert_eq!(
         (frame.width(), frame.height()),
         (240, 320),
         "upright, half size"
     );
+    // The field's readers agree: the official `mcap` reader with CRCs, every message against
+    // the schema stored with it, Foxglove's against the official schemas.
+    let checked = common::python("foxglove_check.py", &[&paths.mcap]);
+    assert_eq!(checked["first_log_time_ns"], start_ns);
+    assert_eq!(
+        checked["schemas"][topics::IMAGE],
+        "foxglove.CompressedImage"
+    );
+    assert_eq!(checked["schemas"][topics::TF], "foxglove.FrameTransforms");
+    for topic in topics::ALL {
+        assert_eq!(checked["messages"][topic], 30, "{topic}");
+    }
 
     check_png(&paths.trajectory, TRAJECTORY_PX);
     check_png(&paths.offsets, OFFSETS_PX);
@@ -167,7 +201,7 @@ impl LoopObserver for FailingAt {
 fn a_failing_or_aborted_run_leaves_no_file() {
     let dir = out_dir("abort");
     let mut failing = FailingAt {
-        log: DockLog::create(&dir, 3.0)
+        log: DockLog::create(&dir, 3.0, clock(), None)
             .unwrap()
             .with_ros2_bag(&dir)
             .unwrap(),
@@ -185,7 +219,7 @@ fn a_failing_or_aborted_run_leaves_no_file() {
     );
 
     let missing = dir.join("missing");
-    let error = DockLog::create(&missing, 3.0)
+    let error = DockLog::create(&missing, 3.0, clock(), None)
         .err()
         .expect("no directory to write in");
     assert!(error.to_string().contains("missing"), "{error}");
@@ -201,7 +235,7 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     use lagoon_bridge::bag2::dock::TOPICS;
     use lagoon_bridge::tick::topics as ros;
     let dir = out_dir("ros2");
-    let mut log = DockLog::create(&dir, 2.0)
+    let mut log = DockLog::create(&dir, 2.0, clock(), None)
         .unwrap()
         .with_ros2_bag(&dir)
         .unwrap();

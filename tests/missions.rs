@@ -452,7 +452,20 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         let image = image::open(out.join(png)).expect("a PNG");
         assert!(image.width() >= 600, "{png}");
     }
-    // The field's reader agrees: the official `mcap` package reads every message.
+    // The field's reader agrees: the official `mcap` package reads every message; with its
+    // CRCs checked, each against its channel's JSON schema, logged in UTC from the
+    // scenario's start (2018-10-11T12:43:07.349Z by default).
+    let foxglove = common::python("foxglove_check.py", &[&out.join("mission.mcap")]);
+    let first_ns = foxglove["first_log_time_ns"].as_u64().unwrap();
+    let start_ns = 1_539_261_787_349_000_000u64;
+    assert!(
+        (start_ns..start_ns + 1_000_000_000).contains(&first_ns),
+        "{foxglove}"
+    );
+    assert_eq!(
+        foxglove["messages"]["/planner/events"],
+        counts["/planner/events"]
+    );
     let checked = common::python("mission_mcap_check.py", &[&out]);
     assert_eq!(
         checked["events"].as_u64().unwrap() as usize,

@@ -99,6 +99,31 @@ fn malformed_files_point_at_the_problem() {
     );
     let nan = error_of(&GOOD.replace("tp_s: 2.0", "tp_s: NaN"));
     assert!(nan.contains("world.waves.tp_s"), "{nan}");
+    let start = error_of(&GOOD.replace(
+        "name: \"t\",",
+        "name: \"t\",\n    start_utc: \"2018-13-01T00:00:00Z\",",
+    ));
+    assert!(
+        start.starts_with("bad.ron:3:") && start.contains("RFC 3339"),
+        "{start}"
+    );
+}
+
+/// `start_utc` is the logs' epoch: the default is the 2018 trial, any RFC 3339 offset is
+/// the same instant, and it writes back as it was read.
+#[test]
+fn the_start_time_reads_and_writes_back() {
+    let default = Scenario::from_ron_str(GOOD, "good.ron").unwrap();
+    assert_eq!(default.start_utc.to_string(), "2018-10-11T12:43:07.349Z");
+    let text = GOOD.replace(
+        "name: \"t\",",
+        "name: \"t\",\n    start_utc: \"2026-06-21T14:00:00+02:00\",",
+    );
+    let scenario = Scenario::from_ron_str(&text, "good.ron").unwrap();
+    assert_eq!(scenario.start_utc.to_string(), "2026-06-21T12:00:00Z");
+    assert_eq!(scenario.log_clock().ns(1.5), 1_782_043_201_500_000_000);
+    let back = ron::to_string(&scenario).unwrap();
+    assert_eq!(Scenario::from_ron_str(&back, "back.ron").unwrap(), scenario);
 }
 
 #[test]

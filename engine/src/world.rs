@@ -186,7 +186,9 @@ pub struct World {
     hydro: Vec<HydroEntry>,
     hydro_index: HashMap<RigidBodyHandle, usize>,
     dt_s: f32,
-    time_s: f64,
+    /// The step in whole nanoseconds: the clock counts these, so that simulated time never
+    /// drifts (`dt_s` is an f32: 0.01 s is 9 999 999.776 ns).
+    dt_ns: u64,
     steps: u64,
     scratch: Vec<f32>,
 }
@@ -250,7 +252,7 @@ impl World {
             hydro: Vec::new(),
             hydro_index: HashMap::new(),
             dt_s: params.dt_s,
-            time_s: 0.0,
+            dt_ns: (f64::from(params.dt_s) * 1e9).round() as u64,
             steps: 0,
             scratch: Vec::new(),
         })
@@ -356,7 +358,7 @@ impl World {
             return Err(FieldError::new("ramp_s", format!("a ramp of ≥ 0 s, got {ramp_s}")).into());
         }
         let ramp = Ramp {
-            start_s: self.time_s,
+            start_s: self.time_s(),
             duration_s: ramp_s,
         };
         self.changes += 1;
@@ -388,7 +390,9 @@ impl World {
                 let from = match self.transitions.current.take() {
                     // Mid-ramp: start from the blend as it stands, frozen into the old field
                     // weighted by how far it had got.
-                    Some(fade) => Current::blend(fade.from, from, fade.ramp.fraction(self.time_s)),
+                    Some(fade) => {
+                        Current::blend(fade.from, from, fade.ramp.fraction(self.time_s()))
+                    }
                     None => from,
                 };
                 self.transitions.current = Some(CurrentFade { from, ramp });
@@ -407,7 +411,7 @@ impl World {
 
     /// Moves every change in progress to the present time; ended ones are dropped.
     fn advance_transitions(&mut self) {
-        let t = self.time_s;
+        let t = self.time_s();
         let transitions = &mut self.transitions;
         if let Some(fade) = &transitions.sea {
             self.wavefield = fade.field(fade.ramp.fraction(t), self.wavefield.water_depth_m());
@@ -439,7 +443,8 @@ impl World {
     /// Advances the world by one fixed step.
     pub fn step(&mut self) {
         self.wind.advance(self.dt_s);
-        let clock = self.wavefield.at_time(self.time_s);
+        let time_s = self.time_s();
+        let clock = self.wavefield.at_time(time_s);
         let rho = self.config.water_density_kg_m3;
         let air = self.wind.velocity_m_s();
         let air_density = self.wind.air_density_kg_m3();
@@ -483,7 +488,7 @@ impl World {
                 &self.current,
                 &self.transitions,
                 [com.x, com.y, com.z],
-                self.time_s,
+                time_s,
             );
             let [ou, ov, ow] = sample.orbital_velocity_m_s;
             let water = Vector::new(cu + ou, cv + ov, ow);
@@ -543,14 +548,21 @@ impl World {
         }
         self.physics.step();
         self.steps += 1;
-        self.time_s = self.steps as f64 * f64::from(self.dt_s);
         // Between steps the conditions are those of the world's time.
         self.advance_transitions();
     }
 
-    /// Simulated time since the start (s).
+    /// Simulated time since the start (s): [`World::time_ns`] in seconds, exact to the
+    /// nanosecond for runs up to 104 days (2^53 ns).
     pub fn time_s(&self) -> f64 {
-        self.time_s
+        self.time_ns() as f64 / 1e9
+    }
+
+    /// Simulated time since the start (ns): steps × the step rounded to whole nanoseconds,
+    /// so that 2420 steps of 0.01 s are 24.2 s exactly (rapier itself integrates the f32
+    /// step).
+    pub fn time_ns(&self) -> u64 {
+        self.steps * self.dt_ns
     }
 
     /// The fixed step (s).
@@ -588,7 +600,7 @@ impl World {
     /// Horizontal water velocity of the current now (m/s, world east/north) at `(x, y)` and
     /// depth `z` (m, ≤ 0), a change in progress included.
     pub fn current_velocity_m_s(&self, x: f32, y: f32, z: f32) -> [f32; 2] {
-        current_velocity(&self.current, &self.transitions, [x, y, z], self.time_s)
+        current_velocity(&self.current, &self.transitions, [x, y, z], self.time_s())
     }
 
     /// Where the sun is now, a change in progress included (the configuration's sun at the

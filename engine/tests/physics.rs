@@ -704,3 +704,16 @@ fn a_time_step_longer_than_the_shortest_wave_period_allows_is_refused() {
         .to_string();
     assert!(err.contains("dt_s") && err.contains("T_min / 20"), "{err}");
 }
+
+/// The clock counts whole-nanosecond steps: 2420 steps of 0.01 s are 24.2 s exactly (an f32
+/// step summed gives 24.19999945908785 s).
+#[test]
+fn the_clock_counts_whole_nanosecond_steps() {
+    let mut w = world(WaveSpec::Calm, CurrentSpec::default());
+    for _ in 0..2420 {
+        w.step();
+    }
+    assert_eq!(w.steps(), 2420);
+    assert_eq!(w.time_ns(), 24_200_000_000);
+    assert_eq!(w.time_s(), 24.2);
+}

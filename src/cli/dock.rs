@@ -60,6 +60,8 @@ pub struct DockArgs {
     /// messages) for `ros2 bag`, `rosbags` and Foxglove.
     #[arg(long)]
     ros2_bag: bool,
+    #[command(flatten)]
+    live: super::live::LiveArgs,
     /// Output directory.
     #[arg(long, default_value = "out/dock")]
     out: PathBuf,
@@ -91,6 +93,7 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         scenario.duration_s = d;
     }
     let ros = ros_params(args)?;
+    let live = args.live.live()?;
     let params = LoopParams::for_scenario(&scenario)
         .with_context(|| format!("{origin}: the scenario has no aPad"))?;
     let set = scenario.docking_parameters;
@@ -110,9 +113,14 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     );
     let max_time_s = f64::from(scenario.duration_s);
     let interrupt = super::interrupt::flag()?;
-    let mut log = DockLog::create(&args.out, max_time_s)?;
+    let mut log = DockLog::create(&args.out, max_time_s, scenario.log_clock(), live.as_ref())?;
     if args.ros2_bag {
         log = log.with_ros2_bag(&args.out)?;
+    }
+    if let Some(server) = log.live()
+        && !server.wait_for_client(&interrupt)
+    {
+        return Err(super::exit::interrupted("nothing was written"));
     }
     let wall = Instant::now();
     let io = LoopIo {

@@ -51,6 +51,9 @@ pub struct MissionArgs {
     /// Also write the mission (physics or pixels) as a ROS 2 bag, `mission_ros2/` in --out.
     #[arg(long)]
     ros2_bag: bool,
+    /// (physics or pixels) `mission.mcap` served live too.
+    #[command(flatten)]
+    live: super::live::LiveArgs,
     /// Output directory.
     #[arg(long, default_value = "out/mission")]
     out: PathBuf,
@@ -112,6 +115,10 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     ensure!(
         !args.ros2_bag || args.fidelity != Fidelity::Des,
         "--ros2-bag: a des mission has no vessels to log; use --fidelity physics or pixels"
+    );
+    ensure!(
+        args.live.live()?.is_none() || args.fidelity != Fidelity::Des,
+        "--live: a des mission has no vessels to serve; use --fidelity physics or pixels"
     );
     let method = parse_method(&args.method)?;
     let origin = args.scenario.display().to_string();
@@ -212,9 +219,15 @@ fn run_world(
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
     );
+    let live = args.live.live()?;
     let mut log = (args.fidelity != Fidelity::Des)
         .then(|| {
-            let log = MissionLog::create(&args.out, planner.mission_s, planner.pool_threshold)?;
+            let log = MissionLog::create(
+                &args.out,
+                (planner.mission_s, planner.pool_threshold),
+                scenario.log_clock(),
+                live.as_ref(),
+            )?;
             if args.ros2_bag {
                 log.with_ros2_bag(&args.out)
             } else {
@@ -222,6 +235,11 @@ fn run_world(
             }
         })
         .transpose()?;
+    if let Some(server) = log.as_ref().and_then(MissionLog::live)
+        && !server.wait_for_client(&flag)
+    {
+        return Err(super::exit::interrupted("nothing was written"));
+    }
     let mut log_error = None;
     let progress = |v: &MissionView| {
         bar.set_position(v.time_s as u64);

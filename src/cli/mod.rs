@@ -8,6 +8,7 @@ pub mod dock_campaign;
 pub mod exit;
 pub mod feed;
 pub mod interrupt;
+pub mod live;
 pub mod merge;
 pub mod mission;
 pub mod planner;

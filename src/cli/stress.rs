@@ -50,6 +50,9 @@ pub struct StressArgs {
     /// Also write the run as a ROS 2 bag, `stress_ros2/` in --out.
     #[arg(long)]
     ros2_bag: bool,
+    /// `stress.mcap` served live too.
+    #[command(flatten)]
+    live: super::live::LiveArgs,
     /// Output directory.
     #[arg(long, default_value = "out/stress")]
     out: PathBuf,
@@ -107,6 +110,7 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
         m.mission_s = duration_s;
     }
     let method = parse_method(&args.method)?;
+    let live = args.live.live()?;
     let bounds = scenario.invariants;
     scenario.watch = true;
     create_out(&args.out)?;
@@ -121,11 +125,16 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
         .map(|e| (e.at_s, e.set.name()))
         .collect();
     let mut windows = Windows::new(&entries, duration_s, activity == Activity::Mission);
-    let mut log = StressLog::create(&args.out)?;
+    let mut log = StressLog::create(&args.out, scenario.log_clock(), live.as_ref())?;
     if args.ros2_bag {
         log = log.with_ros2_bag(&args.out)?;
     }
     let flag = super::interrupt::flag()?;
+    if let Some(server) = log.live()
+        && !server.wait_for_client(&flag)
+    {
+        return Err(super::exit::interrupted("nothing was written"));
+    }
     let bar = ProgressBar::with_draw_target(
         Some(duration_s.round() as u64),
         ProgressDrawTarget::stderr(),

@@ -1,26 +1,31 @@
-//! The run as an MCAP log for Foxglove, written as the ticks arrive (LZ4 chunks of ≈ 1 MiB
-//! buffered, then written) into a temporary file renamed into place by
-//! [`McapLog::finish`]. JSON messages with JSON-schema channels, one message per channel per
-//! camera tick, logged at the simulated time: Foxglove's well-known `CompressedImage` and
-//! `PoseInFrame` where they fit, plain JSON for the rest.
+//! The run as a Foxglove log (`dock.mcap`, and live with `--live`), written as the ticks
+//! arrive through [`crate::foxglove_log`]: typed protobuf messages of the Foxglove SDK, one
+//! message per channel per camera tick, logged at the tick's UTC time (the scenario's
+//! `start_utc` plus the simulated time). Foxglove's own schemas where they fit
+//! (`foxglove.CompressedImage`, `ImageAnnotations`, `PoseInFrame`, `FrameTransforms`);
+//! Lagoon's own for the rest, derived with `#[derive(foxglove::Encode)]` (schema names such
+//! as `detections.Detections`).
 
 use std::path::Path;
 
-use base64::Engine;
-use base64::engine::general_purpose::STANDARD as BASE64;
+use foxglove::messages::{
+    CircleAnnotation, Color, CompressedImage, FrameTransform, FrameTransforms, ImageAnnotations,
+    Point2, PointsAnnotation, Pose, PoseInFrame, Quaternion, TextAnnotation, Timestamp, Vector3,
+    points_annotation,
+};
+use foxglove::{Channel, Encode};
 use image::RgbImage;
 use image::codecs::jpeg::JpegEncoder;
 use lagoon_camera::render::Sensor;
 use lagoon_camera::render::kinect::Intrinsics;
 use plotters::style::RGBColor;
-use serde_json::{Value, json};
 
 use super::{
     DETECTOR_COLOUR, DockLogError, TRACKED_COLOUR, normalised_to_thumbnail, phase_colour,
     phase_name, raw_to_thumbnail, threshold_colour,
 };
 use crate::closed_loop::LoopSample;
-use crate::json_mcap::{Channel, JsonMcap, stamp};
+use crate::foxglove_log::{FoxgloveLog, Live, LogClock};
 
 /// Topics, one channel each.
 pub mod topics {
@@ -29,24 +34,32 @@ pub mod topics {
     /// The boxes, the tracked point, the time and the phase over the frame, in its pixels
     /// (foxglove.ImageAnnotations).
     pub const ANNOTATIONS: &str = "/camera/annotations";
-    /// The aPad's pose in the world (foxglove.PoseInFrame; z = 0, yaw only).
+    /// The aPad's true pose in the world (foxglove.PoseInFrame; z = 0, yaw only): ground
+    /// truth, for scoring.
     pub const APAD_POSE: &str = "/apad/pose";
+    /// The aPad's navigation estimate, what its controller acts on (foxglove.PoseInFrame).
+    pub const APAD_ESTIMATE: &str = "/apad/pose_estimate";
     /// The nearest aMussel's position in the world, ground truth (foxglove.PoseInFrame).
     pub const AMUSSEL_POSE: &str = "/amussel/pose";
-    /// The thresholder's and the detector's finds.
+    /// Ground-truth frames for the 3D panel: `world` → `apad`, `world` → `amussel`
+    /// (foxglove.FrameTransforms).
+    pub const TF: &str = "/tf";
+    /// The thresholder's and the detector's finds (`detections.Detections`).
     pub const DETECTIONS: &str = "/vision/detections";
-    /// The fused tracker's state.
+    /// The fused tracker's state (`trackerstate.TrackerState`).
     pub const TRACKER: &str = "/vision/tracker";
-    /// The docking controller's commands.
+    /// The docking controller's commands (`dockingcommand.DockingCommand`).
     pub const COMMAND: &str = "/docking/command";
-    /// The docking phase and the distance to the aMussel.
+    /// The docking phase and the distance to the aMussel (`dockingphase.DockingPhase`).
     pub const PHASE: &str = "/docking/phase";
     /// Every topic.
-    pub const ALL: [&str; 8] = [
+    pub const ALL: [&str; 10] = [
         IMAGE,
         ANNOTATIONS,
         APAD_POSE,
+        APAD_ESTIMATE,
         AMUSSEL_POSE,
+        TF,
         DETECTIONS,
         TRACKER,
         COMMAND,
@@ -56,35 +69,115 @@ pub mod topics {
 
 /// JPEG quality of the logged frames (0–100).
 const JPEG_QUALITY: u8 = 80;
-/// Frame id of the world (ENU, m) and of the camera.
+/// Frame ids: the world (ENU, m), the aPad, the nearest aMussel and the camera.
 const WORLD: &str = "world";
+const APAD: &str = "apad";
+const AMUSSEL: &str = "amussel";
 const CAMERA: &str = "kinect";
-/// foxglove.PointsAnnotationType of a closed outline.
-const LINE_LOOP: u8 = 2;
 
-/// An MCAP log being written.
+/// A find of the thresholder or the detector.
+#[derive(Encode)]
+pub struct Find {
+    /// x0, y0, x1, y1 in the raw sideways 640 × 480 frame (px).
+    pub box_raw_px: [f32; 4],
+    /// The box centre, normalised upright `[e_x, e_y]` in [-1, 1], y down.
+    pub e: Point2,
+}
+
+/// What the vision saw this tick.
+#[derive(Encode)]
+pub struct Detections {
+    pub timestamp: Timestamp,
+    /// `rgb` or `ir`.
+    pub sensor: String,
+    /// The thresholder's find (hue/CLAHE by day, IR at night), if any.
+    pub threshold: Option<Find>,
+    /// The detector's best find, if a detector runs and found one.
+    pub detector: Option<Find>,
+}
+
+/// The fused tracker's state, normalised upright image coordinates; absent when nothing is
+/// tracked.
+#[derive(Encode)]
+pub struct TrackerState {
+    pub timestamp: Timestamp,
+    pub position: Option<Point2>,
+    /// Units per second.
+    pub velocity: Option<Point2>,
+    /// Position variances (units²).
+    pub variance: Option<Point2>,
+}
+
+/// A body-frame speed reference.
+#[derive(Encode)]
+pub struct SpeedReference {
+    pub u_m_s: f64,
+    pub v_m_s: f64,
+    pub r_rad_s: f64,
+}
+
+/// The docking controller's command this tick.
+#[derive(Encode)]
+pub struct DockingCommand {
+    pub timestamp: Timestamp,
+    /// Absent = hold position.
+    pub nu_ref: Option<SpeedReference>,
+    pub shutter_closing: bool,
+}
+
+/// The docking phase.
+#[derive(Encode)]
+pub struct DockingPhase {
+    pub timestamp: Timestamp,
+    /// e.g. `Approach` or `Failed(Timeout)`.
+    pub phase: String,
+    /// True horizontal distance to the nearest aMussel (m), for scoring.
+    pub amussel_distance_m: f64,
+}
+
+/// The log's channels.
+struct Channels {
+    image: Channel<CompressedImage>,
+    annotations: Channel<ImageAnnotations>,
+    apad: Channel<PoseInFrame>,
+    estimate: Channel<PoseInFrame>,
+    amussel: Channel<PoseInFrame>,
+    tf: Channel<FrameTransforms>,
+    detections: Channel<Detections>,
+    tracker: Channel<TrackerState>,
+    command: Channel<DockingCommand>,
+    phase: Channel<DockingPhase>,
+}
+
+/// A Foxglove log of a docking run being written.
 pub struct McapLog {
-    log: JsonMcap,
+    log: FoxgloveLog,
+    channels: Channels,
 }
 
 impl McapLog {
-    /// Starts the log at `path` (its directory must exist); nothing appears under `path`
-    /// until [`McapLog::finish`].
-    pub fn create(path: &Path) -> Result<Self, DockLogError> {
-        let channels: Vec<Channel> = topics::ALL
-            .iter()
-            .map(|&topic| {
-                let (schema_name, schema) = schema(topic);
-                Channel {
-                    topic,
-                    schema_name,
-                    schema,
-                }
-            })
-            .collect();
-        Ok(Self {
-            log: JsonMcap::create(path, &channels)?,
-        })
+    /// Starts the log at `path` (its directory must exist) on `clock`, served live with
+    /// `live`; nothing appears under `path` until [`McapLog::finish`].
+    pub fn create(path: &Path, clock: LogClock, live: Option<&Live>) -> Result<Self, DockLogError> {
+        let log = FoxgloveLog::create(path, clock, live)?;
+        let channels = Channels {
+            image: log.channel(topics::IMAGE),
+            annotations: log.channel(topics::ANNOTATIONS),
+            apad: log.channel(topics::APAD_POSE),
+            estimate: log.channel(topics::APAD_ESTIMATE),
+            amussel: log.channel(topics::AMUSSEL_POSE),
+            tf: log.channel(topics::TF),
+            detections: log.channel(topics::DETECTIONS),
+            tracker: log.channel(topics::TRACKER),
+            command: log.channel(topics::COMMAND),
+            phase: log.channel(topics::PHASE),
+        };
+        Ok(Self { log, channels })
+    }
+
+    /// The underlying log (its clock and live server).
+    pub fn log(&self) -> &FoxgloveLog {
+        &self.log
     }
 
     /// Logs one camera tick: `thumbnail` is the upright frame to log (see
@@ -94,61 +187,88 @@ impl McapLog {
         sample: &LoopSample,
         view: Option<(&Intrinsics, &RgbImage)>,
     ) -> Result<(), DockLogError> {
-        let stamp = stamp(sample.time_s);
-        let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>| {
-            b.zip(e).map(|(b, e)| json!({ "box_raw_px": b, "e": e }))
-        };
-        let (heading_sin, heading_cos) = (sample.truth.heading_rad / 2.0).sin_cos();
-        // The camera and its annotations (channels 0 and 1) only on ticks that rendered.
-        let mut messages: Vec<(usize, Value)> = Vec::with_capacity(8);
+        let t = sample.time_s;
+        let stamp = self.log.clock().timestamp(t);
+        let (log, c) = (&self.log, &self.channels);
+        // The camera and its annotations only on ticks that rendered.
         if let Some((intrinsics, thumbnail)) = view {
             let mut jpeg = Vec::new();
             JpegEncoder::new_with_quality(&mut jpeg, JPEG_QUALITY).encode_image(thumbnail)?;
-            messages.push((
-                0,
-                json!({
-                    "timestamp": stamp,
-                    "frame_id": CAMERA,
-                    "format": "jpeg",
-                    "data": BASE64.encode(&jpeg),
-                }),
-            ));
-            messages.push((1, annotations(&stamp, sample, intrinsics)));
+            let image = CompressedImage {
+                timestamp: Some(stamp),
+                frame_id: CAMERA.into(),
+                data: jpeg.into(),
+                format: "jpeg".into(),
+            };
+            log.log(&c.image, t, &image)?;
+            log.log(&c.annotations, t, &annotations(stamp, sample, intrinsics))?;
         }
-        let rest: [Value; 6] = [
-            pose(
-                &stamp,
-                sample.truth.apad_m,
-                json!({ "x": 0.0, "y": 0.0, "z": heading_sin, "w": heading_cos }),
-            ),
-            pose(
-                &stamp,
-                sample.truth.nearest_amussel_m,
-                json!({ "x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0 }),
-            ),
-            json!({
-                "sensor": match sample.sensor { Sensor::Rgb => "rgb", Sensor::Ir => "ir" },
-                "threshold": find(sample.threshold_box, sample.threshold),
-                "detector": find(sample.detector_box, sample.detector),
+        let truth = &sample.truth;
+        let apad = pose(truth.apad_m, truth.heading_rad);
+        let amussel = pose(truth.nearest_amussel_m, 0.0);
+        let in_world = |pose: Pose| PoseInFrame {
+            timestamp: Some(stamp),
+            frame_id: WORLD.into(),
+            pose: Some(pose),
+        };
+        log.log(&c.apad, t, &in_world(apad))?;
+        let estimate = pose(sample.estimate_m, sample.estimate_heading_rad);
+        log.log(&c.estimate, t, &in_world(estimate))?;
+        log.log(&c.amussel, t, &in_world(amussel))?;
+        let transform = |child: &str, pose: Pose| FrameTransform {
+            timestamp: Some(stamp),
+            parent_frame_id: WORLD.into(),
+            child_frame_id: child.into(),
+            translation: pose.position,
+            rotation: pose.orientation,
+        };
+        let tf = FrameTransforms {
+            transforms: vec![transform(APAD, apad), transform(AMUSSEL, amussel)],
+        };
+        log.log(&c.tf, t, &tf)?;
+        let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>| {
+            b.zip(e).map(|(box_raw_px, [x, y])| Find {
+                box_raw_px,
+                e: Point2 { x, y },
+            })
+        };
+        let detections = Detections {
+            timestamp: stamp,
+            sensor: match sample.sensor {
+                Sensor::Rgb => "rgb",
+                Sensor::Ir => "ir",
+            }
+            .into(),
+            threshold: find(sample.threshold_box, sample.threshold),
+            detector: find(sample.detector_box, sample.detector),
+        };
+        log.log(&c.detections, t, &detections)?;
+        let point = |p: Option<[f64; 2]>| p.map(|[x, y]| Point2 { x, y });
+        let tracker = TrackerState {
+            timestamp: stamp,
+            position: point(sample.tracked),
+            velocity: point(sample.tracked_velocity),
+            variance: point(sample.tracked_variance),
+        };
+        log.log(&c.tracker, t, &tracker)?;
+        let command = DockingCommand {
+            timestamp: stamp,
+            nu_ref: sample.nu_ref.map(|[u, v, r]| SpeedReference {
+                u_m_s: f64::from(u),
+                v_m_s: f64::from(v),
+                r_rad_s: f64::from(r),
             }),
-            json!({
-                "position": sample.tracked,
-                "velocity": sample.tracked_velocity,
-                "variance": sample.tracked_variance,
-            }),
-            json!({
-                "nu_ref": sample.nu_ref.map(|[u, v, r]| json!({
-                    "u_m_s": u, "v_m_s": v, "r_rad_s": r,
-                })),
-                "shutter_closing": sample.shutter_closing,
-            }),
-            json!({
-                "phase": phase_name(sample.phase),
-                "amussel_distance_m": sample.truth.nearest_amussel_distance_m,
-            }),
-        ];
-        messages.extend(rest.into_iter().enumerate().map(|(i, m)| (i + 2, m)));
-        Ok(self.log.write(sample.time_s, messages)?)
+            shutter_closing: sample.shutter_closing,
+        };
+        log.log(&c.command, t, &command)?;
+        let phase = DockingPhase {
+            timestamp: stamp,
+            phase: phase_name(sample.phase),
+            amussel_distance_m: f64::from(truth.nearest_amussel_distance_m),
+        };
+        log.log(&c.phase, t, &phase)?;
+        self.log.tick(t);
+        Ok(())
     }
 
     /// Writes the summary and renames the file into place.
@@ -157,194 +277,101 @@ impl McapLog {
     }
 }
 
+/// A planar pose at `[x, y]` (m, z = 0) turned `heading_rad` about z.
+fn pose([x, y]: [f32; 2], heading_rad: f32) -> Pose {
+    let (sin, cos) = (f64::from(heading_rad) / 2.0).sin_cos();
+    Pose {
+        position: Some(Vector3 {
+            x: f64::from(x),
+            y: f64::from(y),
+            z: 0.0,
+        }),
+        orientation: Some(Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: sin,
+            w: cos,
+        }),
+    }
+}
+
 /// A colour as foxglove.Color (components in [0, 1]) with opacity `alpha`.
-fn rgba(RGBColor(r, g, b): RGBColor, alpha: f64) -> Value {
+fn rgba(RGBColor(r, g, b): RGBColor, alpha: f64) -> Color {
     let c = |v: u8| f64::from(v) / 255.0;
-    json!({ "r": c(r), "g": c(g), "b": c(b), "a": alpha })
+    Color {
+        r: c(r),
+        g: c(g),
+        b: c(b),
+        a: alpha,
+    }
 }
 
 /// A foxglove.ImageAnnotations over the upright thumbnail: the thresholder's and the
 /// detector's boxes as line loops, the tracked point as a circle, the time and phase as text.
-fn annotations(stamp: &Value, sample: &LoopSample, intrinsics: &Intrinsics) -> Value {
+fn annotations(stamp: Timestamp, sample: &LoopSample, intrinsics: &Intrinsics) -> ImageAnnotations {
     let clear = rgba(RGBColor(0, 0, 0), 0.0);
     let outline = |found: Option<[f32; 4]>, colour: RGBColor| {
         found.map(|[u0, v0, u1, v1]| {
-            let corners = [[u0, v0], [u1, v0], [u1, v1], [u0, v1]].map(|p| {
-                let (x, y) = raw_to_thumbnail(p, intrinsics);
-                json!({ "x": x, "y": y })
-            });
-            json!({
-                "timestamp": stamp,
-                "type": LINE_LOOP,
-                "points": corners,
-                "outline_color": rgba(colour, 1.0),
-                "outline_colors": [],
-                "fill_color": clear,
-                "thickness": 2.0,
-            })
+            let points = [[u0, v0], [u1, v0], [u1, v1], [u0, v1]]
+                .map(|p| {
+                    let (x, y) = raw_to_thumbnail(p, intrinsics);
+                    Point2 {
+                        x: f64::from(x),
+                        y: f64::from(y),
+                    }
+                })
+                .to_vec();
+            PointsAnnotation {
+                timestamp: Some(stamp),
+                r#type: points_annotation::Type::LineLoop as i32,
+                points,
+                outline_color: Some(rgba(colour, 1.0)),
+                outline_colors: Vec::new(),
+                fill_color: Some(clear),
+                thickness: 2.0,
+                metadata: Vec::new(),
+            }
         })
     };
-    let boxes: Vec<Value> = [
+    let points = [
         outline(sample.threshold_box, threshold_colour(sample.sensor)),
         outline(sample.detector_box, DETECTOR_COLOUR),
     ]
     .into_iter()
     .flatten()
     .collect();
-    let circles: Vec<Value> = sample
+    let circles = sample
         .tracked
         .map(|e| {
             let (x, y) = normalised_to_thumbnail(e, intrinsics);
-            json!({
-                "timestamp": stamp,
-                "position": { "x": x, "y": y },
-                "diameter": 12.0,
-                "thickness": 2.0,
-                "fill_color": clear,
-                "outline_color": rgba(TRACKED_COLOUR, 1.0),
-            })
+            CircleAnnotation {
+                timestamp: Some(stamp),
+                position: Some(Point2 {
+                    x: f64::from(x),
+                    y: f64::from(y),
+                }),
+                diameter: 12.0,
+                thickness: 2.0,
+                fill_color: Some(clear),
+                outline_color: Some(rgba(TRACKED_COLOUR, 1.0)),
+                metadata: Vec::new(),
+            }
         })
         .into_iter()
         .collect();
-    json!({
-        "circles": circles,
-        "points": boxes,
-        "texts": [{
-            "timestamp": stamp,
-            "position": { "x": 4.0, "y": 16.0 },
-            "text": format!("{:.1} s  {}", sample.time_s, phase_name(sample.phase)),
-            "font_size": 14.0,
-            "text_color": rgba(RGBColor(255, 255, 255), 1.0),
-            "background_color": rgba(phase_colour(sample.phase), 0.8),
+    ImageAnnotations {
+        timestamp: Some(stamp),
+        circles,
+        points,
+        texts: vec![TextAnnotation {
+            timestamp: Some(stamp),
+            position: Some(Point2 { x: 4.0, y: 16.0 }),
+            text: format!("{:.1} s  {}", sample.time_s, phase_name(sample.phase)),
+            font_size: 14.0,
+            text_color: Some(rgba(RGBColor(255, 255, 255), 1.0)),
+            background_color: Some(rgba(phase_colour(sample.phase), 0.8)),
+            metadata: Vec::new(),
         }],
-    })
-}
-
-/// A foxglove.PoseInFrame in the world at `xy_m` (z = 0).
-fn pose(stamp: &Value, [x, y]: [f32; 2], orientation: Value) -> Value {
-    json!({
-        "timestamp": stamp,
-        "frame_id": WORLD,
-        "pose": {
-            "position": { "x": x, "y": y, "z": 0.0 },
-            "orientation": orientation,
-        },
-    })
-}
-
-/// The schema name and JSON schema of `topic`.
-fn schema(topic: &str) -> (&'static str, Value) {
-    let number = json!({ "type": "number" });
-    let pair = json!({ "type": ["array", "null"], "items": number, "minItems": 2, "maxItems": 2 });
-    let time = json!({
-        "type": "object",
-        "properties": {
-            "sec": { "type": "integer", "minimum": 0 },
-            "nsec": { "type": "integer", "minimum": 0, "maximum": 999_999_999 },
-        },
-    });
-    let xyz = |keys: &[&str]| {
-        let properties: serde_json::Map<String, Value> = keys
-            .iter()
-            .map(|k| (k.to_string(), number.clone()))
-            .collect();
-        json!({ "type": "object", "properties": properties })
-    };
-    let object = |properties: Value| json!({ "type": "object", "properties": properties });
-    let find = json!({
-        "type": ["object", "null"],
-        "properties": {
-            "box_raw_px": { "type": "array", "items": number, "description": "x0, y0, x1, y1 in the raw sideways 640 × 480 frame (px)" },
-            "e": { "type": "array", "items": number, "description": "box centre, normalised upright [e_x, e_y] in [-1, 1], y down" },
-        },
-    });
-    let point = xyz(&["x", "y"]);
-    let colour = xyz(&["r", "g", "b", "a"]);
-    let array = |items: Value| json!({ "type": "array", "items": items });
-    match topic {
-        topics::ANNOTATIONS => (
-            "foxglove.ImageAnnotations",
-            object(json!({
-                "circles": array(object(json!({
-                    "timestamp": time,
-                    "position": point,
-                    "diameter": number,
-                    "thickness": number,
-                    "fill_color": colour,
-                    "outline_color": colour,
-                }))),
-                "points": array(object(json!({
-                    "timestamp": time,
-                    "type": { "type": "integer", "description": "2 = LINE_LOOP" },
-                    "points": array(point.clone()),
-                    "outline_color": colour,
-                    "outline_colors": array(colour.clone()),
-                    "fill_color": colour,
-                    "thickness": number,
-                }))),
-                "texts": array(object(json!({
-                    "timestamp": time,
-                    "position": point,
-                    "text": { "type": "string" },
-                    "font_size": number,
-                    "text_color": colour,
-                    "background_color": colour,
-                }))),
-            })),
-        ),
-        topics::IMAGE => (
-            "foxglove.CompressedImage",
-            object(json!({
-                "timestamp": time,
-                "frame_id": { "type": "string" },
-                "data": { "type": "string", "contentEncoding": "base64" },
-                "format": { "type": "string" },
-            })),
-        ),
-        topics::APAD_POSE | topics::AMUSSEL_POSE => (
-            "foxglove.PoseInFrame",
-            object(json!({
-                "timestamp": time,
-                "frame_id": { "type": "string" },
-                "pose": object(json!({
-                    "position": xyz(&["x", "y", "z"]),
-                    "orientation": xyz(&["x", "y", "z", "w"]),
-                })),
-            })),
-        ),
-        topics::DETECTIONS => (
-            "lagoon.Detections",
-            object(json!({
-                "sensor": { "type": "string", "enum": ["rgb", "ir"] },
-                "threshold": find,
-                "detector": find,
-            })),
-        ),
-        topics::TRACKER => (
-            "lagoon.TrackerState",
-            object(json!({
-                "position": pair,
-                "velocity": pair,
-                "variance": pair,
-            })),
-        ),
-        topics::COMMAND => (
-            "lagoon.DockingCommand",
-            object(json!({
-                "nu_ref": {
-                    "type": ["object", "null"],
-                    "description": "body-frame speed reference; null = hold position",
-                    "properties": xyz(&["u_m_s", "v_m_s", "r_rad_s"])["properties"],
-                },
-                "shutter_closing": { "type": "boolean" },
-            })),
-        ),
-        _ => (
-            "lagoon.DockingPhase",
-            object(json!({
-                "phase": { "type": "string" },
-                "amussel_distance_m": number,
-            })),
-        ),
+        metadata: Vec::new(),
     }
 }

@@ -25,6 +25,7 @@ use plotters::style::RGBColor;
 use thiserror::Error;
 
 use crate::closed_loop::{LoopObserver, LoopSample, ObserverError};
+use crate::foxglove_log::{Live, LiveServer, LogClock};
 use crate::output::write_atomic;
 use contact_sheet::ContactSheet;
 use lagoon_bridge::bag2::dock::DockBag;
@@ -38,7 +39,7 @@ pub enum DockLogError {
     #[error("{}", path.display())]
     Io { path: PathBuf, source: io::Error },
     #[error(transparent)]
-    Mcap(#[from] crate::json_mcap::JsonMcapError),
+    Foxglove(#[from] crate::foxglove_log::FoxgloveLogError),
     #[error("plot: {0}")]
     Plot(String),
     #[error(transparent)]
@@ -195,16 +196,27 @@ pub struct DockLog {
 
 impl DockLog {
     /// Starts the outputs in `dir` (which must exist) for a run of at most `max_time_s` of
-    /// simulated time (the progress bar's length).
-    pub fn create(dir: &Path, max_time_s: f64) -> Result<Self, DockLogError> {
+    /// simulated time (the progress bar's length), the MCAP log on `clock` and served with
+    /// `live`.
+    pub fn create(
+        dir: &Path,
+        max_time_s: f64,
+        clock: LogClock,
+        live: Option<&Live>,
+    ) -> Result<Self, DockLogError> {
         let paths = DockLogPaths::in_dir(dir);
         Ok(Self {
-            mcap: McapLog::create(&paths.mcap)?,
+            mcap: McapLog::create(&paths.mcap, clock, live)?,
             sheet: ContactSheet::new(contact_sheet::COLUMNS, contact_sheet::ROWS),
             progress: Progress::new(max_time_s),
             ros2_bag: None,
             paths,
         })
+    }
+
+    /// The live server, when the run is served.
+    pub fn live(&self) -> Option<&LiveServer> {
+        self.mcap.log().live()
     }
 
     /// Also writes the run as a ROS 2 bag, the directory `dock_ros2` beside the other

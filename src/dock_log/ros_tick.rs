@@ -7,7 +7,7 @@ use serde_json::json;
 
 use super::phase_name;
 use crate::closed_loop::LoopSample;
-use crate::json_mcap::time_ns;
+use crate::foxglove_log::sim_ns;
 
 /// `sample` (and `frame`, on camera ticks) as the ROS outputs publish it.
 pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickState<'a> {
@@ -40,7 +40,7 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
         "tracked_variance": sample.tracked_variance,
     });
     TickState {
-        time_ns: time_ns(sample.time_s),
+        time_ns: sim_ns(sample.time_s),
         apad_truth: planar(sample.truth.apad_m, sample.truth.heading_rad),
         estimate: planar(sample.estimate_m, sample.estimate_heading_rad),
         amussel_truth_m: sample.truth.nearest_amussel_m.map(f64::from),

@@ -16,7 +16,7 @@ use serde_json::{Value, json};
 use super::physics::MissionView;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
 use crate::dock_log::{DockLogError, write_png};
-use crate::json_mcap::{JsonMcap, object_channels, stamp, time_ns};
+use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns};
 use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
 use lagoon_bridge::tick::PlanarPose;
 
@@ -72,7 +72,7 @@ pub struct ReplayFrame {
 
 /// The log being written and what the plots need.
 pub struct MissionLog {
-    mcap: JsonMcap,
+    mcap: JsonLog,
     /// The ROS 2 bag, when asked for ([`MissionLog::with_ros2_bag`]).
     ros2_bag: Option<FleetBag>,
     next_log_s: f64,
@@ -87,11 +87,18 @@ pub struct MissionLog {
 }
 
 impl MissionLog {
-    /// Starts `mission.mcap` in `dir` (which must exist) for a mission of `mission_s` whose
-    /// charging pool takes aMussels at or below `pool_threshold`.
-    pub fn create(dir: &Path, mission_s: f64, pool_threshold: f64) -> Result<Self, DockLogError> {
+    /// Starts `mission.mcap` in `dir` (which must exist) on `clock` for a mission of
+    /// `mission_s` whose charging pool takes aMussels at or below `pool_threshold`; with
+    /// `live`, also serves it (see [`crate::foxglove_log::live`]).
+    pub fn create(
+        dir: &Path,
+        (mission_s, pool_threshold): (f64, f64),
+        clock: LogClock,
+        live: Option<&Live>,
+    ) -> Result<Self, DockLogError> {
+        let path = dir.join("mission.mcap");
         Ok(Self {
-            mcap: JsonMcap::create(&dir.join("mission.mcap"), &object_channels(&topics::ALL))?,
+            mcap: JsonLog::objects(&path, clock, &topics::ALL, live)?,
             ros2_bag: None,
             next_log_s: 0.0,
             events_logged: 0,
@@ -105,6 +112,11 @@ impl MissionLog {
         })
     }
 
+    /// The live server, when the mission is served.
+    pub fn live(&self) -> Option<&crate::foxglove_log::LiveServer> {
+        self.mcap.live()
+    }
+
     /// Also writes the mission as a ROS 2 bag, the directory `mission_ros2` in `dir` (see
     /// [`lagoon_bridge::bag2::fleet`]; vessels `apad_<id>` and `amussel_<id>`).
     pub fn with_ros2_bag(mut self, dir: &Path) -> Result<Self, DockLogError> {
@@ -115,6 +127,8 @@ impl MissionLog {
     /// Logs what happened since the last tick; the vessels' state once per [`LOG_PERIOD_S`].
     pub fn observe(&mut self, v: &MissionView) -> Result<(), DockLogError> {
         let t = v.time_s;
+        let clock = *self.mcap.clock();
+        let stamp = |t_s| clock.stamp(t_s);
         let mut messages: Vec<(usize, Value)> = Vec::new();
         for e in &v.events[self.events_logged..] {
             messages.push((2, json!({ "timestamp": stamp(e.t_s), "event": e })));
@@ -129,14 +143,14 @@ impl MissionLog {
         }
         if let Some(bag) = &mut self.ros2_bag {
             for (channel, message) in &messages {
-                bag.record(topics::ALL[*channel], time_ns(t), message.to_string())?;
+                bag.record(topics::ALL[*channel], sim_ns(t), message.to_string())?;
             }
         }
         if t + 1e-9 >= self.next_log_s {
             self.next_log_s += LOG_PERIOD_S;
             messages.extend(self.state(v));
             if let Some(bag) = &mut self.ros2_bag {
-                bag.state(time_ns(t), &vessel_states(v))?;
+                bag.state(sim_ns(t), &vessel_states(v))?;
             }
         }
         Ok(self.mcap.write(t, messages)?)
@@ -209,7 +223,7 @@ impl MissionLog {
         if v.time_s + LOG_PERIOD_S >= due && self.replay.len() < REPLAY_PANELS {
             self.replay.push(self.replay_frame(v));
         }
-        let now = stamp(v.time_s);
+        let now = self.mcap.clock().stamp(v.time_s);
         [
             (0, json!({ "timestamp": now, "apads": apads })),
             (1, json!({ "timestamp": now, "amussels": amussels })),

@@ -13,8 +13,8 @@ use serde_json::{Value, json};
 use super::windows::WindowReport;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines};
 use crate::dock_log::{DockLogError, write_png};
+use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns};
 use crate::invariants::Violation;
-use crate::json_mcap::{JsonMcap, object_channels, stamp, time_ns};
 use crate::simulation::Simulation;
 use crate::timeline::Applied;
 use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
@@ -45,7 +45,8 @@ type ConditionPoint = (f64, f32, f32, f32);
 
 /// The log being written.
 pub struct StressLog {
-    mcap: JsonMcap,
+    mcap: JsonLog,
+    clock: LogClock,
     /// The ROS 2 bag, when asked for ([`StressLog::with_ros2_bag`]).
     ros2_bag: Option<FleetBag>,
     next_log_s: f64,
@@ -58,10 +59,12 @@ pub struct StressLog {
 }
 
 impl StressLog {
-    /// Starts `stress.mcap` in `dir` (which must exist).
-    pub fn create(dir: &Path) -> Result<Self, DockLogError> {
+    /// Starts `stress.mcap` in `dir` (which must exist) on `clock`; with `live`, also serves
+    /// it (see [`crate::foxglove_log::live`]).
+    pub fn create(dir: &Path, clock: LogClock, live: Option<&Live>) -> Result<Self, DockLogError> {
         Ok(Self {
-            mcap: JsonMcap::create(&dir.join("stress.mcap"), &object_channels(&topics::ALL))?,
+            mcap: JsonLog::objects(&dir.join("stress.mcap"), clock, &topics::ALL, live)?,
+            clock,
             ros2_bag: None,
             next_log_s: 0.0,
             applied: 0,
@@ -70,6 +73,11 @@ impl StressLog {
             entries: Vec::new(),
             attempts: Vec::new(),
         })
+    }
+
+    /// The live server, when the run is served.
+    pub fn live(&self) -> Option<&crate::foxglove_log::LiveServer> {
+        self.mcap.live()
     }
 
     /// Also writes the run as a ROS 2 bag, the directory `stress_ros2` in `dir`: every logged
@@ -85,7 +93,7 @@ impl StressLog {
         if let Some(bag) = &mut self.ros2_bag {
             for (channel, message) in &messages {
                 if *channel != 0 {
-                    bag.record(topics::ALL[*channel], time_ns(time_s), message.to_string())?;
+                    bag.record(topics::ALL[*channel], sim_ns(time_s), message.to_string())?;
                 }
             }
         }
@@ -99,13 +107,13 @@ impl StressLog {
         for applied in sim.timeline().applied().skip(self.applied) {
             messages.push((
                 2,
-                json!({ "timestamp": stamp(applied.at_s), "entry": applied }),
+                json!({ "timestamp": self.clock.stamp(applied.at_s), "entry": applied }),
             ));
             self.entries.push(applied);
         }
         self.applied = self.entries.len();
-        let bodies = bodies(sim);
-        let conditions = conditions(sim, activity);
+        let bodies = bodies(sim, &self.clock);
+        let conditions = conditions(sim, &self.clock, activity);
         while self
             .recent
             .front()
@@ -127,7 +135,7 @@ impl StressLog {
             messages.push((0, bodies));
             messages.push((1, conditions));
             if let Some(bag) = &mut self.ros2_bag {
-                bag.state(time_ns(t), &body_states(sim))?;
+                bag.state(sim_ns(t), &body_states(sim))?;
             }
         }
         self.write(t, messages)
@@ -141,7 +149,7 @@ impl StressLog {
         attempt: &impl serde::Serialize,
     ) -> Result<(), DockLogError> {
         self.attempts.push((start_s, docked));
-        let message = json!({ "timestamp": stamp(end_s), "attempt": attempt });
+        let message = json!({ "timestamp": self.clock.stamp(end_s), "attempt": attempt });
         self.write(end_s, vec![(3, message)])
     }
 
@@ -154,10 +162,10 @@ impl StressLog {
         windows: &[WindowReport],
     ) -> Result<(), DockLogError> {
         if let Some(v) = violation {
-            let message = json!({ "timestamp": stamp(v.time_s), "violation": v });
+            let message = json!({ "timestamp": self.clock.stamp(v.time_s), "violation": v });
             self.write(v.time_s, vec![(4, message.clone())])?;
-            let mut replay =
-                JsonMcap::create(&dir.join("last-30s.mcap"), &object_channels(&topics::ALL))?;
+            let path = dir.join("last-30s.mcap");
+            let mut replay = JsonLog::objects(&path, self.clock, &topics::ALL, None)?;
             for (t, bodies, conditions) in &self.recent {
                 replay.write(*t, [(0, bodies.clone()), (1, conditions.clone())])?;
             }
@@ -195,7 +203,7 @@ fn body_states(sim: &Simulation) -> Vec<VesselState> {
 }
 
 /// Every logged body's pose and velocity now.
-fn bodies(sim: &Simulation) -> Value {
+fn bodies(sim: &Simulation, clock: &LogClock) -> Value {
     let bodies = &sim.world.physics().bodies;
     let list: Vec<Value> = sim
         .tracked
@@ -212,11 +220,11 @@ fn bodies(sim: &Simulation) -> Value {
             }))
         })
         .collect();
-    json!({ "timestamp": stamp(sim.world.time_s()), "bodies": list })
+    json!({ "timestamp": clock.stamp(sim.world.time_s()), "bodies": list })
 }
 
 /// The conditions now.
-fn conditions(sim: &Simulation, activity: &str) -> Value {
+fn conditions(sim: &Simulation, clock: &LogClock, activity: &str) -> Value {
     let world = &sim.world;
     let at = sim
         .fleet
@@ -224,7 +232,7 @@ fn conditions(sim: &Simulation, activity: &str) -> Value {
         .first()
         .map_or([0.0; 2], |a| a.estimate().position_m);
     json!({
-        "timestamp": stamp(world.time_s()),
+        "timestamp": clock.stamp(world.time_s()),
         "activity": activity,
         "hs_m": world.wavefield().significant_height_m(),
         "wave_components": world.wavefield().components().len(),

@@ -63,11 +63,26 @@ impl CommsParams {
     /// Whether agent `slot` (0-based) of `agents` owns the acoustic slot that starts in
     /// `[t_s, t_s + dt_s)`.
     pub fn slot_starts(&self, slot: usize, agents: usize, t_s: f64, dt_s: f32) -> bool {
-        let cycle = f64::from(self.slot_s) * agents.max(1) as f64;
-        let start = f64::from(self.slot_s) * slot as f64;
-        let phase = (t_s - start).rem_euclid(cycle);
-        phase < f64::from(dt_s) - 1e-9
+        let slot_ns = whole_ns(f64::from(self.slot_s)).max(1);
+        let cycle = slot_ns * agents.max(1) as u64;
+        let start = slot_ns * slot as u64;
+        let phase = (i128::from(whole_ns(t_s)) - i128::from(start)).rem_euclid(i128::from(cycle));
+        phase < i128::from(whole_ns(f64::from(dt_s)))
     }
+
+    /// Whether a Wi-Fi report period (every [`CommsParams::wifi_period_s`] from 0) starts in
+    /// `[t_s, t_s + dt_s)`.
+    pub fn wifi_period_starts(&self, t_s: f64, dt_s: f32) -> bool {
+        let period = whole_ns(f64::from(self.wifi_period_s)).max(1);
+        let t = whole_ns(t_s);
+        t.div_ceil(period) * period < t + whole_ns(f64::from(dt_s))
+    }
+}
+
+/// `s` seconds (negative clamped to 0) in whole nanoseconds: the engine's clock counts
+/// whole-nanosecond steps, so periods compared in these never fall between two steps.
+fn whole_ns(s: f64) -> u64 {
+    (s.max(0.0) * 1e9).round() as u64
 }
 
 /// The link a report travelled by.
@@ -130,6 +145,16 @@ mod tests {
             .filter_map(|k| (0..3).find(|&s| c.slot_starts(s, 3, f64::from(k) * 0.01, 0.01)))
             .collect();
         assert_eq!(slots, vec![0, 1, 2, 0, 1, 2]);
+    }
+
+    #[test]
+    fn a_wifi_period_starts_once_per_period_on_the_engine_clock() {
+        let c = CommsParams::default();
+        // The engine's clock: whole 10 ms steps, stepped with the f32 0.01 s.
+        let starts: Vec<u64> = (0..500u64)
+            .filter(|k| c.wifi_period_starts((k * 10_000_000) as f64 / 1e9, 0.01))
+            .collect();
+        assert_eq!(starts, vec![0, 100, 200, 300, 400]);
         assert_eq!(
             nearest_in_range([0.0, 0.0], &[(1, [50.0, 0.0]), (2, [20.0, 0.0])], 30.0),
             Some(2)

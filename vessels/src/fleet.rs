@@ -788,8 +788,7 @@ fn report_of(
     dt: f32,
 ) -> Option<Report> {
     let (link, range) = if m.surfaced {
-        let period = f64::from(comms.wifi_period_s);
-        if (t / period).floor() == ((t + f64::from(dt)) / period).floor() {
+        if !comms.wifi_period_starts(t, dt) {
             return None;
         }
         (Link::WiFi, comms.wifi_range_m)
