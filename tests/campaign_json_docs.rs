@@ -2,7 +2,8 @@
 //! writes (from `CampaignReport`) has a row, and every row is a key it writes.
 
 use std::collections::BTreeSet;
-use std::path::Path;
+
+mod common;
 
 use lagoon::campaign::{CampaignReport, Trial, TrialResult};
 use serde_json::Value;
@@ -50,33 +51,6 @@ fn keys(value: &Value, out: &mut BTreeSet<String>) {
     }
 }
 
-/// The README section headed `heading`, up to the next heading of its level or above.
-fn section<'a>(readme: &'a str, heading: &str) -> &'a str {
-    let start = readme
-        .find(heading)
-        .unwrap_or_else(|| panic!("README.md has no {heading}"));
-    let rest = &readme[start + heading.len()..];
-    let level = heading.split(' ').next().unwrap();
-    let end = rest
-        .match_indices("\n#")
-        .find(|(i, _)| {
-            let hashes = rest[i + 1..].chars().take_while(|&c| c == '#').count();
-            hashes <= level.len()
-        })
-        .map_or(rest.len(), |(i, _)| i);
-    &rest[..end]
-}
-
-/// The names in the first column of the section's tables (`| `name` | ...`).
-fn documented(section: &str) -> BTreeSet<String> {
-    section
-        .lines()
-        .filter_map(|l| l.strip_prefix("| `"))
-        .filter_map(|l| l.split_once('`'))
-        .map(|(name, _)| name.to_string())
-        .collect()
-}
-
 #[test]
 fn every_campaign_json_key_is_documented_and_every_documented_key_is_written() {
     let report = CampaignReport::of(vec![
@@ -95,12 +69,10 @@ fn every_campaign_json_key_is_documented_and_every_documented_key_is_written() {
         .collect();
     written.extend(conditions.iter().cloned());
 
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let text = section(&readme, "#### `campaign.json`");
+    let text = common::readme_section("#### `campaign.json`");
+    let documented: BTreeSet<String> = common::documented_names(&text).into_iter().collect();
     assert_eq!(
-        documented(text),
-        written,
+        documented, written,
         "README.md's campaign.json tables against the keys written"
     );
     // The results `failures` counts by are the documented `result` values.

@@ -299,29 +299,6 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The README section that documents `file` (from its `#### `file`` heading to the next
-/// heading).
-fn readme_section(file: &str) -> String {
-    let readme =
-        fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
-    let heading = format!("#### `{file}`");
-    let start = readme
-        .find(&heading)
-        .unwrap_or_else(|| panic!("README.md has no {heading}"));
-    let rest = &readme[start + heading.len()..];
-    rest[..rest.find("\n#").unwrap_or(rest.len())].to_string()
-}
-
-/// The names in the first column of a README table (`| `name` | ...`), in order.
-fn documented_names(section: &str) -> Vec<String> {
-    section
-        .lines()
-        .filter_map(|l| l.strip_prefix("| `"))
-        .filter_map(|l| l.split_once('`'))
-        .map(|(name, _)| name.to_string())
-        .collect()
-}
-
 /// An optional number: empty, or a float.
 fn optional(field: &str) -> Option<f64> {
     (!field.is_empty()).then(|| field.parse().unwrap_or_else(|e| panic!("{field:?}: {e}")))
@@ -347,7 +324,7 @@ fn samples_csv_and_report_json_parse_as_documented() {
     // samples.csv: the documented header, one row per tick, every column parses and holds
     // the tick's value.
     assert_eq!(
-        documented_names(&readme_section("samples.csv")),
+        common::documented_names(&common::readme_section("#### `samples.csv`")),
         SAMPLE_COLUMNS,
         "README.md documents every column, in order"
     );
@@ -428,7 +405,7 @@ fn samples_csv_and_report_json_parse_as_documented() {
     let object = json.as_object().unwrap();
     let keys: Vec<&String> = object.keys().collect();
     assert_eq!(
-        documented_names(&readme_section("report.json")),
+        common::documented_names(&common::readme_section("#### `report.json`")),
         keys.iter().map(|k| k.as_str()).collect::<Vec<_>>(),
         "README.md documents every field, in the file's (sorted) order"
     );

@@ -384,6 +384,53 @@ fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// README.md documents the mission's outputs field by field: `summary.json`'s keys (and
+/// its indices') and every CSV's columns are the documented ones, in the files' order.
+fn documented_as_the_readme_says(out: &Path, report: &serde_json::Value) {
+    let documented =
+        |file: &str| common::documented_names(&common::readme_section(&format!("#### `{file}`")));
+    let keys: Vec<String> = report.as_object().unwrap().keys().cloned().collect();
+    assert_eq!(documented("summary.json"), keys, "summary.json's keys");
+    let indices = common::readme_section("#### `summary.json`");
+    for index in report["indices"].as_object().unwrap().keys() {
+        assert!(indices.contains(&format!("`{index}` (")), "indices.{index}");
+    }
+    for file in ["cycles.csv", "events.csv", "amussels.csv", "dockings.csv"] {
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        let header: Vec<String> = text
+            .lines()
+            .next()
+            .unwrap()
+            .split(',')
+            .map(String::from)
+            .collect();
+        let mut rows = documented(file);
+        // One `fitness_<heuristic>` column per heuristic the method selects among.
+        if let Some(at) = rows.iter().position(|r| r == "fitness_<heuristic>") {
+            let arms = ["greedy", "cautious", "rescue", "rush", "random-heuristic"];
+            let fitness: Vec<String> = header[at.min(header.len())..].to_vec();
+            assert!(!fitness.is_empty(), "{file}: no fitness column");
+            for f in &fitness {
+                let arm = f
+                    .strip_prefix("fitness_")
+                    .unwrap_or_else(|| panic!("{file}: {f}"));
+                assert!(arms.contains(&arm), "{file}: {f}");
+            }
+            rows.splice(at..=at, fitness);
+        }
+        assert_eq!(rows, header, "{file}'s columns");
+    }
+    let topics = common::readme_section("#### `mission.mcap`");
+    for topic in [
+        "/mission/apads",
+        "/mission/amussels",
+        "/planner/events",
+        "/planner/cycles",
+    ] {
+        assert!(topics.contains(&format!("| `{topic}` |")), "{topic}");
+    }
+}
+
 #[test]
 fn lagoon_mission_writes_its_logs_and_a_json_report() {
     let out = std::env::temp_dir().join(format!("lagoon-mission-test-{}", std::process::id()));
@@ -415,6 +462,7 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         assert!(!report[key].is_null(), "{key} in {report}");
     }
     assert_eq!(report["fidelity"], "physics");
+    documented_as_the_readme_says(&out, &report);
     assert!(
         (report["sim_s"].as_f64().unwrap() - 300.0).abs() < 0.2,
         "{report}"
@@ -427,7 +475,9 @@ fn lagoon_mission_writes_its_logs_and_a_json_report() {
         let message = message.expect("a message");
         assert!(message.log_time >= last_ns, "log times in order");
         last_ns = message.log_time;
-        serde_json::from_slice::<serde_json::Value>(&message.data).expect("JSON messages");
+        if message.channel.topic != "/tf" {
+            serde_json::from_slice::<serde_json::Value>(&message.data).expect("JSON messages");
+        }
         *counts.entry(message.channel.topic.clone()).or_default() += 1;
     }
     assert!(

@@ -130,6 +130,7 @@ fn the_squall_ramps_and_one_seed_gives_one_report() {
         let log = common::python("foxglove_check.py", &[&out.join("stress.mcap")]);
         assert_eq!(log["first_log_time_ns"], 1_539_261_787_349_000_000u64);
         assert_eq!(log["messages"]["/stress/bodies"], 301, "{log}");
+        assert_eq!(log["messages"]["/tf"], 301, "{log}");
         // The ROS 2 bag reads with `rosbags`: the logged bodies' true poses once per second,
         // the timeline's entries and the attempts as JSON.
         let bag = common::python("ros2_bag_check.py", &[&out.join("stress_ros2")]);

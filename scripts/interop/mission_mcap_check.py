@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""Reads a `lagoon mission` output directory with the official `mcap` reader: every message
-of `mission.mcap` decodes as JSON, log times never go back, the topics are the four the
-README lists, and the planner events match `events.csv`. Prints a JSON summary last.
+"""Reads a `lagoon mission` output directory with the official `mcap` reader: every JSON
+message of `mission.mcap` decodes, log times never go back, the topics are the five the
+README lists (four JSON, `/tf` protobuf; `foxglove_check.py` checks those against the
+official schemas), and the planner events match `events.csv`. Prints a JSON summary last.
 
     .venv/bin/python scripts/interop/mission_mcap_check.py OUT_DIR
 """
@@ -14,7 +15,7 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 
-TOPICS = {"/mission/apads", "/mission/amussels", "/planner/events", "/planner/cycles"}
+TOPICS = {"/mission/apads", "/mission/amussels", "/planner/events", "/planner/cycles", "/tf"}
 
 
 def main():
@@ -26,11 +27,14 @@ def main():
         topics = {c.topic for c in summary.channels.values()}
         assert topics == TOPICS, topics
         for schema, channel, message in reader.iter_messages(log_time_order=False):
-            assert schema.encoding == "jsonschema", schema.encoding
             assert message.log_time >= last_ns, "log times go back"
             last_ns = message.log_time
-            data = json.loads(message.data)
             counts[channel.topic] += 1
+            if channel.topic == "/tf":
+                assert schema.encoding == "protobuf", schema.encoding
+                continue
+            assert schema.encoding == "jsonschema", schema.encoding
+            data = json.loads(message.data)
             if channel.topic == "/planner/events":
                 e = data["event"]
                 events.append((e["kind"], e["amussel"], round(e["t_s"], 6)))

@@ -18,6 +18,7 @@ use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use foxglove::messages::{FrameTransform, FrameTransforms, Quaternion, Vector3};
 use foxglove::{
     Channel, ChannelBuilder, Context, Encode, McapCompression, McapWriteOptions, McapWriter,
     McapWriterHandle, PartialMetadata, RawChannel, Schema,
@@ -28,6 +29,7 @@ use thiserror::Error;
 
 use crate::output::AtomicFile;
 pub use clock::{LogClock, StartUtc, sim_ns};
+use lagoon_bridge::bag2::fleet::VesselState;
 pub use live::{Live, LiveServer};
 
 /// Why a log could not be written.
@@ -234,11 +236,20 @@ impl<'a> JsonTopic<'a> {
     }
 }
 
-/// A log of JSON channels numbered in order from 0 (the mission's and the stress runs').
+/// A log of JSON channels numbered in order from 0 (the mission's and the stress runs'),
+/// and a typed `/tf` of the bodies' true frames in `world` for Foxglove's 3D panel.
 pub struct JsonLog {
     log: FoxgloveLog,
     channels: Vec<Arc<RawChannel>>,
+    tf: Channel<FrameTransforms>,
 }
+
+/// The topic of [`JsonLog::frames`] (`foxglove.FrameTransforms`).
+pub const TF_TOPIC: &str = "/tf";
+
+/// A body's true frame in `world`: its name (the child frame id), position (m, ENU) and
+/// rotation `[x, y, z, w]`.
+pub type BodyFrame<'a> = (&'a str, [f64; 3], [f64; 4]);
 
 impl JsonLog {
     /// Starts the log at `path` with `topics` (see [`FoxgloveLog::create`]).
@@ -253,7 +264,8 @@ impl JsonLog {
             .iter()
             .map(|t| log.json_channel(t.topic, t.schema_name, &t.schema))
             .collect::<Result<_, _>>()?;
-        Ok(Self { log, channels })
+        let tf = log.channel(TF_TOPIC);
+        Ok(Self { log, channels, tf })
     }
 
     /// Each of `topics` as a channel of any JSON object (see [`JsonTopic::object`]).
@@ -291,8 +303,44 @@ impl JsonLog {
         Ok(())
     }
 
+    /// Logs `bodies`' true frames at `time_s` on [`TF_TOPIC`].
+    pub fn frames<'a>(
+        &self,
+        time_s: f64,
+        bodies: impl IntoIterator<Item = BodyFrame<'a>>,
+    ) -> Result<(), FoxgloveLogError> {
+        let timestamp = Some(self.log.clock.timestamp(time_s));
+        let transforms = bodies
+            .into_iter()
+            .map(|(name, [x, y, z], [qx, qy, qz, qw])| FrameTransform {
+                timestamp,
+                parent_frame_id: WORLD_FRAME.into(),
+                child_frame_id: name.into(),
+                translation: Some(Vector3 { x, y, z }),
+                rotation: Some(Quaternion {
+                    x: qx,
+                    y: qy,
+                    z: qz,
+                    w: qw,
+                }),
+            })
+            .collect();
+        self.log
+            .log(&self.tf, time_s, &FrameTransforms { transforms })
+    }
+
     /// Writes the summary and renames the file into place.
     pub fn finish(self) -> Result<(), FoxgloveLogError> {
         self.log.finish()
     }
+}
+
+/// The frame id of the world (ENU, m) in every log.
+pub const WORLD_FRAME: &str = "world";
+
+/// The true frames of `states` (those in the world), named as their ROS 2 bag topics.
+pub fn true_frames(states: &[VesselState]) -> impl Iterator<Item = BodyFrame<'_>> {
+    states
+        .iter()
+        .filter_map(|s| s.truth.map(|(p, q)| (s.name.as_str(), p, q)))
 }

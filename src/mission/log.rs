@@ -16,7 +16,7 @@ use serde_json::{Value, json};
 use super::physics::MissionView;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
 use crate::dock_log::{DockLogError, write_png};
-use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns};
+use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns, true_frames};
 use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
 use lagoon_bridge::tick::PlanarPose;
 
@@ -149,8 +149,10 @@ impl MissionLog {
         if t + 1e-9 >= self.next_log_s {
             self.next_log_s += LOG_PERIOD_S;
             messages.extend(self.state(v));
+            let states = vessel_states(v);
+            self.mcap.frames(t, true_frames(&states))?;
             if let Some(bag) = &mut self.ros2_bag {
-                bag.state(sim_ns(t), &vessel_states(v))?;
+                bag.state(sim_ns(t), &states)?;
             }
         }
         Ok(self.mcap.write(t, messages)?)

@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 use super::windows::WindowReport;
 use crate::dock_log::plots::{Plot, chart, draw, legend, lines};
 use crate::dock_log::{DockLogError, write_png};
-use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns};
+use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns, true_frames};
 use crate::invariants::Violation;
 use crate::simulation::Simulation;
 use crate::timeline::Applied;
@@ -134,8 +134,10 @@ impl StressLog {
             ));
             messages.push((0, bodies));
             messages.push((1, conditions));
+            let states = body_states(sim);
+            self.mcap.frames(t, true_frames(&states))?;
             if let Some(bag) = &mut self.ros2_bag {
-                bag.state(sim_ns(t), &body_states(sim))?;
+                bag.state(sim_ns(t), &states)?;
             }
         }
         self.write(t, messages)

@@ -87,3 +87,29 @@ pub fn pytest(target: &Path, envs: &[(&str, &Path)]) {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+/// The README section headed `heading` (e.g. ``#### `samples.csv` ``), up to the next
+/// heading of its level or above.
+pub fn readme_section(heading: &str) -> String {
+    let readme = std::fs::read_to_string(repo_root().join("README.md")).expect("README.md");
+    let start = readme
+        .find(heading)
+        .unwrap_or_else(|| panic!("README.md has no {heading}"));
+    let rest = &readme[start + heading.len()..];
+    let level = heading.split(' ').next().unwrap_or("#").len();
+    let end = rest
+        .match_indices("\n#")
+        .find(|(i, _)| rest[i + 1..].chars().take_while(|&c| c == '#').count() <= level)
+        .map_or(rest.len(), |(i, _)| i);
+    rest[..end].to_string()
+}
+
+/// The names in the first column of a section's tables (`| `name` | ...`), in order.
+pub fn documented_names(section: &str) -> Vec<String> {
+    section
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `"))
+        .filter_map(|l| l.split_once('`'))
+        .map(|(name, _)| name.to_string())
+        .collect()
+}
