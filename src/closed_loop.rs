@@ -5,6 +5,7 @@
 //! the dock's prong, shutter and slot sensor contacts in the physics. Ground truth is only
 //! logged, never fed back.
 
+use lagoon_bridge::tick::{Battery, DockSensors, Gauges};
 use lagoon_camera::render::snapshot::WorldSnapshot;
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::{BoxPx, area};
@@ -12,6 +13,7 @@ use lagoon_camera::vision::runtime;
 use lagoon_camera::vision::{Detector, DetectorWorker, VisionError};
 use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
+use lagoon_vessels::fleet::Apad;
 use lagoon_vessels::primitives::Primitive;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -164,8 +166,29 @@ pub struct LoopSample {
     pub nu_ref: Option<[f32; 3]>,
     /// The shutter is commanded closed.
     pub shutter_closing: bool,
+    /// The aPad's own gauges at the tick: its pack and its docks' sensors (logged; the ROS
+    /// outputs publish them).
+    pub gauges: Gauges,
     /// Ground truth, for logs and scoring only: nothing in the loop reads it back.
     pub truth: SampleTruth,
+}
+
+/// What `apad`'s own pack gauge and dock sensors read now.
+pub fn gauges_of(apad: &Apad) -> Gauges {
+    let pack = apad.battery();
+    Gauges {
+        battery: Battery {
+            charge: f64::from(pack.charge()),
+            voltage_v: f64::from(pack.voltage_v()),
+        },
+        docks: apad.docks().map(|d| DockSensors {
+            index: d.index,
+            slot_occupied: d.slot.is_some(),
+            latched: d.latched,
+            shutter_closed: d.command == ShutterCommand::Close,
+            shutter_moving: d.shutter_moving,
+        }),
+    }
 }
 
 /// Ground truth at one camera tick, logged and scored, never fed back.
@@ -823,6 +846,7 @@ impl<E: Eyes> DockingLoop<E> {
             tracked_variance: seen.tracked.map(|o| o.variance),
             nu_ref: command.nu_ref,
             shutter_closing: command.shutter == ShutterCommand::Close,
+            gauges: gauges_of(&sim.fleet.apads()[self.apad_index]),
             truth,
         });
         // Hold where the aPad believes it is: its navigation estimate, never the truth.

@@ -7,7 +7,6 @@
 use std::time::{Duration, Instant};
 
 use lagoon_bridge::ros1::{Ros1Bridge, Ros1Error};
-use lagoon_bridge::tick::{Battery, DockSensors};
 use lagoon_vessels::docking::Command;
 use lagoon_vessels::docks::ShutterCommand;
 
@@ -49,25 +48,7 @@ pub fn dock_over_ros(
             sensed.command
         };
         let out = run.act(sim, sensed, command)?;
-        let mut tick = tick_state(out.sample, out.frame.as_ref());
-        if let Some(apad) = sim.fleet.apads().iter().find(|a| a.id() == params.apad_id) {
-            // The aPad's own gauges: its pack and its docks' sensors.
-            let pack = apad.battery();
-            tick.battery = Some(Battery {
-                charge: f64::from(pack.charge()),
-                voltage_v: f64::from(pack.voltage_v()),
-            });
-            tick.docks = apad
-                .docks()
-                .map(|d| DockSensors {
-                    index: d.index,
-                    slot_occupied: d.slot.is_some(),
-                    latched: d.latched,
-                    shutter_closed: d.command == ShutterCommand::Close,
-                    shutter_moving: d.shutter_moving,
-                })
-                .to_vec();
-        }
+        let tick = tick_state(out.sample, out.frame.as_ref());
         bridge.publish(&tick)?;
         observer.tick(out.sample, out.frame.as_ref())?;
         if let Some(factor) = realtime_factor {

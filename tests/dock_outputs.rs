@@ -296,6 +296,28 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
         topics[ros::APAD_TRUTH]["last_time_ns"],
         (last.time_s * 1e9).round() as u64
     );
+    // The aPad's own gauges: its pack as the sample read it, four docks, open and empty.
+    let pack = &topics[ros::BATTERY]["last"];
+    let percentage = pack["percentage"].as_f64().unwrap();
+    assert!(
+        (percentage - last.gauges.battery.charge).abs() < 1e-6 && percentage > 0.0,
+        "{pack}"
+    );
+    let voltage = pack["voltage"].as_f64().unwrap();
+    assert!(
+        (voltage - last.gauges.battery.voltage_v).abs() < 1e-4 && voltage > 10.0,
+        "{pack}"
+    );
+    assert_eq!(
+        topics[ros::BATTERY]["frames"],
+        serde_json::json!(["apad/base_link"])
+    );
+    let docks: serde_json::Value =
+        serde_json::from_str(topics[ros::DOCKS]["last"]["data"].as_str().unwrap()).unwrap();
+    assert_eq!(docks.as_array().unwrap().len(), 4, "{docks}");
+    assert_eq!(docks[0]["slot_occupied"], false, "{docks}");
+    assert_eq!(docks[3]["index"], 3, "{docks}");
+    assert_eq!(docks, serde_json::to_value(last.gauges.docks).unwrap());
     fs::remove_dir_all(&dir).unwrap();
 }
 

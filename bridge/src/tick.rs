@@ -42,9 +42,9 @@ pub mod topics {
     pub const PHASE: &str = "/docking/phase";
     /// `std_msgs/String`: the thresholder's and detector's finds and the tracker, as JSON.
     pub const VISION: &str = "/vision/state";
-    /// `sensor_msgs/BatteryState` (ROS 1): the aPad's pack, as its own gauge reads it.
+    /// `sensor_msgs/BatteryState`: the aPad's pack, as its own gauge reads it.
     pub const BATTERY: &str = "/apad/battery";
-    /// `std_msgs/String` (ROS 1): the four docks' sensors and shutters, as JSON.
+    /// `std_msgs/String`: the four docks' sensors and shutters, as JSON.
     pub const DOCKS: &str = "/apad/docks";
     /// `std_msgs/Bool` subscribed (ROS 1): an external controller's shutter command for the
     /// dock being docked with (`true` closes it); until one comes the shutter closes on the
@@ -101,14 +101,20 @@ pub struct TickState<'a> {
     pub phase: String,
     /// The vision's finds and the tracker, as a JSON object.
     pub vision_json: String,
-    /// The aPad's pack, where the publisher knows it (the live bridge).
-    pub battery: Option<Battery>,
-    /// The docks' sensors, where the publisher knows them (the live bridge).
-    pub docks: Vec<DockSensors>,
+    /// The aPad's own gauges: its pack and its docks' sensors.
+    pub gauges: Gauges,
+}
+
+/// The aPad's own gauges at one tick: what its pack's gauge and its docks' sensors read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Gauges {
+    pub battery: Battery,
+    /// Docks 0..3.
+    pub docks: [DockSensors; 4],
 }
 
 /// The aPad's pack as its gauge reads it.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Battery {
     /// State of charge, 0..1.
     pub charge: f64,
@@ -117,7 +123,7 @@ pub struct Battery {
 }
 
 /// One dock's sensors and shutter, as the aPad reads them.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct DockSensors {
     /// Dock 0..3.
     pub index: usize,

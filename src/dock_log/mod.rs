@@ -287,6 +287,7 @@ pub(crate) mod tests {
             tracked_variance: Some([0.02, 0.02]),
             nu_ref: Some([0.2, 0.0, 0.05]),
             shutter_closing: false,
+            gauges: Default::default(),
             truth: SampleTruth {
                 apad_m: [time_s as f32 * 0.1, 0.0],
                 heading_rad: 0.3,

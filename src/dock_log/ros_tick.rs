@@ -48,7 +48,6 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
         speed_reference: sample.nu_ref.map(|nu| nu.map(f64::from)),
         phase: phase_name(sample.phase),
         vision_json: vision.to_string(),
-        battery: None,
-        docks: Vec::new(),
+        gauges: sample.gauges,
     }
 }

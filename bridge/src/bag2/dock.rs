@@ -7,8 +7,8 @@ use image::ExtendedColorType;
 use image::codecs::jpeg::JpegEncoder;
 
 use super::msgs::{
-    CameraInfo, CompressedImage, Header, Point, Pose, PoseStamped, StringMsg, TfMessage, Transform,
-    TransformStamped, Twist, TwistStamped, Vector3,
+    BatteryState, CameraInfo, CompressedImage, Header, Point, Pose, PoseStamped, StringMsg,
+    TfMessage, Transform, TransformStamped, Twist, TwistStamped, Vector3,
 };
 use super::{BagError, Ros2Bag, Topic};
 use crate::tick::{
@@ -28,6 +28,8 @@ struct Topics {
     speed_reference: Topic,
     phase: Topic,
     vision: Topic,
+    battery: Topic,
+    docks: Topic,
 }
 
 /// A docking run's ROS 2 bag being written.
@@ -37,7 +39,7 @@ pub struct DockBag {
 }
 
 /// The topics of a docking bag and their types.
-pub const TOPICS: [(&str, &str); 9] = [
+pub const TOPICS: [(&str, &str); 11] = [
     (topics::TF, "tf2_msgs/msg/TFMessage"),
     (topics::IMAGE_COMPRESSED, "sensor_msgs/msg/CompressedImage"),
     (topics::CAMERA_INFO, "sensor_msgs/msg/CameraInfo"),
@@ -47,6 +49,8 @@ pub const TOPICS: [(&str, &str); 9] = [
     (topics::SPEED_REFERENCE, "geometry_msgs/msg/TwistStamped"),
     (topics::PHASE, "std_msgs/msg/String"),
     (topics::VISION, "std_msgs/msg/String"),
+    (topics::BATTERY, "sensor_msgs/msg/BatteryState"),
+    (topics::DOCKS, "std_msgs/msg/String"),
 ];
 
 impl DockBag {
@@ -63,6 +67,8 @@ impl DockBag {
             speed_reference: bag.topic::<TwistStamped>(topics::SPEED_REFERENCE)?,
             phase: bag.topic::<StringMsg>(topics::PHASE)?,
             vision: bag.topic::<StringMsg>(topics::VISION)?,
+            battery: bag.topic::<BatteryState>(topics::BATTERY)?,
+            docks: bag.topic::<StringMsg>(topics::DOCKS)?,
         };
         Ok(Self { bag, topics })
     }
@@ -142,7 +148,17 @@ impl DockBag {
         let vision = StringMsg {
             data: tick.vision_json.clone(),
         };
-        self.bag.write(t.vision, ns, &vision)
+        self.bag.write(t.vision, ns, &vision)?;
+        let battery = &tick.gauges.battery;
+        let pack = BatteryState {
+            voltage: battery.voltage_v as f32,
+            ..BatteryState::charge_only(header(frames::BASE), battery.charge)
+        };
+        self.bag.write(t.battery, ns, &pack)?;
+        let docks = StringMsg {
+            data: serde_json::to_string(&tick.gauges.docks)?,
+        };
+        self.bag.write(t.docks, ns, &docks)
     }
 
     /// Completes the bag and renames it into place.

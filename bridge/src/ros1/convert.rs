@@ -19,8 +19,8 @@ pub(super) struct Messages {
     pub speed_reference: Option<geometry_msgs::TwistStamped>,
     pub phase: std_msgs::String,
     pub vision: std_msgs::String,
-    pub battery: Option<sensor_msgs::BatteryState>,
-    pub docks: Option<std_msgs::String>,
+    pub battery: sensor_msgs::BatteryState,
+    pub docks: std_msgs::String,
 }
 
 impl Messages {
@@ -99,10 +99,10 @@ impl Messages {
             vision: std_msgs::String {
                 data: tick.vision_json.clone(),
             },
-            battery: tick.battery.map(|b| battery(&b, header(frames::BASE))),
-            docks: (!tick.docks.is_empty()).then(|| std_msgs::String {
-                data: serde_json::to_string(&tick.docks).unwrap_or_default(),
-            }),
+            battery: battery(&tick.gauges.battery, header(frames::BASE)),
+            docks: std_msgs::String {
+                data: serde_json::to_string(&tick.gauges.docks).unwrap_or_default(),
+            },
         }
     }
 }

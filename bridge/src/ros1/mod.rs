@@ -218,12 +218,8 @@ impl Ros1Bridge {
             }
             publish!(p.phase, &m.phase, topics::PHASE);
             publish!(p.vision, &m.vision, topics::VISION);
-            if let Some(battery) = &m.battery {
-                publish!(p.battery, battery, topics::BATTERY);
-            }
-            if let Some(docks) = &m.docks {
-                publish!(p.docks, docks, topics::DOCKS);
-            }
+            publish!(p.battery, &m.battery, topics::BATTERY);
+            publish!(p.docks, &m.docks, topics::DOCKS);
             // Last: a lock-step controller answers the odometry, so it must find the rest
             // of the tick already sent.
             publish!(p.odom, &m.odom, topics::ODOM);
