@@ -154,9 +154,11 @@ pub struct LoopSample {
     /// The thresholder's find (hue/CLAHE by day, IR at night).
     pub threshold_box: Option<BoxPx>,
     pub threshold: Option<[f64; 2]>,
-    /// The detector's best find, when a detector runs.
+    /// The detector's best find, when a detector runs, and its confidence in [0, 1] (the
+    /// thresholder's finds have none: it decides yes or no).
     pub detector_box: Option<BoxPx>,
     pub detector: Option<[f64; 2]>,
+    pub detector_score: Option<f32>,
     /// Tracker output: position, velocity (units/s) and position variances (units²).
     pub tracked: Option<[f64; 2]>,
     pub tracked_velocity: Option<[f64; 2]>,
@@ -841,6 +843,7 @@ impl<E: Eyes> DockingLoop<E> {
             threshold: seen.threshold.map(|d| d.centre()),
             detector_box: seen.detector.map(|d| d.bbox_px),
             detector: seen.detector.map(|d| d.centre()),
+            detector_score: seen.detector.map(|d| d.score),
             tracked,
             tracked_velocity: seen.tracked.map(|o| o.velocity),
             tracked_variance: seen.tracked.map(|o| o.variance),

@@ -235,11 +235,12 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     use lagoon_bridge::bag2::dock::TOPICS;
     use lagoon_bridge::tick::topics as ros;
     let dir = out_dir("ros2");
-    let mut log = DockLog::create(&dir, 2.0, clock(), None)
+    // 6 s: the cap comes into view, so the detections are filled as well as empty.
+    let mut log = DockLog::create(&dir, 6.0, clock(), None)
         .unwrap()
         .with_ros2_bag(&dir)
         .unwrap();
-    let outcome = run(&mut log, 2.0).unwrap();
+    let outcome = run(&mut log, 6.0).unwrap();
     let paths = log.finish(&outcome.samples).unwrap();
     let bag = paths.ros2_bag.expect("a bag was asked for");
     assert_eq!(bag, dir.join("dock_ros2"));
@@ -318,6 +319,40 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     assert_eq!(docks[0]["slot_occupied"], false, "{docks}");
     assert_eq!(docks[3]["index"], 3, "{docks}");
     assert_eq!(docks, serde_json::to_value(last.gauges.docks).unwrap());
+    // The finds as vision_msgs/Detection2DArray: one Detection2D per find, in the raw frame.
+    let finds = |s: &LoopSample| [s.threshold_box, s.detector_box].iter().flatten().count();
+    let detections = &topics[ros::DETECTIONS]["last"];
+    assert_eq!(detections["header"]["frame_id"], "apad/kinect_optical");
+    assert_eq!(
+        detections["detections"].as_array().unwrap().len(),
+        finds(last)
+    );
+    let seen = outcome
+        .samples
+        .iter()
+        .rev()
+        .find(|s| finds(s) > 0)
+        .expect("the cap is found within the run");
+    let detected = &topics[ros::DETECTIONS]["last_detected"];
+    assert_eq!(
+        topics[ros::DETECTIONS]["last_detected_time_ns"],
+        (seen.time_s * 1e9).round() as u64
+    );
+    let first = &detected["detections"][0];
+    assert_eq!(first["id"], "threshold", "{detected}");
+    let [x0, y0, x1, y1] = seen.threshold_box.unwrap().map(f64::from);
+    let bbox = &first["bbox"];
+    for (got, want) in [
+        (&bbox["center"]["position"]["x"], (x0 + x1) / 2.0),
+        (&bbox["center"]["position"]["y"], (y0 + y1) / 2.0),
+        (&bbox["size_x"], x1 - x0),
+        (&bbox["size_y"], y1 - y0),
+    ] {
+        assert!((got.as_f64().unwrap() - want).abs() < 1e-9, "{bbox}");
+    }
+    let hypothesis = &first["results"][0]["hypothesis"];
+    assert_eq!(hypothesis["class_id"], "amussel_cap");
+    assert_eq!(hypothesis["score"], 1.0);
     fs::remove_dir_all(&dir).unwrap();
 }
 

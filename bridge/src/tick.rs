@@ -42,6 +42,10 @@ pub mod topics {
     pub const PHASE: &str = "/docking/phase";
     /// `std_msgs/String`: the thresholder's and detector's finds and the tracker, as JSON.
     pub const VISION: &str = "/vision/state";
+    /// `vision_msgs/Detection2DArray` (ROS 2 bag): the finds, one `Detection2D` each (`id` the
+    /// source, class `amussel_cap`, the score), boxes in raw-frame pixels of
+    /// apad/kinect_optical.
+    pub const DETECTIONS: &str = "/vision/detections";
     /// `sensor_msgs/BatteryState`: the aPad's pack, as its own gauge reads it.
     pub const BATTERY: &str = "/apad/battery";
     /// `std_msgs/String`: the four docks' sensors and shutters, as JSON.
@@ -101,9 +105,25 @@ pub struct TickState<'a> {
     pub phase: String,
     /// The vision's finds and the tracker, as a JSON object.
     pub vision_json: String,
+    /// The vision's finds this tick, in the raw frame.
+    pub finds: Vec<Find>,
     /// The aPad's own gauges: its pack and its docks' sensors.
     pub gauges: Gauges,
 }
+
+/// One find of the docking vision in the raw camera frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Find {
+    /// What found it: `threshold` (hue/CLAHE by day, IR at night) or `detector` (the SSD).
+    pub source: &'static str,
+    /// x0, y0, x1, y1 in the raw frame (px).
+    pub box_raw_px: [f64; 4],
+    /// Confidence in [0, 1] (1 for the thresholder, which decides yes or no).
+    pub score: f64,
+}
+
+/// The class every find is of.
+pub const CAP_CLASS: &str = "amussel_cap";
 
 /// The aPad's own gauges at one tick: what its pack's gauge and its docks' sensors read.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]

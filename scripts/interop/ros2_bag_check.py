@@ -3,7 +3,8 @@
 Foxglove users reach for without a ROS install): the directory opens as a rosbag2 bag, every
 message deserialises with the definitions stored in the bag, log times never go back, and
 each message's header stamp equals its log time. Prints a JSON summary last: per topic its
-type, count, frame ids, and the first and last message as plain values.
+type, count, frame ids, and the first and last message as plain values (and the last with
+any `detections`).
 
     .venv/bin/python scripts/interop/ros2_bag_check.py BAG_DIR
 """
@@ -60,6 +61,9 @@ def main():
             entry["frames"] |= frames
             entry["last"] = plain(msg)
             entry["last_time_ns"] = timestamp
+            if getattr(msg, "detections", None):
+                entry["last_detected"] = plain(msg)
+                entry["last_detected_time_ns"] = timestamp
     for entry in topics.values():
         entry["frames"] = sorted(entry["frames"])
     print(json.dumps({"topics": topics, "message_count": sum(t["count"] for t in topics.values())}))

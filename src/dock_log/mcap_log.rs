@@ -82,6 +82,8 @@ pub struct Find {
     pub box_raw_px: [f32; 4],
     /// The box centre, normalised upright `[e_x, e_y]` in [-1, 1], y down.
     pub e: Point2,
+    /// Confidence in [0, 1] (1 for the thresholder, which decides yes or no).
+    pub score: f32,
 }
 
 /// What the vision saw this tick.
@@ -226,10 +228,11 @@ impl McapLog {
             transforms: vec![transform(APAD, apad), transform(AMUSSEL, amussel)],
         };
         log.log(&c.tf, t, &tf)?;
-        let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>| {
+        let find = |b: Option<[f32; 4]>, e: Option<[f64; 2]>, score: f32| {
             b.zip(e).map(|(box_raw_px, [x, y])| Find {
                 box_raw_px,
                 e: Point2 { x, y },
+                score,
             })
         };
         let detections = Detections {
@@ -239,8 +242,12 @@ impl McapLog {
                 Sensor::Ir => "ir",
             }
             .into(),
-            threshold: find(sample.threshold_box, sample.threshold),
-            detector: find(sample.detector_box, sample.detector),
+            threshold: find(sample.threshold_box, sample.threshold, 1.0),
+            detector: find(
+                sample.detector_box,
+                sample.detector,
+                sample.detector_score.unwrap_or(f32::NAN),
+            ),
         };
         log.log(&c.detections, t, &detections)?;
         let point = |p: Option<[f64; 2]>| p.map(|[x, y]| Point2 { x, y });

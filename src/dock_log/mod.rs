@@ -282,6 +282,7 @@ pub(crate) mod tests {
             threshold: Some([-0.1, 0.0]),
             detector_box: Some([302.0, 204.0, 338.0, 242.0]),
             detector: Some([-0.09, 0.01]),
+            detector_score: Some(0.8),
             tracked: Some([-0.095, 0.005]),
             tracked_velocity: Some([0.01, 0.0]),
             tracked_variance: Some([0.02, 0.02]),

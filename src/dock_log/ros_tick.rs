@@ -1,13 +1,35 @@
 //! A loop tick as Lagoon's ROS outputs take it ([`lagoon_bridge::tick::TickState`]): the
 //! ROS 2 bag of `lagoon dock --ros2-bag` and the live ROS 1 bridge of `lagoon dock --ros`.
 
-use lagoon_bridge::tick::{CameraView, PlanarPose, TickState};
+use lagoon_bridge::tick::{CameraView, Find, PlanarPose, TickState};
 use lagoon_camera::render::{Frame, Sensor};
 use serde_json::json;
 
 use super::phase_name;
 use crate::closed_loop::LoopSample;
 use crate::foxglove_log::sim_ns;
+
+/// The thresholder's and the detector's finds of `sample`.
+fn finds(sample: &LoopSample) -> Vec<Find> {
+    let find = |source, b: Option<[f32; 4]>, score: f32| {
+        b.map(|b| Find {
+            source,
+            box_raw_px: b.map(f64::from),
+            score: f64::from(score),
+        })
+    };
+    [
+        find("threshold", sample.threshold_box, 1.0),
+        find(
+            "detector",
+            sample.detector_box,
+            sample.detector_score.unwrap_or(f32::NAN),
+        ),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
 
 /// `sample` (and `frame`, on camera ticks) as the ROS outputs publish it.
 pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickState<'a> {
@@ -48,6 +70,7 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
         speed_reference: sample.nu_ref.map(|nu| nu.map(f64::from)),
         phase: phase_name(sample.phase),
         vision_json: vision.to_string(),
+        finds: finds(sample),
         gauges: sample.gauges,
     }
 }

@@ -7,12 +7,15 @@ use image::ExtendedColorType;
 use image::codecs::jpeg::JpegEncoder;
 
 use super::msgs::{
-    BatteryState, CameraInfo, CompressedImage, Header, Point, Pose, PoseStamped, StringMsg,
-    TfMessage, Transform, TransformStamped, Twist, TwistStamped, Vector3,
+    BatteryState, BoundingBox2D, CameraInfo, CompressedImage, Detection2D, Detection2DArray,
+    Header, ObjectHypothesis, ObjectHypothesisWithPose, Point, Point2D, Pose, Pose2D, PoseStamped,
+    PoseWithCovariance, StringMsg, TfMessage, Transform, TransformStamped, Twist, TwistStamped,
+    Vector3,
 };
 use super::{BagError, Ros2Bag, Topic};
 use crate::tick::{
-    CameraView, IDENTITY_R, PlanarPose, TickState, frames, quaternion, topics, yaw_quaternion,
+    CAP_CLASS, CameraView, Find, IDENTITY_R, PlanarPose, TickState, frames, quaternion, topics,
+    yaw_quaternion,
 };
 
 /// JPEG quality of the logged frames (0–100).
@@ -30,6 +33,7 @@ struct Topics {
     vision: Topic,
     battery: Topic,
     docks: Topic,
+    detections: Topic,
 }
 
 /// A docking run's ROS 2 bag being written.
@@ -39,7 +43,7 @@ pub struct DockBag {
 }
 
 /// The topics of a docking bag and their types.
-pub const TOPICS: [(&str, &str); 11] = [
+pub const TOPICS: [(&str, &str); 12] = [
     (topics::TF, "tf2_msgs/msg/TFMessage"),
     (topics::IMAGE_COMPRESSED, "sensor_msgs/msg/CompressedImage"),
     (topics::CAMERA_INFO, "sensor_msgs/msg/CameraInfo"),
@@ -51,6 +55,7 @@ pub const TOPICS: [(&str, &str); 11] = [
     (topics::VISION, "std_msgs/msg/String"),
     (topics::BATTERY, "sensor_msgs/msg/BatteryState"),
     (topics::DOCKS, "std_msgs/msg/String"),
+    (topics::DETECTIONS, "vision_msgs/msg/Detection2DArray"),
 ];
 
 impl DockBag {
@@ -69,6 +74,7 @@ impl DockBag {
             vision: bag.topic::<StringMsg>(topics::VISION)?,
             battery: bag.topic::<BatteryState>(topics::BATTERY)?,
             docks: bag.topic::<StringMsg>(topics::DOCKS)?,
+            detections: bag.topic::<Detection2DArray>(topics::DETECTIONS)?,
         };
         Ok(Self { bag, topics })
     }
@@ -149,6 +155,15 @@ impl DockBag {
             data: tick.vision_json.clone(),
         };
         self.bag.write(t.vision, ns, &vision)?;
+        let detections = Detection2DArray {
+            header: header(frames::OPTICAL),
+            detections: tick
+                .finds
+                .iter()
+                .map(|f| detection(f, header(frames::OPTICAL)))
+                .collect(),
+        };
+        self.bag.write(t.detections, ns, &detections)?;
         let battery = &tick.gauges.battery;
         let pack = BatteryState {
             voltage: battery.voltage_v as f32,
@@ -164,6 +179,36 @@ impl DockBag {
     /// Completes the bag and renames it into place.
     pub fn finish(self) -> Result<(), BagError> {
         self.bag.finish()
+    }
+}
+
+/// A find as a `Detection2D`: the box by its centre and size (raw-frame px), one hypothesis
+/// of class [`CAP_CLASS`] with its score (no pose: the finds are in the image), `id` the
+/// source.
+fn detection(find: &Find, header: Header) -> Detection2D {
+    let [x0, y0, x1, y1] = find.box_raw_px;
+    let hypothesis = ObjectHypothesisWithPose {
+        hypothesis: ObjectHypothesis {
+            class_id: CAP_CLASS.into(),
+            score: find.score,
+        },
+        pose: PoseWithCovariance::default(),
+    };
+    Detection2D {
+        header,
+        results: vec![hypothesis],
+        bbox: BoundingBox2D {
+            center: Pose2D {
+                position: Point2D {
+                    x: (x0 + x1) / 2.0,
+                    y: (y0 + y1) / 2.0,
+                },
+                theta: 0.0,
+            },
+            size_x: x1 - x0,
+            size_y: y1 - y0,
+        },
+        id: find.source.into(),
     }
 }
 

@@ -78,6 +78,37 @@ const DEFINITIONS: &[(&str, &str)] = &[
          bool present\nfloat32[] cell_voltage\nfloat32[] cell_temperature\nstring location\n\
          string serial_number\n",
     ),
+    (
+        "geometry_msgs/PoseWithCovariance",
+        "geometry_msgs/Pose pose\nfloat64[36] covariance\n",
+    ),
+    // vision_msgs 4.1 (ros-perception/vision_msgs, Apache-2.0): the fields of its `.msg` files.
+    ("vision_msgs/Point2D", "float64 x\nfloat64 y\n"),
+    (
+        "vision_msgs/Pose2D",
+        "vision_msgs/Point2D position\nfloat64 theta\n",
+    ),
+    (
+        "vision_msgs/BoundingBox2D",
+        "vision_msgs/Pose2D center\nfloat64 size_x\nfloat64 size_y\n",
+    ),
+    (
+        "vision_msgs/ObjectHypothesis",
+        "string class_id\nfloat64 score\n",
+    ),
+    (
+        "vision_msgs/ObjectHypothesisWithPose",
+        "vision_msgs/ObjectHypothesis hypothesis\ngeometry_msgs/PoseWithCovariance pose\n",
+    ),
+    (
+        "vision_msgs/Detection2D",
+        "std_msgs/Header header\nvision_msgs/ObjectHypothesisWithPose[] results\n\
+         vision_msgs/BoundingBox2D bbox\nstring id\n",
+    ),
+    (
+        "vision_msgs/Detection2DArray",
+        "std_msgs/Header header\nvision_msgs/Detection2D[] detections\n",
+    ),
 ];
 
 /// Separator between a schema's definitions (80 `=`), as ROS 2 writes them.
@@ -342,6 +373,90 @@ impl BatteryState {
         }
     }
 }
+
+message!(
+    "geometry_msgs/msg/PoseWithCovariance",
+    /// A pose and its 6 × 6 covariance (row-major; x, y, z, rotations about x, y, z).
+    pub struct PoseWithCovariance {
+        pub pose: Pose,
+        pub covariance: Covariance,
+    }
+);
+
+/// A 6 × 6 covariance, row-major (a fixed `float64[36]`: CDR writes no length).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Covariance(pub [f64; 36]);
+
+impl Default for Covariance {
+    fn default() -> Self {
+        Self([0.0; 36])
+    }
+}
+
+impl Serialize for Covariance {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeTuple;
+        let mut tuple = serializer.serialize_tuple(36)?;
+        for v in &self.0 {
+            tuple.serialize_element(v)?;
+        }
+        tuple.end()
+    }
+}
+
+message!(
+    "vision_msgs/msg/Point2D",
+    pub struct Point2D {
+        pub x: f64,
+        pub y: f64,
+    }
+);
+message!(
+    "vision_msgs/msg/Pose2D",
+    pub struct Pose2D {
+        pub position: Point2D,
+        pub theta: f64,
+    }
+);
+message!(
+    "vision_msgs/msg/BoundingBox2D",
+    /// A box by its centre and size (px for image detections).
+    pub struct BoundingBox2D {
+        pub center: Pose2D,
+        pub size_x: f64,
+        pub size_y: f64,
+    }
+);
+message!(
+    "vision_msgs/msg/ObjectHypothesis",
+    pub struct ObjectHypothesis {
+        pub class_id: String,
+        pub score: f64,
+    }
+);
+message!(
+    "vision_msgs/msg/ObjectHypothesisWithPose",
+    pub struct ObjectHypothesisWithPose {
+        pub hypothesis: ObjectHypothesis,
+        pub pose: PoseWithCovariance,
+    }
+);
+message!(
+    "vision_msgs/msg/Detection2D",
+    pub struct Detection2D {
+        pub header: Header,
+        pub results: Vec<ObjectHypothesisWithPose>,
+        pub bbox: BoundingBox2D,
+        pub id: String,
+    }
+);
+message!(
+    "vision_msgs/msg/Detection2DArray",
+    pub struct Detection2DArray {
+        pub header: Header,
+        pub detections: Vec<Detection2D>,
+    }
+);
 
 #[cfg(test)]
 mod tests {
