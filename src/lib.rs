@@ -14,6 +14,7 @@ pub mod output;
 pub mod physics_bench;
 pub mod physics_run;
 pub mod ros_dock;
+pub mod ros_run;
 pub mod scenario;
 pub mod scene_base;
 pub mod simulation;

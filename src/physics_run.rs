@@ -65,16 +65,21 @@ pub enum RunError {
     Io(#[from] std::io::Error),
     #[error(transparent)]
     Step(#[from] crate::simulation::StepError),
+    /// What drives the aPads from outside (`lagoon run --ros`) failed.
+    #[error("{0}")]
+    Control(String),
 }
 
 /// Steps the simulation for `duration_s`, writing the trajectory at `log_rate_hz` to
-/// `trajectory_path` (atomically: the file appears only if the run completes).
+/// `trajectory_path` (atomically: the file appears only if the run completes); at every
+/// logged step `control` sees the simulation and may command it (the live ROS bridge), or
+/// does nothing.
 pub fn run(
     sim: &mut Simulation,
-    duration_s: f32,
-    log_rate_hz: f32,
+    (duration_s, log_rate_hz): (f32, f32),
     trajectory_path: &Path,
     interrupt: &AtomicBool,
+    mut control: impl FnMut(&mut Simulation) -> Result<(), RunError>,
 ) -> Result<RunSummary, RunError> {
     let objects = sim.tracked.clone();
     let objects = objects.as_slice();
@@ -95,6 +100,7 @@ pub fn run(
     for step in 0..=steps {
         if step % log_every == 0 {
             log_row(&mut csv, &sim.world, objects)?;
+            control(sim)?;
         }
         for (i, o) in objects.iter().enumerate() {
             let body = &sim.world.physics().bodies[o.handle];

@@ -185,14 +185,10 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
     let s = &seen[0];
     let odom = s["odom"].as_array().unwrap();
     assert_eq!(odom.len(), 30, "every tick's odometry");
-    // Stamps are the simulated clock (f32 steps: within 1 µs of k × 100 ms).
+    // Stamps are the simulated clock: whole-nanosecond steps, so k × 100 ms exactly.
     let stamps: Vec<u64> = odom.iter().map(|o| o["t"].as_u64().unwrap()).collect();
     for (k, o) in odom.iter().enumerate() {
-        let t = stamps[k] as i64;
-        assert!(
-            (t - k as i64 * 100_000_000).abs() < 1_000,
-            "tick {k} stamped {t} ns"
-        );
+        assert_eq!(stamps[k], k as u64 * 100_000_000, "tick {k}");
         assert_eq!(
             (o["frame"].as_str(), o["child"].as_str()),
             (Some("world"), Some("apad/base_link"))
@@ -337,5 +333,101 @@ fn an_external_controller_closes_the_shutter() {
         closing[first..].iter().all(|c| *c),
         "and stays closed: {closing:?}"
     );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `lagoon run --ros`: a rospy node sends aPad 1 a goal 3 m north; the aPad goes there (its
+/// logged true track ends within 0.5 m of it), and the node hears its odometry (world →
+/// apad_1/base_link, stamped every 100 ms of simulated time exactly), its true pose, its
+/// battery, the clock and every tracked body's frame on /tf.
+#[test]
+fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
+    let _one = one_at_a_time();
+    let core = Roscore::start("core-run");
+    let out = temp_dir("run");
+    let mut c = Command::new("/usr/bin/python3");
+    c.arg(Path::new(ROOT).join("scripts/interop/ros1_fleet_driver.py"))
+        .args([
+            "--apad",
+            "1",
+            "--goal",
+            "0",
+            "3",
+            "--count",
+            "150",
+            "--timeout",
+            "120",
+        ]);
+    core.env(&mut c);
+    let mut driver = c
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)");
+    let mut stdout = std::io::BufReader::new(driver.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "the node did not start");
+
+    let mut run = Command::new(env!("CARGO_BIN_EXE_lagoon"));
+    run.args(["run", "--seconds", "20", "--realtime-factor", "4", "--out"])
+        .arg(&out)
+        .args(["--ros", &core.uri]);
+    core.env(&mut run);
+    let output = run.output().unwrap();
+    assert!(
+        output.status.success(),
+        "lagoon run --ros failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
+    assert!(driver.wait().unwrap().success(), "the node failed");
+    let s: Value = serde_json::from_str(rest.lines().last().unwrap_or_default()).unwrap();
+
+    // The aPad went to the goal: its last logged true position is near (0, 3).
+    let rows: Vec<csv::StringRecord> = csv::Reader::from_path(out.join("trajectory.csv"))
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .filter(|r| &r[1] == "apad1")
+        .collect();
+    let last = rows.last().unwrap();
+    let (x, y): (f64, f64) = (last[2].parse().unwrap(), last[3].parse().unwrap());
+    assert!(x.hypot(y - 3.0) < 0.5, "the aPad ended at ({x:.2}, {y:.2})");
+
+    assert_eq!(s["odom_count"], 150, "{s}");
+    let (first, last) = (&s["first"], &s["last"]);
+    assert_eq!(
+        (first["frame"].as_str(), first["child"].as_str()),
+        (Some("world"), Some("apad_1/base_link"))
+    );
+    // Stamps are the engine's whole-nanosecond clock: multiples of 100 ms exactly.
+    for o in [first, last] {
+        assert_eq!(o["t"].as_u64().unwrap() % 100_000_000, 0, "{o}");
+    }
+    assert!(
+        last["y"].as_f64().unwrap() > 2.0,
+        "the estimate moved north: {last}"
+    );
+    assert_eq!(s["truth"]["frame"], "world");
+    assert!(s["clock"].as_u64().unwrap() >= 150, "{s}");
+    let tf: Vec<&str> = s["tf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap())
+        .collect();
+    for frame in [
+        "world->apad_1/base_link",
+        "world->amussel1",
+        "world->buoy",
+        "world->debris",
+    ] {
+        assert!(tf.contains(&frame), "{frame} in {tf:?}");
+    }
+    let battery = &s["battery"];
+    assert_eq!(battery["frame"], "apad_1/base_link");
+    let percentage = battery["percentage"].as_f64().unwrap();
+    assert!(percentage > 0.0 && percentage <= 1.0, "{battery}");
     let _ = std::fs::remove_dir_all(&out);
 }

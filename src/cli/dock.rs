@@ -236,10 +236,7 @@ fn ros_params(args: &DockArgs) -> anyhow::Result<Option<(BridgeParams, Option<f6
             "--realtime-factor: expected a positive number, got {f}"
         );
     }
-    let master_uri = match uri.as_str() {
-        "" => std::env::var("ROS_MASTER_URI").unwrap_or_else(|_| "http://127.0.0.1:11311".into()),
-        uri => uri.to_owned(),
-    };
+    let master_uri = lagoon_bridge::ros1::master_uri(uri);
     let control = if external {
         Control::External {
             lock_step: args.lock_step,

@@ -6,7 +6,9 @@ use anyhow::Context;
 use clap::Args;
 use lagoon::output::prepare_dir;
 use lagoon::physics_run;
+use lagoon::ros_run::RosRun;
 use lagoon::scenario::{DEFAULT_SCENARIO, DEFAULT_SCENARIO_ORIGIN, Scenario};
+use lagoon_bridge::ros1::fleet::FleetBridge;
 
 #[derive(Args)]
 pub struct RunArgs {
@@ -22,6 +24,18 @@ pub struct RunArgs {
     /// Output directory.
     #[arg(long, default_value = "out/run")]
     out: PathBuf,
+    /// Publish the run live on a ROS 1 master (this URI, or ROS_MASTER_URI, or
+    /// http://127.0.0.1:11311 when given bare) and let ROS nodes drive the aPads: a Twist on
+    /// /apad_<id>/cmd_vel, a PoseStamped on /apad_<id>/goal or /apad_<id>/hold (see README
+    /// "ROS and robots").
+    #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "MASTER_URI")]
+    ros: Option<String>,
+    /// With --ros: simulated seconds per wall-clock second (default 1).
+    #[arg(long)]
+    realtime_factor: Option<f64>,
+    /// With --ros: the speed an aPad sent to a /apad_<id>/goal goes at (m/s).
+    #[arg(long, default_value_t = 0.5)]
+    goal_speed_m_s: f32,
 }
 
 pub fn run(args: &RunArgs) -> anyhow::Result<()> {
@@ -41,6 +55,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         scenario.duration_s = seconds;
     }
     scenario.validate()?;
+    let ros = ros_params(args)?;
     prepare_dir(&args.out)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     sim.hold_station()?;
@@ -56,13 +71,22 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         scenario.amussels.len(),
         scenario.objects.len()
     );
-    let summary = physics_run::run(
-        &mut sim,
-        scenario.duration_s,
-        scenario.log_rate_hz,
-        &trajectory,
-        &interrupt,
-    )
+    let period = (scenario.duration_s, scenario.log_rate_hz);
+    let summary = match ros {
+        Some((master_uri, factor)) => {
+            let ids: Vec<u32> = sim.fleet.apads().iter().map(|a| a.id()).collect();
+            let bridge = FleetBridge::connect(&master_uri, "lagoon", &ids)?;
+            println!(
+                "ROS 1: node /lagoon on {master_uri}, {} aPads driven by ROS",
+                ids.len()
+            );
+            let mut live = RosRun::new(bridge, factor, args.goal_speed_m_s);
+            physics_run::run(&mut sim, period, &trajectory, &interrupt, |sim| {
+                live.tick(sim)
+            })
+        }
+        None => physics_run::run(&mut sim, period, &trajectory, &interrupt, |_| Ok(())),
+    }
     .with_context(|| format!("running {origin}"))?;
     if summary.interrupted {
         return Err(super::exit::interrupted(format!(
@@ -98,4 +122,26 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     }
     println!("trajectory: {}", trajectory.display());
     Ok(())
+}
+
+/// The master's URI and the pace, when `--ros` was given; the flags checked.
+fn ros_params(args: &RunArgs) -> anyhow::Result<Option<(String, f64)>> {
+    let Some(uri) = &args.ros else {
+        anyhow::ensure!(
+            args.realtime_factor.is_none(),
+            "--realtime-factor needs --ros"
+        );
+        return Ok(None);
+    };
+    let factor = args.realtime_factor.unwrap_or(1.0);
+    anyhow::ensure!(
+        factor.is_finite() && factor > 0.0,
+        "--realtime-factor: expected a positive number, got {factor}"
+    );
+    anyhow::ensure!(
+        args.goal_speed_m_s.is_finite() && args.goal_speed_m_s > 0.0,
+        "--goal-speed-m-s: expected a positive speed, got {}",
+        args.goal_speed_m_s
+    );
+    Ok(Some((lagoon_bridge::ros1::master_uri(uri), factor)))
 }

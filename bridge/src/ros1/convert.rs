@@ -107,12 +107,12 @@ impl Messages {
     }
 }
 
-fn quat([x, y, z, w]: [f64; 4]) -> geometry_msgs::Quaternion {
+pub(super) fn quat([x, y, z, w]: [f64; 4]) -> geometry_msgs::Quaternion {
     geometry_msgs::Quaternion { x, y, z, w }
 }
 
 /// A surface pose (z = 0).
-fn planar(p: &PlanarPose) -> geometry_msgs::Pose {
+pub(super) fn planar(p: &PlanarPose) -> geometry_msgs::Pose {
     geometry_msgs::Pose {
         position: geometry_msgs::Point {
             x: p.x_m,
@@ -131,7 +131,7 @@ fn camera_pose(camera: &CameraView) -> geometry_msgs::Pose {
     }
 }
 
-fn transform(pose: &geometry_msgs::Pose) -> geometry_msgs::Transform {
+pub(super) fn transform(pose: &geometry_msgs::Pose) -> geometry_msgs::Transform {
     let p = &pose.position;
     geometry_msgs::Transform {
         translation: geometry_msgs::Vector3 {
@@ -175,7 +175,7 @@ fn camera_info(camera: &CameraView, header: std_msgs::Header) -> sensor_msgs::Ca
 }
 
 /// The pack as a `BatteryState`: charge and voltage measured, the rest unknown (NaN).
-fn battery(b: &Battery, header: std_msgs::Header) -> sensor_msgs::BatteryState {
+pub(super) fn battery(b: &Battery, header: std_msgs::Header) -> sensor_msgs::BatteryState {
     use sensor_msgs::BatteryState as B;
     sensor_msgs::BatteryState {
         header,

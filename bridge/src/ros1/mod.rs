@@ -18,6 +18,7 @@
 //! subscription before it subscribes to `/apad/odom`.
 
 mod convert;
+pub mod fleet;
 
 #[allow(
     clippy::all,
@@ -122,17 +123,8 @@ impl Ros1Bridge {
     /// Registers the node with the master, advertises every topic and, for an external
     /// controller, subscribes to [`topics::CMD_VEL`].
     pub fn connect(params: &BridgeParams) -> Result<Self, Ros1Error> {
-        let runtime = tokio::runtime::Builder::new_multi_thread()
-            .worker_threads(2)
-            .enable_all()
-            .build()?;
+        let (runtime, node) = start_node(&params.master_uri, &params.node_name)?;
         let _guard = runtime.enter();
-        let node = runtime
-            .block_on(NodeHandle::new(&params.master_uri, &params.node_name))
-            .map_err(ros(format!(
-                "registering with the master at {}",
-                params.master_uri
-            )))?;
         let lock_step = params.control == (Control::External { lock_step: true });
         let publishers = runtime.block_on(async {
             macro_rules! advertise {
@@ -264,6 +256,30 @@ impl Ros1Bridge {
         }
         Ok(self.latest)
     }
+}
+
+/// The master to reach: `given`, or when empty `ROS_MASTER_URI`, or
+/// `http://127.0.0.1:11311`.
+pub fn master_uri(given: &str) -> String {
+    match given {
+        "" => std::env::var("ROS_MASTER_URI").unwrap_or_else(|_| "http://127.0.0.1:11311".into()),
+        uri => uri.to_owned(),
+    }
+}
+
+/// A small runtime and a node registered with the master at `master_uri` as `node_name`.
+fn start_node(
+    master_uri: &str,
+    node_name: &str,
+) -> Result<(tokio::runtime::Runtime, NodeHandle), Ros1Error> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let node = runtime
+        .block_on(NodeHandle::new(master_uri, node_name))
+        .map_err(ros(format!("registering with the master at {master_uri}")))?;
+    Ok((runtime, node))
 }
 
 /// Subscribes to `topic` and forwards its messages to a channel the loop reads without
