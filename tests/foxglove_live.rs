@@ -11,7 +11,6 @@ use std::process::{Command, Stdio};
 mod common;
 
 use lagoon::dock_log::mcap_log::topics;
-use lagoon_camera::vision::runtime::repo_root;
 
 /// Exit status of a docking that ran but did not dock (README "Exit codes").
 const NOT_DOCKED: i32 = 3;
@@ -58,27 +57,11 @@ fn a_live_client_receives_the_run_and_changes_nothing() {
     assert!(url.starts_with("ws://127.0.0.1:"), "{url}");
     let drain = std::thread::spawn(move || std::io::copy(&mut stderr, &mut std::io::sink()));
 
-    let client = Command::new(common::venv_python())
-        .arg(repo_root().join("scripts/interop/foxglove_live_client.py"))
-        .arg(&url)
-        .args([
-            "--topics",
-            topics::IMAGE,
-            topics::APAD_ESTIMATE,
-            topics::APAD_POSE,
-        ])
-        .args(["--count", "20", "--timeout-s", "120"])
-        .current_dir("/")
-        .output()
-        .expect("the client runs");
-    let stdout = String::from_utf8_lossy(&client.stdout);
-    assert!(
-        client.status.success(),
-        "client failed:\n{}{stdout}",
-        String::from_utf8_lossy(&client.stderr)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(stdout.lines().last().unwrap_or_default()).unwrap();
+    let topics_asked = [topics::IMAGE, topics::APAD_ESTIMATE, topics::APAD_POSE];
+    let mut client_args = vec![url.as_str(), "--topics"];
+    client_args.extend(topics_asked);
+    client_args.extend(["--count", "20", "--timeout-s", "120"]);
+    let summary = common::python("foxglove_live_client.py", &client_args);
     assert_eq!(
         run.wait().unwrap().code(),
         Some(NOT_DOCKED),

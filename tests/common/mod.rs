@@ -43,7 +43,7 @@ pub fn venv_python() -> PathBuf {
 /// Runs `scripts/interop/<script>` with the venv's Python from `/` (so nothing resolves
 /// against the working directory) and returns the JSON object it prints last; panics with
 /// its stderr when it fails.
-pub fn python(script: &str, args: &[&Path]) -> Value {
+pub fn python<A: AsRef<std::ffi::OsStr>>(script: &str, args: &[A]) -> Value {
     let root = repo_root();
     let output = Command::new(venv_python())
         .arg(root.join("scripts/interop").join(script))

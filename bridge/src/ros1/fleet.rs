@@ -187,14 +187,6 @@ impl FleetBridge {
         let tf = tf2_msgs::TFMessage { transforms };
         let this = &*self;
         self.runtime.block_on(async {
-            macro_rules! publish {
-                ($publisher:expr, $message:expr, $topic:expr) => {
-                    $publisher
-                        .publish($message)
-                        .await
-                        .map_err(ros(format!("publishing {}", $topic)))?
-                };
-            }
             publish!(this.clock, &clock, topics::CLOCK);
             publish!(this.tf, &tf, topics::TF);
             for state in &tick.apads {

@@ -17,6 +17,17 @@
 //! answer, the controller should advertise `/apad/cmd_vel` and wait for the bridge's
 //! subscription before it subscribes to `/apad/odom`.
 
+/// `$publisher.publish($message)` awaited, its error naming `$topic` (inside an async block
+/// that returns `Result<_, Ros1Error>`).
+macro_rules! publish {
+    ($publisher:expr, $message:expr, $topic:expr) => {
+        $publisher
+            .publish($message)
+            .await
+            .map_err(ros(format!("publishing {}", $topic)))?
+    };
+}
+
 mod convert;
 pub mod fleet;
 
@@ -188,14 +199,6 @@ impl Ros1Bridge {
         self.sequence = self.sequence.wrapping_add(1);
         let p = &self.publishers;
         self.runtime.block_on(async {
-            macro_rules! publish {
-                ($publisher:expr, $message:expr, $topic:expr) => {
-                    $publisher
-                        .publish($message)
-                        .await
-                        .map_err(ros(format!("publishing {}", $topic)))?
-                };
-            }
             publish!(p.clock, &m.clock, topics::CLOCK);
             publish!(p.tf, &m.tf, topics::TF);
             if let Some((image, info)) = &m.camera {
