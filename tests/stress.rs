@@ -85,6 +85,9 @@ fn each_invariant_stops_the_run_that_breaks_it_and_is_named() {
         }
         assert_eq!(topics.last().map(String::as_str), Some("/stress/violation"));
         assert!(topics.iter().any(|t| t == "/stress/bodies"), "{topics:?}");
+        // The official readers take it too (CRCs, every message against its schema).
+        let log = common::python("foxglove_check.py", &[&out.join("last-30s.mcap")]);
+        assert_eq!(log["messages"]["/stress/violation"], 1, "{log}");
         let _ = std::fs::remove_dir_all(&out);
     }
 }
