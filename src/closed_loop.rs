@@ -11,10 +11,10 @@ use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::{BoxPx, area};
 use lagoon_camera::vision::runtime;
 use lagoon_camera::vision::{Detector, DetectorWorker, VisionError};
-use lagoon_vessels::VesselError;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::fleet::Apad;
 use lagoon_vessels::primitives::Primitive;
+use lagoon_vessels::{ApadId, VesselError};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use serde::Serialize;
@@ -44,7 +44,7 @@ pub enum LoopError {
     #[error(transparent)]
     Vision(#[from] VisionError),
     #[error("the scenario has no aPad with id {0}")]
-    NoApad(u32),
+    NoApad(ApadId),
     #[error("observer: {0}")]
     Observer(#[from] ObserverError),
     #[error("no renderer free: more aPads dock at once than renderers were lent")]
@@ -70,7 +70,7 @@ impl From<StepError> for LoopError {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoopParams {
     /// Which aPad docks, and with which dock (0..3).
-    pub apad_id: u32,
+    pub apad_id: ApadId,
     pub dock: usize,
     /// Camera and tracker period (s); the thesis runs the tracker at 10 Hz.
     pub camera_period_s: f64,
@@ -113,7 +113,7 @@ impl LoopParams {
     /// Docking aPad `apad_id` with `dock` under Table 2.2's `set`: the camera and tracker at
     /// 10 Hz, default thresholders, sensor noise from `noise_seed` and vision without
     /// latency. The camera's conditions are the simulation's ([`Simulation::camera`]).
-    pub fn new(apad_id: u32, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
+    pub fn new(apad_id: ApadId, dock: usize, set: ParameterSet, noise_seed: u64) -> Self {
         Self {
             apad_id,
             dock,
@@ -343,11 +343,11 @@ pub const CHARGING_FRACTION_MIN: f64 = 0.9;
 pub trait Eyes {
     /// The camera the loop docks with (IR at night).
     fn sensor(&self) -> Sensor;
-    /// Looks from aPad `apad_index` at time `t` (s).
+    /// Looks from aPad `apad` at time `t` (s).
     fn look(
         &mut self,
         sim: &Simulation,
-        apad_index: usize,
+        apad: ApadId,
         t: f64,
         pan_moving: bool,
     ) -> Result<Look, LoopError>;
@@ -408,7 +408,7 @@ impl Eyes for CameraEyes<'_> {
     fn look(
         &mut self,
         sim: &Simulation,
-        apad_index: usize,
+        apad: ApadId,
         t: f64,
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
@@ -417,11 +417,11 @@ impl Eyes for CameraEyes<'_> {
         let snapshot = world_snapshot(
             &sim.world,
             &sim.fleet,
-            apad_index,
+            apad,
             (self.renderer.kinect(), sensor),
             sim.camera,
             sim.distractors(),
-        );
+        )?;
         let mut frame = self.renderer.render(
             &snapshot,
             sensor,
@@ -429,7 +429,7 @@ impl Eyes for CameraEyes<'_> {
             self.label_frames || self.vision.wants_id_passes(pan_moving),
         )?;
         // A camera dropout: the Kinect delivers black frames.
-        if sim.fleet.apads()[apad_index].camera_dark(t) {
+        if sim.fleet.apad(apad).is_some_and(|a| a.camera_dark(t)) {
             frame.pixels.fill(0);
         }
         self.frames += 1;
@@ -476,7 +476,7 @@ impl Eyes for ModelEyes {
     fn look(
         &mut self,
         sim: &Simulation,
-        apad_index: usize,
+        apad: ApadId,
         t: f64,
         pan_moving: bool,
     ) -> Result<Look, LoopError> {
@@ -484,15 +484,15 @@ impl Eyes for ModelEyes {
         let caps = cap_views(
             &sim.world,
             &sim.fleet,
-            apad_index,
+            apad,
             &self.kinect,
             self.vision.sensor(),
-        );
+        )?;
         let conditions = MeasurementConditions {
             hs_m: sim.world.wavefield().significant_height_m(),
             sun_elevation_deg: sim.world.sun().elevation_deg,
             // A camera dropout: black frames show nothing.
-            dark: sim.fleet.apads()[apad_index].camera_dark(t),
+            dark: sim.fleet.apad(apad).is_some_and(|a| a.camera_dark(t)),
         };
         // With labels: the cap covering most of the frame by its projection from the poses
         // (all of it visible when its tape is above the water), as the ID passes give it.
@@ -734,7 +734,7 @@ impl<E: Eyes> DockingLoop<E> {
         let look = if docked {
             Look::default()
         } else {
-            self.eyes.look(sim, self.apad_index, t, pan_moving)?
+            self.eyes.look(sim, self.params.apad_id, t, pan_moving)?
         };
         let Look { seen, view, cap } = look;
         let tracked = seen.tracked.map(|o| o.position);

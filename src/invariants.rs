@@ -13,7 +13,7 @@ use std::collections::{BTreeSet, HashMap};
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::{ColliderHandle, RigidBodyHandle};
 use lagoon_engine::waves::GRAVITY_M_S2;
-use lagoon_vessels::Fleet;
+use lagoon_vessels::{AmusselId, Fleet};
 use serde::{Deserialize, Serialize};
 
 use crate::simulation::Tracked;
@@ -162,7 +162,7 @@ pub struct Invariants {
     pub bounds: Bounds,
     start_z: HashMap<RigidBodyHandle, f32>,
     last_velocity: HashMap<RigidBodyHandle, [f32; 3]>,
-    lost: BTreeSet<u32>,
+    lost: BTreeSet<AmusselId>,
     extremes: Extremes,
     steps: u64,
 }
@@ -187,7 +187,7 @@ impl Invariants {
     }
 
     /// aMussel `id` was reported lost by an event: it may leave the area.
-    pub fn report_lost(&mut self, id: u32) {
+    pub fn report_lost(&mut self, id: AmusselId) {
         self.lost.insert(id);
     }
 

@@ -4,6 +4,7 @@
 //! each aPad got since is carried out (a speed reference, a go-to, a hold); the run is paced
 //! at a real-time factor.
 
+use lagoon_vessels::ApadId;
 use std::time::{Duration, Instant};
 
 use lagoon_bridge::ros1::fleet::{ApadState, FleetBridge, FleetCommand, FleetTick};
@@ -61,7 +62,7 @@ impl RosRun {
                 },
             };
             sim.fleet
-                .command(id, primitive)
+                .command(ApadId(id), primitive)
                 .map_err(|e| RunError::Control(e.to_string()))?;
         }
         let now_s = sim.world.time_s();
@@ -91,7 +92,7 @@ fn fleet_tick(sim: &Simulation) -> FleetTick {
         .map(|a| {
             let e = a.estimate();
             ApadState {
-                id: a.id(),
+                id: a.id().0,
                 estimate: PlanarPose {
                     x_m: f64::from(e.position_m[0]),
                     y_m: f64::from(e.position_m[1]),

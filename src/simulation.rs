@@ -6,7 +6,7 @@ use lagoon_camera::render::snapshot::{Distractor, DistractorKind, Environment};
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
 use lagoon_vessels::primitives::Primitive;
-use lagoon_vessels::{Fleet, VesselError};
+use lagoon_vessels::{ApadId, Fleet, VesselError};
 
 use crate::invariants::{Bounds, Invariants, Violation};
 use crate::timeline::Timeline;
@@ -117,7 +117,7 @@ impl Simulation {
     /// Commands every aPad to hold the position and heading it believes it has (its
     /// navigation estimate; dynamic positioning).
     pub fn hold_station(&mut self) -> Result<(), VesselError> {
-        let holds: Vec<(u32, Primitive)> = self
+        let holds: Vec<(ApadId, Primitive)> = self
             .fleet
             .apads()
             .iter()

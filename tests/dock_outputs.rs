@@ -23,6 +23,7 @@ use lagoon::foxglove_log::{LogClock, StartUtc};
 use lagoon::scenario::Scenario;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{Frame, KinectModel, Renderer};
+use lagoon_vessels::ApadId;
 use lagoon_vessels::docking::ParameterSet;
 
 /// A fresh empty directory for one test.
@@ -49,7 +50,7 @@ fn run(observer: &mut dyn LoopObserver, max_time_s: f64) -> Result<DockOutcome, 
     dock(
         &mut sim,
         io,
-        &LoopParams::new(1, 0, ParameterSet::Calm, 1),
+        &LoopParams::new(ApadId(1), 0, ParameterSet::Calm, 1),
         max_time_s,
     )
 }

@@ -6,10 +6,11 @@ use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor};
+use lagoon_vessels::ApadId;
 use lagoon_vessels::docking::{ParameterSet, Phase};
 
 fn calm_params() -> LoopParams {
-    LoopParams::new(1, 0, ParameterSet::Calm, 1)
+    LoopParams::new(ApadId(1), 0, ParameterSet::Calm, 1)
 }
 
 /// The honest loop as `lagoon dock` runs `scenario`: its camera conditions (drawn from its

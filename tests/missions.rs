@@ -4,6 +4,7 @@
 
 mod common;
 
+use lagoon_vessels::{AmusselId, ApadId};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -200,7 +201,7 @@ fn front_thrusters_at(effectiveness: f32) -> Scenario {
             &mut s,
             100.0,
             FaultKind::ThrusterLoss {
-                apad: 1,
+                apad: ApadId(1),
                 thruster,
                 effectiveness,
             },
@@ -564,7 +565,7 @@ fn an_amussel_carried_off_is_reported_lost() {
         &mut s,
         0.0,
         FaultKind::AmusselDrift {
-            amussel: 1,
+            amussel: AmusselId(1),
             velocity_m_s: (0.1, 0.0),
         },
     );
@@ -580,7 +581,7 @@ fn an_amussel_carried_off_is_reported_lost() {
     let failed = run
         .attempts
         .iter()
-        .filter(|a| !a.captured && a.amussel == 1)
+        .filter(|a| !a.captured && a.amussel == AmusselId(1))
         .count();
     assert!(failed >= 3, "{:?}", run.attempts);
 }
@@ -592,7 +593,7 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
         &mut s,
         50.0,
         FaultKind::SensorDropout {
-            apad: 1,
+            apad: ApadId(1),
             sensor: lagoon_vessels::faults::Sensor::Gps,
             duration_s: 300.0,
         },

@@ -19,11 +19,12 @@ fn the_camera_sees_the_floating_amussel_ahead_and_not_the_sunk_one() {
     let snapshot = world_snapshot(
         &sim.world,
         &sim.fleet,
-        0,
+        sim.fleet.apads()[0].id(),
         (&KinectModel::default(), Sensor::Rgb),
         Environment::default(),
         Vec::new(),
-    );
+    )
+    .unwrap();
     // The snapshot carries exactly the physics' sea.
     assert_eq!(
         snapshot.waves.components,

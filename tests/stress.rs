@@ -213,11 +213,12 @@ fn at_the_middle_of_a_sea_ramp_the_renderer_draws_the_engines_water() {
     let mut snapshot = world_snapshot(
         &sim.world,
         &sim.fleet,
-        0,
+        sim.fleet.apads()[0].id(),
         (&kinect, Sensor::Rgb),
         environment,
         Vec::new(),
-    );
+    )
+    .unwrap();
     // Caps along the camera's view, afloat on the engine's surface or 0.35 m below it.
     let camera = kinect.camera_pose(&snapshot, Sensor::Rgb);
     let axis = camera.rotation().z_axis;

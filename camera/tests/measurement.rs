@@ -4,6 +4,7 @@
 //! detector as `DockingVision` does and never finds a cap out of view or under water;
 //! malformed files are refused naming the field.
 
+use lagoon_vessels::{AmusselId, ApadId};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -76,18 +77,23 @@ fn cap_views_agree_with_the_renderers_labels() {
         components: 16,
         spectrum: Spectrum::Jonswap { gamma: 3.3 },
     });
-    let mut sunk = AmusselSpec::new(3, (2.0, -0.5), BuoyancyMode::Sink);
+    let mut sunk = AmusselSpec::new(AmusselId(3), (2.0, -0.5), BuoyancyMode::Sink);
     sunk.depth_m = Some(1.5);
     let mussels = [
-        AmusselSpec::new(0, (1.6, 0.3), BuoyancyMode::Surface),
-        AmusselSpec::new(1, (3.2, -0.7), BuoyancyMode::Surface),
-        AmusselSpec::new(2, (5.0, 0.9), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(0), (1.6, 0.3), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(1), (3.2, -0.7), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(2), (5.0, 0.9), BuoyancyMode::Surface),
         sunk,
         // Behind the camera.
-        AmusselSpec::new(4, (-3.0, 0.0), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(4), (-3.0, 0.0), BuoyancyMode::Surface),
     ];
-    let mut fleet =
-        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &mussels, &[]).expect("fleet");
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &mussels,
+        &[],
+    )
+    .expect("fleet");
     for _ in 0..150 {
         fleet.update(&mut world).expect("update");
         world.step();
@@ -95,16 +101,17 @@ fn cap_views_agree_with_the_renderers_labels() {
     let kinect = KinectModel::default();
     let mut renderer = Renderer::new(kinect).expect("renderer");
     for sensor in [Sensor::Rgb, Sensor::Ir] {
-        let views = cap_views(&world, &fleet, 0, &kinect, sensor);
+        let views = cap_views(&world, &fleet, ApadId(0), &kinect, sensor).expect("aPad 0");
         assert_eq!(views.len(), mussels.len());
         let snapshot = world_snapshot(
             &world,
             &fleet,
-            0,
+            ApadId(0),
             (&kinect, sensor),
             Environment::default(),
             Vec::new(),
-        );
+        )
+        .expect("aPad 0");
         let frame = renderer.render(&snapshot, sensor, 1, true).expect("render");
         let labels = label_frame(&snapshot, &frame).expect("labels");
         let mut compared = 0;
@@ -571,8 +578,12 @@ fn model_vision_tracks_a_cap_of_a_live_world_without_rendering() {
     let mut world = world(WaveSpec::Calm);
     let mut fleet = Fleet::spawn(
         &mut world,
-        &[ApadSpec::new(0, (0.0, 0.0))],
-        &[AmusselSpec::new(0, (2.5, 0.2), BuoyancyMode::Surface)],
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[AmusselSpec::new(
+            AmusselId(0),
+            (2.5, 0.2),
+            BuoyancyMode::Surface,
+        )],
         &[],
     )
     .expect("fleet");
@@ -589,7 +600,7 @@ fn model_vision_tracks_a_cap_of_a_live_world_without_rendering() {
             fleet.update(&mut world).expect("update");
             world.step();
         }
-        let caps = cap_views(&world, &fleet, 0, &kinect, Sensor::Rgb);
+        let caps = cap_views(&world, &fleet, ApadId(0), &kinect, Sensor::Rgb).expect("aPad 0");
         assert!(MeasurementModel::findable(&caps[0]), "{:?}", caps[0]);
         let seen = vision.see(&caps, &conditions, world.time_s(), false);
         last = seen.tracked.map(|o| (o.position, caps[0].centre.unwrap()));

@@ -1,6 +1,7 @@
 //! `Scenario` and `Simulation`: scenario files, stepping, poses, batteries, fleet commands
 //! and rendered frames.
 
+use lagoon_vessels::ApadId;
 use std::path::PathBuf;
 use std::sync::Mutex;
 
@@ -216,8 +217,8 @@ impl PySimulation {
     fn ids(&self) -> (Vec<u32>, Vec<u32>) {
         let g = self.lock();
         (
-            g.sim.fleet.apads().iter().map(|a| a.id()).collect(),
-            g.sim.fleet.amussels().iter().map(|m| m.id()).collect(),
+            g.sim.fleet.apads().iter().map(|a| a.id().0).collect(),
+            g.sim.fleet.amussels().iter().map(|m| m.id().0).collect(),
         )
     }
 
@@ -300,7 +301,7 @@ impl PySimulation {
                 )));
             }
         };
-        self.lock().sim.fleet.command(apad_id, p).or_py()
+        self.lock().sim.fleet.command(ApadId(apad_id), p).or_py()
     }
 
     /// Every aPad holds the position and heading it believes it has.
@@ -313,13 +314,17 @@ impl PySimulation {
         self.lock()
             .sim
             .fleet
-            .set_shutter(apad_id, dock, shutter(closed))
+            .set_shutter(ApadId(apad_id), dock, shutter(closed))
             .or_py()
     }
 
     /// Turns aPad `apad_id`'s Kinect pan towards dock `dock` (0..3).
     fn pan_to_dock(&self, apad_id: u32, dock: usize) -> PyResult<()> {
-        self.lock().sim.fleet.pan_to_dock(apad_id, dock).or_py()
+        self.lock()
+            .sim
+            .fleet
+            .pan_to_dock(ApadId(apad_id), dock)
+            .or_py()
     }
 
     /// Renders the Kinect of the `apad`-th aPad (GIL released): the frame and, with
@@ -349,11 +354,12 @@ impl PySimulation {
             let snapshot = world_snapshot(
                 &g.sim.world,
                 &g.sim.fleet,
-                apad,
+                g.sim.fleet.apads()[apad].id(),
                 (renderer.kinect(), sensor),
                 g.sim.camera,
                 g.sim.distractors(),
-            );
+            )
+            .or_py()?;
             let frame = renderer
                 .render(&snapshot, sensor, g.noise_seed ^ g.frames, ground_truth)
                 .or_py()?;

@@ -74,7 +74,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     let period = (scenario.duration_s, scenario.log_rate_hz);
     let summary = match ros {
         Some((master_uri, factor)) => {
-            let ids: Vec<u32> = sim.fleet.apads().iter().map(|a| a.id()).collect();
+            let ids: Vec<u32> = sim.fleet.apads().iter().map(|a| a.id().0).collect();
             let bridge = FleetBridge::connect(&master_uri, "lagoon", &ids)?;
             println!(
                 "ROS 1: node /lagoon on {master_uri}, {} aPads driven by ROS",

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use lagoon_camera::render::Renderer;
 use lagoon_camera::vision::DetectorWorker;
 use lagoon_camera::vision::measurement::MeasurementModel;
+use lagoon_vessels::ApadId;
 use lagoon_vessels::docking::ParameterSet;
 
 use super::physics::DockingKit;
@@ -45,7 +46,7 @@ impl Settings {
 
     /// Attempt parameters: a transit to `reported_m`, then docking proper; sensor noise
     /// from the scenario's seed and the attempt's number.
-    fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams {
+    fn params(&self, apad_id: ApadId, dock: usize, reported_m: [f32; 2]) -> LoopParams {
         LoopParams {
             reported_m: Some(reported_m),
             sun_side: self.sun_side,
@@ -89,7 +90,7 @@ impl MeasuredKit {
 impl DockingKit for MeasuredKit {
     type Eyes = ModelEyes;
 
-    fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams {
+    fn params(&self, apad_id: ApadId, dock: usize, reported_m: [f32; 2]) -> LoopParams {
         self.settings.params(apad_id, dock, reported_m)
     }
 
@@ -130,7 +131,7 @@ impl CameraKit<'_> {
 impl<'r> DockingKit for CameraKit<'r> {
     type Eyes = CameraEyes<'r>;
 
-    fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams {
+    fn params(&self, apad_id: ApadId, dock: usize, reported_m: [f32; 2]) -> LoopParams {
         self.settings.params(apad_id, dock, reported_m)
     }
 

@@ -216,7 +216,7 @@ impl MissionLog {
                     "battery": battery,
                     "surfaced": m.surfaced(),
                     "charging": m.charging(),
-                    "docked": m.docked().map(|(a, d)| json!({ "apad": fleet.apads()[a].id(), "dock": d })),
+                    "docked": m.docked().map(|(a, d)| json!({ "apad": a, "dock": d })),
                     "sensing": m.active(),
                 })
             })

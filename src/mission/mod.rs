@@ -14,6 +14,7 @@ pub mod kits;
 pub mod log;
 pub mod physics;
 
+use lagoon_vessels::{AmusselId, ApadId};
 use std::time::Instant;
 
 use lagoon_planner::mission::{
@@ -120,7 +121,7 @@ pub fn fleet_specs(
         .apads
         .iter()
         .enumerate()
-        .map(|(i, p)| ApadSpec::new(i as u32 + 1, (p.x as f32, p.y as f32)))
+        .map(|(i, p)| ApadSpec::new(ApadId(i as u32 + 1), (p.x as f32, p.y as f32)))
         .collect();
     let amussels = start
         .homes
@@ -128,8 +129,11 @@ pub fn fleet_specs(
         .zip(&start.batteries)
         .enumerate()
         .map(|(i, (h, &u))| {
-            let mut spec =
-                AmusselSpec::new(i as u32 + 1, (h.x as f32, h.y as f32), BuoyancyMode::Sink);
+            let mut spec = AmusselSpec::new(
+                AmusselId(i as u32 + 1),
+                (h.x as f32, h.y as f32),
+                BuoyancyMode::Sink,
+            );
             spec.batteries.primary = u as f32;
             spec.batteries.time_scale = mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;

@@ -27,6 +27,10 @@
 //! it is surfaced or charging), and each aPad's own navigation estimate and thruster log.
 //! The aPad keeps its own record of which dock holds which aMussel. The truth is read
 //! only for the event log (batteries, a shed aMussel nobody named) and the uptime score.
+//!
+//! The planner numbers aMussels and aPads 1, 2, … in scenario order, and the fleet is
+//! spawned with the same numbers as vessel ids: planner aMussel `n` is [`AmusselId`]`(n)` and
+//! `knowledge[n - 1]`.
 
 use lagoon_planner::geometry::Point;
 use lagoon_planner::indices::Activity;
@@ -40,6 +44,7 @@ use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::docking::{Phase, PhaseChange};
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
+use lagoon_vessels::{AmusselId, ApadId};
 use serde::Serialize;
 
 use super::MissionError;
@@ -94,8 +99,8 @@ pub struct Knowledge {
 /// One docking attempt of a mission.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DockingAttempt {
-    pub apad: u32,
-    pub amussel: u32,
+    pub apad: ApadId,
+    pub amussel: AmusselId,
     pub dock: usize,
     /// When the docking loop started and ended (s).
     pub start_s: f64,
@@ -190,7 +195,7 @@ pub struct MissionView<'m> {
 
 /// One aPad: its planner, its current order and its logs.
 struct ApadRun<'a, E: Eyes> {
-    id: u32,
+    id: ApadId,
     agent: ZoneAgent<'a>,
     task: Option<Task<E>>,
     /// The outcome of the order last ended, for the agent's next call.
@@ -207,7 +212,7 @@ struct ApadRun<'a, E: Eyes> {
 /// dock `dock`, and the eyes it sees with.
 pub trait DockingKit {
     type Eyes: Eyes;
-    fn params(&self, apad_id: u32, dock: usize, reported_m: [f32; 2]) -> LoopParams;
+    fn params(&self, apad_id: ApadId, dock: usize, reported_m: [f32; 2]) -> LoopParams;
     fn eyes(&mut self, sim: &Simulation, params: &LoopParams) -> Result<Self::Eyes, LoopError>;
     /// Takes back the eyes of a finished attempt (e.g. their renderer, for the next one).
     fn recycle(&mut self, _eyes: Self::Eyes) {}
@@ -389,7 +394,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         for r in self.sim.fleet.take_reports() {
             // The report's GPS fix is not taken: its error is > 20 m on surfacing and its
             // last fix goes stale under water; where the aPad released it is better.
-            if let Some(k) = self.knowledge.get_mut(r.amussel as usize - 1) {
+            if let Some(k) = self.knowledge.get_mut(r.amussel.0 as usize - 1) {
                 k.battery = f64::from(r.primary);
                 if r.charging {
                     k.charging_heard_s = Some(r.time_s);
@@ -427,11 +432,11 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let battery = self
             .sim
             .fleet
-            .amussel(amussel)
+            .amussel(AmusselId(amussel))
             .map_or(f64::NAN, |m| f64::from(m.batteries().primary));
         self.events.push(Event {
             t_s: self.time_s(),
-            apad: self.apads[p].id,
+            apad: self.apads[p].id.0,
             kind,
             amussel,
             battery,
@@ -460,7 +465,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             } => {
                 self.sim
                     .fleet
-                    .set_amussel_mode(amussel, BuoyancyMode::Surface)?;
+                    .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Surface)?;
                 self.event(p, "surfaced", amussel);
                 let target = [last_known.x as f32, last_known.y as f32];
                 self.sim.fleet.command(
@@ -570,7 +575,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     self.kit.recycle(eyes);
                     let attempt = Box::new(DockingAttempt {
                         apad: id,
-                        amussel,
+                        amussel: AmusselId(amussel),
                         dock: run_dock,
                         start_s: outcome.timeline.first().map_or(t, |c| c.time_s),
                         end_s: t,
@@ -659,7 +664,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 if free && let Some(amussel) = amussel {
                     self.sim
                         .fleet
-                        .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+                        .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Sink)?;
                 }
                 if (free && t - opened_s >= RELEASE_SETTLE_S) || t - opened_s >= RELEASE_TIMEOUT_S {
                     (None, Some(Outcome::Failed))
@@ -718,7 +723,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     self.apads[p].held.retain(|&(m, _)| m != amussel);
                     self.sim
                         .fleet
-                        .set_amussel_mode(amussel, BuoyancyMode::Sink)?;
+                        .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Sink)?;
                     self.knowledge[amussel as usize - 1].last_known = home;
                     self.event(p, "undocked", amussel);
                     free_s = Some(t);
@@ -775,10 +780,10 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn failed_attempt(&mut self, p: usize, attempt: DockingAttempt) -> Result<(), MissionError> {
         let amussel = attempt.amussel;
         self.attempts.push(attempt);
-        let k = &mut self.knowledge[amussel as usize - 1];
+        let k = &mut self.knowledge[amussel.0 as usize - 1];
         k.failed_attempts += 1;
         if k.failed_attempts == LOST_AFTER_FAILURES {
-            self.event(p, "lost", amussel);
+            self.event(p, "lost", amussel.0);
             if let Some(invariants) = self.sim.invariants_mut() {
                 invariants.report_lost(amussel);
             }
@@ -795,7 +800,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn event_shed(&mut self, p: usize, dock: usize, named: Option<u32>) {
         let truth = self.sim.fleet.apads()[p].docks()[dock]
             .captured
-            .map(|k| self.sim.fleet.amussels()[k].id());
+            .map(|k| self.sim.fleet.amussels()[k].id().0);
         if let Some(m) = named.or(truth) {
             self.event(p, "shed", m);
         }

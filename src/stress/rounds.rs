@@ -20,6 +20,7 @@ use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::docking::{Phase, PhaseChange};
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
+use lagoon_vessels::{AmusselId, ApadId};
 use serde::Serialize;
 
 use crate::closed_loop::{DockingLoop, Eyes, LoopError, LoopSample};
@@ -119,8 +120,8 @@ pub struct Rounds<K: DockingKit> {
     sim: Simulation,
     kit: K,
     params: RoundsParams,
-    apad: u32,
-    amussel: u32,
+    apad: ApadId,
+    amussel: AmusselId,
     dock: usize,
     /// Where the aPad last let the aMussel go (its home at first), m.
     last_known: [f32; 2],

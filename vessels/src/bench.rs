@@ -14,6 +14,7 @@ use crate::buoyancy_engine::BuoyancyMode;
 use crate::cpu_time::thread_cpu_s;
 use crate::error::VesselError;
 use crate::fleet::Fleet;
+use crate::ids::{AmusselId, ApadId};
 use crate::primitives::Primitive;
 use crate::scenario::{AmusselSpec, ApadSpec};
 
@@ -68,7 +69,7 @@ pub fn swarm_scene(seed: u64) -> Result<(World, Fleet), VesselError> {
         Path::new("."),
     )?;
     let apads: Vec<ApadSpec> = (0..SWARM_APADS)
-        .map(|i| ApadSpec::new(i as u32, (-60.0 + 30.0 * i as f32, 50.0)))
+        .map(|i| ApadSpec::new(ApadId(i as u32), (-60.0 + 30.0 * i as f32, 50.0)))
         .collect();
     let amussels: Vec<AmusselSpec> = (0..SWARM_AMUSSELS)
         .map(|k| {
@@ -79,7 +80,7 @@ pub fn swarm_scene(seed: u64) -> Result<(World, Fleet), VesselError> {
                 BuoyancyMode::Sink
             };
             AmusselSpec::new(
-                k as u32,
+                AmusselId(k as u32),
                 (-44.0 + 8.0 * col as f32, -40.0 + 8.0 * row as f32),
                 mode,
             )

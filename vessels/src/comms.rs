@@ -9,6 +9,8 @@
 use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
+use crate::ids::{AmusselId, ApadId};
+
 /// Communication parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -98,9 +100,9 @@ pub enum Link {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Report {
     /// Sender aMussel id.
-    pub amussel: u32,
+    pub amussel: AmusselId,
     /// Receiving aPad id (the nearest in range).
-    pub apad: u32,
+    pub apad: ApadId,
     /// Reception time (s, simulated).
     pub time_s: f64,
     /// How it arrived.
@@ -121,11 +123,11 @@ pub struct Report {
 }
 
 /// The nearest receiver to `from` within `range_m`, among `(id, position)` pairs.
-pub fn nearest_in_range(
+pub fn nearest_in_range<Id: Copy>(
     from: [f32; 2],
-    receivers: &[(u32, [f32; 2])],
+    receivers: &[(Id, [f32; 2])],
     range_m: f32,
-) -> Option<u32> {
+) -> Option<Id> {
     receivers
         .iter()
         .map(|(id, p)| (*id, (p[0] - from[0]).hypot(p[1] - from[1])))

@@ -93,7 +93,8 @@ pub struct DockState {
     pub latched: bool,
     /// Index (in the fleet's aMussel list) of the aMussel whose axis is in the slot.
     pub slot: Option<usize>,
-    /// Slot occupied and latched: the aMussel is captured.
+    /// Slot occupied and latched: the aMussel is captured (its index in the fleet's aMussel
+    /// list, as the world knows it; the aPad learns which one it is from its reports).
     pub captured: Option<usize>,
     /// Captured with the receiver coils within tolerance of the dock coils: charging possible.
     pub coils_aligned: bool,

@@ -3,6 +3,8 @@
 use lagoon_engine::EngineError;
 use lagoon_fields::FieldError;
 
+use crate::ids::{AmusselId, ApadId};
+
 /// What can go wrong building or driving the fleet.
 #[derive(Debug, thiserror::Error)]
 pub enum VesselError {
@@ -15,9 +17,12 @@ pub enum VesselError {
     /// A rigid body the fleet relies on is gone from the world.
     #[error("the {0} rigid body is missing from the world")]
     MissingBody(&'static str),
-    /// No vessel with this id.
-    #[error("no {kind} with id {id}")]
-    UnknownId { kind: &'static str, id: u32 },
+    /// No aPad with this id.
+    #[error("no aPad with id {0}")]
+    UnknownApad(ApadId),
+    /// No aMussel with this id.
+    #[error("no aMussel with id {0}")]
+    UnknownAmussel(AmusselId),
     /// A dock index outside 0..3.
     #[error("dock index {0} is outside 0..3")]
     BadDock(usize),

@@ -4,6 +4,7 @@
 use lagoon_fields::FieldError;
 use serde::{Deserialize, Serialize};
 
+use crate::ids::{AmusselId, ApadId};
 use crate::thrusters::THRUSTER_COUNT;
 
 /// A navigation sensor of an aPad.
@@ -27,31 +28,31 @@ pub enum FaultKind {
     /// Thruster `thruster` (0..3: front-left, front-right, rear-left, rear-right) of aPad
     /// `apad` keeps `effectiveness` (0 dead … 1 healthy) of its thrust.
     ThrusterLoss {
-        apad: u32,
+        apad: ApadId,
         thruster: usize,
         effectiveness: f32,
     },
     /// `sensor` of aPad `apad` delivers nothing for `duration_s`.
     SensorDropout {
-        apad: u32,
+        apad: ApadId,
         sensor: Sensor,
         duration_s: f32,
     },
     /// `sensor` of aPad `apad` becomes noisier: its standard deviations are multiplied by `scale`.
     SensorNoise {
-        apad: u32,
+        apad: ApadId,
         sensor: Sensor,
         scale: f32,
     },
     /// aMussel `amussel` is carried away at `velocity_m_s` (m/s, world east/north) by an
     /// unmodelled local flow (or a lost anchor), from then on.
     AmusselDrift {
-        amussel: u32,
+        amussel: AmusselId,
         velocity_m_s: (f32, f32),
     },
     /// aMussel `amussel` floods: its buoyancy engine sinks it to the bed and obeys no
     /// further command.
-    AmusselSink { amussel: u32 },
+    AmusselSink { amussel: AmusselId },
     /// Every acoustic and Wi-Fi link is down for `duration_s`: no report reaches an aPad and
     /// no command reaches an aMussel (the sender cannot tell).
     CommLoss { duration_s: f32 },
@@ -170,7 +171,7 @@ mod tests {
         let at = |at_s: f64, thruster: usize| FaultSpec {
             at_s,
             kind: FaultKind::ThrusterLoss {
-                apad: 0,
+                apad: ApadId(0),
                 thruster,
                 effectiveness: 0.5,
             },

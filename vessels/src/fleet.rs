@@ -22,6 +22,7 @@ use crate::faults::{FaultKind, FaultSchedule, FaultSpec, Sensor};
 use crate::geometry::*;
 use crate::gps::SurfaceGps;
 use crate::hulls::{amussel_body, amussel_hydro, apad_body, apad_damping_model, apad_hydro};
+use crate::ids::{AmusselId, ApadId};
 pub use crate::navigation::heading_rad;
 use crate::navigation::{NavEstimate, Navigation, SensorHealth, TrueMotion};
 use crate::pan::PanServo;
@@ -40,7 +41,7 @@ const DOCK_SENSE_RANGE_M: f32 = 1.2;
 /// One aPad.
 #[derive(Clone, Debug)]
 pub struct Apad {
-    id: u32,
+    id: ApadId,
     handle: RigidBodyHandle,
     thrusters: ThrusterBank,
     controller: PiController,
@@ -59,7 +60,7 @@ pub struct Apad {
 
 impl Apad {
     /// Scenario id.
-    pub fn id(&self) -> u32 {
+    pub fn id(&self) -> ApadId {
         self.id
     }
     /// Hull rigid body.
@@ -154,7 +155,7 @@ impl Apad {
 /// One aMussel.
 #[derive(Clone, Debug)]
 pub struct Amussel {
-    id: u32,
+    id: AmusselId,
     handle: RigidBodyHandle,
     home_m: [f32; 2],
     engine: BuoyancyEngine,
@@ -166,14 +167,14 @@ pub struct Amussel {
     depth_m: f32,
     surfaced: bool,
     charging: bool,
-    docked: Option<(usize, usize)>,
+    docked: Option<(ApadId, usize)>,
     next_battery_tick_s: f64,
     motor_energy_j: f32,
 }
 
 impl Amussel {
     /// Scenario id.
-    pub fn id(&self) -> u32 {
+    pub fn id(&self) -> AmusselId {
         self.id
     }
     /// Rigid body.
@@ -209,8 +210,8 @@ impl Amussel {
     pub fn active(&self) -> bool {
         !self.charging && !self.surfaced && self.batteries.primary > 0.0
     }
-    /// `(aPad index, dock)` while captured in a dock.
-    pub fn docked(&self) -> Option<(usize, usize)> {
+    /// `(aPad, dock index)` while captured in a dock.
+    pub fn docked(&self) -> Option<(ApadId, usize)> {
         self.docked
     }
     /// The GPS receiver (last fix, time on the surface).
@@ -365,23 +366,23 @@ impl Fleet {
         &self.amussels
     }
     /// The aPad with `id`.
-    pub fn apad(&self, id: u32) -> Option<&Apad> {
+    pub fn apad(&self, id: ApadId) -> Option<&Apad> {
         self.apads.iter().find(|a| a.id == id)
     }
     /// The aMussel with `id`.
-    pub fn amussel(&self, id: u32) -> Option<&Amussel> {
+    pub fn amussel(&self, id: AmusselId) -> Option<&Amussel> {
         self.amussels.iter().find(|m| m.id == id)
     }
 
-    fn apad_mut(&mut self, id: u32) -> Result<&mut Apad, VesselError> {
+    fn apad_mut(&mut self, id: ApadId) -> Result<&mut Apad, VesselError> {
         self.apads
             .iter_mut()
             .find(|a| a.id == id)
-            .ok_or(VesselError::UnknownId { kind: "aPad", id })
+            .ok_or(VesselError::UnknownApad(id))
     }
 
     /// Starts a mission primitive on aPad `id` (the speed controller's integrators restart).
-    pub fn command(&mut self, id: u32, primitive: Primitive) -> Result<(), VesselError> {
+    pub fn command(&mut self, id: ApadId, primitive: Primitive) -> Result<(), VesselError> {
         let apad = self.apad_mut(id)?;
         let heading = apad.nav.estimate().heading_rad;
         if std::mem::discriminant(&primitive) != std::mem::discriminant(&apad.guidance.primitive())
@@ -395,7 +396,7 @@ impl Fleet {
     /// Opens or closes the shutter of `dock` on aPad `id`.
     pub fn set_shutter(
         &mut self,
-        id: u32,
+        id: ApadId,
         dock: usize,
         command: ShutterCommand,
     ) -> Result<(), VesselError> {
@@ -408,7 +409,7 @@ impl Fleet {
     }
 
     /// Turns aPad `id`'s Kinect to look over `dock`.
-    pub fn pan_to_dock(&mut self, id: u32, dock: usize) -> Result<(), VesselError> {
+    pub fn pan_to_dock(&mut self, id: ApadId, dock: usize) -> Result<(), VesselError> {
         if dock >= DOCK_COUNT {
             return Err(VesselError::BadDock(dock));
         }
@@ -417,7 +418,7 @@ impl Fleet {
     }
 
     /// Chooses the dock aPad `id` will dock with and pans its Kinect over it.
-    pub fn select_dock(&mut self, id: u32, dock: usize) -> Result<(), VesselError> {
+    pub fn select_dock(&mut self, id: ApadId, dock: usize) -> Result<(), VesselError> {
         self.pan_to_dock(id, dock)?;
         self.apad_mut(id)?.selected_dock = dock;
         Ok(())
@@ -426,7 +427,7 @@ impl Fleet {
     /// Sets thruster `thruster`'s effectiveness on aPad `id` (as a fault would).
     pub fn set_thruster_health(
         &mut self,
-        id: u32,
+        id: ApadId,
         thruster: usize,
         effectiveness: f32,
     ) -> Result<(), VesselError> {
@@ -438,16 +439,17 @@ impl Fleet {
 
     /// Tells aMussel `id` to sink, surface or hover. Lost without a word while the links are
     /// down ([`FaultKind::CommLoss`]) and ignored by a flooded aMussel.
-    pub fn set_amussel_mode(&mut self, id: u32, mode: BuoyancyMode) -> Result<(), VesselError> {
+    pub fn set_amussel_mode(
+        &mut self,
+        id: AmusselId,
+        mode: BuoyancyMode,
+    ) -> Result<(), VesselError> {
         let links_up = !self.comm_lost();
         let m = self
             .amussels
             .iter_mut()
             .find(|m| m.id == id)
-            .ok_or(VesselError::UnknownId {
-                kind: "aMussel",
-                id,
-            })?;
+            .ok_or(VesselError::UnknownAmussel(id))?;
         if links_up && !m.flooded {
             m.engine.set_mode(mode);
         }
@@ -477,7 +479,7 @@ impl Fleet {
         }
         self.sense_docks(world);
         self.lock_docks(world);
-        let receivers: Vec<(u32, [f32; 2])> = self
+        let receivers: Vec<(ApadId, [f32; 2])> = self
             .apads
             .iter()
             .filter_map(|a| {
@@ -565,7 +567,7 @@ impl Fleet {
 
     fn sense_docks(&mut self, world: &World) {
         let bodies = &world.physics().bodies;
-        for (apad_index, apad) in self.apads.iter_mut().enumerate() {
+        for apad in self.apads.iter_mut() {
             let Some(hull) = bodies.get(apad.handle) else {
                 continue;
             };
@@ -584,14 +586,14 @@ impl Fleet {
             for (d, dock) in apad.docks.iter().enumerate() {
                 let s = dock.state();
                 for m in self.amussels.iter_mut() {
-                    if m.docked == Some((apad_index, d)) {
+                    if m.docked == Some((apad.id, d)) {
                         m.docked = None;
                         m.charging = false;
                     }
                 }
                 if let Some(k) = s.captured {
                     let m = &mut self.amussels[k];
-                    m.docked = Some((apad_index, d));
+                    m.docked = Some((apad.id, d));
                     m.charging = s.coils_aligned;
                 }
             }
@@ -782,7 +784,7 @@ fn report_of(
     m: &Amussel,
     at_m: [f32; 2],
     (slot, agents): (usize, usize),
-    receivers: &[(u32, [f32; 2])],
+    receivers: &[(ApadId, [f32; 2])],
     comms: &CommsParams,
     t: f64,
     dt: f32,

@@ -13,6 +13,7 @@ use crate::docks::DockParams;
 pub use crate::faults::{FaultKind, FaultSpec, Sensor};
 use crate::geometry::AMUSSEL_PISTON_MAX_M3;
 use crate::gps::GpsParams;
+use crate::ids::{AmusselId, ApadId};
 use crate::navigation::NavNoise;
 use crate::pan::PanParams;
 use crate::primitives::GuidanceParams;
@@ -24,7 +25,7 @@ use crate::thrusters::ThrusterParams;
 #[serde(deny_unknown_fields)]
 pub struct ApadSpec {
     /// Unique aPad id.
-    pub id: u32,
+    pub id: ApadId,
     /// Start position (m, world east/north).
     pub position_m: (f32, f32),
     /// Start heading, degrees counter-clockwise from east.
@@ -58,7 +59,7 @@ pub struct ApadSpec {
 
 impl ApadSpec {
     /// An aPad with every default, at `position_m`.
-    pub fn new(id: u32, position_m: (f32, f32)) -> Self {
+    pub fn new(id: ApadId, position_m: (f32, f32)) -> Self {
         Self {
             id,
             position_m,
@@ -114,7 +115,7 @@ impl ApadSpec {
 #[serde(deny_unknown_fields)]
 pub struct AmusselSpec {
     /// Unique aMussel id.
-    pub id: u32,
+    pub id: AmusselId,
     /// Start position (m, world east/north); also its deployment position.
     pub position_m: (f32, f32),
     /// Start depth of the frame origin (m below still water). Default: floating at its
@@ -141,7 +142,7 @@ fn default_mode() -> BuoyancyMode {
 
 impl AmusselSpec {
     /// An aMussel with every default, at `position_m`, in `mode`.
-    pub fn new(id: u32, position_m: (f32, f32), mode: BuoyancyMode) -> Self {
+    pub fn new(id: AmusselId, position_m: (f32, f32), mode: BuoyancyMode) -> Self {
         Self {
             id,
             position_m,
@@ -262,11 +263,11 @@ pub fn validate_fleet(
             FaultKind::ThrusterLoss { apad, .. }
             | FaultKind::SensorDropout { apad, .. }
             | FaultKind::SensorNoise { apad, .. } => {
-                ("apad", *apad, apads.iter().any(|a| a.id == *apad))
+                ("apad", apad.0, apads.iter().any(|a| a.id == *apad))
             }
             FaultKind::AmusselDrift { amussel, .. } | FaultKind::AmusselSink { amussel } => (
                 "amussel",
-                *amussel,
+                amussel.0,
                 amussels.iter().any(|m| m.id == *amussel),
             ),
             FaultKind::CommLoss { .. } => continue,

@@ -7,6 +7,7 @@ use lagoon_vessels::battery::{
     AmusselBatteries, AmusselBatterySpec, CellUse, ChargeProfile, DischargeProfile,
 };
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
+use lagoon_vessels::{AmusselId, ApadId};
 use lagoon_vessels::{AmusselSpec, Fleet};
 
 /// Levels after each 1 s step at time scale `theta`, until the level stops changing.
@@ -59,7 +60,7 @@ fn time_scale_thirty_gives_the_same_curve_in_a_thirtieth_of_the_steps() {
 #[test]
 fn fleet_discharges_a_free_node_at_the_scaled_rate() {
     let mut world = common::calm(3.0);
-    let mut spec = AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink);
+    let mut spec = AmusselSpec::new(AmusselId(0), (0.0, 0.0), BuoyancyMode::Sink);
     spec.batteries = AmusselBatterySpec {
         time_scale: 30.0,
         ..Default::default()
@@ -84,7 +85,7 @@ fn apad_pack_runs_from_16_to_10_5_volts_and_an_empty_pack_stops_the_thrusters() 
     use lagoon_vessels::ApadSpec;
     use lagoon_vessels::primitives::Primitive;
     let mut world = common::calm(3.0);
-    let mut spec = ApadSpec::new(0, (0.0, 0.0));
+    let mut spec = ApadSpec::new(ApadId(0), (0.0, 0.0));
     assert_eq!(
         lagoon_vessels::battery::ApadBattery::new(spec.battery).voltage_v(),
         16.0
@@ -93,17 +94,17 @@ fn apad_pack_runs_from_16_to_10_5_volts_and_an_empty_pack_stops_the_thrusters() 
     let mut fleet = Fleet::spawn(&mut world, &[spec], &[], &[]).unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Velocity {
                 nu: [0.5, 0.0, 0.0],
             },
         )
         .unwrap();
     common::run(&mut world, &mut fleet, 1.0, |_, _| {});
-    let a = fleet.apad(0).unwrap();
+    let a = fleet.apad(ApadId(0)).unwrap();
     assert!(a.thrust_n().iter().any(|f| f.abs() > 1.0) && a.battery().voltage_v() < 16.0);
     common::run(&mut world, &mut fleet, 60.0, |_, _| {});
-    let a = fleet.apad(0).unwrap();
+    let a = fleet.apad(ApadId(0)).unwrap();
     let log = a.battery().log();
     println!(
         "empty pack: {} V, thrust {:?}, log {log:?}",

@@ -5,6 +5,7 @@ mod common;
 
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::Vector;
+use lagoon_vessels::AmusselId;
 use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::geometry::{AMUSSEL_BODY_HEIGHT_M, AMUSSEL_TAPE_TOP_Z_M};
 use lagoon_vessels::{AmusselSpec, Fleet};
@@ -23,7 +24,11 @@ fn surfaces_floats_sinks_and_hovers() {
     let mut fleet = Fleet::spawn(
         &mut world,
         &[],
-        &[AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Sink)],
+        &[AmusselSpec::new(
+            AmusselId(0),
+            (0.0, 0.0),
+            BuoyancyMode::Sink,
+        )],
         &[],
     )
     .unwrap();
@@ -37,7 +42,9 @@ fn surfaces_floats_sinks_and_hovers() {
         bottom(&world, &fleet)
     );
 
-    fleet.set_amussel_mode(0, BuoyancyMode::Surface).unwrap();
+    fleet
+        .set_amussel_mode(AmusselId(0), BuoyancyMode::Surface)
+        .unwrap();
     let (mut t, mut surfaced_at) = (0.0f32, None);
     common::run(&mut world, &mut fleet, 120.0, |w, f| {
         t += w.dt_s();
@@ -50,7 +57,9 @@ fn surfaces_floats_sinks_and_hovers() {
     assert!(surfaced_at.is_some(), "never surfaced");
     assert!((cap - 0.10).abs() < 0.02, "cap top at {cap} m");
 
-    fleet.set_amussel_mode(0, BuoyancyMode::Sink).unwrap();
+    fleet
+        .set_amussel_mode(AmusselId(0), BuoyancyMode::Sink)
+        .unwrap();
     common::run(&mut world, &mut fleet, 120.0, |_, _| {});
     let b = bottom(&world, &fleet);
     let m = &fleet.amussels()[0];
@@ -66,7 +75,7 @@ fn surfaces_floats_sinks_and_hovers() {
     assert!(m.engine().motor_energy_j() > 0.0);
 
     fleet
-        .set_amussel_mode(0, BuoyancyMode::Hover { depth_m: 1.5 })
+        .set_amussel_mode(AmusselId(0), BuoyancyMode::Hover { depth_m: 1.5 })
         .unwrap();
     common::run(&mut world, &mut fleet, 120.0, |_, _| {});
     let mut worst = 0.0f32;
@@ -86,8 +95,8 @@ fn floating_nodes_drift_with_the_current_and_sunk_ones_stay() {
         lagoon_engine::waves::WaveSpec::Calm,
     );
     let amussels = [
-        AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Surface),
-        AmusselSpec::new(1, (0.0, 5.0), BuoyancyMode::Sink),
+        AmusselSpec::new(AmusselId(0), (0.0, 0.0), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(1), (0.0, 5.0), BuoyancyMode::Sink),
     ];
     let mut fleet = Fleet::spawn(&mut world, &[], &amussels, &[]).unwrap();
     common::run(&mut world, &mut fleet, 30.0, |_, _| {});

@@ -12,6 +12,7 @@ use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::docks::ShutterCommand;
 use lagoon_vessels::geometry::{AMUSSEL_FLOAT_WATERLINE_Z_M, AMUSSEL_TAPE_TOP_Z_M};
 use lagoon_vessels::primitives::Primitive;
+use lagoon_vessels::{AmusselId, ApadId};
 use lagoon_vessels::{AmusselSpec, ApadSpec, Fleet};
 
 /// Holds aMussel 0's height `dz_m` off its floating height with a stiff vertical spring
@@ -41,10 +42,15 @@ struct Approach {
 /// `vertical_m` in height; closes the shutter when the slot sensor fires.
 fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> Approach {
     let mut world = common::world(4.0, (0.0, 0.0), (0.0, 0.0), waves);
-    let mut mussel = AmusselSpec::new(0, (1.3, lateral_m), BuoyancyMode::Surface);
+    let mut mussel = AmusselSpec::new(AmusselId(0), (1.3, lateral_m), BuoyancyMode::Surface);
     mussel.batteries.primary = 0.5;
-    let mut fleet =
-        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[mussel], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[mussel],
+        &[],
+    )
+    .unwrap();
     let mut charging_steps = 0;
     // Let the node settle at its height first.
     for _ in 0..300 {
@@ -57,7 +63,7 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> Approach {
     }
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Velocity {
                 nu: [0.15, 0.0, 0.0],
             },
@@ -71,22 +77,24 @@ fn approach(waves: WaveSpec, lateral_m: f32, vertical_m: f32) -> Approach {
         fleet.update(&mut world).unwrap();
         world.step();
         charging_steps += usize::from(fleet.amussels()[0].charging());
-        let dock = fleet.apad(0).unwrap().docks()[0];
+        let dock = fleet.apad(ApadId(0)).unwrap().docks()[0];
         if !closing && dock.slot.is_some() {
             closing = true;
-            fleet.set_shutter(0, 0, ShutterCommand::Close).unwrap();
+            fleet
+                .set_shutter(ApadId(0), 0, ShutterCommand::Close)
+                .unwrap();
         }
         if dock.latched {
             break;
         }
     }
     fleet
-        .command(0, Primitive::Velocity { nu: [0.0; 3] })
+        .command(ApadId(0), Primitive::Velocity { nu: [0.0; 3] })
         .unwrap();
     common::run(&mut world, &mut fleet, 2.0, |_, f| {
         charging_steps += usize::from(f.amussels()[0].charging());
     });
-    let dock = fleet.apad(0).unwrap().docks()[0];
+    let dock = fleet.apad(ApadId(0)).unwrap().docks()[0];
     println!("lateral {lateral_m} vertical {vertical_m}: {dock:?}");
     Approach {
         world,
@@ -122,7 +130,7 @@ fn captures_within_tolerance_and_not_beyond() {
             captured,
             "not captured at lateral {lateral} m, vertical {vertical} m"
         );
-        assert!(fleet.amussels()[0].docked() == Some((0, 0)));
+        assert!(fleet.amussels()[0].docked() == Some((ApadId(0), 0)));
         assert!(
             fleet.amussels()[0].charging(),
             "coils not aligned at lateral {lateral} m, vertical {vertical} m"
@@ -136,7 +144,7 @@ fn captures_within_tolerance_and_not_beyond() {
             charging_steps,
         } = approach(WaveSpec::Calm, lateral, 0.0);
         assert!(!captured, "captured at lateral {lateral} m");
-        assert!(fleet.apad(0).unwrap().docks()[0].slot.is_none());
+        assert!(fleet.apad(ApadId(0)).unwrap().docks()[0].slot.is_none());
         // Strict: not one step of charging, and the level is exactly the discharge-only one
         // (a cell that charged for a while and discharged afterwards would still be < 0.5).
         assert_eq!(
@@ -179,9 +187,11 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
         [0.0, 0.8, 0.0],
         [0.0, -0.8, 0.3],
     ] {
-        fleet.command(0, Primitive::Velocity { nu }).unwrap();
+        fleet
+            .command(ApadId(0), Primitive::Velocity { nu })
+            .unwrap();
         common::run(&mut world, &mut fleet, 6.0, |w, f| {
-            let a = f.apad(0).unwrap();
+            let a = f.apad(ApadId(0)).unwrap();
             let v = a.true_nu(w).unwrap();
             top_speed = top_speed.max(v[0].hypot(v[1]));
             lost += usize::from(a.docks()[0].captured != Some(0));
@@ -197,18 +207,20 @@ fn captured_amussel_rides_at_full_speed_in_waves_and_floats_free_after_undocking
         "coils out of alignment for {misaligned} steps"
     );
     // Undock: open the shutter, back away.
-    fleet.set_shutter(0, 0, ShutterCommand::Open).unwrap();
+    fleet
+        .set_shutter(ApadId(0), 0, ShutterCommand::Open)
+        .unwrap();
     common::run(&mut world, &mut fleet, 1.5, |_, _| {});
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Velocity {
                 nu: [-0.3, 0.0, 0.0],
             },
         )
         .unwrap();
     common::run(&mut world, &mut fleet, 6.0, |_, _| {});
-    let apad = fleet.apad(0).unwrap().pose(&world).unwrap();
+    let apad = fleet.apad(ApadId(0)).unwrap().pose(&world).unwrap();
     let m = fleet.amussels()[0].pose(&world).unwrap();
     let gap = (m.translation - apad.translation).truncate().length();
     let cap_top = m

@@ -8,6 +8,7 @@ use lagoon_vessels::buoyancy_engine::BuoyancyMode;
 use lagoon_vessels::comms::Link;
 use lagoon_vessels::primitives::Primitive;
 use lagoon_vessels::scenario::{FaultKind, FaultSpec, Sensor};
+use lagoon_vessels::{AmusselId, ApadId};
 use lagoon_vessels::{AmusselSpec, ApadSpec, Fleet};
 
 #[test]
@@ -17,7 +18,7 @@ fn gps_dropout_degrades_the_estimate_and_hold_recovers() {
         FaultSpec {
             at_s: 10.0,
             kind: FaultKind::SensorDropout {
-                apad: 0,
+                apad: ApadId(0),
                 sensor: Sensor::Gps,
                 duration_s: 20.0,
             },
@@ -25,17 +26,22 @@ fn gps_dropout_degrades_the_estimate_and_hold_recovers() {
         FaultSpec {
             at_s: 10.0,
             kind: FaultKind::SensorNoise {
-                apad: 0,
+                apad: ApadId(0),
                 sensor: Sensor::Imu,
                 scale: 3.0,
             },
         },
     ];
-    let mut fleet =
-        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &faults).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        &faults,
+    )
+    .unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Hold {
                 target_m: [0.0, 0.0],
                 heading_rad: 0.0,
@@ -45,8 +51,8 @@ fn gps_dropout_degrades_the_estimate_and_hold_recovers() {
     let (mut t, mut err_before, mut err_during, mut after) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
     common::run(&mut world, &mut fleet, 60.0, |w, f| {
         t += w.dt_s();
-        let truth = common::apad_xy(w, f, 0);
-        let est = f.apad(0).unwrap().estimate().position_m;
+        let truth = common::apad_xy(w, f, ApadId(0));
+        let est = f.apad(ApadId(0)).unwrap().estimate().position_m;
         let e = (truth[0] - est[0]).hypot(truth[1] - est[1]);
         if t < 10.0 {
             err_before = err_before.max(e);
@@ -72,14 +78,18 @@ fn a_drifting_amussel_moves_away_at_its_drift_velocity() {
     let fault = FaultSpec {
         at_s: 5.0,
         kind: FaultKind::AmusselDrift {
-            amussel: 0,
+            amussel: AmusselId(0),
             velocity_m_s: (0.05, 0.0),
         },
     };
     let mut fleet = Fleet::spawn(
         &mut world,
         &[],
-        &[AmusselSpec::new(0, (0.0, 0.0), BuoyancyMode::Surface)],
+        &[AmusselSpec::new(
+            AmusselId(0),
+            (0.0, 0.0),
+            BuoyancyMode::Surface,
+        )],
         &[fault],
     )
     .unwrap();
@@ -93,22 +103,27 @@ fn a_drifting_amussel_moves_away_at_its_drift_velocity() {
 fn reports_use_wifi_on_the_surface_acoustic_slots_underwater_and_respect_range() {
     let mut world = common::calm(3.0);
     let amussels = [
-        AmusselSpec::new(0, (5.0, 0.0), BuoyancyMode::Surface),
-        AmusselSpec::new(1, (6.0, 0.0), BuoyancyMode::Sink),
-        AmusselSpec::new(2, (600.0, 0.0), BuoyancyMode::Sink),
+        AmusselSpec::new(AmusselId(0), (5.0, 0.0), BuoyancyMode::Surface),
+        AmusselSpec::new(AmusselId(1), (6.0, 0.0), BuoyancyMode::Sink),
+        AmusselSpec::new(AmusselId(2), (600.0, 0.0), BuoyancyMode::Sink),
     ];
-    let mut fleet =
-        Fleet::spawn(&mut world, &[ApadSpec::new(7, (0.0, 0.0))], &amussels, &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(7), (0.0, 0.0))],
+        &amussels,
+        &[],
+    )
+    .unwrap();
     common::run(&mut world, &mut fleet, 30.0, |_, _| {});
     let reports = fleet.take_reports();
-    let of = |id: u32| reports.iter().filter(move |r| r.amussel == id);
+    let of = |id: u32| reports.iter().filter(move |r| r.amussel == AmusselId(id));
     let wifi = of(0).filter(|r| r.link == Link::WiFi).count();
     let acoustic = of(1).filter(|r| r.link == Link::Acoustic).count();
     // 30 s: Wi-Fi every second; acoustic once per 3 × 2 s cycle.
     assert!((29..=31).contains(&wifi), "{wifi} Wi-Fi reports");
     assert_eq!(acoustic, 5);
     assert_eq!(of(2).count(), 0, "out of acoustic range but heard");
-    assert!(of(0).all(|r| r.apad == 7 && r.surfaced && !r.charging_request));
+    assert!(of(0).all(|r| r.apad == ApadId(7) && r.surfaced && !r.charging_request));
     // The surfaced node's own GPS fix is still coarse after 30 s.
     let last = of(0).next_back().and_then(|r| r.position_m).unwrap();
     let err = (last[0] - 5.0).hypot(last[1]);
@@ -134,7 +149,7 @@ fn the_same_seed_gives_bit_identical_runs() {
         let amussels: Vec<AmusselSpec> = (0..6)
             .map(|k| {
                 AmusselSpec::new(
-                    k,
+                    AmusselId(k),
                     (3.0 * k as f32, 4.0),
                     if k % 2 == 0 {
                         BuoyancyMode::Surface
@@ -144,11 +159,16 @@ fn the_same_seed_gives_bit_identical_runs() {
                 )
             })
             .collect();
-        let mut fleet =
-            Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &amussels, &[]).unwrap();
+        let mut fleet = Fleet::spawn(
+            &mut world,
+            &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+            &amussels,
+            &[],
+        )
+        .unwrap();
         fleet
             .command(
-                0,
+                ApadId(0),
                 Primitive::GoTo {
                     target_m: [5.0, 2.0],
                     speed_m_s: 0.5,

@@ -4,6 +4,7 @@
 mod common;
 
 use lagoon_engine::waves::WaveSpec;
+use lagoon_vessels::ApadId;
 use lagoon_vessels::primitives::{Primitive, PrimitiveStatus};
 use lagoon_vessels::scenario::{FaultKind, FaultSpec};
 use lagoon_vessels::{ApadSpec, Fleet};
@@ -14,10 +15,16 @@ const RADIUS_M: f32 = 0.5;
 /// Time (s) to reach GOAL from the origin in a 0.2 m/s cross-current, and the final distance.
 fn go_to(faults: &[FaultSpec]) -> (Option<f32>, f32, Fleet) {
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], faults).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        faults,
+    )
+    .unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::GoTo {
                 target_m: GOAL,
                 speed_m_s: 0.9,
@@ -28,11 +35,11 @@ fn go_to(faults: &[FaultSpec]) -> (Option<f32>, f32, Fleet) {
     let (mut t, mut arrived) = (0.0f32, None);
     common::run(&mut world, &mut fleet, 150.0, |w, f| {
         t += w.dt_s();
-        if arrived.is_none() && f.apad(0).unwrap().status() == PrimitiveStatus::Arrived {
+        if arrived.is_none() && f.apad(ApadId(0)).unwrap().status() == PrimitiveStatus::Arrived {
             arrived = Some(t);
         }
     });
-    let [x, y] = common::apad_xy(&world, &fleet, 0);
+    let [x, y] = common::apad_xy(&world, &fleet, ApadId(0));
     (arrived, (x - GOAL[0]).hypot(y - GOAL[1]), fleet)
 }
 
@@ -50,14 +57,17 @@ fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
     let fault = FaultSpec {
         at_s: 2.0,
         kind: FaultKind::ThrusterLoss {
-            apad: 0,
+            apad: ApadId(0),
             thruster: 1,
             effectiveness: 0.0,
         },
     };
     let (failed, dist, fleet) = go_to(&[fault]);
     println!("healthy {healthy:?} s, one thruster dead {failed:?} s, final distance {dist} m");
-    assert_eq!(fleet.apad(0).unwrap().health(), [1.0, 0.0, 1.0, 1.0]);
+    assert_eq!(
+        fleet.apad(ApadId(0)).unwrap().health(),
+        [1.0, 0.0, 1.0, 1.0]
+    );
     let (Some(h), Some(f)) = (healthy, failed) else {
         panic!("did not arrive: {healthy:?} {failed:?}")
     };
@@ -68,10 +78,16 @@ fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
 #[test]
 fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
     let mut world = common::world(5.0, (0.2, 0.1), (-4.0, 5.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (3.0, -2.0))], &[], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (3.0, -2.0))],
+        &[],
+        &[],
+    )
+    .unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Hold {
                 target_m: [3.0, -2.0],
                 heading_rad: 0.0,
@@ -80,26 +96,32 @@ fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
         .unwrap();
     let mut worst = 0.0f32;
     common::run(&mut world, &mut fleet, 60.0, |w, f| {
-        let [x, y] = common::apad_xy(w, f, 0);
+        let [x, y] = common::apad_xy(w, f, ApadId(0));
         worst = worst.max((x - 3.0).hypot(y + 2.0));
     });
-    let log = *fleet.apad(0).unwrap().battery().log();
+    let log = *fleet.apad(ApadId(0)).unwrap().battery().log();
     println!("hold: worst distance {worst} m; energy {log:?}");
     assert!(worst < 0.5, "strayed {worst} m");
     assert!(
         log.thrusters_j > 0.0 && (log.computer_j - 20.0 * 60.0).abs() < 1.0 && log.kinect_j > 0.0
     );
-    assert!(fleet.apad(0).unwrap().battery().charge() < 1.0);
+    assert!(fleet.apad(ApadId(0)).unwrap().battery().charge() < 1.0);
 }
 
 #[test]
 fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        &[],
+    )
+    .unwrap();
     let (from, to) = ([0.0f32, 0.0f32], [15.0f32, -5.0f32]);
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::LineFollow {
                 from_m: from,
                 to_m: to,
@@ -112,9 +134,9 @@ fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
     let n = [-(to[1] - from[1]) / len, (to[0] - from[0]) / len];
     let (mut worst, mut arrived) = (0.0f32, false);
     common::run(&mut world, &mut fleet, 60.0, |w, f| {
-        let [x, y] = common::apad_xy(w, f, 0);
+        let [x, y] = common::apad_xy(w, f, ApadId(0));
         worst = worst.max((x * n[0] + y * n[1]).abs());
-        arrived |= f.apad(0).unwrap().status() == PrimitiveStatus::Arrived;
+        arrived |= f.apad(ApadId(0)).unwrap().status() == PrimitiveStatus::Arrived;
     });
     println!("line following: worst cross-track error {worst} m, arrived {arrived}");
     assert!(arrived, "never arrived");
@@ -125,17 +147,23 @@ fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
 /// it (m), the thrusters' time (s) and how many returns the loiter made.
 fn keep_station(primitive: Primitive) -> (f32, f64, usize) {
     let mut world = common::world(5.0, (0.05, 0.0), (0.0, 4.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (3.0, -2.0))], &[], &[]).unwrap();
-    fleet.command(0, primitive).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (3.0, -2.0))],
+        &[],
+        &[],
+    )
+    .unwrap();
+    fleet.command(ApadId(0), primitive).unwrap();
     let (mut worst, mut returns, mut was) = (0.0f32, 0, PrimitiveStatus::Holding);
     common::run(&mut world, &mut fleet, 300.0, |w, f| {
-        let [x, y] = common::apad_xy(w, f, 0);
+        let [x, y] = common::apad_xy(w, f, ApadId(0));
         worst = worst.max((x - 3.0).hypot(y + 2.0));
-        let now = f.apad(0).unwrap().status();
+        let now = f.apad(ApadId(0)).unwrap().status();
         returns += usize::from(was == PrimitiveStatus::Holding && now == PrimitiveStatus::Running);
         was = now;
     });
-    (worst, fleet.apad(0).unwrap().moving_s(), returns)
+    (worst, fleet.apad(ApadId(0)).unwrap().moving_s(), returns)
 }
 
 #[test]

@@ -2,6 +2,7 @@
 
 mod common;
 
+use lagoon_vessels::AmusselId;
 use lagoon_vessels::scenario::validate_fleet;
 use lagoon_vessels::{AmusselSpec, ApadSpec, FaultSpec, Fleet, VesselError};
 use serde::Deserialize;
@@ -68,12 +69,12 @@ fn invalid_values_name_their_field() {
         .path;
     assert_eq!(path, "apads[1].gains.kp");
     lists.apads[1].gains.kp[0] = 1.0;
-    lists.amussels[2].id = 10;
+    lists.amussels[2].id = AmusselId(10);
     let path = validate_fleet(&lists.apads, &lists.amussels, &lists.faults)
         .unwrap_err()
         .path;
     assert_eq!(path, "amussels[2].id");
-    lists.amussels[2].id = 12;
+    lists.amussels[2].id = AmusselId(12);
     lists.faults = vec![
         ron::from_str("(at_s: 1.0, kind: AmusselDrift(amussel: 99, velocity_m_s: (0.0, 0.1)))")
             .unwrap(),

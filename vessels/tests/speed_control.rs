@@ -5,6 +5,7 @@ mod common;
 
 use lagoon_engine::current::Tide;
 use lagoon_engine::waves::WaveSpec;
+use lagoon_vessels::ApadId;
 use lagoon_vessels::FaultSpec;
 use lagoon_vessels::faults::{FaultKind, Sensor};
 use lagoon_vessels::primitives::Primitive;
@@ -15,10 +16,16 @@ use lagoon_vessels::{ApadSpec, Fleet};
 fn surge_step_settles_without_steady_state_error_in_cross_current() {
     // Heading east, current north: a pure cross-current.
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        &[],
+    )
+    .unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::Velocity {
                 nu: [0.5, 0.0, 0.0],
             },
@@ -28,14 +35,14 @@ fn surge_step_settles_without_steady_state_error_in_cross_current() {
     let (mut z_min, mut z_max) = (f32::INFINITY, f32::NEG_INFINITY);
     common::run(&mut world, &mut fleet, 40.0, |w, f| {
         t += w.dt_s();
-        let nu = f.apad(0).unwrap().true_nu(w).unwrap();
+        let nu = f.apad(ApadId(0)).unwrap().true_nu(w).unwrap();
         if t > 30.0 {
             for k in 0..3 {
                 sum[k] += f64::from(nu[k]);
             }
             sway = sway.max(f64::from(nu[1].abs()));
             n += 1;
-            let z = f.apad(0).unwrap().pose(w).unwrap().translation.z;
+            let z = f.apad(ApadId(0)).unwrap().pose(w).unwrap().translation.z;
             z_min = z_min.min(z);
             z_max = z_max.max(z);
         }
@@ -63,10 +70,16 @@ fn through_water_reference_rides_the_current() {
     // water, the hull makes good 0.3 m/s east plus the current over ground.
     let current = (0.12, 0.16);
     let mut world = common::world(5.0, current, (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        &[],
+    )
+    .unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::VelocityThroughWater {
                 nu: [0.3, 0.0, 0.0],
             },
@@ -77,7 +90,7 @@ fn through_water_reference_rides_the_current() {
         t += w.dt_s();
         if t > 30.0 {
             // Over ground, body frame; the heading stays east, so u is east and v north.
-            let nu = f.apad(0).unwrap().true_nu(w).unwrap();
+            let nu = f.apad(ApadId(0)).unwrap().true_nu(w).unwrap();
             sum[0] += f64::from(nu[0]);
             sum[1] += f64::from(nu[1]);
             n += 1;
@@ -109,12 +122,12 @@ fn a_biased_speed_log_shifts_the_through_water_speed_by_its_bias() {
             bias_m_s: (0.02, 0.0),
             ..SpeedLogSpec::default()
         },
-        ..ApadSpec::new(0, (0.0, 0.0))
+        ..ApadSpec::new(ApadId(0), (0.0, 0.0))
     };
     let mut fleet = Fleet::spawn(&mut world, &[spec], &[], &[]).unwrap();
     fleet
         .command(
-            0,
+            ApadId(0),
             Primitive::VelocityThroughWater {
                 nu: [0.3, 0.0, 0.0],
             },
@@ -124,7 +137,7 @@ fn a_biased_speed_log_shifts_the_through_water_speed_by_its_bias() {
     common::run(&mut world, &mut fleet, 40.0, |w, f| {
         t += w.dt_s();
         if t > 30.0 {
-            east += f64::from(f.apad(0).unwrap().true_nu(w).unwrap()[0]);
+            east += f64::from(f.apad(ApadId(0)).unwrap().true_nu(w).unwrap()[0]);
             n += 1;
         }
     });
@@ -151,22 +164,27 @@ fn with_the_speed_log_failed_a_changing_current_goes_unnoticed() {
     let fault = FaultSpec {
         at_s: 10.0,
         kind: FaultKind::SensorDropout {
-            apad: 0,
+            apad: ApadId(0),
             sensor: Sensor::SpeedLog,
             duration_s: 40.0,
         },
     };
-    let mut fleet =
-        Fleet::spawn(&mut world, &[ApadSpec::new(0, (0.0, 0.0))], &[], &[fault]).unwrap();
+    let mut fleet = Fleet::spawn(
+        &mut world,
+        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
+        &[],
+        &[fault],
+    )
+    .unwrap();
     fleet
-        .command(0, Primitive::VelocityThroughWater { nu: [0.0; 3] })
+        .command(ApadId(0), Primitive::VelocityThroughWater { nu: [0.0; 3] })
         .unwrap();
     let mut t = 0.0f32;
     let (mut at_failure, mut late, mut n, mut recovered) = ([0.0f32; 2], 0.0f64, 0, [0.0f32; 2]);
     let true_current = |t: f32| 0.25 * (std::f32::consts::TAU * t / 120.0).cos();
     common::run(&mut world, &mut fleet, 80.0, |w, f| {
         t += w.dt_s();
-        let apad = f.apad(0).unwrap();
+        let apad = f.apad(ApadId(0)).unwrap();
         // Just after the failure: what the aPad last knew.
         if (t - 10.5).abs() < 0.005 {
             at_failure = apad.current_estimate_m_s();

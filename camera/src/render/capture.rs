@@ -10,8 +10,8 @@ use lagoon_engine::World;
 use lagoon_engine::angles::wrap_pi;
 use lagoon_engine::rapier3d::glamx::glam::Vec3;
 use lagoon_engine::rapier3d::prelude::RigidBodyHandle;
-use lagoon_vessels::Fleet;
 use lagoon_vessels::geometry::{AMUSSEL_TAPE_TOP_Z_M, SHUTTER_CLOSED_RAD};
+use lagoon_vessels::{ApadId, Fleet, VesselError};
 use serde::Serialize;
 
 use crate::render::labels::{BoxPx, project_box, upright_normalised};
@@ -25,19 +25,23 @@ use crate::render::snapshot::{
 };
 use crate::render::{KinectModel, Sensor};
 
-/// The world as `sensor` of the Kinect (mounted as `kinect` says) on aPad number
-/// `camera_apad` (index in the fleet) sees it now; the hull's rotation rate becomes the
-/// camera's, for motion blur over the environment's exposure time.
+/// The world as `sensor` of the Kinect (mounted as `kinect` says) on aPad `camera` sees it
+/// now; the hull's rotation rate becomes the camera's, for motion blur over the
+/// environment's exposure time. An error when the fleet has no aPad `camera`.
 pub fn world_snapshot(
     world: &World,
     fleet: &Fleet,
-    camera_apad: usize,
+    camera: ApadId,
     (kinect, sensor): (&KinectModel, Sensor),
     environment: Environment,
     distractors: Vec<Distractor>,
-) -> WorldSnapshot {
+) -> Result<WorldSnapshot, VesselError> {
     let apads = fleet.apads();
-    let camera_rad = apads.get(camera_apad).map_or(0.0, |a| a.pan().angle_rad());
+    let camera_apad = apads
+        .iter()
+        .position(|a| a.id() == camera)
+        .ok_or(VesselError::UnknownApad(camera))?;
+    let camera_rad = apads[camera_apad].pan().angle_rad();
     let mut snapshot = WorldSnapshot {
         time_s: world.time_s(),
         camera: CameraState {
@@ -58,7 +62,7 @@ pub fn world_snapshot(
             .amussels()
             .iter()
             .map(|m| MusselState {
-                id: m.id(),
+                id: m.id().0,
                 world_from_body: pose_of(world, m.handle()),
             })
             .collect(),
@@ -67,12 +71,10 @@ pub fn world_snapshot(
         environment,
         distractors,
     };
-    if let Some(apad) = apads.get(camera_apad) {
-        let w = world.physics().bodies[apad.handle()].angvel();
-        let optical = kinect.camera_pose(&snapshot, sensor).rotation().transpose() * w;
-        snapshot.camera.angular_velocity_rad_s = optical.to_array();
-    }
-    snapshot
+    let w = world.physics().bodies[apads[camera_apad].handle()].angvel();
+    let optical = kinect.camera_pose(&snapshot, sensor).rotation().transpose() * w;
+    snapshot.camera.angular_velocity_rad_s = optical.to_array();
+    Ok(snapshot)
 }
 
 /// Deepest a body's centre may be under the local surface and still be drawn as a floating
@@ -180,24 +182,25 @@ pub fn cap_views_in(
         .collect()
 }
 
-/// [`CapView`]s of every aMussel of `fleet` as `sensor` of the Kinect on aPad number
-/// `camera_apad` would see them now: the pose code of [`world_snapshot`], the world's own
-/// water surface.
+/// [`CapView`]s of every aMussel of `fleet` as `sensor` of the Kinect on aPad `camera`
+/// would see them now: the pose code of [`world_snapshot`], the world's own water surface.
 pub fn cap_views(
     world: &World,
     fleet: &Fleet,
-    camera_apad: usize,
+    camera: ApadId,
     kinect: &KinectModel,
     sensor: Sensor,
-) -> Vec<CapView> {
+) -> Result<Vec<CapView>, VesselError> {
     let snapshot = world_snapshot(
         world,
         fleet,
-        camera_apad,
+        camera,
         (kinect, sensor),
         Environment::default(),
         Vec::new(),
-    );
+    )?;
     let clock = world.wavefield().at_time(world.time_s());
-    cap_views_in(&snapshot, kinect, sensor, |x, y| clock.elevation_m(x, y))
+    Ok(cap_views_in(&snapshot, kinect, sensor, |x, y| {
+        clock.elevation_m(x, y)
+    }))
 }

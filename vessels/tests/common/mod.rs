@@ -7,7 +7,7 @@ use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::waves::WaveSpec;
 use lagoon_engine::wind::WindSpec;
 use lagoon_engine::{SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
-use lagoon_vessels::Fleet;
+use lagoon_vessels::{ApadId, Fleet};
 
 /// A 200 m square of water `depth_m` deep with a uniform current, steady wind and `waves`.
 pub fn world(
@@ -91,7 +91,7 @@ pub fn run(
 }
 
 /// Horizontal position of aPad `id` (ground truth).
-pub fn apad_xy(world: &World, fleet: &Fleet, id: u32) -> [f32; 2] {
+pub fn apad_xy(world: &World, fleet: &Fleet, id: ApadId) -> [f32; 2] {
     let p = fleet
         .apad(id)
         .and_then(|a| a.pose(world))
@@ -100,7 +100,7 @@ pub fn apad_xy(world: &World, fleet: &Fleet, id: u32) -> [f32; 2] {
 }
 
 /// Heading of aPad `id` (ground truth, rad).
-pub fn apad_heading(world: &World, fleet: &Fleet, id: u32) -> f32 {
+pub fn apad_heading(world: &World, fleet: &Fleet, id: ApadId) -> f32 {
     let p = fleet
         .apad(id)
         .and_then(|a| a.pose(world))
