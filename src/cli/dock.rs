@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use clap::Args;
-use lagoon::closed_loop::{self, Interruptible, LoopIo, LoopParams, load_detector};
+use lagoon::closed_loop::{self, DockOutcome, Interruptible, LoopIo, LoopParams, load_detector};
 use lagoon::dock_log::DockLog;
 use lagoon::dock_log::report::DockReport;
 use lagoon::dock_log::samples::write_samples;
@@ -68,30 +68,7 @@ pub struct DockArgs {
 }
 
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
-    let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
-        args.scenario.as_deref(),
-        DEFAULT_DOCK_SCENARIO,
-        DEFAULT_DOCK_SCENARIO_ORIGIN,
-    )?;
-    scenario.check_renderable(&origin)?;
-    if let Some(seed) = args.seed {
-        scenario.seed = seed;
-    }
-    if let Some(dock) = args.dock {
-        anyhow::ensure!(dock < 4, "--dock: expected a dock index 0..3, got {dock}");
-        scenario.docking.dock = dock;
-    }
-    if let Some(set) = args.parameters {
-        scenario.docking_parameters = set;
-    }
-    scenario.docking.detector &= !args.no_detector;
-    if let Some(d) = args.duration_s {
-        anyhow::ensure!(
-            d.is_finite() && d > 0.0,
-            "--duration-s: expected a positive length, got {d}"
-        );
-        scenario.duration_s = d;
-    }
+    let (scenario, origin, base_dir) = scenario_of(args)?;
     let ros = ros_params(args)?;
     let live = args.live.live()?;
     let params = LoopParams::for_scenario(&scenario)
@@ -148,12 +125,70 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let outcome = outcome?;
     let wall_s = wall.elapsed().as_secs_f64();
     let outputs = log.finish(&outcome.samples)?;
-    let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
 
     write_samples(&args.out.join("samples.csv"), &outcome.samples)?;
     DockReport::new(&scenario.name, scenario.seed, &outcome, wall_s)
         .write(&args.out.join("report.json"))?;
+    print_summary(&outcome, wall_s);
+    println!("outputs:");
+    for path in [
+        &args.out.join("report.json"),
+        &args.out.join("samples.csv"),
+        &outputs.trajectory,
+        &outputs.offsets,
+        &outputs.contact_sheet,
+        &outputs.mcap,
+    ]
+    .into_iter()
+    .chain(&outputs.ros2_bag)
+    {
+        println!("  {}", path.display());
+    }
+    if outcome.success {
+        Ok(())
+    } else {
+        Err(super::exit::not_docked(format!(
+            "ended in {:?}",
+            outcome.final_phase
+        )))
+    }
+}
 
+/// The scenario `args` name (or the embedded default) with the command line's overrides,
+/// its origin for messages and the folder its relative paths start from; refused before
+/// any work when the renderer cannot draw it or an override is out of range.
+fn scenario_of(args: &DockArgs) -> anyhow::Result<(Scenario, String, PathBuf)> {
+    let (mut scenario, origin, base_dir) = Scenario::load_or_embedded(
+        args.scenario.as_deref(),
+        DEFAULT_DOCK_SCENARIO,
+        DEFAULT_DOCK_SCENARIO_ORIGIN,
+    )?;
+    scenario.check_renderable(&origin)?;
+    if let Some(seed) = args.seed {
+        scenario.seed = seed;
+    }
+    if let Some(dock) = args.dock {
+        anyhow::ensure!(dock < 4, "--dock: expected a dock index 0..3, got {dock}");
+        scenario.docking.dock = dock;
+    }
+    if let Some(set) = args.parameters {
+        scenario.docking_parameters = set;
+    }
+    scenario.docking.detector &= !args.no_detector;
+    if let Some(d) = args.duration_s {
+        anyhow::ensure!(
+            d.is_finite() && d > 0.0,
+            "--duration-s: expected a positive length, got {d}"
+        );
+        scenario.duration_s = d;
+    }
+    Ok((scenario, origin, base_dir))
+}
+
+/// Prints the phases, whether and when it docked and charged, the last tracked offset and
+/// the speed of the run (`wall_s` s of wall time).
+fn print_summary(outcome: &DockOutcome, wall_s: f64) {
+    let simulated_s = outcome.samples.last().map_or(0.0, |s| s.time_s);
     println!("phases:");
     for change in &outcome.timeline {
         println!("  {:>7.2} s  {:?}", change.time_s, change.phase);
@@ -181,28 +216,6 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         outcome.frames,
         simulated_s / wall_s.max(1e-9)
     );
-    println!("outputs:");
-    for path in [
-        &args.out.join("report.json"),
-        &args.out.join("samples.csv"),
-        &outputs.trajectory,
-        &outputs.offsets,
-        &outputs.contact_sheet,
-        &outputs.mcap,
-    ]
-    .into_iter()
-    .chain(&outputs.ros2_bag)
-    {
-        println!("  {}", path.display());
-    }
-    if outcome.success {
-        Ok(())
-    } else {
-        Err(super::exit::not_docked(format!(
-            "ended in {:?}",
-            outcome.final_phase
-        )))
-    }
 }
 
 /// The bridge's settings and the free-running pace, when `--ros` was given; the ROS flags

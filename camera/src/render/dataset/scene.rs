@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use crate::render::kinect::{KinectModel, Sensor};
 use crate::render::scenes::floating_apad;
 use crate::render::snapshot::{
-    CameraState, Distractor, DistractorKind, Environment, MusselState, Pose, WaveState,
+    ApadState, CameraState, Distractor, DistractorKind, Environment, MusselState, Pose, WaveState,
     WorldSnapshot,
 };
 
@@ -148,7 +148,9 @@ pub fn sample_frame(seed: u64, index: u64, kinect: &KinectModel) -> SceneFrame {
 }
 
 /// Frame `index` for `seed` of the embedded randomised scene (`base` `None`) or of `base`
-/// with the rest randomised.
+/// with the rest randomised. The draws come in a fixed order from one stream per frame
+/// (sea, aPad, camera, sun, sensor, environment, aMussels, distractors, noise seed); a
+/// base's fixed parts are drawn all the same, so that the rest does not shift.
 pub fn sample_frame_on(
     base: Option<&SceneBase>,
     seed: u64,
@@ -165,8 +167,81 @@ pub fn sample_frame_on(
         u if u < 0.9 => Split::Val,
         _ => Split::Test,
     };
+    let sea = sample_sea(&mut rng, base);
+    let clock = sea.field.at_time(sea.time_s);
+    let (apad, apad_rpy_rad) = sample_apad(&mut rng, &clock, base);
+    let (camera, dock) = sample_camera(&mut rng);
+    let cam = kinect.camera_pose_on(&apad.world_from_body, camera.pan_rad, Sensor::Rgb);
+    let axis = cam.rotation().z_axis;
+    let view = View {
+        position: Vec3::from_array(cam.position_m),
+        heading: axis.y.atan2(axis.x),
+    };
+    let (sun, facing_sun) = sample_sun(&mut rng, view.heading, base);
+    let sensor = if sun.elevation_deg < -3.0 || rng.random::<f32>() < 0.25 {
+        Sensor::Ir
+    } else {
+        Sensor::Rgb
+    };
+    let environment = Environment::random(
+        &mut rng,
+        sea.figures.0,
+        camera.angular_velocity_rad_s != [0.0; 3],
+    );
+    let mussels = sample_mussels(&mut rng, &clock, base, (&apad, dock), view);
+    let distractors = sample_distractors(&mut rng, &clock, base, view);
+    let (hs_m, tp_s, wave_direction_deg) = sea.figures;
+    let params = SceneParams {
+        hs_m,
+        tp_s,
+        wave_direction_deg,
+        sun,
+        facing_sun,
+        dock,
+        pan_rad: camera.pan_rad,
+        environment,
+        apad_rpy_rad,
+        mussels: mussels.len(),
+        distractors: distractors.len(),
+        time_s: sea.time_s,
+    };
+    let snapshot = WorldSnapshot {
+        time_s: sea.time_s,
+        camera,
+        apads: vec![apad],
+        mussels,
+        waves: WaveState::of(&sea.field, sea.time_s),
+        sun,
+        environment,
+        distractors,
+    };
+    SceneFrame {
+        snapshot,
+        sensor,
+        noise_seed: rng.random(),
+        split,
+        params,
+    }
+}
 
-    // Sea state.
+/// The sea of one frame and the time of its phases.
+struct Sea {
+    field: Wavefield,
+    time_s: f64,
+    /// Significant height (m), peak period (s) and direction (degrees) for the manifest.
+    figures: (f32, f32, f32),
+}
+
+/// Where the camera is (m, world) and where it looks (rad, counter-clockwise from east).
+#[derive(Clone, Copy)]
+struct View {
+    position: Vec3,
+    heading: f32,
+}
+
+/// A sea state (calm in 15 % of frames, else JONSWAP with Hs up to 0.5 m), or the base's,
+/// at a random time in 0–1000 s.
+fn sample_sea(rng: &mut StreamRng, base: Option<&SceneBase>) -> Sea {
     let calm = rng.random::<f32>() < 0.15;
     let hs_m = if calm {
         0.0
@@ -189,19 +264,30 @@ pub fn sample_frame_on(
             },
         }
     };
-    let (spec, depth_m, (hs_m, tp_s, wave_direction_deg)) = match base {
+    let (spec, depth_m, figures) = match base {
         Some(b) => (b.waves.clone(), b.depth_m, sea_figures(&b.waves)),
         None => (spec, DEPTH_M, (hs_m, tp_s, wave_direction_deg)),
     };
-    let field = Wavefield::from_spec(&spec, depth_m, &mut rng);
+    let field = Wavefield::from_spec(&spec, depth_m, rng);
     let time_s = rng.random_range(0.0..1000.0);
-    let waves = WaveState::of(&field, time_s);
-    let clock = field.at_time(time_s);
+    Sea {
+        field,
+        time_s,
+        figures,
+    }
+}
 
-    // The aPad rides the waves: heave on the local surface, roll and pitch from its slope.
+/// The aPad riding the waves: heave on the local surface, roll and pitch from its slope
+/// (with ±0.6° jitter), any heading (or the base's place and heading); and its
+/// `[yaw, roll, pitch]` (rad).
+fn sample_apad(
+    rng: &mut StreamRng,
+    clock: &WaveClock<'_>,
+    base: Option<&SceneBase>,
+) -> (ApadState, [f32; 3]) {
     let yaw = rng.random_range(0.0..TAU);
     let (apad_xy, yaw) = base.map_or(([0.0, 0.0], yaw), |b| (b.apad_xy_m, b.apad_yaw_rad));
-    let mut apad = floating_apad(&clock, apad_xy, yaw);
+    let mut apad = floating_apad(clock, apad_xy, yaw);
     let d = 0.3;
     let [ax, ay] = apad_xy;
     let sx = (clock.elevation_m(ax + d, ay) - clock.elevation_m(ax - d, ay)) / (2.0 * d);
@@ -214,6 +300,12 @@ pub fn sample_frame_on(
     let pitch = -0.6 * along.atan() + rng.random_range(-jitter..jitter);
     apad.world_from_body =
         Pose::from_position_rpy(apad.world_from_body.position_m, roll, pitch, yaw);
+    (apad, [yaw, roll, pitch])
+}
+
+/// The dock the camera looks over, the pan towards it (±0.06 rad) and, in half the frames,
+/// a hull rotation rate for motion blur.
+fn sample_camera(rng: &mut StreamRng) -> (CameraState, usize) {
     let dock = rng.random_range(0..g::DOCK_COUNT);
     let pan_rad = g::dock_angle_rad(dock) + rng.random_range(-0.06..0.06);
     let camera = CameraState {
@@ -229,12 +321,12 @@ pub fn sample_frame_on(
             [0.0; 3]
         },
     };
-    let cam = kinect.camera_pose_on(&apad.world_from_body, pan_rad, Sensor::Rgb);
-    let cam_pos = Vec3::from_array(cam.position_m);
-    let axis = cam.rotation().z_axis;
-    let heading = axis.y.atan2(axis.x);
+    (camera, dock)
+}
 
-    // Sun: a quarter of the frames face it; low suns and night are frequent.
+/// The sun (or the base's): a quarter of the frames face it, low suns and night are
+/// frequent; and whether it lies within ±25° of the camera's `heading`.
+fn sample_sun(rng: &mut StreamRng, heading: f32, base: Option<&SceneBase>) -> (SunSpec, bool) {
     let elevation_deg = match rng.random::<f32>() {
         u if u < 0.12 => rng.random_range(-25.0..-5.0),
         u if u < 0.45 => rng.random_range(0.0..15.0),
@@ -246,29 +338,30 @@ pub fn sample_frame_on(
     } else {
         rng.random_range(0.0..TAU)
     };
-    let mut sun = SunSpec {
-        azimuth_deg: azimuth.to_degrees().rem_euclid(360.0),
-        elevation_deg,
-    };
-    let (facing_sun, elevation_deg) = match base {
+    match base {
         Some(b) => {
-            sun = b.sun;
-            let off = wrap_pi(sun.azimuth_deg.to_radians() - heading);
-            (off.abs() < 25.0f32.to_radians(), sun.elevation_deg)
+            let off = wrap_pi(b.sun.azimuth_deg.to_radians() - heading);
+            (b.sun, off.abs() < 25.0f32.to_radians())
         }
-        None => (facing_sun, elevation_deg),
-    };
-    let sensor = if elevation_deg < -3.0 || rng.random::<f32>() < 0.25 {
-        Sensor::Ir
-    } else {
-        Sensor::Rgb
-    };
+        None => (
+            SunSpec {
+                azimuth_deg: azimuth.to_degrees().rem_euclid(360.0),
+                elevation_deg,
+            },
+            facing_sun,
+        ),
+    }
+}
 
-    let environment =
-        Environment::random(&mut rng, hs_m, camera.angular_velocity_rad_s != [0.0; 3]);
-
-    // aMussels: mostly in front of the camera, nearer ones more often; some docked, some
-    // partly or fully submerged, a few anywhere around.
+/// 0–4 aMussels, mostly in front of the camera, nearer ones more often; the first one
+/// docked in `dock` of `apad` one time in ten; or the base's.
+fn sample_mussels(
+    rng: &mut StreamRng,
+    clock: &WaveClock<'_>,
+    base: Option<&SceneBase>,
+    (apad, dock): (&ApadState, usize),
+    view: View,
+) -> Vec<MusselState> {
     let count = match rng.random::<f32>() {
         u if u < 0.15 => 0,
         u if u < 0.5 => 1,
@@ -276,49 +369,61 @@ pub fn sample_frame_on(
         u if u < 0.9 => 3,
         _ => 4,
     };
+    if let Some(b) = base {
+        return b
+            .mussels_xy_m
+            .iter()
+            .enumerate()
+            .map(|(i, &[x, y])| floating_mussel(rng, clock, i, Vec2::new(x, y)))
+            .collect();
+    }
     let bow = (apad.world_from_body.rotation() * Vec3::X)
         .truncate()
         .normalize_or_zero();
-    let (sin_h, cos_h) = (bow.y, bow.x);
-    let mussels: Vec<MusselState> = match base {
-        Some(b) => based_mussels(&mut rng, &clock, &b.mussels_xy_m),
-        None => (0..count)
-            .map(|i| {
-                let xy = if i == 0 && rng.random::<f32>() < 0.1 {
-                    let slot = g::dock_to_body(dock, g::DOCK_SLOT_CENTRE);
-                    apad.world_from_body.transform_point(slot).truncate()
-                } else {
-                    place_outside_hull(
-                        &mut rng,
-                        cam_pos,
-                        heading,
-                        apad.world_from_body.position(),
-                        (sin_h, cos_h),
-                    )
-                };
-                let sink = match rng.random::<f32>() {
-                    u if u < 0.7 => rng.random_range(-0.01..0.01),
-                    _ => rng.random_range(0.0..0.2),
-                };
-                let tilt = 8.0f32.to_radians();
-                let z = clock.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
-                MusselState {
-                    id: i as u32,
-                    world_from_body: Pose::from_position_rpy(
-                        [xy.x, xy.y, z],
-                        rng.random_range(-tilt..tilt),
-                        rng.random_range(-tilt..tilt),
-                        rng.random_range(0.0..TAU),
-                    ),
-                }
-            })
-            .collect(),
-    };
-    let count = mussels.len();
+    (0..count)
+        .map(|i| {
+            let xy = if i == 0 && rng.random::<f32>() < 0.1 {
+                let slot = g::dock_to_body(dock, g::DOCK_SLOT_CENTRE);
+                apad.world_from_body.transform_point(slot).truncate()
+            } else {
+                place_outside_hull(rng, view, apad.world_from_body.position(), (bow.y, bow.x))
+            };
+            floating_mussel(rng, clock, i, xy)
+        })
+        .collect()
+}
 
+/// aMussel `i` floating at `xy` at its waterline (most within ±1 cm, some up to 20 cm
+/// lower), tilted up to 8°, any yaw.
+fn floating_mussel(rng: &mut StreamRng, clock: &WaveClock<'_>, i: usize, xy: Vec2) -> MusselState {
+    let sink = match rng.random::<f32>() {
+        u if u < 0.7 => rng.random_range(-0.01..0.01),
+        _ => rng.random_range(0.0..0.2),
+    };
+    let tilt = 8.0f32.to_radians();
+    let z = clock.elevation_m(xy.x, xy.y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
+    MusselState {
+        id: i as u32,
+        world_from_body: Pose::from_position_rpy(
+            [xy.x, xy.y, z],
+            rng.random_range(-tilt..tilt),
+            rng.random_range(-tilt..tilt),
+            rng.random_range(0.0..TAU),
+        ),
+    }
+}
+
+/// 0–5 floating distractors (debris, lily pads, red buoys at 1.5–25 m, pontoons at
+/// 12–40 m) within ±0.7 rad of the view; or the base's, on the local surface.
+fn sample_distractors(
+    rng: &mut StreamRng,
+    clock: &WaveClock<'_>,
+    base: Option<&SceneBase>,
+    view: View,
+) -> Vec<Distractor> {
     let n_distractors = rng.random_range(0..=5);
-    let distractors: Vec<Distractor> = match base {
-        Some(b) => b
+    if let Some(b) = base {
+        return b
             .distractors
             .iter()
             .map(|d| {
@@ -327,95 +432,35 @@ pub fn sample_frame_on(
                 d.world_from_body.position_m[2] = clock.elevation_m(x, y);
                 d
             })
-            .collect(),
-        None => (0..n_distractors)
-            .map(|_| {
-                let kind = match rng.random_range(0..4) {
-                    0 => DistractorKind::Debris,
-                    1 => DistractorKind::LilyPad,
-                    2 => DistractorKind::RedBuoy,
-                    _ => DistractorKind::Pontoon,
-                };
-                let range = if kind == DistractorKind::Pontoon {
-                    rng.random_range(12.0..40.0)
-                } else {
-                    rng.random_range(1.5..25.0)
-                };
-                let a = heading + rng.random_range(-0.7..0.7);
-                let (x, y) = (cam_pos.x + range * a.cos(), cam_pos.y + range * a.sin());
-                Distractor {
-                    kind,
-                    world_from_body: Pose::from_position_rpy(
-                        [x, y, clock.elevation_m(x, y)],
-                        0.0,
-                        0.0,
-                        rng.random_range(0.0..TAU),
-                    ),
-                    scale: rng.random_range(0.7..1.4),
-                }
-            })
-            .collect(),
-    };
-    let n_distractors = distractors.len();
-
-    let params = SceneParams {
-        hs_m,
-        tp_s,
-        wave_direction_deg,
-        sun,
-        facing_sun,
-        dock,
-        pan_rad,
-        environment,
-        apad_rpy_rad: [yaw, roll, pitch],
-        mussels: count,
-        distractors: n_distractors,
-        time_s,
-    };
-    let snapshot = WorldSnapshot {
-        time_s,
-        camera,
-        apads: vec![apad],
-        mussels,
-        waves,
-        sun,
-        environment,
-        distractors,
-    };
-    SceneFrame {
-        snapshot,
-        sensor,
-        noise_seed: rng.random(),
-        split,
-        params,
+            .collect();
     }
-}
-
-/// The base's aMussels floating at their waterline (most within ±1 cm, some up to 20 cm
-/// lower), tilted up to 8°, any yaw.
-fn based_mussels(
-    rng: &mut StreamRng,
-    clock: &WaveClock<'_>,
-    positions_xy_m: &[[f32; 2]],
-) -> Vec<MusselState> {
-    let tilt = 8.0f32.to_radians();
-    positions_xy_m
-        .iter()
-        .enumerate()
-        .map(|(i, &[x, y])| {
-            let sink = match rng.random::<f32>() {
-                u if u < 0.7 => rng.random_range(-0.01..0.01),
-                _ => rng.random_range(0.0..0.2),
+    (0..n_distractors)
+        .map(|_| {
+            let kind = match rng.random_range(0..4) {
+                0 => DistractorKind::Debris,
+                1 => DistractorKind::LilyPad,
+                2 => DistractorKind::RedBuoy,
+                _ => DistractorKind::Pontoon,
             };
-            let z = clock.elevation_m(x, y) - g::AMUSSEL_FLOAT_WATERLINE_Z_M - sink;
-            MusselState {
-                id: i as u32,
+            let range = if kind == DistractorKind::Pontoon {
+                rng.random_range(12.0..40.0)
+            } else {
+                rng.random_range(1.5..25.0)
+            };
+            let a = view.heading + rng.random_range(-0.7..0.7);
+            let (x, y) = (
+                view.position.x + range * a.cos(),
+                view.position.y + range * a.sin(),
+            );
+            Distractor {
+                kind,
                 world_from_body: Pose::from_position_rpy(
-                    [x, y, z],
-                    rng.random_range(-tilt..tilt),
-                    rng.random_range(-tilt..tilt),
+                    [x, y, clock.elevation_m(x, y)],
+                    0.0,
+                    0.0,
                     rng.random_range(0.0..TAU),
                 ),
+                scale: rng.random_range(0.7..1.4),
             }
         })
         .collect()
@@ -425,11 +470,11 @@ fn based_mussels(
 /// six anywhere around), outside the aPad hull and its prongs.
 fn place_outside_hull(
     rng: &mut StreamRng,
-    cam: Vec3,
-    heading: f32,
+    view: View,
     apad: Vec3,
     (sin_h, cos_h): (f32, f32),
 ) -> Vec2 {
+    let (cam, heading) = (view.position, view.heading);
     let (lo, hi) = MUSSEL_RANGE_M;
     let keep_out = g::APAD_LENGTH_M / 2.0 + 0.3 + g::AMUSSEL_CAP_RADIUS_M;
     loop {
