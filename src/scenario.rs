@@ -298,10 +298,10 @@ impl Scenario {
     /// factor, which the testbed would silently ignore (its thrusters fail through `faults`).
     pub fn check_physical(&self, origin: &str) -> Result<(), ScenarioError> {
         match &self.mission {
-            Some(m) if m.thruster_failure.is_some() => Err(self.invalid(
+            Some(m) if m.fleet.thruster_failure.is_some() => Err(self.invalid(
                 origin,
                 FieldError::new(
-                    "mission.thruster_failure",
+                    "mission.fleet.thruster_failure",
                     "none at physics or pixels fidelity (it is the discrete-event model's speed \
                      factor); the testbed's thrusters fail through `faults: [(at_s: .., kind: \
                      ThrusterLoss(apad: .., thruster: .., effectiveness: ..))]`",
@@ -317,7 +317,7 @@ impl Scenario {
     /// sea of more than [`MAX_WAVE_COMPONENTS`] components.
     pub fn check_renderable(&self, origin: &str) -> Result<(), ScenarioError> {
         let (field, mussels) = match &self.mission {
-            Some(m) => ("mission.amussels", m.amussels),
+            Some(m) => ("mission.world.amussels", m.world.amussels),
             None => ("amussels", self.amussels.len()),
         };
         if mussels > MAX_MUSSELS {
@@ -411,8 +411,8 @@ impl Scenario {
                 }
                 // The faults name the mission's vessels: aPads 1..=n, aMussels 1..=m.
                 let start = StartState {
-                    homes: vec![Point::default(); mission.amussels],
-                    batteries: vec![1.0; mission.amussels],
+                    homes: vec![Point::default(); mission.world.amussels],
+                    batteries: vec![1.0; mission.world.amussels],
                 };
                 let (apads, amussels) = crate::mission::fleet_specs(mission, &start);
                 self.validate_fleet_and_faults(&apads, &amussels)?;

@@ -70,8 +70,8 @@ fn a_docked_amussel_charges_by_eq_2_5_and_the_others_discharge() {
         .mission
         .unwrap();
     let start = start_state(&planner, 4);
-    let n = planner.amussels;
-    let minutes = simulated_minutes(1.0, planner.time_scale);
+    let n = planner.world.amussels;
+    let minutes = simulated_minutes(1.0, planner.mission.time_scale);
 
     // The first period: every aMussel once, at its drawn home with its drawn battery.
     let first: Vec<AmusselPacket> = (0..n).map(|_| next(&client)).collect();

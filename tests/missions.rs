@@ -90,7 +90,7 @@ fn two_apads_dock_charge_and_redeploy_every_amussel() {
     let run = physics(&s, GREEDY, 0);
     let r = &run.result;
     // Every aMussel was docked by contact (the dock's slot sensor latched it) at least once.
-    for id in 1..=mission.amussels as u32 {
+    for id in 1..=mission.world.amussels as u32 {
         assert!(
             events_of(&run, "docked").iter().any(|e| e.amussel == id),
             "aMussel {id} was never docked: {:?}",
@@ -123,7 +123,7 @@ fn two_apads_dock_charge_and_redeploy_every_amussel() {
     // Its battery rose through the coils per eq. 2.5 at θ between docking and release: never
     // faster than eq. 2.5 allows (the rate of its top segment bounds every step), and up to
     // the full threshold the planner waits for.
-    let min_per_s = mission.time_scale / 60.0;
+    let min_per_s = mission.mission.time_scale / 60.0;
     for undocked in events_of(&run, "undocked") {
         let docked = events_of(&run, "docked")
             .into_iter()
@@ -133,7 +133,7 @@ fn two_apads_dock_charge_and_redeploy_every_amussel() {
         let dt_min = (undocked.t_s - docked.t_s) * min_per_s;
         let rise = undocked.battery - docked.battery;
         assert!(
-            undocked.battery > mission.full_threshold,
+            undocked.battery > mission.mission.full_threshold,
             "aMussel {} released at {:.3}",
             undocked.amussel,
             undocked.battery
@@ -351,8 +351,8 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
 fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
     let text = one_amussel_text();
     let failing = text.replace(
-        "        surface_on_departure: true,\n",
-        "        surface_on_departure: true,\n        thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),\n",
+        "            docks: 4,\n",
+        "            docks: 4,\n            thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),\n",
     );
     assert_ne!(failing, text);
     let dir = std::env::temp_dir().join(format!("lagoon-speed-factor-{}", std::process::id()));
@@ -366,8 +366,8 @@ fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
         let refused = run(fidelity);
         let stderr = String::from_utf8_lossy(&refused.stderr);
         assert!(!refused.status.success(), "{fidelity} ran: {stderr}");
-        // Located at the field, line 30 of the edited file.
-        let at = format!("{}:30:9: `mission.thruster_failure`", file.display());
+        // Located at the field, line 28 of the edited file.
+        let at = format!("{}:28:13: `mission.fleet.thruster_failure`", file.display());
         assert!(stderr.contains(&at), "{fidelity}: {stderr}");
         assert!(stderr.contains("faults"), "{fidelity}: {stderr}");
         assert!(

@@ -187,15 +187,19 @@ fn planner_positions_must_be_finite_and_inside_the_area() {
         assert!(error.contains(field), "{to}: {error}");
     };
     let area = "max: (x: 100.0, y: 100.0)";
-    refused(area, "max: (x: inf, y: 100.0)", "area");
-    refused(area, "max: (x: 1e308, y: 100.0)", "area");
-    refused("min: (x: 0.0, y: 0.0)", "min: (x: NaN, y: 0.0)", "area");
-    let apad = "apads: [(x: 50.0, y: 50.0)]";
-    refused(apad, "apads: [(x: NaN, y: 50.0)]", "apads[0]");
-    refused(apad, "apads: [(x: 500.0, y: 50.0)]", "apads[0]");
+    refused(area, "max: (x: inf, y: 100.0)", "world.area");
+    refused(area, "max: (x: 1e308, y: 100.0)", "world.area");
     refused(
-        apad,
-        "apads: [(x: 50.0, y: 50.0)], outlier: Some((x: NaN, y: 0.0))",
-        "outlier",
+        "min: (x: 0.0, y: 0.0)",
+        "min: (x: NaN, y: 0.0)",
+        "world.area",
+    );
+    let apad = "apads: [(x: 50.0, y: 50.0)]";
+    refused(apad, "apads: [(x: NaN, y: 50.0)]", "fleet.apads[0]");
+    refused(apad, "apads: [(x: 500.0, y: 50.0)]", "fleet.apads[0]");
+    refused(
+        "drift_m_s: 0.0,",
+        "drift_m_s: 0.0, outlier: Some((x: NaN, y: 0.0)),",
+        "world.outlier",
     );
 }

@@ -99,4 +99,21 @@ mod tests {
         // A name in a comment is not the field.
         assert_eq!(locate("X(\n  // hs_m: 1\n  hs_m: 2,\n)", "hs_m"), (3, 3));
     }
+
+    #[test]
+    fn list_indices_skip_to_their_item_past_nested_brackets() {
+        let text = "X(\n  apads: [\n    (id: 1, at: [(0, 1), (2, 3)], kp: 1),\n    (id: 2, at: [], kp: 2),\n    {id: 3, at: {\"a\": (1)}, kp: 3},\n  ],\n  list: [4, 5.5, -6],\n  my_hs_m: 1,\n  hs_m : 2,\n)";
+        assert_eq!(locate(text, "apads[0]"), (3, 5));
+        assert_eq!(locate(text, "apads[1].kp"), (4, 21));
+        assert_eq!(locate(text, "apads[2]"), (5, 5));
+        assert_eq!(locate(text, "apads[2].kp"), (5, 29));
+        assert_eq!(locate(text, "list[0]"), (7, 10));
+        assert_eq!(locate(text, "list[1]"), (7, 13));
+        assert_eq!(locate(text, "list[2]"), (7, 18));
+        // Beyond the list: its key.
+        assert_eq!(locate(text, "apads[3]"), (2, 3));
+        assert_eq!(locate(text, "list[3]"), (7, 3));
+        // A longer name ending in the key is not the key; spaces may precede the colon.
+        assert_eq!(locate(text, "hs_m"), (9, 3));
+    }
 }

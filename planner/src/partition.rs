@@ -60,8 +60,13 @@ pub fn partition(
     batteries: &[f64],
     seed: u64,
 ) -> Result<Partition, PlannerError> {
-    let k = s.apads.len();
-    let clustering = kmeans(homes, k, &s.kmeans, &mut stream(seed, streams::KMEANS))?;
+    let k = s.fleet.apads.len();
+    let clustering = kmeans(
+        homes,
+        k,
+        &s.method.kmeans,
+        &mut stream(seed, streams::KMEANS),
+    )?;
     let targets = (0..k)
         .map(|j| {
             let (k_move, k_charge) = sse_weights(clustering.sse[j]);
@@ -81,35 +86,41 @@ pub fn partition(
         .collect();
     let problem = RoutingProblem {
         vehicles: s
+            .fleet
             .apads
             .iter()
             .map(|&position| Vehicle {
                 position,
-                speed_m_s: s.apad_speed_m_s,
-                range_m: s.apad_range_m,
+                speed_m_s: s.fleet.apad_speed_m_s,
+                range_m: s.fleet.apad_range_m,
             })
             .collect(),
         targets,
         capacity: 1,
-        k_idle: s.k_idle,
-        current_m_s: s.current_m_s,
-        penalty: s.penalty,
+        k_idle: s.method.k_idle,
+        current_m_s: s.world.current_m_s,
+        penalty: s.method.penalty,
     };
     let mut payloads = Vec::with_capacity(k);
     let mut proposals = Vec::with_capacity(k);
     for p in 0..k {
-        let found = optimise(&problem, &s.de, &mut stream(seed, streams::DE + p as u64))?;
+        let found = optimise(
+            &problem,
+            &s.method.de,
+            &mut stream(seed, streams::DE + p as u64),
+        )?;
         let sent = Proposal {
             apad: p as u32 + 1,
             solution: found.vector,
             cost: found.cost.total,
-            reported_at_s: found.generations as f64 * s.de_generation_s,
+            reported_at_s: found.generations as f64 * s.method.de_generation_s,
         };
         let payload = encode_payload(&sent);
         proposals.push(decode_payload(&payload, sent.reported_at_s)?);
         payloads.push(payload);
     }
-    let adopted = agree(&proposals, s.consensus_timeout_s).ok_or(PlannerError::NoVehicles)?;
+    let adopted =
+        agree(&proposals, s.method.consensus_timeout_s).ok_or(PlannerError::NoVehicles)?;
     let routes = decode(&adopted.solution, k)?;
     // DE minimised a cost with capacity 1 and every zone covered; an aPad left without a
     // zone (only possible if penalties lost) takes the nearest uncovered one.
@@ -122,7 +133,7 @@ pub fn partition(
             let free = (0..k)
                 .filter(|z| !zone_of_apad.contains(&Some(*z)))
                 .min_by(|&a, &b| {
-                    let d = |z: usize| s.apads[p].distance(clustering.centroids[z]);
+                    let d = |z: usize| s.fleet.apads[p].distance(clustering.centroids[z]);
                     d(a).total_cmp(&d(b))
                 });
             zone_of_apad[p] = free;
@@ -142,11 +153,9 @@ mod tests {
 
     #[test]
     fn each_apad_takes_the_zone_next_to_it() {
-        let mut s = PlannerScenario {
-            apads: vec![Point::new(100.0, 0.0), Point::new(0.0, 0.0)],
-            ..Default::default()
-        };
-        s.amussels = 6;
+        let mut s = PlannerScenario::default();
+        s.fleet.apads = vec![Point::new(100.0, 0.0), Point::new(0.0, 0.0)];
+        s.world.amussels = 6;
         let homes: Vec<Point> = [
             (0.0, 1.0),
             (1.0, 0.0),
@@ -160,7 +169,7 @@ mod tests {
         let p = partition(&s, &homes, &[0.5; 6], 7).unwrap();
         for (apad, &zone) in p.zone_of_apad.iter().enumerate() {
             assert!(
-                p.clustering.centroids[zone].distance(s.apads[apad]) < 2.0,
+                p.clustering.centroids[zone].distance(s.fleet.apads[apad]) < 2.0,
                 "{p:?}"
             );
         }

@@ -82,17 +82,25 @@ pub struct ThrusterFailure {
     pub speed_factor: f64,
 }
 
-/// A planner benchmark scenario. Defaults follow the Venice simulations (§4.3); values the
-/// thesis does not give are *assumed* and marked so.
+/// A planner benchmark scenario in four sections: the `world` the aMussels live in, the
+/// `fleet` of aPads, the `mission`'s length and charging policy, and the `method`'s tuning.
+/// Defaults follow the Venice simulations (§4.3); values the thesis does not give are
+/// *assumed* and marked so.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PlannerScenario {
-    /// Short name used in output paths.
+    /// Short name used in output paths. Default `planner`.
     pub name: String,
-    /// Mission length, real seconds. Default 129 600 (45 days at θ = 30).
-    pub mission_s: f64,
-    /// Time scale θ: simulated minutes = real seconds · θ / 60. Default 30.
-    pub time_scale: f64,
+    pub world: WorldSection,
+    pub fleet: FleetSection,
+    pub mission: MissionSection,
+    pub method: MethodSection,
+}
+
+/// Where the aMussels are and what moves them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldSection {
     /// Area in which aMussel positions are drawn uniformly, m. *Assumed* default 100 m × 100 m.
     pub area: Area,
     /// Number of aMussels. *Assumed* default 24 (the swarm's per-aPad ratio).
@@ -101,6 +109,17 @@ pub struct PlannerScenario {
     pub initial_battery: Interval,
     /// If set, the last aMussel is placed here instead (the outlier scenario), m.
     pub outlier: Option<Point>,
+    /// Uniform water current (eq. 3.3), m/s. Default none.
+    pub current_m_s: Vec2,
+    /// aMussel drift: half-width of the uniform per-axis displacement per second, m/s.
+    /// Default 0; the Biograd runs use 0.005 (U(−0.5, 0.5) cm/s).
+    pub drift_m_s: f64,
+}
+
+/// The aPads.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FleetSection {
     /// aPad start positions, m; one patrol zone per aPad. Default one aPad at (50, 50).
     pub apads: Vec<Point>,
     /// aPad speed through water, m/s. Default 0.3 (eq. 3.8).
@@ -109,15 +128,6 @@ pub struct PlannerScenario {
     pub apad_range_m: f64,
     /// Optional thruster failure.
     pub thruster_failure: Option<ThrusterFailure>,
-    /// Uniform water current (eq. 3.3), m/s. Default none.
-    pub current_m_s: Vec2,
-    /// aMussel drift: half-width of the uniform per-axis displacement per second, m/s.
-    /// Default 0; the Biograd runs use 0.005 (U(−0.5, 0.5) cm/s).
-    pub drift_m_s: f64,
-    /// Battery below which an aMussel joins the charging pool. Default 0.8.
-    pub pool_threshold: f64,
-    /// Battery every docked aMussel must exceed before redeployment. Default 0.99.
-    pub full_threshold: f64,
     /// Docks per aPad (aMussels collected per cycle). Default 4.
     pub docks: usize,
     /// Docking duration: from the aPad's arrival at an aMussel until it is docked and
@@ -127,9 +137,29 @@ pub struct PlannerScenario {
     /// Undocking duration: from the aPad's arrival at an aMussel's home, where it stops
     /// charging, until it senses again and the aPad leaves, s. *Assumed* default 0.
     pub undock_s: f64,
+}
+
+/// How long the mission runs, on which clock, and when aMussels are charged.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionSection {
+    /// Mission length, real seconds. Default 129 600 (45 days at θ = 30).
+    pub mission_s: f64,
+    /// Time scale θ: simulated minutes = real seconds · θ / 60. Default 30.
+    pub time_scale: f64,
+    /// Battery below which an aMussel joins the charging pool. Default 0.8.
+    pub pool_threshold: f64,
+    /// Battery every docked aMussel must exceed before redeployment. Default 0.99.
+    pub full_threshold: f64,
     /// Whether an aMussel surfaces (stops sensing) when the aPad departs for it, as in the
     /// thesis' Collect step (§4.4.2), rather than when the aPad arrives. Default false.
     pub surface_on_departure: bool,
+}
+
+/// The selectors', partitioning's and route planning's parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MethodSection {
     /// Heuristic pool of the selectors. Default Greedy, Cautious, Rescue, Rush.
     pub pool: Vec<Heuristic>,
     /// Moving-average window of the selectors, cycles. Default 50.
@@ -156,8 +186,17 @@ impl Default for PlannerScenario {
     fn default() -> Self {
         Self {
             name: "planner".into(),
-            mission_s: 129_600.0,
-            time_scale: 30.0,
+            world: WorldSection::default(),
+            fleet: FleetSection::default(),
+            mission: MissionSection::default(),
+            method: MethodSection::default(),
+        }
+    }
+}
+
+impl Default for WorldSection {
+    fn default() -> Self {
+        Self {
             area: Area {
                 min: Point::new(0.0, 0.0),
                 max: Point::new(100.0, 100.0),
@@ -165,18 +204,41 @@ impl Default for PlannerScenario {
             amussels: 24,
             initial_battery: Interval { min: 0.0, max: 1.0 },
             outlier: None,
+            current_m_s: Vec2::default(),
+            drift_m_s: 0.0,
+        }
+    }
+}
+
+impl Default for FleetSection {
+    fn default() -> Self {
+        Self {
             apads: vec![Point::new(50.0, 50.0)],
             apad_speed_m_s: 0.3,
             apad_range_m: 10_000.0,
             thruster_failure: None,
-            current_m_s: Vec2::default(),
-            drift_m_s: 0.0,
-            pool_threshold: 0.8,
-            full_threshold: 0.99,
             docks: 4,
             dock_s: 0.0,
             undock_s: 0.0,
+        }
+    }
+}
+
+impl Default for MissionSection {
+    fn default() -> Self {
+        Self {
+            mission_s: 129_600.0,
+            time_scale: 30.0,
+            pool_threshold: 0.8,
+            full_threshold: 0.99,
             surface_on_departure: false,
+        }
+    }
+}
+
+impl Default for MethodSection {
+    fn default() -> Self {
+        Self {
             pool: vec![
                 Heuristic::Greedy,
                 Heuristic::Cautious,
@@ -203,13 +265,13 @@ pub const MAX_COORDINATE_M: f64 = 1.0e6;
 /// Upper limits of the scenario's counts, `(field, most)`: beyond them a run would exhaust
 /// memory before it starts (every aMussel, dock and window slot is allocated) or not end.
 pub const COUNT_LIMITS: [(&str, usize); 7] = [
-    ("amussels", 1000),
-    ("docks", 64),
-    ("cma_window", 100_000),
-    ("kmeans.restarts", 1000),
-    ("kmeans.max_iterations", 100_000),
-    ("de.population", 10_000),
-    ("de.generations", 1_000_000),
+    ("world.amussels", 1000),
+    ("fleet.docks", 64),
+    ("method.cma_window", 100_000),
+    ("method.kmeans.restarts", 1000),
+    ("method.kmeans.max_iterations", 100_000),
+    ("method.de.population", 10_000),
+    ("method.de.generations", 1_000_000),
 ];
 
 impl PlannerScenario {
@@ -256,17 +318,21 @@ impl PlannerScenario {
     /// Checks ranges and consistency.
     pub fn validate(&self) -> Result<(), FieldError> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
-        check(positive(self.mission_s), "mission_s", || {
-            format!("a positive duration, got {}", self.mission_s)
-        })?;
-        check(positive(self.time_scale), "time_scale", || {
-            format!("a positive θ, got {}", self.time_scale)
-        })?;
-        let (min, max) = (self.area.min, self.area.max);
+        check(
+            positive(self.mission.mission_s),
+            "mission.mission_s",
+            || format!("a positive duration, got {}", self.mission.mission_s),
+        )?;
+        check(
+            positive(self.mission.time_scale),
+            "mission.time_scale",
+            || format!("a positive θ, got {}", self.mission.time_scale),
+        )?;
+        let (min, max) = (self.world.area.min, self.world.area.max);
         let coordinate = |v: f64| v.is_finite() && v.abs() <= MAX_COORDINATE_M;
         check(
             [min.x, min.y, max.x, max.y].into_iter().all(coordinate),
-            "area",
+            "world.area",
             || {
                 format!(
                     "finite corners within ±{MAX_COORDINATE_M} m, got ({}, {}) .. ({}, {})",
@@ -274,25 +340,25 @@ impl PlannerScenario {
                 )
             },
         )?;
-        check(max.x > min.x && max.y > min.y, "area", || {
+        check(max.x > min.x && max.y > min.y, "world.area", || {
             "max.x > min.x and max.y > min.y".into()
         })?;
-        check(!self.apads.is_empty(), "apads", || {
+        check(!self.fleet.apads.is_empty(), "fleet.apads", || {
             "at least one aPad position".into()
         })?;
         let inside = |p: &Point| (min.x..=max.x).contains(&p.x) && (min.y..=max.y).contains(&p.y);
-        for (i, p) in self.apads.iter().enumerate() {
-            check(inside(p), &format!("apads[{i}]"), || {
+        for (i, p) in self.fleet.apads.iter().enumerate() {
+            check(inside(p), &format!("fleet.apads[{i}]"), || {
                 format!("a position inside the area, got ({}, {})", p.x, p.y)
             })?;
         }
-        if let Some(p) = &self.outlier {
+        if let Some(p) = &self.world.outlier {
             check(
                 p.x.is_finite()
                     && p.y.is_finite()
                     && p.x.abs() <= MAX_COORDINATE_M
                     && p.y.abs() <= MAX_COORDINATE_M,
-                "outlier",
+                "world.outlier",
                 || {
                     format!(
                         "a finite position within ±{MAX_COORDINATE_M} m, got ({}, {})",
@@ -301,152 +367,193 @@ impl PlannerScenario {
                 },
             )?;
         }
-        check(self.amussels >= self.apads.len(), "amussels", || {
-            format!(
-                "at least one aMussel per aPad ({}), got {}",
-                self.apads.len(),
-                self.amussels
-            )
-        })?;
-        let b = &self.initial_battery;
+        check(
+            self.world.amussels >= self.fleet.apads.len(),
+            "world.amussels",
+            || {
+                format!(
+                    "at least one aMussel per aPad ({}), got {}",
+                    self.fleet.apads.len(),
+                    self.world.amussels
+                )
+            },
+        )?;
+        let b = &self.world.initial_battery;
         check(
             0.0 <= b.min && b.min <= b.max && b.max <= 1.0,
-            "initial_battery",
+            "world.initial_battery",
             || format!("0 <= min <= max <= 1, got [{}, {}]", b.min, b.max),
         )?;
-        check(positive(self.apad_speed_m_s), "apad_speed_m_s", || {
-            format!("a positive speed, got {}", self.apad_speed_m_s)
-        })?;
-        check(positive(self.apad_range_m), "apad_range_m", || {
-            format!("a positive range, got {}", self.apad_range_m)
-        })?;
-        let mut slowest = self.apad_speed_m_s;
-        if let Some(f) = &self.thruster_failure {
+        check(
+            positive(self.fleet.apad_speed_m_s),
+            "fleet.apad_speed_m_s",
+            || format!("a positive speed, got {}", self.fleet.apad_speed_m_s),
+        )?;
+        check(
+            positive(self.fleet.apad_range_m),
+            "fleet.apad_range_m",
+            || format!("a positive range, got {}", self.fleet.apad_range_m),
+        )?;
+        let mut slowest = self.fleet.apad_speed_m_s;
+        if let Some(f) = &self.fleet.thruster_failure {
             check(
-                (0.0..=self.mission_s).contains(&f.at_s),
-                "thruster_failure.at_s",
+                (0.0..=self.mission.mission_s).contains(&f.at_s),
+                "fleet.thruster_failure.at_s",
                 || {
                     format!(
                         "a time in [0, mission_s = {}], got {}",
-                        self.mission_s, f.at_s
+                        self.mission.mission_s, f.at_s
                     )
                 },
             )?;
             check(
                 f.speed_factor > 0.0 && f.speed_factor <= 1.0,
-                "thruster_failure.speed_factor",
+                "fleet.thruster_failure.speed_factor",
                 || format!("a factor in (0, 1], got {}", f.speed_factor),
             )?;
             slowest *= f.speed_factor;
         }
-        check(self.current_m_s.norm() < slowest, "current_m_s", || {
-            format!(
-                "a current slower than the slowest aPad speed {slowest} m/s, got {} m/s",
-                self.current_m_s.norm()
-            )
-        })?;
         check(
-            self.drift_m_s >= 0.0 && self.drift_m_s.is_finite(),
-            "drift_m_s",
-            || format!("a non-negative drift, got {}", self.drift_m_s),
-        )?;
-        check(
-            0.0 < self.pool_threshold && self.pool_threshold < self.full_threshold,
-            "pool_threshold",
+            self.world.current_m_s.norm() < slowest,
+            "world.current_m_s",
             || {
                 format!(
-                    "0 < pool_threshold < full_threshold ({}), got {}",
-                    self.full_threshold, self.pool_threshold
+                    "a current slower than the slowest aPad speed {slowest} m/s, got {} m/s",
+                    self.world.current_m_s.norm()
                 )
             },
         )?;
-        check(self.full_threshold <= 1.0, "full_threshold", || {
-            format!("at most 1, got {}", self.full_threshold)
+        check(
+            self.world.drift_m_s >= 0.0 && self.world.drift_m_s.is_finite(),
+            "world.drift_m_s",
+            || format!("a non-negative drift, got {}", self.world.drift_m_s),
+        )?;
+        check(
+            0.0 < self.mission.pool_threshold
+                && self.mission.pool_threshold < self.mission.full_threshold,
+            "mission.pool_threshold",
+            || {
+                format!(
+                    "0 < pool_threshold < full_threshold ({}), got {}",
+                    self.mission.full_threshold, self.mission.pool_threshold
+                )
+            },
+        )?;
+        check(
+            self.mission.full_threshold <= 1.0,
+            "mission.full_threshold",
+            || format!("at most 1, got {}", self.mission.full_threshold),
+        )?;
+        check(self.fleet.docks >= 1, "fleet.docks", || {
+            "at least 1 dock".into()
         })?;
-        check(self.docks >= 1, "docks", || "at least 1 dock".into())?;
         let counts = [
-            self.amussels,
-            self.docks,
-            self.cma_window,
-            self.kmeans.restarts,
-            self.kmeans.max_iterations,
-            self.de.population,
-            self.de.generations,
+            self.world.amussels,
+            self.fleet.docks,
+            self.method.cma_window,
+            self.method.kmeans.restarts,
+            self.method.kmeans.max_iterations,
+            self.method.de.population,
+            self.method.de.generations,
         ];
         for ((field, most), n) in COUNT_LIMITS.into_iter().zip(counts) {
             check(n <= most, field, || format!("at most {most}, got {n}"))?;
         }
-        for (field, v) in [("dock_s", self.dock_s), ("undock_s", self.undock_s)] {
+        for (field, v) in [
+            ("fleet.dock_s", self.fleet.dock_s),
+            ("fleet.undock_s", self.fleet.undock_s),
+        ] {
             check(v >= 0.0 && v.is_finite(), field, || {
                 format!("a non-negative duration, got {v}")
             })?;
         }
-        check(!self.pool.is_empty(), "pool", || {
+        check(!self.method.pool.is_empty(), "method.pool", || {
             "at least one heuristic".into()
         })?;
-        let mut sorted = self.pool.clone();
+        let mut sorted = self.method.pool.clone();
         sorted.sort();
         sorted.dedup();
-        check(sorted.len() == self.pool.len(), "pool", || {
-            "each heuristic at most once".into()
-        })?;
-        check(self.cma_window >= 1, "cma_window", || {
+        check(
+            sorted.len() == self.method.pool.len(),
+            "method.pool",
+            || "each heuristic at most once".into(),
+        )?;
+        check(self.method.cma_window >= 1, "method.cma_window", || {
             "a window of at least 1 cycle".into()
         })?;
-        let r = &self.roulette;
-        check(r.w_min > 0.0, "roulette.w_min", || {
+        let r = &self.method.roulette;
+        check(r.w_min > 0.0, "method.roulette.w_min", || {
             format!("w_min > 0, got {}", r.w_min)
         })?;
-        check(r.w_min <= r.w0 && r.w0 <= r.w_max, "roulette.w0", || {
-            format!(
-                "w_min <= w0 <= w_max, got {} <= {} <= {}",
-                r.w_min, r.w0, r.w_max
-            )
-        })?;
-        check((0.0..=r.w_max).contains(&r.alpha), "roulette.alpha", || {
-            format!("α in [0, w_max], got {}", r.alpha)
-        })?;
-        check((0.0..=r.w_max).contains(&r.beta), "roulette.beta", || {
-            format!("β in [0, w_max], got {}", r.beta)
-        })?;
-        let u = &self.bandit;
-        check(u.exploration >= 0.0, "bandit.exploration", || {
+        check(
+            r.w_min <= r.w0 && r.w0 <= r.w_max,
+            "method.roulette.w0",
+            || {
+                format!(
+                    "w_min <= w0 <= w_max, got {} <= {} <= {}",
+                    r.w_min, r.w0, r.w_max
+                )
+            },
+        )?;
+        check(
+            (0.0..=r.w_max).contains(&r.alpha),
+            "method.roulette.alpha",
+            || format!("α in [0, w_max], got {}", r.alpha),
+        )?;
+        check(
+            (0.0..=r.w_max).contains(&r.beta),
+            "method.roulette.beta",
+            || format!("β in [0, w_max], got {}", r.beta),
+        )?;
+        let u = &self.method.bandit;
+        check(u.exploration >= 0.0, "method.bandit.exploration", || {
             format!("c >= 0, got {}", u.exploration)
         })?;
         check(
             u.discount > 0.0 && u.discount <= 1.0,
-            "bandit.discount",
+            "method.bandit.discount",
             || format!("γ in (0, 1], got {}", u.discount),
         )?;
-        check(self.kmeans.restarts >= 1, "kmeans.restarts", || {
-            "at least 1 restart".into()
-        })?;
-        let d = &self.de;
-        check(d.population >= 4, "de.population", || {
+        check(
+            self.method.kmeans.restarts >= 1,
+            "method.kmeans.restarts",
+            || "at least 1 restart".into(),
+        )?;
+        let d = &self.method.de;
+        check(d.population >= 4, "method.de.population", || {
             format!("at least 4, got {}", d.population)
         })?;
         check(
             d.differential_weight > 0.0 && d.differential_weight <= 2.0,
-            "de.differential_weight",
+            "method.de.differential_weight",
             || format!("F in (0, 2], got {}", d.differential_weight),
         )?;
-        check((0.0..=1.0).contains(&d.crossover), "de.crossover", || {
-            format!("CR in [0, 1], got {}", d.crossover)
+        check(
+            (0.0..=1.0).contains(&d.crossover),
+            "method.de.crossover",
+            || format!("CR in [0, 1], got {}", d.crossover),
+        )?;
+        check(self.method.k_idle >= 0.0, "method.k_idle", || {
+            format!("K_idle >= 0, got {}", self.method.k_idle)
         })?;
-        check(self.k_idle >= 0.0, "k_idle", || {
-            format!("K_idle >= 0, got {}", self.k_idle)
-        })?;
-        check(positive(self.penalty), "penalty", || {
-            format!("a positive penalty, got {}", self.penalty)
+        check(positive(self.method.penalty), "method.penalty", || {
+            format!("a positive penalty, got {}", self.method.penalty)
         })?;
         check(
-            self.consensus_timeout_s >= 0.0,
-            "consensus_timeout_s",
-            || format!("a non-negative timeout, got {}", self.consensus_timeout_s),
+            self.method.consensus_timeout_s >= 0.0,
+            "method.consensus_timeout_s",
+            || {
+                format!(
+                    "a non-negative timeout, got {}",
+                    self.method.consensus_timeout_s
+                )
+            },
         )?;
-        check(self.de_generation_s >= 0.0, "de_generation_s", || {
-            format!("a non-negative time, got {}", self.de_generation_s)
-        })
+        check(
+            self.method.de_generation_s >= 0.0,
+            "method.de_generation_s",
+            || format!("a non-negative time, got {}", self.method.de_generation_s),
+        )
     }
 }
 
@@ -457,7 +564,7 @@ mod tests {
     #[test]
     fn malformed_files_name_the_position_and_the_expectation() {
         let err = PlannerScenario::from_ron_str(
-            "PlannerScenario(\n  name: \"x\",\n  mission_s: \"long\",\n)",
+            "PlannerScenario(\n  name: \"x\",\n  mission: (mission_s: \"long\"),\n)",
             "t.ron",
         )
         .unwrap_err()
@@ -476,19 +583,22 @@ mod tests {
 
     #[test]
     fn out_of_range_values_name_the_field_position() {
-        let text = "PlannerScenario(\n  name: \"x\",\n  roulette: (\n    w0: 1.0,\n    w_min: -1.0,\n  ),\n)";
+        let text = "PlannerScenario(\n  name: \"x\",\n  method: (\n    roulette: (\n      w0: 1.0,\n      w_min: -1.0,\n    ),\n  ),\n)";
         let err = PlannerScenario::from_ron_str(text, "t.ron")
             .unwrap_err()
             .to_string();
         assert_eq!(
             err,
-            "t.ron:5:5: `roulette.w_min`: expected w_min > 0, got -1"
+            "t.ron:6:7: `method.roulette.w_min`: expected w_min > 0, got -1"
         );
-        let text = "PlannerScenario(\n  pool_threshold: 0.995,\n)";
+        let text = "PlannerScenario(\n  mission: (\n    pool_threshold: 0.995,\n  ),\n)";
         let err = PlannerScenario::from_ron_str(text, "t.ron")
             .unwrap_err()
             .to_string();
-        assert!(err.starts_with("t.ron:2:3: `pool_threshold`"), "{err}");
+        assert!(
+            err.starts_with("t.ron:3:5: `mission.pool_threshold`"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -504,13 +614,13 @@ mod tests {
     fn counts_beyond_their_limits_are_refused_before_anything_is_allocated() {
         for (field, most) in COUNT_LIMITS {
             let value = |n: usize| {
-                let (section, name) = field.split_once('.').unwrap_or(("", field));
-                let entry = format!("{name}: {n}");
-                let body = if section.is_empty() {
-                    entry
-                } else {
-                    format!("{section}: ({entry})")
-                };
+                // `a.b.c: n` as `a: (b: (c: n))`.
+                let mut body = format!("{n}");
+                for name in field.rsplit('.') {
+                    body = format!("{name}: {body}");
+                    body = format!("({body})");
+                }
+                let body = &body[1..body.len() - 1];
                 PlannerScenario::from_ron_str(&format!("PlannerScenario({body})"), "t.ron")
             };
             assert!(value(most).is_ok(), "{field} at {most}");

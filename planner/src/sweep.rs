@@ -100,24 +100,24 @@ impl SweepParam {
                     return Err(SweepError::Invalid {
                         param: self.name(),
                         value,
-                        field: "amussels".into(),
+                        field: "world.amussels".into(),
                         expected: "a positive whole number".into(),
                     });
                 }
-                t.amussels = value as usize;
+                t.world.amussels = value as usize;
             }
             SweepParam::AreaScale => {
-                let o = s.area.min;
+                let o = s.world.area.min;
                 let scale =
                     |p: Point| Point::new(o.x + (p.x - o.x) * value, o.y + (p.y - o.y) * value);
-                t.area.max = scale(s.area.max);
-                t.apads = s.apads.iter().map(|&p| scale(p)).collect();
-                t.outlier = s.outlier.map(scale);
+                t.world.area.max = scale(s.world.area.max);
+                t.fleet.apads = s.fleet.apads.iter().map(|&p| scale(p)).collect();
+                t.world.outlier = s.world.outlier.map(scale);
             }
-            SweepParam::ApadSpeed => t.apad_speed_m_s = value,
-            SweepParam::BatteryMin => t.initial_battery.min = value,
-            SweepParam::DockS => t.dock_s = value,
-            SweepParam::UndockS => t.undock_s = value,
+            SweepParam::ApadSpeed => t.fleet.apad_speed_m_s = value,
+            SweepParam::BatteryMin => t.world.initial_battery.min = value,
+            SweepParam::DockS => t.fleet.dock_s = value,
+            SweepParam::UndockS => t.fleet.undock_s = value,
         }
         t.validate().map_err(|inv| SweepError::Invalid {
             param: self.name(),
@@ -341,17 +341,20 @@ mod tests {
 
     #[test]
     fn applying_a_value_changes_only_that_parameter_and_validates() {
-        let s = PlannerScenario {
-            outlier: Some(Point::new(300.0, 300.0)),
-            ..Default::default()
-        };
+        let mut s = PlannerScenario::default();
+        s.world.outlier = Some(Point::new(300.0, 300.0));
         let t = SweepParam::AreaScale.apply(&s, 2.0).unwrap();
-        assert_eq!(t.area.max, Point::new(200.0, 200.0));
-        assert_eq!(t.apads, vec![Point::new(100.0, 100.0)]);
-        assert_eq!(t.outlier, Some(Point::new(600.0, 600.0)));
-        assert_eq!(SweepParam::DockS.apply(&s, 30.0).unwrap().dock_s, 30.0);
+        assert_eq!(t.world.area.max, Point::new(200.0, 200.0));
+        assert_eq!(t.fleet.apads, vec![Point::new(100.0, 100.0)]);
+        assert_eq!(t.world.outlier, Some(Point::new(600.0, 600.0)));
+        assert_eq!(
+            SweepParam::DockS.apply(&s, 30.0).unwrap().fleet.dock_s,
+            30.0
+        );
         let err = SweepParam::BatteryMin.apply(&s, 1.5).unwrap_err();
-        assert!(matches!(err, SweepError::Invalid { ref field, .. } if field == "initial_battery"));
+        assert!(
+            matches!(err, SweepError::Invalid { ref field, .. } if field == "world.initial_battery")
+        );
         assert!(SweepParam::Amussels.apply(&s, 2.5).is_err());
     }
 }

@@ -10,14 +10,12 @@ use lagoon_planner::scenario::PlannerScenario;
 #[test]
 fn first_greedy_cycle_matches_a_hand_computation() {
     // θ = 60: one simulated minute per second. aPad at the origin, 1 m/s.
-    let s = PlannerScenario {
-        mission_s: 200.0,
-        time_scale: 60.0,
-        amussels: 5,
-        apads: vec![Point::new(0.0, 0.0)],
-        apad_speed_m_s: 1.0,
-        ..Default::default()
-    };
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 200.0;
+    s.mission.time_scale = 60.0;
+    s.world.amussels = 5;
+    s.fleet.apads = vec![Point::new(0.0, 0.0)];
+    s.fleet.apad_speed_m_s = 1.0;
     let start = StartState {
         homes: [3.0, 6.0, 9.0, 12.0, 40.0]
             .map(|x| Point::new(x, 0.0))
@@ -71,17 +69,15 @@ fn first_greedy_cycle_matches_a_hand_computation() {
 #[test]
 fn docking_times_and_surfacing_on_departure_match_a_hand_computation() {
     // The scenario above with 2 s docking, 1 s undocking, surfacing when the aPad departs.
-    let s = PlannerScenario {
-        mission_s: 200.0,
-        time_scale: 60.0,
-        amussels: 5,
-        apads: vec![Point::new(0.0, 0.0)],
-        apad_speed_m_s: 1.0,
-        dock_s: 2.0,
-        undock_s: 1.0,
-        surface_on_departure: true,
-        ..Default::default()
-    };
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 200.0;
+    s.mission.time_scale = 60.0;
+    s.world.amussels = 5;
+    s.fleet.apads = vec![Point::new(0.0, 0.0)];
+    s.fleet.apad_speed_m_s = 1.0;
+    s.fleet.dock_s = 2.0;
+    s.fleet.undock_s = 1.0;
+    s.mission.surface_on_departure = true;
     let start = StartState {
         homes: [3.0, 6.0, 9.0, 12.0, 40.0]
             .map(|x| Point::new(x, 0.0))
@@ -140,10 +136,8 @@ fn docking_times_and_surfacing_on_departure_match_a_hand_computation() {
 
 #[test]
 fn one_seed_reproduces_a_mission_exactly() {
-    let s = PlannerScenario {
-        mission_s: 30_000.0,
-        ..Default::default()
-    };
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 30_000.0;
     for method in [Method::Roulette, Method::Bandit, Method::RandomSelection] {
         let a = run_mission(&s, method, 11).unwrap();
         let b = run_mission(&s, method, 11).unwrap();
@@ -159,20 +153,18 @@ fn one_seed_reproduces_a_mission_exactly() {
 
 #[test]
 fn several_apads_split_the_swarm_and_share_the_work() {
-    let s = PlannerScenario {
-        mission_s: 20_000.0,
-        amussels: 30,
-        area: lagoon_planner::scenario::Area {
-            min: Point::new(0.0, 0.0),
-            max: Point::new(300.0, 100.0),
-        },
-        apads: vec![
-            Point::new(0.0, 50.0),
-            Point::new(150.0, 50.0),
-            Point::new(300.0, 50.0),
-        ],
-        ..Default::default()
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 20_000.0;
+    s.world.amussels = 30;
+    s.world.area = lagoon_planner::scenario::Area {
+        min: Point::new(0.0, 0.0),
+        max: Point::new(300.0, 100.0),
     };
+    s.fleet.apads = vec![
+        Point::new(0.0, 50.0),
+        Point::new(150.0, 50.0),
+        Point::new(300.0, 50.0),
+    ];
     let r = run_mission(&s, Method::Roulette, 3).unwrap();
     let mut zones = r.partition.zone_of_apad.clone();
     zones.sort();

@@ -20,11 +20,9 @@ fn per_cycle(r: &MissionResult) -> [f64; INDEX_COUNT] {
 
 #[test]
 fn thesis_protocol_takes_the_best_of_five_by_the_rule_and_ranks_cycle_means() {
-    let s = PlannerScenario {
-        mission_s: 30_000.0,
-        amussels: 12,
-        ..Default::default()
-    };
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 30_000.0;
+    s.world.amussels = 12;
     let seed = 4;
     let b = thesis_benchmark(&s, seed, 5, 2).unwrap();
     let names: Vec<&str> = b.methods.iter().map(|m| m.method).collect();

@@ -7,11 +7,9 @@ use lagoon_planner::sweep::{Sweep, markdown, run_sweep};
 
 #[test]
 fn a_sweep_of_one_parameter_gives_one_row_per_value() {
-    let s = PlannerScenario {
-        mission_s: 20_000.0,
-        amussels: 12,
-        ..Default::default()
-    };
+    let mut s = PlannerScenario::default();
+    s.mission.mission_s = 20_000.0;
+    s.world.amussels = 12;
     let sweep: Sweep = "amussels=6,12,18".parse().unwrap();
     for protocol in [Protocol::Lagoon, Protocol::Thesis] {
         let rows = run_sweep(&s, &sweep, protocol, &[0, 1, 2], 5, 2).unwrap();

@@ -100,7 +100,7 @@ pub fn run(args: &FeedArgs) -> anyhow::Result<()> {
         ids.len(),
         ids.first().copied().unwrap_or(0),
         ids.last().copied().unwrap_or(0),
-        planner.time_scale,
+        planner.mission.time_scale,
         net.bind,
         net.peers,
         net.period_s,

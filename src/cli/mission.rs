@@ -127,7 +127,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
     let run = if is_world_scenario(&text) {
         let mut scenario = Scenario::from_ron_str(&text, &origin)?;
         if let (Some(m), Some(s)) = (scenario.mission.as_mut(), args.mission_s) {
-            m.mission_s = mission_length(s)?;
+            m.mission.mission_s = mission_length(s)?;
         }
         let Some(planner) = &scenario.mission else {
             bail!("{origin}: the scenario has no `mission: PlannerScenario(...)` section");
@@ -156,7 +156,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         );
         let mut s = PlannerScenario::from_ron_str(&text, &origin)?;
         if let Some(m) = args.mission_s {
-            s.mission_s = mission_length(m)?;
+            s.mission.mission_s = mission_length(m)?;
         }
         create_out(&args.out)?;
         mission::run_des(&s, method, args.seed)?
@@ -189,7 +189,7 @@ pub fn execute(
         }
         Fidelity::Pixels => {
             let (mut renderers, mut detectors) =
-                renderers_and_detectors(planner.apads.len(), scenario.docking.detector)?;
+                renderers_and_detectors(planner.fleet.apads.len(), scenario.docking.detector)?;
             let lent = renderers
                 .iter_mut()
                 .zip(detectors.iter_mut())
@@ -211,7 +211,7 @@ fn run_world(
 ) -> anyhow::Result<MissionRun> {
     let flag = super::interrupt::flag()?;
     let bar = ProgressBar::with_draw_target(
-        Some(planner.mission_s.round() as u64),
+        Some(planner.mission.mission_s.round() as u64),
         ProgressDrawTarget::stderr(),
     );
     bar.set_style(
@@ -224,7 +224,7 @@ fn run_world(
         .then(|| {
             let log = MissionLog::create(
                 &args.out,
-                (planner.mission_s, planner.pool_threshold),
+                (planner.mission.mission_s, planner.mission.pool_threshold),
                 scenario.log_clock(),
                 live.as_ref(),
             )?;

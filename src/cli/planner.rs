@@ -821,7 +821,7 @@ fn write_reports(
                         r.cycles.iter().map(|c| c.indices.to_array()[j]).collect();
                     Series {
                         colour: m,
-                        points: moving_average(&times, &values, s.cma_window),
+                        points: moving_average(&times, &values, s.method.cma_window),
                     }
                 })
                 .collect()
@@ -908,7 +908,7 @@ fn write_reports(
         b.seeds.last().copied().unwrap_or(0),
         markdown_table(b),
         legend.join(", "),
-        s.cma_window,
+        s.method.cma_window,
         b.seeds.first().copied().unwrap_or(0),
         INDEX_NAMES.join(", "),
         b.seeds.first().copied().unwrap_or(0),
@@ -1009,14 +1009,9 @@ fn report_scenario(s: &PlannerScenario, b: &Benchmark, workers: usize) -> anyhow
 /// `lagoon bench planner`: prints the planner figures; with `json` the last line is JSON.
 pub fn bench(json: bool) -> anyhow::Result<()> {
     // k-means of 120 uniform points (100 m x 100 m) into 5 clusters, default parameters.
-    let points = start_state(
-        &PlannerScenario {
-            amussels: 120,
-            ..Default::default()
-        },
-        7,
-    )
-    .homes;
+    let mut scenario = PlannerScenario::default();
+    scenario.world.amussels = 120;
+    let points = start_state(&scenario, 7).homes;
     let mut rng = stream(7, 1);
     let params = KMeansParams::default();
     let runs = 2000;

@@ -100,14 +100,14 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
     }
     let duration_s = args
         .duration_s
-        .or_else(|| scenario.mission.as_ref().map(|m| m.mission_s))
+        .or_else(|| scenario.mission.as_ref().map(|m| m.mission.mission_s))
         .unwrap_or(f64::from(scenario.duration_s));
     ensure!(
         duration_s.is_finite() && duration_s > 0.0 && duration_s <= 1.0e7,
         "--duration-s: expected a length in (0, 1e7] s, got {duration_s}"
     );
     if let Some(m) = scenario.mission.as_mut() {
-        m.mission_s = duration_s;
+        m.mission.mission_s = duration_s;
     }
     let method = parse_method(&args.method)?;
     let live = args.live.live()?;

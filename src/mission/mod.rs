@@ -118,6 +118,7 @@ pub fn fleet_specs(
     start: &StartState,
 ) -> (Vec<ApadSpec>, Vec<AmusselSpec>) {
     let apads = mission
+        .fleet
         .apads
         .iter()
         .enumerate()
@@ -135,7 +136,7 @@ pub fn fleet_specs(
                 BuoyancyMode::Sink,
             );
             spec.batteries.primary = u as f32;
-            spec.batteries.time_scale = mission.time_scale as f32;
+            spec.batteries.time_scale = mission.mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;
             spec
         })
@@ -175,7 +176,7 @@ pub fn run_physical<K: DockingKit>(
     Ok(MissionRun {
         fidelity,
         result: m.finish(method, seed),
-        mission_s: mission.mission_s,
+        mission_s: mission.mission.mission_s,
         sim_s,
         wall_s: wall.elapsed().as_secs_f64(),
         attempts,
@@ -193,8 +194,8 @@ pub fn run_des(
     Ok(MissionRun {
         fidelity: Fidelity::Des,
         result,
-        mission_s: mission.mission_s,
-        sim_s: mission.mission_s,
+        mission_s: mission.mission.mission_s,
+        sim_s: mission.mission.mission_s,
         wall_s: wall.elapsed().as_secs_f64(),
         attempts: Vec::new(),
     })

@@ -322,7 +322,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     /// once the mission time is up.
     pub fn tick(&mut self) -> Result<bool, MissionError> {
         let t = self.time_s();
-        if t >= self.s.mission_s {
+        if t >= self.s.mission.mission_s {
             return Ok(false);
         }
         self.hear();
@@ -472,7 +472,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     id,
                     Primitive::GoTo {
                         target_m: target,
-                        speed_m_s: self.s.apad_speed_m_s as f32,
+                        speed_m_s: self.s.fleet.apad_speed_m_s as f32,
                         victory_radius_m: DOCKING_RANGE_M,
                     },
                 )?;
@@ -496,7 +496,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     id,
                     Primitive::GoTo {
                         target_m: [home.x as f32, home.y as f32],
-                        speed_m_s: self.s.apad_speed_m_s as f32,
+                        speed_m_s: self.s.fleet.apad_speed_m_s as f32,
                         victory_radius_m: ARRIVED_M,
                     },
                 )?;
@@ -761,7 +761,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let primitive = Primitive::Loiter {
             target_m: a.estimate().position_m,
             radius_m: WATCH_RADIUS_M,
-            speed_m_s: self.s.apad_speed_m_s as f32,
+            speed_m_s: self.s.fleet.apad_speed_m_s as f32,
         };
         let id = a.id();
         self.sim.fleet.command(id, primitive)?;

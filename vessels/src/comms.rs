@@ -147,6 +147,45 @@ mod tests {
             .filter_map(|k| (0..3).find(|&s| c.slot_starts(s, 3, f64::from(k) * 0.01, 0.01)))
             .collect();
         assert_eq!(slots, vec![0, 1, 2, 0, 1, 2]);
+        // Slot 1 of 3 (2 s slots) starts at 2 s, 8 s, …: in the step from then, no other.
+        let steps: Vec<u64> = (0..1200u64)
+            .filter(|k| c.slot_starts(1, 3, (k * 10_000_000) as f64 / 1e9, 0.01))
+            .collect();
+        assert_eq!(steps, vec![200, 800]);
+    }
+
+    #[test]
+    fn validate_wants_positive_finite_ranges_and_periods_and_a_level() {
+        let field = |c: CommsParams| c.validate().map_err(|e| e.path);
+        assert_eq!(field(CommsParams::default()), Ok(()));
+        for v in [0.0, -1.0, f32::INFINITY, f32::NAN] {
+            let set: [(&str, fn(&mut CommsParams, f32)); 4] = [
+                ("acoustic_range_m", |c, v| c.acoustic_range_m = v),
+                ("slot_s", |c, v| c.slot_s = v),
+                ("wifi_range_m", |c, v| c.wifi_range_m = v),
+                ("wifi_period_s", |c, v| c.wifi_period_s = v),
+            ];
+            for (name, set) in set {
+                let mut c = CommsParams::default();
+                set(&mut c, v);
+                assert_eq!(field(c), Err(name.to_string()), "{name} = {v}");
+            }
+        }
+        for level in [-0.1, 1.1] {
+            let c = CommsParams {
+                charge_request_below: level,
+                ..CommsParams::default()
+            };
+            assert_eq!(field(c), Err("charge_request_below".into()), "{level}");
+        }
+    }
+
+    #[test]
+    fn the_nearest_receiver_is_found_from_anywhere() {
+        let receivers = [(1, [50.0, 0.0]), (2, [120.0, 0.0]), (3, [100.0, 140.0])];
+        assert_eq!(nearest_in_range([100.0, 0.0], &receivers, 30.0), Some(2));
+        assert_eq!(nearest_in_range([100.0, 120.0], &receivers, 30.0), Some(3));
+        assert_eq!(nearest_in_range([0.0, 60.0], &receivers, 30.0), None);
     }
 
     #[test]

@@ -184,4 +184,52 @@ mod tests {
         assert_eq!(s.pop_due(6.0), Some(at(5.0, 2).kind));
         assert_eq!(s.pop_due(100.0), None);
     }
+
+    #[test]
+    fn validate_refuses_each_out_of_range_value_by_its_field() {
+        let spec = |at_s: f64, kind: FaultKind| FaultSpec { at_s, kind };
+        let comm = |duration_s: f32| FaultKind::CommLoss { duration_s };
+        let noise = |scale: f32| FaultKind::SensorNoise {
+            apad: ApadId(0),
+            sensor: Sensor::Imu,
+            scale,
+        };
+        let drift = |u: f32, v: f32| FaultKind::AmusselDrift {
+            amussel: AmusselId(0),
+            velocity_m_s: (u, v),
+        };
+        let field = |f: FaultSpec| f.validate().map_err(|e| e.path);
+        assert_eq!(field(spec(1.0, comm(2.0))), Ok(()));
+        assert_eq!(field(spec(1.0, noise(1000.0))), Ok(()));
+        assert_eq!(field(spec(1.0, drift(2.0, 0.0))), Ok(()));
+        for at_s in [-1.0, f64::INFINITY, f64::NAN] {
+            assert_eq!(field(spec(at_s, comm(2.0))), Err("at_s".into()), "{at_s}");
+        }
+        for d in [0.0, -1.0, f32::INFINITY, f32::NAN] {
+            assert_eq!(
+                field(spec(1.0, comm(d))),
+                Err("kind.duration_s".into()),
+                "{d}"
+            );
+        }
+        for scale in [-1.0, 2000.0, f32::INFINITY, f32::NAN] {
+            assert_eq!(
+                field(spec(1.0, noise(scale))),
+                Err("kind.scale".into()),
+                "{scale}"
+            );
+        }
+        for (u, v) in [
+            (3.0, 0.0),
+            (0.0, 3.0),
+            (f32::INFINITY, 0.0),
+            (0.0, f32::NAN),
+        ] {
+            assert_eq!(
+                field(spec(1.0, drift(u, v))),
+                Err("kind.velocity_m_s".into()),
+                "({u}, {v})"
+            );
+        }
+    }
 }

@@ -100,9 +100,9 @@ impl Feed {
             mussels,
             time_s: 0.0,
             drift_steps: 0,
-            time_scale: scenario.time_scale,
-            drift_m_s: scenario.drift_m_s,
-            pool_threshold: scenario.pool_threshold,
+            time_scale: scenario.mission.time_scale,
+            drift_m_s: scenario.world.drift_m_s,
+            pool_threshold: scenario.mission.pool_threshold,
             depth_m: params.depth_m,
             drift_rng: stream(seed, DRIFT_STREAM),
             sensor_rng: stream(seed, SENSOR_STREAM),
@@ -270,12 +270,11 @@ mod tests {
     use lagoon_planner::battery::DISCHARGE_PER_MIN;
 
     fn scenario() -> PlannerScenario {
-        PlannerScenario {
-            amussels: 3,
-            time_scale: 30.0,
-            drift_m_s: 0.005,
-            ..PlannerScenario::default()
-        }
+        let mut s = PlannerScenario::default();
+        s.world.amussels = 3;
+        s.mission.time_scale = 30.0;
+        s.world.drift_m_s = 0.005;
+        s
     }
 
     fn status(apad: u32, docked: &[u32]) -> ApadStatus {
@@ -298,7 +297,7 @@ mod tests {
         for (p, (home, u)) in packets.iter().zip(start.homes.iter().zip(&start.batteries)) {
             assert_eq!([p.position.x_m, p.position.y_m], [home.x, home.y]);
             assert_eq!(p.battery, *u);
-            assert_eq!(p.charging_request, *u < s.pool_threshold);
+            assert_eq!(p.charging_request, *u < s.mission.pool_threshold);
         }
         let ids: Vec<u32> = Feed::new(
             &s,

@@ -198,7 +198,7 @@ impl<'a> ZoneAgent<'a> {
                     self.step = Step::AwaitingPool;
                     return Ok(Order::AwaitPool {
                         need: self.need(),
-                        threshold: self.s.pool_threshold,
+                        threshold: self.s.mission.pool_threshold,
                     });
                 }
                 Step::AwaitingPool => {
@@ -239,7 +239,7 @@ impl<'a> ZoneAgent<'a> {
                             };
                             return Ok(Order::Charge {
                                 amussels: docked,
-                                threshold: self.s.full_threshold,
+                                threshold: self.s.mission.full_threshold,
                             });
                         }
                     }
@@ -276,7 +276,7 @@ impl<'a> ZoneAgent<'a> {
 
     /// aMussels collected per cycle.
     fn need(&self) -> usize {
-        self.s.docks.min(self.members.len())
+        self.s.fleet.docks.min(self.members.len())
     }
 
     fn home(&self, id: u32) -> Result<Point, PlannerError> {
@@ -298,10 +298,10 @@ impl<'a> ZoneAgent<'a> {
                 position: view.last_known(id),
                 battery: view.battery(id),
             })
-            .filter(|c| c.battery <= self.s.pool_threshold + 1e-9)
+            .filter(|c| c.battery <= self.s.mission.pool_threshold + 1e-9)
             .collect();
         let at = view.apad_position();
-        if self.members.len() <= self.s.docks {
+        if self.members.len() <= self.s.fleet.docks {
             return Ok((None, self.de_route(at, &pool)?));
         }
         let arm = self.selector.select(&mut self.selector_rng);
@@ -325,8 +325,8 @@ impl<'a> ZoneAgent<'a> {
         let problem = RoutingProblem {
             vehicles: vec![Vehicle {
                 position: at,
-                speed_m_s: s.apad_speed_m_s,
-                range_m: s.apad_range_m,
+                speed_m_s: s.fleet.apad_speed_m_s,
+                range_m: s.fleet.apad_range_m,
             }],
             targets: pool
                 .iter()
@@ -338,14 +338,14 @@ impl<'a> ZoneAgent<'a> {
                     k_charge,
                 })
                 .collect(),
-            capacity: s.docks,
-            k_idle: s.k_idle,
-            current_m_s: s.current_m_s,
-            penalty: s.penalty,
+            capacity: s.fleet.docks,
+            k_idle: s.method.k_idle,
+            current_m_s: s.world.current_m_s,
+            penalty: s.method.penalty,
         };
         let params = DeParams {
-            population: s.de.population.min(20),
-            ..s.de.clone()
+            population: s.method.de.population.min(20),
+            ..s.method.de.clone()
         };
         Ok(optimise(&problem, &params, &mut self.plan_rng)?.vector)
     }

@@ -65,7 +65,7 @@ impl<'a> Model<'a> {
     pub fn new(s: &'a PlannerScenario) -> Self {
         Self {
             s,
-            min_per_s: s.time_scale / 60.0,
+            min_per_s: s.mission.time_scale / 60.0,
         }
     }
 
@@ -86,7 +86,7 @@ impl<'a> Model<'a> {
         m.docked = false;
         m.position = m.home;
         m.activity.open(
-            t + self.s.undock_s,
+            t + self.s.fleet.undock_s,
             t + minutes_to_empty(m.u0) / self.min_per_s,
         );
     }
@@ -98,7 +98,7 @@ impl<'a> Model<'a> {
             return t;
         }
         let (full, slow) = self.ground_speeds(from, to);
-        match &self.s.thruster_failure {
+        match &self.s.fleet.thruster_failure {
             Some(f) if t + d / full > f.at_s => {
                 let covered = full * (f.at_s - t).max(0.0);
                 t.max(f.at_s) + (d - covered) / slow
@@ -111,9 +111,9 @@ impl<'a> Model<'a> {
     /// there is none), m/s.
     fn ground_speeds(&self, from: Point, to: Point) -> (f64, f64) {
         // Validation keeps |current| below the slowest speed, so every leg is reachable.
-        let speed = |v: f64| ground_speed(from, to, v, self.s.current_m_s).unwrap_or(v);
-        let v = self.s.apad_speed_m_s;
-        match &self.s.thruster_failure {
+        let speed = |v: f64| ground_speed(from, to, v, self.s.world.current_m_s).unwrap_or(v);
+        let v = self.s.fleet.apad_speed_m_s;
+        match &self.s.fleet.thruster_failure {
             Some(f) => (speed(v), speed(v * f.speed_factor)),
             None => (speed(v), speed(v)),
         }
@@ -127,7 +127,7 @@ impl<'a> Model<'a> {
             return 0.0;
         }
         let (full, slow) = self.ground_speeds(from, to);
-        let covered = match &self.s.thruster_failure {
+        let covered = match &self.s.fleet.thruster_failure {
             Some(f) => {
                 full * (f.at_s.min(stop) - t).max(0.0) + slow * (stop - t.max(f.at_s)).max(0.0)
             }
@@ -175,7 +175,7 @@ impl ZoneView for ZoneSim<'_, '_> {
 impl ZoneSim<'_, '_> {
     /// Carries `agent`'s orders out until the mission ends.
     pub fn run(&mut self, agent: &mut ZoneAgent) -> Result<(), PlannerError> {
-        let end = self.model.s.mission_s;
+        let end = self.model.s.mission.mission_s;
         let mut outcome = Outcome::Start;
         loop {
             let order = agent.next(outcome, self)?;
@@ -189,7 +189,7 @@ impl ZoneSim<'_, '_> {
     /// Carries `order` out; `None` when the mission ends first.
     fn execute(&mut self, order: Order) -> Result<Option<Outcome>, PlannerError> {
         let s = self.model.s;
-        let end = s.mission_s;
+        let end = s.mission.mission_s;
         let t = self.t;
         match order {
             Order::AwaitPool { need, threshold } => {
@@ -207,7 +207,7 @@ impl ZoneSim<'_, '_> {
             Order::Collect { amussel, .. } => {
                 let k = self.index_of(amussel)?;
                 let drifted = self.drifted(k, t);
-                if s.surface_on_departure {
+                if s.mission.surface_on_departure {
                     self.mussels[k].activity.close(t);
                     self.log("surfaced", k);
                 }
@@ -216,7 +216,7 @@ impl ZoneSim<'_, '_> {
                 };
                 // Surfaced on arrival at the latest; docking takes `dock_s`.
                 self.mussels[k].activity.close(arrived);
-                self.t = arrived + s.dock_s;
+                self.t = arrived + s.fleet.dock_s;
                 if self.t >= end {
                     return Ok(None);
                 }
@@ -249,7 +249,7 @@ impl ZoneSim<'_, '_> {
                 self.model.undock(&mut *self.mussels[k], arrived);
                 self.log("undocked", k);
                 // The aPad waits while the aMussel detaches.
-                self.t += s.undock_s;
+                self.t += s.fleet.undock_s;
             }
         }
         Ok(Some(Outcome::Done))
@@ -282,7 +282,7 @@ impl ZoneSim<'_, '_> {
     /// N(0, a²/3 · Δt) per axis for per-second U(−a, a) steps.
     fn drifted(&mut self, k: usize, t: f64) -> Point {
         let m = &self.mussels[k];
-        let a = self.model.s.drift_m_s;
+        let a = self.model.s.world.drift_m_s;
         if a == 0.0 {
             return m.home;
         }
@@ -298,7 +298,7 @@ impl ZoneSim<'_, '_> {
 
     /// Moves the aPad to `to` leaving at `t`; `None` (time clipped) if the mission ends first.
     fn travel(&mut self, to: Point, t: f64) -> Option<f64> {
-        let end = self.model.s.mission_s;
+        let end = self.model.s.mission.mission_s;
         let arrived = self.model.arrival(self.position, to, t);
         self.movement.thruster_s += arrived.min(end) - t;
         self.movement.distance_m += self.model.covered_m(self.position, to, t, arrived.min(end));

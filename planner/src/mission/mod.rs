@@ -56,7 +56,7 @@ impl Method {
     /// Every method benchmarked on `s`: the three selectors, then each pool heuristic alone.
     pub fn all(s: &PlannerScenario) -> Vec<Method> {
         let mut m = vec![Method::Roulette, Method::RandomSelection, Method::Bandit];
-        m.extend(s.pool.iter().map(|&h| Method::Single(h)));
+        m.extend(s.method.pool.iter().map(|&h| Method::Single(h)));
         m
     }
 
@@ -64,7 +64,7 @@ impl Method {
     /// pool heuristic alone; no bandit.
     pub fn thesis(s: &PlannerScenario) -> Vec<Method> {
         let mut m = vec![Method::Roulette, Method::RandomSelection];
-        m.extend(s.pool.iter().map(|&h| Method::Single(h)));
+        m.extend(s.method.pool.iter().map(|&h| Method::Single(h)));
         m
     }
 
@@ -97,16 +97,20 @@ impl Method {
         match self {
             Method::Single(h) => vec![h],
             Method::None => Vec::new(),
-            _ => s.pool.clone(),
+            _ => s.method.pool.clone(),
         }
     }
 
     fn selector(self, s: &PlannerScenario) -> Box<dyn Selector> {
         let n = self.arms(s).len();
         match self {
-            Method::Roulette => Box::new(Roulette::new(n, s.cma_window, s.roulette.clone())),
+            Method::Roulette => Box::new(Roulette::new(
+                n,
+                s.method.cma_window,
+                s.method.roulette.clone(),
+            )),
             Method::RandomSelection => Box::new(RandomSelection::new(n)),
-            Method::Bandit => Box::new(Ucb::new(n, s.cma_window, s.bandit.clone())),
+            Method::Bandit => Box::new(Ucb::new(n, s.method.cma_window, s.method.bandit.clone())),
             Method::Single(_) | Method::None => Box::new(Fixed::new(0, 1)),
         }
     }
@@ -125,19 +129,19 @@ pub struct StartState {
 /// replacing the last) and uniform batteries.
 pub fn start_state(s: &PlannerScenario, seed: u64) -> StartState {
     let mut rng = stream(seed, streams::START);
-    let mut homes: Vec<Point> = (0..s.amussels)
+    let mut homes: Vec<Point> = (0..s.world.amussels)
         .map(|_| {
             Point::new(
-                rng.random_range(s.area.min.x..s.area.max.x),
-                rng.random_range(s.area.min.y..s.area.max.y),
+                rng.random_range(s.world.area.min.x..s.world.area.max.x),
+                rng.random_range(s.world.area.min.y..s.world.area.max.y),
             )
         })
         .collect();
-    let b = &s.initial_battery;
-    let batteries = (0..s.amussels)
+    let b = &s.world.initial_battery;
+    let batteries = (0..s.world.amussels)
         .map(|_| b.min + (b.max - b.min) * rng.random::<f64>())
         .collect();
-    if let (Some(o), Some(last)) = (s.outlier, homes.last_mut()) {
+    if let (Some(o), Some(last)) = (s.world.outlier, homes.last_mut()) {
         *last = o;
     }
     StartState { homes, batteries }
@@ -302,7 +306,7 @@ pub fn run_replicate(
         let mut sim = ZoneSim {
             model: &model,
             apad: agent.apad(),
-            position: s.apads[p],
+            position: s.fleet.apads[p],
             mussels: mussels
                 .iter_mut()
                 .enumerate()
@@ -394,13 +398,13 @@ pub fn mission_result(
         let acts: Vec<&Activity> = members.iter().map(|&i| activities[i]).collect();
         let zone_homes: Vec<Point> = members.iter().map(|&i| homes[i]).collect();
         let centroid = part.clustering.centroids[zone];
-        let (r, n) = outlier_and_active(&acts, &zone_homes, centroid, 0.0, s.mission_s);
+        let (r, n) = outlier_and_active(&acts, &zone_homes, centroid, 0.0, s.mission.mission_s);
         outlier_sum += r;
         active_mean += n;
     }
     let uptime_pct: Vec<f64> = activities
         .iter()
-        .map(|a| 100.0 * a.active_s(0.0, s.mission_s) / s.mission_s)
+        .map(|a| 100.0 * a.active_s(0.0, s.mission.mission_s) / s.mission.mission_s)
         .collect();
     let indices = Indices {
         uptime_pct: uptime_pct.iter().sum::<f64>() / uptime_pct.len() as f64,
