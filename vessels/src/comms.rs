@@ -158,8 +158,9 @@ mod tests {
     fn validate_wants_positive_finite_ranges_and_periods_and_a_level() {
         let field = |c: CommsParams| c.validate().map_err(|e| e.path);
         assert_eq!(field(CommsParams::default()), Ok(()));
+        type Set = fn(&mut CommsParams, f32);
         for v in [0.0, -1.0, f32::INFINITY, f32::NAN] {
-            let set: [(&str, fn(&mut CommsParams, f32)); 4] = [
+            let set: [(&str, Set); 4] = [
                 ("acoustic_range_m", |c, v| c.acoustic_range_m = v),
                 ("slot_s", |c, v| c.slot_s = v),
                 ("wifi_range_m", |c, v| c.wifi_range_m = v),
