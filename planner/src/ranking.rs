@@ -150,4 +150,32 @@ mod tests {
         assert!((rows[1].total_score - (0.0 + 100.0 / 3.0 + 100.0 + 100.0)).abs() < 1e-9);
         assert!((rows[2].total_score - (100.0 + 0.0 + 0.0 + 0.0)).abs() < 1e-9);
     }
+
+    #[test]
+    fn medians_of_odd_even_single_and_empty_lists() {
+        assert_eq!(median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[9.0, 1.0, 5.0, 7.0, 3.0]), 5.0);
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert_eq!(median(&[5.0]), 5.0);
+        assert_eq!(median(&[]), 0.0);
+    }
+
+    #[test]
+    fn a_zero_where_lower_is_better_scales_on_minus_v_and_equal_means_all_score_100() {
+        // Movement (lower is better) 0, 50, 100: no reciprocal of 0, so scaled on −v.
+        // Every other index equal across the methods: 100 each.
+        let means = [
+            [10.0, 0.0, 1.0, 2.0],
+            [10.0, 50.0, 1.0, 2.0],
+            [10.0, 100.0, 1.0, 2.0],
+        ];
+        let rows = rank(&means);
+        let movement: Vec<f64> = rows.iter().map(|r| r.scaled[1]).collect();
+        assert_eq!(movement, vec![100.0, 50.0, 0.0]);
+        for row in &rows {
+            assert_eq!([row.scaled[0], row.scaled[2], row.scaled[3]], [100.0; 3]);
+            assert_eq!([row.ranks[0], row.ranks[2], row.ranks[3]], [2.0; 3]);
+        }
+        assert_eq!(rows[0].total_score, 400.0);
+    }
 }

@@ -110,6 +110,25 @@ mod tests {
     }
 
     #[test]
+    fn bootstrap_takes_the_2_5_and_97_5_percent_points_of_the_resampled_means() {
+        // Two values: the resampled means are 0, 5 or 10, so the interval is [0, 10].
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        assert_eq!(bootstrap_ci95(&[0.0, 10.0], 1000, &mut rng), [0.0, 10.0]);
+        assert_eq!(bootstrap_ci95(&[], 10, &mut rng), [0.0, 0.0]);
+        // 41 resamples: the sorted means' items round(0.025 · 40) = 1 and
+        // round(0.975 · 40) = 39, drawn here from a copy of the stream.
+        let v = [1.0, 2.0, 4.0, 8.0, 16.0];
+        let mut copy = ChaCha8Rng::seed_from_u64(2);
+        let mut means: Vec<f64> = (0..41)
+            .map(|_| (0..5).map(|_| v[copy.random_range(0..5)]).sum::<f64>() / 5.0)
+            .collect();
+        means.sort_by(f64::total_cmp);
+        assert_ne!(means[39], means[40]);
+        let ci = bootstrap_ci95(&v, 41, &mut ChaCha8Rng::seed_from_u64(2));
+        assert_eq!(ci, [means[1], means[39]]);
+    }
+
+    #[test]
     fn paired_bootstrap_matches_known_answers() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         // A shifted copy: the difference is exactly 2.5 on every seed, so the paired interval
