@@ -151,6 +151,22 @@ pub struct LoopSample {
     /// counter-clockwise).
     pub estimate_m: [f32; 2],
     pub estimate_heading_rad: f32,
+    /// What the vision found and the tracker made of it.
+    #[serde(flatten)]
+    pub vision: SampleVision,
+    /// What the controller commanded.
+    #[serde(flatten)]
+    pub command: SampleCommand,
+    /// The aPad's own gauges at the tick: its pack and its docks' sensors (logged; the ROS
+    /// outputs publish them).
+    pub gauges: Gauges,
+    /// Ground truth, for logs and scoring only: nothing in the loop reads it back.
+    pub truth: SampleTruth,
+}
+
+/// The vision's finds at a tick of a [`LoopSample`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SampleVision {
     /// The thresholder's find (hue/CLAHE by day, IR at night).
     pub threshold_box: Option<BoxPx>,
     pub threshold: Option<[f64; 2]>,
@@ -163,16 +179,15 @@ pub struct LoopSample {
     pub tracked: Option<[f64; 2]>,
     pub tracked_velocity: Option<[f64; 2]>,
     pub tracked_variance: Option<[f64; 2]>,
-    /// The controller's body-frame speed reference `[u v r]` (m/s, m/s, rad/s); `None` =
-    /// hold position.
+}
+
+/// The docking controller's command at a tick of a [`LoopSample`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct SampleCommand {
+    /// The body-frame speed reference `[u v r]` (m/s, m/s, rad/s); `None` = hold position.
     pub nu_ref: Option<[f32; 3]>,
     /// The shutter is commanded closed.
     pub shutter_closing: bool,
-    /// The aPad's own gauges at the tick: its pack and its docks' sensors (logged; the ROS
-    /// outputs publish them).
-    pub gauges: Gauges,
-    /// Ground truth, for logs and scoring only: nothing in the loop reads it back.
-    pub truth: SampleTruth,
 }
 
 /// What `apad`'s own pack gauge and dock sensors read now.
@@ -839,16 +854,20 @@ impl<E: Eyes> DockingLoop<E> {
             sensor: self.eyes.sensor(),
             estimate_m: nav.position_m,
             estimate_heading_rad: nav.heading_rad,
-            threshold_box: seen.threshold.map(|d| d.bbox_px),
-            threshold: seen.threshold.map(|d| d.centre()),
-            detector_box: seen.detector.map(|d| d.bbox_px),
-            detector: seen.detector.map(|d| d.centre()),
-            detector_score: seen.detector.map(|d| d.score),
-            tracked,
-            tracked_velocity: seen.tracked.map(|o| o.velocity),
-            tracked_variance: seen.tracked.map(|o| o.variance),
-            nu_ref: command.nu_ref,
-            shutter_closing: command.shutter == ShutterCommand::Close,
+            vision: SampleVision {
+                threshold_box: seen.threshold.map(|d| d.bbox_px),
+                threshold: seen.threshold.map(|d| d.centre()),
+                detector_box: seen.detector.map(|d| d.bbox_px),
+                detector: seen.detector.map(|d| d.centre()),
+                detector_score: seen.detector.map(|d| d.score),
+                tracked,
+                tracked_velocity: seen.tracked.map(|o| o.velocity),
+                tracked_variance: seen.tracked.map(|o| o.variance),
+            },
+            command: SampleCommand {
+                nu_ref: command.nu_ref,
+                shutter_closing: command.shutter == ShutterCommand::Close,
+            },
             gauges: gauges_of(&sim.fleet.apads()[self.apad_index]),
             truth,
         });

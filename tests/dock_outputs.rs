@@ -256,7 +256,7 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
             ros::SPEED_REFERENCE => outcome
                 .samples
                 .iter()
-                .filter(|s| s.nu_ref.is_some())
+                .filter(|s| s.command.nu_ref.is_some())
                 .count() as u64,
             _ => ticks,
         };
@@ -321,7 +321,12 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     assert_eq!(docks[3]["index"], 3, "{docks}");
     assert_eq!(docks, serde_json::to_value(last.gauges.docks).unwrap());
     // The finds as vision_msgs/Detection2DArray: one Detection2D per find, in the raw frame.
-    let finds = |s: &LoopSample| [s.threshold_box, s.detector_box].iter().flatten().count();
+    let finds = |s: &LoopSample| {
+        [s.vision.threshold_box, s.vision.detector_box]
+            .iter()
+            .flatten()
+            .count()
+    };
     let detections = &topics[ros::DETECTIONS]["last"];
     assert_eq!(detections["header"]["frame_id"], "apad/kinect_optical");
     assert_eq!(
@@ -341,7 +346,7 @@ fn the_ros2_bag_of_a_short_docking_reads_back_with_rosbags() {
     );
     let first = &detected["detections"][0];
     assert_eq!(first["id"], "threshold", "{detected}");
-    let [x0, y0, x1, y1] = seen.threshold_box.unwrap().map(f64::from);
+    let [x0, y0, x1, y1] = seen.vision.threshold_box.unwrap().map(f64::from);
     let bbox = &first["bbox"];
     for (got, want) in [
         (&bbox["center"]["position"]["x"], (x0 + x1) / 2.0),
@@ -420,7 +425,10 @@ fn samples_csv_and_report_json_parse_as_documented() {
         assert!(phases.contains(&&row[4]), "{}", &row[4]);
         assert_eq!(&row[5], format!("{:?}", s.sensor));
         assert!(["Rgb", "Ir"].contains(&&row[5]));
-        for (k, find) in [s.threshold, s.detector, s.tracked].into_iter().enumerate() {
+        for (k, find) in [s.vision.threshold, s.vision.detector, s.vision.tracked]
+            .into_iter()
+            .enumerate()
+        {
             for axis in 0..2 {
                 let field = optional(&row[6 + 2 * k + axis]);
                 assert_eq!(
@@ -437,12 +445,12 @@ fn samples_csv_and_report_json_parse_as_documented() {
         }
         for axis in 0..3 {
             let field = optional(&row[12 + axis]);
-            assert_eq!(field.is_some(), s.nu_ref.is_some());
-            if let (Some(v), Some(nu)) = (field, s.nu_ref) {
+            assert_eq!(field.is_some(), s.command.nu_ref.is_some());
+            if let (Some(v), Some(nu)) = (field, s.command.nu_ref) {
                 assert!((v - f64::from(nu[axis])).abs() <= 5.1e-5);
             }
         }
-        assert_eq!(&row[15], if s.shutter_closing { "1" } else { "0" });
+        assert_eq!(&row[15], if s.command.shutter_closing { "1" } else { "0" });
         close(&row[16], f64::from(s.truth.nearest_amussel_m[0]), 4);
         close(&row[17], f64::from(s.truth.nearest_amussel_m[1]), 4);
         close(&row[18], f64::from(s.truth.nearest_amussel_distance_m), 3);

@@ -73,11 +73,11 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
         start.truth.nearest_amussel_distance_m
     );
     assert!(
-        start.threshold.is_none() && start.detector.is_none(),
+        start.vision.threshold.is_none() && start.vision.detector.is_none(),
         "the aMussel is out of view at the start"
     );
     assert!(
-        outcome.samples.iter().any(|s| s.detector.is_some()),
+        outcome.samples.iter().any(|s| s.vision.detector.is_some()),
         "the detector took part"
     );
     assert_eq!(phases.first(), Some(&Phase::Pan));
@@ -111,7 +111,7 @@ fn calm_docking_from_4_5_m_succeeds_end_to_end_and_replays_identically() {
     let finds: Vec<bool> = outcome
         .samples
         .iter()
-        .map(|s| s.detector.is_some())
+        .map(|s| s.vision.detector.is_some())
         .collect();
     assert!(
         finds.windows(2).all(|w| !(w[0] && w[1])),
@@ -177,8 +177,8 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
     assert!(outcome.success, "{phases:?}");
     let hidden = |s: &LoopSample| {
         s.phase == Phase::Approach
-            && s.threshold.is_none()
-            && s.detector.is_none()
+            && s.vision.threshold.is_none()
+            && s.vision.detector.is_none()
             && s.truth.cap.is_some_and(|t| {
                 t.unoccluded_pixels >= 20
                     && t.visible_fraction < 0.5
@@ -193,7 +193,7 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
     assert!(
         outcome.samples[first_hidden..]
             .iter()
-            .any(|s| s.threshold.is_some() || s.detector.is_some()),
+            .any(|s| s.vision.threshold.is_some() || s.vision.detector.is_some()),
         "the cap was seen again after the wave"
     );
 }
@@ -214,7 +214,7 @@ fn night_docking_with_ir_succeeds() {
         outcome
             .samples
             .iter()
-            .any(|s| s.threshold.is_some() && s.truth.nearest_amussel_distance_m > 4.0),
+            .any(|s| s.vision.threshold.is_some() && s.truth.nearest_amussel_distance_m > 4.0),
         "the IR thresholder found the cap from beyond 4 m"
     );
 }

@@ -177,8 +177,8 @@ fn annotate(
     {
         let area = BitMapBackend::with_buffer(&mut thumbnail, size).into_drawing_area();
         let boxes = [
-            (sample.threshold_box, threshold_colour(sample.sensor)),
-            (sample.detector_box, DETECTOR_COLOUR),
+            (sample.vision.threshold_box, threshold_colour(sample.sensor)),
+            (sample.vision.detector_box, DETECTOR_COLOUR),
         ];
         for (found, colour) in boxes {
             if let Some([u0, v0, u1, v1]) = found {
@@ -189,7 +189,7 @@ fn annotate(
                     .map_err(DockLogError::plot)?;
             }
         }
-        if let Some(e) = sample.tracked {
+        if let Some(e) = sample.vision.tracked {
             let at = normalised_to_thumbnail(e, intrinsics);
             area.draw(&Circle::new(at, 6, TRACKED_COLOUR.stroke_width(2)))
                 .map_err(DockLogError::plot)?;

@@ -242,30 +242,30 @@ impl McapLog {
                 Sensor::Ir => "ir",
             }
             .into(),
-            threshold: find(sample.threshold_box, sample.threshold, 1.0),
+            threshold: find(sample.vision.threshold_box, sample.vision.threshold, 1.0),
             detector: find(
-                sample.detector_box,
-                sample.detector,
-                sample.detector_score.unwrap_or(f32::NAN),
+                sample.vision.detector_box,
+                sample.vision.detector,
+                sample.vision.detector_score.unwrap_or(f32::NAN),
             ),
         };
         log.log(&c.detections, t, &detections)?;
         let point = |p: Option<[f64; 2]>| p.map(|[x, y]| Point2 { x, y });
         let tracker = TrackerState {
             timestamp: stamp,
-            position: point(sample.tracked),
-            velocity: point(sample.tracked_velocity),
-            variance: point(sample.tracked_variance),
+            position: point(sample.vision.tracked),
+            velocity: point(sample.vision.tracked_velocity),
+            variance: point(sample.vision.tracked_variance),
         };
         log.log(&c.tracker, t, &tracker)?;
         let command = DockingCommand {
             timestamp: stamp,
-            nu_ref: sample.nu_ref.map(|[u, v, r]| SpeedReference {
+            nu_ref: sample.command.nu_ref.map(|[u, v, r]| SpeedReference {
                 u_m_s: f64::from(u),
                 v_m_s: f64::from(v),
                 r_rad_s: f64::from(r),
             }),
-            shutter_closing: sample.shutter_closing,
+            shutter_closing: sample.command.shutter_closing,
         };
         log.log(&c.command, t, &command)?;
         let phase = DockingPhase {
@@ -341,13 +341,14 @@ fn annotations(stamp: Timestamp, sample: &LoopSample, intrinsics: &Intrinsics) -
         })
     };
     let points = [
-        outline(sample.threshold_box, threshold_colour(sample.sensor)),
-        outline(sample.detector_box, DETECTOR_COLOUR),
+        outline(sample.vision.threshold_box, threshold_colour(sample.sensor)),
+        outline(sample.vision.detector_box, DETECTOR_COLOUR),
     ]
     .into_iter()
     .flatten()
     .collect();
     let circles = sample
+        .vision
         .tracked
         .map(|e| {
             let (x, y) = normalised_to_thumbnail(e, intrinsics);

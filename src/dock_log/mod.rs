@@ -268,7 +268,7 @@ impl LoopObserver for DockLog {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::closed_loop::SampleTruth;
+    use crate::closed_loop::{SampleCommand, SampleTruth, SampleVision};
 
     /// A tick at `time_s` in Approach with both boxes and a tracked point.
     pub fn sample(time_s: f64) -> LoopSample {
@@ -278,16 +278,20 @@ pub(crate) mod tests {
             estimate_m: [time_s as f32 * 0.1, 0.0],
             estimate_heading_rad: 0.3,
             sensor: Sensor::Rgb,
-            threshold_box: Some([300.0, 200.0, 340.0, 240.0]),
-            threshold: Some([-0.1, 0.0]),
-            detector_box: Some([302.0, 204.0, 338.0, 242.0]),
-            detector: Some([-0.09, 0.01]),
-            detector_score: Some(0.8),
-            tracked: Some([-0.095, 0.005]),
-            tracked_velocity: Some([0.01, 0.0]),
-            tracked_variance: Some([0.02, 0.02]),
-            nu_ref: Some([0.2, 0.0, 0.05]),
-            shutter_closing: false,
+            vision: SampleVision {
+                threshold_box: Some([300.0, 200.0, 340.0, 240.0]),
+                threshold: Some([-0.1, 0.0]),
+                detector_box: Some([302.0, 204.0, 338.0, 242.0]),
+                detector: Some([-0.09, 0.01]),
+                detector_score: Some(0.8),
+                tracked: Some([-0.095, 0.005]),
+                tracked_velocity: Some([0.01, 0.0]),
+                tracked_variance: Some([0.02, 0.02]),
+            },
+            command: SampleCommand {
+                nu_ref: Some([0.2, 0.0, 0.05]),
+                shutter_closing: false,
+            },
             gauges: Default::default(),
             truth: SampleTruth {
                 apad_m: [time_s as f32 * 0.1, 0.0],

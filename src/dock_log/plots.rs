@@ -156,7 +156,7 @@ pub fn offsets(samples: &[LoopSample]) -> Result<Plot, DockLogError> {
                 let found = samples
                     .iter()
                     .filter(|s| s.sensor == sensor)
-                    .filter_map(|s| s.threshold.map(|e| (s.time_s, e[axis])));
+                    .filter_map(|s| s.vision.threshold.map(|e| (s.time_s, e[axis])));
                 let label = match sensor {
                     Sensor::Rgb => "hue/CLAHE",
                     Sensor::Ir => "IR threshold",
@@ -165,9 +165,9 @@ pub fn offsets(samples: &[LoopSample]) -> Result<Plot, DockLogError> {
             }
             let found = samples
                 .iter()
-                .filter_map(|s| s.detector.map(|e| (s.time_s, e[axis])));
+                .filter_map(|s| s.vision.detector.map(|e| (s.time_s, e[axis])));
             dots(&mut chart, found.collect(), DETECTOR_COLOUR, "detector")?;
-            let tracked = segments(samples, |s| s.tracked.map(|e| e[axis]));
+            let tracked = segments(samples, |s| s.vision.tracked.map(|e| e[axis]));
             lines(&mut chart, tracked, TRACKED_COLOUR, "fused tracker")?;
             legend(&mut chart, SeriesLabelPosition::UpperRight)?;
             coords.push(chart.as_coord_spec().clone());
@@ -416,10 +416,10 @@ mod tests {
     fn runs_and_segments_split_where_they_should() {
         let mut samples: Vec<LoopSample> = (0..6).map(|i| sample(f64::from(i))).collect();
         samples[0].phase = Phase::Search;
-        samples[3].tracked = None;
+        samples[3].vision.tracked = None;
         let runs = phase_runs(&samples);
         assert_eq!(runs, [(Phase::Search, 0..1), (Phase::Approach, 1..6)]);
-        let segs = segments(&samples, |s| s.tracked.map(|e| e[0]));
+        let segs = segments(&samples, |s| s.vision.tracked.map(|e| e[0]));
         assert_eq!(segs.iter().map(Vec::len).collect::<Vec<_>>(), [3, 2]);
         let (x, y) = square_bounds([(0.0, 0.0), (2.0, 1.0)].iter(), 0.5);
         assert_eq!((x, y), (-0.5..2.5, -1.0..2.0));
@@ -493,9 +493,9 @@ mod tests {
                 s.truth.nearest_amussel_m = [3.5, -1.0 + 1.5 * f];
                 s.truth.nearest_amussel_distance_m = 3.0 - 0.05 * i as f32;
                 let e = [-0.8 + 0.015 * f64::from(i), 0.1 - 0.015 * f64::from(i)];
-                s.threshold = Some(e);
-                s.detector = (i % 5 != 0).then_some([e[0] + 0.12, e[1] - 0.12]);
-                s.tracked = (!(10..13).contains(&i)).then_some([e[0] + 0.06, e[1] - 0.06]);
+                s.vision.threshold = Some(e);
+                s.vision.detector = (i % 5 != 0).then_some([e[0] + 0.12, e[1] - 0.12]);
+                s.vision.tracked = (!(10..13).contains(&i)).then_some([e[0] + 0.06, e[1] - 0.06]);
                 s
             })
             .collect()
@@ -543,9 +543,15 @@ mod tests {
         for axis in 0..2 {
             for s in samples {
                 let at = |e: Option<[f64; 2]>| e.map(|e| (s.time_s, e[axis]));
-                drawn_at(plot, axis, at(s.threshold), threshold_colour(s.sensor), 1)?;
-                drawn_at(plot, axis, at(s.detector), DETECTOR_COLOUR, 1)?;
-                drawn_at(plot, axis, at(s.tracked), TRACKED_COLOUR, 1)?;
+                drawn_at(
+                    plot,
+                    axis,
+                    at(s.vision.threshold),
+                    threshold_colour(s.sensor),
+                    1,
+                )?;
+                drawn_at(plot, axis, at(s.vision.detector), DETECTOR_COLOUR, 1)?;
+                drawn_at(plot, axis, at(s.vision.tracked), TRACKED_COLOUR, 1)?;
             }
             // The phases as bands: tinted towards their colours where no data (and no grid
             // line) is.

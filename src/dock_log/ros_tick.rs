@@ -19,11 +19,11 @@ fn finds(sample: &LoopSample) -> Vec<Find> {
         })
     };
     [
-        find("threshold", sample.threshold_box, 1.0),
+        find("threshold", sample.vision.threshold_box, 1.0),
         find(
             "detector",
-            sample.detector_box,
-            sample.detector_score.unwrap_or(f32::NAN),
+            sample.vision.detector_box,
+            sample.vision.detector_score.unwrap_or(f32::NAN),
         ),
     ]
     .into_iter()
@@ -55,11 +55,11 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
     });
     let vision = json!({
         "sensor": match sample.sensor { Sensor::Rgb => "rgb", Sensor::Ir => "ir" },
-        "threshold_box_raw_px": sample.threshold_box,
-        "detector_box_raw_px": sample.detector_box,
-        "tracked": sample.tracked,
-        "tracked_velocity": sample.tracked_velocity,
-        "tracked_variance": sample.tracked_variance,
+        "threshold_box_raw_px": sample.vision.threshold_box,
+        "detector_box_raw_px": sample.vision.detector_box,
+        "tracked": sample.vision.tracked,
+        "tracked_velocity": sample.vision.tracked_velocity,
+        "tracked_variance": sample.vision.tracked_variance,
     });
     TickState {
         time_ns: sim_ns(sample.time_s),
@@ -67,7 +67,7 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
         estimate: planar(sample.estimate_m, sample.estimate_heading_rad),
         amussel_truth_m: sample.truth.nearest_amussel_m.map(f64::from),
         camera,
-        speed_reference: sample.nu_ref.map(|nu| nu.map(f64::from)),
+        speed_reference: sample.command.nu_ref.map(|nu| nu.map(f64::from)),
         phase: phase_name(sample.phase),
         vision_json: vision.to_string(),
         finds: finds(sample),

@@ -50,7 +50,11 @@ pub const SAMPLE_COLUMNS: [&str; 19] = [
 pub fn sample_row(s: &LoopSample) -> [String; SAMPLE_COLUMNS.len()] {
     let offset =
         |v: Option<[f64; 2]>, i: usize| v.map_or(String::new(), |e| format!("{:.4}", e[i]));
-    let nu = |i: usize| s.nu_ref.map_or(String::new(), |e| format!("{:.4}", e[i]));
+    let nu = |i: usize| {
+        s.command
+            .nu_ref
+            .map_or(String::new(), |e| format!("{:.4}", e[i]))
+    };
     [
         format!("{:.2}", s.time_s),
         format!("{:.4}", s.truth.apad_m[0]),
@@ -58,16 +62,16 @@ pub fn sample_row(s: &LoopSample) -> [String; SAMPLE_COLUMNS.len()] {
         format!("{:.4}", s.truth.heading_rad),
         format!("{:?}", s.phase),
         format!("{:?}", s.sensor),
-        offset(s.threshold, 0),
-        offset(s.threshold, 1),
-        offset(s.detector, 0),
-        offset(s.detector, 1),
-        offset(s.tracked, 0),
-        offset(s.tracked, 1),
+        offset(s.vision.threshold, 0),
+        offset(s.vision.threshold, 1),
+        offset(s.vision.detector, 0),
+        offset(s.vision.detector, 1),
+        offset(s.vision.tracked, 0),
+        offset(s.vision.tracked, 1),
         nu(0),
         nu(1),
         nu(2),
-        u8::from(s.shutter_closing).to_string(),
+        u8::from(s.command.shutter_closing).to_string(),
         format!("{:.4}", s.truth.nearest_amussel_m[0]),
         format!("{:.4}", s.truth.nearest_amussel_m[1]),
         format!("{:.3}", s.truth.nearest_amussel_distance_m),
@@ -101,11 +105,11 @@ mod tests {
             "1.25,0.1250,0.0000,0.3000,Approach,Rgb,-0.1000,0.0000,-0.0900,0.0100,-0.0950,0.0050,\
              0.2000,0.0000,0.0500,0,2.0000,1.0000,1.875"
         );
-        s.detector = None;
+        s.vision.detector = None;
         s.sensor = Sensor::Ir;
         s.phase = Phase::Failed(Failure::Timeout);
-        s.shutter_closing = true;
-        s.nu_ref = None;
+        s.command.shutter_closing = true;
+        s.command.nu_ref = None;
         assert_eq!(
             sample_row(&s).join(","),
             "1.25,0.1250,0.0000,0.3000,Failed(Timeout),Ir,-0.1000,0.0000,,,-0.0950,0.0050,\

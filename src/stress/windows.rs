@@ -193,9 +193,11 @@ impl Windows {
             let visible =
                 cap.visible_fraction >= VISIBLE_FRACTION && cap.unoccluded_pixels >= VISIBLE_PIXELS;
             let tally = self.at(s.time_s);
-            tally.threshold.add(s.threshold, Some(centre), visible);
-            tally.detector.add(s.detector, Some(centre), visible);
-            if let Some(e) = s.tracked {
+            tally
+                .threshold
+                .add(s.vision.threshold, Some(centre), visible);
+            tally.detector.add(s.vision.detector, Some(centre), visible);
+            if let Some(e) = s.vision.tracked {
                 tally.tracker_error_sum += (e[0] - centre[0]).hypot(e[1] - centre[1]);
                 tally.tracker_error_n += 1;
             }
