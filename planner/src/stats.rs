@@ -129,6 +129,21 @@ mod tests {
     }
 
     #[test]
+    fn an_interval_touching_zero_is_not_resolved() {
+        let diff = |lo: f64, hi: f64| PairedDiff {
+            mean: (lo + hi) / 2.0,
+            ci95: [lo, hi],
+            wins: 0,
+            n: 10,
+        };
+        assert_eq!(diff(0.5, 1.0).verdict(), Verdict::Beats);
+        assert_eq!(diff(-1.0, -0.5).verdict(), Verdict::Loses);
+        assert_eq!(diff(0.0, 1.0).verdict(), Verdict::Unresolved);
+        assert_eq!(diff(-1.0, 0.0).verdict(), Verdict::Unresolved);
+        assert_eq!(diff(-1.0, 1.0).verdict(), Verdict::Unresolved);
+    }
+
+    #[test]
     fn paired_bootstrap_matches_known_answers() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         // A shifted copy: the difference is exactly 2.5 on every seed, so the paired interval
