@@ -5,18 +5,11 @@ mod common;
 
 use lagoon_vessels::ApadId;
 use lagoon_vessels::primitives::Primitive;
-use lagoon_vessels::{ApadSpec, Fleet};
 
 #[test]
 fn produced_wrench_matches_an_unsaturated_command_within_one_percent() {
     let mut world = common::calm(5.0);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
     let tau = [18.0, -11.0, 4.0];
     fleet.command(ApadId(0), Primitive::Wrench { tau }).unwrap();
     common::run(&mut world, &mut fleet, 1.5, |_, _| {});
@@ -30,13 +23,7 @@ fn produced_wrench_matches_an_unsaturated_command_within_one_percent() {
 #[test]
 fn pure_sway_moves_the_hull_sideways_without_turning() {
     let mut world = common::calm(5.0);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
     fleet
         .command(
             ApadId(0),

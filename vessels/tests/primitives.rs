@@ -78,13 +78,7 @@ fn go_to_with_a_dead_thruster_still_arrives_more_slowly() {
 #[test]
 fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
     let mut world = common::world(5.0, (0.2, 0.1), (-4.0, 5.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (3.0, -2.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (3.0, -2.0));
     fleet
         .command(
             ApadId(0),
@@ -111,13 +105,7 @@ fn hold_stays_within_half_a_metre_for_a_minute_in_current_and_wind() {
 #[test]
 fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
     let (from, to) = ([0.0f32, 0.0f32], [15.0f32, -5.0f32]);
     fleet
         .command(
@@ -147,13 +135,7 @@ fn line_following_keeps_close_to_the_line_in_cross_current_and_arrives() {
 /// it (m), the thrusters' time (s) and how many returns the loiter made.
 fn keep_station(primitive: Primitive) -> (f32, f64, usize) {
     let mut world = common::world(5.0, (0.05, 0.0), (0.0, 4.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (3.0, -2.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (3.0, -2.0));
     fleet.command(ApadId(0), primitive).unwrap();
     let (mut worst, mut returns, mut was) = (0.0f32, 0, PrimitiveStatus::Holding);
     common::run(&mut world, &mut fleet, 300.0, |w, f| {

@@ -16,13 +16,7 @@ use lagoon_vessels::{ApadSpec, Fleet};
 fn surge_step_settles_without_steady_state_error_in_cross_current() {
     // Heading east, current north: a pure cross-current.
     let mut world = common::world(5.0, (0.0, 0.2), (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
     fleet
         .command(
             ApadId(0),
@@ -70,13 +64,7 @@ fn through_water_reference_rides_the_current() {
     // water, the hull makes good 0.3 m/s east plus the current over ground.
     let current = (0.12, 0.16);
     let mut world = common::world(5.0, current, (0.0, 0.0), WaveSpec::Calm);
-    let mut fleet = Fleet::spawn(
-        &mut world,
-        &[ApadSpec::new(ApadId(0), (0.0, 0.0))],
-        &[],
-        &[],
-    )
-    .unwrap();
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
     fleet
         .command(
             ApadId(0),

@@ -7,7 +7,7 @@ use lagoon_engine::current::{CurrentField, CurrentSpec};
 use lagoon_engine::waves::WaveSpec;
 use lagoon_engine::wind::WindSpec;
 use lagoon_engine::{SeabedSpec, SunSpec, World, WorldConfig, WorldParams};
-use lagoon_vessels::{ApadId, Fleet};
+use lagoon_vessels::{ApadId, ApadSpec, Fleet};
 
 /// A 200 m square of water `depth_m` deep with a uniform current, steady wind and `waves`.
 pub fn world(
@@ -106,4 +106,9 @@ pub fn apad_heading(world: &World, fleet: &Fleet, id: ApadId) -> f32 {
         .and_then(|a| a.pose(world))
         .expect("aPad pose");
     lagoon_vessels::navigation::heading_rad(p.rotation)
+}
+
+/// A fleet of one aPad, id 0, starting at `at_m` (m, world east/north) in `world`.
+pub fn one_apad(world: &mut World, at_m: (f32, f32)) -> Fleet {
+    Fleet::spawn(world, &[ApadSpec::new(ApadId(0), at_m)], &[], &[]).expect("one aPad")
 }
