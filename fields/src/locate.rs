@@ -115,5 +115,7 @@ mod tests {
         assert_eq!(locate(text, "list[3]"), (7, 3));
         // A longer name ending in the key is not the key; spaces may precede the colon.
         assert_eq!(locate(text, "hs_m"), (9, 3));
+        // A key at the start of a line right after a leading newline.
+        assert_eq!(locate("\nhs_m: 1", "hs_m"), (2, 1));
     }
 }
