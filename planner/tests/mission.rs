@@ -7,9 +7,9 @@ use lagoon_planner::heuristics::Heuristic;
 use lagoon_planner::mission::{Method, StartState, run_from, run_mission};
 use lagoon_planner::scenario::PlannerScenario;
 
-#[test]
-fn first_greedy_cycle_matches_a_hand_computation() {
-    // θ = 60: one simulated minute per second. aPad at the origin, 1 m/s.
+/// θ = 60 (one simulated minute per second), one aPad at the origin at 1 m/s, five
+/// aMussels on the x axis: four at 0.79 (in the pool) 3–12 m out, one full at 40 m.
+fn hand_computed() -> (PlannerScenario, StartState) {
     let mut s = PlannerScenario::default();
     s.mission.mission_s = 200.0;
     s.mission.time_scale = 60.0;
@@ -22,6 +22,12 @@ fn first_greedy_cycle_matches_a_hand_computation() {
             .to_vec(),
         batteries: vec![0.79, 0.79, 0.79, 0.79, 1.0],
     };
+    (s, start)
+}
+
+#[test]
+fn first_greedy_cycle_matches_a_hand_computation() {
+    let (s, start) = hand_computed();
     let r = run_from(&s, &start, Method::Single(Heuristic::Greedy), 1).unwrap();
     let c = &r.cycles[0];
     // Four in the pool at t = 0; Greedy docks them at 3, 6, 9 and 12 s.
@@ -69,21 +75,10 @@ fn first_greedy_cycle_matches_a_hand_computation() {
 #[test]
 fn docking_times_and_surfacing_on_departure_match_a_hand_computation() {
     // The scenario above with 2 s docking, 1 s undocking, surfacing when the aPad departs.
-    let mut s = PlannerScenario::default();
-    s.mission.mission_s = 200.0;
-    s.mission.time_scale = 60.0;
-    s.world.amussels = 5;
-    s.fleet.apads = vec![Point::new(0.0, 0.0)];
-    s.fleet.apad_speed_m_s = 1.0;
+    let (mut s, start) = hand_computed();
     s.fleet.dock_s = 2.0;
     s.fleet.undock_s = 1.0;
     s.mission.surface_on_departure = true;
-    let start = StartState {
-        homes: [3.0, 6.0, 9.0, 12.0, 40.0]
-            .map(|x| Point::new(x, 0.0))
-            .to_vec(),
-        batteries: vec![0.79, 0.79, 0.79, 0.79, 1.0],
-    };
     let r = run_from(&s, &start, Method::Single(Heuristic::Greedy), 1).unwrap();
     let c = &r.cycles[0];
     assert_eq!(c.route, vec![1, 2, 3, 4]);
