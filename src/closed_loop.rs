@@ -6,6 +6,7 @@
 //! logged, never fed back.
 
 use lagoon_bridge::tick::{Battery, DockSensors, Gauges};
+use lagoon_camera::home::Home;
 use lagoon_camera::render::snapshot::WorldSnapshot;
 use lagoon_camera::render::{Frame, RenderError, Renderer, Sensor, label_frame};
 use lagoon_camera::vision::detection::{BoxPx, area};
@@ -303,13 +304,13 @@ pub struct LoopIo<'a> {
     pub observer: &'a mut dyn LoopObserver,
 }
 
-/// The committed detector with ONNX Runtime from the repository's `.venv` (or
-/// `ORT_DYLIB_PATH`), one intra-op thread, on a thread of its own.
+/// The committed detector of Lagoon's home ([`Home`]) with ONNX Runtime as
+/// [`runtime::find_library`] finds it, one intra-op thread, on a thread of its own.
 pub fn load_detector() -> Result<DetectorWorker, VisionError> {
-    let root = runtime::repo_root();
-    let library = runtime::find_library(None, &root)?;
+    let home = Home::locate()?;
+    let library = runtime::find_library(None, &home.dir)?;
     DetectorWorker::spawn(Detector::load(
-        &Detector::default_model(&root),
+        &Detector::default_model(&home.dir),
         &library,
         1,
     )?)

@@ -37,6 +37,8 @@ enum Command {
     CalibrateVision(cli::calibrate_vision::CalibrateVisionArgs),
     /// The original's simulated aMussels as UDP/JSON packets, for real aPads to dock and charge.
     AmusselFeed(cli::feed::FeedArgs),
+    /// Which home, model, ONNX Runtime, calibration and font this binary uses, and whether each loads.
+    Paths(cli::paths::PathsArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -67,6 +69,7 @@ fn main() -> std::process::ExitCode {
         Command::CalibrateVision(args) => cli::calibrate_vision::run(&args),
         Command::Stress(args) => cli::stress::run(&args),
         Command::AmusselFeed(args) => cli::feed::run(&args),
+        Command::Paths(args) => cli::paths::run(&args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
@@ -76,7 +79,7 @@ fn main() -> std::process::ExitCode {
                 std::process::ExitCode::from(exit.status)
             }
             None => {
-                eprintln!("error: {error:#}");
+                eprintln!("error: {}", cli::exit::describe(&error));
                 std::process::ExitCode::FAILURE
             }
         },

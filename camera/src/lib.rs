@@ -6,5 +6,6 @@
 //!
 //! A `vision` module (thresholding, detector, EKF) sits beside `render` and reads frames only.
 
+pub mod home;
 pub mod render;
 pub mod vision;

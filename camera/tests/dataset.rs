@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use lagoon_camera::render::dataset::manifest::Manifest;
+use lagoon_camera::render::dataset::merge::merge;
 use lagoon_camera::render::dataset::scene::{SceneBase, sample_frame_on};
 use lagoon_camera::render::dataset::{DatasetConfig, Shard, generate, generate_from, prepare};
 use lagoon_camera::render::scenes::FixedScene;
@@ -207,6 +208,65 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
     .expect("resume");
     assert_eq!((s.written, s.skipped), (1, 7));
     assert!(tree(&single) == reference, "a resumed run differs");
+
+    // Resume finds damaged frames by their files: a truncated image, a deleted VOC file and
+    // an edited YOLO label are each rendered again, and only they.
+    let files: Vec<PathBuf> = reference.keys().cloned().collect();
+    let nth = |dir: &str, ext: &str, n: usize| {
+        files
+            .iter()
+            .filter(|p| p.starts_with(dir) && p.extension().is_some_and(|e| e == ext))
+            .nth(n)
+            .cloned()
+            .expect("a frame file")
+    };
+    let image = nth("images", "png", 0);
+    let bytes = &reference[&image];
+    std::fs::write(single.join(&image), &bytes[..bytes.len() / 2]).expect("truncate");
+    std::fs::remove_file(single.join(nth("voc", "xml", 3))).expect("remove");
+    std::fs::write(single.join(nth("labels", "txt", 5)), "0 0.5 0.5 0.1 0.1\n").expect("edit");
+    let s = generate(
+        &config(&single, Shard::ALL),
+        &mut renderer,
+        &never,
+        &mut |_| {},
+    )
+    .expect("resume");
+    assert_eq!((s.written, s.skipped, s.restored), (3, 5, 3));
+    assert!(tree(&single) == reference, "a restored run differs");
+
+    // A shard whose image changed after it was written is refused by merge, named.
+    let image = nth("images", "png", 1);
+    let shard_of = |i: usize| Shard {
+        index: i as u64,
+        count: 2,
+    };
+    let halves: Vec<PathBuf> = (0..2).map(|i| scratch(&format!("half{i}"))).collect();
+    for (i, dir) in halves.iter().enumerate() {
+        generate(
+            &config(dir, shard_of(i)),
+            &mut renderer,
+            &never,
+            &mut |_| {},
+        )
+        .expect("shard");
+    }
+    let damaged = halves
+        .iter()
+        .find(|d| d.join(&image).exists())
+        .expect("a shard holds the image");
+    std::fs::write(damaged.join(&image), b"not a png").expect("damage");
+    let merged = scratch("merged");
+    let err = merge(&halves, &merged, &KinectModel::default())
+        .expect_err("a damaged shard is merged")
+        .to_string();
+    assert!(
+        err.contains(&image.display().to_string()) && err.contains("rerun that shard"),
+        "{err}"
+    );
+    for dir in halves.iter().chain([&merged]) {
+        std::fs::remove_dir_all(dir).expect("clean up");
+    }
 
     // Cancelled before the first frame: an Interrupted error, nothing partial.
     let cancelled = scratch("cancelled");

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 use std::sync::Mutex;
 
+use lagoon_camera::home::Home;
 use lagoon_camera::vision::fusion::{detector_measurement, hue_measurement};
 use lagoon_camera::vision::{
     Detection, Detector, HueParams, HueThresholder, Tracker, TrackerInput, TrackerParams, runtime,
@@ -46,9 +47,9 @@ impl PyDetector {
         threads: usize,
         library: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let root = runtime::repo_root();
-        let library = runtime::find_library(library.as_deref(), &root).or_py()?;
-        let model = model.unwrap_or_else(|| Detector::default_model(&root));
+        let home = Home::locate().or_py()?;
+        let library = runtime::find_library(library.as_deref(), &home.dir).or_py()?;
+        let model = model.unwrap_or_else(|| Detector::default_model(&home.dir));
         let detector = py
             .detach(|| Detector::load(&model, &library, threads))
             .or_py()?;

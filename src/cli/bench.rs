@@ -155,10 +155,10 @@ fn mission_child(args: &[&str]) -> anyhow::Result<serde_json::Value> {
 /// simulated per wall second on this machine; `mission_memory_ratio`: peak resident memory
 /// of a 7000 s pool mission at physics fidelity ÷ that of a 700 s one.
 fn mission(json: bool) -> anyhow::Result<()> {
-    let root = lagoon_camera::vision::runtime::repo_root();
+    let home = lagoon_camera::home::Home::locate()?;
     let (bay, pool) = (
-        root.join("assets/scenarios/vil-bay.ron"),
-        root.join("assets/scenarios/vil-pool.ron"),
+        home.join("assets/scenarios/vil-bay.ron"),
+        home.join("assets/scenarios/vil-pool.ron"),
     );
     let (bay, pool) = (bay.to_string_lossy(), pool.to_string_lossy());
     let common = ["--seed", "0", "--fidelity"];

@@ -11,12 +11,13 @@ use clap::Args;
 use lagoon::closed_loop::load_detector;
 use lagoon::output::write_atomic;
 use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::vision::measurement::CALIBRATION;
 use lagoon_camera::vision::measurement::fit::{CalibrationPlan, calibrate};
 
 #[derive(Args)]
 pub struct CalibrateVisionArgs {
     /// The calibration file to write.
-    #[arg(long, default_value = "assets/calibration/vision-measurement.json")]
+    #[arg(long, default_value = CALIBRATION)]
     out: PathBuf,
     /// Frames to render in all (whole approaches of 30 frames, cycling through the 15
     /// conditions).

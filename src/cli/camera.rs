@@ -126,8 +126,16 @@ fn run_dataset(args: &DatasetArgs) -> anyhow::Result<()> {
         )));
     }
     println!(
-        "dataset: {} frames written, {} already complete, shard {}/{} of {} frames in {}{}",
+        "dataset: {} frames written{}, {} already complete, shard {}/{} of {} frames in {}{}",
         summary.written,
+        if summary.restored > 0 {
+            format!(
+                " ({} of them again: a file was missing or had changed)",
+                summary.restored
+            )
+        } else {
+            String::new()
+        },
         summary.skipped,
         config.shard.index,
         config.shard.count,

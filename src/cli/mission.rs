@@ -15,9 +15,11 @@ use lagoon::mission::log::MissionLog;
 use lagoon::mission::physics::MissionView;
 use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
 use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_camera::home::Home;
 use lagoon_camera::render::{KinectModel, Renderer};
+use lagoon_camera::vision::DetectorWorker;
+use lagoon_camera::vision::measurement::CALIBRATION;
 use lagoon_camera::vision::measurement::MeasurementModel;
-use lagoon_camera::vision::{DetectorWorker, runtime};
 use lagoon_planner::mission::Method;
 use lagoon_planner::scenario::PlannerScenario;
 use serde_json::json;
@@ -84,7 +86,7 @@ fn mission_length(s: f64) -> anyhow::Result<f64> {
 
 /// The committed calibration of the vision's measurement model, loaded.
 pub(super) fn measurement_model() -> anyhow::Result<Arc<MeasurementModel>> {
-    let path = runtime::repo_root().join("assets/calibration/vision-measurement.json");
+    let path = Home::locate()?.join(CALIBRATION);
     Ok(Arc::new(MeasurementModel::load(&path)?))
 }
 

@@ -11,6 +11,7 @@ pub mod interrupt;
 pub mod live;
 pub mod merge;
 pub mod mission;
+pub mod paths;
 pub mod planner;
 pub mod run;
 pub mod stress;

@@ -8,13 +8,14 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use clap::Args;
 use lagoon::output::{prepare_dir, write_atomic};
+use lagoon_camera::home::Home;
 use lagoon_camera::render::dataset::coco::EVALUATION_FILE;
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::detector::Detector;
 use lagoon_camera::vision::eval::coco::results_json;
 use lagoon_camera::vision::eval::sequence::{ApproachParams, SequenceReport, score_approach};
 use lagoon_camera::vision::eval::{self, Detections, SourceReport};
-use lagoon_camera::vision::runtime::{find_library, repo_root};
+use lagoon_camera::vision::runtime::find_library;
 use lagoon_camera::vision::{HueParams, HueThresholder};
 
 #[derive(Args)]
@@ -53,12 +54,12 @@ pub fn run(args: &EvalVisionArgs) -> anyhow::Result<()> {
         args.limit != Some(0),
         "--limit: expected at least 1 frame to score"
     );
-    let root = repo_root();
-    let library = find_library(args.onnxruntime.as_deref(), &root)?;
+    let home = Home::locate()?;
+    let library = find_library(args.onnxruntime.as_deref(), &home.dir)?;
     let model = args
         .model
         .clone()
-        .unwrap_or_else(|| Detector::default_model(&root));
+        .unwrap_or_else(|| Detector::default_model(&home.dir));
     let mut detector = Detector::load(&model, &library, 1)?;
     if let Some(dir) = &args.detections_out {
         prepare_dir(dir)?;

@@ -21,9 +21,27 @@ pub enum VisionError {
     /// An OpenCV call failed.
     #[error("OpenCV: {0}")]
     OpenCv(#[from] opencv::Error),
+    /// `LAGOON_HOME` names a directory without Lagoon's assets.
+    #[error(
+        "LAGOON_HOME is {}, which holds no {}; point it at a directory holding Lagoon's assets/ (the repository, or <prefix>/share/lagoon), or unset it",
+        dir.display(), crate::vision::detector::DEFAULT_MODEL
+    )]
+    HomeInvalid {
+        /// Its value.
+        dir: PathBuf,
+    },
+    /// No directory holding Lagoon's assets was found.
+    #[error(
+        "Lagoon's assets/ (the model, the calibration, the scenarios) not found (looked in: {}); set LAGOON_HOME to the repository or to <prefix>/share/lagoon",
+        list(searched)
+    )]
+    HomeNotFound {
+        /// Directories tried.
+        searched: Vec<PathBuf>,
+    },
     /// ONNX Runtime's shared library was not found.
     #[error(
-        "ONNX Runtime library not found (looked at: {}); run `{SETUP_COMMAND}` from the repository root, or pass its path with --onnxruntime or ORT_DYLIB_PATH",
+        "ONNX Runtime library not found (looked at: {}); run `{SETUP_COMMAND}` from the repository root, put libonnxruntime.so beside the executable, or pass its path with --onnxruntime or ORT_DYLIB_PATH",
         list(searched)
     )]
     RuntimeNotFound {
@@ -52,8 +70,8 @@ pub enum VisionError {
     },
     /// The model file exists but ONNX Runtime cannot use it.
     #[error(
-        "model {} is not a usable ONNX model ({message}); restore it with `git checkout -- {}` or re-export it with training/train.py or training/verifier.py",
-        path.display(), path.display()
+        "model {} is not a usable ONNX model ({message}); if it is the committed one, restore it with `git checkout -- assets/models/` in the repository, otherwise re-export it with training/train.py or training/verifier.py",
+        path.display()
     )]
     ModelInvalid {
         /// The model.

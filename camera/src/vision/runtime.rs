@@ -1,9 +1,9 @@
 //! Finding and loading the ONNX Runtime shared library that `ort` opens at run time, and
 //! loading a model with the JSON config beside it.
 //!
-//! Order: an explicit path (a command-line flag), then `ORT_DYLIB_PATH`, then the
-//! `onnxruntime` wheel in the repository's `.venv` made by `scripts/setup.sh`. The same
-//! lookup as the root package's `lagoon::onnx_runtime`, which this crate cannot depend on.
+//! Order: an explicit path (a command-line flag), then `ORT_DYLIB_PATH`, then
+//! `libonnxruntime.so*` beside the executable, then the `onnxruntime` wheel in the `.venv`
+//! of Lagoon's home ([`crate::home`]) that `scripts/setup.sh` makes.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -17,15 +17,17 @@ use super::error::VisionError;
 /// The one ONNX Runtime environment of the process (ort allows one; it must stay alive).
 static ENVIRONMENT: Mutex<Option<Environment>> = Mutex::new(None);
 
-/// The repository root (where `.venv` lives): the parent of this crate's directory.
+/// The source tree this crate was built from (the parent of its directory), where tests and
+/// development tools find the repository's files. Commands find their data through
+/// [`crate::home::Home`] instead.
 pub fn repo_root() -> PathBuf {
     let camera = Path::new(env!("CARGO_MANIFEST_DIR"));
     camera.parent().unwrap_or(camera).to_path_buf()
 }
 
 /// Locates `libonnxruntime.so`: `explicit` (it must exist: it is never replaced by another),
-/// else `ORT_DYLIB_PATH`, then `<repo>/.venv`.
-pub fn find_library(explicit: Option<&Path>, repo_root: &Path) -> Result<PathBuf, VisionError> {
+/// else `ORT_DYLIB_PATH`, then beside the executable, then `<home>/.venv`.
+pub fn find_library(explicit: Option<&Path>, home: &Path) -> Result<PathBuf, VisionError> {
     // A library asked for by name is used or refused, never silently replaced.
     if let Some(path) = explicit {
         return if path.is_file() {
@@ -36,22 +38,25 @@ pub fn find_library(explicit: Option<&Path>, repo_root: &Path) -> Result<PathBuf
             })
         };
     }
-    let mut searched = Vec::new();
+    let exe_dir = std::env::current_exe()
+        .ok()
+        .and_then(|exe| exe.parent().map(Path::to_path_buf));
     let candidates = std::env::var_os("ORT_DYLIB_PATH")
         .map(PathBuf::from)
         .into_iter()
-        .chain(venv_libraries(&repo_root.join(".venv")));
+        .chain(exe_dir.iter().flat_map(|dir| libraries_in(dir)))
+        .chain(venv_libraries(&home.join(".venv")));
+    let mut searched = Vec::new();
     for candidate in candidates {
         if candidate.is_file() {
             return Ok(candidate);
         }
         searched.push(candidate);
     }
-    if searched.is_empty() {
-        searched.push(
-            repo_root.join(".venv/lib/python3*/site-packages/onnxruntime/capi/libonnxruntime.so*"),
-        );
-    }
+    // What was looked for where nothing matched.
+    searched.extend(exe_dir.map(|dir| dir.join("libonnxruntime.so*")));
+    searched
+        .push(home.join(".venv/lib/python3*/site-packages/onnxruntime/capi/libonnxruntime.so*"));
     Err(VisionError::RuntimeNotFound { searched })
 }
 
@@ -62,9 +67,20 @@ fn venv_libraries(venv: &Path) -> Vec<PathBuf> {
     };
     let mut found: Vec<PathBuf> = lib_dirs
         .flatten()
-        .map(|python| python.path().join("site-packages/onnxruntime/capi"))
-        .filter_map(|capi| std::fs::read_dir(capi).ok())
-        .flat_map(|entries| entries.flatten().map(|e| e.path()))
+        .flat_map(|python| libraries_in(&python.path().join("site-packages/onnxruntime/capi")))
+        .collect();
+    found.sort();
+    found
+}
+
+/// `libonnxruntime.so*` files in `dir`, sorted by name.
+fn libraries_in(dir: &Path) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut found: Vec<PathBuf> = entries
+        .flatten()
+        .map(|e| e.path())
         .filter(|p| {
             p.file_name()
                 .is_some_and(|n| n.to_string_lossy().starts_with("libonnxruntime.so"))

@@ -30,6 +30,48 @@ pub struct FrameRecord {
     pub params: SceneParams,
     /// Ground truth.
     pub labels: FrameLabels,
+    /// The image and label files the frame wrote into its dataset directory, each with its
+    /// fingerprint: a rerun renders again a frame whose file is missing or differs. Empty
+    /// (and not written) for a frame kept in memory.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub files: Vec<FrameFile>,
+}
+
+/// One file of a frame, as its record lists it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FrameFile {
+    /// Path relative to the dataset root.
+    pub path: String,
+    /// [`lagoon_output::fingerprint`] of its bytes.
+    pub fingerprint: String,
+}
+
+impl FrameFile {
+    /// `path` (relative to the dataset root) holding `bytes`.
+    pub fn of(path: String, bytes: &[u8]) -> Self {
+        Self {
+            path,
+            fingerprint: lagoon_output::fingerprint(bytes),
+        }
+    }
+
+    /// Whether the file under `root` is there and holds what was written.
+    pub fn is_intact(&self, root: &Path) -> bool {
+        std::fs::read(root.join(&self.path))
+            .is_ok_and(|bytes| lagoon_output::fingerprint(&bytes) == self.fingerprint)
+    }
+}
+
+impl FrameRecord {
+    /// The record of frame `index` in the dataset directory `root`, if it is complete: its
+    /// record reads and every file it lists is there, unchanged. `None` otherwise (never
+    /// written, interrupted, truncated, deleted or edited), so the frame is rendered again.
+    pub fn load_intact(root: &Path, record_path: &Path) -> Option<(Self, Vec<u8>)> {
+        let bytes = std::fs::read(record_path).ok()?;
+        let record: Self = serde_json::from_slice(&bytes).ok()?;
+        (!record.files.is_empty() && record.files.iter().all(|f| f.is_intact(root)))
+            .then_some((record, bytes))
+    }
 }
 
 /// `manifest.json`: the run's seed and settings and every frame's record, in index order.

@@ -7,8 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::manifest::FrameRecord;
 use super::{
-    DatasetConfig, DatasetId, ID_FILE, Shard, finalise_scene, image_name, json_err, record_path,
-    write_id,
+    DatasetConfig, DatasetId, ID_FILE, Shard, finalise_scene, json_err, record_path, write_id,
 };
 use crate::render::error::RenderError;
 use crate::render::image_io::write_atomic;
@@ -130,21 +129,26 @@ pub fn merge(
 }
 
 /// Copies frame `index`'s image and labels from `from` to `to`, its record last (the
-/// record marks the frame complete).
+/// record marks the frame complete); a file missing or changed since its record was
+/// written is refused, naming the shard to rerun.
 fn copy_frame(from: &Path, to: &Path, index: u64) -> Result<(), RenderError> {
     let path = record_path(from, index);
     let bytes = fs::read(&path).map_err(|e| RenderError::io(&path, e))?;
     let record: FrameRecord = serde_json::from_slice(&bytes).map_err(json_err(&path))?;
-    let name = image_name(index, record.sensor);
-    let split = record.split.name();
-    for file in [
-        record.image.clone(),
-        format!("voc/{name}.xml"),
-        format!("labels/{split}/{name}.txt"),
-    ] {
-        let source = from.join(&file);
-        let data = fs::read(&source).map_err(|e| RenderError::io(&source, e))?;
-        write_atomic(&to.join(&file), &data)?;
+    for file in &record.files {
+        let source = from.join(&file.path);
+        let data = fs::read(&source)
+            .ok()
+            .filter(|data| lagoon_output::fingerprint(data) == file.fingerprint)
+            .ok_or_else(|| {
+                refuse(format!(
+                    "frame {index}'s {} is missing or has changed since it was written: \
+                     rerun that shard's command into {} to render it again",
+                    source.display(),
+                    from.display()
+                ))
+            })?;
+        write_atomic(&to.join(&file.path), &data)?;
     }
     write_atomic(&record_path(to, index), &bytes)
 }

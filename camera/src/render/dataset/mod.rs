@@ -12,7 +12,8 @@
 //! images/{split}/NNNNNN_{rgb,ir}.png   raw sideways Kinect frames
 //! labels/{split}/NNNNNN_{rgb,ir}.txt   YOLO, class 0 = amussel
 //! voc/NNNNNN_{rgb,ir}.xml              Pascal VOC, LabelImg layout
-//! records/NNNNNN.json                  per-frame record (written last: marks the frame complete)
+//! records/NNNNNN.json                  per-frame record, with each of the frame's files and
+//!                                      its fingerprint (written last: marks the frame complete)
 //!
 //! written once every frame is complete:
 //! coco/instances_{split}.json          COCO training labels (every visible cap)
@@ -24,7 +25,8 @@
 //!
 //! Frame `i` depends only on `(seed, i)`: shard `k/N` renders the frames with `i mod N = k`,
 //! and the shards' outputs together are byte-identical to a single run's (`data.yaml` names
-//! the directory it is in). Every file is written atomically; a rerun skips complete frames;
+//! the directory it is in). Every file is written atomically; a rerun skips complete frames
+//! (their record and every file it lists there and unchanged) and renders the others again;
 //! the aggregate files are (re)written by whichever run finds all frames complete. Shards
 //! run into separate directories are joined by [`merge::merge`] (`lagoon merge dataset`).
 
@@ -42,7 +44,7 @@ use std::sync::mpsc;
 
 use serde::{Deserialize, Serialize};
 
-use self::manifest::{FrameRecord, MANIFEST_FILE, Manifest};
+use self::manifest::{FrameFile, FrameRecord, MANIFEST_FILE, Manifest};
 use self::scene::{SceneBase, SceneParams, Split, sample_frame_on};
 use super::error::RenderError;
 use super::image_io::{encode_png, frame_image, write_atomic};
@@ -59,8 +61,9 @@ const SCENE: &str = "embedded randomised docking scene";
 /// The directory layout written (see the module's documentation); `dataset.json` records it,
 /// and a directory of another layout is refused. 1: images, `yolo/` labels and COCO ids
 /// of `frame·16 + n` before issue 19; 2: Ultralytics' `images/{split}` and `labels/{split}`,
-/// COCO ids from 1 and `coco/evaluation.json`.
-pub const LAYOUT: u32 = 2;
+/// COCO ids from 1 and `coco/evaluation.json`; 3: each record lists its frame's files with
+/// their fingerprints, and a rerun renders again a frame whose file is missing or differs.
+pub const LAYOUT: u32 = 3;
 /// Ultralytics' dataset file in a dataset directory.
 pub const DATA_YAML: &str = "data.yaml";
 const SUBDIRS: [&str; 10] = [
@@ -231,6 +234,9 @@ pub struct Summary {
     pub written: u64,
     /// Frames found complete and skipped.
     pub skipped: u64,
+    /// Of the frames written, those whose record was there but a file it lists was missing
+    /// or changed (a truncated image, a deleted label): rendered and written again.
+    pub restored: u64,
     /// Whether every frame of the dataset is complete and the aggregates were written.
     pub finalised: bool,
 }
@@ -336,8 +342,12 @@ pub fn generate_from(
     let (todo, complete): (Vec<u64>, Vec<u64>) = config
         .shard
         .frames(config.frames)
-        .partition(|&index| !record_path(out, index).exists());
+        .partition(|&index| FrameRecord::load_intact(out, &record_path(out, index)).is_none());
     let skipped = complete.len() as u64;
+    let restored = todo
+        .iter()
+        .filter(|&&index| record_path(out, index).exists())
+        .count() as u64;
     let total = skipped + todo.len() as u64;
     let mut done = skipped;
     progress(Progress { done, total });
@@ -346,7 +356,7 @@ pub fn generate_from(
         let writer = scope.spawn(move || -> Result<u64, RenderError> {
             let mut n = 0;
             for p in rx {
-                write_frame(out, &p)?;
+                write_frame(out, p)?;
                 n += 1;
             }
             Ok(n)
@@ -385,6 +395,7 @@ pub fn generate_from(
     Ok(Summary {
         written,
         skipped,
+        restored,
         finalised,
     })
 }
@@ -442,6 +453,7 @@ pub fn frame_record(
         noise_seed: job.noise_seed,
         params: tag.params,
         labels,
+        files: Vec::new(),
     })
 }
 
@@ -452,29 +464,40 @@ fn json_err(path: &Path) -> impl FnOnce(serde_json::Error) -> RenderError + '_ {
     }
 }
 
-fn write_frame(out: &Path, p: &Pending) -> Result<(), RenderError> {
-    let name = image_name(p.index, p.frame.sensor);
-    let image_path = out.join(&p.record.image);
-    write_atomic(
-        &image_path,
-        &encode_png(&frame_image(&p.frame)?, &image_path)?,
-    )?;
-    let depth = if p.frame.sensor == Sensor::Rgb { 3 } else { 1 };
-    let split = p.record.split.name();
+/// Writes a frame's image and labels, then its record listing them with their fingerprints.
+fn write_frame(out: &Path, p: Pending) -> Result<(), RenderError> {
+    let Pending {
+        index,
+        frame,
+        mut record,
+    } = p;
+    let name = image_name(index, frame.sensor);
+    let image_path = out.join(&record.image);
+    let png = encode_png(&frame_image(&frame)?, &image_path)?;
+    let depth = if frame.sensor == Sensor::Rgb { 3 } else { 1 };
+    let split = record.split.name();
     let voc = voc::annotation(
         &format!("images/{split}"),
         &format!("{name}.png"),
         depth,
-        &p.record.labels,
+        &record.labels,
         CLASS,
     );
-    write_atomic(&out.join("voc").join(format!("{name}.xml")), voc.as_bytes())?;
-    write_atomic(
-        &out.join("labels").join(split).join(format!("{name}.txt")),
-        yolo::labels_txt(&p.record.labels, 0).as_bytes(),
-    )?;
-    let path = record_path(out, p.index);
-    let bytes = serde_json::to_vec(&p.record).map_err(json_err(&path))?;
+    let yolo = yolo::labels_txt(&record.labels, 0);
+    record.files = vec![
+        FrameFile::of(record.image.clone(), &png),
+        FrameFile::of(format!("voc/{name}.xml"), voc.as_bytes()),
+        FrameFile::of(format!("labels/{split}/{name}.txt"), yolo.as_bytes()),
+    ];
+    for (file, bytes) in record
+        .files
+        .iter()
+        .zip([&png[..], voc.as_bytes(), yolo.as_bytes()])
+    {
+        write_atomic(&out.join(&file.path), bytes)?;
+    }
+    let path = record_path(out, index);
+    let bytes = serde_json::to_vec(&record).map_err(json_err(&path))?;
     write_atomic(&path, &bytes)
 }
 

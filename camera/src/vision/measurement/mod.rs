@@ -33,6 +33,8 @@ pub use vision::ModelVision;
 
 /// Layout version of the calibration file.
 pub const MODEL_VERSION: u32 = 2;
+/// The committed calibration, relative to the repository root (or Lagoon's home).
+pub const CALIBRATION: &str = "assets/calibration/vision-measurement.json";
 /// Smallest margin (px) by which a cap's projected box is grown to decide a hit.
 pub const HIT_MARGIN_MIN_PX: f32 = 8.0;
 /// Columns (along `e_x`) of the grid that locates false finds.
