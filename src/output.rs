@@ -4,5 +4,5 @@
 //! never leaves a half-written file under the final name.
 
 pub use lagoon_output::{
-    AtomicFile, CsvFile, fingerprint, is_temporary, prepare_dir, write_atomic,
+    AtomicFile, CsvFile, fingerprint, is_temporary, prepare_dir, require_space, write_atomic,
 };

@@ -172,6 +172,37 @@ pub fn prepare_dir(dir: &Path) -> io::Result<()> {
         })
 }
 
+/// Refuses `dir` when its file system (that of its nearest existing ancestor, so it can be
+/// called before `dir` is made) has less than `bytes` free for this user, so that a run
+/// which would fill the disk stops before its work instead of failing at its end; `what`
+/// names what needs the space (e.g. `a docking run's outputs`).
+pub fn require_space(dir: &Path, bytes: u64, what: &str) -> io::Result<()> {
+    let existing = dir
+        .ancestors()
+        .find(|a| a.exists())
+        .unwrap_or(Path::new("."));
+    let stat = nix::sys::statvfs::statvfs(existing).map_err(|e| {
+        io::Error::new(
+            io::Error::from(e).kind(),
+            format!("cannot read the free space of {}: {e}", dir.display()),
+        )
+    })?;
+    let free = stat.blocks_available().saturating_mul(stat.fragment_size());
+    if free >= bytes {
+        return Ok(());
+    }
+    let mb = |b: u64| b as f64 / 1e6;
+    Err(io::Error::new(
+        io::ErrorKind::StorageFull,
+        format!(
+            "{} has {:.1} MB free; {what} need about {:.1} MB: free some space or choose another --out",
+            dir.display(),
+            mb(free),
+            mb(bytes)
+        ),
+    ))
+}
+
 /// A stable fingerprint of `bytes` (64-bit FNV-1a, 16 hex digits): recorded in shard
 /// manifests so that `lagoon merge` can tell shards of other contents apart. Not
 /// cryptographic.
@@ -281,6 +312,21 @@ mod tests {
         assert!(short.commit().is_err(), "a file with a failed record");
         assert_eq!(names(&dir), ["c.csv"], "nothing but the committed file");
         fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn too_little_space_is_refused_with_what_is_free() {
+        let dir = scratch("space");
+        require_space(&dir, 0, "nothing").expect("no space needed");
+        require_space(&dir.join("not/yet"), 1, "a byte").expect("its ancestor's space");
+        let err = require_space(&dir, u64::MAX, "the test's outputs").expect_err("refused");
+        assert_eq!(err.kind(), io::ErrorKind::StorageFull);
+        let text = err.to_string();
+        assert!(
+            text.contains(&dir.display().to_string()) && text.contains("the test's outputs"),
+            "{text}"
+        );
+        fs::remove_dir_all(dir).expect("clean up");
     }
 
     #[test]

@@ -10,7 +10,7 @@ use lagoon::closed_loop::{self, DockOutcome, Interruptible, LoopIo, LoopParams, 
 use lagoon::dock_log::DockLog;
 use lagoon::dock_log::report::DockReport;
 use lagoon::dock_log::samples::write_samples;
-use lagoon::output::prepare_dir;
+use lagoon::output::{prepare_dir, require_space};
 use lagoon::ros_dock::dock_over_ros;
 use lagoon::scenario::{DEFAULT_DOCK_SCENARIO, DEFAULT_DOCK_SCENARIO_ORIGIN, Scenario};
 use lagoon_bridge::ros1::{BridgeParams, Control, Ros1Bridge};
@@ -67,6 +67,14 @@ pub struct DockArgs {
     out: PathBuf,
 }
 
+/// About what a docking run of at most `max_time_s` writes, with a margin of 1.5: the
+/// contact sheet and plots (2.3 MB on the default scenario) and per simulated second the
+/// log (63 kB/s in `dock.mcap` there; as much again in a ROS 2 bag).
+fn expected_output_bytes(max_time_s: f64, ros2_bag: bool) -> u64 {
+    let log_per_s = if ros2_bag { 126e3 } else { 63e3 };
+    (1.5 * (2.3e6 + log_per_s * max_time_s.max(0.0))) as u64
+}
+
 pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let (scenario, origin, base_dir) = scenario_of(args)?;
     let ros = ros_params(args)?;
@@ -74,6 +82,12 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
     let params = LoopParams::for_scenario(&scenario)
         .with_context(|| format!("{origin}: the scenario has no aPad"))?;
     let set = scenario.docking_parameters;
+    let max_time_s = f64::from(scenario.duration_s);
+    require_space(
+        &args.out,
+        expected_output_bytes(max_time_s, args.ros2_bag),
+        "a docking run's outputs",
+    )?;
     prepare_dir(&args.out)?;
     let mut sim = scenario.build(&base_dir, &origin)?;
     let mut renderer =
@@ -88,7 +102,6 @@ pub fn run(args: &DockArgs) -> anyhow::Result<()> {
         set.name(),
         renderer.adapter_label()
     );
-    let max_time_s = f64::from(scenario.duration_s);
     let interrupt = super::interrupt::flag()?;
     let mut log = DockLog::create(&args.out, max_time_s, scenario.log_clock(), live.as_ref())?;
     if args.ros2_bag {

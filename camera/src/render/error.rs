@@ -25,6 +25,9 @@ pub enum RenderError {
     /// A dataset argument is out of range.
     #[error("invalid dataset argument: {0}")]
     InvalidArgument(String),
+    /// The output's file system has too little space for the run (its message names it).
+    #[error("{0}")]
+    NoSpace(std::io::Error),
     /// A file could not be read or written.
     #[error("{}: {error}", path.display())]
     Io {

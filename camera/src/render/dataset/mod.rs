@@ -57,6 +57,9 @@ use super::renderer::Frame;
 pub const CLASS: &str = "amussel";
 /// Most frames per dataset.
 pub const MAX_FRAMES: u64 = 10_000_000;
+/// About what one frame writes, with a margin: its PNG, VOC, YOLO and record files took
+/// 414 kB on average over the embedded scene's first 24 frames (seed 5).
+const FRAME_BYTES: u64 = 600_000;
 const SCENE: &str = "embedded randomised docking scene";
 /// The directory layout written (see the module's documentation); `dataset.json` records it,
 /// and a directory of another layout is refused. 1: images, `yolo/` labels and COCO ids
@@ -262,7 +265,8 @@ pub fn prepare(config: &DatasetConfig) -> Result<(), RenderError> {
 }
 
 /// [`prepare`] for a dataset of `base` (`None`: the embedded scene); a directory holding
-/// another scene's dataset is refused.
+/// another scene's dataset is refused, and so is a file system without room for the frames
+/// still to write.
 pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<(), RenderError> {
     if !(1..=MAX_FRAMES).contains(&config.frames) {
         return Err(RenderError::InvalidArgument(format!(
@@ -271,6 +275,17 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         )));
     }
     let out = &config.out;
+    let missing = config
+        .shard
+        .frames(config.frames)
+        .filter(|&index| !record_path(out, index).exists())
+        .count() as u64;
+    lagoon_output::require_space(
+        out,
+        FRAME_BYTES.saturating_mul(missing),
+        &format!("{missing} frames"),
+    )
+    .map_err(RenderError::NoSpace)?;
     create_layout(out)?;
     let id = DatasetId::new(config, base);
     match DatasetId::load(out)? {
