@@ -27,6 +27,7 @@ use crate::closed_loop::{
     self, Interruptible, LoopError, LoopIo, LoopParams, ObserverError, SampleTruth, load_detector,
 };
 use crate::scenario::Scenario;
+use lagoon_fields::{FieldError, check};
 use lagoon_vessels::docking::{Failure, ParameterSet, Phase};
 
 /// How far the camera and vision find a cap on their own (m): the far edge of the region of
@@ -53,6 +54,58 @@ pub struct CampaignRanges {
     pub max_hs_m: f32,
     pub max_wind_m_s: f32,
     pub max_current_m_s: f32,
+}
+
+/// Start distances a campaign may draw (m).
+pub const DISTANCE_LIMITS_M: (f32, f32) = (0.5, 30.0);
+/// Sun azimuths relative to the approach a campaign may draw (degrees).
+pub const SUN_RELATIVE_LIMITS_DEG: (f32, f32) = (-180.0, 180.0);
+/// Largest reported-fix error (m).
+pub const MAX_REPORTED_ERROR_M: f32 = 10.0;
+/// Most trials of one campaign.
+pub const MAX_TRIALS: u32 = 100_000;
+
+/// `Err` naming `field` unless `lo ≤ a ≤ b ≤ hi`, all finite.
+pub fn check_range(
+    field: &str,
+    (a, b): (f32, f32),
+    (lo, hi): (f32, f32),
+) -> Result<(), FieldError> {
+    check(
+        a.is_finite() && b.is_finite() && lo <= a && a <= b && b <= hi,
+        field,
+        || format!("{lo} ≤ min ≤ max ≤ {hi}, got {a} {b}"),
+    )
+}
+
+impl CampaignRanges {
+    /// Checks every range; the field path and what was expected.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        if let Some(d) = self.distance_m {
+            check_range("distance_m", d, DISTANCE_LIMITS_M)?;
+        }
+        if let Some(level) = self.sea_level {
+            check_range("sea_level", level, (0.0, 1.0))?;
+        }
+        check_range(
+            "sun_relative_deg",
+            self.sun_relative_deg,
+            SUN_RELATIVE_LIMITS_DEG,
+        )?;
+        if let Some(e) = self.reported_error_m {
+            check_range("reported_error_m", (e, e), (0.0, MAX_REPORTED_ERROR_M))?;
+        }
+        let f = self.night_fraction;
+        check_range("night_fraction", (f, f), (0.0, 1.0))?;
+        for (field, v, hi) in [
+            ("max_hs_m", self.max_hs_m, 5.0),
+            ("max_wind_m_s", self.max_wind_m_s, 50.0),
+            ("max_current_m_s", self.max_current_m_s, 5.0),
+        ] {
+            check_range(field, (v, v), (0.0, hi))?;
+        }
+        Ok(())
+    }
 }
 
 impl Default for CampaignRanges {
@@ -273,9 +326,22 @@ impl Campaign {
         Ok(((d - 0.5).max(1.0), (d + 0.5).max(1.0)))
     }
 
-    /// Checks that every trial can be run: a base with an aPad and an aMussel, and start
-    /// distances within the vision's reach unless the aPad is told where to look.
+    /// Checks that every trial can be run: a valid base with an aPad and an aMussel,
+    /// settings and ranges within their limits (a campaign read back from a manifest is
+    /// checked as one built from the command line), and start distances within the
+    /// vision's reach unless the aPad is told where to look.
     pub fn validate(&self) -> Result<(), CampaignError> {
+        let invalid = |e: FieldError| CampaignError::Invalid(e);
+        self.base
+            .validate()
+            .map_err(|e| invalid(e.within("base")))?;
+        self.ranges
+            .validate()
+            .map_err(|e| invalid(e.within("ranges")))?;
+        check((1..=MAX_TRIALS).contains(&self.trials), "trials", || {
+            format!("1 to {MAX_TRIALS} trials, got {}", self.trials)
+        })
+        .map_err(invalid)?;
         let (_, far) = self.distance_range_m()?;
         if far > VISION_RANGE_M && self.ranges.reported_error_m.is_none() {
             return Err(CampaignError::OutOfReach { far_m: far });
@@ -540,6 +606,8 @@ fn hull_contact_outside_dock(s: &SampleTruth, dock: usize) -> bool {
 pub enum CampaignError {
     #[error("a docking campaign needs {0} in its scenario")]
     Shape(&'static str),
+    #[error("campaign `{}`: expected {}", .0.path, .0.expected)]
+    Invalid(FieldError),
     #[error(
         "trials start up to {far_m:.1} m away, beyond the ≈ {VISION_RANGE_M} m the camera \
          reaches on its own: give the aPad a reported fix (--reported-error-m) or shorter \

@@ -5,6 +5,7 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod dock_log;
+pub mod error_text;
 pub mod foxglove_log;
 pub mod invariants;
 pub mod merge;

@@ -17,17 +17,10 @@ pyo3::create_exception!(
     "An error of the Lagoon library; its message is the one the `lagoon` command prints."
 );
 
-/// `error` as a [`LagoonError`] whose message is the error and its sources joined by ": ",
-/// as the `lagoon` command prints it (`error: {error:#}`).
+/// `error` as a [`LagoonError`] whose message is the line the `lagoon` command prints: the
+/// error and its causes, each once ([`lagoon::error_text::one_line`]).
 pub(crate) fn to_py(error: &(dyn std::error::Error + 'static)) -> PyErr {
-    let mut message = error.to_string();
-    let mut source = error.source();
-    while let Some(s) = source {
-        message.push_str(": ");
-        message.push_str(&s.to_string());
-        source = s.source();
-    }
-    LagoonError::new_err(message)
+    LagoonError::new_err(lagoon::error_text::one_line(error))
 }
 
 /// Locks `m`, also after a panic elsewhere (the data is whole: every change is one call).

@@ -133,9 +133,15 @@ impl Journal {
     pub fn open(dir: &Path, manifest: &Manifest, restart: bool) -> Result<Self, JournalError> {
         let manifest_path = dir.join(MANIFEST);
         let path = dir.join(TRIALS);
-        match read_manifest(&manifest_path)? {
-            Some(existing) if !restart => check_same(dir, &existing, manifest)?,
-            _ => {
+        // With `restart` an unreadable manifest is replaced, not read.
+        let existing = if restart {
+            None
+        } else {
+            read_manifest(&manifest_path)?
+        };
+        match existing {
+            Some(existing) => check_same(dir, &existing, manifest)?,
+            None => {
                 remove_campaign_files(dir)?;
                 let json =
                     serde_json::to_vec_pretty(manifest).map_err(|e| JournalError::Parse {
@@ -181,15 +187,30 @@ impl Journal {
     }
 }
 
+/// Reads a manifest, checked as a campaign and shard from the command line are.
 fn read_manifest(path: &Path) -> Result<Option<Manifest>, JournalError> {
+    let invalid = |line: usize, message: String| JournalError::Parse {
+        path: path.to_path_buf(),
+        line,
+        message: format!("{message} (start the campaign over with --restart)"),
+    };
     match fs::read(path) {
-        Ok(bytes) => serde_json::from_slice(&bytes)
-            .map(Some)
-            .map_err(|e| JournalError::Parse {
-                path: path.to_path_buf(),
-                line: e.line(),
-                message: e.to_string(),
-            }),
+        Ok(bytes) => {
+            let manifest: Manifest =
+                serde_json::from_slice(&bytes).map_err(|e| invalid(e.line(), e.to_string()))?;
+            let Shard { index, count } = manifest.shard;
+            if index >= count {
+                return Err(invalid(
+                    0,
+                    format!("shard {index}/{count}: expected i/N with 0 ≤ i < N"),
+                ));
+            }
+            manifest
+                .campaign
+                .validate()
+                .map_err(|e| invalid(0, e.to_string()))?;
+            Ok(Some(manifest))
+        }
         Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
         Err(e) => Err(io_error(path)(e)),
     }

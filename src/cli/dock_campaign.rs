@@ -8,7 +8,8 @@ use anyhow::Context;
 use clap::Args;
 use lagoon::campaign::journal::{self, Journal, Manifest, Shard};
 use lagoon::campaign::{
-    Campaign, CampaignError, CampaignRanges, CampaignReport, Tally, run_trials,
+    Campaign, CampaignError, CampaignRanges, CampaignReport, DISTANCE_LIMITS_M,
+    MAX_REPORTED_ERROR_M, MAX_TRIALS, SUN_RELATIVE_LIMITS_DEG, Tally, check_range, run_trials,
 };
 use lagoon::merge::{MergeManifest, MergedShard};
 use lagoon::output::{prepare_dir, write_atomic};
@@ -75,19 +76,21 @@ pub struct DockCampaignArgs {
     json: bool,
 }
 
-/// A `[min, max]` pair from the command line, checked against `[lo, hi]`.
-fn range(flag: &str, v: &[f32], lo: f32, hi: f32) -> anyhow::Result<(f32, f32)> {
-    let (a, b) = (v[0], v[1]);
-    anyhow::ensure!(
-        a.is_finite() && b.is_finite() && lo <= a && a <= b && b <= hi,
-        "{flag}: expected {lo} ≤ min ≤ max ≤ {hi}, got {a} {b}"
-    );
-    Ok((a, b))
+/// A `[min, max]` pair from the command line, checked against `limits`.
+fn range(flag: &str, v: &[f32], limits: (f32, f32)) -> anyhow::Result<(f32, f32)> {
+    let pair = (v[0], v[1]);
+    check_range(flag, pair, limits)
+        .map_err(|e| anyhow::anyhow!("{flag}: expected {}", e.expected))?;
+    Ok(pair)
 }
 
 /// The campaign the arguments describe, checked before any work starts.
 fn campaign(args: &DockCampaignArgs) -> anyhow::Result<Campaign> {
-    anyhow::ensure!(args.trials > 0, "--trials: expected at least 1");
+    anyhow::ensure!(
+        (1..=MAX_TRIALS).contains(&args.trials),
+        "--trials: expected 1 to {MAX_TRIALS}, got {}",
+        args.trials
+    );
     anyhow::ensure!(
         (1..=64).contains(&args.jobs),
         "--jobs: expected 1 to 64, got {}",
@@ -96,23 +99,27 @@ fn campaign(args: &DockCampaignArgs) -> anyhow::Result<Campaign> {
     let distance_m = args
         .distance_m
         .as_deref()
-        .map(|v| range("--distance-m", v, 0.5, 30.0))
+        .map(|v| range("--distance-m", v, DISTANCE_LIMITS_M))
         .transpose()?;
     let sea_level = args
         .sea_level
         .as_deref()
-        .map(|v| range("--sea-level", v, 0.0, 1.0))
+        .map(|v| range("--sea-level", v, (0.0, 1.0)))
         .transpose()?;
     anyhow::ensure!(
         args.reported_error_m
-            .is_none_or(|e| e.is_finite() && (0.0..=10.0).contains(&e)),
-        "--reported-error-m: expected 0 to 10 m"
+            .is_none_or(|e| e.is_finite() && (0.0..=MAX_REPORTED_ERROR_M).contains(&e)),
+        "--reported-error-m: expected 0 to {MAX_REPORTED_ERROR_M} m"
     );
     anyhow::ensure!(
         !args.sun_side || args.reported_error_m.is_some(),
         "--sun-side: needs --reported-error-m (the side is chosen from the reported fix)"
     );
-    let sun_relative_deg = range("--sun-relative-deg", &args.sun_relative_deg, -180.0, 180.0)?;
+    let sun_relative_deg = range(
+        "--sun-relative-deg",
+        &args.sun_relative_deg,
+        SUN_RELATIVE_LIMITS_DEG,
+    )?;
     anyhow::ensure!(
         (0.0..=1.0).contains(&args.night_fraction),
         "--night-fraction: expected 0 to 1, got {}",

@@ -53,43 +53,8 @@ pub fn violated(v: &impl std::fmt::Display, out: &std::path::Path) -> anyhow::Er
     .into()
 }
 
-/// `error` and its causes as one line, `outer: cause: …`, each cause given once: a cause
-/// whose text its outer message already holds (as `thiserror`'s `{0}` and `{source}` do)
-/// is not repeated.
+/// `error` and its causes as one line, each said once ([`lagoon::error_text::one_line`]).
 pub fn describe(error: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in error.chain() {
-        let text = cause.to_string();
-        if line.contains(&text) {
-            continue;
-        }
-        if !line.is_empty() {
-            line.push_str(": ");
-        }
-        line.push_str(&text);
-    }
-    line
-}
-
-#[cfg(test)]
-mod tests {
-    use super::describe;
-
-    #[derive(Debug, thiserror::Error)]
-    #[error("Foxglove log: {0}")]
-    struct Wrapper(#[source] std::io::Error);
-
-    #[test]
-    fn each_cause_is_said_once() {
-        let io = || std::io::Error::from(std::io::ErrorKind::StorageFull);
-        // A cause repeated inside its wrapper's text, and again by context.
-        let error = anyhow::Error::new(Wrapper(io())).context("writing out/dock.mcap");
-        assert_eq!(
-            describe(&error),
-            format!("writing out/dock.mcap: Foxglove log: {}", io())
-        );
-        // Causes the outer text does not hold are all kept, in order.
-        let error = anyhow::Error::new(io()).context("reading x.ron");
-        assert_eq!(describe(&error), format!("reading x.ron: {}", io()));
-    }
+    let error: &(dyn std::error::Error + 'static) = error.as_ref();
+    lagoon::error_text::one_line(error)
 }

@@ -163,13 +163,22 @@ impl DatasetId {
         }
     }
 
-    /// Reads `dir/dataset.json`; `None` when there is none.
+    /// Reads `dir/dataset.json`; `None` when there is none. A frame count outside
+    /// `1..=MAX_FRAMES` is refused.
     pub fn load(dir: &Path) -> Result<Option<Self>, RenderError> {
         let path = dir.join(ID_FILE);
         match fs::read(&path) {
-            Ok(bytes) => serde_json::from_slice(&bytes)
-                .map(Some)
-                .map_err(json_err(&path)),
+            Ok(bytes) => {
+                let id: Self = serde_json::from_slice(&bytes).map_err(json_err(&path))?;
+                if !(1..=MAX_FRAMES).contains(&id.frames) {
+                    return Err(RenderError::InvalidArgument(format!(
+                        "{}: `frames` must be in 1..={MAX_FRAMES}, got {}",
+                        path.display(),
+                        id.frames
+                    )));
+                }
+                Ok(Some(id))
+            }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(e) => Err(RenderError::io(&path, e)),
         }
