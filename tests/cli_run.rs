@@ -337,4 +337,52 @@ fn arguments_that_would_mislead_are_refused() {
         ],
         "--reported-error-m",
     );
+    refused(
+        &[
+            "dock-campaign",
+            "--scenario",
+            calm,
+            "--trials",
+            "100001",
+            "--out",
+            out,
+        ],
+        "--trials: expected 1 to 100000",
+    );
+    // An --out that is a file is named as one, by every command that writes a directory.
+    std::fs::create_dir_all(out).unwrap();
+    let file = std::path::Path::new(out).join("a-file");
+    std::fs::write(&file, b"").unwrap();
+    let file = file.to_str().unwrap();
+    let venice = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/scenarios/venice-baseline.ron"
+    );
+    for args in [
+        &["run", "--seconds", "1", "--out", file][..],
+        &["dock", "--out", file],
+        &[
+            "mission",
+            "--scenario",
+            venice,
+            "--method",
+            "greedy",
+            "--seed",
+            "1",
+            "--out",
+            file,
+        ],
+        &[
+            "benchmark-planners",
+            "--scenario",
+            venice,
+            "--seeds",
+            "1",
+            "--out",
+            file,
+        ],
+        &["dataset", "--frames", "1", "--seed", "1", "--out", file],
+    ] {
+        refused(args, "is a file, not a directory");
+    }
 }

@@ -155,6 +155,15 @@ impl CsvFile {
 
 /// Creates `dir` if needed and checks that a file can be written in it, before any work.
 pub fn prepare_dir(dir: &Path) -> io::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(io::Error::new(
+            io::ErrorKind::AlreadyExists,
+            format!(
+                "{} is a file, not a directory: choose another --out",
+                dir.display()
+            ),
+        ));
+    }
     fs::create_dir_all(dir).map_err(|e| {
         io::Error::new(
             e.kind(),
@@ -337,5 +346,11 @@ mod tests {
             "{err}"
         );
         assert!(AtomicFile::create(Path::new("/")).is_err(), "no file name");
+        let dir = scratch("a-file");
+        let file = dir.join("out");
+        fs::write(&file, b"").expect("file");
+        let err = prepare_dir(&file).unwrap_err().to_string();
+        assert!(err.contains("is a file, not a directory"), "{err}");
+        fs::remove_dir_all(dir).expect("clean up");
     }
 }

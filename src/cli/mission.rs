@@ -25,9 +25,10 @@ use lagoon_planner::scenario::PlannerScenario;
 use serde_json::json;
 
 use super::exit;
-use super::planner::{create_out, write_atomic, write_csv, write_mission_csvs};
+use super::planner::{write_atomic, write_csv, write_mission_csvs};
 use lagoon::dock_log::phase_name;
 use lagoon::mission::physics::DockingAttempt;
+use lagoon::output::prepare_dir;
 
 #[derive(Args)]
 pub struct MissionArgs {
@@ -140,7 +141,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         if args.fidelity == Fidelity::Pixels {
             scenario.check_renderable(&origin)?;
         }
-        create_out(&args.out)?;
+        prepare_dir(&args.out)?;
         run_world(
             &scenario,
             planner,
@@ -160,7 +161,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         if let Some(m) = args.mission_s {
             s.mission.mission_s = mission_length(m)?;
         }
-        create_out(&args.out)?;
+        prepare_dir(&args.out)?;
         mission::run_des(&s, method, args.seed)?
     };
     report(&run, &scenario_name(&text, &origin), args)

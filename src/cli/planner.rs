@@ -175,11 +175,6 @@ fn load(path: &Path) -> anyhow::Result<PlannerScenario> {
     Ok(PlannerScenario::load(path)?)
 }
 
-pub(super) fn create_out(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("creating output directory {}", dir.display()))
-}
-
 fn heuristic_name(h: Option<Heuristic>) -> &'static str {
     h.map_or("de", Heuristic::name)
 }
@@ -254,7 +249,7 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
             );
         }
     }
-    create_out(&args.out)?;
+    output::prepare_dir(&args.out)?;
     let seeds: Vec<u64> = (args.first_seed..end)
         .filter(|seed| {
             args.shard.is_none_or(|sh| {
@@ -471,7 +466,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, json: bool) -> anyhow::Result<()> {
     }
     let s = &job.planner;
     let b = summarise(s.name.clone(), seeds, &methods, runs);
-    create_out(out)?;
+    output::prepare_dir(out)?;
     write_reports(s, &b, out, job.fidelity)?;
     let merged = dirs
         .iter()

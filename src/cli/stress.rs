@@ -24,7 +24,8 @@ use serde_json::json;
 
 use super::exit;
 use super::mission::{measurement_model, parse_method, renderers_and_detectors};
-use super::planner::{create_out, write_atomic};
+use super::planner::write_atomic;
+use lagoon::output::prepare_dir;
 
 #[derive(Args)]
 pub struct StressArgs {
@@ -113,7 +114,7 @@ pub fn run(args: &StressArgs) -> anyhow::Result<()> {
     let live = args.live.live()?;
     let bounds = scenario.invariants;
     scenario.watch = true;
-    create_out(&args.out)?;
+    prepare_dir(&args.out)?;
     let activity = if scenario.mission.is_some() {
         Activity::Mission
     } else {

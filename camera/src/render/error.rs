@@ -25,9 +25,10 @@ pub enum RenderError {
     /// A dataset argument is out of range.
     #[error("invalid dataset argument: {0}")]
     InvalidArgument(String),
-    /// The output's file system has too little space for the run (its message names it).
+    /// The output directory cannot take the run: a file, unwritable, or on a file system
+    /// with too little space (the message names it).
     #[error("{0}")]
-    NoSpace(std::io::Error),
+    OutputDir(std::io::Error),
     /// A file could not be read or written.
     #[error("{}: {error}", path.display())]
     Io {

@@ -294,7 +294,7 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
         FRAME_BYTES.saturating_mul(missing),
         &format!("{missing} frames"),
     )
-    .map_err(RenderError::NoSpace)?;
+    .map_err(RenderError::OutputDir)?;
     create_layout(out)?;
     let id = DatasetId::new(config, base);
     match DatasetId::load(out)? {
@@ -314,6 +314,7 @@ pub fn prepare_from(config: &DatasetConfig, base: Option<&SceneBase>) -> Result<
 
 /// Creates the dataset's directories under `out`, removing an interrupted write's leftovers.
 fn create_layout(out: &Path) -> Result<(), RenderError> {
+    lagoon_output::prepare_dir(out).map_err(RenderError::OutputDir)?;
     for sub in SUBDIRS {
         let dir = out.join(sub);
         fs::create_dir_all(&dir).map_err(|e| RenderError::io(&dir, e))?;
