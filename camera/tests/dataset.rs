@@ -303,7 +303,10 @@ fn bad_arguments_fail_before_any_work() {
         Err(RenderError::InvalidArgument(_))
     ));
     let unwritable = config(Path::new("/proc/lagoon-no-such-dir"), Shard::ALL);
-    assert!(matches!(prepare(&unwritable), Err(RenderError::OutputDir(_))));
+    assert!(matches!(
+        prepare(&unwritable),
+        Err(RenderError::OutputDir(_))
+    ));
     let taken = scratch("taken");
     prepare(&config(&taken, Shard::ALL)).expect("fresh");
     let other_seed = DatasetConfig {
