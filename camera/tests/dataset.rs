@@ -109,13 +109,11 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
     let mut one = RenderPool::new(KinectModel::default(), 1).expect("renderer");
     let never = AtomicBool::new(false);
     let single = scratch("single");
-    let s = generate(
-        &config(&single, Shard::ALL),
-        &mut renderer,
-        &never,
-        &mut |_| {},
-    )
-    .expect("single run");
+    let whole = config(&single, Shard::ALL);
+    let run_single = |pool: &mut RenderPool, what: &str| {
+        generate(&whole, pool, &never, &mut |_| {}).expect(what)
+    };
+    let s = run_single(&mut renderer, "single run");
     assert_eq!((s.written, s.skipped, s.finalised), (8, 0, true));
     let reference = tree(&single);
     for name in [
@@ -199,13 +197,7 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
         .cloned()
         .expect("record");
     std::fs::remove_file(single.join(&record)).expect("remove");
-    let s = generate(
-        &config(&single, Shard::ALL),
-        &mut renderer,
-        &never,
-        &mut |_| {},
-    )
-    .expect("resume");
+    let s = run_single(&mut renderer, "resume");
     assert_eq!((s.written, s.skipped), (1, 7));
     assert!(tree(&single) == reference, "a resumed run differs");
 
@@ -225,13 +217,7 @@ fn datasets_repeat_shards_merge_and_reruns_resume() {
     std::fs::write(single.join(&image), &bytes[..bytes.len() / 2]).expect("truncate");
     std::fs::remove_file(single.join(nth("voc", "xml", 3))).expect("remove");
     std::fs::write(single.join(nth("labels", "txt", 5)), "0 0.5 0.5 0.1 0.1\n").expect("edit");
-    let s = generate(
-        &config(&single, Shard::ALL),
-        &mut renderer,
-        &never,
-        &mut |_| {},
-    )
-    .expect("resume");
+    let s = run_single(&mut renderer, "resume");
     assert_eq!((s.written, s.skipped, s.restored), (3, 5, 3));
     assert!(tree(&single) == reference, "a restored run differs");
 
