@@ -634,3 +634,42 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
         run.attempts
     );
 }
+
+/// An aPad whose own battery runs out is reported once, when it happens: an event `flat`
+/// (aMussel 0, the aPad's charge), which a healthy aPad never logs.
+#[test]
+fn an_apad_whose_battery_runs_out_is_reported_stranded() {
+    let flat_events = |charge: f32| -> Vec<Event> {
+        let s = scenario("one-amussel.ron");
+        let mission = s.mission.as_ref().expect("a mission");
+        let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
+        physical.apads[0].battery.charge = charge;
+        let sim = physical.build(Path::new("."), "test").expect("builds");
+        let part = lagoon_planner::partition::partition(mission, &start.homes, &start.batteries, 3)
+            .expect("partition");
+        let agents =
+            lagoon_planner::mission::zone_agents(mission, &part, &start.homes, GREEDY, 3, 0);
+        let kit = MeasuredKit::new(&s, model());
+        let mut m = lagoon::mission::physics::PhysicsMission::new(
+            mission,
+            sim,
+            kit,
+            (&start, part),
+            agents,
+        );
+        while m.time_s() < 120.0 && m.tick().expect("ticks") {}
+        m.view()
+            .events
+            .iter()
+            .filter(|e| e.kind == "flat")
+            .cloned()
+            .collect()
+    };
+    // 0.2 % of 207 Wh lasts about 45 s at the computer's and the Kinect's 32 W alone.
+    let flat = flat_events(0.002);
+    assert_eq!(flat.len(), 1, "{flat:?}");
+    let e = &flat[0];
+    assert_eq!((e.apad, e.amussel, e.battery), (1, 0, 0.0));
+    assert!((20.0..60.0).contains(&e.t_s), "flat at {} s", e.t_s);
+    assert!(flat_events(1.0).is_empty());
+}

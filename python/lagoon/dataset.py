@@ -35,7 +35,8 @@ class DetectorDataset(_Base):  # type: ignore[misc, valid-type]
     metadata)``: ``image`` the raw frame (``H × W × 3`` RGB or ``H × W`` IR uint8, the
     pixels of the PNG ``lagoon dataset --seed S`` writes, byte for byte), ``boxes`` from
     :func:`boxes_of`, ``metadata`` the frame's record (``records/NNNNNN.json``: index,
-    split, sensor, noise seed, scene parameters, every cap's label).
+    split, sensor, noise seed, scene parameters, every cap's label; without the ``files``
+    a record on disk lists, as nothing is written).
 
     ``scenario`` (a :class:`lagoon.Scenario` or a path) randomises around a scenario's
     world as ``lagoon dataset --scenario`` does. Frames are rendered as they are read, in

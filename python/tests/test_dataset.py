@@ -23,7 +23,12 @@ def test_frames_are_the_pngs_and_records_of_lagoon_dataset(tmp_path, lagoon_cli)
         assert image.dtype == np.uint8 and image.shape == png.shape
         np.testing.assert_array_equal(image, png)
         record = json.loads((tmp_path / f"records/{index:06}.json").read_text())
+        # On disk the record also lists the frame's files with their FNV-1a fingerprints.
+        files = record.pop("files")
         assert metadata == record
+        assert [f["path"] for f in files][0] == metadata["image"]
+        for f in files:
+            assert f["fingerprint"] == fnv1a((tmp_path / f["path"]).read_bytes()), f
         # The boxes are the YOLO file's caps.
         yolo = (tmp_path / metadata["image"].replace("images/", "labels/", 1)).with_suffix(".txt")
         assert len(boxes) == len(yolo.read_text().splitlines())
@@ -39,6 +44,14 @@ def test_a_scenario_dataset_matches_lagoon_dataset_scenario(tmp_path, lagoon_cli
     dataset = lagoon.DetectorDataset(3, 2, scenario=str(REPO / path))
     for image, _, metadata in dataset:
         np.testing.assert_array_equal(image, lagoon.read_png(str(tmp_path / metadata["image"])))
+
+
+def fnv1a(data: bytes) -> str:
+    """64-bit FNV-1a, as `lagoon_output::fingerprint` writes it."""
+    h = 0xCBF29CE484222325
+    for byte in data:
+        h = ((h ^ byte) * 0x100000001B3) & 0xFFFFFFFFFFFFFFFF
+    return f"{h:016x}"
 
 
 def digest(image) -> str:

@@ -319,6 +319,7 @@ fn write_dockings(attempts: &[DockingAttempt], path: &Path) -> anyhow::Result<()
 fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()> {
     let r = &run.result;
     let charged = r.events.iter().filter(|e| e.kind == "docked").count();
+    let stranded: Vec<_> = r.events.iter().filter(|e| e.kind == "flat").collect();
     let summary = json!({
         "scenario": name,
         "fidelity": run.fidelity,
@@ -333,6 +334,7 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         "cycles": r.cycles.len(),
         "charged": charged,
         "lost": r.events.iter().filter(|e| e.kind == "lost").map(|e| e.amussel).collect::<Vec<_>>(),
+        "stranded": stranded.iter().map(|e| json!({"apad": e.apad, "at_s": e.t_s})).collect::<Vec<_>>(),
         "docking_attempts": run.attempts.len(),
         "captures": run.attempts.iter().filter(|a| a.captured).count(),
         "mission_s": run.mission_s,
@@ -366,6 +368,12 @@ fn report(run: &MissionRun, name: &str, args: &MissionArgs) -> anyhow::Result<()
         run.wall_s,
         args.out.display()
     );
+    for e in &stranded {
+        eprintln!(
+            "warning: aPad {}'s own battery ran out at {:.0} s; it could neither move nor charge from then on",
+            e.apad, e.t_s
+        );
+    }
     if args.json {
         println!("{summary}");
     }

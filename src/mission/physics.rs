@@ -206,6 +206,8 @@ struct ApadRun<'a, E: Eyes> {
     /// The aMussels this aPad knows it holds, and in which dock: its own record, from
     /// the slot sensors and the aMussels' reports ([`Task::Identify`]).
     held: Vec<(u32, usize)>,
+    /// When its own battery gauge first read empty (s): an event `flat`.
+    flat_s: Option<f64>,
 }
 
 /// How docking is set up for one attempt: the loop's parameters for aPad `apad_id` and
@@ -274,6 +276,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 last_estimate: a.estimate().position_m,
                 last_moving_s: a.moving_s(),
                 held: Vec::new(),
+                flat_s: None,
             })
             .collect();
         Self {
@@ -328,6 +331,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         self.hear();
         for p in 0..self.apads.len() {
             self.log_movement(p);
+            self.log_flat(p);
             // Orders that end at once follow each other within the tick, a bounded number.
             for _ in 0..MAX_ORDERS_PER_TICK {
                 if let Some(outcome) = self.apads[p].outcome.take() {
@@ -426,6 +430,22 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         }
         run.last_estimate = now;
         run.last_moving_s = moving;
+    }
+
+    /// An event `flat` the first tick aPad `p`'s own battery reads empty.
+    fn log_flat(&mut self, p: usize) {
+        let charge = self.sim.fleet.apads()[p].battery().charge();
+        if self.apads[p].flat_s.is_none() && charge <= 0.0 {
+            let t_s = self.time_s();
+            self.apads[p].flat_s = Some(t_s);
+            self.events.push(Event {
+                t_s,
+                apad: self.apads[p].id.0,
+                kind: "flat",
+                amussel: 0,
+                battery: f64::from(charge),
+            });
+        }
     }
 
     fn event(&mut self, p: usize, kind: &'static str, amussel: u32) {

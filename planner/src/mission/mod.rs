@@ -157,8 +157,9 @@ pub struct Event {
     /// `surfaced` (the aPad departs for it, only with `surface_on_departure`), `docked`
     /// (docking finished; charging starts) or `undocked` (released at home; it senses again
     /// `undock_s` later); on the physical testbed also `lost` (docking failed three times in
-    /// a row) and `shed` (a neighbour caught instead of the aMussel the aPad went for, let go
-    /// where it was caught).
+    /// a row), `shed` (a neighbour caught instead of the aMussel the aPad went for, let go
+    /// where it was caught) and `flat` (the aPad's own battery ran out: from then on it can
+    /// neither move nor charge; `amussel` is 0 and `battery` the aPad's).
     #[serde(deserialize_with = "event_kind")]
     pub kind: StaticName,
     /// aMussel id.
@@ -172,7 +173,7 @@ pub struct Event {
 pub type StaticName = &'static str;
 
 /// Every [`Event::kind`] a mission logs.
-pub const EVENT_KINDS: [&str; 5] = ["surfaced", "docked", "undocked", "lost", "shed"];
+pub const EVENT_KINDS: [&str; 6] = ["surfaced", "docked", "undocked", "lost", "shed", "flat"];
 
 /// A name read back as the `&'static str` of `known` it equals.
 fn static_name<'de, D: Deserializer<'de>>(

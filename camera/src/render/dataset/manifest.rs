@@ -66,11 +66,11 @@ impl FrameRecord {
     /// The record of frame `index` in the dataset directory `root`, if it is complete: its
     /// record reads and every file it lists is there, unchanged. `None` otherwise (never
     /// written, interrupted, truncated, deleted or edited), so the frame is rendered again.
-    pub fn load_intact(root: &Path, record_path: &Path) -> Option<(Self, Vec<u8>)> {
+    pub fn load_intact(root: &Path, record_path: &Path) -> Option<Self> {
         let bytes = std::fs::read(record_path).ok()?;
         let record: Self = serde_json::from_slice(&bytes).ok()?;
         (!record.files.is_empty() && record.files.iter().all(|f| f.is_intact(root)))
-            .then_some((record, bytes))
+            .then_some(record)
     }
 }
 
