@@ -129,12 +129,18 @@ fn summary(node: Child) -> Value {
     serde_json::from_str(stdout.lines().last().unwrap_or_default()).expect("its JSON summary")
 }
 
-/// `lagoon dock` on the calm scenario for 3 s, thresholder only, on `core` with `ros_args`.
-fn dock(core: &Roscore, out: &Path, ros_args: &[&str]) -> Output {
+/// `lagoon dock` on the calm scenario for `seconds`, thresholder only, on `core` with
+/// `ros_args`.
+fn dock(core: &Roscore, out: &Path, seconds: u32, ros_args: &[&str]) -> Output {
     let mut c = Command::new(env!("CARGO_BIN_EXE_lagoon"));
     c.args(["dock", "--scenario"])
         .arg(Path::new(ROOT).join("assets/scenarios/dock-calm.ron"))
-        .args(["--no-detector", "--duration-s", "3", "--out"])
+        .args([
+            "--no-detector",
+            "--duration-s",
+            &seconds.to_string(),
+            "--out",
+        ])
         .arg(out)
         .args(["--ros", &core.uri])
         .args(ros_args);
@@ -146,6 +152,59 @@ fn dock(core: &Roscore, out: &Path, ros_args: &[&str]) -> Output {
         "lagoon dock failed (not only 'not docked'):\n{stderr}"
     );
     output
+}
+
+/// Every `/vision/detections` message the node heard is the finds of `/vision/state` at the
+/// same stamp: one `Detection2D` per box (the thresholder's first, then the detector's),
+/// centre and size in raw-frame pixels of `apad/kinect_optical`, one hypothesis of class 0 with
+/// its score. Returns how many finds there were in all.
+fn detections_match_the_vision_state(s: &Value) -> usize {
+    let states = s["vision"].as_array().unwrap();
+    let detections = s["detections"].as_array().unwrap();
+    assert!(!detections.is_empty(), "no /vision/detections heard");
+    let mut finds = 0;
+    for d in detections {
+        let t = d["t"].as_u64().unwrap();
+        assert_eq!(d["frame"], "apad/kinect_optical");
+        let Some(state) = states.iter().find(|v| v["stamp_ns"].as_u64() == Some(t)) else {
+            continue;
+        };
+        let mut expected = Vec::new();
+        for (key, score) in [
+            ("threshold_box_raw_px", Some(1.0)),
+            ("detector_box_raw_px", state["detector_score"].as_f64()),
+        ] {
+            if let Some(b) = state[key].as_array() {
+                let b: Vec<f64> = b.iter().map(|v| v.as_f64().unwrap()).collect();
+                let centre = [(b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0];
+                expected.push((centre, [b[2] - b[0], b[3] - b[1]], score.unwrap()));
+            }
+        }
+        let got = d["finds"].as_array().unwrap();
+        assert_eq!(got.len(), expected.len(), "at {t} ns: {d} vs {state}");
+        for (g, (centre, size, score)) in got.iter().zip(expected) {
+            let close = |v: &Value, w: [f64; 2]| {
+                (0..2).all(|k| (v[k].as_f64().unwrap() - w[k]).abs() < 1e-3)
+            };
+            assert!(
+                close(&g["center"], centre) && close(&g["size"], size),
+                "{g} vs {state}"
+            );
+            assert_eq!(
+                (g["t"].as_u64(), g["frame"].as_str()),
+                (Some(t), Some("apad/kinect_optical"))
+            );
+            let results = g["results"].as_array().unwrap();
+            assert_eq!(results.len(), 1, "{g}");
+            assert_eq!(results[0][0], 0, "class id: {g}");
+            assert!(
+                (results[0][1].as_f64().unwrap() - score).abs() < 1e-6,
+                "{g}"
+            );
+            finds += 1;
+        }
+    }
+    finds
 }
 
 fn rows(out: &Path) -> Vec<csv::StringRecord> {
@@ -169,6 +228,7 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
         dock(
             &core,
             &dir,
+            3,
             &[
                 "--ros-control",
                 "external",
@@ -181,6 +241,8 @@ fn a_rospy_controller_drives_the_apad_in_lock_step_and_the_run_repeats() {
         logs.push(std::fs::read(dir.join("samples.csv")).unwrap());
     }
     assert_eq!(logs[0], logs[1], "lock step: the same samples.csv twice");
+    // (The cap is not yet in view in these 3 s: the arrays are empty, and typed all the same.)
+    detections_match_the_vision_state(&seen[0]);
 
     let s = &seen[0];
     let odom = s["odom"].as_array().unwrap();
@@ -289,15 +351,18 @@ fn a_free_running_lagoon_controlled_run_is_heard_and_waits_for_no_one() {
     let _one = one_at_a_time();
     let core = Roscore::start("core-free");
     let out = temp_dir("free");
-    let listener = node(&core, 5, None, &[]);
+    let listener = node(&core, 70, None, &[]);
     std::thread::sleep(Duration::from_secs(2));
     let wall = Instant::now();
-    dock(&core, &out, &["--realtime-factor", "1"]);
+    dock(&core, &out, 8, &["--realtime-factor", "2"]);
     let wall_s = wall.elapsed().as_secs_f64();
     let s = summary(listener);
-    assert!(wall_s >= 3.0, "paced at real time: {wall_s} s");
+    assert!(wall_s >= 4.0, "paced at twice real time: {wall_s} s");
+    // In 8 s the cap comes into view (33 finds when this was written).
+    let finds = detections_match_the_vision_state(&s);
+    assert!(finds >= 10, "{finds} finds on /vision/detections");
     let odom = s["odom"].as_array().unwrap();
-    assert_eq!(odom.len(), 5);
+    assert_eq!(odom.len(), 70);
     let rows = rows(&out);
     // Lagoon's own controller drove: its speed references are in the log.
     assert!(rows.iter().any(|r| !r[12].is_empty()));
@@ -318,6 +383,7 @@ fn an_external_controller_closes_the_shutter() {
     dock(
         &core,
         &out,
+        3,
         &["--ros-control", "external", "--realtime-factor", "0.5"],
     );
     let s = summary(listener);

@@ -42,9 +42,10 @@ pub mod topics {
     pub const PHASE: &str = "/docking/phase";
     /// `std_msgs/String`: the thresholder's and detector's finds and the tracker, as JSON.
     pub const VISION: &str = "/vision/state";
-    /// `vision_msgs/Detection2DArray` (ROS 2 bag): the finds, one `Detection2D` each (`id` the
-    /// source, class `amussel_cap`, the score), boxes in raw-frame pixels of
-    /// apad/kinect_optical.
+    /// `vision_msgs/Detection2DArray`: the finds, one `Detection2D` each, boxes in raw-frame
+    /// pixels of apad/kinect_optical. ROS 2 bag (vision_msgs 4.1): `id` the source, one
+    /// hypothesis of class `amussel_cap` with the score. Live ROS 1 (vision_msgs 0.0.2): one
+    /// hypothesis of id [`super::CAP_CLASS_ID`] with the score; the source is in [`VISION`].
     pub const DETECTIONS: &str = "/vision/detections";
     /// `sensor_msgs/BatteryState`: the aPad's pack, as its own gauge reads it.
     pub const BATTERY: &str = "/apad/battery";
@@ -124,6 +125,9 @@ pub struct Find {
 
 /// The class every find is of.
 pub const CAP_CLASS: &str = "amussel_cap";
+
+/// [`CAP_CLASS`] as ROS 1 vision_msgs' numeric class id (the vision has this one class).
+pub const CAP_CLASS_ID: i64 = 0;
 
 /// The aPad's own gauges at one tick: what its pack's gauge and its docks' sensors read.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]

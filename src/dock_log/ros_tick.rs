@@ -53,16 +53,19 @@ pub fn tick_state<'a>(sample: &LoopSample, frame: Option<&'a Frame>) -> TickStat
             world_from_optical: f.camera.world_from_optical.map(|c| c.map(f64::from)),
         }
     });
+    let time_ns = sim_ns(sample.time_s);
     let vision = json!({
+        "stamp_ns": time_ns,
         "sensor": match sample.sensor { Sensor::Rgb => "rgb", Sensor::Ir => "ir" },
         "threshold_box_raw_px": sample.vision.threshold_box,
         "detector_box_raw_px": sample.vision.detector_box,
+        "detector_score": sample.vision.detector_score,
         "tracked": sample.vision.tracked,
         "tracked_velocity": sample.vision.tracked_velocity,
         "tracked_variance": sample.vision.tracked_variance,
     });
     TickState {
-        time_ns: sim_ns(sample.time_s),
+        time_ns,
         apad_truth: planar(sample.truth.apad_m, sample.truth.heading_rad),
         estimate: planar(sample.estimate_m, sample.estimate_heading_rad),
         amussel_truth_m: sample.truth.nearest_amussel_m.map(f64::from),

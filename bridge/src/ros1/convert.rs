@@ -2,9 +2,12 @@
 
 use roslibrust::codegen::integral_types::Time;
 
-use super::msgs::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs};
+use super::msgs::{
+    geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs, vision_msgs,
+};
 use crate::tick::{
-    Battery, CameraView, IDENTITY_R, PlanarPose, TickState, frames, quaternion, yaw_quaternion,
+    Battery, CAP_CLASS_ID, CameraView, Find, IDENTITY_R, PlanarPose, TickState, frames, quaternion,
+    yaw_quaternion,
 };
 
 /// One tick's messages.
@@ -19,6 +22,7 @@ pub(super) struct Messages {
     pub speed_reference: Option<geometry_msgs::TwistStamped>,
     pub phase: std_msgs::String,
     pub vision: std_msgs::String,
+    pub detections: vision_msgs::Detection2DArray,
     pub battery: sensor_msgs::BatteryState,
     pub docks: std_msgs::String,
 }
@@ -99,6 +103,14 @@ impl Messages {
             vision: std_msgs::String {
                 data: tick.vision_json.clone(),
             },
+            detections: vision_msgs::Detection2DArray {
+                header: header(frames::OPTICAL),
+                detections: tick
+                    .finds
+                    .iter()
+                    .map(|f| detection(f, header(frames::OPTICAL)))
+                    .collect(),
+            },
             battery: battery(&tick.gauges.battery, header(frames::BASE)),
             docks: std_msgs::String {
                 data: serde_json::to_string(&tick.gauges.docks).unwrap_or_default(),
@@ -120,6 +132,32 @@ pub(super) fn planar(p: &PlanarPose) -> geometry_msgs::Pose {
             z: 0.0,
         },
         orientation: quat(yaw_quaternion(p.heading_rad)),
+    }
+}
+
+/// A find as a ROS 1 (vision_msgs 0.0.2) `Detection2D`: the box by its centre and size
+/// (raw-frame px), one hypothesis of class [`CAP_CLASS_ID`] with its score and no pose (the
+/// finds are in the image), no source image. ROS 1's `Detection2D` has no field for what
+/// found it; `/vision/state` says that.
+fn detection(find: &Find, header: std_msgs::Header) -> vision_msgs::Detection2D {
+    let [x0, y0, x1, y1] = find.box_raw_px;
+    vision_msgs::Detection2D {
+        header,
+        results: vec![vision_msgs::ObjectHypothesisWithPose {
+            id: CAP_CLASS_ID,
+            score: find.score,
+            pose: geometry_msgs::PoseWithCovariance::default(),
+        }],
+        bbox: vision_msgs::BoundingBox2D {
+            center: geometry_msgs::Pose2D {
+                x: (x0 + x1) / 2.0,
+                y: (y0 + y1) / 2.0,
+                theta: 0.0,
+            },
+            size_x: x1 - x0,
+            size_y: y1 - y0,
+        },
+        source_img: sensor_msgs::Image::default(),
     }
 }
 

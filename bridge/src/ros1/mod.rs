@@ -50,7 +50,7 @@ use roslibrust::ros1::{NodeHandle, Publisher};
 use thiserror::Error;
 
 use crate::tick::{TickState, topics};
-use msgs::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs};
+use msgs::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs, vision_msgs};
 
 /// Why the bridge failed.
 #[derive(Debug, Error)]
@@ -110,6 +110,7 @@ struct Publishers {
     speed_reference: Publisher<geometry_msgs::TwistStamped>,
     phase: Publisher<std_msgs::String>,
     vision: Publisher<std_msgs::String>,
+    detections: Publisher<vision_msgs::Detection2DArray>,
     battery: Publisher<sensor_msgs::BatteryState>,
     docks: Publisher<std_msgs::String>,
 }
@@ -162,6 +163,7 @@ impl Ros1Bridge {
                 speed_reference: advertise!(topics::SPEED_REFERENCE),
                 phase: advertise!(topics::PHASE),
                 vision: advertise!(topics::VISION),
+                detections: advertise!(topics::DETECTIONS),
                 battery: advertise!(topics::BATTERY),
                 docks: advertise!(topics::DOCKS),
             })
@@ -213,6 +215,7 @@ impl Ros1Bridge {
             }
             publish!(p.phase, &m.phase, topics::PHASE);
             publish!(p.vision, &m.vision, topics::VISION);
+            publish!(p.detections, &m.detections, topics::DETECTIONS);
             publish!(p.battery, &m.battery, topics::BATTERY);
             publish!(p.docks, &m.docks, topics::DOCKS);
             // Last: a lock-step controller answers the odometry, so it must find the rest
