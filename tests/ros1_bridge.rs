@@ -402,41 +402,46 @@ fn an_external_controller_closes_the_shutter() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// `lagoon run --ros`: a rospy node sends aPad 1 a goal 3 m north; the aPad goes there (its
-/// logged true track ends within 0.5 m of it), and the node hears its odometry (world →
-/// apad_1/base_link, stamped every 100 ms of simulated time exactly), its true pose, its
-/// battery, the clock and every tracked body's frame on /tf.
-#[test]
-fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
-    let _one = one_at_a_time();
-    let core = Roscore::start("core-run");
-    let out = temp_dir("run");
-    let mut c = Command::new("/usr/bin/python3");
-    c.arg(Path::new(ROOT).join("scripts/interop/ros1_fleet_driver.py"))
-        .args([
-            "--apad",
-            "1",
-            "--goal",
-            "0",
-            "3",
-            "--count",
-            "150",
-            "--timeout",
-            "120",
-        ]);
-    core.env(&mut c);
-    let mut driver = c
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)");
-    let mut stdout = std::io::BufReader::new(driver.stdout.take().unwrap());
-    let mut line = String::new();
-    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
-    assert_eq!(line.trim(), "ready", "the node did not start");
+/// `scripts/interop/ros1_fleet_driver.py` with `args`, started and ready.
+struct FleetDriver {
+    child: Child,
+    stdout: std::io::BufReader<std::process::ChildStdout>,
+}
 
+impl FleetDriver {
+    fn start(core: &Roscore, args: &[&str]) -> Self {
+        let mut c = Command::new("/usr/bin/python3");
+        c.arg(Path::new(ROOT).join("scripts/interop/ros1_fleet_driver.py"))
+            .args(args)
+            .args(["--timeout", "120"]);
+        core.env(&mut c);
+        let mut child = c
+            .stdout(Stdio::piped())
+            .spawn()
+            .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)");
+        let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+        let mut line = String::new();
+        std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+        assert_eq!(line.trim(), "ready", "the node did not start");
+        Self { child, stdout }
+    }
+
+    /// Its JSON summary, once it has exited.
+    fn summary(mut self) -> Value {
+        let mut rest = String::new();
+        std::io::Read::read_to_string(&mut self.stdout, &mut rest).unwrap();
+        assert!(self.child.wait().unwrap().success(), "the node failed");
+        serde_json::from_str(rest.lines().last().unwrap_or_default()).unwrap()
+    }
+}
+
+/// `lagoon run --ros` on `core` with `args`, into `out`.
+fn lagoon_run(core: &Roscore, out: &Path, args: &[&str]) {
     let mut run = Command::new(env!("CARGO_BIN_EXE_lagoon"));
-    run.args(["run", "--seconds", "20", "--realtime-factor", "4", "--out"])
-        .arg(&out)
+    run.arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(out)
         .args(["--ros", &core.uri]);
     core.env(&mut run);
     let output = run.output().unwrap();
@@ -445,20 +450,37 @@ fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
         "lagoon run --ros failed:\n{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
-    assert!(driver.wait().unwrap().success(), "the node failed");
-    let s: Value = serde_json::from_str(rest.lines().last().unwrap_or_default()).unwrap();
+}
 
-    // The aPad went to the goal: its last logged true position is near (0, 3).
-    let rows: Vec<csv::StringRecord> = csv::Reader::from_path(out.join("trajectory.csv"))
+/// aPad 1's rows of a run's `trajectory.csv`.
+fn apad_track(out: &Path) -> Vec<[f64; 2]> {
+    csv::Reader::from_path(out.join("trajectory.csv"))
         .unwrap()
         .records()
         .map(Result::unwrap)
         .filter(|r| &r[1] == "apad1")
-        .collect();
-    let last = rows.last().unwrap();
-    let (x, y): (f64, f64) = (last[2].parse().unwrap(), last[3].parse().unwrap());
+        .map(|r| [r[2].parse().unwrap(), r[3].parse().unwrap()])
+        .collect()
+}
+
+/// `lagoon run --ros`: a rospy node sends aPad 1 a goal 3 m north; the aPad goes there (its
+/// logged true track ends within 0.5 m of it), and the node hears its odometry (world →
+/// apad_1/base_link, stamped every 100 ms of simulated time exactly), its true pose, its
+/// battery, aMussel 1's battery, the clock and every vessel's and tracked body's frame on /tf.
+#[test]
+fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
+    let _one = one_at_a_time();
+    let core = Roscore::start("core-run");
+    let out = temp_dir("run");
+    let driver = FleetDriver::start(
+        &core,
+        &["--apad", "1", "--goal", "0", "3", "--count", "150"],
+    );
+    lagoon_run(&core, &out, &["--seconds", "20", "--realtime-factor", "4"]);
+    let s = driver.summary();
+
+    // The aPad went to the goal: its last logged true position is near (0, 3).
+    let [x, y] = *apad_track(&out).last().unwrap();
     assert!(x.hypot(y - 3.0) < 0.5, "the aPad ended at ({x:.2}, {y:.2})");
 
     assert_eq!(s["odom_count"], 150, "{s}");
@@ -486,7 +508,7 @@ fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
         .collect();
     for frame in [
         "world->apad_1/base_link",
-        "world->amussel1",
+        "world->amussel_1",
         "world->buoy",
         "world->debris",
     ] {
@@ -496,5 +518,39 @@ fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
     assert_eq!(battery["frame"], "apad_1/base_link");
     let percentage = battery["percentage"].as_f64().unwrap();
     assert!(percentage > 0.0 && percentage <= 1.0, "{battery}");
+    let amussel = &s["amussel_battery"];
+    assert_eq!(amussel["frame"], "amussel_1");
+    let percentage = amussel["percentage"].as_f64().unwrap();
+    assert!(percentage > 0.0 && percentage <= 1.0, "{amussel}");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// `lagoon run --ros --lock-step`: a rospy node answers every one of aPad 1's 31 odometry
+/// messages (3 s at 10 Hz, both ends) with a 0.3 m/s surge; the run waits for each answer, so
+/// twice from the same seed gives the same `trajectory.csv`, and the aPad went forward.
+#[test]
+fn a_lock_step_physics_run_repeats_and_goes_where_it_was_driven() {
+    let _one = one_at_a_time();
+    let core = Roscore::start("core-run-lock");
+    let out = temp_dir("run-lock");
+    let mut logs = Vec::new();
+    for run in 0..2 {
+        let dir = out.join(format!("run{run}"));
+        let driver = FleetDriver::start(&core, &["--apad", "1", "--drive", "0.3", "--count", "31"]);
+        lagoon_run(
+            &core,
+            &dir,
+            &["--seconds", "3", "--lock-step", "--ros-timeout-s", "30"],
+        );
+        let s = driver.summary();
+        assert_eq!(s["odom_count"], 31, "{s}");
+        assert_eq!(s["last"]["t"], 3_000_000_000u64, "{s}");
+        logs.push(std::fs::read(dir.join("trajectory.csv")).unwrap());
+    }
+    assert_eq!(logs[0], logs[1], "lock step: the same trajectory.csv twice");
+    let track = apad_track(&out.join("run0"));
+    let (first, last) = (track[0], *track.last().unwrap());
+    let moved = (last[0] - first[0]).hypot(last[1] - first[1]);
+    assert!(moved > 0.3, "driven at 0.3 m/s for 3 s, moved {moved:.2} m");
     let _ = std::fs::remove_dir_all(&out);
 }

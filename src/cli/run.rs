@@ -8,7 +8,7 @@ use lagoon::output::prepare_dir;
 use lagoon::physics_run;
 use lagoon::ros_run::RosRun;
 use lagoon::scenario::{DEFAULT_SCENARIO, DEFAULT_SCENARIO_ORIGIN, Scenario};
-use lagoon_bridge::ros1::fleet::FleetBridge;
+use lagoon_bridge::ros1::fleet::{FleetBridge, FleetControl, FleetTopics};
 
 #[derive(Args)]
 pub struct RunArgs {
@@ -30,9 +30,16 @@ pub struct RunArgs {
     /// "ROS and robots").
     #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "MASTER_URI")]
     ros: Option<String>,
-    /// With --ros: simulated seconds per wall-clock second (default 1).
+    /// With --ros: simulated seconds per wall-clock second (default 1; not with --lock-step).
     #[arg(long)]
     realtime_factor: Option<f64>,
+    /// With --ros: wait, each logged step, for one command for every aPad, received after
+    /// that step was published (deterministic for a seed when the ROS nodes are).
+    #[arg(long)]
+    lock_step: bool,
+    /// With --lock-step: longest wait for the commands (wall-clock s).
+    #[arg(long, default_value_t = 10.0)]
+    ros_timeout_s: f64,
     /// With --ros: the speed an aPad sent to a /apad_<id>/goal goes at (m/s).
     #[arg(long, default_value_t = 0.5)]
     goal_speed_m_s: f32,
@@ -73,12 +80,23 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     );
     let period = (scenario.duration_s, scenario.log_rate_hz);
     let summary = match ros {
-        Some((master_uri, factor)) => {
+        Some((master_uri, control, factor)) => {
             let ids: Vec<u32> = sim.fleet.apads().iter().map(|a| a.id().0).collect();
-            let bridge = FleetBridge::connect(&master_uri, "lagoon", &ids)?;
+            let amussels: Vec<u32> = sim.fleet.amussels().iter().map(|m| m.id().0).collect();
+            let topics = FleetTopics {
+                apads: &ids,
+                amussels: &amussels,
+                records: &[],
+            };
+            let bridge = FleetBridge::connect(&master_uri, "lagoon", topics, control)?;
             println!(
-                "ROS 1: node /lagoon on {master_uri}, {} aPads driven by ROS",
-                ids.len()
+                "ROS 1: node /lagoon on {master_uri}, {} aPads driven by ROS{}",
+                ids.len(),
+                if factor.is_none() {
+                    ", in lock step"
+                } else {
+                    ""
+                }
             );
             let mut live = RosRun::new(bridge, factor, args.goal_speed_m_s);
             physics_run::run(&mut sim, period, &trajectory, &interrupt, |sim| {
@@ -124,24 +142,42 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The master's URI and the pace, when `--ros` was given; the flags checked.
-fn ros_params(args: &RunArgs) -> anyhow::Result<Option<(String, f64)>> {
+/// The master's URI, who drives and the pace (none in lock step), when `--ros` was given;
+/// the flags checked.
+fn ros_params(args: &RunArgs) -> anyhow::Result<Option<(String, FleetControl, Option<f64>)>> {
     let Some(uri) = &args.ros else {
         anyhow::ensure!(
-            args.realtime_factor.is_none(),
-            "--realtime-factor needs --ros"
+            args.realtime_factor.is_none() && !args.lock_step,
+            "--realtime-factor and --lock-step need --ros"
         );
         return Ok(None);
     };
-    let factor = args.realtime_factor.unwrap_or(1.0);
-    anyhow::ensure!(
-        factor.is_finite() && factor > 0.0,
-        "--realtime-factor: expected a positive number, got {factor}"
-    );
     anyhow::ensure!(
         args.goal_speed_m_s.is_finite() && args.goal_speed_m_s > 0.0,
         "--goal-speed-m-s: expected a positive speed, got {}",
         args.goal_speed_m_s
     );
-    Ok(Some((lagoon_bridge::ros1::master_uri(uri), factor)))
+    anyhow::ensure!(
+        args.ros_timeout_s.is_finite() && args.ros_timeout_s > 0.0,
+        "--ros-timeout-s: expected a positive number of seconds, got {}",
+        args.ros_timeout_s
+    );
+    let (control, pace) = match (args.lock_step, args.realtime_factor) {
+        (true, Some(_)) => anyhow::bail!("--realtime-factor: a lock-step run has no pace"),
+        (true, None) => (
+            FleetControl::LockStep {
+                timeout_s: args.ros_timeout_s,
+            },
+            None,
+        ),
+        (false, factor) => {
+            let factor = factor.unwrap_or(1.0);
+            anyhow::ensure!(
+                factor.is_finite() && factor > 0.0,
+                "--realtime-factor: expected a positive number, got {factor}"
+            );
+            (FleetControl::FreeRunning, Some(factor))
+        }
+    };
+    Ok(Some((lagoon_bridge::ros1::master_uri(uri), control, pace)))
 }

@@ -63,6 +63,15 @@ pub enum Ros1Error {
         topic = topics::CMD_VEL
     )]
     NoCommand { time_s: f64, timeout_s: f64 },
+    #[error(
+        "ROS 1 bridge (lock step): no command for aPad {apad} (/apad_{apad}/cmd_vel, goal or \
+         hold) within {timeout_s} s of the state at {time_s:.2} s"
+    )]
+    NoFleetCommand {
+        apad: u32,
+        time_s: f64,
+        timeout_s: f64,
+    },
     #[error("ROS 1 bridge: starting its runtime: {0}")]
     Runtime(#[from] std::io::Error),
 }
