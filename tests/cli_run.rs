@@ -349,6 +349,43 @@ fn arguments_that_would_mislead_are_refused() {
         ],
         "--trials: expected 1 to 100000",
     );
+    // The ROS flags need --ros, and a mission published on ROS needs vessels.
+    let pool = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/scenarios/vil-pool.ron");
+    let mission = [
+        "mission",
+        "--scenario",
+        pool,
+        "--method",
+        "greedy",
+        "--seed",
+        "1",
+    ];
+    refused(
+        &[&mission[..], &["--ros", "--out", out]].concat(),
+        "--ros: a des mission has no vessels",
+    );
+    refused(
+        &[&mission[..], &["--realtime-factor", "2", "--out", out]].concat(),
+        "need --ros",
+    );
+    refused(
+        &["run", "--lock-step", "--seconds", "1", "--out", out],
+        "need --ros",
+    );
+    refused(
+        &[
+            "run",
+            "--ros",
+            "--lock-step",
+            "--realtime-factor",
+            "2",
+            "--seconds",
+            "1",
+            "--out",
+            out,
+        ],
+        "a lock-step run has no pace",
+    );
     // An --out that is a file is named as one, by every command that writes a directory.
     std::fs::create_dir_all(out).unwrap();
     let file = std::path::Path::new(out).join("a-file");

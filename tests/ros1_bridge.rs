@@ -554,3 +554,137 @@ fn a_lock_step_physics_run_repeats_and_goes_where_it_was_driven() {
     assert!(moved > 0.3, "driven at 0.3 m/s for 3 s, moved {moved:.2} m");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// `lagoon mission --ros`: a physics mission (one aPad, one aMussel, 300 s) published live,
+/// the planner driving. A rospy node, waited for (`--ros-wait-for` its name), hears every planner
+/// event of `events.csv` in order, the fleet once per simulated second (`/clock`, `/tf` with
+/// both vessels, the aPad's odometry, both batteries, the aMussel's true pose) and the aPad's
+/// orders on `/mission/apads`.
+#[test]
+fn a_physics_mission_is_heard_live_on_ros1() {
+    let _one = one_at_a_time();
+    let core = Roscore::start("core-mission");
+    let out = temp_dir("mission");
+    let mut c = Command::new("/usr/bin/python3");
+    c.arg(Path::new(ROOT).join("scripts/interop/ros1_mission_listener.py"));
+    core.env(&mut c);
+    let mut listener = c
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)");
+    let mut stdout = std::io::BufReader::new(listener.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    assert_eq!(line.trim(), "ready", "the node did not start");
+
+    let mut mission = Command::new(env!("CARGO_BIN_EXE_lagoon"));
+    mission
+        .args(["mission", "--scenario"])
+        .arg(Path::new(ROOT).join("tests/missions/one-amussel.ron"))
+        .args(["--method", "greedy", "--seed", "0", "--fidelity", "physics"])
+        .args(["--mission-s", "300", "--out"])
+        .arg(&out)
+        .args(["--ros", &core.uri])
+        .args(["--ros-wait-for", "lagoon_test_mission_listener"]);
+    core.env(&mut mission);
+    let output = mission.output().unwrap();
+    assert!(
+        output.status.success(),
+        "lagoon mission --ros failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // Let the last messages arrive, then stop the node.
+    std::thread::sleep(Duration::from_secs(1));
+    nix::sys::signal::kill(Pid::from_raw(listener.id() as i32), Signal::SIGTERM).unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
+    assert!(listener.wait().unwrap().success(), "the node failed");
+    let s: Value = serde_json::from_str(rest.lines().last().unwrap_or_default()).unwrap();
+
+    // Every planner event, in order, as events.csv has them.
+    let events: Vec<csv::StringRecord> = csv::Reader::from_path(out.join("events.csv"))
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .collect();
+    let heard = s["events"].as_array().unwrap();
+    assert!(events.len() >= 2, "{} events", events.len());
+    assert_eq!(heard.len(), events.len(), "{heard:?}");
+    for (h, e) in heard.iter().zip(&events) {
+        assert_eq!(h["kind"].as_str(), Some(&e[2]), "{h} vs {e:?}");
+        assert_eq!(h["amussel"].as_u64(), e[3].parse().ok(), "{h} vs {e:?}");
+        let t: f64 = e[0].parse().unwrap();
+        assert!(
+            (h["t_s"].as_f64().unwrap() - t).abs() < 1e-3,
+            "{h} vs {e:?}"
+        );
+    }
+    // The fleet once per simulated second.
+    let counts = &s["counts"];
+    let per_second = counts["/clock"].as_u64().unwrap();
+    assert!((300..=302).contains(&per_second), "{counts}");
+    for topic in [
+        "/tf",
+        "/apad_1/odom",
+        "/apad_1/battery",
+        "/amussel_1/battery",
+        "/ground_truth/amussel_1/pose",
+        "/mission/apads",
+        "/mission/amussels",
+    ] {
+        assert_eq!(
+            counts[topic].as_u64(),
+            Some(per_second),
+            "{topic}: {counts}"
+        );
+    }
+    let cycles = std::fs::read_to_string(out.join("cycles.csv")).unwrap();
+    assert_eq!(
+        counts["/planner/cycles"].as_u64().unwrap_or(0) as usize,
+        cycles.lines().count() - 1
+    );
+    let clock: Vec<u64> = s["clock"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_u64().unwrap())
+        .collect();
+    // The first tick (0.1 s), then every whole second of the engine's nanosecond clock.
+    assert_eq!(clock[0], 100_000_000);
+    for (k, t) in clock.iter().enumerate().skip(1) {
+        assert_eq!(*t, k as u64 * 1_000_000_000, "{clock:?}");
+    }
+    let odom = s["odom"].as_array().unwrap();
+    let stamps: Vec<u64> = odom.iter().map(|o| o["t"].as_u64().unwrap()).collect();
+    assert_eq!(stamps, clock, "the odometry at each clock tick");
+    assert_eq!(
+        (odom[0]["frame"].as_str(), odom[0]["child"].as_str()),
+        (Some("world"), Some("apad_1/base_link"))
+    );
+    let tf: Vec<&str> = s["tf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t.as_str().unwrap())
+        .collect();
+    assert_eq!(tf, ["world->amussel_1", "world->apad_1/base_link"]);
+    for (key, frame) in [
+        ("apad_battery", "apad_1/base_link"),
+        ("amussel_battery", "amussel_1"),
+    ] {
+        let b = &s[key];
+        assert_eq!(b["frame"], frame, "{b}");
+        let p = b["percentage"].as_f64().unwrap();
+        assert!(p > 0.0 && p <= 1.0, "{b}");
+    }
+    assert_eq!(s["amussel_truth"]["frame"], "world");
+    // The planner's orders: the aPad went for the aMussel and docked it.
+    let orders: Vec<&str> = s["orders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o.as_str().unwrap())
+        .collect();
+    assert!(orders.len() >= 2, "{orders:?}");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -15,6 +15,7 @@ use lagoon::mission::log::MissionLog;
 use lagoon::mission::physics::MissionView;
 use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
 use lagoon::scenario::{Scenario, base_dir_of};
+use lagoon_bridge::ros1::fleet::{FleetBridge, FleetControl, FleetTopics};
 use lagoon_camera::home::Home;
 use lagoon_camera::render::{KinectModel, Renderer};
 use lagoon_camera::vision::DetectorWorker;
@@ -57,6 +58,22 @@ pub struct MissionArgs {
     /// (physics or pixels) `mission.mcap` served live too.
     #[command(flatten)]
     live: super::live::LiveArgs,
+    /// (physics or pixels) Publish the mission live on a ROS 1 master (this URI, or
+    /// ROS_MASTER_URI, or http://127.0.0.1:11311 when given bare): every vessel once per
+    /// simulated second, the planner's records as they happen (see README "ROS and robots").
+    #[arg(long, num_args = 0..=1, default_missing_value = "", value_name = "MASTER_URI")]
+    ros: Option<String>,
+    /// With --ros: simulated seconds per wall-clock second (default: as fast as it runs).
+    #[arg(long)]
+    realtime_factor: Option<f64>,
+    /// With --ros: before the mission starts, wait until the master lists this node (may be
+    /// given more than once) as a subscriber of the mission's topics, then 1 s for it to
+    /// connect, so that it misses nothing.
+    #[arg(long, value_name = "NODE")]
+    ros_wait_for: Vec<String>,
+    /// With --ros-wait-for: longest wait (wall-clock s).
+    #[arg(long, default_value_t = 30.0)]
+    ros_timeout_s: f64,
     /// Output directory.
     #[arg(long, default_value = "out/mission")]
     out: PathBuf,
@@ -123,6 +140,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
         args.live.live()?.is_none() || args.fidelity != Fidelity::Des,
         "--live: a des mission has no vessels to serve; use --fidelity physics or pixels"
     );
+    check_ros_flags(args)?;
     let method = parse_method(&args.method)?;
     let origin = args.scenario.display().to_string();
     let text = std::fs::read_to_string(&args.scenario)
@@ -231,11 +249,15 @@ fn run_world(
                 scenario.log_clock(),
                 live.as_ref(),
             )?;
-            if args.ros2_bag {
-                log.with_ros2_bag(&args.out)
+            let log = if args.ros2_bag {
+                log.with_ros2_bag(&args.out)?
             } else {
-                Ok(log)
-            }
+                log
+            };
+            anyhow::Ok(match &args.ros {
+                Some(uri) => log.with_ros1(ros_bridge(planner, uri, args)?),
+                None => log,
+            })
         })
         .transpose()?;
     if let Some(server) = log.as_ref().and_then(MissionLog::live)
@@ -244,8 +266,12 @@ fn run_world(
         return Err(super::exit::interrupted("nothing was written"));
     }
     let mut log_error = None;
+    let mut pace_start = None;
     let progress = |v: &MissionView| {
         bar.set_position(v.time_s as u64);
+        if let Some(factor) = args.realtime_factor {
+            lagoon::ros_run::pace(&mut pace_start, v.time_s, factor);
+        }
         if let Some(log) = log.as_mut()
             && let Err(e) = log.observe(v)
         {
@@ -269,6 +295,59 @@ fn run_world(
         log.finish(&run.result, &args.out)?;
     }
     Ok(run)
+}
+
+/// The ROS flags checked: each needs `--ros`, and `--ros` a physical fidelity.
+fn check_ros_flags(args: &MissionArgs) -> anyhow::Result<()> {
+    if args.ros.is_none() {
+        ensure!(
+            args.realtime_factor.is_none() && args.ros_wait_for.is_empty(),
+            "--realtime-factor and --ros-wait-for need --ros"
+        );
+        return Ok(());
+    }
+    ensure!(
+        args.fidelity != Fidelity::Des,
+        "--ros: a des mission has no vessels to publish; use --fidelity physics or pixels"
+    );
+    if let Some(f) = args.realtime_factor {
+        ensure!(
+            f.is_finite() && f > 0.0,
+            "--realtime-factor: expected a positive number, got {f}"
+        );
+    }
+    ensure!(
+        args.ros_timeout_s.is_finite() && args.ros_timeout_s > 0.0,
+        "--ros-timeout-s: expected a positive number of seconds, got {}",
+        args.ros_timeout_s
+    );
+    Ok(())
+}
+
+/// The mission's live ROS 1 bridge on `uri` (publishing only: the planner drives), once the
+/// nodes `--ros-wait-for` names have subscribed.
+fn ros_bridge(
+    planner: &PlannerScenario,
+    uri: &str,
+    args: &MissionArgs,
+) -> anyhow::Result<FleetBridge> {
+    let master_uri = lagoon_bridge::ros1::master_uri(uri);
+    let (apads, amussels) = mission::fleet_ids(planner);
+    let apads: Vec<u32> = apads.iter().map(|id| id.0).collect();
+    let amussels: Vec<u32> = amussels.iter().map(|id| id.0).collect();
+    let topics = FleetTopics {
+        apads: &apads,
+        amussels: &amussels,
+        records: &lagoon::mission::log::topics::ALL,
+    };
+    let bridge = FleetBridge::connect(&master_uri, "lagoon", topics, FleetControl::Lagoon)?;
+    eprintln!(
+        "ROS 1: node /lagoon on {master_uri}, publishing {} aPads and {} aMussels",
+        apads.len(),
+        amussels.len()
+    );
+    bridge.wait_for_nodes(&args.ros_wait_for, args.ros_timeout_s)?;
+    Ok(bridge)
 }
 
 fn scenario_name(text: &str, origin: &str) -> String {

@@ -50,6 +50,8 @@ pub enum DockLogError {
     Json(#[from] serde_json::Error),
     #[error(transparent)]
     Ros2Bag(#[from] lagoon_bridge::bag2::BagError),
+    #[error(transparent)]
+    Ros1(#[from] lagoon_bridge::ros1::Ros1Error),
 }
 
 impl DockLogError {

@@ -3,7 +3,8 @@
 //! states and batteries, what each aPad is doing; the planner's events and cycles — route,
 //! heuristic, indices and selector weights — as they happen), and after the mission the
 //! top view (aPad tracks coloured by cycle, aMussels at home coloured by their uptime), the
-//! batteries over time, and the selector's weights over cycles.
+//! batteries over time, and the selector's weights over cycles. The same records go to the
+//! ROS 2 bag and the live ROS 1 bridge when asked for.
 
 use std::path::Path;
 
@@ -18,6 +19,7 @@ use crate::dock_log::plots::{Plot, chart, draw, legend, lines, square_bounds};
 use crate::dock_log::{DockLogError, write_png};
 use crate::foxglove_log::{JsonLog, Live, LogClock, sim_ns, true_frames};
 use lagoon_bridge::bag2::fleet::{FleetBag, VesselState};
+use lagoon_bridge::ros1::fleet::FleetBridge;
 use lagoon_bridge::tick::PlanarPose;
 
 /// Topics of `mission.mcap`, one channel each, in channel order.
@@ -75,6 +77,8 @@ pub struct MissionLog {
     mcap: JsonLog,
     /// The ROS 2 bag, when asked for ([`MissionLog::with_ros2_bag`]).
     ros2_bag: Option<FleetBag>,
+    /// The live ROS 1 bridge, when asked for ([`MissionLog::with_ros1`]).
+    ros1: Option<FleetBridge>,
     next_log_s: f64,
     events_logged: usize,
     cycles_logged: Vec<usize>,
@@ -100,6 +104,7 @@ impl MissionLog {
         Ok(Self {
             mcap: JsonLog::objects(&path, clock, &topics::ALL, live)?,
             ros2_bag: None,
+            ros1: None,
             next_log_s: 0.0,
             events_logged: 0,
             cycles_logged: Vec::new(),
@@ -122,6 +127,14 @@ impl MissionLog {
     pub fn with_ros2_bag(mut self, dir: &Path) -> Result<Self, DockLogError> {
         self.ros2_bag = Some(FleetBag::create(&dir.join("mission_ros2"))?);
         Ok(self)
+    }
+
+    /// Also publishes the mission live on ROS 1 through `bridge` (connected with
+    /// [`topics::ALL`] as its records): once per [`LOG_PERIOD_S`] the fleet's state, typed,
+    /// and every record of `mission.mcap` as JSON as it is logged.
+    pub fn with_ros1(mut self, bridge: FleetBridge) -> Self {
+        self.ros1 = Some(bridge);
+        self
     }
 
     /// Logs what happened since the last tick; the vessels' state once per [`LOG_PERIOD_S`].
@@ -153,6 +166,14 @@ impl MissionLog {
             self.mcap.frames(t, true_frames(&states))?;
             if let Some(bag) = &mut self.ros2_bag {
                 bag.state(sim_ns(t), &states)?;
+            }
+            if let Some(bridge) = &mut self.ros1 {
+                bridge.publish(&crate::ros_run::fleet_tick(v.sim))?;
+            }
+        }
+        if let Some(bridge) = &self.ros1 {
+            for (channel, message) in &messages {
+                bridge.record(topics::ALL[*channel], message.to_string())?;
             }
         }
         Ok(self.mcap.write(t, messages)?)

@@ -110,31 +110,37 @@ pub fn mission_scenario(
     (physical, start)
 }
 
-/// The fleet of `mission` from `start`: one aPad per mission aPad position (ids from 1),
-/// one aMussel per home (id `i + 1`) resting on the bed with its drawn battery, charged per
-/// eq. 2.5 and discharged per eq. 2.4 at the mission's θ.
+/// The ids of `mission`'s vessels on the testbed: the planner's aPad `i` and aMussel `i`
+/// (from 0) are the fleet's `ApadId(i + 1)` and `AmusselId(i + 1)`.
+pub fn fleet_ids(mission: &PlannerScenario) -> (Vec<ApadId>, Vec<AmusselId>) {
+    (
+        (1..=mission.fleet.apads.len() as u32).map(ApadId).collect(),
+        (1..=mission.world.amussels as u32).map(AmusselId).collect(),
+    )
+}
+
+/// The fleet of `mission` from `start`: one aPad per mission aPad position, one aMussel per
+/// home resting on the bed with its drawn battery, charged per eq. 2.5 and discharged per
+/// eq. 2.4 at the mission's θ; ids by [`fleet_ids`].
 pub fn fleet_specs(
     mission: &PlannerScenario,
     start: &StartState,
 ) -> (Vec<ApadSpec>, Vec<AmusselSpec>) {
+    let (apad_ids, amussel_ids) = fleet_ids(mission);
     let apads = mission
         .fleet
         .apads
         .iter()
-        .enumerate()
-        .map(|(i, p)| ApadSpec::new(ApadId(i as u32 + 1), (p.x as f32, p.y as f32)))
+        .zip(apad_ids)
+        .map(|(p, id)| ApadSpec::new(id, (p.x as f32, p.y as f32)))
         .collect();
     let amussels = start
         .homes
         .iter()
         .zip(&start.batteries)
-        .enumerate()
-        .map(|(i, (h, &u))| {
-            let mut spec = AmusselSpec::new(
-                AmusselId(i as u32 + 1),
-                (h.x as f32, h.y as f32),
-                BuoyancyMode::Sink,
-            );
+        .zip(amussel_ids)
+        .map(|((h, &u), id)| {
+            let mut spec = AmusselSpec::new(id, (h.x as f32, h.y as f32), BuoyancyMode::Sink);
             spec.batteries.primary = u as f32;
             spec.batteries.time_scale = mission.mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;

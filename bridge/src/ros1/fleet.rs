@@ -31,7 +31,7 @@
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use roslibrust::ros1::{NodeHandle, Publisher};
+use roslibrust::ros1::{MasterClient, NodeHandle, Publisher};
 
 use super::convert::{battery, planar, quat, transform};
 use super::msgs::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, std_msgs, tf2_msgs};
@@ -104,6 +104,10 @@ pub enum FleetCommand {
     },
 }
 
+/// How long [`FleetBridge::wait_for_nodes`] leaves a subscriber the master lists to connect
+/// (wall-clock s).
+pub const CONNECT_GRACE_S: f64 = 1.0;
+
 /// The frame of aPad `id`.
 pub fn base_frame(id: u32) -> String {
     format!("apad_{id}/base_link")
@@ -133,6 +137,7 @@ struct AmusselTopics {
 pub struct FleetBridge {
     runtime: tokio::runtime::Runtime,
     _node: NodeHandle,
+    master_uri: String,
     clock: Publisher<rosgraph_msgs::Clock>,
     tf: Publisher<tf2_msgs::TFMessage>,
     apads: Vec<ApadTopics>,
@@ -200,6 +205,7 @@ impl FleetBridge {
         Ok(Self {
             runtime,
             _node: node,
+            master_uri: master_uri.to_owned(),
             clock,
             tf,
             apads,
@@ -313,6 +319,75 @@ impl FleetBridge {
             Ok::<_, Ros1Error>(())
         })?;
         self.published_s = Some(tick.time_ns as f64 * 1e-9);
+        Ok(())
+    }
+
+    /// Every topic the bridge publishes.
+    pub fn published_topics(&self) -> Vec<String> {
+        let mut published = vec![topics::CLOCK.to_owned(), topics::TF.to_owned()];
+        for t in &self.apads {
+            published.extend([
+                format!("/apad_{}/odom", t.id),
+                format!("/apad_{}/battery", t.id),
+                format!("/ground_truth/apad_{}/pose", t.id),
+            ]);
+        }
+        for t in &self.amussels {
+            let name = amussel_name(t.id);
+            published.extend([
+                format!("/{name}/battery"),
+                format!("/ground_truth/{name}/pose"),
+            ]);
+        }
+        published.extend(self.records.iter().map(|(name, _)| name.clone()));
+        published
+    }
+
+    /// Waits up to `timeout_s` wall seconds until the master lists each node of `nodes`
+    /// (`/name` or `name`) as a subscriber of at least one of the bridge's topics, then
+    /// [`CONNECT_GRACE_S`] more for its connections to come up, so that it misses nothing
+    /// from the first tick. (roslibrust 0.26 cannot tell whether a publisher has a connected
+    /// subscriber: its `has_connected_clients` counts its own accept task.)
+    pub fn wait_for_nodes(&self, nodes: &[String], timeout_s: f64) -> Result<(), Ros1Error> {
+        if nodes.is_empty() {
+            return Ok(());
+        }
+        let what = || format!("waiting for {}", nodes.join(", "));
+        let master = self.runtime.block_on(async {
+            let client_uri = self._node.get_client_uri().await.map_err(ros(what()))?;
+            MasterClient::new(&self.master_uri, client_uri, "/lagoon_waiting")
+                .await
+                .map_err(ros(what()))
+        })?;
+        let topics = self.published_topics();
+        let start = Instant::now();
+        loop {
+            let state = self
+                .runtime
+                .block_on(master.get_system_state())
+                .map_err(ros(what()))?;
+            let missing: Vec<&String> = nodes
+                .iter()
+                .filter(|n| {
+                    let name = format!("/{}", n.trim_start_matches('/'));
+                    !topics.iter().any(|t| state.is_subscribed(t, &name))
+                })
+                .collect();
+            if missing.is_empty() {
+                break;
+            }
+            if start.elapsed().as_secs_f64() > timeout_s {
+                return Err(Ros1Error::Ros {
+                    what: what(),
+                    detail: format!(
+                        "after {timeout_s} s the master lists no subscription of {missing:?} to \
+                         any of the bridge's topics"
+                    ),
+                });
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        std::thread::sleep(Duration::from_secs_f64(CONNECT_GRACE_S));
         Ok(())
     }
 
