@@ -46,9 +46,10 @@ apt_packages=(
   fonts-dejavu-core
   # roslibrust's HTTP client (the ROS 1 bridge) links OpenSSL.
   libssl-dev
-  # The ROS 1 bridge's tests: a real roscore and rospy nodes with the standard messages.
+  # The ROS 1 bridge's tests: a real roscore and rospy nodes with the standard messages;
+  # genpy generates the vision_msgs classes Debian does not ship.
   ros-core python3-rospy python3-std-msgs python3-geometry-msgs python3-sensor-msgs
-  python3-nav-msgs python3-tf2-msgs python3-rosgraph-msgs
+  python3-nav-msgs python3-tf2-msgs python3-rosgraph-msgs python3-genpy python3-genmsg
 )
 
 as_root() {
