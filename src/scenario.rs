@@ -90,6 +90,10 @@ pub struct Scenario {
     /// fleet, so `apads` and `amussels` stay empty; `lagoon mission` runs it at any fidelity.
     #[serde(default)]
     pub mission: Option<PlannerScenario>,
+    /// A shore charger the mission's aPads go to when their own packs run low (see
+    /// [`ShoreCharger`]); missions only.
+    #[serde(default)]
+    pub shore_charger: Option<ShoreCharger>,
     /// What changes during the run, and when (see [`crate::timeline`]): sea state, wind,
     /// current, sun, camera conditions, faults, debris.
     #[serde(default)]
@@ -394,6 +398,15 @@ impl Scenario {
             .waves
             .check_time_step(self.dt_s)
             .map_err(|expected| FieldError::new("dt_s", expected))?;
+        if let Some(c) = &self.shore_charger {
+            c.validate().map_err(|e| e.within("shore_charger"))?;
+            if self.mission.is_none() {
+                return Err(FieldError::new(
+                    "shore_charger",
+                    "none without a `mission` (only a mission's aPads go to it)",
+                ));
+            }
+        }
         match &self.mission {
             None => self.validate_fleet_and_faults(&self.apads, &self.amussels)?,
             Some(mission) => {
@@ -701,4 +714,53 @@ impl Scenario {
 pub fn base_dir_of(path: &Path) -> PathBuf {
     path.parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
+/// A mission's shore charger and when its aPads use it: an aPad whose own pack gauge reads
+/// below `recharge_below` when an order ends, with nothing aboard, goes to the charger, plugs
+/// in and holds there until the gauge reads `recharge_to`; then its planner gives the next
+/// order. The planner does not see this (the thesis' planners do not model the aPads'
+/// energy), so the time it takes is the physical fidelities' own.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShoreCharger {
+    /// The charger itself.
+    pub charger: lagoon_vessels::battery::ChargerSpec,
+    /// Go and charge below this state of charge (0..1).
+    #[serde(default = "ShoreCharger::default_recharge_below")]
+    pub recharge_below: f32,
+    /// Charge up to this state of charge (0..1), above `recharge_below`.
+    #[serde(default = "ShoreCharger::default_recharge_to")]
+    pub recharge_to: f32,
+}
+
+impl ShoreCharger {
+    fn default_recharge_below() -> f32 {
+        0.3
+    }
+
+    fn default_recharge_to() -> f32 {
+        0.95
+    }
+
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.charger.validate().map_err(|e| e.within("charger"))?;
+        if !(self.recharge_below > 0.0 && self.recharge_below < 1.0) {
+            return Err(FieldError::new(
+                "recharge_below",
+                format!("a state of charge in (0, 1), got {}", self.recharge_below),
+            ));
+        }
+        if !(self.recharge_to > self.recharge_below && self.recharge_to <= 1.0) {
+            return Err(FieldError::new(
+                "recharge_to",
+                format!(
+                    "a state of charge in (recharge_below = {}, 1], got {}",
+                    self.recharge_below, self.recharge_to
+                ),
+            ));
+        }
+        Ok(())
+    }
 }

@@ -673,3 +673,67 @@ fn an_apad_whose_battery_runs_out_is_reported_stranded() {
     assert!((20.0..60.0).contains(&e.t_s), "flat at {} s", e.t_s);
     assert!(flat_events(1.0).is_empty());
 }
+
+/// With a shore charger, an aPad whose own gauge reads below its threshold goes to it
+/// before its next order (event `recharging`), charges there until the gauge reads 0.95
+/// (`recharged`), then collects its aMussel; one starting full never goes.
+#[test]
+fn a_low_apad_recharges_at_the_shore_charger_and_goes_back_to_work() {
+    use lagoon::scenario::ShoreCharger;
+    use lagoon_vessels::battery::ChargerSpec;
+    let events = |charge: f32| -> Vec<Event> {
+        let s = scenario("one-amussel.ron");
+        let mission = s.mission.as_ref().expect("a mission");
+        let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
+        physical.apads[0].battery.charge = charge;
+        let sim = physical.build(Path::new("."), "test").expect("builds");
+        let part = lagoon_planner::partition::partition(mission, &start.homes, &start.batteries, 3)
+            .expect("partition");
+        let agents =
+            lagoon_planner::mission::zone_agents(mission, &part, &start.homes, GREEDY, 3, 0);
+        // 5 m south of the aPad's start; 2 kW, so that 0.25 → 0.95 takes some 270 s.
+        let charger = ShoreCharger {
+            charger: ChargerSpec {
+                position_m: (0.0, 0.0),
+                reach_m: 3.0,
+                power_w: 2000.0,
+            },
+            recharge_below: 0.3,
+            recharge_to: 0.95,
+        };
+        let kit = MeasuredKit::new(&s, model());
+        let mut m = lagoon::mission::physics::PhysicsMission::new(
+            mission,
+            sim,
+            kit,
+            (&start, part),
+            agents,
+        )
+        .with_shore_charger(Some(charger));
+        while m.tick().expect("ticks") {}
+        m.view().events.to_vec()
+    };
+    let low = events(0.25);
+    let kinds: Vec<&str> = low.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds[..2], ["recharging", "recharged"], "{low:?}");
+    let (left, charged) = (&low[0], &low[1]);
+    assert_eq!((left.apad, left.amussel), (1, 0));
+    assert!(
+        left.t_s < 1.0 && (left.battery - 0.25).abs() < 0.01,
+        "{left:?}"
+    );
+    assert!(charged.battery >= 0.95, "{charged:?}");
+    // 0.7 of 207 Wh at 2 kW less the aPad's own 32 W: about 265 s, plus the 5 m there.
+    let took = charged.t_s - left.t_s;
+    assert!((265.0..400.0).contains(&took), "charged in {took} s");
+    assert!(
+        kinds[2..].contains(&"docked"),
+        "then it collects the aMussel: {kinds:?}"
+    );
+    assert!(!kinds.contains(&"flat") && !kinds.contains(&"charger_missed"));
+    let full = events(1.0);
+    assert!(
+        full.iter().all(|e| e.amussel != 0),
+        "a full aPad never recharges: {full:?}"
+    );
+}

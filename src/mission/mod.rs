@@ -171,7 +171,8 @@ pub fn run_physical<K: DockingKit>(
     let sim = physical.build(base_dir, origin)?;
     let part = partition(mission, &start.homes, &start.batteries, seed)?;
     let agents = zone_agents(mission, &part, &start.homes, method, seed, 0);
-    let mut m = PhysicsMission::new(mission, sim, kit, (&start, part), agents);
+    let mut m = PhysicsMission::new(mission, sim, kit, (&start, part), agents)
+        .with_shore_charger(scenario.shore_charger);
     while m.tick()? {
         if !progress(&m.view()) {
             return Err(MissionError::Interrupted(m.time_s()));

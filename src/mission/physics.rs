@@ -49,6 +49,7 @@ use serde::Serialize;
 
 use super::MissionError;
 use crate::closed_loop::{DockingLoop, Eyes, LoopError, LoopParams};
+use crate::scenario::ShoreCharger;
 use crate::simulation::Simulation;
 
 /// The mission's tick, the docking camera's period (s).
@@ -73,6 +74,9 @@ const MAX_ORDERS_PER_TICK: usize = 16;
 pub const LOST_AFTER_FAILURES: u32 = 3;
 /// Victory radius of the mission's transits (m).
 const ARRIVED_M: f32 = 0.5;
+
+/// How long a plugged-in aPad waits for the charger's current before it gives up (s).
+pub const CHARGER_TIMEOUT_S: f64 = 60.0;
 /// Radius of the watch circle an aPad keeps while it waits, charges or rests (m), around
 /// where its navigation put it when the order began. *assumed*: the thesis does not say
 /// how the aPad keeps station; 3 m keeps it well inside its zone at a few seconds of
@@ -151,6 +155,12 @@ enum Task<E: Eyes> {
         dock: usize,
         opened_s: f64,
     },
+    /// Going to the shore charger (`plugged_s` none), then plugged in there since
+    /// `plugged_s`, with nothing aboard; then `resume` goes to the planner.
+    Recharge {
+        resume: Outcome,
+        plugged_s: Option<f64>,
+    },
     /// Going home with it; then releasing from `opened_s` on.
     Release {
         amussel: u32,
@@ -159,6 +169,10 @@ enum Task<E: Eyes> {
         free_s: Option<f64>,
     },
 }
+
+/// An order one tick on: the order still going (none once it has ended), and its outcome
+/// once it has.
+type TaskStep<E> = (Option<Task<E>>, Option<Outcome>);
 
 impl<E: Eyes> Task<E> {
     /// The order's name in logs.
@@ -172,6 +186,7 @@ impl<E: Eyes> Task<E> {
             Task::Charge { .. } => "charging",
             Task::Shed { .. } => "letting go",
             Task::Release { .. } => "redeploy",
+            Task::Recharge { .. } => "recharging",
         }
     }
 }
@@ -233,6 +248,8 @@ pub struct PhysicsMission<'a, K: DockingKit> {
     /// Every docking attempt, in the order they ended.
     pub attempts: Vec<DockingAttempt>,
     steps_per_tick: u64,
+    /// Where the aPads recharge their own packs, if anywhere.
+    charger: Option<ShoreCharger>,
 }
 
 impl<'a, K: DockingKit> PhysicsMission<'a, K> {
@@ -290,7 +307,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             part,
             attempts: Vec::new(),
             steps_per_tick,
+            charger: None,
         }
+    }
+
+    /// Lets the aPads recharge at `charger` (see [`ShoreCharger`]).
+    pub fn with_shore_charger(mut self, charger: Option<ShoreCharger>) -> Self {
+        self.charger = charger;
+        self
     }
 
     /// Mission time, s.
@@ -335,6 +359,10 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             // Orders that end at once follow each other within the tick, a bounded number.
             for _ in 0..MAX_ORDERS_PER_TICK {
                 if let Some(outcome) = self.apads[p].outcome.take() {
+                    if self.needs_charge(p) {
+                        self.begin_recharge(p, outcome)?;
+                        continue;
+                    }
                     let order = {
                         let run = &mut self.apads[p];
                         let view = View {
@@ -436,15 +464,8 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn log_flat(&mut self, p: usize) {
         let charge = self.sim.fleet.apads()[p].battery().charge();
         if self.apads[p].flat_s.is_none() && charge <= 0.0 {
-            let t_s = self.time_s();
-            self.apads[p].flat_s = Some(t_s);
-            self.events.push(Event {
-                t_s,
-                apad: self.apads[p].id.0,
-                kind: "flat",
-                amussel: 0,
-                battery: f64::from(charge),
-            });
+            self.apads[p].flat_s = Some(self.time_s());
+            self.apad_event(p, "flat");
         }
     }
 
@@ -461,6 +482,87 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             amussel,
             battery,
         });
+    }
+
+    /// Whether aPad `p` should recharge before its next order: there is a charger, its own
+    /// gauge reads below the charger's threshold (and not empty: it could not get there),
+    /// and by its own record it holds nothing.
+    fn needs_charge(&self, p: usize) -> bool {
+        let charge = self.sim.fleet.apads()[p].battery().charge();
+        self.charger.is_some_and(|c| {
+            charge > 0.0 && charge < c.recharge_below && self.apads[p].held.is_empty()
+        })
+    }
+
+    /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
+    fn begin_recharge(&mut self, p: usize, resume: Outcome) -> Result<(), MissionError> {
+        let Some(c) = self.charger else {
+            return Ok(());
+        };
+        let (x, y) = c.charger.position_m;
+        let id = self.apads[p].id;
+        self.sim.fleet.command(
+            id,
+            Primitive::GoTo {
+                target_m: [x, y],
+                speed_m_s: self.s.fleet.apad_speed_m_s as f32,
+                victory_radius_m: ARRIVED_M,
+            },
+        )?;
+        self.apad_event(p, "recharging");
+        self.apads[p].task = Some(Task::Recharge {
+            resume,
+            plugged_s: None,
+        });
+        Ok(())
+    }
+
+    /// An event about aPad `p` itself: `amussel` 0, `battery` its own gauge.
+    fn apad_event(&mut self, p: usize, kind: &'static str) {
+        let battery = f64::from(self.sim.fleet.apads()[p].battery().charge());
+        self.events.push(Event {
+            t_s: self.time_s(),
+            apad: self.apads[p].id.0,
+            kind,
+            amussel: 0,
+            battery,
+        });
+    }
+
+    /// Carries aPad `p`'s recharge one tick further: plug in on arrival, unplug when
+    /// charged (event `recharged`) or when no charge current came within
+    /// [`CHARGER_TIMEOUT_S`] (event `charger_missed`).
+    fn advance_recharge(
+        &mut self,
+        p: usize,
+        resume: Outcome,
+        plugged_s: Option<f64>,
+    ) -> Result<TaskStep<K::Eyes>, MissionError> {
+        let (t, id) = (self.time_s(), self.apads[p].id);
+        let Some(c) = self.charger else {
+            return Ok((None, Some(resume)));
+        };
+        let a = &self.sim.fleet.apads()[p];
+        let (charge, live, status) = (a.battery().charge(), a.on_charger(), a.status());
+        let waiting = |plugged_s| Task::Recharge { resume, plugged_s };
+        Ok(match plugged_s {
+            None if matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding) => {
+                self.sim.fleet.plug(id, Some(c.charger))?;
+                (Some(waiting(Some(t))), None)
+            }
+            None => (Some(waiting(None)), None),
+            Some(_) if charge >= c.recharge_to => {
+                self.sim.fleet.plug(id, None)?;
+                self.apad_event(p, "recharged");
+                (None, Some(resume))
+            }
+            Some(since) if !live && t - since > CHARGER_TIMEOUT_S => {
+                self.sim.fleet.plug(id, None)?;
+                self.apad_event(p, "charger_missed");
+                (None, Some(resume))
+            }
+            Some(since) => (Some(waiting(Some(since))), None),
+        })
     }
 
     /// Starts `order` on aPad `p`.
@@ -541,6 +643,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         };
         let (task, outcome) = match task {
             Task::Rest => (Some(Task::Rest), None),
+            Task::Recharge { resume, plugged_s } => self.advance_recharge(p, resume, plugged_s)?,
             Task::Await {
                 need,
                 threshold,

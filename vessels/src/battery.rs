@@ -241,6 +241,57 @@ impl ApadBatterySpec {
     }
 }
 
+/// A shore charger an aPad can plug into: a charging float moored at a point, whose cable
+/// reaches the aPad within `reach_m`. *assumed*: the thesis names no aPad charging (its
+/// vehicle-in-the-loop runs ran the aPad on one pack, its Venice simulations did not model
+/// the aPads' energy).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChargerSpec {
+    /// Where it is moored (m, world east/north).
+    pub position_m: (f32, f32),
+    /// How far from it the aPad's centre may be and still be charged (m).
+    #[serde(default = "ChargerSpec::default_reach_m")]
+    pub reach_m: f32,
+    /// Power it delivers into the pack (W); the aPad's own loads still draw meanwhile.
+    #[serde(default = "ChargerSpec::default_power_w")]
+    pub power_w: f32,
+}
+
+impl ChargerSpec {
+    fn default_reach_m() -> f32 {
+        3.0
+    }
+
+    fn default_power_w() -> f32 {
+        150.0
+    }
+
+    /// Checks ranges; returns the field and what was expected.
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let (x, y) = self.position_m;
+        if !(x.is_finite() && y.is_finite()) {
+            return Err(FieldError::new(
+                "position_m",
+                format!("a finite position (m), got ({x}, {y})"),
+            ));
+        }
+        if !(self.reach_m.is_finite() && self.reach_m > 0.0 && self.reach_m <= 100.0) {
+            return Err(FieldError::new(
+                "reach_m",
+                format!("a reach in (0, 100] m, got {}", self.reach_m),
+            ));
+        }
+        if !(self.power_w.is_finite() && self.power_w > 0.0 && self.power_w <= 10_000.0) {
+            return Err(FieldError::new(
+                "power_w",
+                format!("a power in (0, 10000] W, got {}", self.power_w),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Pack voltage range (V): full and empty. *thesis* (Fig. 2.9b)
 pub const APAD_VOLTAGE_RANGE_V: [f32; 2] = [16.0, 10.5];
 
@@ -275,6 +326,8 @@ pub struct ApadBattery {
     charge: f32,
     /// Energy used per consumer.
     log: EnergyLog,
+    /// Energy a shore charger has put in (J).
+    received_j: f64,
 }
 
 /// Instantaneous loads on the aPad's pack (W).
@@ -295,6 +348,7 @@ impl ApadBattery {
             spec,
             charge: spec.charge,
             log: EnergyLog::default(),
+            received_j: 0.0,
         }
     }
 
@@ -317,6 +371,20 @@ impl ApadBattery {
     /// Energy used so far per consumer.
     pub fn log(&self) -> &EnergyLog {
         &self.log
+    }
+
+    /// Energy a shore charger has put in so far (J).
+    pub fn received_j(&self) -> f64 {
+        self.received_j
+    }
+
+    /// Takes `power_w` from a charger for `dt_s` seconds, up to full.
+    pub fn charge_with(&mut self, power_w: f32, dt_s: f32) {
+        let capacity_j = f64::from(self.spec.capacity_wh) * 3600.0;
+        let room_j = f64::from(1.0 - self.charge) * capacity_j;
+        let energy_j = (f64::from(power_w) * f64::from(dt_s)).min(room_j.max(0.0));
+        self.received_j += energy_j;
+        self.charge = (self.charge + (energy_j / capacity_j) as f32).min(1.0);
     }
 
     /// Draws `loads` for `dt_s` seconds; an empty pack powers nothing.
@@ -343,5 +411,64 @@ impl ApadBattery {
         let used =
             (thrusters + computer + kinect + pan + shutters) / (f64::from(s.capacity_wh) * 3600.0);
         self.charge = (self.charge - used as f32).max(0.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_charger_fills_the_pack_by_its_energy_and_stops_at_full() {
+        let mut pack = ApadBattery::new(ApadBatterySpec {
+            charge: 0.5,
+            ..ApadBatterySpec::default()
+        });
+        // 150 W for 600 s is 25 Wh: 25/207 of the pack.
+        for _ in 0..600 {
+            pack.charge_with(150.0, 1.0);
+        }
+        let expected = 0.5 + 25.0 / 207.0;
+        assert!((pack.charge() - expected).abs() < 1e-5, "{}", pack.charge());
+        assert!((pack.received_j() - 90_000.0).abs() < 1e-6);
+        // Far more than the room left: full, and only the room counted (the state of
+        // charge is an f32: 600 small steps leave it some tens of joules off).
+        pack.charge_with(10_000.0, 3600.0);
+        assert_eq!(pack.charge(), 1.0);
+        let half_j = 0.5 * 207.0 * 3600.0;
+        assert!(
+            (pack.received_j() - half_j).abs() < 50.0,
+            "{}",
+            pack.received_j()
+        );
+    }
+
+    #[test]
+    fn charger_settings_out_of_range_are_named() {
+        let ok = ChargerSpec {
+            position_m: (0.0, 0.0),
+            reach_m: 3.0,
+            power_w: 150.0,
+        };
+        assert!(ok.validate().is_ok());
+        for (bad, field) in [
+            (
+                ChargerSpec {
+                    position_m: (f32::NAN, 0.0),
+                    ..ok
+                },
+                "position_m",
+            ),
+            (ChargerSpec { reach_m: 0.0, ..ok }, "reach_m"),
+            (
+                ChargerSpec {
+                    power_w: -1.0,
+                    ..ok
+                },
+                "power_w",
+            ),
+        ] {
+            assert_eq!(bad.validate().unwrap_err().path, field);
+        }
     }
 }

@@ -12,7 +12,7 @@ use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
 
-use crate::battery::{AmusselBatteries, ApadBattery, ApadLoads, CellUse};
+use crate::battery::{AmusselBatteries, ApadBattery, ApadLoads, CellUse, ChargerSpec};
 use crate::buoyancy_engine::{BuoyancyEngine, BuoyancyMode};
 use crate::comms::{CommsParams, Link, Report, nearest_in_range};
 use crate::controller::PiController;
@@ -52,6 +52,10 @@ pub struct Apad {
     docks: Vec<Dock>,
     pan: PanServo,
     battery: ApadBattery,
+    /// The shore charger it is plugged into, if any ([`Fleet::plug`]).
+    charger: Option<ChargerSpec>,
+    /// Whether the charger delivered power in the last step (the charge-current sensor).
+    charger_live: bool,
     selected_dock: usize,
     saturated: bool,
     tau_n: [f32; 3],
@@ -67,6 +71,12 @@ impl Apad {
     pub fn handle(&self) -> RigidBodyHandle {
         self.handle
     }
+    /// Whether a shore charger put power into its pack in the last step (its charge-current
+    /// sensor).
+    pub fn on_charger(&self) -> bool {
+        self.charger_live
+    }
+
     /// Navigation estimate (what the controllers use).
     pub fn estimate(&self) -> &NavEstimate {
         self.nav.estimate()
@@ -298,6 +308,8 @@ impl Fleet {
                 docks,
                 pan: PanServo::new(spec.pan, 0),
                 battery: ApadBattery::new(spec.battery),
+                charger: None,
+                charger_live: false,
                 selected_dock: 0,
                 saturated: false,
                 tau_n: [0.0; 3],
@@ -390,6 +402,15 @@ impl Fleet {
             apad.controller.reset();
         }
         apad.guidance.set(primitive, heading);
+        Ok(())
+    }
+
+    /// Plugs aPad `id` into `charger` (`None`: unplugs it). It charges only while its hull is
+    /// within the charger's reach ([`Apad::on_charger`] says whether it did last step).
+    pub fn plug(&mut self, id: ApadId, charger: Option<ChargerSpec>) -> Result<(), VesselError> {
+        let apad = self.apad_mut(id)?;
+        apad.charger = charger;
+        apad.charger_live = false;
         Ok(())
     }
 
@@ -656,6 +677,14 @@ fn update_apad(apad: &mut Apad, world: &mut World, t: f64, dt: f32) -> Result<()
         shutters_moving,
     };
     apad.battery.step(&loads, dt);
+    // The cable reaches the hull only within the charger's reach of its true position.
+    apad.charger_live = apad.charger.is_some_and(|c| {
+        let t = pose.translation;
+        (t.x - c.position_m.0).hypot(t.y - c.position_m.1) <= c.reach_m
+    });
+    if let (Some(c), true) = (apad.charger, apad.charger_live) {
+        apad.battery.charge_with(c.power_w, dt);
+    }
     Ok(())
 }
 

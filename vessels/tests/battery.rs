@@ -125,3 +125,59 @@ fn apad_pack_runs_from_16_to_10_5_volts_and_an_empty_pack_stops_the_thrusters() 
         log.total_j()
     );
 }
+
+/// A plugged-in aPad's pack fills by the charger's power less its own loads, only while its
+/// hull is within the charger's reach; unplugged, it drains again.
+#[test]
+fn a_shore_charger_charges_only_within_its_reach() {
+    use lagoon_vessels::battery::ChargerSpec;
+    let mut world = common::calm(3.0);
+    let id = ApadId(0);
+    let mut spec = lagoon_vessels::ApadSpec::new(id, (0.0, 0.0));
+    spec.battery.charge = 0.5;
+    let mut fleet = Fleet::spawn(&mut world, &[spec], &[], &[]).unwrap();
+    let charge = |f: &Fleet| f.apad(id).unwrap().battery().charge();
+    let received = |f: &Fleet| f.apad(id).unwrap().battery().received_j();
+    let far = ChargerSpec {
+        position_m: (10.0, 0.0),
+        reach_m: 3.0,
+        power_w: 500.0,
+    };
+    fleet.plug(id, Some(far)).unwrap();
+    let before = charge(&fleet);
+    common::run(&mut world, &mut fleet, 10.0, |_, _| {});
+    assert!(
+        !fleet.apad(id).unwrap().on_charger(),
+        "10 m off, out of reach"
+    );
+    assert_eq!(received(&fleet), 0.0);
+    assert!(charge(&fleet) < before, "it drains");
+
+    let near = ChargerSpec {
+        position_m: (1.0, 0.0),
+        ..far
+    };
+    fleet.plug(id, Some(near)).unwrap();
+    let before = charge(&fleet);
+    common::run(&mut world, &mut fleet, 10.0, |_, _| {});
+    assert!(fleet.apad(id).unwrap().on_charger());
+    // 500 W for 10 s into 207 Wh, less the computer's and the Kinect's 32 W (within 2 %: the
+    // state of charge is an f32, and each step adds only some ulps of it).
+    let expected = (500.0 - 32.0) * 10.0 / (207.0 * 3600.0);
+    let gained = charge(&fleet) - before;
+    assert!(
+        (gained / expected - 1.0).abs() < 0.02,
+        "gained {gained}, expected {expected}"
+    );
+    assert!(
+        (received(&fleet) - 5000.0).abs() < 1.0,
+        "{} J",
+        received(&fleet)
+    );
+
+    fleet.plug(id, None).unwrap();
+    let before = charge(&fleet);
+    common::run(&mut world, &mut fleet, 10.0, |_, _| {});
+    assert!(!fleet.apad(id).unwrap().on_charger());
+    assert!(charge(&fleet) < before, "unplugged, it drains");
+}

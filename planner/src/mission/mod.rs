@@ -158,8 +158,10 @@ pub struct Event {
     /// (docking finished; charging starts) or `undocked` (released at home; it senses again
     /// `undock_s` later); on the physical testbed also `lost` (docking failed three times in
     /// a row), `shed` (a neighbour caught instead of the aMussel the aPad went for, let go
-    /// where it was caught) and `flat` (the aPad's own battery ran out: from then on it can
-    /// neither move nor charge; `amussel` is 0 and `battery` the aPad's).
+    /// where it was caught), `flat` (the aPad's own battery ran out: from then on it can
+    /// neither move nor charge) and, with a shore charger, `recharging` (the aPad leaves
+    /// for it), `recharged` (charged, it unplugs) and `charger_missed` (no charge current
+    /// came; it goes back to work); for these four `amussel` is 0 and `battery` the aPad's.
     #[serde(deserialize_with = "event_kind")]
     pub kind: StaticName,
     /// aMussel id.
@@ -173,7 +175,17 @@ pub struct Event {
 pub type StaticName = &'static str;
 
 /// Every [`Event::kind`] a mission logs.
-pub const EVENT_KINDS: [&str; 6] = ["surfaced", "docked", "undocked", "lost", "shed", "flat"];
+pub const EVENT_KINDS: [&str; 9] = [
+    "surfaced",
+    "docked",
+    "undocked",
+    "lost",
+    "shed",
+    "flat",
+    "recharging",
+    "recharged",
+    "charger_missed",
+];
 
 /// A name read back as the `&'static str` of `known` it equals.
 fn static_name<'de, D: Deserializer<'de>>(
