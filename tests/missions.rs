@@ -11,9 +11,11 @@ use std::sync::Arc;
 use lagoon::mission::kits::MeasuredKit;
 use lagoon::mission::{Fidelity, MissionRun, run_des, run_physical};
 use lagoon::scenario::Scenario;
+use lagoon::scenario::ShoreCharger;
 use lagoon_camera::vision::measurement::MeasurementModel;
 use lagoon_planner::battery::{CHARGE_HIGH_PER_MIN, charged};
 use lagoon_planner::mission::{Event, Method};
+use lagoon_vessels::battery::ChargerSpec;
 use lagoon_vessels::{FaultKind, FaultSpec};
 
 fn scenario(name: &str) -> Scenario {
@@ -635,35 +637,33 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
     );
 }
 
+/// The events of `one-amussel.ron`'s physics mission (greedy, seed 3) up to `until_s`, its
+/// aPad starting at `charge` and recharging at `charger` if given.
+fn one_amussel_events(charge: f32, charger: Option<ShoreCharger>, until_s: f64) -> Vec<Event> {
+    let s = scenario("one-amussel.ron");
+    let mission = s.mission.as_ref().expect("a mission");
+    let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
+    physical.apads[0].battery.charge = charge;
+    let sim = physical.build(Path::new("."), "test").expect("builds");
+    let part = lagoon_planner::partition::partition(mission, &start.homes, &start.batteries, 3)
+        .expect("partition");
+    let agents = lagoon_planner::mission::zone_agents(mission, &part, &start.homes, GREEDY, 3, 0);
+    let kit = MeasuredKit::new(&s, model());
+    let mut m =
+        lagoon::mission::physics::PhysicsMission::new(mission, sim, kit, (&start, part), agents)
+            .with_shore_charger(charger);
+    while m.time_s() < until_s && m.tick().expect("ticks") {}
+    m.view().events.to_vec()
+}
+
 /// An aPad whose own battery runs out is reported once, when it happens: an event `flat`
 /// (aMussel 0, the aPad's charge), which a healthy aPad never logs.
 #[test]
 fn an_apad_whose_battery_runs_out_is_reported_stranded() {
     let flat_events = |charge: f32| -> Vec<Event> {
-        let s = scenario("one-amussel.ron");
-        let mission = s.mission.as_ref().expect("a mission");
-        let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
-        physical.apads[0].battery.charge = charge;
-        let sim = physical.build(Path::new("."), "test").expect("builds");
-        let part = lagoon_planner::partition::partition(mission, &start.homes, &start.batteries, 3)
-            .expect("partition");
-        let agents =
-            lagoon_planner::mission::zone_agents(mission, &part, &start.homes, GREEDY, 3, 0);
-        let kit = MeasuredKit::new(&s, model());
-        let mut m = lagoon::mission::physics::PhysicsMission::new(
-            mission,
-            sim,
-            kit,
-            (&start, part),
-            agents,
-        );
-        while m.time_s() < 120.0 && m.tick().expect("ticks") {}
-        m.view()
-            .events
-            .iter()
-            .filter(|e| e.kind == "flat")
-            .cloned()
-            .collect()
+        let mut events = one_amussel_events(charge, None, 120.0);
+        events.retain(|e| e.kind == "flat");
+        events
     };
     // 0.2 % of 207 Wh lasts about 45 s at the computer's and the Kinect's 32 W alone.
     let flat = flat_events(0.002);
@@ -679,40 +679,17 @@ fn an_apad_whose_battery_runs_out_is_reported_stranded() {
 /// (`recharged`), then collects its aMussel; one starting full never goes.
 #[test]
 fn a_low_apad_recharges_at_the_shore_charger_and_goes_back_to_work() {
-    use lagoon::scenario::ShoreCharger;
-    use lagoon_vessels::battery::ChargerSpec;
-    let events = |charge: f32| -> Vec<Event> {
-        let s = scenario("one-amussel.ron");
-        let mission = s.mission.as_ref().expect("a mission");
-        let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
-        physical.apads[0].battery.charge = charge;
-        let sim = physical.build(Path::new("."), "test").expect("builds");
-        let part = lagoon_planner::partition::partition(mission, &start.homes, &start.batteries, 3)
-            .expect("partition");
-        let agents =
-            lagoon_planner::mission::zone_agents(mission, &part, &start.homes, GREEDY, 3, 0);
-        // 5 m south of the aPad's start; 2 kW, so that 0.25 → 0.95 takes some 270 s.
-        let charger = ShoreCharger {
-            charger: ChargerSpec {
-                position_m: (0.0, 0.0),
-                reach_m: 3.0,
-                power_w: 2000.0,
-            },
-            recharge_below: 0.3,
-            recharge_to: 0.95,
-        };
-        let kit = MeasuredKit::new(&s, model());
-        let mut m = lagoon::mission::physics::PhysicsMission::new(
-            mission,
-            sim,
-            kit,
-            (&start, part),
-            agents,
-        )
-        .with_shore_charger(Some(charger));
-        while m.tick().expect("ticks") {}
-        m.view().events.to_vec()
+    // 5 m south of the aPad's start; 2 kW, so that 0.25 → 0.95 takes some 270 s.
+    let charger = ShoreCharger {
+        charger: ChargerSpec {
+            position_m: (0.0, 0.0),
+            reach_m: 3.0,
+            power_w: 2000.0,
+        },
+        recharge_below: 0.3,
+        recharge_to: 0.95,
     };
+    let events = |charge: f32| one_amussel_events(charge, Some(charger), f64::INFINITY);
     let low = events(0.25);
     let kinds: Vec<&str> = low.iter().map(|e| e.kind).collect();
     assert_eq!(kinds[..2], ["recharging", "recharged"], "{low:?}");

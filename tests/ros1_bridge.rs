@@ -402,18 +402,19 @@ fn an_external_controller_closes_the_shutter() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// `scripts/interop/ros1_fleet_driver.py` with `args`, started and ready.
-struct FleetDriver {
+/// A rospy node from `scripts/interop/` that prints `ready` once it has subscribed and a
+/// JSON summary last.
+struct ReadyNode {
     child: Child,
     stdout: std::io::BufReader<std::process::ChildStdout>,
 }
 
-impl FleetDriver {
-    fn start(core: &Roscore, args: &[&str]) -> Self {
+impl ReadyNode {
+    /// Starts `script` with `args` on `core` and waits for its `ready`.
+    fn start(core: &Roscore, script: &str, args: &[&str]) -> Self {
         let mut c = Command::new("/usr/bin/python3");
-        c.arg(Path::new(ROOT).join("scripts/interop/ros1_fleet_driver.py"))
-            .args(args)
-            .args(["--timeout", "120"]);
+        c.arg(Path::new(ROOT).join("scripts/interop").join(script))
+            .args(args);
         core.env(&mut c);
         let mut child = c
             .stdout(Stdio::piped())
@@ -422,8 +423,23 @@ impl FleetDriver {
         let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
         let mut line = String::new();
         std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
-        assert_eq!(line.trim(), "ready", "the node did not start");
+        assert_eq!(line.trim(), "ready", "{script} did not start");
         Self { child, stdout }
+    }
+
+    /// `ros1_fleet_driver.py` with `args`.
+    fn fleet_driver(core: &Roscore, args: &[&str]) -> Self {
+        Self::start(
+            core,
+            "ros1_fleet_driver.py",
+            &[args, &["--timeout", "120"]].concat(),
+        )
+    }
+
+    /// Asks it to stop (SIGTERM), once what it should hear has had time to arrive.
+    fn terminate(&self) {
+        std::thread::sleep(Duration::from_secs(1));
+        nix::sys::signal::kill(Pid::from_raw(self.child.id() as i32), Signal::SIGTERM).unwrap();
     }
 
     /// Its JSON summary, once it has exited.
@@ -472,7 +488,7 @@ fn a_rospy_node_sends_an_apad_to_a_goal_in_a_physics_run() {
     let _one = one_at_a_time();
     let core = Roscore::start("core-run");
     let out = temp_dir("run");
-    let driver = FleetDriver::start(
+    let driver = ReadyNode::fleet_driver(
         &core,
         &["--apad", "1", "--goal", "0", "3", "--count", "150"],
     );
@@ -536,7 +552,8 @@ fn a_lock_step_physics_run_repeats_and_goes_where_it_was_driven() {
     let mut logs = Vec::new();
     for run in 0..2 {
         let dir = out.join(format!("run{run}"));
-        let driver = FleetDriver::start(&core, &["--apad", "1", "--drive", "0.3", "--count", "31"]);
+        let driver =
+            ReadyNode::fleet_driver(&core, &["--apad", "1", "--drive", "0.3", "--count", "31"]);
         lagoon_run(
             &core,
             &dir,
@@ -565,17 +582,7 @@ fn a_physics_mission_is_heard_live_on_ros1() {
     let _one = one_at_a_time();
     let core = Roscore::start("core-mission");
     let out = temp_dir("mission");
-    let mut c = Command::new("/usr/bin/python3");
-    c.arg(Path::new(ROOT).join("scripts/interop/ros1_mission_listener.py"));
-    core.env(&mut c);
-    let mut listener = c
-        .stdout(Stdio::piped())
-        .spawn()
-        .expect("Debian's /usr/bin/python3 with rospy (run scripts/setup.sh)");
-    let mut stdout = std::io::BufReader::new(listener.stdout.take().unwrap());
-    let mut line = String::new();
-    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
-    assert_eq!(line.trim(), "ready", "the node did not start");
+    let listener = ReadyNode::start(&core, "ros1_mission_listener.py", &[]);
 
     let mut mission = Command::new(env!("CARGO_BIN_EXE_lagoon"));
     mission
@@ -593,13 +600,8 @@ fn a_physics_mission_is_heard_live_on_ros1() {
         "lagoon mission --ros failed:\n{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    // Let the last messages arrive, then stop the node.
-    std::thread::sleep(Duration::from_secs(1));
-    nix::sys::signal::kill(Pid::from_raw(listener.id() as i32), Signal::SIGTERM).unwrap();
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut stdout, &mut rest).unwrap();
-    assert!(listener.wait().unwrap().success(), "the node failed");
-    let s: Value = serde_json::from_str(rest.lines().last().unwrap_or_default()).unwrap();
+    listener.terminate();
+    let s = listener.summary();
 
     // Every planner event, in order, as events.csv has them.
     let events: Vec<csv::StringRecord> = csv::Reader::from_path(out.join("events.csv"))
