@@ -717,7 +717,7 @@ pub fn base_dir_of(path: &Path) -> PathBuf {
 }
 
 /// A mission's shore charger and when its aPads use it: an aPad whose own pack gauge reads
-/// below `recharge_below` when an order ends, with nothing aboard, goes to the charger, plugs
+/// below `recharge_below` when an order ends goes to the charger with whatever it carries, plugs
 /// in and holds there until the gauge reads `recharge_to`; then its planner gives the next
 /// order. The planner does not see this (the thesis' planners do not model the aPads'
 /// energy), so the time it takes is the physical fidelities' own.

@@ -156,7 +156,7 @@ enum Task<E: Eyes> {
         opened_s: f64,
     },
     /// Going to the shore charger (`plugged_s` none), then plugged in there since
-    /// `plugged_s`, with nothing aboard; then `resume` goes to the planner.
+    /// `plugged_s`, with whatever it carries; then `resume` goes to the planner.
     Recharge {
         resume: Outcome,
         plugged_s: Option<f64>,
@@ -484,14 +484,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         });
     }
 
-    /// Whether aPad `p` should recharge before its next order: there is a charger, its own
-    /// gauge reads below the charger's threshold (and not empty: it could not get there),
-    /// and by its own record it holds nothing.
+    /// Whether aPad `p` should recharge before its next order: there is a charger and its
+    /// own gauge reads below the charger's threshold (and not empty: it could not get
+    /// there). What it carries rides along: a cycle with four aMussels aboard can take a
+    /// third of the pack, so waiting for an empty aPad strands it.
     fn needs_charge(&self, p: usize) -> bool {
         let charge = self.sim.fleet.apads()[p].battery().charge();
-        self.charger.is_some_and(|c| {
-            charge > 0.0 && charge < c.recharge_below && self.apads[p].held.is_empty()
-        })
+        self.charger
+            .is_some_and(|c| charge > 0.0 && charge < c.recharge_below)
     }
 
     /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
