@@ -529,8 +529,9 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         });
     }
 
-    /// Carries aPad `p`'s recharge one tick further: plug in on arrival, unplug when
-    /// charged (event `recharged`) or when no charge current came within
+    /// Carries aPad `p`'s recharge one tick further: plug in on arrival (moored by the
+    /// charger's line, its thrusters stop; if the line does not reach, it holds station),
+    /// unplug when charged (event `recharged`) or when no charge current came within
     /// [`CHARGER_TIMEOUT_S`] (event `charger_missed`).
     fn advance_recharge(
         &mut self,
@@ -547,17 +548,23 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let waiting = |plugged_s| Task::Recharge { resume, plugged_s };
         Ok(match plugged_s {
             None if matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding) => {
-                self.sim.fleet.plug(id, Some(c.charger))?;
+                let sim = &mut self.sim;
+                sim.fleet.plug(&mut sim.world, id, Some(c.charger))?;
+                if sim.fleet.apads()[p].moored() {
+                    sim.fleet.command(id, Primitive::Idle)?;
+                }
                 (Some(waiting(Some(t))), None)
             }
             None => (Some(waiting(None)), None),
             Some(_) if charge >= c.recharge_to => {
-                self.sim.fleet.plug(id, None)?;
+                let sim = &mut self.sim;
+                sim.fleet.plug(&mut sim.world, id, None)?;
                 self.apad_event(p, "recharged");
                 (None, Some(resume))
             }
             Some(since) if !live && t - since > CHARGER_TIMEOUT_S => {
-                self.sim.fleet.plug(id, None)?;
+                let sim = &mut self.sim;
+                sim.fleet.plug(&mut sim.world, id, None)?;
                 self.apad_event(p, "charger_missed");
                 (None, Some(resume))
             }

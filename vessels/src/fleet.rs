@@ -37,6 +37,8 @@ pub const DRIFT_GAIN_N_S_M: f32 = 30.0;
 pub const MAX_PENDING_REPORTS: usize = 10_000;
 /// aMussels farther than this from an aPad's centre are not checked against its docks (m).
 const DOCK_SENSE_RANGE_M: f32 = 1.2;
+/// The length of a shore charger's mooring line as a share of its reach.
+pub const MOORING_OF_REACH: f32 = 0.8;
 
 /// One aPad.
 #[derive(Clone, Debug)]
@@ -54,6 +56,9 @@ pub struct Apad {
     battery: ApadBattery,
     /// The shore charger it is plugged into, if any ([`Fleet::plug`]).
     charger: Option<ChargerSpec>,
+    /// The charger's mooring line while it is plugged in: a fixed anchor body at the
+    /// charger and a rope joint from it to the hull.
+    mooring: Option<(RigidBodyHandle, ImpulseJointHandle)>,
     /// Whether the charger delivered power in the last step (the charge-current sensor).
     charger_live: bool,
     selected_dock: usize,
@@ -75,6 +80,11 @@ impl Apad {
     /// sensor).
     pub fn on_charger(&self) -> bool {
         self.charger_live
+    }
+
+    /// Whether a shore charger's mooring line holds it (see [`Fleet::plug`]).
+    pub fn moored(&self) -> bool {
+        self.mooring.is_some()
     }
 
     /// Navigation estimate (what the controllers use).
@@ -309,6 +319,7 @@ impl Fleet {
                 pan: PanServo::new(spec.pan, 0),
                 battery: ApadBattery::new(spec.battery),
                 charger: None,
+                mooring: None,
                 charger_live: false,
                 selected_dock: 0,
                 saturated: false,
@@ -405,12 +416,41 @@ impl Fleet {
         Ok(())
     }
 
-    /// Plugs aPad `id` into `charger` (`None`: unplugs it). It charges only while its hull is
-    /// within the charger's reach ([`Apad::on_charger`] says whether it did last step).
-    pub fn plug(&mut self, id: ApadId, charger: Option<ChargerSpec>) -> Result<(), VesselError> {
+    /// Plugs aPad `id` into `charger` (`None`: unplugs it). Plugged in, the charger's
+    /// mooring line holds the hull within [`MOORING_OF_REACH`] of the charger's reach, so
+    /// the aPad may stop its thrusters; if the hull is beyond the reach now, the cable does
+    /// not reach and nothing is attached. It charges only while its hull is within the reach
+    /// ([`Apad::on_charger`] says whether it did last step).
+    pub fn plug(
+        &mut self,
+        world: &mut World,
+        id: ApadId,
+        charger: Option<ChargerSpec>,
+    ) -> Result<(), VesselError> {
         let apad = self.apad_mut(id)?;
+        let physics = world.physics_mut();
+        if let Some((anchor, _)) = apad.mooring.take() {
+            // The anchor's joints go with it.
+            physics.remove_body(anchor);
+        }
         apad.charger = charger;
         apad.charger_live = false;
+        let Some(c) = charger else {
+            return Ok(());
+        };
+        let hull = physics
+            .bodies
+            .get(apad.handle)
+            .ok_or(VesselError::MissingBody("aPad hull"))?
+            .translation();
+        let at = Vector::new(c.position_m.0, c.position_m.1, hull.z);
+        if (hull - at).length() > c.reach_m {
+            return Ok(());
+        }
+        let anchor = physics.insert_body(RigidBodyBuilder::fixed().translation(at));
+        let line = RopeJointBuilder::new(c.reach_m * MOORING_OF_REACH).contacts_enabled(false);
+        let joint = physics.insert_impulse_joint(anchor, apad.handle, line);
+        apad.mooring = Some((anchor, joint));
         Ok(())
     }
 

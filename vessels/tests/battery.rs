@@ -143,7 +143,7 @@ fn a_shore_charger_charges_only_within_its_reach() {
         reach_m: 3.0,
         power_w: 500.0,
     };
-    fleet.plug(id, Some(far)).unwrap();
+    fleet.plug(&mut world, id, Some(far)).unwrap();
     let before = charge(&fleet);
     common::run(&mut world, &mut fleet, 10.0, |_, _| {});
     assert!(
@@ -157,7 +157,7 @@ fn a_shore_charger_charges_only_within_its_reach() {
         position_m: (1.0, 0.0),
         ..far
     };
-    fleet.plug(id, Some(near)).unwrap();
+    fleet.plug(&mut world, id, Some(near)).unwrap();
     let before = charge(&fleet);
     common::run(&mut world, &mut fleet, 10.0, |_, _| {});
     assert!(fleet.apad(id).unwrap().on_charger());
@@ -175,9 +175,52 @@ fn a_shore_charger_charges_only_within_its_reach() {
         received(&fleet)
     );
 
-    fleet.plug(id, None).unwrap();
+    fleet.plug(&mut world, id, None).unwrap();
     let before = charge(&fleet);
     common::run(&mut world, &mut fleet, 10.0, |_, _| {});
     assert!(!fleet.apad(id).unwrap().on_charger());
     assert!(charge(&fleet) < before, "unplugged, it drains");
+}
+
+/// Plugged in, the charger's mooring line holds an aPad whose thrusters are off within the
+/// charger's reach in a 0.3 m/s current; unplugged, the current carries it away.
+#[test]
+fn the_charger_mooring_holds_an_idle_apad_in_reach() {
+    use lagoon_vessels::battery::ChargerSpec;
+    let mut world = common::world(
+        3.0,
+        (0.3, 0.0),
+        (0.0, 0.0),
+        lagoon_engine::waves::WaveSpec::Calm,
+    );
+    let id = ApadId(0);
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
+    fleet
+        .command(id, lagoon_vessels::primitives::Primitive::Idle)
+        .unwrap();
+    let charger = ChargerSpec {
+        position_m: (0.5, 0.0),
+        reach_m: 3.0,
+        power_w: 150.0,
+    };
+    fleet.plug(&mut world, id, Some(charger)).unwrap();
+    let mut farthest = 0.0f32;
+    common::run(&mut world, &mut fleet, 120.0, |w, f| {
+        let [x, y] = common::apad_xy(w, f, id);
+        farthest = farthest.max((x - 0.5).hypot(y));
+    });
+    assert!(
+        farthest <= 3.0,
+        "moored, it drifted {farthest:.2} m from the charger"
+    );
+    assert!(farthest > 1.5, "the line went taut ({farthest:.2} m)");
+    assert!(fleet.apad(id).unwrap().on_charger());
+    fleet.plug(&mut world, id, None).unwrap();
+    common::run(&mut world, &mut fleet, 120.0, |_, _| {});
+    let [x, y] = common::apad_xy(&world, &fleet, id);
+    assert!(
+        (x - 0.5).hypot(y) > 6.0,
+        "unmoored, it stays at ({x:.1}, {y:.1})"
+    );
+    assert!(!fleet.apad(id).unwrap().on_charger());
 }
