@@ -180,6 +180,7 @@ impl ObjectSpec {
                 lateral_area_m2: 4.0 * half[0] * half[2],
                 drag_coefficient: WIND_DRAG_COEFFICIENT,
             },
+            potential: None,
         };
         world.add_body(body, vec![collider.density(density)], Some(hydro))
     }

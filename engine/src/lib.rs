@@ -12,6 +12,7 @@ mod error;
 pub mod grid;
 pub mod hydrodynamics;
 pub mod hydrostatics;
+pub mod potential_flow;
 pub mod rng;
 pub mod waves;
 pub mod wind;

@@ -14,6 +14,18 @@
 //! 4. the sum is scaled per body axis by `m / (m + s A)` (added mass) and handed to rapier,
 //!    which integrates it together with contacts and joints.
 //!
+//! A body with a boundary-element table ([`HydroBody::potential`], see
+//! [`crate::potential_flow`]) instead carries its added mass in rapier: the diagonal of its
+//! infinite-frequency added mass `A∞` is extra rigid-body mass (heave's, `A∞,33`) and extra
+//! inertia (roll, pitch, yaw), so contacts and joints meet it as the water's forces do; only
+//! the surge and sway remainder is a scaling of the non-contact force by
+//! `(m + A∞,33) / (m + A∞,ii)` (rapier's mass is one scalar), and the couplings act as
+//! `−A∞,ij ν̇_j` from the last step's acceleration. To step 3 it adds the radiation memory
+//! and the wave excitation the tangent-plane clip lacks, both faded out with depth once the
+//! hull is fully under water (`exp(−2 k d)`, `k` the deep-water wavenumber of the body's
+//! heave natural frequency, `d` the depth of the top of its bounding sphere). Gravity acts on
+//! the dry mass.
+//!
 //! A sleeping body stays asleep while the net non-contact force on it is negligible; a
 //! sleeping body that is fully submerged and heavier than the water it displaces (resting
 //! on the seabed) is not evaluated at all until a contact, a queued force or a ballast
@@ -23,6 +35,7 @@ use lagoon_fields::FieldError;
 use std::collections::HashMap;
 use std::f32::consts::FRAC_PI_2;
 use std::path::Path;
+use std::sync::Arc;
 
 use rapier3d::math::{Rotation, Vector};
 use rapier3d::parry::utils::Array2;
@@ -37,6 +50,7 @@ use crate::error::EngineError;
 use crate::grid::Grid2;
 use crate::hydrodynamics::{HydroCoefficients, WindExposure};
 use crate::hydrostatics::{HullMesh, Plane};
+use crate::potential_flow::{self, PotentialFlow, RadiationMemory};
 use crate::rng::RngStreams;
 use crate::waves::{GRAVITY_M_S2, Wavefield};
 use crate::wind::Wind;
@@ -87,6 +101,10 @@ pub struct HydroBody {
     pub coefficients: HydroCoefficients,
     /// Emerged areas exposed to the wind.
     pub wind: WindExposure,
+    /// Linear potential flow from a boundary-element table: added mass, radiation memory
+    /// and wave excitation. With it, `coefficients` hold only viscous damping (their added
+    /// mass must be zero).
+    pub potential: Option<Arc<PotentialFlow>>,
 }
 
 /// A variable displaced volume inside a hull (a buoyancy engine's piston), body frame.
@@ -125,6 +143,26 @@ struct HydroEntry {
     queued_force: Vector,
     queued_torque: Vector,
     state: HydroState,
+    /// Mass of the colliders (kg): what gravity pulls on.
+    dry_mass_kg: f32,
+    potential: Option<PotentialState>,
+}
+
+/// What a body with a potential-flow table carries from step to step.
+#[derive(Clone, Debug)]
+struct PotentialState {
+    memory: RadiationMemory,
+    /// `(ω, k)` bit patterns of the components `remainders` were made for.
+    key: Vec<(u32, u32)>,
+    remainders: Vec<Vec<[(f32, f32); 6]>>,
+    /// Body-frame velocity at the last step (m/s, rad/s), for `ν̇`.
+    last_nu: Option<[f64; 6]>,
+    /// Added mass: the off-diagonal couplings of `A∞`.
+    couplings: [[f64; 6]; 6],
+    /// `(m + A∞,33) / (m + A∞,ii)` for surge, sway, heave.
+    translational_scale: [f32; 3],
+    /// Deep-water wavenumber of the heave natural frequency (rad/m), for the depth fade.
+    fade_wavenumber_rad_m: f32,
 }
 
 /// Where the seabed is.
@@ -270,6 +308,13 @@ impl World {
             h.coefficients
                 .validate()
                 .map_err(|expected| EngineError::Invalid(FieldError::new("hydro", expected)))?;
+            if h.potential.is_some() && h.coefficients.added_mass.iter().any(|&a| a != 0.0) {
+                return Err(EngineError::Invalid(FieldError::new(
+                    "hydro.coefficients.added_mass",
+                    "zero added mass where a potential-flow table gives it, got ".to_string()
+                        + &format!("{:?}", h.coefficients.added_mass),
+                )));
+            }
         }
         let body = if hydro.is_some() {
             body.gravity_scale(0.0)
@@ -294,6 +339,10 @@ impl World {
             activation.normalized_linear_threshold = SLEEP_LINEAR_M_S;
             activation.angular_threshold = SLEEP_ANGULAR_RAD_S;
             activation.time_until_sleep = SLEEP_AFTER_S;
+            let potential = body
+                .potential
+                .as_deref()
+                .map(|flow| self.carry_added_mass(handle, flow));
             self.hydro_index.insert(handle, self.hydro.len());
             self.hydro.push(HydroEntry {
                 handle,
@@ -302,9 +351,47 @@ impl World {
                 queued_force: Vector::ZERO,
                 queued_torque: Vector::ZERO,
                 state: HydroState::default(),
+                dry_mass_kg: mass,
+                potential,
             });
         }
         Ok(handle)
+    }
+
+    /// Gives `handle` the diagonal of `flow`'s `A∞` as extra rigid-body mass (heave's) and
+    /// inertia (roll, pitch, yaw) about its centre of mass, and returns the rest of what the
+    /// step needs.
+    fn carry_added_mass(
+        &mut self,
+        handle: RigidBodyHandle,
+        flow: &PotentialFlow,
+    ) -> PotentialState {
+        let a = flow.added_mass_inf();
+        let rb = &mut self.physics.bodies[handle];
+        let m = f64::from(rb.mass());
+        let com = rb.mass_properties().local_mprops.local_com;
+        let extra = MassProperties::new(
+            com,
+            a[2][2] as f32,
+            Vector::new(a[3][3] as f32, a[4][4] as f32, a[5][5] as f32),
+        );
+        rb.set_additional_mass_properties(extra, true);
+        rb.recompute_mass_properties_from_colliders(&self.physics.colliders);
+        let mut couplings = a;
+        for (i, row) in couplings.iter_mut().enumerate() {
+            row[i] = 0.0;
+        }
+        let heave_mass = m + a[2][2];
+        let omega_n = (flow.stiffness()[2][2] / heave_mass).sqrt();
+        PotentialState {
+            memory: flow.memory(f64::from(self.dt_s)),
+            key: Vec::new(),
+            remainders: Vec::new(),
+            last_nu: None,
+            couplings,
+            translational_scale: std::array::from_fn(|i| (heave_mass / (m + a[i][i])) as f32),
+            fade_wavenumber_rad_m: (omega_n * omega_n / f64::from(GRAVITY_M_S2)) as f32,
+        }
     }
 
     /// Queues a force (N, world) at a world point for the next step only. The body must be
@@ -452,7 +539,7 @@ impl World {
             let rb = &mut self.physics.bodies[entry.handle];
             let queued = entry.queued_force != Vector::ZERO || entry.queued_torque != Vector::ZERO;
             let sleeping = rb.is_sleeping() && !queued;
-            let mass = rb.mass();
+            let mass = entry.dry_mass_kg;
             let resting_on_bed = entry.state.submerged_fraction >= 1.0
                 && entry.state.applied_force_n.z < -0.01 * mass * GRAVITY_M_S2;
             if sleeping && resting_on_bed {
@@ -514,8 +601,32 @@ impl World {
                 .force([air_b.x, air_b.y], 1.0 - s, air_density);
             force += pose.transform_vector(Vector::new(wx, wy, 0.0));
 
-            let (force, torque) =
-                scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque);
+            let (force, torque) = match (&mut entry.potential, &entry.body.potential) {
+                (Some(state), Some(flow)) => {
+                    let wave = Waves {
+                        components: self.wavefield.components(),
+                        temporal: clock.temporal_phases(),
+                    };
+                    let top_depth = -plane.height(pose.inverse_transform_point(com))
+                        - entry.body.hull.bounding_radius_m();
+                    let fade = if s <= 0.0 {
+                        0.0
+                    } else if s < 1.0 {
+                        1.0
+                    } else {
+                        (-2.0 * state.fade_wavenumber_rad_m * top_depth.max(0.0)).exp()
+                    };
+                    let nu = pose.inverse_transform_vector(rb.linvel() - Vector::new(cu, cv, 0.0));
+                    let (f_b, t_b) =
+                        state.wrench(flow, &wave, &pose, com, [nu, ang_b], fade, self.dt_s);
+                    let f_b = pose.inverse_transform_vector(force) + f_b;
+                    let t_b = pose.inverse_transform_vector(torque) + t_b;
+                    let k = state.translational_scale;
+                    let f_b = Vector::new(f_b.x * k[0], f_b.y * k[1], f_b.z * k[2]);
+                    (pose.transform_vector(f_b), pose.transform_vector(t_b))
+                }
+                _ => scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque),
+            };
             entry.queued_force = Vector::ZERO;
             entry.queued_torque = Vector::ZERO;
             if !(force.is_finite() && torque.is_finite()) {
@@ -642,6 +753,60 @@ impl World {
     /// Handles of all hydro bodies, in registration order.
     pub fn hydro_handles(&self) -> impl Iterator<Item = RigidBodyHandle> + '_ {
         self.hydro.iter().map(|e| e.handle)
+    }
+}
+
+/// The sea as one step sees it.
+struct Waves<'a> {
+    components: &'a [crate::waves::WaveComponent],
+    /// `(cos ψ, sin ψ)` per component now.
+    temporal: &'a [(f32, f32)],
+}
+
+impl PotentialState {
+    /// The potential-flow wrench of this step (body frame, N and N·m): radiation memory,
+    /// added-mass couplings and the excitation remainder, the first and last times `fade`.
+    /// `com` is the centre of mass (m, world), `[lin, ang]` the body-frame velocity relative
+    /// to the current.
+    fn wrench(
+        &mut self,
+        flow: &PotentialFlow,
+        wave: &Waves,
+        pose: &Pose,
+        com: Vector,
+        [lin, ang]: [Vector; 2],
+        fade: f32,
+        dt_s: f32,
+    ) -> (Vector, Vector) {
+        let nu = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z].map(f64::from);
+        let memory = self.memory.step(nu);
+        let accel = self.last_nu.map_or([0.0; 6], |last| {
+            std::array::from_fn(|i| (nu[i] - last[i]) / f64::from(dt_s))
+        });
+        self.last_nu = Some(nu);
+        let key: Vec<(u32, u32)> = wave
+            .components
+            .iter()
+            .map(|c| (c.omega_rad_s.to_bits(), c.wavenumber_rad_m.to_bits()))
+            .collect();
+        if key != self.key {
+            self.remainders = flow.remainders(wave.components);
+            self.key = key;
+        }
+        let x_axis = pose.rotation * Vector::X;
+        let yaw = x_axis.y.atan2(x_axis.x);
+        let excitation = potential_flow::excitation(
+            wave.components,
+            &self.remainders,
+            wave.temporal,
+            [com.x, com.y],
+            yaw,
+        );
+        let w: [f32; 6] = std::array::from_fn(|i| {
+            let coupling: f64 = (0..6).map(|j| self.couplings[i][j] * accel[j]).sum();
+            fade * (memory[i] as f32 + excitation[i]) - coupling as f32
+        });
+        (Vector::new(w[0], w[1], w[2]), Vector::new(w[3], w[4], w[5]))
     }
 }
 

@@ -57,6 +57,7 @@ fn add_box(
         hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::from(half))]),
         coefficients,
         wind: WindExposure::default(),
+        potential: None,
     };
     world
         .add_body(
@@ -301,6 +302,7 @@ fn small_buoy_follows_a_long_wave_and_a_tilted_box_rights_itself() {
         hull: HullMesh::new(vec![HullPart::cylinder(Vector::ZERO, r, height / 2.0, 16)]),
         coefficients: HydroCoefficients::bluff_body([r, r, height / 2.0], RHO),
         wind: WindExposure::default(),
+        potential: None,
     };
     let buoy = w
         .add_body(
@@ -491,6 +493,7 @@ fn invalid_input_is_rejected_and_extreme_seas_stay_finite() {
         hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::splat(0.1))]),
         coefficients: bad,
         wind: WindExposure::default(),
+        potential: None,
     };
     assert!(
         w.add_body(
@@ -625,6 +628,7 @@ fn wind_drives_a_float_to_the_drag_balance_speed() {
         hull: HullMesh::new(vec![HullPart::cuboid(Vector::ZERO, Vector::from(half))]),
         coefficients: coeffs,
         wind: exposure,
+        potential: None,
     };
     let z_eq = half[2] - mass / RHO;
     let h = w

@@ -54,6 +54,7 @@ pub fn apad_hydro(rho_kg_m3: f32) -> HydroBody {
             lateral_area_m2: APAD_WIND_AREA_M2,
             drag_coefficient: 1.0,
         },
+        potential: None,
     }
 }
 
@@ -231,6 +232,7 @@ pub fn amussel_hydro() -> HydroBody {
             lateral_area_m2: side,
             drag_coefficient: 0.8,
         },
+        potential: None,
     }
 }
 
