@@ -121,6 +121,7 @@ pub struct PotentialFlow {
     excitation: Vec<Vec<[(f64, f64); DOF]>>,
     memories: Vec<Memory>,
     table_depth_m: f64,
+    table_density_kg_m3: f64,
     /// `ρ g (A_wp, I_x, I_y)`: the clip's heave, roll and pitch stiffness to the plane.
     waterplane: [f64; 3],
 }
@@ -210,12 +211,38 @@ impl PotentialFlow {
             excitation,
             memories,
             table_depth_m: t.environment.water_depth_m,
+            table_density_kg_m3: t.environment.rho_kg_m3,
             waterplane: {
                 let rho_g = t.environment.rho_kg_m3 * t.environment.g_m_s2;
                 let [ix, iy] = t.mesh.waterplane_inertia_m4;
                 [t.mesh.waterplane_area_m2, ix, iy].map(|x| rho_g * x)
             },
         })
+    }
+
+    /// The same body in water of density `rho_kg_m3`: every coefficient scaled by
+    /// `ρ / ρ_table` (the BEM's forces are linear in the density; the draft's change with
+    /// the density is not modelled).
+    pub fn for_density(&self, rho_kg_m3: f64) -> Self {
+        let r = rho_kg_m3 / self.table_density_kg_m3;
+        let scale_matrix = |m: [[f64; DOF]; DOF]| m.map(|row| row.map(|x| x * r));
+        let mut out = self.clone();
+        out.added_mass_inf = scale_matrix(self.added_mass_inf);
+        out.stiffness = scale_matrix(self.stiffness);
+        out.waterplane = self.waterplane.map(|x| x * r);
+        for row in out.excitation.iter_mut().flatten() {
+            *row = row.map(|(re, im)| (re * r, im * r));
+        }
+        for memory in &mut out.memories {
+            for block in &mut memory.blocks {
+                match block {
+                    Block::Real { c, .. } => *c *= r,
+                    Block::Pair { c, .. } => *c = c.map(|x| x * r),
+                }
+            }
+        }
+        out.table_density_kg_m3 = rho_kg_m3;
+        out
     }
 
     /// The body the table describes.

@@ -606,6 +606,7 @@ impl World {
                     let wave = Waves {
                         components: self.wavefield.components(),
                         temporal: clock.temporal_phases(),
+                        dt_s: self.dt_s,
                     };
                     let top_depth = -plane.height(pose.inverse_transform_point(com))
                         - entry.body.hull.bounding_radius_m();
@@ -617,8 +618,7 @@ impl World {
                         (-2.0 * state.fade_wavenumber_rad_m * top_depth.max(0.0)).exp()
                     };
                     let nu = pose.inverse_transform_vector(rb.linvel() - Vector::new(cu, cv, 0.0));
-                    let (f_b, t_b) =
-                        state.wrench(flow, &wave, &pose, com, [nu, ang_b], fade, self.dt_s);
+                    let (f_b, t_b) = state.wrench(flow, &wave, &pose, com, [nu, ang_b], fade);
                     let f_b = pose.inverse_transform_vector(force) + f_b;
                     let t_b = pose.inverse_transform_vector(torque) + t_b;
                     let k = state.translational_scale;
@@ -756,11 +756,12 @@ impl World {
     }
 }
 
-/// The sea as one step sees it.
+/// The sea as one step sees it, and the step.
 struct Waves<'a> {
     components: &'a [crate::waves::WaveComponent],
     /// `(cos ψ, sin ψ)` per component now.
     temporal: &'a [(f32, f32)],
+    dt_s: f32,
 }
 
 impl PotentialState {
@@ -776,12 +777,11 @@ impl PotentialState {
         com: Vector,
         [lin, ang]: [Vector; 2],
         fade: f32,
-        dt_s: f32,
     ) -> (Vector, Vector) {
         let nu = [lin.x, lin.y, lin.z, ang.x, ang.y, ang.z].map(f64::from);
         let memory = self.memory.step(nu);
         let accel = self.last_nu.map_or([0.0; 6], |last| {
-            std::array::from_fn(|i| (nu[i] - last[i]) / f64::from(dt_s))
+            std::array::from_fn(|i| (nu[i] - last[i]) / f64::from(wave.dt_s))
         });
         self.last_nu = Some(nu);
         let key: Vec<(u32, u32)> = wave

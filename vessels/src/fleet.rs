@@ -340,7 +340,7 @@ impl Fleet {
                 (None, BuoyancyMode::Sink) => -bed + AMUSSEL_BODY_HEIGHT_M + 0.002,
             };
             let (body, colliders) = amussel_body(Vector::new(x, y, z));
-            let handle = world.add_body(body, colliders, Some(amussel_hydro()))?;
+            let handle = world.add_body(body, colliders, Some(amussel_hydro(rho)))?;
             let engine = BuoyancyEngine::new(spec.engine, spec.mode);
             world.set_ballast(
                 handle,

@@ -1,17 +1,24 @@
 //! Rigid bodies, colliders and water coefficients of the aPad and the aMussel, built from
 //! [`crate::geometry`].
 //!
-//! The engine scales every damping and added-mass coefficient by the submerged fraction `s`
-//! of the hull volume (coefficients are for the fully submerged hull). The aPad floats with
-//! only `s₀ ≈ 0.11` of its box under water, so its coefficients are written here as the
+//! Added mass, radiation and wave excitation come from the boundary-element tables in
+//! `hydro/coefficients/` (`apad.json`: the hull with its four docks' prongs and plates;
+//! `amussel.json`; see `hydro/CARD.md`), compiled in and read once. The damping constants
+//! here are the **viscous** part only, what potential flow lacks (drag).
+//!
+//! The engine scales every damping coefficient by the submerged fraction `s` of the hull
+//! volume (coefficients are for the fully submerged hull). The aPad floats with only
+//! `s₀ ≈ 0.11` of its box under water, so its coefficients are written here as the
 //! **effective** values at that draft (what the vehicle feels, and what the controller's
 //! feedforward uses) and divided by `s₀` for the engine.
 
 use std::f32::consts::FRAC_PI_2;
+use std::sync::{Arc, OnceLock};
 
 use lagoon_engine::HydroBody;
 use lagoon_engine::hydrodynamics::{HydroCoefficients, WindExposure};
 use lagoon_engine::hydrostatics::{HullMesh, HullPart};
+use lagoon_engine::potential_flow::PotentialFlow;
 use lagoon_engine::rapier3d::math::{Pose, Rotation, Vector};
 use lagoon_engine::rapier3d::prelude::*;
 
@@ -21,14 +28,14 @@ use crate::geometry::*;
 /// Reference water density for the derived design values (kg/m³).
 pub const DESIGN_WATER_DENSITY_KG_M3: f32 = 1025.0;
 
-/// aPad effective linear damping per DOF (surge, sway, heave, roll, pitch, yaw):
-/// N·s/m, N·m·s/rad. *assumed*
-pub const APAD_LINEAR_DAMPING: [f32; 6] = [10.0, 10.0, 400.0, 30.0, 30.0, 5.0];
+/// aPad effective viscous linear damping per DOF (surge, sway, heave, roll, pitch, yaw):
+/// N·s/m, N·m·s/rad. *assumed*: surge, sway and yaw as tuned with the quadratic terms for
+/// the top speed; heave, roll and pitch the quadratic term at 0.1 m/s (0.1 rad/s), so that
+/// motion near rest decays (their wave damping is the BEM's radiation).
+pub const APAD_LINEAR_DAMPING: [f32; 6] = [10.0, 10.0, 15.0, 30.0, 30.0, 5.0];
 /// aPad effective quadratic damping per DOF: N·s²/m², N·m·s²/rad². *assumed*: surge/sway
 /// chosen for a top surge speed of 1.0 m/s at full thrust (see [`apad_top_speed_m_s`]).
 pub const APAD_QUADRATIC_DAMPING: [f32; 6] = [46.0, 46.0, 150.0, 10.0, 10.0, 10.0];
-/// aPad effective added mass per DOF: kg, kg·m². *assumed*
-pub const APAD_ADDED_MASS: [f32; 6] = [5.0, 5.0, 40.0, 1.0, 1.0, 0.5];
 /// aPad area exposed to wind along body x and y, fully out of the water (m²): hull side
 /// above the waterline plus the Kinect mast and tube, divided by the emerged fraction. *assumed*
 pub const APAD_WIND_AREA_M2: f32 = 0.34;
@@ -44,7 +51,7 @@ pub fn apad_hydro(rho_kg_m3: f32) -> HydroBody {
     let coefficients = HydroCoefficients {
         linear: APAD_LINEAR_DAMPING.map(|c| c / s0),
         quadratic: APAD_QUADRATIC_DAMPING.map(|c| c / s0),
-        added_mass: APAD_ADDED_MASS.map(|c| c / s0),
+        added_mass: [0.0; 6],
     };
     HydroBody {
         hull: HullMesh::new(vec![HullPart::cuboid(APAD_HULL_CENTRE, APAD_HULL_HALF_M)]),
@@ -54,8 +61,36 @@ pub fn apad_hydro(rho_kg_m3: f32) -> HydroBody {
             lateral_area_m2: APAD_WIND_AREA_M2,
             drag_coefficient: 1.0,
         },
-        potential: None,
+        potential: Some(table(&APAD_TABLE, rho_kg_m3)),
     }
+}
+
+/// A BEM table compiled in, parsed on first use.
+struct Table {
+    file: &'static str,
+    text: &'static str,
+    parsed: OnceLock<PotentialFlow>,
+}
+
+static APAD_TABLE: Table = Table {
+    file: "hydro/coefficients/apad.json",
+    text: include_str!("../../hydro/coefficients/apad.json"),
+    parsed: OnceLock::new(),
+};
+
+static AMUSSEL_TABLE: Table = Table {
+    file: "hydro/coefficients/amussel.json",
+    text: include_str!("../../hydro/coefficients/amussel.json"),
+    parsed: OnceLock::new(),
+};
+
+/// `table`'s potential flow in water of density `rho_kg_m3`.
+fn table(table: &Table, rho_kg_m3: f32) -> Arc<PotentialFlow> {
+    let flow = table.parsed.get_or_init(|| {
+        PotentialFlow::from_json(table.text, table.file)
+            .unwrap_or_else(|e| panic!("the committed BEM table is readable: {e}"))
+    });
+    Arc::new(flow.for_density(f64::from(rho_kg_m3)))
 }
 
 /// The damping model of surge, sway and yaw rate the speed controller's feedforward uses.
@@ -176,8 +211,6 @@ pub const AMUSSEL_LINEAR_DAMPING: [f32; 6] = [2.0, 2.0, 8.0, 0.5, 0.5, 0.02];
 /// aMussel quadratic damping per DOF, fully submerged: ½ ρ C_d A with C_d ≈ 1 on the side
 /// (0.05 m²) and ≈ 0.9 on the end (0.0095 m²). N·s²/m², N·m·s²/rad². *assumed*
 pub const AMUSSEL_QUADRATIC_DAMPING: [f32; 6] = [25.0, 25.0, 4.5, 0.2, 0.2, 0.002];
-/// aMussel added mass per DOF: `ρ π r² L` sideways, small along the axis. kg, kg·m². *assumed*
-pub const AMUSSEL_ADDED_MASS: [f32; 6] = [3.6, 3.6, 0.3, 0.05, 0.05, 0.0];
 /// Prism sides of the aMussel's hull mesh cylinders (buoyancy; each keeps the exact area).
 pub const AMUSSEL_MESH_SEGMENTS: u16 = 8;
 /// The body's hull mesh is split at this aMussel z (m) so that, floating, only the short
@@ -197,8 +230,8 @@ pub fn amussel_neutral_piston_m3(rho_kg_m3: f32) -> f32 {
     AMUSSEL_MASS_KG / rho_kg_m3 - amussel_hull_volume_m3()
 }
 
-/// The aMussel's water description for the engine.
-pub fn amussel_hydro() -> HydroBody {
+/// The aMussel's water description for the engine, in water of density `rho_kg_m3`.
+pub fn amussel_hydro(rho_kg_m3: f32) -> HydroBody {
     let n = AMUSSEL_MESH_SEGMENTS;
     let (bottom, split) = (-AMUSSEL_BODY_HEIGHT_M, AMUSSEL_MESH_SPLIT_Z_M);
     let lower = Vector::new(0.0, 0.0, (bottom + split) / 2.0);
@@ -225,14 +258,14 @@ pub fn amussel_hydro() -> HydroBody {
         coefficients: HydroCoefficients {
             linear: AMUSSEL_LINEAR_DAMPING,
             quadratic: AMUSSEL_QUADRATIC_DAMPING,
-            added_mass: AMUSSEL_ADDED_MASS,
+            added_mass: [0.0; 6],
         },
         wind: WindExposure {
             frontal_area_m2: side,
             lateral_area_m2: side,
             drag_coefficient: 0.8,
         },
-        potential: None,
+        potential: Some(table(&AMUSSEL_TABLE, rho_kg_m3)),
     }
 }
 
