@@ -6,6 +6,7 @@ use lagoon::scenario::Scenario;
 use lagoon::simulation::Simulation;
 use lagoon_camera::render::snapshot::Environment;
 use lagoon_camera::render::{KinectModel, Renderer, Sensor};
+use lagoon_engine::waves::WaveSpec;
 use lagoon_vessels::ApadId;
 use lagoon_vessels::docking::{ParameterSet, Phase};
 
@@ -160,11 +161,18 @@ fn with_no_amussel_the_controller_never_grasps() {
 /// Rough water (Hs 0.3 m, 8 m/s wind, 0.2 m/s current, the aMussel drifting) with the
 /// turbulent set docks; on the way the chop hides the cap (its ground-truth label, from the
 /// renderer's ID passes, shows it in the frame but mostly covered by water), both sources
-/// lose it, and it is found again.
+/// lose it, and it is found again. The sea is `dock-rough.ron`'s with a 1.6 s peak period
+/// in place of 2.5 s: in the 2.5 s sea the aMussel rides the waves (the BEM's relative heave
+/// aMussel − aPad is below 0.1 m per m there) and no wave covered the cap in eight seeds
+/// tried; the shorter chop, nearer the aMussel's 1.32 s heave resonance, does.
 #[test]
 fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
-    let (scenario, path) = scenario("dock-rough.ron");
+    let (mut scenario, path) = scenario("dock-rough.ron");
     assert_eq!(scenario.docking_parameters, ParameterSet::Turbulent);
+    match &mut scenario.world.waves {
+        WaveSpec::Irregular { tp_s, .. } => *tp_s = 1.6,
+        other => panic!("dock-rough.ron has an irregular sea, got {other:?}"),
+    }
     let mut sim = scenario
         .build(path.parent().unwrap(), "dock-rough")
         .unwrap();

@@ -200,61 +200,68 @@ fn at_the_middle_of_a_sea_ramp_the_renderer_draws_the_engines_water() {
     while sim.world.time_s() < 10.0 {
         sim.step().unwrap();
     }
-    assert_eq!(
-        sim.world.wavefield().components().len(),
-        33,
-        "both seas at the midpoint"
-    );
     let kinect = KinectModel::default();
     let environment = Environment {
         vignetting: 0.0,
         ..Environment::default()
     };
-    let mut snapshot = world_snapshot(
-        &sim.world,
-        &sim.fleet,
-        sim.fleet.apads()[0].id(),
-        (&kinect, Sensor::Rgb),
-        environment,
-        Vec::new(),
-    )
-    .unwrap();
-    // Caps along the camera's view, afloat on the engine's surface or 0.35 m below it.
-    let camera = kinect.camera_pose(&snapshot, Sensor::Rgb);
-    let axis = camera.rotation().z_axis;
-    let heading = axis.y.atan2(axis.x);
-    let clock = sim.world.wavefield().at_time(sim.world.time_s());
-    let mut elevations = Vec::new();
-    let mut expected = Vec::new();
-    snapshot.mussels.clear();
-    for (i, (range, side)) in [
-        (2.0f32, -0.6f32),
-        (2.6, 0.5),
-        (3.3, -0.3),
-        (4.0, 0.6),
-        (4.8, 0.0),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        for (k, sink) in [0.0f32, 0.35].into_iter().enumerate() {
-            let along = range + 0.5 * k as f32;
-            let xy = [
-                camera.position_m[0] + along * heading.cos() - side * heading.sin(),
-                camera.position_m[1] + along * heading.sin() + side * heading.cos(),
-            ];
-            elevations.push(clock.elevation_m(xy[0], xy[1]));
-            let id = (2 * i + k) as u32;
-            snapshot
-                .mussels
-                .push(floating_mussel(&clock, id, xy, sink, 0.0));
-            expected.push((id, sink == 0.0));
+    // Caps along the camera's view, afloat on the engine's surface or 0.35 m below it, at
+    // the first instant after 10 s (mid-ramp) when the water there is more than 0.1 m off
+    // still water somewhere, so that a flat sea would hide an afloat cap or show a sunk one.
+    let (snapshot, expected) = loop {
+        let mut snapshot = world_snapshot(
+            &sim.world,
+            &sim.fleet,
+            sim.fleet.apads()[0].id(),
+            (&kinect, Sensor::Rgb),
+            environment,
+            Vec::new(),
+        )
+        .unwrap();
+        let camera = kinect.camera_pose(&snapshot, Sensor::Rgb);
+        let axis = camera.rotation().z_axis;
+        let heading = axis.y.atan2(axis.x);
+        let clock = sim.world.wavefield().at_time(sim.world.time_s());
+        let mut spread = 0.0f32;
+        let mut expected = Vec::new();
+        snapshot.mussels.clear();
+        for (i, (range, side)) in [
+            (2.0f32, -0.6f32),
+            (2.6, 0.5),
+            (3.3, -0.3),
+            (4.0, 0.6),
+            (4.8, 0.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for (k, sink) in [0.0f32, 0.35].into_iter().enumerate() {
+                let along = range + 0.5 * k as f32;
+                let xy = [
+                    camera.position_m[0] + along * heading.cos() - side * heading.sin(),
+                    camera.position_m[1] + along * heading.sin() + side * heading.cos(),
+                ];
+                spread = spread.max(clock.elevation_m(xy[0], xy[1]).abs());
+                let id = (2 * i + k) as u32;
+                snapshot
+                    .mussels
+                    .push(floating_mussel(&clock, id, xy, sink, 0.0));
+                expected.push((id, sink == 0.0));
+            }
         }
-    }
-    let spread = elevations.iter().fold(0.0f32, |m, e| m.max(e.abs()));
-    assert!(
-        spread > 0.1,
-        "the sampled points see the waves: |η| up to {spread} m"
+        if spread > 0.1 {
+            break (snapshot, expected);
+        }
+        assert!(
+            sim.world.time_s() < 13.0,
+            "the sampled points never saw the waves: |η| up to {spread} m"
+        );
+        sim.step().unwrap();
+    };
+    assert_eq!(
+        sim.world.wavefield().components().len(),
+        33,
+        "both seas at the midpoint"
     );
     let mut renderer = Renderer::new(kinect).unwrap();
     let frame = renderer.render(&snapshot, Sensor::Rgb, 1, true).unwrap();

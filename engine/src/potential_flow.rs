@@ -444,34 +444,43 @@ impl RadiationMemory {
     }
 }
 
-/// Excitation remainder on a body (body frame, N and N·m) from the components of a sea:
-/// `remainders` from [`PotentialFlow::remainders`] for the same components, `temporal`
-/// their `(cos ψ, sin ψ)` now, `(x, y)` the centre of mass (m, world) and `yaw_rad` the
-/// body's heading (rad, counter-clockwise from east).
-pub fn excitation(
+/// The remainders of [`PotentialFlow::remainders`] interpolated (linearly, complex) to the
+/// heading of each component in the body frame, `direction − yaw_rad` (rad), into `out`.
+pub fn at_heading(
     components: &[WaveComponent],
     remainders: &[Vec<[(f32, f32); DOF]>],
-    temporal: &[(f32, f32)],
-    [x, y]: [f32; 2],
     yaw_rad: f32,
-) -> [f32; DOF] {
-    let mut f = [0.0f32; DOF];
-    for ((c, table), (cos_psi, sin_psi)) in components.iter().zip(remainders).zip(temporal) {
-        let (sd, cd) = c.direction_rad.sin_cos();
-        let (sin_kx, cos_kx) = (c.wavenumber_rad_m * (cd * x + sd * y)).sin_cos();
-        // θ = k·x − ψ: the wave here is a cos(ωt − (k·x + φ)); the force a Re(X e^{iθ}).
-        let cos_t = cos_kx * cos_psi + sin_kx * sin_psi;
-        let sin_t = sin_kx * cos_psi - cos_kx * sin_psi;
+    out: &mut Vec<[(f32, f32); DOF]>,
+) {
+    out.clear();
+    out.extend(components.iter().zip(remainders).map(|(c, table)| {
         let n = table.len();
-        let beta = (f64::from(c.direction_rad - yaw_rad)).rem_euclid(TAU);
+        let beta = f64::from(c.direction_rad - yaw_rad).rem_euclid(TAU);
         let pos = beta / TAU * n as f64;
         let k0 = (pos.floor() as usize) % n;
         let frac = (pos - pos.floor()) as f32;
         let (a, b) = (&table[k0], &table[(k0 + 1) % n]);
+        std::array::from_fn(|d| {
+            (
+                a[d].0 + frac * (b[d].0 - a[d].0),
+                a[d].1 + frac * (b[d].1 - a[d].1),
+            )
+        })
+    }));
+}
+
+/// Excitation remainder on a body (body frame, N and N·m): per component of amplitude `a`,
+/// `a Re(X e^{iθ})` with `X` from [`at_heading`] and `(cos θ, sin θ)` the component's phase
+/// at the centre of mass ([`crate::waves::WaveClock::phases_at`]).
+pub fn excitation(
+    components: &[WaveComponent],
+    at_heading: &[[(f32, f32); DOF]],
+    phases: &[(f32, f32)],
+) -> [f32; DOF] {
+    let mut f = [0.0f32; DOF];
+    for ((c, x), (cos_t, sin_t)) in components.iter().zip(at_heading).zip(phases) {
         for d in 0..DOF {
-            let re = a[d].0 + frac * (b[d].0 - a[d].0);
-            let im = a[d].1 + frac * (b[d].1 - a[d].1);
-            f[d] += c.amplitude_m * (re * cos_t - im * sin_t);
+            f[d] += c.amplitude_m * (x[d].0 * cos_t - x[d].1 * sin_t);
         }
     }
     f

@@ -500,6 +500,20 @@ impl WaveClock<'_> {
         )
     }
 
+    /// `(cos θ_i, sin θ_i)` of every component at `(x, y)` into `out` (cleared first),
+    /// `θ = k·x − ψ`: the phases the sums of [`WaveClock::sample`] weigh, for forces
+    /// taken per component.
+    pub fn phases_at(&self, x: f32, y: f32, out: &mut Vec<(f32, f32)>) {
+        out.clear();
+        let n = self.temporal.len();
+        let (x, y) = (f32x8::splat(x), f32x8::splat(y));
+        for i in 0..self.field.terms.k.len() {
+            let (cos_t, sin_t) = self.phase(i, x, y);
+            let lanes = cos_t.to_array().into_iter().zip(sin_t.to_array());
+            out.extend(lanes.take(n - out.len()));
+        }
+    }
+
     /// Elevation only (m) at `(x, y)`.
     pub fn elevation_m(&self, x: f32, y: f32) -> f32 {
         let (x, y) = (f32x8::splat(x), f32x8::splat(y));

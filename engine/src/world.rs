@@ -33,7 +33,7 @@
 
 use lagoon_fields::FieldError;
 use std::collections::HashMap;
-use std::f32::consts::FRAC_PI_2;
+use std::f32::consts::{FRAC_PI_2, PI, TAU};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -155,6 +155,9 @@ struct PotentialState {
     /// `(ω, k)` bit patterns of the components `remainders` were made for.
     key: Vec<(u32, u32)>,
     remainders: Vec<Vec<[(f32, f32); 6]>>,
+    /// `remainders` at the headings of the body yawed by `heading_yaw_rad`.
+    at_heading: Vec<[(f32, f32); 6]>,
+    heading_yaw_rad: f32,
     /// Body-frame velocity at the last step (m/s, rad/s), for `ν̇`.
     last_nu: Option<[f64; 6]>,
     /// Added mass: the off-diagonal couplings of `A∞`.
@@ -229,6 +232,8 @@ pub struct World {
     dt_ns: u64,
     steps: u64,
     scratch: Vec<f32>,
+    /// Per-component wave phases at one body, reused between bodies.
+    phases: Vec<(f32, f32)>,
 }
 
 impl World {
@@ -293,6 +298,7 @@ impl World {
             dt_ns: (f64::from(params.dt_s) * 1e9).round() as u64,
             steps: 0,
             scratch: Vec::new(),
+            phases: Vec::new(),
         })
     }
 
@@ -387,6 +393,8 @@ impl World {
             memory: flow.memory(f64::from(self.dt_s)),
             key: Vec::new(),
             remainders: Vec::new(),
+            at_heading: Vec::new(),
+            heading_yaw_rad: f32::NAN,
             last_nu: None,
             couplings,
             translational_scale: std::array::from_fn(|i| (heave_mass / (m + a[i][i])) as f32),
@@ -603,11 +611,6 @@ impl World {
 
             let (force, torque) = match (&mut entry.potential, &entry.body.potential) {
                 (Some(state), Some(flow)) => {
-                    let wave = Waves {
-                        components: self.wavefield.components(),
-                        temporal: clock.temporal_phases(),
-                        dt_s: self.dt_s,
-                    };
                     let top_depth = -plane.height(pose.inverse_transform_point(com))
                         - entry.body.hull.bounding_radius_m();
                     let fade = if s <= 0.0 {
@@ -617,8 +620,16 @@ impl World {
                     } else {
                         (-2.0 * state.fade_wavenumber_rad_m * top_depth.max(0.0)).exp()
                     };
+                    if fade >= NEGLIGIBLE_FADE {
+                        clock.phases_at(com.x, com.y, &mut self.phases);
+                    }
+                    let wave = Waves {
+                        components: self.wavefield.components(),
+                        phases: &self.phases,
+                        dt_s: self.dt_s,
+                    };
                     let nu = pose.inverse_transform_vector(rb.linvel() - Vector::new(cu, cv, 0.0));
-                    let (f_b, t_b) = state.wrench(flow, &wave, &pose, com, [nu, ang_b], fade);
+                    let (f_b, t_b) = state.wrench(flow, &wave, &pose, [nu, ang_b], fade);
                     let f_b = pose.inverse_transform_vector(force) + f_b;
                     let t_b = pose.inverse_transform_vector(torque) + t_b;
                     let k = state.translational_scale;
@@ -756,25 +767,30 @@ impl World {
     }
 }
 
-/// The sea as one step sees it, and the step.
+/// The sea as one step sees it at a body, and the step.
 struct Waves<'a> {
     components: &'a [crate::waves::WaveComponent],
-    /// `(cos ψ, sin ψ)` per component now.
-    temporal: &'a [(f32, f32)],
+    /// `(cos θ, sin θ)` per component at the body's centre of mass now (not filled when
+    /// the body's depth fade is negligible).
+    phases: &'a [(f32, f32)],
     dt_s: f32,
 }
+
+/// How far a body may yaw before its excitation is interpolated to its heading again (rad):
+/// the tables are 45° apart.
+const HEADING_REFRESH_RAD: f32 = 0.01;
+/// Below this depth fade the excitation is not evaluated.
+const NEGLIGIBLE_FADE: f32 = 1e-4;
 
 impl PotentialState {
     /// The potential-flow wrench of this step (body frame, N and N·m): radiation memory,
     /// added-mass couplings and the excitation remainder, the first and last times `fade`.
-    /// `com` is the centre of mass (m, world), `[lin, ang]` the body-frame velocity relative
-    /// to the current.
+    /// `[lin, ang]` is the body-frame velocity relative to the current.
     fn wrench(
         &mut self,
         flow: &PotentialFlow,
         wave: &Waves,
         pose: &Pose,
-        com: Vector,
         [lin, ang]: [Vector; 2],
         fade: f32,
     ) -> (Vector, Vector) {
@@ -784,24 +800,34 @@ impl PotentialState {
             std::array::from_fn(|i| (nu[i] - last[i]) / f64::from(wave.dt_s))
         });
         self.last_nu = Some(nu);
-        let key: Vec<(u32, u32)> = wave
-            .components
-            .iter()
-            .map(|c| (c.omega_rad_s.to_bits(), c.wavenumber_rad_m.to_bits()))
-            .collect();
-        if key != self.key {
+        let bits = |c: &crate::waves::WaveComponent| {
+            (c.omega_rad_s.to_bits(), c.wavenumber_rad_m.to_bits())
+        };
+        let same_sea = self.key.len() == wave.components.len()
+            && self
+                .key
+                .iter()
+                .zip(wave.components)
+                .all(|(k, c)| *k == bits(c));
+        if !same_sea {
             self.remainders = flow.remainders(wave.components);
-            self.key = key;
+            self.key = wave.components.iter().map(bits).collect();
+            self.heading_yaw_rad = f32::NAN;
         }
         let x_axis = pose.rotation * Vector::X;
         let yaw = x_axis.y.atan2(x_axis.x);
-        let excitation = potential_flow::excitation(
-            wave.components,
-            &self.remainders,
-            wave.temporal,
-            [com.x, com.y],
-            yaw,
-        );
+        let excitation = if fade < NEGLIGIBLE_FADE {
+            [0.0; 6]
+        } else {
+            let turned = (yaw - self.heading_yaw_rad + PI).rem_euclid(TAU) - PI;
+            // NaN (no table for this sea yet) refreshes too.
+            if turned.is_nan() || turned.abs() >= HEADING_REFRESH_RAD {
+                let (components, remainders) = (wave.components, &self.remainders);
+                potential_flow::at_heading(components, remainders, yaw, &mut self.at_heading);
+                self.heading_yaw_rad = yaw;
+            }
+            potential_flow::excitation(wave.components, &self.at_heading, wave.phases)
+        };
         let w: [f32; 6] = std::array::from_fn(|i| {
             let coupling: f64 = (0..6).map(|j| self.couplings[i][j] * accel[j]).sum();
             fade * (memory[i] as f32 + excitation[i]) - coupling as f32

@@ -32,7 +32,7 @@ pub const DESIGN_WATER_DENSITY_KG_M3: f32 = 1025.0;
 /// N·s/m, N·m·s/rad. *assumed*: surge, sway and yaw as tuned with the quadratic terms for
 /// the top speed; heave, roll and pitch the quadratic term at 0.1 m/s (0.1 rad/s), so that
 /// motion near rest decays (their wave damping is the BEM's radiation).
-pub const APAD_LINEAR_DAMPING: [f32; 6] = [10.0, 10.0, 15.0, 30.0, 30.0, 5.0];
+pub const APAD_LINEAR_DAMPING: [f32; 6] = [10.0, 10.0, 15.0, 1.0, 1.0, 5.0];
 /// aPad effective quadratic damping per DOF: N·s²/m², N·m·s²/rad². *assumed*: surge/sway
 /// chosen for a top surge speed of 1.0 m/s at full thrust (see [`apad_top_speed_m_s`]).
 pub const APAD_QUADRATIC_DAMPING: [f32; 6] = [46.0, 46.0, 150.0, 10.0, 10.0, 10.0];
