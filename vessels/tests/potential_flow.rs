@@ -380,7 +380,12 @@ fn judge(rows: &[(String, f64, f64, f64)]) -> (Vec<String>, Vec<String>) {
         .filter(|r| (r.1 / r.2 - 1.0).abs() > r.3)
         .map(line)
         .collect();
-    (bad, rows.iter().map(line).collect())
+    let all: Vec<String> = rows.iter().map(line).collect();
+    // The table for BENCHMARKS.md (`cargo test … -- --nocapture`).
+    for l in &all {
+        eprintln!("{l}");
+    }
+    (bad, all)
 }
 
 fn periods() -> Vec<f64> {
