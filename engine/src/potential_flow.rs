@@ -72,7 +72,6 @@ struct Mesh {
 /// The part of a `hydro/coefficients/<body>.json` file the engine reads.
 #[derive(Deserialize)]
 struct Table {
-    body: String,
     omega_rad_s: Vec<f64>,
     heading_deg: Vec<f64>,
     added_mass_inf: [[f64; DOF]; DOF],
@@ -110,7 +109,6 @@ struct Memory {
 /// A body's linear potential-flow coefficients, as read from its BEM table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PotentialFlow {
-    body: String,
     added_mass_inf: [[f64; DOF]; DOF],
     stiffness: [[f64; DOF]; DOF],
     omega_rad_s: Vec<f64>,
@@ -203,7 +201,6 @@ impl PotentialFlow {
             }
         }
         Ok(Self {
-            body: t.body,
             added_mass_inf: t.added_mass_inf,
             stiffness: t.hydrostatic_stiffness,
             omega_rad_s: t.omega_rad_s,
@@ -245,11 +242,6 @@ impl PotentialFlow {
         out
     }
 
-    /// The body the table describes.
-    pub fn body(&self) -> &str {
-        &self.body
-    }
-
     /// Infinite-frequency added mass, about the centre of mass (kg, kg·m, kg·m²).
     pub fn added_mass_inf(&self) -> [[f64; DOF]; DOF] {
         self.added_mass_inf
@@ -258,11 +250,6 @@ impl PotentialFlow {
     /// The hydrostatic stiffness the table was made with (N/m, N, N·m/rad).
     pub fn stiffness(&self) -> [[f64; DOF]; DOF] {
         self.stiffness
-    }
-
-    /// Water depth of the BEM solution (m).
-    pub fn table_depth_m(&self) -> f64 {
-        self.table_depth_m
     }
 
     /// The radiation memory for a fixed step `dt_s`, at rest.
