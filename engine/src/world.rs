@@ -15,11 +15,12 @@
 //!    which integrates it together with contacts and joints.
 //!
 //! A body with a boundary-element table ([`HydroBody::potential`], see
-//! [`crate::potential_flow`]) instead carries its added mass in rapier: the diagonal of its
-//! infinite-frequency added mass `A∞` is extra rigid-body mass (heave's, `A∞,33`) and extra
-//! inertia (roll, pitch, yaw), so contacts and joints meet it as the water's forces do; only
-//! the surge and sway remainder is a scaling of the non-contact force by
-//! `(m + A∞,33) / (m + A∞,ii)` (rapier's mass is one scalar), and the couplings act as
+//! [`crate::potential_flow`]) instead carries its added mass in rapier, so that contacts and
+//! joints meet it as the water's forces and the thrusters' do: the diagonal of its
+//! infinite-frequency added mass `A∞` is rapier's per-axis translational added mass for
+//! surge, sway and heave (a patch of rapier 0.36, `vendor/rapier3d/LAGOON.md`; per world
+//! axis, refreshed each step from the body's attitude) and extra inertia for roll, pitch and
+//! yaw; its non-contact forces are handed to rapier unscaled, and the couplings act as
 //! `−A∞,ij ν̇_j` from the last step's acceleration. To step 3 it adds the radiation memory
 //! and the wave excitation the tangent-plane clip lacks, both faded out with depth once the
 //! hull is fully under water (`exp(−2 k d)`, `k` the deep-water wavenumber of the body's
@@ -129,9 +130,10 @@ pub struct HydroState {
     pub surface_elevation_m: f32,
     /// Water velocity at the centre of mass: current plus orbital (m/s, world).
     pub water_velocity_m_s: Vector,
-    /// Net non-contact force handed to rapier after the added-mass scaling (N, world).
+    /// Net non-contact force handed to rapier (N, world), after the added-mass scaling of a
+    /// body without a potential-flow table.
     pub applied_force_n: Vector,
-    /// Net non-contact torque about the centre of mass after scaling (N·m, world).
+    /// Net non-contact torque about the centre of mass (N·m, world), scaled likewise.
     pub applied_torque_n_m: Vector,
 }
 
@@ -162,8 +164,9 @@ struct PotentialState {
     last_nu: Option<[f64; 6]>,
     /// Added mass: the off-diagonal couplings of `A∞`.
     couplings: [[f64; 6]; 6],
-    /// `(m + A∞,33) / (m + A∞,ii)` for surge, sway, heave.
-    translational_scale: [f32; 3],
+    /// The diagonal of `A∞` for surge, sway, heave (kg, body frame), carried by rapier per
+    /// world axis ([`translational_added_mass`]).
+    translational_added_mass_kg: [f32; 3],
     /// Deep-water wavenumber of the heave natural frequency (rad/m), for the depth fade.
     fade_wavenumber_rad_m: f32,
 }
@@ -364,9 +367,11 @@ impl World {
         Ok(handle)
     }
 
-    /// Gives `handle` the diagonal of `flow`'s `A∞` as extra rigid-body mass (heave's) and
-    /// inertia (roll, pitch, yaw) about its centre of mass, and returns the rest of what the
-    /// step needs.
+    /// Gives `handle` the diagonal of `flow`'s `A∞`: surge, sway and heave as rapier's
+    /// per-axis translational added mass (the vendored patch, `vendor/rapier3d/LAGOON.md`),
+    /// roll, pitch and yaw as extra inertia about its centre of mass; and returns the rest of
+    /// what the step needs. Every force then meets it: the water's, the thrusters', contacts
+    /// and joints.
     fn carry_added_mass(
         &mut self,
         handle: RigidBodyHandle,
@@ -378,17 +383,21 @@ impl World {
         let com = rb.mass_properties().local_mprops.local_com;
         let extra = MassProperties::new(
             com,
-            a[2][2] as f32,
+            0.0,
             Vector::new(a[3][3] as f32, a[4][4] as f32, a[5][5] as f32),
         );
         rb.set_additional_mass_properties(extra, true);
         rb.recompute_mass_properties_from_colliders(&self.physics.colliders);
+        let diagonal = [a[0][0] as f32, a[1][1] as f32, a[2][2] as f32];
+        rb.set_translational_added_mass(
+            translational_added_mass(diagonal, rb.position().rotation),
+            true,
+        );
         let mut couplings = a;
         for (i, row) in couplings.iter_mut().enumerate() {
             row[i] = 0.0;
         }
-        let heave_mass = m + a[2][2];
-        let omega_n = (flow.stiffness()[2][2] / heave_mass).sqrt();
+        let omega_n = (flow.stiffness()[2][2] / (m + a[2][2])).sqrt();
         PotentialState {
             memory: flow.memory(f64::from(self.dt_s)),
             key: Vec::new(),
@@ -397,13 +406,13 @@ impl World {
             heading_yaw_rad: f32::NAN,
             last_nu: None,
             couplings,
-            translational_scale: std::array::from_fn(|i| (heave_mass / (m + a[i][i])) as f32),
+            translational_added_mass_kg: diagonal,
             fade_wavenumber_rad_m: (omega_n * omega_n / f64::from(GRAVITY_M_S2)) as f32,
         }
     }
 
     /// Queues a force (N, world) at a world point for the next step only. The body must be
-    /// a hydro body, so that the force is scaled by its added mass like the water's.
+    /// a hydro body, so that the force meets its added mass like the water's.
     pub fn apply_force_at_point(
         &mut self,
         handle: RigidBodyHandle,
@@ -630,11 +639,14 @@ impl World {
                     };
                     let nu = pose.inverse_transform_vector(rb.linvel() - Vector::new(cu, cv, 0.0));
                     let (f_b, t_b) = state.wrench(flow, &wave, &pose, [nu, ang_b], fade);
-                    let f_b = pose.inverse_transform_vector(force) + f_b;
-                    let t_b = pose.inverse_transform_vector(torque) + t_b;
-                    let k = state.translational_scale;
-                    let f_b = Vector::new(f_b.x * k[0], f_b.y * k[1], f_b.z * k[2]);
-                    (pose.transform_vector(f_b), pose.transform_vector(t_b))
+                    rb.set_translational_added_mass(
+                        translational_added_mass(state.translational_added_mass_kg, pose.rotation),
+                        false,
+                    );
+                    (
+                        force + pose.transform_vector(f_b),
+                        torque + pose.transform_vector(t_b),
+                    )
                 }
                 _ => scale_by_added_mass(rb, &entry.body.coefficients, s, force, torque),
             };
@@ -857,6 +869,21 @@ fn current_velocity(
     }
 }
 
+/// The world-axis diagonal of `R diag(d) Rᵀ` (kg): a body-frame translational added mass
+/// `d` (surge, sway, heave) as rapier carries it, per world axis. Exact for a body with
+/// `d₁ = d₂` that floats level; roll and pitch mix heave's into x and y by sin² of the tilt,
+/// and the dropped off-diagonal terms are of the same order.
+fn translational_added_mass(d: [f32; 3], rotation: Rotation) -> Vector {
+    [Vector::X, Vector::Y, Vector::Z]
+        .into_iter()
+        .zip(d)
+        .map(|(axis, d)| {
+            let c = rotation * axis;
+            c * c * d
+        })
+        .fold(Vector::ZERO, |sum, v| sum + v)
+}
+
 /// Scales a body-frame wrench by `m / (m + s A)` per axis (and `I / (I + s A_rot)`),
 /// assuming the body's principal axes are its body axes.
 fn scale_by_added_mass(
@@ -950,4 +977,26 @@ fn bathymetry_collider(grid: &Grid2) -> Collider {
     ))
     .friction(0.8)
     .build()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn translational_added_mass_follows_the_attitude() {
+        let d = [1.0, 2.0, 3.0];
+        let level = translational_added_mass(d, Rotation::IDENTITY);
+        assert_eq!(level, Vector::new(1.0, 2.0, 3.0));
+        let yawed = translational_added_mass(d, Rotation::from_rotation_z(FRAC_PI_2));
+        assert!(
+            (yawed - Vector::new(2.0, 1.0, 3.0)).length() < 1e-5,
+            "{yawed:?}"
+        );
+        let rolled = translational_added_mass(d, Rotation::from_rotation_x(FRAC_PI_2));
+        assert!(
+            (rolled - Vector::new(1.0, 3.0, 2.0)).length() < 1e-5,
+            "{rolled:?}"
+        );
+    }
 }

@@ -2,7 +2,8 @@
 //! issue 23), from real simulation runs:
 //! - the validation box of `hydro/coefficients/box.json` (1 × 1 × 0.4 m, 200 kg): free heave
 //!   decay against Cummins' equation integrated here from the same coefficients, calm draft
-//!   with a body hung on a joint against Archimedes, motions in regular waves against the
+//!   with a body hung on a joint against Archimedes, a push through a joint against the
+//!   surge added mass, motions in regular waves against the
 //!   linear RAOs of `hydro/raos.json`;
 //! - the aPad and the aMussel as the fleet builds them: motions in regular waves against the
 //!   linear frequency-domain solution of their tables with their own viscous linear damping
@@ -105,22 +106,24 @@ fn add_box(world: &mut World, z: f32) -> RigidBodyHandle {
         .unwrap()
 }
 
-/// `(m + A∞) z̈ + μ + C z = 0`, `μ` from the box's Heave–Heave state space, integrated with
-/// RK4 from `z(0) = z0` at rest: the heave offset every `DT` up to `duration_s`.
-fn cummins_heave(z0: f64, duration_s: f64) -> Vec<f64> {
+/// One degree of freedom `dof` of the box (0 surge … 5 yaw, its state-space fit `fit_key`)
+/// with `mass` (kg, without the added mass) under a constant `force` (N):
+/// `(m + A∞) ẍ + μ + C x = F`, `μ` from the fit, integrated with RK4 from `x(0) = x0` at
+/// rest: `x` every `DT` up to `duration_s`.
+fn cummins(dof: usize, fit_key: &str, mass: f64, force: f64, x0: f64, duration_s: f64) -> Vec<f64> {
     let table = json("coefficients/box.json");
-    let fit = &table["state_space"]["Heave-Heave"];
+    let fit = &table["state_space"][fit_key];
     let rows = |v: &Value| -> Vec<f64> { v.as_array().unwrap().iter().map(num).collect() };
     let a: Vec<Vec<f64>> = fit["A"].as_array().unwrap().iter().map(rows).collect();
     let (b, c) = (rows(&fit["B"]), rows(&fit["C"]));
-    let m = f64::from(BOX_MASS) + num(&table["added_mass_inf"][2][2]);
-    let k = num(&table["hydrostatic_stiffness"][2][2]);
+    let m = mass + num(&table["added_mass_inf"][dof][dof]);
+    let k = num(&table["hydrostatic_stiffness"][dof][dof]);
     let n = a.len();
     // y = [z, w, x_1 .. x_n]
     let deriv = |y: &[f64]| -> Vec<f64> {
         let (z, w, x) = (y[0], y[1], &y[2..]);
         let mu: f64 = c.iter().zip(x).map(|(c, x)| c * x).sum();
-        let mut d = vec![w, (-k * z - mu) / m];
+        let mut d = vec![w, (force - k * z - mu) / m];
         d.extend((0..n).map(|i| a[i].iter().zip(x).map(|(a, x)| a * x).sum::<f64>() + b[i] * w));
         d
     };
@@ -130,8 +133,8 @@ fn cummins_heave(z0: f64, duration_s: f64) -> Vec<f64> {
     let h = 1e-4;
     let per_sample = (f64::from(DT) / h).round() as usize;
     let mut y = vec![0.0; n + 2];
-    y[0] = z0;
-    let mut out = vec![z0];
+    y[0] = x0;
+    let mut out = vec![x0];
     while out.len() as f64 * f64::from(DT) <= duration_s {
         for _ in 0..per_sample {
             let k1 = deriv(&y);
@@ -166,7 +169,7 @@ fn period_s(x: &[f64]) -> f64 {
 fn free_heave_decay_follows_cummins_equation_from_the_same_coefficients() {
     let z0 = 0.03;
     let duration = 8.0;
-    let reference = cummins_heave(z0, duration);
+    let reference = cummins(2, "Heave-Heave", f64::from(BOX_MASS), 0.0, z0, duration);
     let mut w = world(WaveSpec::Calm);
     let z_eq = box_archimedes_z(BOX_MASS);
     let h = add_box(&mut w, z_eq + z0 as f32);
@@ -237,6 +240,56 @@ fn calm_draft_of_the_box_is_archimedes_with_a_body_hung_on_a_joint() {
         (z - z_eq).abs() < 2e-4,
         "box at z = {z:.5} m, Archimedes {z_eq:.5} m ({:.2} mm off)",
         (z - z_eq) * 1e3
+    );
+}
+
+#[test]
+fn a_push_through_a_joint_meets_the_surge_added_mass_not_heaves() {
+    // A 10 kg block (no water on it) fixed at the box's centre and pushed along +x: box and
+    // block follow Cummins' surge equation with m + A∞,11 + 10 kg. With rapier's one scalar
+    // mass the joint met heave's A∞,33 (280 kg against surge's 29 kg): half the acceleration.
+    let (hung, push_n, duration) = (10.0_f32, 60.0_f32, 2.0);
+    let reference = cummins(
+        0,
+        "Surge-Surge",
+        f64::from(BOX_MASS + hung),
+        f64::from(push_n),
+        0.0,
+        duration,
+    );
+    let mut w = world(WaveSpec::Calm);
+    let z_eq = box_archimedes_z(BOX_MASS + hung);
+    let h = add_box(&mut w, z_eq);
+    let block = w
+        .add_body(
+            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, z_eq)),
+            vec![
+                ColliderBuilder::cuboid(0.05, 0.05, 0.05)
+                    .density(hung / 1e-3)
+                    .sensor(true),
+            ],
+            None,
+        )
+        .unwrap();
+    w.physics_mut()
+        .impulse_joints
+        .insert(h, block, FixedJointBuilder::new(), true);
+    w.physics_mut().bodies[block].add_force(Vector::X * push_n, true);
+    let mut sim = vec![0.0];
+    for _ in 1..reference.len() {
+        w.step();
+        sim.push(f64::from(w.physics().bodies[h].translation().x));
+    }
+    let (end, want) = (sim[sim.len() - 1], reference[reference.len() - 1]);
+    let worst = sim
+        .iter()
+        .zip(&reference)
+        .map(|(s, r)| (s - r).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.03 * want,
+        "surge {end:.4} m after {duration} s, Cummins with m + A∞,11 + block {want:.4} m \
+         (largest difference {worst:.4} m)"
     );
 }
 
