@@ -714,3 +714,25 @@ fn a_low_apad_recharges_at_the_shore_charger_and_goes_back_to_work() {
         "a full aPad never recharges: {full:?}"
     );
 }
+
+/// A charger whose 5 cm reach the aPad, holding station at it, keeps leaving and
+/// re-entering: its current comes and goes, and the aPad stays plugged in until it is
+/// charged. (It gives up only after `CHARGER_TIMEOUT_S` without current in a row; a first
+/// version counted the minute from plugging in and gave up at 99 s with the pack at 0.45.)
+#[test]
+fn a_charge_current_that_comes_and_goes_keeps_the_apad_plugged_in() {
+    let charger = ShoreCharger {
+        charger: ChargerSpec {
+            position_m: (0.0, 0.0),
+            reach_m: 0.05,
+            power_w: 2000.0,
+        },
+        recharge_below: 0.3,
+        recharge_to: 0.95,
+    };
+    let events = one_amussel_events(0.25, Some(charger), f64::INFINITY);
+    let kinds: Vec<&str> = events.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds[..2], ["recharging", "recharged"], "{events:?}");
+    assert!(events[1].battery >= 0.95, "{events:?}");
+    assert!(!kinds.contains(&"charger_missed"), "{kinds:?}");
+}

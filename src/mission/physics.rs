@@ -77,6 +77,10 @@ const ARRIVED_M: f32 = 0.5;
 
 /// How long a plugged-in aPad waits for the charger's current before it gives up (s).
 pub const CHARGER_TIMEOUT_S: f64 = 60.0;
+/// How long after giving up on the charger (`charger_missed`) an aPad works on before it
+/// tries it again (s). *assumed*: long enough that a charger which gives nothing costs a
+/// few per cent of the mission, not every order.
+pub const CHARGER_RETRY_AFTER_S: f64 = 0.0;
 /// Radius of the watch circle an aPad keeps while it waits, charges or rests (m), around
 /// where its navigation put it when the order began. *assumed*: the thesis does not say
 /// how the aPad keeps station; 3 m keeps it well inside its zone at a few seconds of
@@ -155,11 +159,12 @@ enum Task<E: Eyes> {
         dock: usize,
         opened_s: f64,
     },
-    /// Going to the shore charger (`plugged_s` none), then plugged in there since
-    /// `plugged_s`, with whatever it carries; then `resume` goes to the planner.
+    /// Going to the shore charger (`quiet_since_s` none), then plugged in there with
+    /// whatever it carries, no charge current since `quiet_since_s` (its plugging in, or
+    /// the last tick the current flowed); then `resume` goes to the planner.
     Recharge {
         resume: Outcome,
-        plugged_s: Option<f64>,
+        quiet_since_s: Option<f64>,
     },
     /// Going home with it; then releasing from `opened_s` on.
     Release {
@@ -223,6 +228,8 @@ struct ApadRun<'a, E: Eyes> {
     held: Vec<(u32, usize)>,
     /// When its own battery gauge first read empty (s): an event `flat`.
     flat_s: Option<f64>,
+    /// Not before this time does it try the charger again (s): set when it gave up on it.
+    charger_retry_s: f64,
 }
 
 /// How docking is set up for one attempt: the loop's parameters for aPad `apad_id` and
@@ -294,6 +301,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 last_moving_s: a.moving_s(),
                 held: Vec::new(),
                 flat_s: None,
+                charger_retry_s: 0.0,
             })
             .collect();
         Self {
@@ -488,10 +496,15 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     /// own gauge reads below the charger's threshold (and not empty: it could not get
     /// there). What it carries rides along: a cycle with four aMussels aboard can take a
     /// third of the pack, so waiting for an empty aPad strands it.
+    /// After a `charger_missed` it works on for [`CHARGER_RETRY_AFTER_S`] first.
     fn needs_charge(&self, p: usize) -> bool {
         let charge = self.sim.fleet.apads()[p].battery().charge();
-        self.charger
-            .is_some_and(|c| charge > 0.0 && charge < c.recharge_below)
+        wants_charge(
+            self.charger.as_ref(),
+            charge,
+            self.time_s(),
+            self.apads[p].charger_retry_s,
+        )
     }
 
     /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
@@ -512,7 +525,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         self.apad_event(p, "recharging");
         self.apads[p].task = Some(Task::Recharge {
             resume,
-            plugged_s: None,
+            quiet_since_s: None,
         });
         Ok(())
     }
@@ -531,13 +544,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
 
     /// Carries aPad `p`'s recharge one tick further: plug in on arrival (moored by the
     /// charger's line, its thrusters stop; if the line does not reach, it holds station),
-    /// unplug when charged (event `recharged`) or when no charge current came within
-    /// [`CHARGER_TIMEOUT_S`] (event `charger_missed`).
+    /// unplug when charged (event `recharged`) or when no charge current flowed for
+    /// [`CHARGER_TIMEOUT_S`] in a row (event `charger_missed`; it tries again no sooner than
+    /// [`CHARGER_RETRY_AFTER_S`] later).
     fn advance_recharge(
         &mut self,
         p: usize,
         resume: Outcome,
-        plugged_s: Option<f64>,
+        quiet_since_s: Option<f64>,
     ) -> Result<TaskStep<K::Eyes>, MissionError> {
         let (t, id) = (self.time_s(), self.apads[p].id);
         let Some(c) = self.charger else {
@@ -545,30 +559,34 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         };
         let a = &self.sim.fleet.apads()[p];
         let (charge, live, status) = (a.battery().charge(), a.on_charger(), a.status());
-        let waiting = |plugged_s| Task::Recharge { resume, plugged_s };
-        Ok(match plugged_s {
-            None if matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding) => {
+        let waiting = |quiet_since_s| Task::Recharge {
+            resume,
+            quiet_since_s,
+        };
+        let Some(since) = quiet_since_s else {
+            if !matches!(status, PrimitiveStatus::Arrived | PrimitiveStatus::Holding) {
+                return Ok((Some(waiting(None)), None));
+            }
+            let sim = &mut self.sim;
+            sim.fleet.plug(&mut sim.world, id, Some(c.charger))?;
+            if sim.fleet.apads()[p].moored() {
+                sim.fleet.command(id, Primitive::Idle)?;
+            }
+            return Ok((Some(waiting(Some(t))), None));
+        };
+        Ok(match plugged_step(since, t, live, charge, c.recharge_to) {
+            Plugged::Wait { quiet_since_s } => (Some(waiting(Some(quiet_since_s))), None),
+            done => {
                 let sim = &mut self.sim;
-                sim.fleet.plug(&mut sim.world, id, Some(c.charger))?;
-                if sim.fleet.apads()[p].moored() {
-                    sim.fleet.command(id, Primitive::Idle)?;
+                sim.fleet.plug(&mut sim.world, id, None)?;
+                if done == Plugged::Charged {
+                    self.apad_event(p, "recharged");
+                } else {
+                    self.apad_event(p, "charger_missed");
+                    self.apads[p].charger_retry_s = t + CHARGER_RETRY_AFTER_S;
                 }
-                (Some(waiting(Some(t))), None)
-            }
-            None => (Some(waiting(None)), None),
-            Some(_) if charge >= c.recharge_to => {
-                let sim = &mut self.sim;
-                sim.fleet.plug(&mut sim.world, id, None)?;
-                self.apad_event(p, "recharged");
                 (None, Some(resume))
             }
-            Some(since) if !live && t - since > CHARGER_TIMEOUT_S => {
-                let sim = &mut self.sim;
-                sim.fleet.plug(&mut sim.world, id, None)?;
-                self.apad_event(p, "charger_missed");
-                (None, Some(resume))
-            }
-            Some(since) => (Some(waiting(Some(since))), None),
         })
     }
 
@@ -650,7 +668,10 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         };
         let (task, outcome) = match task {
             Task::Rest => (Some(Task::Rest), None),
-            Task::Recharge { resume, plugged_s } => self.advance_recharge(p, resume, plugged_s)?,
+            Task::Recharge {
+                resume,
+                quiet_since_s,
+            } => self.advance_recharge(p, resume, quiet_since_s)?,
             Task::Await {
                 need,
                 threshold,
@@ -984,4 +1005,98 @@ impl ZoneView for View<'_> {
 
 fn point([x, y]: [f32; 2]) -> Point {
     Point::new(f64::from(x), f64::from(y))
+}
+
+/// Whether an aPad whose own gauge reads `charge` goes to `charger` at `t_s`: below its
+/// threshold, not empty, and not before `retry_s` (set when it last gave up on it).
+fn wants_charge(charger: Option<&ShoreCharger>, charge: f32, t_s: f64, retry_s: f64) -> bool {
+    t_s >= retry_s && charger.is_some_and(|c| charge > 0.0 && charge < c.recharge_below)
+}
+
+/// What a plugged-in aPad does at `t_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Plugged {
+    /// Charged to the charger's `recharge_to`: it unplugs.
+    Charged,
+    /// No charge current for [`CHARGER_TIMEOUT_S`] in a row: it gives up.
+    Missed,
+    /// It waits on, with no current since `quiet_since_s`.
+    Wait { quiet_since_s: f64 },
+}
+
+/// One tick of a plugged-in aPad with no charge current since `quiet_since_s`, `live`
+/// whether the current flows now: a current that comes and goes (a hull at the edge of the
+/// reach) keeps it plugged in.
+fn plugged_step(
+    quiet_since_s: f64,
+    t_s: f64,
+    live: bool,
+    charge: f32,
+    recharge_to: f32,
+) -> Plugged {
+    if charge >= recharge_to {
+        Plugged::Charged
+    } else if live {
+        Plugged::Wait { quiet_since_s: t_s }
+    } else if t_s - quiet_since_s > CHARGER_TIMEOUT_S {
+        Plugged::Missed
+    } else {
+        Plugged::Wait { quiet_since_s }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lagoon_vessels::battery::ChargerSpec;
+
+    #[test]
+    fn a_plugged_apad_gives_up_only_after_a_minute_without_current_in_a_row() {
+        let step = |since, t, live, charge| plugged_step(since, t, live, charge, 0.95);
+        assert_eq!(
+            step(0.0, 30.0, false, 0.5),
+            Plugged::Wait { quiet_since_s: 0.0 }
+        );
+        assert_eq!(step(0.0, 61.0, false, 0.5), Plugged::Missed);
+        // The current flowed at 50 s: the minute counts from then.
+        assert_eq!(
+            step(0.0, 50.0, true, 0.5),
+            Plugged::Wait {
+                quiet_since_s: 50.0
+            }
+        );
+        assert_eq!(
+            step(50.0, 100.0, false, 0.5),
+            Plugged::Wait {
+                quiet_since_s: 50.0
+            }
+        );
+        assert_eq!(step(50.0, 111.0, false, 0.5), Plugged::Missed);
+        assert_eq!(step(0.0, 500.0, false, 0.95), Plugged::Charged);
+        assert_eq!(step(0.0, 10.0, true, 0.96), Plugged::Charged);
+    }
+
+    #[test]
+    fn after_giving_up_an_apad_waits_before_it_tries_the_charger_again() {
+        let charger = ShoreCharger {
+            charger: ChargerSpec {
+                position_m: (0.0, 0.0),
+                reach_m: 3.0,
+                power_w: 150.0,
+            },
+            recharge_below: 0.3,
+            recharge_to: 0.95,
+        };
+        let c = Some(&charger);
+        assert!(wants_charge(c, 0.2, 10.0, 0.0));
+        assert!(!wants_charge(c, 0.4, 10.0, 0.0), "above the threshold");
+        assert!(
+            !wants_charge(c, 0.0, 10.0, 0.0),
+            "empty: it could not get there"
+        );
+        assert!(!wants_charge(None, 0.2, 10.0, 0.0), "no charger");
+        let retry = 70.0 + CHARGER_RETRY_AFTER_S;
+        assert!(!wants_charge(c, 0.2, retry - 1.0, retry));
+        assert!(wants_charge(c, 0.2, retry, retry));
+    }
 }

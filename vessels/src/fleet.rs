@@ -37,7 +37,8 @@ pub const DRIFT_GAIN_N_S_M: f32 = 30.0;
 pub const MAX_PENDING_REPORTS: usize = 10_000;
 /// aMussels farther than this from an aPad's centre are not checked against its docks (m).
 const DOCK_SENSE_RANGE_M: f32 = 1.2;
-/// The length of a shore charger's mooring line as a share of its reach.
+/// The length of a shore charger's mooring line as a share of its reach, for a hull that
+/// plugs in closer than that; one farther out gets a line as long as its distance.
 pub const MOORING_OF_REACH: f32 = 0.8;
 
 /// One aPad.
@@ -417,9 +418,10 @@ impl Fleet {
     }
 
     /// Plugs aPad `id` into `charger` (`None`: unplugs it). Plugged in, the charger's
-    /// mooring line holds the hull within [`MOORING_OF_REACH`] of the charger's reach, so
-    /// the aPad may stop its thrusters; if the hull is beyond the reach now, the cable does
-    /// not reach and nothing is attached. It charges only while its hull is within the reach
+    /// mooring line holds the hull within [`MOORING_OF_REACH`] of the charger's reach (or
+    /// where it is, if farther but within the reach: the line does not pull it in), so the
+    /// aPad may stop its thrusters; if the hull is beyond the reach now, the cable does not
+    /// reach and nothing is attached. It charges only while its hull is within the reach
     /// ([`Apad::on_charger`] says whether it did last step).
     pub fn plug(
         &mut self,
@@ -444,11 +446,13 @@ impl Fleet {
             .ok_or(VesselError::MissingBody("aPad hull"))?
             .translation();
         let at = Vector::new(c.position_m.0, c.position_m.1, hull.z);
-        if (hull - at).length() > c.reach_m {
+        let distance = (hull - at).length();
+        if distance > c.reach_m {
             return Ok(());
         }
         let anchor = physics.insert_body(RigidBodyBuilder::fixed().translation(at));
-        let line = RopeJointBuilder::new(c.reach_m * MOORING_OF_REACH).contacts_enabled(false);
+        let length = distance.max(c.reach_m * MOORING_OF_REACH);
+        let line = RopeJointBuilder::new(length).contacts_enabled(false);
         let joint = physics.insert_impulse_joint(anchor, apad.handle, line);
         apad.mooring = Some((anchor, joint));
         Ok(())

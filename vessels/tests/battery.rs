@@ -224,3 +224,34 @@ fn the_charger_mooring_holds_an_idle_apad_in_reach() {
     );
     assert!(!fleet.apad(id).unwrap().on_charger());
 }
+
+/// A hull that plugs in beyond the line's usual length but within the reach gets a line as
+/// long as its distance: the line holds it there and does not pull it in.
+#[test]
+fn the_charger_line_does_not_pull_in_a_hull_plugged_in_near_the_reach() {
+    use lagoon_vessels::battery::ChargerSpec;
+    let mut world = common::calm(3.0);
+    let id = ApadId(0);
+    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
+    fleet
+        .command(id, lagoon_vessels::primitives::Primitive::Idle)
+        .unwrap();
+    // 2.8 m off a 3 m reach: the usual line is 0.8 × 3 = 2.4 m.
+    let charger = ChargerSpec {
+        position_m: (2.8, 0.0),
+        reach_m: 3.0,
+        power_w: 150.0,
+    };
+    fleet.plug(&mut world, id, Some(charger)).unwrap();
+    assert!(fleet.apad(id).unwrap().moored());
+    let mut nearest = f32::INFINITY;
+    common::run(&mut world, &mut fleet, 10.0, |w, f| {
+        let [x, y] = common::apad_xy(w, f, id);
+        nearest = nearest.min((x - 2.8).hypot(y));
+    });
+    assert!(
+        nearest > 2.75,
+        "the line pulled the hull in to {nearest:.2} m from the charger"
+    );
+    assert!(fleet.apad(id).unwrap().on_charger());
+}
