@@ -736,3 +736,34 @@ fn a_charge_current_that_comes_and_goes_keeps_the_apad_plugged_in() {
     assert!(events[1].battery >= 0.95, "{events:?}");
     assert!(!kinds.contains(&"charger_missed"), "{kinds:?}");
 }
+
+/// An aPad whose gauge falls below the charger's threshold on its way to an aMussel turns
+/// back to charge before it docks (the collection fails and the aMussel sinks again), then
+/// goes back for it.
+#[test]
+fn an_apad_that_runs_low_on_its_way_turns_back_to_charge() {
+    let charger = ShoreCharger {
+        charger: ChargerSpec {
+            position_m: (0.0, 0.0),
+            reach_m: 3.0,
+            power_w: 2000.0,
+        },
+        recharge_below: 0.3,
+        recharge_to: 0.95,
+    };
+    let events = one_amussel_events(0.3005, Some(charger), f64::INFINITY);
+    let first = |kind: &str| events.iter().find(|e| e.kind == kind).map(|e| e.t_s);
+    let (left, docked) = (first("recharging"), first("docked"));
+    let (Some(left), Some(docked)) = (left, docked) else {
+        panic!("no recharge or no docking: {events:?}");
+    };
+    assert!(
+        left > 0.0 && left < docked,
+        "it went to charge at {left} s, docked at {docked} s: {events:?}"
+    );
+    assert!(
+        events[0].kind == "surfaced" && events[0].t_s == 0.0,
+        "{events:?}"
+    );
+    assert!(first("recharged").is_some_and(|t| t < docked), "{events:?}");
+}

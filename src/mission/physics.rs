@@ -509,8 +509,21 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
 
     /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
     fn begin_recharge(&mut self, p: usize, resume: Outcome) -> Result<(), MissionError> {
+        if let Some(task) = self.recharge(p, resume)? {
+            self.apads[p].task = Some(task);
+        }
+        Ok(())
+    }
+
+    /// Commands aPad `p` to the charger (event `recharging`) and returns the task of
+    /// recharging there; none without a charger.
+    fn recharge(
+        &mut self,
+        p: usize,
+        resume: Outcome,
+    ) -> Result<Option<Task<K::Eyes>>, MissionError> {
         let Some(c) = self.charger else {
-            return Ok(());
+            return Ok(None);
         };
         let (x, y) = c.charger.position_m;
         let id = self.apads[p].id;
@@ -523,11 +536,10 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             },
         )?;
         self.apad_event(p, "recharging");
-        self.apads[p].task = Some(Task::Recharge {
+        Ok(Some(Task::Recharge {
             resume,
             quiet_since_s: None,
-        });
-        Ok(())
+        }))
     }
 
     /// An event about aPad `p` itself: `amussel` 0, `battery` its own gauge.
@@ -691,6 +703,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 } else {
                     (Some(task), None)
                 }
+            }
+            Task::Approach { amussel, .. } if self.needs_charge(p) => {
+                // Its gauge fell below the charger's threshold on the way: it turns back
+                // before docking adds to the order, and the collection has failed.
+                self.sim
+                    .fleet
+                    .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Sink)?;
+                (self.recharge(p, Outcome::Failed)?, None)
             }
             Task::Approach { amussel, target } => {
                 let status = self.sim.fleet.apads()[p].status();
