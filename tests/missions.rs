@@ -674,21 +674,27 @@ fn an_apad_whose_battery_runs_out_is_reported_stranded() {
     assert!(flat_events(1.0).is_empty());
 }
 
+/// A 2 kW shore charger at the origin (5 m south of the aPad's start) with `reach_m`: go
+/// below 0.3, charge to 0.95.
+fn shore_charger(reach_m: f32) -> ShoreCharger {
+    ShoreCharger {
+        charger: ChargerSpec {
+            position_m: (0.0, 0.0),
+            reach_m,
+            power_w: 2000.0,
+        },
+        recharge_below: 0.3,
+        recharge_to: 0.95,
+    }
+}
+
 /// With a shore charger, an aPad whose own gauge reads below its threshold goes to it
 /// before its next order (event `recharging`), charges there until the gauge reads 0.95
 /// (`recharged`), then collects its aMussel; one starting full never goes.
 #[test]
 fn a_low_apad_recharges_at_the_shore_charger_and_goes_back_to_work() {
     // 5 m south of the aPad's start; 2 kW, so that 0.25 → 0.95 takes some 270 s.
-    let charger = ShoreCharger {
-        charger: ChargerSpec {
-            position_m: (0.0, 0.0),
-            reach_m: 3.0,
-            power_w: 2000.0,
-        },
-        recharge_below: 0.3,
-        recharge_to: 0.95,
-    };
+    let charger = shore_charger(3.0);
     let events = |charge: f32| one_amussel_events(charge, Some(charger), f64::INFINITY);
     let low = events(0.25);
     let kinds: Vec<&str> = low.iter().map(|e| e.kind).collect();
@@ -721,15 +727,7 @@ fn a_low_apad_recharges_at_the_shore_charger_and_goes_back_to_work() {
 /// version counted the minute from plugging in and gave up at 99 s with the pack at 0.45.)
 #[test]
 fn a_charge_current_that_comes_and_goes_keeps_the_apad_plugged_in() {
-    let charger = ShoreCharger {
-        charger: ChargerSpec {
-            position_m: (0.0, 0.0),
-            reach_m: 0.05,
-            power_w: 2000.0,
-        },
-        recharge_below: 0.3,
-        recharge_to: 0.95,
-    };
+    let charger = shore_charger(0.05);
     let events = one_amussel_events(0.25, Some(charger), f64::INFINITY);
     let kinds: Vec<&str> = events.iter().map(|e| e.kind).collect();
     assert_eq!(kinds[..2], ["recharging", "recharged"], "{events:?}");
@@ -742,15 +740,7 @@ fn a_charge_current_that_comes_and_goes_keeps_the_apad_plugged_in() {
 /// goes back for it.
 #[test]
 fn an_apad_that_runs_low_on_its_way_turns_back_to_charge() {
-    let charger = ShoreCharger {
-        charger: ChargerSpec {
-            position_m: (0.0, 0.0),
-            reach_m: 3.0,
-            power_w: 2000.0,
-        },
-        recharge_below: 0.3,
-        recharge_to: 0.95,
-    };
+    let charger = shore_charger(3.0);
     let events = one_amussel_events(0.3005, Some(charger), f64::INFINITY);
     let first = |kind: &str| events.iter().find(|e| e.kind == kind).map(|e| e.t_s);
     let (left, docked) = (first("recharging"), first("docked"));

@@ -182,28 +182,34 @@ fn a_shore_charger_charges_only_within_its_reach() {
     assert!(charge(&fleet) < before, "unplugged, it drains");
 }
 
+/// An aPad at the origin with its thrusters off, plugged into a 150 W charger with a 3 m
+/// reach at `(charger_x_m, 0)`.
+fn plugged_idle_apad(world: &mut lagoon_engine::World, charger_x_m: f32) -> (ApadId, Fleet) {
+    let id = ApadId(0);
+    let mut fleet = common::one_apad(world, (0.0, 0.0));
+    fleet
+        .command(id, lagoon_vessels::primitives::Primitive::Idle)
+        .unwrap();
+    let charger = lagoon_vessels::battery::ChargerSpec {
+        position_m: (charger_x_m, 0.0),
+        reach_m: 3.0,
+        power_w: 150.0,
+    };
+    fleet.plug(world, id, Some(charger)).unwrap();
+    (id, fleet)
+}
+
 /// Plugged in, the charger's mooring line holds an aPad whose thrusters are off within the
 /// charger's reach in a 0.3 m/s current; unplugged, the current carries it away.
 #[test]
 fn the_charger_mooring_holds_an_idle_apad_in_reach() {
-    use lagoon_vessels::battery::ChargerSpec;
     let mut world = common::world(
         3.0,
         (0.3, 0.0),
         (0.0, 0.0),
         lagoon_engine::waves::WaveSpec::Calm,
     );
-    let id = ApadId(0);
-    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
-    fleet
-        .command(id, lagoon_vessels::primitives::Primitive::Idle)
-        .unwrap();
-    let charger = ChargerSpec {
-        position_m: (0.5, 0.0),
-        reach_m: 3.0,
-        power_w: 150.0,
-    };
-    fleet.plug(&mut world, id, Some(charger)).unwrap();
+    let (id, mut fleet) = plugged_idle_apad(&mut world, 0.5);
     let mut farthest = 0.0f32;
     common::run(&mut world, &mut fleet, 120.0, |w, f| {
         let [x, y] = common::apad_xy(w, f, id);
@@ -229,20 +235,9 @@ fn the_charger_mooring_holds_an_idle_apad_in_reach() {
 /// long as its distance: the line holds it there and does not pull it in.
 #[test]
 fn the_charger_line_does_not_pull_in_a_hull_plugged_in_near_the_reach() {
-    use lagoon_vessels::battery::ChargerSpec;
     let mut world = common::calm(3.0);
-    let id = ApadId(0);
-    let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
-    fleet
-        .command(id, lagoon_vessels::primitives::Primitive::Idle)
-        .unwrap();
     // 2.8 m off a 3 m reach: the usual line is 0.8 × 3 = 2.4 m.
-    let charger = ChargerSpec {
-        position_m: (2.8, 0.0),
-        reach_m: 3.0,
-        power_w: 150.0,
-    };
-    fleet.plug(&mut world, id, Some(charger)).unwrap();
+    let (id, mut fleet) = plugged_idle_apad(&mut world, 2.8);
     assert!(fleet.apad(id).unwrap().moored());
     let mut nearest = f32::INFINITY;
     common::run(&mut world, &mut fleet, 10.0, |w, f| {

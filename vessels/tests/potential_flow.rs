@@ -106,6 +106,21 @@ fn add_box(world: &mut World, z: f32) -> RigidBodyHandle {
         .unwrap()
 }
 
+/// A 10 cm cube of `mass_kg` with no water on it (a sensor: no contacts) centred at `z` (m).
+fn add_block(world: &mut World, mass_kg: f32, z: f32) -> RigidBodyHandle {
+    world
+        .add_body(
+            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, z)),
+            vec![
+                ColliderBuilder::cuboid(0.05, 0.05, 0.05)
+                    .density(mass_kg / 1e-3)
+                    .sensor(true),
+            ],
+            None,
+        )
+        .unwrap()
+}
+
 /// One degree of freedom `dof` of the box (0 surge … 5 yaw, its state-space fit `fit_key`)
 /// with `mass` (kg, without the added mass) under a constant `force` (N):
 /// `(m + A∞) ẍ + μ + C x = F`, `μ` from the fit, integrated with RK4 from `x(0) = x0` at
@@ -217,17 +232,7 @@ fn calm_draft_of_the_box_is_archimedes_with_a_body_hung_on_a_joint() {
     let mut w = world(WaveSpec::Calm);
     let z_eq = box_archimedes_z(BOX_MASS + hung);
     let h = add_box(&mut w, z_eq + 0.01);
-    let block = w
-        .add_body(
-            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, z_eq + 0.01 - 0.5)),
-            vec![
-                ColliderBuilder::cuboid(0.05, 0.05, 0.05)
-                    .density(hung / 1e-3)
-                    .sensor(true),
-            ],
-            None,
-        )
-        .unwrap();
+    let block = add_block(&mut w, hung, z_eq + 0.01 - 0.5);
     let joint = SphericalJointBuilder::new()
         .local_anchor1(Vector::new(0.0, 0.0, -0.3))
         .local_anchor2(Vector::new(0.0, 0.0, 0.2));
@@ -260,17 +265,7 @@ fn a_push_through_a_joint_meets_the_surge_added_mass_not_heaves() {
     let mut w = world(WaveSpec::Calm);
     let z_eq = box_archimedes_z(BOX_MASS + hung);
     let h = add_box(&mut w, z_eq);
-    let block = w
-        .add_body(
-            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.0, z_eq)),
-            vec![
-                ColliderBuilder::cuboid(0.05, 0.05, 0.05)
-                    .density(hung / 1e-3)
-                    .sensor(true),
-            ],
-            None,
-        )
-        .unwrap();
+    let block = add_block(&mut w, hung, z_eq);
     w.physics_mut()
         .impulse_joints
         .insert(h, block, FixedJointBuilder::new(), true);
