@@ -213,3 +213,39 @@ fn with_the_speed_log_failed_a_changing_current_goes_unnoticed() {
         "after the log returns the estimate {recovered:?} follows the current again"
     );
 }
+
+/// Steps of the surge speed (0.3 m/s) and the yaw rate (0.3 rad/s) from rest in calm water:
+/// the PI loop reaches 63 % within `t63_s` on the hull's added mass and inertia (A∞ from the
+/// BEM: 60 kg in surge, 18 kg·m² in yaw). Gains tuned for the hand-set masses (6× less yaw
+/// inertia) took 0.78 s in surge and 1.14 s in yaw, and 12 s to settle the yaw rate.
+#[test]
+fn speed_steps_rise_as_fast_on_the_bem_added_mass() {
+    for (axis, t63_s) in [(0, 0.65), (2, 0.6)] {
+        let mut world = common::calm(3.0);
+        let mut fleet = common::one_apad(&mut world, (0.0, 0.0));
+        let mut nu = [0.0; 3];
+        nu[axis] = 0.3;
+        fleet
+            .command(ApadId(0), Primitive::Velocity { nu })
+            .unwrap();
+        let (mut t, mut reached, mut late) = (0.0f32, None, 0.0f32);
+        common::run(&mut world, &mut fleet, 6.0, |w, f| {
+            t += w.dt_s();
+            let v = f.apad(ApadId(0)).unwrap().true_nu(w).unwrap()[axis];
+            if reached.is_none() && v >= 0.63 * 0.3 {
+                reached = Some(t);
+            }
+            if t > 5.0 {
+                late = late.max((v - 0.3).abs());
+            }
+        });
+        let reached = reached.expect("never reached 63 %");
+        assert!(
+            reached <= t63_s,
+            "axis {axis}: 63 % after {reached:.2} s (at most {t63_s} s)"
+        );
+        if axis == 2 {
+            assert!(late < 0.03, "yaw rate still {late:.3} rad/s off after 5 s");
+        }
+    }
+}
