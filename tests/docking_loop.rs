@@ -164,7 +164,10 @@ fn with_no_amussel_the_controller_never_grasps() {
 /// lose it, and it is found again. The sea is `dock-rough.ron`'s with a 1.6 s peak period
 /// in place of 2.5 s: in the 2.5 s sea the aMussel rides the waves (the BEM's relative heave
 /// aMussel − aPad is below 0.1 m per m there) and no wave covered the cap in eight seeds
-/// tried; the shorter chop, nearer the aMussel's 1.32 s heave resonance, does.
+/// tried; the shorter chop, nearer the aMussel's 1.32 s heave resonance, does. Seed 7, not
+/// the file's 2: with the speed gains scaled to the BEM's added mass (eighteenth session)
+/// the loop docked at seed 2 before any wave hid the cap; of seeds 2–11, 7 and 11 both
+/// hid it and docked.
 #[test]
 fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
     let (mut scenario, path) = scenario("dock-rough.ron");
@@ -173,6 +176,7 @@ fn rough_water_docking_succeeds_and_reacquires_a_cap_hidden_by_a_wave() {
         WaveSpec::Irregular { tp_s, .. } => *tp_s = 1.6,
         other => panic!("dock-rough.ron has an irregular sea, got {other:?}"),
     }
+    scenario.seed = 7;
     let mut sim = scenario
         .build(path.parent().unwrap(), "dock-rough")
         .unwrap();
