@@ -80,7 +80,7 @@ pub const CHARGER_TIMEOUT_S: f64 = 60.0;
 /// How long after giving up on the charger (`charger_missed`) an aPad works on before it
 /// tries it again (s). *assumed*: long enough that a charger which gives nothing costs a
 /// few per cent of the mission, not every order.
-pub const CHARGER_RETRY_AFTER_S: f64 = 0.0;
+pub const CHARGER_RETRY_AFTER_S: f64 = 600.0;
 /// Radius of the watch circle an aPad keeps while it waits, charges or rests (m), around
 /// where its navigation put it when the order began. *assumed*: the thesis does not say
 /// how the aPad keeps station; 3 m keeps it well inside its zone at a few seconds of
@@ -595,7 +595,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     self.apad_event(p, "recharged");
                 } else {
                     self.apad_event(p, "charger_missed");
-                    self.apads[p].charger_retry_s = t + CHARGER_RETRY_AFTER_S;
+                    self.apads[p].charger_retry_s = retry_after_miss(t);
                 }
                 (None, Some(resume))
             }
@@ -1033,6 +1033,11 @@ fn wants_charge(charger: Option<&ShoreCharger>, charge: f32, t_s: f64, retry_s: 
     t_s >= retry_s && charger.is_some_and(|c| charge > 0.0 && charge < c.recharge_below)
 }
 
+/// When an aPad that gave up on the charger at `missed_s` may try it again (s).
+fn retry_after_miss(missed_s: f64) -> f64 {
+    missed_s + CHARGER_RETRY_AFTER_S
+}
+
 /// What a plugged-in aPad does at `t_s`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Plugged {
@@ -1115,8 +1120,10 @@ mod tests {
             "empty: it could not get there"
         );
         assert!(!wants_charge(None, 0.2, 10.0, 0.0), "no charger");
-        let retry = 70.0 + CHARGER_RETRY_AFTER_S;
-        assert!(!wants_charge(c, 0.2, retry - 1.0, retry));
-        assert!(wants_charge(c, 0.2, retry, retry));
+        // Given up at 70 s: five minutes on it still works, ten minutes on it tries again.
+        let retry = retry_after_miss(70.0);
+        assert!(!wants_charge(c, 0.2, 70.0 + 300.0, retry));
+        assert!(!wants_charge(c, 0.2, 70.0 + 599.0, retry));
+        assert!(wants_charge(c, 0.2, 70.0 + 600.0, retry));
     }
 }
