@@ -114,7 +114,8 @@ fn a_full_disk_is_refused_early_or_leaves_no_temporary_file() {
                 "--seed",
                 "1",
             ],
-            64,
+            // The mission's outputs take about 56 KiB (5 aMussels, 45 days).
+            24,
         ),
         (
             vec!["benchmark-planners", "--scenario", &venice, "--seeds", "2"],

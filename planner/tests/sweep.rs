@@ -45,3 +45,25 @@ fn a_sweep_of_one_parameter_gives_one_row_per_value() {
     .unwrap();
     assert!(rows[0].idle_wait_share > 0.0, "{:?}", rows[0]);
 }
+
+/// The Venice files' regime (5 aMussels, 30 s docking, roulette's w_max 3) was chosen on the
+/// tuning seeds 1000..1029 because there the model shows the thesis' signature in all four
+/// scenarios: the aPad waits for the pool, and Rush and Cautious are each best on some index.
+/// If a model change moves the regime, this fails and the defaults must be chosen again
+/// (BENCHMARKS.md, "The regime").
+#[test]
+fn the_venice_defaults_show_the_thesis_signature_on_the_tuning_seeds() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/scenarios");
+    let tuning: Vec<u64> = (1000..1030).collect();
+    for name in [
+        "venice-baseline",
+        "venice-thruster-failure-third",
+        "venice-thruster-failure-half",
+        "venice-outlier",
+    ] {
+        let s = PlannerScenario::load(&dir.join(format!("{name}.ron"))).unwrap();
+        let same = format!("dock_s={}", s.fleet.dock_s).parse().unwrap();
+        let rows = run_sweep(&s, &same, Protocol::Lagoon, &tuning, 1, 2).unwrap();
+        assert!(rows[0].thesis_signature, "{name}: {:?}", rows[0]);
+    }
+}
