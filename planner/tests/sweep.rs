@@ -61,7 +61,7 @@ fn the_venice_defaults_show_the_thesis_signature_on_the_tuning_seeds() {
         "venice-thruster-failure-half",
         "venice-outlier",
     ] {
-        let s = PlannerScenario::load(&dir.join(format!("{name}.ron"))).unwrap();
+        let s = PlannerScenario::load(dir.join(format!("{name}.ron"))).unwrap();
         let same = format!("dock_s={}", s.fleet.dock_s).parse().unwrap();
         let rows = run_sweep(&s, &same, Protocol::Lagoon, &tuning, 1, 2).unwrap();
         assert!(rows[0].thesis_signature, "{name}: {:?}", rows[0]);
