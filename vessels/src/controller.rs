@@ -41,15 +41,17 @@ pub struct PiGains {
 }
 
 /// *assumed* (the thesis gives no gains). First tuned on hand-set added masses (surge and
-/// sway 5 kg, yaw 0.5 kg·m²: 30 kg and 2.9 kg·m² with the hull); with the BEM's (35.4 kg,
-/// 15.6 kg·m²: 60.4 kg and 18.0 kg·m²) the gains are scaled by the same ratios (×2, ×6), so
-/// each axis keeps the closed-loop poles of that tuning. The integral limits (what current
-/// and wind the integral may hold off) are not masses and stay.
+/// sway 5 kg, yaw 0.5 kg·m²: 30 kg and 2.9 kg·m² with the hull). With the BEM's (35.4 kg,
+/// 15.6 kg·m²: 60.4 kg and 18.0 kg·m²) the yaw gains are scaled by the inertia's ratio (×6),
+/// which keeps that tuning's yaw poles. Surge and sway keep their gains: doubled, they rose
+/// faster but chased the navigation filter's noise and held station worse (RMS 0.12 against
+/// 0.09 m in the benchmark sea), without docking faster (BENCHMARKS.md). The integral limits
+/// (what current and wind the integral may hold off) are not masses and stay.
 impl Default for PiGains {
     fn default() -> Self {
         Self {
-            kp: [120.0, 120.0, 72.0],
-            ki: [60.0, 60.0, 36.0],
+            kp: [60.0, 60.0, 72.0],
+            ki: [30.0, 30.0, 36.0],
             integral_limit: [40.0, 40.0, 10.0],
         }
     }

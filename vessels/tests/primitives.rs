@@ -173,3 +173,35 @@ fn loiter_keeps_a_watch_circle_in_current_and_wind_at_a_fraction_of_the_thrust()
         "thrusters {moving} s of 300"
     );
 }
+
+/// Station keeping in the benchmark sea (JONSWAP Hs 0.3 m, Tp 3 s, 0.2 m/s current, gusty
+/// 5 m/s wind): five aPads holding for 40 s after a 10 s settle keep an RMS distance from
+/// their hold points under 0.1 m. The surge and sway gains doubled with the BEM's added mass
+/// chased the navigation filter's noise and raised it to 0.12 m (0.09 m with these).
+#[test]
+fn hold_in_the_benchmark_sea_keeps_within_a_decimetre_rms() {
+    let (mut world, mut fleet) = lagoon_vessels::bench::swarm_scene(1).unwrap();
+    let targets: Vec<[f32; 2]> = fleet
+        .apads()
+        .iter()
+        .map(|a| match a.primitive() {
+            Primitive::Hold { target_m, .. } => target_m,
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    let (mut t, mut sum_sq, mut n) = (0.0f32, 0.0f64, 0u32);
+    common::run(&mut world, &mut fleet, 50.0, |w, f| {
+        t += w.dt_s();
+        if t < 10.0 {
+            return;
+        }
+        for (a, target) in f.apads().iter().zip(&targets) {
+            let p = a.pose(w).unwrap().translation;
+            sum_sq += f64::from((p.x - target[0]).hypot(p.y - target[1])).powi(2);
+            n += 1;
+        }
+    });
+    let rms = (sum_sq / f64::from(n)).sqrt();
+    println!("hold RMS {rms:.4} m over {n} samples");
+    assert!(rms < 0.1, "hold RMS {rms:.3} m");
+}
