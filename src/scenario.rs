@@ -719,8 +719,11 @@ pub fn base_dir_of(path: &Path) -> PathBuf {
 /// A mission's shore charger and when its aPads use it: an aPad whose own pack gauge reads
 /// below `recharge_below` when an order ends goes to the charger with whatever it carries, plugs
 /// in and holds there until the gauge reads `recharge_to`; then its planner gives the next
-/// order. The planner does not see this (the thesis' planners do not model the aPads'
-/// energy), so the time it takes is the physical fidelities' own.
+/// order. It goes first too when the next order's leg (to an aMussel, or home with one) and
+/// the way on to the charger would leave less than `reserve`, at the drain its own gauge has
+/// shown while moving ([`crate::mission::range`]); the order follows once it is charged.
+/// The planner does not see this (the thesis' planners do not model the aPads' energy), so
+/// the time it takes is the physical fidelities' own.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ShoreCharger {
@@ -732,6 +735,10 @@ pub struct ShoreCharger {
     /// Charge up to this state of charge (0..1), above `recharge_below`.
     #[serde(default = "ShoreCharger::default_recharge_to")]
     pub recharge_to: f32,
+    /// Least state of charge (0..1) an aPad plans to reach the charger with, below
+    /// `recharge_to`. *assumed*: 0.05.
+    #[serde(default = "ShoreCharger::default_reserve")]
+    pub reserve: f32,
 }
 
 impl ShoreCharger {
@@ -741,6 +748,10 @@ impl ShoreCharger {
 
     fn default_recharge_to() -> f32 {
         0.95
+    }
+
+    fn default_reserve() -> f32 {
+        0.05
     }
 
     /// Checks ranges; returns the field and what was expected.
@@ -761,6 +772,41 @@ impl ShoreCharger {
                 ),
             ));
         }
+        if !(self.reserve >= 0.0 && self.reserve < self.recharge_to) {
+            return Err(FieldError::new(
+                "reserve",
+                format!(
+                    "a state of charge in [0, recharge_to = {}), got {}",
+                    self.recharge_to, self.reserve
+                ),
+            ));
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod shore_charger_tests {
+    use super::ShoreCharger;
+    use lagoon_vessels::battery::ChargerSpec;
+
+    #[test]
+    fn a_reserve_outside_zero_to_the_charge_target_is_refused_by_name() {
+        let with = |reserve: f32| ShoreCharger {
+            charger: ChargerSpec {
+                position_m: (0.0, 0.0),
+                reach_m: 3.0,
+                power_w: 150.0,
+            },
+            recharge_below: 0.3,
+            recharge_to: 0.95,
+            reserve,
+        };
+        assert_eq!(with(0.0).validate(), Ok(()));
+        assert_eq!(with(0.9).validate(), Ok(()));
+        for bad in [-0.01, 0.95, 1.0, f32::NAN] {
+            let e = with(bad).validate().expect_err("refused");
+            assert!(e.to_string().contains("reserve"), "{bad}: {e}");
+        }
     }
 }

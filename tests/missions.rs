@@ -685,6 +685,7 @@ fn shore_charger(reach_m: f32) -> ShoreCharger {
         },
         recharge_below: 0.3,
         recharge_to: 0.95,
+        reserve: 0.05,
     }
 }
 
@@ -756,4 +757,38 @@ fn an_apad_that_runs_low_on_its_way_turns_back_to_charge() {
         "{events:?}"
     );
     assert!(first("recharged").is_some_and(|t| t < docked), "{events:?}");
+}
+
+/// An aPad whose next leg, at the drain its own gauge has shown while moving, would bring it
+/// to the charger with less than the charger's `reserve` recharges first and then carries
+/// the order out: with a reserve of 0.9 (from 0.7, the gauge never below the threshold) it
+/// carries its aMussel home only after charging. A reserve of 0 lets it go straight home.
+#[test]
+fn an_apad_whose_next_leg_is_short_of_range_recharges_first() {
+    let events_with = |reserve: f32| {
+        let mut charger = shore_charger(3.0);
+        // Never below the threshold: only the range can send it.
+        charger.recharge_below = 0.05;
+        charger.reserve = reserve;
+        one_amussel_events(0.7, Some(charger), f64::INFINITY)
+    };
+    let first =
+        |events: &[Event], kind: &str| events.iter().find(|e| e.kind == kind).map(|e| e.t_s);
+    let short = events_with(0.9);
+    let kinds: Vec<&str> = short.iter().map(|e| e.kind).collect();
+    let (Some(docked), Some(left), Some(charged), Some(home)) = (
+        first(&short, "docked"),
+        first(&short, "recharging"),
+        first(&short, "recharged"),
+        first(&short, "undocked"),
+    ) else {
+        panic!("{kinds:?}: {short:?}");
+    };
+    assert!(
+        docked < left && left < charged && charged < home,
+        "{short:?}"
+    );
+    let ample = events_with(0.0);
+    assert!(first(&ample, "undocked").is_some(), "{ample:?}");
+    assert!(first(&ample, "recharging").is_none(), "{ample:?}");
 }

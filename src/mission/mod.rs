@@ -13,6 +13,7 @@
 pub mod kits;
 pub mod log;
 pub mod physics;
+pub mod range;
 
 use lagoon_vessels::{AmusselId, ApadId};
 use std::time::Instant;

@@ -48,6 +48,7 @@ use lagoon_vessels::{AmusselId, ApadId};
 use serde::Serialize;
 
 use super::MissionError;
+use super::range::{DrainLog, short_of_range};
 use crate::closed_loop::{DockingLoop, Eyes, LoopError, LoopParams};
 use crate::scenario::ShoreCharger;
 use crate::simulation::Simulation;
@@ -163,7 +164,7 @@ enum Task<E: Eyes> {
     /// whatever it carries, no charge current since `quiet_since_s` (its plugging in, or
     /// the last tick the current flowed); then `resume` goes to the planner.
     Recharge {
-        resume: Outcome,
+        resume: Resume,
         quiet_since_s: Option<f64>,
     },
     /// Going home with it; then releasing from `opened_s` on.
@@ -173,6 +174,15 @@ enum Task<E: Eyes> {
         opened_s: Option<f64>,
         free_s: Option<f64>,
     },
+}
+
+/// What an aPad takes up again once it is recharged.
+#[derive(Clone, Debug, PartialEq)]
+enum Resume {
+    /// The outcome of the order that had ended, for its planner.
+    Outcome(Outcome),
+    /// The order its planner had given, put off because its leg was short of range.
+    Order(Order),
 }
 
 /// An order one tick on: the order still going (none once it has ended), and its outcome
@@ -230,6 +240,10 @@ struct ApadRun<'a, E: Eyes> {
     flat_s: Option<f64>,
     /// Not before this time does it try the charger again (s): set when it gave up on it.
     charger_retry_s: f64,
+    /// What moving has cost its pack, from its own gauge.
+    drain: DrainLog,
+    /// Its gauge at the last tick.
+    last_charge: f32,
 }
 
 /// How docking is set up for one attempt: the loop's parameters for aPad `apad_id` and
@@ -302,6 +316,8 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 held: Vec::new(),
                 flat_s: None,
                 charger_retry_s: 0.0,
+                drain: DrainLog::default(),
+                last_charge: a.battery().charge(),
             })
             .collect();
         Self {
@@ -381,7 +397,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                         };
                         run.agent.next(outcome, &view)?
                     };
-                    self.begin(p, order)?;
+                    self.begin_in_range(p, order)?;
                 }
                 match self.advance(p)? {
                     Some(outcome) => self.apads[p].outcome = Some(outcome),
@@ -454,18 +470,27 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         }
     }
 
-    /// The aPad's own log: thruster time and the distance its estimate moved meanwhile.
+    /// The aPad's own log: thruster time and the distance its estimate moved meanwhile, and
+    /// what its gauge fell by while it moved off the charger.
     fn log_movement(&mut self, p: usize) {
         let a = &self.sim.fleet.apads()[p];
         let run = &mut self.apads[p];
         let (now, moving) = (a.estimate().position_m, a.moving_s());
+        let charge = a.battery().charge();
         if moving > run.last_moving_s {
             run.movement.thruster_s += moving - run.last_moving_s;
             run.movement.distance_m +=
                 f64::from((now[0] - run.last_estimate[0]).hypot(now[1] - run.last_estimate[1]));
+            if !a.on_charger() {
+                run.drain.log(
+                    moving - run.last_moving_s,
+                    f64::from(run.last_charge - charge),
+                );
+            }
         }
         run.last_estimate = now;
         run.last_moving_s = moving;
+        run.last_charge = charge;
     }
 
     /// An event `flat` the first tick aPad `p`'s own battery reads empty.
@@ -509,10 +534,41 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
 
     /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
     fn begin_recharge(&mut self, p: usize, resume: Outcome) -> Result<(), MissionError> {
-        if let Some(task) = self.recharge(p, resume)? {
+        if let Some(task) = self.recharge(p, Resume::Outcome(resume))? {
             self.apads[p].task = Some(task);
         }
         Ok(())
+    }
+
+    /// Starts `order` on aPad `p`, or first recharges if its leg (to the aMussel, or home
+    /// with one) and the way on to the charger would leave less than the charger's
+    /// `reserve` at the drain its gauge has shown while moving; the order follows then.
+    fn begin_in_range(&mut self, p: usize, order: Order) -> Result<(), MissionError> {
+        let target = match &order {
+            Order::Collect { last_known, .. } => Some(*last_known),
+            Order::Release { home, .. } => Some(*home),
+            _ => None,
+        };
+        let run = &self.apads[p];
+        let charge = self.sim.fleet.apads()[p].battery().charge();
+        let short = target.zip(self.charger).is_some_and(|(to, c)| {
+            let (x, y) = c.charger.position_m;
+            let charger = Point::new(f64::from(x), f64::from(y));
+            let metres = point(run.last_estimate).distance(to) + to.distance(charger);
+            self.time_s() >= run.charger_retry_s
+                && charge > 0.0
+                && short_of_range(
+                    f64::from(charge),
+                    run.drain.rate_per_s(),
+                    metres / self.s.fleet.apad_speed_m_s,
+                    f64::from(c.reserve),
+                )
+        });
+        if short && let Some(task) = self.recharge(p, Resume::Order(order.clone()))? {
+            self.apads[p].task = Some(task);
+            return Ok(());
+        }
+        self.begin(p, order)
     }
 
     /// Commands aPad `p` to the charger (event `recharging`) and returns the task of
@@ -520,7 +576,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn recharge(
         &mut self,
         p: usize,
-        resume: Outcome,
+        resume: Resume,
     ) -> Result<Option<Task<K::Eyes>>, MissionError> {
         let Some(c) = self.charger else {
             return Ok(None);
@@ -562,17 +618,17 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     fn advance_recharge(
         &mut self,
         p: usize,
-        resume: Outcome,
+        resume: Resume,
         quiet_since_s: Option<f64>,
     ) -> Result<TaskStep<K::Eyes>, MissionError> {
         let (t, id) = (self.time_s(), self.apads[p].id);
         let Some(c) = self.charger else {
-            return Ok((None, Some(resume)));
+            return self.resume(p, resume);
         };
         let a = &self.sim.fleet.apads()[p];
         let (charge, live, status) = (a.battery().charge(), a.on_charger(), a.status());
         let waiting = |quiet_since_s| Task::Recharge {
-            resume,
+            resume: resume.clone(),
             quiet_since_s,
         };
         let Some(since) = quiet_since_s else {
@@ -586,8 +642,8 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             }
             return Ok((Some(waiting(Some(t))), None));
         };
-        Ok(match plugged_step(since, t, live, charge, c.recharge_to) {
-            Plugged::Wait { quiet_since_s } => (Some(waiting(Some(quiet_since_s))), None),
+        match plugged_step(since, t, live, charge, c.recharge_to) {
+            Plugged::Wait { quiet_since_s } => Ok((Some(waiting(Some(quiet_since_s))), None)),
             done => {
                 let sim = &mut self.sim;
                 sim.fleet.plug(&mut sim.world, id, None)?;
@@ -597,7 +653,20 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     self.apad_event(p, "charger_missed");
                     self.apads[p].charger_retry_s = retry_after_miss(t);
                 }
-                (None, Some(resume))
+                self.resume(p, resume)
+            }
+        }
+    }
+
+    /// Takes up `resume` on aPad `p` after its recharge: the ended order's outcome goes to
+    /// its planner; an order put off begins now, without a second range check (a full pack
+    /// is the most it can have).
+    fn resume(&mut self, p: usize, resume: Resume) -> Result<TaskStep<K::Eyes>, MissionError> {
+        Ok(match resume {
+            Resume::Outcome(outcome) => (None, Some(outcome)),
+            Resume::Order(order) => {
+                self.begin(p, order)?;
+                (self.apads[p].task.take(), None)
             }
         })
     }
@@ -710,7 +779,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                 self.sim
                     .fleet
                     .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Sink)?;
-                (self.recharge(p, Outcome::Failed)?, None)
+                (self.recharge(p, Resume::Outcome(Outcome::Failed))?, None)
             }
             Task::Approach { amussel, target } => {
                 let status = self.sim.fleet.apads()[p].status();
@@ -1111,6 +1180,7 @@ mod tests {
             },
             recharge_below: 0.3,
             recharge_to: 0.95,
+            reserve: 0.05,
         };
         let c = Some(&charger);
         assert!(wants_charge(c, 0.2, 10.0, 0.0));

@@ -1,0 +1,97 @@
+//! The aPad's own range estimate for the shore charger's rule: how fast its pack drains
+//! while it moves, from its own gauge, and whether a leg and the way on to the charger fit
+//! in what the gauge reads less a reserve.
+//!
+//! The rate is what moving has cost lately, hotel loads, thrusters and the coils charging
+//! docked aMussels included, so a damaged thruster or a full set of docks shows in it.
+
+/// Moving time logged before the estimate is used (s).
+pub const MIN_LOGGED_S: f64 = 30.0;
+
+/// Time constant of the rate's exponential average over moving time (s): long enough to
+/// smooth a docking manoeuvre, short enough to see a fault within a leg.
+pub const DRAIN_TAU_S: f64 = 300.0;
+
+/// The pack's drain while the aPad moves, from its own gauge.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DrainLog {
+    /// Exponential average of the drain (state of charge per second of moving).
+    rate_per_s: f64,
+    /// Moving time logged (s).
+    logged_s: f64,
+}
+
+impl DrainLog {
+    /// Logs `moving_s` seconds of moving over which the gauge fell by `dropped` (a rise,
+    /// e.g. on a charger, logs as no drain).
+    pub fn log(&mut self, moving_s: f64, dropped: f64) {
+        if moving_s <= 0.0 {
+            return;
+        }
+        let rate = dropped.max(0.0) / moving_s;
+        let weight = if self.logged_s == 0.0 {
+            1.0
+        } else {
+            (moving_s / DRAIN_TAU_S).min(1.0)
+        };
+        self.rate_per_s += weight * (rate - self.rate_per_s);
+        self.logged_s += moving_s;
+    }
+
+    /// The drain (state of charge per second of moving), once [`MIN_LOGGED_S`] is logged.
+    pub fn rate_per_s(&self) -> Option<f64> {
+        (self.logged_s >= MIN_LOGGED_S).then_some(self.rate_per_s)
+    }
+}
+
+/// Whether moving for `leg_s` seconds at `rate_per_s` would leave the gauge's `charge` below
+/// `reserve`; never without a rate.
+pub fn short_of_range(charge: f64, rate_per_s: Option<f64>, leg_s: f64, reserve: f64) -> bool {
+    rate_per_s.is_some_and(|r| charge - r * leg_s < reserve)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rate_waits_for_half_a_minute_then_follows_the_gauge() {
+        let mut d = DrainLog::default();
+        for _ in 0..299 {
+            d.log(0.1, 1e-5);
+        }
+        assert_eq!(d.rate_per_s(), None, "29.9 s logged");
+        d.log(0.1, 1e-5);
+        let r = d.rate_per_s().expect("30 s logged");
+        assert!((r - 1e-4).abs() < 1e-12, "{r}");
+        // A rise (plugged in) logs as no drain, and moves the average towards it.
+        d.log(3.0, -0.01);
+        let after = d.rate_per_s().unwrap();
+        assert!((after - 1e-4 * (1.0 - 0.01)).abs() < 1e-12, "{after}");
+        // Standing still logs nothing.
+        d.log(0.0, 0.5);
+        assert_eq!(d.rate_per_s(), Some(after));
+    }
+
+    #[test]
+    fn a_fault_that_doubles_the_drain_shows_within_a_leg() {
+        let mut d = DrainLog::default();
+        for _ in 0..6000 {
+            d.log(0.1, 1e-5);
+        }
+        for _ in 0..3000 {
+            d.log(0.1, 2e-5);
+        }
+        // 300 s after the change: 1 - 1/e of the way.
+        let r = d.rate_per_s().unwrap();
+        assert!((r - 1e-4 * (2.0 - (-1.0f64).exp())).abs() < 2e-7, "{r}");
+    }
+
+    #[test]
+    fn a_leg_is_short_of_range_when_it_would_end_below_the_reserve() {
+        // 1e-4 per s over 500 s uses 0.05.
+        assert!(!short_of_range(0.16, Some(1e-4), 500.0, 0.1));
+        assert!(short_of_range(0.14, Some(1e-4), 500.0, 0.1));
+        assert!(!short_of_range(0.01, None, 500.0, 0.1), "no rate yet");
+    }
+}
