@@ -742,6 +742,16 @@ pub struct ShoreCharger {
 }
 
 impl ShoreCharger {
+    /// A charger moored at `position_m` (m, world east/north) used with the default rule.
+    pub fn at(position_m: (f32, f32)) -> Self {
+        Self {
+            charger: lagoon_vessels::battery::ChargerSpec::at(position_m),
+            recharge_below: Self::default_recharge_below(),
+            recharge_to: Self::default_recharge_to(),
+            reserve: Self::default_reserve(),
+        }
+    }
+
     fn default_recharge_below() -> f32 {
         0.3
     }
@@ -788,19 +798,12 @@ impl ShoreCharger {
 #[cfg(test)]
 mod shore_charger_tests {
     use super::ShoreCharger;
-    use lagoon_vessels::battery::ChargerSpec;
 
     #[test]
     fn a_reserve_outside_zero_to_the_charge_target_is_refused_by_name() {
         let with = |reserve: f32| ShoreCharger {
-            charger: ChargerSpec {
-                position_m: (0.0, 0.0),
-                reach_m: 3.0,
-                power_w: 150.0,
-            },
-            recharge_below: 0.3,
-            recharge_to: 0.95,
             reserve,
+            ..ShoreCharger::at((0.0, 0.0))
         };
         assert_eq!(with(0.0).validate(), Ok(()));
         assert_eq!(with(0.9).validate(), Ok(()));

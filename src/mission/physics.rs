@@ -1142,7 +1142,6 @@ fn plugged_step(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lagoon_vessels::battery::ChargerSpec;
 
     #[test]
     fn a_plugged_apad_gives_up_only_after_a_minute_without_current_in_a_row() {
@@ -1172,16 +1171,7 @@ mod tests {
 
     #[test]
     fn after_giving_up_an_apad_waits_before_it_tries_the_charger_again() {
-        let charger = ShoreCharger {
-            charger: ChargerSpec {
-                position_m: (0.0, 0.0),
-                reach_m: 3.0,
-                power_w: 150.0,
-            },
-            recharge_below: 0.3,
-            recharge_to: 0.95,
-            reserve: 0.05,
-        };
+        let charger = ShoreCharger::at((0.0, 0.0));
         let c = Some(&charger);
         assert!(wants_charge(c, 0.2, 10.0, 0.0));
         assert!(!wants_charge(c, 0.4, 10.0, 0.0), "above the threshold");

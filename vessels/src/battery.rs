@@ -259,6 +259,16 @@ pub struct ChargerSpec {
 }
 
 impl ChargerSpec {
+    /// A charger moored at `position_m` (m, world east/north) with the default reach and
+    /// power.
+    pub fn at(position_m: (f32, f32)) -> Self {
+        Self {
+            position_m,
+            reach_m: Self::default_reach_m(),
+            power_w: Self::default_power_w(),
+        }
+    }
+
     fn default_reach_m() -> f32 {
         3.0
     }
