@@ -59,8 +59,12 @@ pub const TICK_S: f64 = 0.1;
 /// the mission's transit (m): inside the camera's ≈ 6 m reach, beyond the docking loop's
 /// own transit stop.
 pub const DOCKING_RANGE_M: f32 = 6.0;
-/// How long the aPad stays after a release, for the aMussel to sink clear (s).
-pub const RELEASE_SETTLE_S: f64 = 5.0;
+/// How long the aPad holds after a release, for the aMussel to sink clear of the prongs (s).
+/// Told to sink, an aMussel stays at the surface ≈ 25 s while its piston draws in, and its
+/// cap is 0.3 m down ≈ 30 s after (the prongs reach 0.16 m below the waterline); an aPad
+/// that left after 5 s carried it along in the open dock to its next stop (8 m, pool
+/// mission seed 0, BENCHMARKS.md).
+pub const RELEASE_SETTLE_S: f64 = 30.0;
 /// How long an aPad waits after a capture for the caught aMussel to report that it is
 /// charging (s): five of its Wi-Fi report periods.
 pub const IDENTIFY_S: f64 = 5.0;
