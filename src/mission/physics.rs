@@ -166,7 +166,7 @@ enum Task<E: Eyes> {
     },
     /// Going to the shore charger (`quiet_since_s` none), then plugged in there with
     /// whatever it carries, no charge current since `quiet_since_s` (its plugging in, or
-    /// the last tick the current flowed); then `resume` goes to the planner.
+    /// the last tick the current flowed); then `resume` is taken up ([`Resume`]).
     Recharge {
         resume: Resume,
         quiet_since_s: Option<f64>,
