@@ -89,7 +89,15 @@ def main():
     ap.add_argument("--fidelities", default="physics,des")
     ap.add_argument("--out", default="out/vil")
     ap.add_argument("--binary", default="target/release/lagoon")
+    ap.add_argument("--only", default=None,
+                    help="run only these configurations, e.g. vil-bay:greedy:2400,vil-pool:none:2400")
     a = ap.parse_args()
+    if a.only:
+        names = {f"{os.path.basename(s)[:-4]}:{m}:{n}": (s, m, n) for s, m, n in CONFIGS}
+        unknown = [c for c in a.only.split(",") if c not in names]
+        if unknown:
+            ap.error(f"--only {','.join(unknown)}: not a configuration; expected one of {', '.join(names)}")
+        CONFIGS[:] = [names[c] for c in a.only.split(",")]
     os.makedirs(a.out, exist_ok=True)
     journal = os.path.join(a.out, "runs.jsonl")
     runs = []

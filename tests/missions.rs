@@ -759,12 +759,15 @@ fn an_apad_that_runs_low_on_its_way_turns_back_to_charge() {
     assert!(first("recharged").is_some_and(|t| t < docked), "{events:?}");
 }
 
-/// An aPad whose next leg, at the drain its own gauge has shown while moving, would bring it
-/// to the charger with less than the charger's `reserve` recharges first and then carries
-/// the order out: with a reserve of 0.9 (from 0.7, the gauge never below the threshold) it
-/// carries its aMussel home only after charging. A reserve of 0 lets it go straight home.
+/// An aPad whose way to the charger, at the drain its own gauge has shown while moving,
+/// would bring it there with less than the charger's `reserve` recharges first and then
+/// carries its orders out: with a reserve of 0.9 (from 0.7, the gauge never below the
+/// threshold) it leaves for the charger once it has docked its aMussel and carries it home
+/// only after charging. A reserve of 0 lets it go straight home. (Here the aPad begins each
+/// leg where its last ended, so the leg's check and the way-to-charger check between orders
+/// price the same distance; the latter comes first.)
 #[test]
-fn an_apad_whose_next_leg_is_short_of_range_recharges_first() {
+fn an_apad_short_of_range_to_the_charger_recharges_first() {
     let events_with = |reserve: f32| {
         let mut charger = shore_charger(3.0);
         // Never below the threshold: only the range can send it.
@@ -785,7 +788,7 @@ fn an_apad_whose_next_leg_is_short_of_range_recharges_first() {
         panic!("{kinds:?}: {short:?}");
     };
     assert!(
-        docked < left && left < charged && charged < home,
+        docked <= left && left < charged && charged < home,
         "{short:?}"
     );
     let ample = events_with(0.0);

@@ -474,22 +474,28 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         }
     }
 
-    /// The aPad's own log: thruster time and the distance its estimate moved meanwhile, and
-    /// what its gauge fell by while it moved off the charger.
+    /// The aPad's own log: thruster time and the distance its estimate moved meanwhile, what
+    /// its gauge fell by while it moved off the charger, and how fast its `GoTo` transits
+    /// went.
     fn log_movement(&mut self, p: usize) {
         let a = &self.sim.fleet.apads()[p];
         let run = &mut self.apads[p];
         let (now, moving) = (a.estimate().position_m, a.moving_s());
         let charge = a.battery().charge();
         if moving > run.last_moving_s {
-            run.movement.thruster_s += moving - run.last_moving_s;
-            run.movement.distance_m +=
-                f64::from((now[0] - run.last_estimate[0]).hypot(now[1] - run.last_estimate[1]));
+            let (dt, metres) = (
+                moving - run.last_moving_s,
+                f64::from((now[0] - run.last_estimate[0]).hypot(now[1] - run.last_estimate[1])),
+            );
+            run.movement.thruster_s += dt;
+            run.movement.distance_m += metres;
             if !a.on_charger() {
-                run.drain.log(
-                    moving - run.last_moving_s,
-                    f64::from(run.last_charge - charge),
-                );
+                run.drain.log(dt, f64::from(run.last_charge - charge));
+            }
+            if matches!(a.primitive(), Primitive::GoTo { .. })
+                && a.status() == PrimitiveStatus::Running
+            {
+                run.drain.log_transit(dt, metres);
             }
         }
         run.last_estimate = now;
@@ -526,6 +532,8 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     /// there). What it carries rides along: a cycle with four aMussels aboard can take a
     /// third of the pack, so waiting for an empty aPad strands it.
     /// After a `charger_missed` it works on for [`CHARGER_RETRY_AFTER_S`] first.
+    /// It also goes when the way to the charger alone would leave less than its `reserve`
+    /// (see [`Self::short_of_range`]): a drain or a slowness that grew within an order.
     fn needs_charge(&self, p: usize) -> bool {
         let charge = self.sim.fleet.apads()[p].battery().charge();
         wants_charge(
@@ -533,7 +541,33 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             charge,
             self.time_s(),
             self.apads[p].charger_retry_s,
-        )
+        ) || self.short_of_range(p, None)
+    }
+
+    /// Whether aPad `p`, going `via` a point (none: straight) to the charger, would reach
+    /// it with less than the charger's `reserve`: at the drain its gauge has shown while
+    /// moving, for as long as its transits have lately taken over the distance its own
+    /// estimate gives. Never without a charger, with an empty gauge (it could not get
+    /// there), or before its retry after a `charger_missed`.
+    fn short_of_range(&self, p: usize, via: Option<Point>) -> bool {
+        let run = &self.apads[p];
+        let charge = self.sim.fleet.apads()[p].battery().charge();
+        self.charger.is_some_and(|c| {
+            let (x, y) = c.charger.position_m;
+            let charger = Point::new(f64::from(x), f64::from(y));
+            let from = point(run.last_estimate);
+            let metres = via.map_or(from.distance(charger), |via| {
+                from.distance(via) + via.distance(charger)
+            });
+            self.time_s() >= run.charger_retry_s
+                && charge > 0.0
+                && short_of_range(
+                    f64::from(charge),
+                    run.drain.rate_per_s(),
+                    run.drain.leg_s(metres, self.s.fleet.apad_speed_m_s),
+                    f64::from(c.reserve),
+                )
+        })
     }
 
     /// Sends aPad `p` to the charger; `resume` goes to its planner once it is charged.
@@ -546,28 +580,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
 
     /// Starts `order` on aPad `p`, or first recharges if its leg (to the aMussel, or home
     /// with one) and the way on to the charger would leave less than the charger's
-    /// `reserve` at the drain its gauge has shown while moving; the order follows then.
+    /// `reserve` ([`Self::short_of_range`]); the order follows then.
     fn begin_in_range(&mut self, p: usize, order: Order) -> Result<(), MissionError> {
         let target = match &order {
             Order::Collect { last_known, .. } => Some(*last_known),
             Order::Release { home, .. } => Some(*home),
             _ => None,
         };
-        let run = &self.apads[p];
-        let charge = self.sim.fleet.apads()[p].battery().charge();
-        let short = target.zip(self.charger).is_some_and(|(to, c)| {
-            let (x, y) = c.charger.position_m;
-            let charger = Point::new(f64::from(x), f64::from(y));
-            let metres = point(run.last_estimate).distance(to) + to.distance(charger);
-            self.time_s() >= run.charger_retry_s
-                && charge > 0.0
-                && short_of_range(
-                    f64::from(charge),
-                    run.drain.rate_per_s(),
-                    metres / self.s.fleet.apad_speed_m_s,
-                    f64::from(c.reserve),
-                )
-        });
+        let short = target.is_some_and(|to| self.short_of_range(p, Some(to)));
         if short && let Some(task) = self.recharge(p, Resume::Order(order.clone()))? {
             self.apads[p].task = Some(task);
             return Ok(());

@@ -1,9 +1,12 @@
 //! The aPad's own range estimate for the shore charger's rule: how fast its pack drains
-//! while it moves, from its own gauge, and whether a leg and the way on to the charger fit
-//! in what the gauge reads less a reserve.
+//! while it moves, from its own gauge, how fast its transits go, from its own navigation
+//! estimate, and whether a leg and the way on to the charger fit in what the gauge reads
+//! less a reserve.
 //!
 //! The rate is what moving has cost lately, hotel loads, thrusters and the coils charging
-//! docked aMussels included, so a damaged thruster or a full set of docks shows in it.
+//! docked aMussels included, so a damaged thruster or a full set of docks shows in it; the
+//! speed is what its transits have made good lately, so a damaged thruster that slows it
+//! lengthens every leg it prices.
 
 /// Moving time logged before the estimate is used (s).
 pub const MIN_LOGGED_S: f64 = 30.0;
@@ -12,35 +15,71 @@ pub const MIN_LOGGED_S: f64 = 30.0;
 /// smooth a docking manoeuvre, short enough to see a fault within a leg.
 pub const DRAIN_TAU_S: f64 = 300.0;
 
-/// The pack's drain while the aPad moves, from its own gauge.
+/// The pack's drain while the aPad moves, from its own gauge, and the speed its transits
+/// make good, from its own navigation estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DrainLog {
-    /// Exponential average of the drain (state of charge per second of moving).
-    rate_per_s: f64,
-    /// Moving time logged (s).
+    /// The drain (state of charge per second of moving).
+    rate: Average,
+    /// Speed over ground on transits (m/s).
+    speed: Average,
+}
+
+/// An exponential average over logged time, time constant [`DRAIN_TAU_S`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Average {
+    value: f64,
+    /// Time logged (s).
     logged_s: f64,
+}
+
+impl Average {
+    fn log(&mut self, dt_s: f64, sample: f64) {
+        if dt_s <= 0.0 {
+            return;
+        }
+        let weight = if self.logged_s == 0.0 {
+            1.0
+        } else {
+            (dt_s / DRAIN_TAU_S).min(1.0)
+        };
+        self.value += weight * (sample - self.value);
+        self.logged_s += dt_s;
+    }
+
+    /// The average, once [`MIN_LOGGED_S`] is logged.
+    fn get(&self) -> Option<f64> {
+        (self.logged_s >= MIN_LOGGED_S).then_some(self.value)
+    }
 }
 
 impl DrainLog {
     /// Logs `moving_s` seconds of moving over which the gauge fell by `dropped` (a rise,
     /// e.g. on a charger, logs as no drain).
     pub fn log(&mut self, moving_s: f64, dropped: f64) {
-        if moving_s <= 0.0 {
-            return;
+        if moving_s > 0.0 {
+            self.rate.log(moving_s, dropped.max(0.0) / moving_s);
         }
-        let rate = dropped.max(0.0) / moving_s;
-        let weight = if self.logged_s == 0.0 {
-            1.0
-        } else {
-            (moving_s / DRAIN_TAU_S).min(1.0)
-        };
-        self.rate_per_s += weight * (rate - self.rate_per_s);
-        self.logged_s += moving_s;
+    }
+
+    /// Logs `moving_s` seconds of a transit over which its estimate moved `metres`.
+    pub fn log_transit(&mut self, moving_s: f64, metres: f64) {
+        if moving_s > 0.0 {
+            self.speed.log(moving_s, metres / moving_s);
+        }
     }
 
     /// The drain (state of charge per second of moving), once [`MIN_LOGGED_S`] is logged.
     pub fn rate_per_s(&self) -> Option<f64> {
-        (self.logged_s >= MIN_LOGGED_S).then_some(self.rate_per_s)
+        self.rate.get()
+    }
+
+    /// How long a leg of `metres` takes (s): at the speed its transits have made good
+    /// lately, once [`MIN_LOGGED_S`] of transit is logged, and never faster than
+    /// `planned_m_s`, the speed it is sent at.
+    pub fn leg_s(&self, metres: f64, planned_m_s: f64) -> f64 {
+        let speed = self.speed.get().map_or(planned_m_s, |v| v.min(planned_m_s));
+        metres / speed
     }
 }
 
@@ -85,6 +124,27 @@ mod tests {
         // 300 s after the change: 1 - 1/e of the way.
         let r = d.rate_per_s().unwrap();
         assert!((r - 1e-4 * (2.0 - (-1.0f64).exp())).abs() < 2e-7, "{r}");
+    }
+
+    #[test]
+    fn a_leg_takes_as_long_as_the_transits_have_lately_gone() {
+        let mut d = DrainLog::default();
+        assert_eq!(
+            d.leg_s(30.0, 0.3),
+            100.0,
+            "nothing logged: the planned speed"
+        );
+        for _ in 0..600 {
+            d.log_transit(0.1, 0.03);
+        }
+        assert_eq!(d.leg_s(30.0, 0.2), 150.0, "never faster than it is sent");
+        // Thrusters damaged: its transits make a tenth of the speed from now on.
+        for _ in 0..30_000 {
+            d.log_transit(0.1, 0.003);
+        }
+        let slow = d.leg_s(30.0, 0.3);
+        assert!((slow - 1000.0).abs() < 1.0, "{slow}");
+        assert_eq!(d.rate_per_s(), None, "transits log no drain");
     }
 
     #[test]
