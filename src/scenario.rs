@@ -299,7 +299,8 @@ impl Scenario {
 
     /// Refuses what a physical fidelity (`physics`, `pixels`) cannot honour, located in the
     /// scenario's text: the mission's `thruster_failure`, the discrete-event model's speed
-    /// factor, which the testbed would silently ignore (its thrusters fail through `faults`).
+    /// factor, which the testbed would silently ignore (its thrusters fail through `faults`);
+    /// an aMussel drift beyond the eddies the vessels accept.
     pub fn check_physical(&self, origin: &str) -> Result<(), ScenarioError> {
         match &self.mission {
             Some(m) if m.fleet.thruster_failure.is_some() => Err(self.invalid(
@@ -311,6 +312,19 @@ impl Scenario {
                      ThrusterLoss(apad: .., thruster: .., effectiveness: ..))]`",
                 ),
             )),
+            Some(m) if m.world.drift_m_s > f64::from(lagoon_vessels::scenario::MAX_EDDY_M_S) => {
+                Err(self.invalid(
+                    origin,
+                    FieldError::new(
+                        "mission.world.drift_m_s",
+                        format!(
+                            "at most {} m/s at physics or pixels fidelity (the aMussels' eddies),                              got {}",
+                            lagoon_vessels::scenario::MAX_EDDY_M_S,
+                            m.world.drift_m_s
+                        ),
+                    ),
+                ))
+            }
             _ => Ok(()),
         }
     }
@@ -427,7 +441,10 @@ impl Scenario {
                     homes: vec![Point::default(); mission.world.amussels],
                     batteries: vec![1.0; mission.world.amussels],
                 };
-                let (apads, amussels) = crate::mission::fleet_specs(mission, &start);
+                let (apads, mut amussels) = crate::mission::fleet_specs(mission, &start);
+                // Their eddies are the mission's drift, which the discrete-event model takes
+                // at any size; `check_physical` bounds it for the fidelities that spawn them.
+                amussels.iter_mut().for_each(|m| m.eddy_m_s = 0.0);
                 self.validate_fleet_and_faults(&apads, &amussels)?;
             }
         }

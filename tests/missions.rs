@@ -349,6 +349,42 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
     assert!(e.to_string().contains("`apads`"), "{e}");
 }
 
+/// A drift beyond the eddies the vessels accept (0.5 m/s) is refused at the physical
+/// fidelities, located at the field, and runs at `des`.
+#[test]
+fn a_drift_beyond_the_eddies_is_refused_at_physics_fidelity() {
+    let text = one_amussel_text();
+    let drifting = text.replace(
+        "            amussels: 1,\n",
+        "            amussels: 1,\n            drift_m_s: 0.8,\n",
+    );
+    assert_ne!(drifting, text);
+    let line = 1 + drifting
+        .lines()
+        .position(|l| l.contains("drift_m_s"))
+        .unwrap();
+    let dir = std::env::temp_dir().join(format!("lagoon-drift-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("drifting.ron");
+    std::fs::write(&file, &drifting).unwrap();
+    let out = dir.join("out");
+    let run = |fidelity: &str| lagoon_mission(&file, fidelity, &out, &["--mission-s", "60"]);
+    let refused = run("physics");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success(), "ran: {stderr}");
+    let at = format!("{}:{line}:13: `mission.world.drift_m_s`", file.display());
+    assert!(stderr.contains(&at) && stderr.contains("0.5"), "{stderr}");
+    assert!(!out.exists(), "--out was created before the refusal");
+    let des = run("des");
+    assert!(
+        des.status.success(),
+        "{}",
+        String::from_utf8_lossy(&des.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
     let text = one_amussel_text();

@@ -128,7 +128,8 @@ pub struct HydroState {
     pub centre_of_buoyancy: Vector,
     /// Sea surface elevation above the body's centre of mass (m).
     pub surface_elevation_m: f32,
-    /// Water velocity at the centre of mass: current plus orbital (m/s, world).
+    /// Water velocity at the centre of mass: current, the body's eddy and orbital (m/s,
+    /// world).
     pub water_velocity_m_s: Vector,
     /// Net non-contact force handed to rapier (N, world), after the added-mass scaling of a
     /// body without a potential-flow table.
@@ -144,10 +145,23 @@ struct HydroEntry {
     ballast: Ballast,
     queued_force: Vector,
     queued_torque: Vector,
+    /// The body's own share of the water's horizontal velocity (m/s, world east/north), on
+    /// top of the current and the waves' orbital velocity: eddies too small for the
+    /// current field ([`World::set_eddy`]).
+    eddy_m_s: [f32; 2],
     state: HydroState,
     /// Mass of the colliders (kg): what gravity pulls on.
     dry_mass_kg: f32,
     potential: Option<PotentialState>,
+}
+
+impl HydroEntry {
+    /// Fully under water and pressed down (by more than 1 % of its weight) after the last
+    /// step: resting on the bed.
+    fn resting_on_bed(&self) -> bool {
+        self.state.submerged_fraction >= 1.0
+            && self.state.applied_force_n.z < -0.01 * self.dry_mass_kg * GRAVITY_M_S2
+    }
 }
 
 /// What a body with a potential-flow table carries from step to step.
@@ -359,6 +373,7 @@ impl World {
                 ballast: Ballast::default(),
                 queued_force: Vector::ZERO,
                 queued_torque: Vector::ZERO,
+                eddy_m_s: [0.0; 2],
                 state: HydroState::default(),
                 dry_mass_kg: mass,
                 potential,
@@ -444,6 +459,28 @@ impl World {
         if self.hydro[i].ballast != ballast {
             self.hydro[i].ballast = ballast;
             self.physics.bodies[handle].wake_up(true);
+        }
+        Ok(())
+    }
+
+    /// Sets the eddy `handle` feels (m/s, world east/north): its own share of the water's
+    /// velocity on top of the current, until set again. A change wakes the body unless it
+    /// rests on the bed (where friction holds it against so small a flow).
+    pub fn set_eddy(
+        &mut self,
+        handle: RigidBodyHandle,
+        eddy_m_s: [f32; 2],
+    ) -> Result<(), EngineError> {
+        let i = *self.hydro_index.get(&handle).ok_or(EngineError::NotHydro)?;
+        if !eddy_m_s.iter().all(|v| v.is_finite()) {
+            return Err(EngineError::NonFinite("eddy"));
+        }
+        let entry = &mut self.hydro[i];
+        if entry.eddy_m_s != eddy_m_s {
+            entry.eddy_m_s = eddy_m_s;
+            if !entry.resting_on_bed() {
+                self.physics.bodies[handle].wake_up(true);
+            }
         }
         Ok(())
     }
@@ -557,9 +594,7 @@ impl World {
             let queued = entry.queued_force != Vector::ZERO || entry.queued_torque != Vector::ZERO;
             let sleeping = rb.is_sleeping() && !queued;
             let mass = entry.dry_mass_kg;
-            let resting_on_bed = entry.state.submerged_fraction >= 1.0
-                && entry.state.applied_force_n.z < -0.01 * mass * GRAVITY_M_S2;
-            if sleeping && resting_on_bed {
+            if sleeping && entry.resting_on_bed() {
                 continue;
             }
             let pose = *rb.position();
@@ -594,6 +629,8 @@ impl World {
                 [com.x, com.y, com.z],
                 time_s,
             );
+            let [eu, ev] = entry.eddy_m_s;
+            let (cu, cv) = (cu + eu, cv + ev);
             let [ou, ov, ow] = sample.orbital_velocity_m_s;
             let water = Vector::new(cu + ou, cv + ov, ow);
 

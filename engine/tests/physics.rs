@@ -196,6 +196,40 @@ fn surge_decay_matches_linear_plus_quadratic_closed_form() {
     }
 }
 
+/// A body's eddy adds to the current in the water it feels: a neutral box in a uniform
+/// current with an eddy of its own reaches their sum; a box beside it without one, the
+/// current alone. A non-finite eddy is refused.
+#[test]
+fn a_bodys_eddy_adds_to_the_current_it_feels() {
+    let uniform = CurrentSpec {
+        field: CurrentField::Uniform {
+            velocity_m_s: (0.1, 0.0),
+        },
+        tide: None,
+    };
+    let mut w = world(WaveSpec::Calm, uniform);
+    let half = [0.2, 0.2, 0.2];
+    let neutral = RHO * 0.4 * 0.4 * 0.4;
+    let coeffs = HydroCoefficients::bluff_body(half, RHO);
+    let at = |x: f32| Vector::new(x, 0.0, -2.0);
+    let with = add_box(&mut w, half, neutral, at(0.0), Rotation::IDENTITY, coeffs);
+    let without = add_box(&mut w, half, neutral, at(5.0), Rotation::IDENTITY, coeffs);
+    w.set_eddy(with, [0.1, -0.2]).unwrap();
+    assert!(w.set_eddy(with, [f32::NAN, 0.0]).is_err());
+    for _ in 0..6000 {
+        w.step();
+    }
+    let v = |h: RigidBodyHandle| w.physics().bodies[h].linvel();
+    let sum = Vector::new(0.2, -0.2, 0.0);
+    assert!(
+        (v(with) - sum).length() / sum.length() < 0.02,
+        "{:?}",
+        v(with)
+    );
+    let current = Vector::new(0.1, 0.0, 0.0);
+    assert!((v(without) - current).length() < 0.002, "{:?}", v(without));
+}
+
 #[test]
 fn neutral_body_reaches_uniform_current_and_follows_a_gridded_field() {
     let uniform = CurrentSpec {

@@ -145,6 +145,8 @@ pub fn fleet_specs(
             spec.batteries.primary = u as f32;
             spec.batteries.time_scale = mission.mission.time_scale as f32;
             spec.batteries.primary_charge = ChargeProfile::Eq25;
+            // The discrete-event model's per-second U(−a, a) steps, as the water's.
+            spec.eddy_m_s = mission.world.drift_m_s as f32;
             spec
         })
         .collect();

@@ -11,6 +11,8 @@ use std::collections::VecDeque;
 use lagoon_engine::World;
 use lagoon_engine::rapier3d::math::{Pose, Vector};
 use lagoon_engine::rapier3d::prelude::*;
+use lagoon_engine::rng::StreamRng;
+use rand::Rng;
 
 use crate::battery::{AmusselBatteries, ApadBattery, ApadLoads, CellUse, ChargerSpec};
 use crate::buoyancy_engine::{BuoyancyEngine, BuoyancyMode};
@@ -183,6 +185,9 @@ pub struct Amussel {
     batteries: AmusselBatteries,
     gps: SurfaceGps,
     drift_m_s: Option<[f32; 2]>,
+    /// The eddies it meets ([`AmusselSpec::eddy_m_s`]): amplitude (m/s) and their draws;
+    /// none at 0.
+    eddies: Option<(f32, StreamRng)>,
     /// Flooded ([`FaultKind::AmusselSink`]): sunk, deaf to commands.
     flooded: bool,
     depth_m: f32,
@@ -358,6 +363,8 @@ impl Fleet {
                 batteries: AmusselBatteries::new(spec.batteries),
                 gps: SurfaceGps::new(spec.gps, streams.stream(&format!("gps.{}", spec.id))),
                 drift_m_s: None,
+                eddies: (spec.eddy_m_s > 0.0)
+                    .then(|| (spec.eddy_m_s, streams.stream(&format!("eddy.{}", spec.id)))),
                 flooded: false,
                 depth_m: -z,
                 surfaced: false,
@@ -838,6 +845,10 @@ fn update_amussel(
     // A tick falls in the step whose end is within half a step of it (robust to f32 dt).
     while t + 1.5 * f64::from(dt) > m.next_battery_tick_s {
         m.next_battery_tick_s += 1.0;
+        if let Some((a, rng)) = &mut m.eddies {
+            let eddy = [rng.random_range(-*a..=*a), rng.random_range(-*a..=*a)];
+            world.set_eddy(m.handle, eddy)?;
+        }
         let theta = m.batteries.spec.time_scale;
         let use_ = if m.charging {
             CellUse::Charging

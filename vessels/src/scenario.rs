@@ -134,7 +134,16 @@ pub struct AmusselSpec {
     /// GPS error model.
     #[serde(default)]
     pub gps: GpsParams,
+    /// Eddies it meets (m/s): the water around it moves at U(−a, a) per horizontal axis on
+    /// top of the current, drawn anew every second, so it drifts while it floats, rises or
+    /// sinks, and friction holds it on the bed (thesis §4.4.1: U(−0.5, 0.5) cm/s, for
+    /// aMussels drifting while sinking or rising). 0: none.
+    #[serde(default)]
+    pub eddy_m_s: f32,
 }
+
+/// Largest eddy an aMussel may meet (m/s).
+pub const MAX_EDDY_M_S: f32 = 0.5;
 
 fn default_mode() -> BuoyancyMode {
     BuoyancyMode::Sink
@@ -151,6 +160,7 @@ impl AmusselSpec {
             batteries: AmusselBatterySpec::default(),
             engine: BuoyancyEngineParams::default(),
             gps: GpsParams::default(),
+            eddy_m_s: 0.0,
         }
     }
 
@@ -166,6 +176,12 @@ impl AmusselSpec {
             return Err(FieldError::new(
                 "depth_m",
                 format!("a depth in [−0.2, 200] m, got {d}"),
+            ));
+        }
+        if !(self.eddy_m_s.is_finite() && (0.0..=MAX_EDDY_M_S).contains(&self.eddy_m_s)) {
+            return Err(FieldError::new(
+                "eddy_m_s",
+                format!("an eddy in [0, {MAX_EDDY_M_S}] m/s, got {}", self.eddy_m_s),
             ));
         }
         if let BuoyancyMode::Hover { depth_m } = self.mode

@@ -110,3 +110,49 @@ fn floating_nodes_drift_with_the_current_and_sunk_ones_stay() {
     );
     assert!(sunk.x.abs() < 0.05, "sunk node slid {} m", sunk.x);
 }
+
+/// aMussels meeting eddies (U(−a, a) per axis, drawn each second) wander like the planner's
+/// drift, a per-axis walk of σ = a √(t / 3), while they float (0.84 m against 0.82 m
+/// measured: the hull follows the water within a second); on the bed they stay. Over 16
+/// axes the RMS itself scatters by ≈ 18 %.
+#[test]
+fn eddies_walk_floating_nodes_and_leave_sunk_ones() {
+    let mut world = common::calm(3.0);
+    let (a, t) = (0.1f32, 200.0f32);
+    let amussels: Vec<AmusselSpec> = (0..10)
+        .map(|i| {
+            let mode = if i < 8 {
+                BuoyancyMode::Surface
+            } else {
+                BuoyancyMode::Sink
+            };
+            let mut spec = AmusselSpec::new(AmusselId(i), (10.0 * i as f32, 0.0), mode);
+            spec.eddy_m_s = a;
+            spec
+        })
+        .collect();
+    let mut fleet = Fleet::spawn(&mut world, &[], &amussels, &[]).unwrap();
+    common::run(&mut world, &mut fleet, t, |_, _| {});
+    let moved: Vec<[f32; 2]> = fleet
+        .amussels()
+        .iter()
+        .zip(&amussels)
+        .map(|(m, spec)| {
+            let p = m.pose(&world).unwrap().translation;
+            [p.x - spec.position_m.0, p.y - spec.position_m.1]
+        })
+        .collect();
+    let rms = (moved[..8].iter().flatten().map(|d| d * d).sum::<f32>() / 16.0).sqrt();
+    let walk = a * (t / 3.0).sqrt();
+    println!(
+        "rms {rms} m per axis against the walk's {walk} m; sunk {:?}",
+        &moved[8..]
+    );
+    assert!(
+        (0.6 * walk..1.4 * walk).contains(&rms),
+        "rms {rms} m, walk {walk} m"
+    );
+    for d in &moved[8..] {
+        assert!(d[0].hypot(d[1]) < 0.02, "a sunk node slid {d:?}");
+    }
+}
