@@ -797,11 +797,10 @@ fn an_apad_that_runs_low_on_its_way_turns_back_to_charge() {
 
 /// An aPad whose way to the charger, at the drain its own gauge has shown while moving,
 /// would bring it there with less than the charger's `reserve` recharges first and then
-/// carries its orders out: with a reserve of 0.9 (from 0.7, the gauge never below the
-/// threshold) it leaves for the charger once it has docked its aMussel and carries it home
-/// only after charging. A reserve of 0 lets it go straight home. (Here the aPad begins each
-/// leg where its last ended, so the leg's check and the way-to-charger check between orders
-/// price the same distance; the latter comes first.)
+/// carries the order out: with a reserve of 0.9 (from 0.7, the gauge never below the
+/// threshold) it leaves for the charger once it has docked its aMussel, putting off the
+/// order to charge it there, and carries it home only after charging. A reserve of 0 lets
+/// it go straight home.
 #[test]
 fn an_apad_short_of_range_to_the_charger_recharges_first() {
     let events_with = |reserve: f32| {

@@ -532,8 +532,6 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     /// there). What it carries rides along: a cycle with four aMussels aboard can take a
     /// third of the pack, so waiting for an empty aPad strands it.
     /// After a `charger_missed` it works on for [`CHARGER_RETRY_AFTER_S`] first.
-    /// It also goes when the way to the charger alone would leave less than its `reserve`
-    /// (see [`Self::short_of_range`]): a drain or a slowness that grew within an order.
     fn needs_charge(&self, p: usize) -> bool {
         let charge = self.sim.fleet.apads()[p].battery().charge();
         wants_charge(
@@ -541,7 +539,7 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             charge,
             self.time_s(),
             self.apads[p].charger_retry_s,
-        ) || self.short_of_range(p, None)
+        )
     }
 
     /// Whether aPad `p`, going `via` a point (none: straight) to the charger, would reach
@@ -579,15 +577,18 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
     }
 
     /// Starts `order` on aPad `p`, or first recharges if its leg (to the aMussel, or home
-    /// with one) and the way on to the charger would leave less than the charger's
-    /// `reserve` ([`Self::short_of_range`]); the order follows then.
+    /// with one) and the way on to the charger, or for an order in place (waiting for the
+    /// pool, charging) the way to the charger, would leave less than the charger's
+    /// `reserve` ([`Self::short_of_range`]); the order follows then. Resting to the end
+    /// needs no range.
     fn begin_in_range(&mut self, p: usize, order: Order) -> Result<(), MissionError> {
-        let target = match &order {
-            Order::Collect { last_known, .. } => Some(*last_known),
-            Order::Release { home, .. } => Some(*home),
-            _ => None,
+        let via = match &order {
+            Order::Collect { last_known, .. } => Some(Some(*last_known)),
+            Order::Release { home, .. } => Some(Some(*home)),
+            Order::Rest => None,
+            Order::AwaitPool { .. } | Order::Charge { .. } => Some(None),
         };
-        let short = target.is_some_and(|to| self.short_of_range(p, Some(to)));
+        let short = via.is_some_and(|via| self.short_of_range(p, via));
         if short && let Some(task) = self.recharge(p, Resume::Order(order.clone()))? {
             self.apads[p].task = Some(task);
             return Ok(());
