@@ -9,7 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use lagoon::mission::kits::MeasuredKit;
-use lagoon::mission::{Fidelity, MissionRun, run_des, run_physical};
+use lagoon::mission::{Fidelity, MissionRun, RunId, run_des, run_physical};
 use lagoon::scenario::Scenario;
 use lagoon::scenario::ShoreCharger;
 use lagoon_camera::vision::measurement::MeasurementModel;
@@ -38,7 +38,7 @@ fn physics(s: &Scenario, method: Method, seed: u64) -> MissionRun {
     run_physical(
         s,
         ("test", Path::new(".")),
-        (method, seed, Fidelity::Physics),
+        RunId::new(method, seed, Fidelity::Physics),
         kit,
         |_: &lagoon::mission::physics::MissionView| true,
     )
@@ -165,7 +165,7 @@ fn one_amussel_mission_makes_the_same_planner_events_at_des_and_physics() {
     let s = scenario("one-amussel.ron");
     let mission = s.mission.as_ref().expect("a mission section");
     let method = GREEDY;
-    let des = run_des(mission, method, 0).expect("des runs");
+    let des = run_des(mission, method, 0, 0).expect("des runs");
     let phys = physics(&s, method, 0);
     let seq = |r: &MissionRun| -> Vec<(&'static str, u32)> {
         r.result
@@ -656,7 +656,7 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
     let run = run_physical(
         &s,
         ("test", Path::new(".")),
-        (method, 0, Fidelity::Physics),
+        RunId::new(method, 0, Fidelity::Physics),
         MeasuredKit::new(&s, model()),
         observe,
     )
@@ -829,4 +829,62 @@ fn an_apad_short_of_range_to_the_charger_recharges_first() {
     let ample = events_with(0.0);
     assert!(first(&ample, "undocked").is_some(), "{ample:?}");
     assert!(first(&ample, "recharging").is_none(), "{ample:?}");
+}
+
+/// The thesis protocol runs on the testbed: every thesis method from the seed's start state
+/// at physics fidelity, `fidelity` in its report, each stochastic method run `--runs` times,
+/// and a deterministic heuristic's row is the per-cycle means of the very mission `physics`
+/// runs (same seed, bit for bit).
+#[test]
+fn the_thesis_protocol_runs_on_the_testbed() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/missions/one-amussel.ron");
+    let out = std::env::temp_dir().join(format!("lagoon-thesis-physics-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let run = common::lagoon(
+        &[
+            "benchmark-planners",
+            "--protocol",
+            "thesis",
+            "--fidelity",
+            "physics",
+        ],
+        &file,
+        &out,
+        &["--runs", "2", "--first-seed", "0", "--json"],
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(stdout.lines().last().expect("a JSON line")).expect("JSON");
+    assert_eq!(report["fidelity"], "physics");
+    let methods = report["methods"].as_array().expect("methods");
+    let s = scenario("one-amussel.ron");
+    let names: Vec<&str> = methods
+        .iter()
+        .map(|m| m["method"].as_str().unwrap())
+        .collect();
+    let thesis: Vec<&str> = Method::thesis(s.mission.as_ref().unwrap())
+        .iter()
+        .map(|m| m.name())
+        .collect();
+    assert_eq!(names, thesis);
+    let row = |name: &str| methods.iter().find(|m| m["method"] == name).unwrap();
+    assert_eq!(
+        row("roulette")["replicate_scores"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2
+    );
+    let greedy = physics(&s, GREEDY, 0).result.cycle_means();
+    assert_eq!(
+        row("greedy")["cycle_means"]["uptime_pct"].as_f64(),
+        Some(greedy.uptime_pct)
+    );
+    assert!(out.join("one-amussel-thesis.md").exists());
+    let _ = std::fs::remove_dir_all(&out);
 }

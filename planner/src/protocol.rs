@@ -153,9 +153,23 @@ pub fn thesis_benchmark(
     runs: usize,
     threads: usize,
 ) -> Result<ThesisBenchmark, PlannerError> {
+    let start = start_state(s, seed);
+    thesis_benchmark_with(s, seed, runs, threads, |method, replicate| {
+        run_replicate(s, &start, method, seed, replicate)
+    })
+}
+
+/// [`thesis_benchmark`] with each mission run by `run` (method, replicate) from the start
+/// state of `seed`: any executor of the planner's orders, e.g. the physical testbed.
+pub fn thesis_benchmark_with<E: Send>(
+    s: &PlannerScenario,
+    seed: u64,
+    runs: usize,
+    threads: usize,
+    run: impl Fn(Method, u64) -> Result<MissionResult, E> + Sync,
+) -> Result<ThesisBenchmark, E> {
     let runs = runs.max(1);
     let methods = Method::thesis(s);
-    let start = start_state(s, seed);
     let jobs: Vec<(usize, u64)> = methods
         .iter()
         .enumerate()
@@ -164,11 +178,9 @@ pub fn thesis_benchmark(
             (0..n as u64).map(move |r| (m, r))
         })
         .collect();
-    let results = parallel_map(&jobs, threads, |&(m, r)| {
-        run_replicate(s, &start, methods[m], seed, r)
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>, _>>()?;
+    let results = parallel_map(&jobs, threads, |&(m, r)| run(methods[m], r))
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?;
     let mut per_method: Vec<Vec<MissionResult>> = vec![Vec::new(); methods.len()];
     for (&(m, _), r) in jobs.iter().zip(results) {
         per_method[m].push(r);

@@ -13,7 +13,7 @@ use lagoon::closed_loop::load_detector;
 use lagoon::mission::kits::{CameraKit, MeasuredKit};
 use lagoon::mission::log::MissionLog;
 use lagoon::mission::physics::MissionView;
-use lagoon::mission::{self, Fidelity, MissionError, MissionRun};
+use lagoon::mission::{self, Fidelity, MissionError, MissionRun, RunId};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_bridge::ros1::fleet::{FleetBridge, FleetControl, FleetTopics};
 use lagoon_camera::home::Home;
@@ -180,7 +180,7 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
             s.mission.mission_s = mission_length(m)?;
         }
         prepare_dir(&args.out)?;
-        mission::run_des(&s, method, args.seed)?
+        mission::run_des(&s, method, args.seed, 0)?
     };
     report(&run, &scenario_name(&text, &origin), args)
 }
@@ -192,18 +192,17 @@ pub fn run(args: &MissionArgs) -> anyhow::Result<()> {
 pub fn execute(
     scenario: &Scenario,
     at: (&str, &Path),
-    how: (Method, u64, Fidelity),
+    how: RunId,
     progress: impl FnMut(&MissionView) -> bool,
 ) -> anyhow::Result<MissionRun> {
-    let (method, seed, fidelity) = how;
     let Some(planner) = &scenario.mission else {
         bail!(
             "{}: the scenario has no `mission: PlannerScenario(...)` section",
             at.0
         );
     };
-    Ok(match fidelity {
-        Fidelity::Des => mission::run_des(planner, method, seed)?,
+    Ok(match how.fidelity {
+        Fidelity::Des => mission::run_des(planner, how.method, how.seed, how.replicate)?,
         Fidelity::Physics => {
             let kit = MeasuredKit::new(scenario, measurement_model()?);
             mission::run_physical(scenario, at, how, kit, progress)?
@@ -279,7 +278,12 @@ fn run_world(
         }
         log_error.is_none() && !flag.load(Ordering::Relaxed)
     };
-    let run = execute(scenario, at, (method, args.seed, args.fidelity), progress);
+    let run = execute(
+        scenario,
+        at,
+        RunId::new(method, args.seed, args.fidelity),
+        progress,
+    );
     bar.finish_and_clear();
     if let Some(e) = log_error {
         return Err(anyhow::Error::new(e).context("writing the mission log"));

@@ -8,8 +8,8 @@ use anyhow::{Context, bail};
 use clap::{Args, Subcommand};
 use lagoon::campaign::journal::Shard;
 use lagoon::merge::{MergeManifest, MergedShard};
-use lagoon::mission::Fidelity;
 use lagoon::mission::physics::MissionView;
+use lagoon::mission::{Fidelity, RunId};
 use lagoon::output::{self, CsvFile};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon_planner::benchmark::{Benchmark, benchmark_all, benchmark_with, summarise};
@@ -19,7 +19,9 @@ use lagoon_planner::kmeans::{KMeansParams, kmeans};
 use lagoon_planner::mission::{Method, MissionResult, start_state};
 use lagoon_planner::partition::stream;
 use lagoon_planner::plots::{PALETTE, Series, grouped_bars, line_panels, radar};
-use lagoon_planner::protocol::{Protocol, THESIS_RUNS, ThesisBenchmark, thesis_benchmark};
+use lagoon_planner::protocol::{
+    Protocol, THESIS_RUNS, ThesisBenchmark, thesis_benchmark, thesis_benchmark_with,
+};
 use lagoon_planner::scenario::PlannerScenario;
 use lagoon_planner::stats::{PairedDiff, Verdict};
 use lagoon_planner::sweep::{Sweep, markdown as sweep_markdown, run_sweep};
@@ -44,7 +46,7 @@ pub struct BenchmarkArgs {
     #[arg(long)]
     scenario: PathBuf,
     /// What executes the missions: des, physics or pixels (physical fidelities need a
-    /// `Scenario(...)` file and run the `lagoon` protocol).
+    /// `Scenario(...)` file and no `--sweep`).
     #[arg(long, default_value = "des", value_parser = clap::value_parser!(Fidelity))]
     fidelity: Fidelity,
     /// `lagoon`: every method on `--seeds` start states, ranked per seed on mission totals,
@@ -208,11 +210,8 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
         if args.fidelity == Fidelity::Pixels {
             world.check_renderable(&origin)?;
         }
-        if args.protocol != "lagoon" || args.sweep.is_some() {
-            bail!(
-                "--fidelity {} runs the lagoon protocol only (no --sweep)",
-                args.fidelity.name()
-            );
+        if args.sweep.is_some() {
+            bail!("--fidelity {} runs no --sweep", args.fidelity.name());
         }
     }
     if args.seeds == 0 {
@@ -260,26 +259,51 @@ fn benchmark_planners(args: &BenchmarkArgs) -> anyhow::Result<()> {
     if let Some(text) = &args.sweep {
         return sweep_planners(&s, text, protocol, &seeds, args);
     }
+    // The physical testbed runs each mission as `RunId` says; SIGINT/SIGTERM stop them.
+    let physical = match (&world, args.fidelity) {
+        (Some(world), fidelity) if fidelity != Fidelity::Des => Some((world, fidelity)),
+        _ => None,
+    };
+    let flag = physical
+        .is_some()
+        .then(super::interrupt::flag)
+        .transpose()?;
+    let at = (origin.as_str(), base_dir_of(&args.scenario));
+    let execute = |world: &Scenario, run: RunId| {
+        let progress = |_: &MissionView| flag.as_ref().is_none_or(|f| !f.load(Ordering::Relaxed));
+        super::mission::execute(world, (at.0, &at.1), run, progress).map(|r| r.result)
+    };
     if protocol == Protocol::Thesis {
-        return thesis_planners(&s, args);
+        let started = Instant::now();
+        let b = match physical {
+            Some((world, fidelity)) => thesis_benchmark_with(
+                &s,
+                args.first_seed,
+                args.runs,
+                threads(args.threads),
+                |m, replicate| {
+                    execute(
+                        world,
+                        RunId {
+                            replicate,
+                            ..RunId::new(m, args.first_seed, fidelity)
+                        },
+                    )
+                },
+            )?,
+            None => thesis_benchmark(&s, args.first_seed, args.runs, threads(args.threads))?,
+        };
+        return thesis_planners(&b, args, started.elapsed().as_secs_f64());
     }
     let started = Instant::now();
-    let b = match (&world, args.fidelity) {
-        (Some(world), fidelity) if fidelity != Fidelity::Des => {
-            let flag = super::interrupt::flag()?;
-            let at = (origin.as_str(), base_dir_of(&args.scenario));
-            benchmark_with(
-                &s,
-                &Method::all(&s),
-                &seeds,
-                threads(args.threads),
-                |m, seed| {
-                    let progress = |_: &MissionView| !flag.load(Ordering::Relaxed);
-                    super::mission::execute(world, (at.0, &at.1), (m, seed, fidelity), progress)
-                        .map(|r| r.result)
-                },
-            )?
-        }
+    let b = match physical {
+        Some((world, fidelity)) => benchmark_with(
+            &s,
+            &Method::all(&s),
+            &seeds,
+            threads(args.threads),
+            |m, seed| execute(world, RunId::new(m, seed, fidelity)),
+        )?,
         _ => benchmark_all(std::slice::from_ref(&s), &seeds, threads(args.threads))?
             .pop()
             .context("benchmark returned no scenario")?,
@@ -552,23 +576,29 @@ fn sweep_planners(
     Ok(())
 }
 
-fn thesis_planners(s: &PlannerScenario, args: &BenchmarkArgs) -> anyhow::Result<()> {
-    let started = Instant::now();
-    let b = thesis_benchmark(s, args.first_seed, args.runs, threads(args.threads))?;
-    let elapsed = started.elapsed().as_secs_f64();
-    let table = thesis_table(&b);
+/// Writes and prints the thesis protocol's benchmark `b`, run in `elapsed` s.
+fn thesis_planners(b: &ThesisBenchmark, args: &BenchmarkArgs, elapsed: f64) -> anyhow::Result<()> {
+    let table = thesis_table(b);
+    let fidelity = args.fidelity.name();
+    let world = if args.fidelity == Fidelity::Des {
+        ""
+    } else {
+        " The replicates share the seed's world (waves, wind, sensor noise, eddies); only the planner's streams differ."
+    };
     let md = format!(
-        "# Planner benchmark (thesis protocol): {}\n\nOne start state (seed {}); the deterministic single heuristics run once, every stochastic method (roulette, random selection, \
-         and the Random heuristic where it is in the pool) {} times (replicates with other selector streams), reporting the replicate with the highest total score when ranked beside the single heuristics alone. \
+        "# Planner benchmark (thesis protocol, {fidelity} fidelity): {}\n\nOne start state (seed {}); the deterministic single heuristics run once, every stochastic method (roulette, random selection, \
+         and the Random heuristic where it is in the pool) {} times (replicates with other selector streams), reporting the replicate with the highest total score when ranked beside the single heuristics alone.{world} \
          Indices are per-cycle means (v_ij, §4.2.1); the table's ranks, differential ranks (eq. 4.2) and total score (eq. 4.3) are of those means. \
          `movement_m`: distance over ground per cycle (not scored); mission movement: the mission total thruster time.\n\n{table}",
         b.scenario, b.seed, b.runs
     );
+    let mut json = serde_json::to_value(b)?;
+    json["fidelity"] = fidelity.into();
     let stem = format!("{}-thesis", b.scenario);
     write_atomic(&args.out.join(format!("{stem}.md")), md.as_bytes())?;
     write_atomic(
         &args.out.join(format!("{stem}.json")),
-        serde_json::to_string_pretty(&b)?.as_bytes(),
+        serde_json::to_string_pretty(&json)?.as_bytes(),
     )?;
     print!("{table}");
     println!(
@@ -580,7 +610,7 @@ fn thesis_planners(s: &PlannerScenario, args: &BenchmarkArgs) -> anyhow::Result<
         args.out.display()
     );
     if args.json {
-        println!("{}", serde_json::to_string(&b)?);
+        println!("{}", serde_json::to_string(&json)?);
     }
     Ok(())
 }

@@ -13,7 +13,7 @@ use lagoon::dock_log::DockLogError;
 use lagoon::invariants::{Extremes, Violation};
 use lagoon::mission::kits::{CameraKit, MeasuredKit};
 use lagoon::mission::physics::{DockingKit, MissionView, TICK_S};
-use lagoon::mission::{Fidelity, MissionError};
+use lagoon::mission::{Fidelity, MissionError, RunId};
 use lagoon::scenario::{Scenario, base_dir_of};
 use lagoon::simulation::Simulation;
 use lagoon::stress::log::StressLog;
@@ -350,7 +350,12 @@ fn mission(
         seen = v.attempts.len();
         sink.tick(v.sim, v.tasks.first().copied().unwrap_or("idle"))
     };
-    let run = super::mission::execute(scenario, at, (method, scenario.seed, fidelity), progress);
+    let run = super::mission::execute(
+        scenario,
+        at,
+        RunId::new(method, scenario.seed, fidelity),
+        progress,
+    );
     match run {
         Ok(run) => {
             let r = &run.result;

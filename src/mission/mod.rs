@@ -19,7 +19,7 @@ use lagoon_vessels::{AmusselId, ApadId};
 use std::time::Instant;
 
 use lagoon_planner::mission::{
-    Method, MissionResult, StartState, run_mission, start_state, zone_agents,
+    Method, MissionResult, StartState, run_replicate, start_state, zone_agents,
 };
 use lagoon_planner::partition::partition;
 use lagoon_planner::scenario::PlannerScenario;
@@ -48,6 +48,29 @@ impl Fidelity {
             Self::Des => "des",
             Self::Physics => "physics",
             Self::Pixels => "pixels",
+        }
+    }
+}
+
+/// Which run of a mission: its method, the seed of its start state (and of the world's
+/// streams), the replicate (the planner's selector streams, as the `thesis` protocol
+/// repeats a stochastic method; 0 for a single run) and what executes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunId {
+    pub method: Method,
+    pub seed: u64,
+    pub replicate: u64,
+    pub fidelity: Fidelity,
+}
+
+impl RunId {
+    /// The single run (replicate 0) of `method` from `seed` at `fidelity`.
+    pub fn new(method: Method, seed: u64, fidelity: Fidelity) -> Self {
+        Self {
+            method,
+            seed,
+            replicate: 0,
+            fidelity,
         }
     }
 }
@@ -153,14 +176,14 @@ pub fn fleet_specs(
     (apads, amussels)
 }
 
-/// Runs `scenario`'s mission with `method` from start state `seed` on the physical testbed
-/// (`fidelity` `physics` or `pixels`, which only names the run), docking with `kit`.
+/// Runs `scenario`'s mission as `run` says (its fidelity, `physics` or `pixels`, only names
+/// the run) on the physical testbed, docking with `kit`.
 /// `origin` names the scenario in errors and `base_dir` resolves its relative files.
 /// `progress` sees the mission after every tick and stops it by returning `false`.
 pub fn run_physical<K: DockingKit>(
     scenario: &Scenario,
     (origin, base_dir): (&str, &std::path::Path),
-    (method, seed, fidelity): (Method, u64, Fidelity),
+    run: RunId,
     kit: K,
     mut progress: impl FnMut(&physics::MissionView) -> bool,
 ) -> Result<MissionRun, MissionError> {
@@ -169,11 +192,17 @@ pub fn run_physical<K: DockingKit>(
         .as_ref()
         .ok_or_else(|| MissionError::NoMission(origin.into()))?;
     scenario.check_physical(origin)?;
+    let RunId {
+        method,
+        seed,
+        replicate,
+        fidelity,
+    } = run;
     let wall = Instant::now();
     let (physical, start) = mission_scenario(scenario, mission, seed);
     let sim = physical.build(base_dir, origin)?;
     let part = partition(mission, &start.homes, &start.batteries, seed)?;
-    let agents = zone_agents(mission, &part, &start.homes, method, seed, 0);
+    let agents = zone_agents(mission, &part, &start.homes, method, seed, replicate);
     let mut m = PhysicsMission::new(mission, sim, kit, (&start, part), agents)
         .with_shore_charger(scenario.shore_charger);
     while m.tick()? {
@@ -193,14 +222,22 @@ pub fn run_physical<K: DockingKit>(
     })
 }
 
-/// Runs `mission` with `method` from start state `seed` in the discrete-event model.
+/// Runs `mission` with `method` from start state `seed` in the discrete-event model, as
+/// replicate `replicate` ([`run_replicate`]; 0 for a single run).
 pub fn run_des(
     mission: &PlannerScenario,
     method: Method,
     seed: u64,
+    replicate: u64,
 ) -> Result<MissionRun, MissionError> {
     let wall = Instant::now();
-    let result = run_mission(mission, method, seed)?;
+    let result = run_replicate(
+        mission,
+        &start_state(mission, seed),
+        method,
+        seed,
+        replicate,
+    )?;
     Ok(MissionRun {
         fidelity: Fidelity::Des,
         result,
