@@ -349,33 +349,39 @@ fn a_mission_scenario_names_its_faults_by_the_mission_fleet() {
     assert!(e.to_string().contains("`apads`"), "{e}");
 }
 
-/// A drift beyond the eddies the vessels accept (0.5 m/s) is refused at the physical
-/// fidelities, located at the field, and runs at `des`.
-#[test]
-fn a_drift_beyond_the_eddies_is_refused_at_physics_fidelity() {
+/// The one-aMussel mission with `insert` (one line) after its line `after`, refused at
+/// physics and pixel fidelity before any output, located at `field` on the inserted line
+/// and naming `mention`; the discrete-event model runs it.
+fn refused_at_the_physical_fidelities(
+    tag: &str,
+    after: &str,
+    insert: &str,
+    field: &str,
+    mention: &str,
+) {
     let text = one_amussel_text();
-    let drifting = text.replace(
-        "            amussels: 1,\n",
-        "            amussels: 1,\n            drift_m_s: 0.8,\n",
-    );
-    assert_ne!(drifting, text);
-    let line = 1 + drifting
-        .lines()
-        .position(|l| l.contains("drift_m_s"))
-        .unwrap();
-    let dir = std::env::temp_dir().join(format!("lagoon-drift-{}", std::process::id()));
+    let edited = text.replace(&format!("{after}\n"), &format!("{after}\n{insert}\n"));
+    assert_ne!(edited, text);
+    let line = 1 + edited.lines().position(|l| l == insert).unwrap();
+    let dir = std::env::temp_dir().join(format!("lagoon-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("drifting.ron");
-    std::fs::write(&file, &drifting).unwrap();
+    let file = dir.join(format!("{tag}.ron"));
+    std::fs::write(&file, &edited).unwrap();
     let out = dir.join("out");
     let run = |fidelity: &str| lagoon_mission(&file, fidelity, &out, &["--mission-s", "60"]);
-    let refused = run("physics");
-    let stderr = String::from_utf8_lossy(&refused.stderr);
-    assert!(!refused.status.success(), "ran: {stderr}");
-    let at = format!("{}:{line}:13: `mission.world.drift_m_s`", file.display());
-    assert!(stderr.contains(&at) && stderr.contains("0.5"), "{stderr}");
-    assert!(!out.exists(), "--out was created before the refusal");
+    for fidelity in ["physics", "pixels"] {
+        let refused = run(fidelity);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert!(!refused.status.success(), "{fidelity} ran: {stderr}");
+        let at = format!("{}:{line}:13: `{field}`", file.display());
+        assert!(stderr.contains(&at), "{fidelity}: {stderr}");
+        assert!(stderr.contains(mention), "{fidelity}: {stderr}");
+        assert!(
+            !out.exists(),
+            "{fidelity}: --out was created before the refusal"
+        );
+    }
     let des = run("des");
     assert!(
         des.status.success(),
@@ -385,42 +391,29 @@ fn a_drift_beyond_the_eddies_is_refused_at_physics_fidelity() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A drift beyond the eddies the vessels accept (0.5 m/s).
+#[test]
+fn a_drift_beyond_the_eddies_is_refused_at_physics_fidelity() {
+    refused_at_the_physical_fidelities(
+        "drift",
+        "            amussels: 1,",
+        "            drift_m_s: 0.8,",
+        "mission.world.drift_m_s",
+        "0.5 m/s",
+    );
+}
+
+/// The discrete-event model's speed-factor failure (the testbed's thrusters fail through
+/// `faults`).
 #[test]
 fn a_speed_factor_failure_is_refused_at_physics_fidelity_before_any_output() {
-    let text = one_amussel_text();
-    let failing = text.replace(
-        "            docks: 4,\n",
-        "            docks: 4,\n            thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),\n",
+    refused_at_the_physical_fidelities(
+        "speed-factor",
+        "            docks: 4,",
+        "            thruster_failure: Some((at_s: 100.0, speed_factor: 0.1)),",
+        "mission.fleet.thruster_failure",
+        "faults",
     );
-    assert_ne!(failing, text);
-    let dir = std::env::temp_dir().join(format!("lagoon-speed-factor-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("failing.ron");
-    std::fs::write(&file, &failing).unwrap();
-    let out = dir.join("out");
-    let run = |fidelity: &str| lagoon_mission(&file, fidelity, &out, &["--mission-s", "60"]);
-    for fidelity in ["physics", "pixels"] {
-        let refused = run(fidelity);
-        let stderr = String::from_utf8_lossy(&refused.stderr);
-        assert!(!refused.status.success(), "{fidelity} ran: {stderr}");
-        // Located at the field, line 28 of the edited file.
-        let at = format!("{}:28:13: `mission.fleet.thruster_failure`", file.display());
-        assert!(stderr.contains(&at), "{fidelity}: {stderr}");
-        assert!(stderr.contains("faults"), "{fidelity}: {stderr}");
-        assert!(
-            !out.exists(),
-            "{fidelity}: --out was created before the refusal"
-        );
-    }
-    // The discrete-event model applies it.
-    let des = run("des");
-    assert!(
-        des.status.success(),
-        "{}",
-        String::from_utf8_lossy(&des.stderr)
-    );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// README.md documents the mission's outputs field by field: `summary.json`'s keys (and
