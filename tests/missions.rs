@@ -669,6 +669,15 @@ fn a_gps_dropout_degrades_navigation_and_the_mission_goes_on() {
 /// The events of `one-amussel.ron`'s physics mission (greedy, seed 3) up to `until_s`, its
 /// aPad starting at `charge` and recharging at `charger` if given.
 fn one_amussel_events(charge: f32, charger: Option<ShoreCharger>, until_s: f64) -> Vec<Event> {
+    one_amussel_watched(charge, charger, |v| v.time_s < until_s)
+}
+
+/// [`one_amussel_events`], the mission shown to `go_on` after every tick until it says stop.
+fn one_amussel_watched(
+    charge: f32,
+    charger: Option<ShoreCharger>,
+    mut go_on: impl FnMut(&lagoon::mission::physics::MissionView) -> bool,
+) -> Vec<Event> {
     let s = scenario("one-amussel.ron");
     let mission = s.mission.as_ref().expect("a mission");
     let (mut physical, start) = lagoon::mission::mission_scenario(&s, mission, 3);
@@ -681,7 +690,7 @@ fn one_amussel_events(charge: f32, charger: Option<ShoreCharger>, until_s: f64) 
     let mut m =
         lagoon::mission::physics::PhysicsMission::new(mission, sim, kit, (&start, part), agents)
             .with_shore_charger(charger);
-    while m.time_s() < until_s && m.tick().expect("ticks") {}
+    while m.tick().expect("ticks") && go_on(&m.view()) {}
     m.view().events.to_vec()
 }
 
@@ -880,4 +889,41 @@ fn the_thesis_protocol_runs_on_the_testbed() {
     );
     assert!(out.join("one-amussel-thesis.md").exists());
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// An aPad whose way to the charger grows short while it charges its aMussel in place goes
+/// then, not when the order ends, and takes the charging up again once recharged: with a
+/// reserve of 0.69 (from 0.7; the way fitted when it docked) it leaves while its aMussel is
+/// still below the full threshold and still aboard, and releases it only after recharging.
+#[test]
+fn an_apad_whose_range_runs_short_while_it_charges_in_place_recharges_then() {
+    let mut charger = shore_charger(3.0);
+    charger.recharge_below = 0.05;
+    charger.reserve = 0.69;
+    let mut left_with = None;
+    let events = one_amussel_watched(0.7, Some(charger), |v| {
+        if left_with.is_none() && v.events.iter().any(|e| e.kind == "recharging") {
+            left_with = Some((v.tasks[0], v.knowledge[0].battery));
+        }
+        true
+    });
+    let first = |kind: &str| events.iter().find(|e| e.kind == kind).map(|e| e.t_s);
+    let (Some(docked), Some(left), Some(charged), Some(home)) = (
+        first("docked"),
+        first("recharging"),
+        first("recharged"),
+        first("undocked"),
+    ) else {
+        panic!("{events:?}");
+    };
+    assert!(
+        docked < left && left < charged && charged < home,
+        "{events:?}"
+    );
+    let (task, battery) = left_with.expect("it left");
+    assert_eq!(task, "recharging");
+    assert!(
+        battery < 0.99,
+        "its aMussel read {battery} when it left: {events:?}"
+    );
 }

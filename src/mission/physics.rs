@@ -194,6 +194,27 @@ enum Resume {
 type TaskStep<E> = (Option<Task<E>>, Option<Outcome>);
 
 impl<E: Eyes> Task<E> {
+    /// The order carried out in place (waiting for the pool, charging), to take up again
+    /// after an interruption; none for the others.
+    fn in_place(&self) -> Option<Order> {
+        match self {
+            Task::Await {
+                need, threshold, ..
+            } => Some(Order::AwaitPool {
+                need: *need,
+                threshold: *threshold,
+            }),
+            Task::Charge {
+                amussels,
+                threshold,
+            } => Some(Order::Charge {
+                amussels: amussels.clone(),
+                threshold: *threshold,
+            }),
+            _ => None,
+        }
+    }
+
     /// The order's name in logs.
     fn name(&self) -> &'static str {
         match self {
@@ -772,6 +793,15 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let Some(task) = self.apads[p].task.take() else {
             return Ok(None);
         };
+        if let Some(order) = task.in_place()
+            && self.short_of_range(p, None)
+        {
+            // Its way to the charger grew short while it waited or charged in place (a
+            // loiter against the wind on damaged thrusters): it goes now and takes the order
+            // up again once charged.
+            self.apads[p].task = self.recharge(p, Resume::Order(order))?;
+            return Ok(None);
+        }
         let (task, outcome) = match task {
             Task::Rest => (Some(Task::Rest), None),
             Task::Recharge {
