@@ -510,13 +510,14 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
             );
             run.movement.thruster_s += dt;
             run.movement.distance_m += metres;
+            let dropped = f64::from(run.last_charge - charge);
             if !a.on_charger() {
-                run.drain.log(dt, f64::from(run.last_charge - charge));
-            }
-            if matches!(a.primitive(), Primitive::GoTo { .. })
-                && a.status() == PrimitiveStatus::Running
-            {
-                run.drain.log_transit(dt, metres);
+                run.drain.log(dt, dropped);
+                if matches!(a.primitive(), Primitive::GoTo { .. })
+                    && a.status() == PrimitiveStatus::Running
+                {
+                    run.drain.log_transit(dt, metres, dropped);
+                }
             }
         }
         run.last_estimate = now;

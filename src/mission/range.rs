@@ -3,10 +3,11 @@
 //! estimate, and whether a leg and the way on to the charger fit in what the gauge reads
 //! less a reserve.
 //!
-//! The rate is what moving has cost lately, hotel loads, thrusters and the coils charging
-//! docked aMussels included, so a damaged thruster or a full set of docks shows in it; the
-//! speed is what its transits have made good lately, so a damaged thruster that slows it
-//! lengthens every leg it prices.
+//! The rate is what its transits have cost lately (hotel loads and thrusters: the pack does
+//! not feed the coils, whose aMussels charge at the time scale θ, as the thesis' simulated
+//! aMussels did), so a damaged thruster pushing at its limit shows in it; the speed is what
+//! its transits have made good lately, so a damaged thruster that slows it lengthens every
+//! leg it prices.
 
 /// Moving time logged before the estimate is used (s).
 pub const MIN_LOGGED_S: f64 = 30.0;
@@ -21,6 +22,9 @@ pub const DRAIN_TAU_S: f64 = 300.0;
 pub struct DrainLog {
     /// The drain (state of charge per second of moving).
     rate: Average,
+    /// The drain on transits alone (state of charge per second): thrusters held at the
+    /// transit speed draw more than a loiter's or a docking's short pushes.
+    transit_rate: Average,
     /// Speed over ground on transits (m/s).
     speed: Average,
 }
@@ -62,16 +66,19 @@ impl DrainLog {
         }
     }
 
-    /// Logs `moving_s` seconds of a transit over which its estimate moved `metres`.
-    pub fn log_transit(&mut self, moving_s: f64, metres: f64) {
+    /// Logs `moving_s` seconds of a transit over which its estimate moved `metres` and its
+    /// gauge fell by `dropped` (as [`Self::log`], which it does not replace).
+    pub fn log_transit(&mut self, moving_s: f64, metres: f64, dropped: f64) {
         if moving_s > 0.0 {
             self.speed.log(moving_s, metres / moving_s);
+            self.transit_rate.log(moving_s, dropped.max(0.0) / moving_s);
         }
     }
 
-    /// The drain (state of charge per second of moving), once [`MIN_LOGGED_S`] is logged.
+    /// The drain of a leg (state of charge per second): the transits', once
+    /// [`MIN_LOGGED_S`] of them is logged, else that of all moving, once that much is.
     pub fn rate_per_s(&self) -> Option<f64> {
-        self.rate.get()
+        self.transit_rate.get().or(self.rate.get())
     }
 
     /// How long a leg of `metres` takes (s): at the speed its transits have made good
@@ -135,16 +142,30 @@ mod tests {
             "nothing logged: the planned speed"
         );
         for _ in 0..600 {
-            d.log_transit(0.1, 0.03);
+            d.log_transit(0.1, 0.03, 0.0);
         }
         assert_eq!(d.leg_s(30.0, 0.2), 150.0, "never faster than it is sent");
         // Thrusters damaged: its transits make a tenth of the speed from now on.
         for _ in 0..30_000 {
-            d.log_transit(0.1, 0.003);
+            d.log_transit(0.1, 0.003, 0.0);
         }
         let slow = d.leg_s(30.0, 0.3);
         assert!((slow - 1000.0).abs() < 1.0, "{slow}");
-        assert_eq!(d.rate_per_s(), None, "transits log no drain");
+    }
+
+    #[test]
+    fn a_leg_drains_at_the_transits_rate_once_known() {
+        let mut d = DrainLog::default();
+        for _ in 0..600 {
+            d.log(0.1, 1e-5);
+        }
+        assert_eq!(d.rate_per_s(), Some(1e-4), "no transit yet: all moving");
+        for _ in 0..400 {
+            d.log(0.1, 3e-5);
+            d.log_transit(0.1, 0.03, 3e-5);
+        }
+        let r = d.rate_per_s().unwrap();
+        assert!((r - 3e-4).abs() < 1e-12, "{r}");
     }
 
     #[test]
