@@ -194,10 +194,21 @@ enum Resume {
 type TaskStep<E> = (Option<Task<E>>, Option<Outcome>);
 
 impl<E: Eyes> Task<E> {
-    /// The order carried out in place (waiting for the pool, charging), to take up again
-    /// after an interruption; none for the others.
-    fn in_place(&self) -> Option<Order> {
+    /// The order this task can leave for the charger and take up again afterwards: waiting
+    /// for the pool, charging in place, carrying an aMussel home before its dock opens;
+    /// none for the others (a collection turns back instead, a docking or a release in
+    /// progress runs out).
+    fn resumable(&self) -> Option<Order> {
         match self {
+            Task::Release {
+                amussel,
+                home,
+                opened_s: None,
+                ..
+            } => Some(Order::Release {
+                amussel: *amussel,
+                home: *home,
+            }),
             Task::Await {
                 need, threshold, ..
             } => Some(Order::AwaitPool {
@@ -794,12 +805,12 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
         let Some(task) = self.apads[p].task.take() else {
             return Ok(None);
         };
-        if let Some(order) = task.in_place()
+        if let Some(order) = task.resumable()
             && self.short_of_range(p, None)
         {
-            // Its way to the charger grew short while it waited or charged in place (a
-            // loiter against the wind on damaged thrusters): it goes now and takes the order
-            // up again once charged.
+            // Its way to the charger grew short during the order (a loiter against the wind
+            // or a leg on damaged thrusters): it goes now, with what it carries, and takes
+            // the order up again once charged.
             self.apads[p].task = self.recharge(p, Resume::Order(order))?;
             return Ok(None);
         }
@@ -829,9 +840,12 @@ impl<'a, K: DockingKit> PhysicsMission<'a, K> {
                     (Some(task), None)
                 }
             }
-            Task::Approach { amussel, .. } if self.needs_charge(p) => {
-                // Its gauge fell below the charger's threshold on the way: it turns back
-                // before docking adds to the order, and the collection has failed.
+            Task::Approach { amussel, .. }
+                if self.needs_charge(p) || self.short_of_range(p, None) =>
+            {
+                // Its gauge fell below the charger's threshold on the way, or its way to the
+                // charger grew short: it turns back before docking adds to the order, and the
+                // collection has failed.
                 self.sim
                     .fleet
                     .set_amussel_mode(AmusselId(amussel), BuoyancyMode::Sink)?;
@@ -1198,6 +1212,56 @@ fn plugged_step(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::closed_loop::ModelEyes;
+
+    #[test]
+    fn waiting_charging_and_carrying_home_are_taken_up_again_after_the_charger() {
+        let home = Point::new(3.0, 4.0);
+        let release = |opened_s| Task::<ModelEyes>::Release {
+            amussel: 7,
+            home,
+            opened_s,
+            free_s: None,
+        };
+        assert_eq!(
+            release(None).resumable(),
+            Some(Order::Release { amussel: 7, home })
+        );
+        assert_eq!(release(Some(1.0)).resumable(), None, "its dock is open");
+        let charge = Task::<ModelEyes>::Charge {
+            amussels: vec![1, 2],
+            threshold: 0.9,
+        };
+        assert_eq!(
+            charge.resumable(),
+            Some(Order::Charge {
+                amussels: vec![1, 2],
+                threshold: 0.9
+            })
+        );
+        let wait = Task::<ModelEyes>::Await {
+            need: 2,
+            threshold: 0.8,
+            members: vec![1, 2, 3],
+        };
+        assert_eq!(
+            wait.resumable(),
+            Some(Order::AwaitPool {
+                need: 2,
+                threshold: 0.8
+            })
+        );
+        let approach = Task::<ModelEyes>::Approach {
+            amussel: 7,
+            target: home,
+        };
+        assert_eq!(
+            approach.resumable(),
+            None,
+            "a collection turns back instead"
+        );
+        assert_eq!(Task::<ModelEyes>::Rest.resumable(), None);
+    }
 
     #[test]
     fn a_plugged_apad_gives_up_only_after_a_minute_without_current_in_a_row() {
