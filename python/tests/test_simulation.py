@@ -89,12 +89,16 @@ def test_stepping_releases_the_gil():
 
     sim = lagoon.Simulation(lagoon.Scenario.default())
     sim.hold_station()
+    # Enough steps for a quarter of a second on this machine, however fast it is.
+    t0 = time.perf_counter()
+    sim.step(1000)
+    steps = max(3000, int(0.25 * 1000 / (time.perf_counter() - t0)))
     started, span = threading.Event(), {}
 
     def run():
         started.set()
         t0 = time.perf_counter()
-        sim.step(3000)
+        sim.step(steps)
         span["step"] = (t0, time.perf_counter())
 
     worker = threading.Thread(target=run)
